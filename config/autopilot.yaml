@@ -1,0 +1,3 @@
+# Defaults of the autopilot node.
+autopilot:
+  ros__parameters: {}

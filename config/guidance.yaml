@@ -1,0 +1,3 @@
+# Defaults of the guidance node.
+guidance:
+  ros__parameters: {}

@@ -1,0 +1,3 @@
+# Defaults of the path node.
+path:
+  ros__parameters: {}

@@ -1,0 +1,3 @@
+# Defaults of the plant node.
+plant:
+  ros__parameters: {}

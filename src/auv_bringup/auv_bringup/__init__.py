@@ -1,0 +1,1 @@
+"""Runs, records, replays and compares scenarios of the REMUS-100 path-following graph."""

@@ -1,0 +1,137 @@
+"""Start and stop node processes: what `ros2 run` and a launch file do, for machines
+without ros2cli (ROS2_ON_PYPI.md). Each node is its installed executable
+(install/<pkg>/lib/<pkg>/<exe>) in a process group of its own, so that stopping it ends
+everything it started."""
+
+import os
+import signal
+import subprocess
+import time
+from dataclasses import dataclass, field
+
+from ament_index_python.packages import get_package_prefix
+
+
+def executable_path(package, executable):
+    """install/<package>/lib/<package>/<executable>, as `ros2 run` finds it."""
+    path = os.path.join(get_package_prefix(package), 'lib', package, executable)
+    if not os.access(path, os.X_OK):
+        raise FileNotFoundError(f'no executable {executable!r} in package {package!r} ({path})')
+    return path
+
+
+def ros_environment(domain_id, log_dir=None, base=None):
+    """A copy of the environment for a graph on its own ROS_DOMAIN_ID, localhost only."""
+    env = dict(os.environ if base is None else base)
+    env['ROS_DOMAIN_ID'] = str(int(domain_id))
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    env['PYTHONUNBUFFERED'] = '1'
+    if log_dir is not None:
+        env['ROS_LOG_DIR'] = str(log_dir)
+    return env
+
+
+@dataclass
+class NodeProcess:
+    """One running node."""
+
+    name: str
+    popen: subprocess.Popen
+    log_path: str = ''
+    started: float = field(default_factory=time.monotonic)
+
+    def poll(self):
+        """The exit code, or None while it runs."""
+        return self.popen.poll()
+
+    def describe_exit(self):
+        """'exited with code N' or 'killed by SIGNAME' (None while running)."""
+        code = self.popen.poll()
+        if code is None:
+            return None
+        if code < 0:
+            return f'killed by {signal.Signals(-code).name}'
+        return f'exited with code {code}'
+
+
+class Launcher:
+    """Starts nodes and guarantees they all end (use as a context manager)."""
+
+    def __init__(self, env, log_dir):
+        self.env = env
+        self.log_dir = str(log_dir)
+        os.makedirs(self.log_dir, exist_ok=True)
+        self.processes = []
+
+    def start(self, package, executable, name=None, params_files=(), parameters=None,
+              remaps=None, extra_args=()):
+        """Start `package executable` with --ros-args; its output goes to <log_dir>/<name>.log."""
+        name = name or executable
+        cmd = [executable_path(package, executable), *extra_args, '--ros-args']
+        for path in params_files:
+            cmd += ['--params-file', str(path)]
+        for key, value in (parameters or {}).items():
+            cmd += ['-p', f'{key}:={_param_text(value)}']
+        for src, dst in (remaps or {}).items():
+            cmd += ['-r', f'{src}:={dst}']
+        log_path = os.path.join(self.log_dir, f'{name}.log')
+        with open(log_path, 'wb') as log:
+            popen = subprocess.Popen(cmd, env=self.env, stdout=log, stderr=subprocess.STDOUT,
+                                     stdin=subprocess.DEVNULL, start_new_session=True)
+        proc = NodeProcess(name, popen, log_path)
+        self.processes.append(proc)
+        return proc
+
+    def start_command(self, name, cmd):
+        """Start an arbitrary command (a Python module, say) under the same rules."""
+        log_path = os.path.join(self.log_dir, f'{name}.log')
+        with open(log_path, 'wb') as log:
+            popen = subprocess.Popen(cmd, env=self.env, stdout=log, stderr=subprocess.STDOUT,
+                                     stdin=subprocess.DEVNULL, start_new_session=True)
+        proc = NodeProcess(name, popen, log_path)
+        self.processes.append(proc)
+        return proc
+
+    def dead(self):
+        """The processes that have ended."""
+        return [p for p in self.processes if p.poll() is not None]
+
+    def stop(self, proc, timeout=5.0):
+        """SIGINT, then SIGTERM, then SIGKILL, to the node's whole process group."""
+        for sig, wait in ((signal.SIGINT, timeout), (signal.SIGTERM, 2.0), (signal.SIGKILL, 2.0)):
+            if proc.poll() is not None:
+                break
+            try:
+                os.killpg(proc.popen.pid, sig)
+            except ProcessLookupError:
+                break
+            try:
+                proc.popen.wait(wait)
+            except subprocess.TimeoutExpired:
+                continue
+        # Anything left in the group (children) goes too.
+        try:
+            os.killpg(proc.popen.pid, signal.SIGKILL)
+        except (ProcessLookupError, PermissionError):
+            pass
+        return proc.popen.poll()
+
+    def stop_all(self, timeout=5.0):
+        """Stop every process started, last started first."""
+        for proc in reversed(self.processes):
+            self.stop(proc, timeout)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.stop_all()
+        return False
+
+
+def _param_text(value):
+    if isinstance(value, bool):
+        return 'true' if value else 'false'
+    if isinstance(value, (list, tuple)):
+        return '[' + ','.join(_param_text(v) for v in value) + ']'
+    return str(value)

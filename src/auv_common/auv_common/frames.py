@@ -1,0 +1,75 @@
+"""Frame conventions: the one place where orientations and vectors change frame.
+
+The maths of the project is NED/FRD (SNAME): world frame {I} North-East-Down, body frame
+{B} Forward-Starboard-Down, attitude as ZYX Euler angles (phi roll, theta pitch positive
+nose up, psi yaw positive clockwise seen from above), PAPER.md section 1.
+
+On the wire the graph's messages keep NED/FRD and say so in their frame names
+(`WORLD_FRAME` = ``world_ned``, `BODY_FRAME` = ``base_link_frd``): orientation is the
+quaternion of {B} relative to {I}. For ROS REP-103 tools (ENU world, FLU body) the
+functions at the bottom convert.
+"""
+
+import math
+
+import numpy as np
+
+WORLD_FRAME = 'world_ned'
+BODY_FRAME = 'base_link_frd'
+PATH_FRAME = 'path_sf'  # the Serret-Frenet frame {SF} at the virtual target
+
+# NED -> ENU swaps x and y and flips z; FRD -> FLU flips y and z. Both are involutions.
+_NED_ENU = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
+_FRD_FLU = np.diag([1.0, -1.0, -1.0])
+
+
+def euler_to_quaternion(phi, theta, psi):
+    """ZYX Euler angles (rad) to the unit quaternion (x, y, z, w) of R = Rz(psi)Ry(theta)Rx(phi)."""
+    cr, sr = math.cos(0.5 * phi), math.sin(0.5 * phi)
+    cp, sp = math.cos(0.5 * theta), math.sin(0.5 * theta)
+    cy, sy = math.cos(0.5 * psi), math.sin(0.5 * psi)
+    return (sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy,
+            cr * cp * cy + sr * sp * sy)
+
+
+def quaternion_to_euler(x, y, z, w):
+    """Unit quaternion (x, y, z, w) to ZYX Euler angles (phi, theta, psi), rad.
+
+    Raises ValueError for a quaternion that is not finite or far from unit length.
+    """
+    norm = math.sqrt(x * x + y * y + z * z + w * w)
+    if not math.isfinite(norm) or abs(norm - 1.0) > 1e-3:
+        raise ValueError(f'quaternion ({x}, {y}, {z}, {w}) is not a unit quaternion')
+    x, y, z, w = x / norm, y / norm, z / norm, w / norm
+    phi = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    theta = math.asin(max(-1.0, min(1.0, 2.0 * (w * y - z * x))))
+    psi = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    return phi, theta, psi
+
+
+def rotation_matrix(phi, theta, psi):
+    """J1 of (1): the rotation {B} -> {I} (FRD to NED) from ZYX Euler angles."""
+    cf, sf = math.cos(phi), math.sin(phi)
+    ct, st = math.cos(theta), math.sin(theta)
+    cs, ss = math.cos(psi), math.sin(psi)
+    return np.array([
+        [cs * ct, cs * st * sf - ss * cf, cs * st * cf + ss * sf],
+        [ss * ct, ss * st * sf + cs * cf, ss * st * cf - cs * sf],
+        [-st, ct * sf, ct * cf]])
+
+
+def ned_to_enu(vector):
+    """A world vector (or position) from NED to ENU; the same function maps ENU back."""
+    return _NED_ENU @ np.asarray(vector, dtype=float)
+
+
+def frd_to_flu(vector):
+    """A body vector (velocity, force, torque) from FRD to FLU; the same maps FLU back."""
+    return _FRD_FLU @ np.asarray(vector, dtype=float)
+
+
+def rotation_ned_frd_to_enu_flu(rotation_ned_frd):
+    """The attitude matrix of FRD in NED expressed as the attitude of FLU in ENU."""
+    return _NED_ENU @ np.asarray(rotation_ned_frd, dtype=float) @ _FRD_FLU

@@ -1,0 +1,117 @@
+"""The graph's topics: one definition of every name, type and QoS, and of the fields of
+every named vector.
+
+Names are relative to the nodes' namespace (``/auv`` by default, `NAMESPACE`) except
+``/clock``. The first seven are the public contract (CONTRACT.md); the rest are ours.
+
+Named vectors: topics whose type is ``sensor_msgs/JointState`` but that are not joints
+carry a stamped vector of named quantities: ``name[i]`` is the quantity,
+``position[i]`` its value (SI units, angles in rad) and ``velocity[i]`` its time
+derivative where the table says so (else 0). The field tuples below are the order on the
+wire; readers look fields up by name.
+"""
+
+from dataclasses import dataclass
+
+NAMESPACE = '/auv'
+
+
+@dataclass(frozen=True)
+class Topic:
+    """A topic of the graph: relative name, ROS type and QoS kind."""
+
+    name: str
+    type: str
+    qos: str = 'reliable'  # 'reliable' (depth 100), 'latched' (transient local, depth 1)
+    doc: str = ''
+
+
+# --- Public contract (CONTRACT.md) ---
+ODOMETRY = Topic('odometry', 'nav_msgs/msg/Odometry',
+                 doc='pose of base_link_frd in world_ned; absolute twist in base_link_frd')
+WATER_VELOCITY = Topic('water_velocity', 'geometry_msgs/msg/TwistStamped',
+                       doc='body-frame velocity relative to the water (u_r, v_r, w_r; p, q, r)')
+WRENCH_CMD = Topic('wrench_cmd', 'geometry_msgs/msg/WrenchStamped',
+                   doc='commanded X_tau (force.x), M_tau (torque.y), N_tau (torque.z), FRD')
+ACTUATOR_CMD = Topic('actuator_cmd', 'sensor_msgs/msg/JointState',
+                     doc='propeller (velocity, rad/s), stern_plane, rudder (position, rad)')
+ACTUATOR_STATE = Topic('actuator_state', 'sensor_msgs/msg/JointState',
+                       doc="the actuators' actual state, same joints")
+PATH = Topic('path', 'nav_msgs/msg/Path', qos='latched', doc='the desired path, world_ned')
+CLOCK = Topic('/clock', 'rosgraph_msgs/msg/Clock', qos='clock', doc='simulated time')
+
+# --- Plant: ground truth and status ---
+TRUE_CURRENT = Topic('truth/current', 'geometry_msgs/msg/Vector3Stamped',
+                     doc='true current velocity in world_ned, m/s')
+TRUE_STATE = Topic('truth/state', 'sensor_msgs/msg/JointState',
+                   doc='named vector TRUE_STATE_FIELDS')
+PLANT_STATUS = Topic('plant/status', 'sensor_msgs/msg/JointState',
+                     doc='named vector PLANT_STATUS_FIELDS')
+
+# --- Path node ---
+TARGET = Topic('target', 'nav_msgs/msg/Odometry',
+               doc='virtual target: pose = P_P with the {SF} attitude (theta_F, psi_F) in '
+                   'world_ned; twist (child path_sf) = u_F, q_F (angular.y), r_F (angular.z)')
+PATH_ERRORS = Topic('path/errors', 'sensor_msgs/msg/JointState',
+                    doc='named vector PATH_ERROR_FIELDS')
+PATH_COMPLETE = Topic('path/complete', 'std_msgs/msg/Bool', qos='latched',
+                      doc='true once the virtual target has reached the end of the path')
+
+# --- Guidance node ---
+REFERENCE = Topic('guidance/reference', 'sensor_msgs/msg/JointState',
+                  doc='named vector REFERENCE_FIELDS: what the autopilot tracks')
+GUIDANCE_INTERNALS = Topic('guidance/internals', 'sensor_msgs/msg/JointState',
+                           doc='named vector, fields chosen by the law (see auv_guidance)')
+
+# --- Autopilot node ---
+AUTOPILOT_INTERNALS = Topic('autopilot/internals', 'sensor_msgs/msg/JointState',
+                            doc='named vector, fields chosen by the law (see auv_controller)')
+
+# --- Run bookkeeping ---
+SCENARIO = Topic('scenario', 'std_msgs/msg/String', qos='latched',
+                 doc='the scenario of the run as YAML text (so a bag describes its run)')
+DIAGNOSTICS = Topic('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray',
+                    doc='node health (missed deadlines, bad input, safe state)')
+
+# --- Joint names of the actuator messages ---
+PROPELLER = 'propeller'
+STERN_PLANE = 'stern_plane'
+RUDDER = 'rudder'
+ACTUATOR_JOINTS = (PROPELLER, STERN_PLANE, RUDDER)
+
+# --- Named-vector fields ---
+TRUE_STATE_FIELDS = (
+    'alpha',        # true angle of attack -atan(w/u), over ground (PAPER.md section 2)
+    'beta',         # true sideslip atan(v/u), over ground
+    'alpha_r',      # the same from the velocity relative to the water
+    'beta_r',
+    'multiplier',   # the factor in force on the hydrodynamic coefficients
+    'u_c', 'v_c', 'w_c',  # current in the body frame, m/s
+)
+PLANT_STATUS_FIELDS = (
+    'steps',             # control periods advanced
+    'missed_deadlines',  # periods advanced on a held command after the timeout
+    'real_time_factor',  # simulated over wall time since the start
+)
+PATH_ERROR_FIELDS = (
+    'x_e', 'y_e', 'z_e',   # position error in {SF}, m (velocity = its derivative per (5))
+    'theta_e', 'psi_e',    # attitude errors theta_e^B, psi_e^B (R2 scaled), rad
+    's',                   # arc length of the target, m (velocity = u_F)
+    'd_x_hat',             # adaptive estimate of (7), m/s
+    'u_F',                 # target speed, m/s
+    'segment',             # index of the path segment of the target
+    'path_length',         # total length L, m
+)
+REFERENCE_FIELDS = (
+    'u_rd',        # desired relative surge speed, m/s (velocity: its derivative)
+    'theta_ed',    # desired pitch error theta_ed^B of (8), rad (velocity: derivative)
+    'psi_ed',      # desired yaw error psi_ed^B of (8), rad (velocity: derivative)
+    'theta_d',     # desired absolute pitch theta_F + theta_ed^B (velocity: derivative)
+    'psi_d',       # desired absolute yaw psi_F + psi_ed^B / cos(theta_F) (velocity: derivative)
+    'theta_e',     # attitude error theta_e^B now, rad
+    'psi_e',       # attitude error psi_e^B now, rad
+    'theta_F',     # elevation of the path tangent at the target, rad
+    'psi_F',       # azimuth of the path tangent at the target, rad
+    'q_F',         # pitch rate of {SF}, rad/s
+    'r_F',         # yaw rate of {SF} (r_F = u_F cos(theta_F) dpsi_F/ds), rad/s
+)

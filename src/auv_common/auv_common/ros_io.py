@@ -1,0 +1,157 @@
+"""The ROS side of the shared conventions: QoS, parameters, stamps, and conversions
+between the core's numpy types and the messages. Nodes call these; nothing else here
+knows about the maths."""
+
+import math
+
+import numpy as np
+from builtin_interfaces.msg import Time
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+
+from auv_common import frames
+from auv_common.params import ConfigError, node_defaults
+
+RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.VOLATILE)
+LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                     reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                       reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.VOLATILE)
+
+
+def qos_for(topic):
+    """The QoS profile of a `auv_common.interfaces.Topic`."""
+    return {'reliable': RELIABLE, 'latched': LATCHED, 'clock': CLOCK_QOS}[topic.qos]
+
+
+def msg_class(type_name):
+    """The message class of 'pkg/msg/Type'."""
+    import importlib
+    pkg, _, name = type_name.split('/')
+    return getattr(importlib.import_module(f'{pkg}.msg'), name)
+
+
+# --- Parameters ---
+def declare_parameters(node, descriptions):
+    """Declare the node's parameters with their descriptions and the defaults of config/.
+
+    `descriptions` maps each parameter name to its description (units included). The
+    default of every name comes from the installed config files (the one place of
+    defaults); a name without a default there is a programming error. Returns the values
+    in force (defaults overridden by --params-file / -p) as {name: value}.
+    """
+    defaults = node_defaults(node.get_name())
+    missing = [name for name in descriptions if name not in defaults]
+    if missing:
+        raise ConfigError(f'node {node.get_name()}: no default in config/ for {missing}')
+    for name, text in descriptions.items():
+        node.declare_parameter(name, defaults[name], ParameterDescriptor(description=text))
+    return {name: node.get_parameter(name).value for name in descriptions}
+
+
+# --- Stamps ---
+def stamp_to_ns(stamp):
+    """builtin_interfaces/Time -> int nanoseconds."""
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+def ns_to_stamp(ns):
+    """int nanoseconds -> builtin_interfaces/Time."""
+    ns = int(ns)
+    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def seconds_to_ns(seconds):
+    """Seconds (float) -> int nanoseconds, rounded to the nearest nanosecond."""
+    return int(round(seconds * 1e9))
+
+
+# --- Named vectors (sensor_msgs/JointState, see auv_common.interfaces) ---
+def named_vector(stamp, fields, values, rates=None, frame_id=''):
+    """A JointState carrying `values` (and optional `rates`) under the names `fields`."""
+    msg = JointState()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.name = list(fields)
+    msg.position = [float(v) for v in values]
+    msg.velocity = [float(v) for v in rates] if rates is not None else [0.0] * len(fields)
+    return msg
+
+
+def read_named_vector(msg, fields):
+    """(values, rates) as arrays in the order of `fields` from a named-vector JointState.
+
+    Raises ValueError when a field is missing or a value is not finite.
+    """
+    index = {name: i for i, name in enumerate(msg.name)}
+    missing = [f for f in fields if f not in index]
+    if missing:
+        raise ValueError(f'named vector lacks fields {missing}')
+    values = np.array([msg.position[index[f]] for f in fields], dtype=float)
+    rates = (np.array([msg.velocity[index[f]] for f in fields], dtype=float)
+             if len(msg.velocity) == len(msg.name) else np.zeros(len(fields)))
+    if not (np.all(np.isfinite(values)) and np.all(np.isfinite(rates))):
+        raise ValueError('named vector has non-finite values')
+    return values, rates
+
+
+# --- Vehicle state <-> nav_msgs/Odometry (NED/FRD, see auv_common.frames) ---
+def fill_odometry(msg, stamp, eta, nu):
+    """Fill an Odometry from eta = [x y z phi theta psi] (NED) and nu = [u v w p q r] (FRD)."""
+    msg.header.stamp = stamp
+    msg.header.frame_id = frames.WORLD_FRAME
+    msg.child_frame_id = frames.BODY_FRAME
+    p = msg.pose.pose.position
+    p.x, p.y, p.z = float(eta[0]), float(eta[1]), float(eta[2])
+    o = msg.pose.pose.orientation
+    o.x, o.y, o.z, o.w = frames.euler_to_quaternion(eta[3], eta[4], eta[5])
+    t = msg.twist.twist
+    t.linear.x, t.linear.y, t.linear.z = float(nu[0]), float(nu[1]), float(nu[2])
+    t.angular.x, t.angular.y, t.angular.z = float(nu[3]), float(nu[4]), float(nu[5])
+    return msg
+
+
+def read_odometry(msg):
+    """(eta, nu) arrays from an Odometry in world_ned / base_link_frd.
+
+    Raises ValueError for other frames or non-finite numbers.
+    """
+    if msg.header.frame_id != frames.WORLD_FRAME or msg.child_frame_id != frames.BODY_FRAME:
+        raise ValueError(f'odometry must be {frames.WORLD_FRAME} -> {frames.BODY_FRAME}, got '
+                         f'{msg.header.frame_id!r} -> {msg.child_frame_id!r}')
+    p, o, t = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
+    numbers = (p.x, p.y, p.z, o.x, o.y, o.z, o.w, t.linear.x, t.linear.y, t.linear.z,
+               t.angular.x, t.angular.y, t.angular.z)
+    if not all(math.isfinite(v) for v in numbers):
+        raise ValueError('odometry has non-finite values')
+    phi, theta, psi = frames.quaternion_to_euler(o.x, o.y, o.z, o.w)
+    eta = np.array([p.x, p.y, p.z, phi, theta, psi])
+    nu = np.array([t.linear.x, t.linear.y, t.linear.z, t.angular.x, t.angular.y, t.angular.z])
+    return eta, nu
+
+
+def fill_twist(msg, stamp, nu_r):
+    """Fill a TwistStamped (water velocity, base_link_frd) from nu_r = [u_r v_r w_r p q r]."""
+    msg.header.stamp = stamp
+    msg.header.frame_id = frames.BODY_FRAME
+    t = msg.twist
+    t.linear.x, t.linear.y, t.linear.z = float(nu_r[0]), float(nu_r[1]), float(nu_r[2])
+    t.angular.x, t.angular.y, t.angular.z = float(nu_r[3]), float(nu_r[4]), float(nu_r[5])
+    return msg
+
+
+def read_twist(msg):
+    """nu_r array from a TwistStamped in base_link_frd (ValueError if not finite/wrong frame)."""
+    if msg.header.frame_id != frames.BODY_FRAME:
+        raise ValueError(f'water velocity must be in {frames.BODY_FRAME}, '
+                         f'got {msg.header.frame_id!r}')
+    t = msg.twist
+    nu_r = np.array([t.linear.x, t.linear.y, t.linear.z, t.angular.x, t.angular.y, t.angular.z])
+    if not np.all(np.isfinite(nu_r)):
+        raise ValueError('water velocity has non-finite values')
+    return nu_r

@@ -1,0 +1,1 @@
+"""Improved ILOS guidance with adaptive attack and sideslip estimates, and the classic ILOS baseline."""

@@ -1,0 +1,60 @@
+"""Shared fixtures: a private ROS graph per test (own ROS_DOMAIN_ID, own log folder,
+every process it starts stopped at the end) and an in-test rclpy node on that domain."""
+
+import os
+import time
+import zlib
+
+import pytest
+
+from auv_bringup.launcher import Launcher, ros_environment
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+CONFIG = os.path.join(REPO, 'config')
+
+
+def _domain_for(nodeid):
+    # Deterministic per test and away from the default domain 0; 1..100.
+    return 1 + zlib.crc32(nodeid.encode()) % 100
+
+
+@pytest.fixture
+def domain_id(request):
+    return _domain_for(request.node.nodeid)
+
+
+@pytest.fixture
+def launcher(tmp_path, domain_id):
+    """A Launcher for node processes on this test's domain; all stopped afterwards."""
+    env = ros_environment(domain_id, log_dir=tmp_path / 'ros-log')
+    with Launcher(env, tmp_path / 'node-logs') as graph:
+        yield graph
+
+
+@pytest.fixture
+def ros_node(domain_id, tmp_path):
+    """An rclpy node in the test process on this test's domain; spin with `spin_until`."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    os.environ['ROS_LOG_DIR'] = str(tmp_path / 'ros-log')
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=domain_id)
+    node = rclpy.create_node('test_probe', context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+
+    def spin_until(condition, timeout=20.0):
+        """Spin until condition() is true; returns whether it became true in time."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if condition():
+                return True
+            executor.spin_once(timeout_sec=0.02)
+        return condition()
+
+    node.spin_until = spin_until
+    yield node
+    executor.remove_node(node)
+    node.destroy_node()
+    rclpy.shutdown(context=context)
