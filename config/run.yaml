@@ -8,3 +8,14 @@
     # How nodes match their inputs: "exact" (same stamp, simulation) or "latest"
     # (the newest of each input, for a real vehicle whose sensors are not co-stamped).
     sync_mode: exact
+
+# The runner (python -m auv_bringup.run): what a run is.
+runner:
+  ros__parameters:
+    name: paper_method1          # run name, also the bag folder's name
+    description: "Yao et al. 2019, method 1: improved ILOS + BASMC, REMUS-100, current [0.2, 0.2, 0] m/s, +/-20 % model uncertainty"
+    duration: 350.0              # simulated s; the run also ends when the path is complete
+    record: true                 # record every topic to a rosbag2 (MCAP) folder
+    startup_timeout: 30.0        # wall s for the graph to take its first step
+    stall_timeout: 20.0          # wall s without a step before the run is declared stalled
+    progress_period: 1.0         # wall s between progress lines

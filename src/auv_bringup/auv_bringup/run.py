@@ -1,0 +1,246 @@
+"""Run a scenario through the whole node graph: ``python -m auv_bringup.run [SCENARIO]``.
+
+Starts the recorder and the four nodes as separate processes (their installed
+executables, what ``ros2 run`` starts) with the resolved scenario, on sim time, in
+lockstep; prints progress; stops the graph when the path is complete or the scenario's
+time is over; finalizes the bag. Every process it started ends, also on Ctrl-C and when
+a node dies (then it says which node died and how, and still closes the bag).
+"""
+
+import argparse
+import os
+import signal
+import sys
+import time
+from dataclasses import dataclass, field
+
+from auv_bringup.launcher import Launcher, ros_environment
+from auv_bringup.scenario import load_scenario
+from auv_common import interfaces
+from auv_common.params import ConfigError
+
+# Start order: the recorder first (so it sees everything), the plant last (it waits
+# for the first command, re-publishing its initial state, so order is not critical).
+GRAPH = (('auv_controller', 'autopilot'), ('auv_guidance', 'guidance'),
+         ('auv_path', 'path'), ('auv_dynamics', 'plant'))
+STOP_ORDER = ('plant', 'path', 'guidance', 'autopilot')
+
+
+@dataclass
+class RunResult:
+    """What a run did."""
+
+    name: str
+    status: str            # complete | duration | node_died | interrupted | stalled | startup
+    message: str
+    run_dir: str
+    bag_dir: str = ''
+    sim_time: float = 0.0
+    wall_time: float = 0.0
+    steps: int = 0
+    missed_deadlines: int = 0
+    path_fraction: float = 0.0
+    died: list = field(default_factory=list)
+
+    @property
+    def ok(self):
+        return self.status in ('complete', 'duration')
+
+    @property
+    def real_time_factor(self):
+        return self.sim_time / self.wall_time if self.wall_time > 0 else 0.0
+
+
+class Supervisor:
+    """An rclpy node in the runner's process: publishes the scenario (latched) and
+    watches the plant's status and the path's progress."""
+
+    def __init__(self, domain_id, scenario_text):
+        import rclpy
+        from std_msgs.msg import Bool, String
+        from sensor_msgs.msg import JointState
+        from auv_common.ros_io import qos_for, stamp_to_ns
+        self._rclpy = rclpy
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=domain_id)
+        self.node = rclpy.create_node('runner', namespace=interfaces.NAMESPACE,
+                                      context=self.context)
+        self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self._stamp_to_ns = stamp_to_ns
+        self.sim_time = 0.0
+        self.steps = 0
+        self.missed = 0
+        self.s = 0.0
+        self.length = 0.0
+        self.complete = False
+        self.last_step_wall = None
+        pub = self.node.create_publisher(String, interfaces.SCENARIO.name,
+                                         qos_for(interfaces.SCENARIO))
+        pub.publish(String(data=scenario_text))
+        self._scenario_pub = pub
+        self.node.create_subscription(JointState, interfaces.PLANT_STATUS.name,
+                                      self._on_status, qos_for(interfaces.PLANT_STATUS))
+        self.node.create_subscription(JointState, interfaces.PATH_ERRORS.name,
+                                      self._on_errors, qos_for(interfaces.PATH_ERRORS))
+        self.node.create_subscription(Bool, interfaces.PATH_COMPLETE.name,
+                                      self._on_complete, qos_for(interfaces.PATH_COMPLETE))
+
+    def _on_status(self, msg):
+        values = dict(zip(msg.name, msg.position))
+        steps = int(values.get('steps', 0))
+        if steps != self.steps:
+            self.last_step_wall = time.monotonic()
+        self.steps = steps
+        self.missed = int(values.get('missed_deadlines', 0))
+        self.sim_time = self._stamp_to_ns(msg.header.stamp) * 1e-9
+
+    def _on_errors(self, msg):
+        values = dict(zip(msg.name, msg.position))
+        self.s = values.get('s', self.s)
+        self.length = values.get('path_length', self.length)
+
+    def _on_complete(self, msg):
+        self.complete = self.complete or bool(msg.data)
+
+    def spin(self, seconds):
+        deadline = time.monotonic() + seconds
+        while True:
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                break
+            self.executor.spin_once(timeout_sec=remaining)
+
+    def close(self):
+        self.executor.remove_node(self.node)
+        self.node.destroy_node()
+        self._rclpy.shutdown(context=self.context)
+
+
+def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, stream=None):
+    """Run `scenario` (a Scenario); leave <out_dir>/<name>/ with the bag, logs and the
+    resolved scenario. Returns a RunResult."""
+    stream = stream or sys.stdout
+    runner = scenario.runner
+    name = scenario.name
+    record = bool(runner['record']) if record is None else record
+    run_dir = os.path.abspath(os.path.join(out_dir, name))
+    os.makedirs(run_dir, exist_ok=True)
+    params_file = scenario.write(os.path.join(run_dir, 'scenario.yaml'))
+    with open(params_file, encoding='utf-8') as f:
+        scenario_text = f.read()
+    bag_dir = os.path.join(run_dir, 'bag')
+    if domain_id is None:
+        domain_id = 1 + (os.getpid() % 100)
+    env = ros_environment(domain_id, log_dir=os.path.join(run_dir, 'ros-log'))
+    result = RunResult(name, 'startup', '', run_dir, bag_dir if record else '')
+    interrupted = []
+
+    def on_signal(signum, _frame):
+        interrupted.append(signum)
+
+    old_handlers = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    launcher = Launcher(env, os.path.join(run_dir, 'logs'))
+    supervisor = None
+    wall0 = time.monotonic()
+    procs = {}
+    try:
+        if record:
+            import shutil
+            shutil.rmtree(bag_dir, ignore_errors=True)
+            procs['recorder'] = launcher.start(
+                'auv_bringup', 'recorder', name='recorder', params_files=[params_file],
+                parameters={'output': bag_dir})
+        for package, exe in GRAPH:
+            procs[exe] = launcher.start(package, exe, name=exe, params_files=[params_file])
+        supervisor = Supervisor(domain_id, scenario_text)
+        result = _watch(supervisor, launcher, procs, runner, result, interrupted, progress,
+                        stream, wall0)
+    finally:
+        result.wall_time = time.monotonic() - wall0
+        for exe in STOP_ORDER:
+            if exe in procs:
+                launcher.stop(procs[exe])
+        if 'recorder' in procs:
+            # The recorder finalizes the bag on SIGINT; give it time to write the summary.
+            launcher.stop(procs['recorder'], timeout=30.0)
+        launcher.stop_all()
+        if supervisor is not None:
+            supervisor.close()
+        for sig, handler in old_handlers.items():
+            signal.signal(sig, handler)
+    if progress:
+        stream.write('\n')
+        stream.write(f'{name}: {result.status}: {result.message}\n')
+        stream.flush()
+    return result
+
+
+def _watch(sup, launcher, procs, runner, result, interrupted, progress, stream, wall0):
+    duration = float(runner['duration'])
+    last_print = 0.0
+    while True:
+        sup.spin(0.05)
+        now = time.monotonic()
+        result.sim_time, result.steps, result.missed_deadlines = sup.sim_time, sup.steps, sup.missed
+        result.path_fraction = sup.s / sup.length if sup.length > 0 else 0.0
+        dead = [(n, p) for n, p in procs.items() if p.poll() is not None]
+        if dead:
+            result.died = [(n, p.describe_exit()) for n, p in dead]
+            result.status = 'node_died'
+            result.message = '; '.join(f'node {n} {how} (log: {procs[n].log_path})'
+                                       for n, how in result.died)
+            return result
+        if interrupted:
+            result.status = 'interrupted'
+            result.message = f'stopped by {signal.Signals(interrupted[0]).name}'
+            return result
+        if sup.complete:
+            result.status = 'complete'
+            result.message = f'path complete at t = {sup.sim_time:.1f} s'
+            return result
+        if sup.sim_time >= duration - 1e-9:
+            result.status = 'duration'
+            result.message = f'scenario time {duration:.1f} s over'
+            return result
+        if sup.last_step_wall is None:
+            if now - wall0 > float(runner['startup_timeout']):
+                result.status = 'startup'
+                result.message = (f'the graph took no step within '
+                                  f'{runner["startup_timeout"]} s')
+                return result
+        elif now - sup.last_step_wall > float(runner['stall_timeout']):
+            result.status = 'stalled'
+            result.message = f'no step for {runner["stall_timeout"]} s at t = {sup.sim_time:.1f} s'
+            return result
+        if progress and now - last_print >= float(runner['progress_period']):
+            last_print = now
+            wall = now - wall0
+            rtf = sup.sim_time / wall if wall > 0 else 0.0
+            stream.write(f'\r{runner["name"]}: t = {sup.sim_time:6.1f} / {duration:.0f} s  '
+                         f'path {100.0 * result.path_fraction:5.1f} %  '
+                         f'x{rtf:5.1f} real time  missed {sup.missed}   ')
+            stream.flush()
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('scenario', nargs='?', help='scenario parameter file (default: the paper, method 1)')
+    parser.add_argument('--out', default='runs/latest', help='output folder (default runs/latest)')
+    parser.add_argument('--domain-id', type=int, default=None, help='ROS_DOMAIN_ID of the graph')
+    parser.add_argument('--no-record', action='store_true', help='do not record a bag')
+    args = parser.parse_args(argv)
+    try:
+        scenario = load_scenario(args.scenario)
+    except ConfigError as error:
+        print(f'error: {error}', file=sys.stderr)
+        return 2
+    result = run_scenario(scenario, args.out, args.domain_id,
+                          record=False if args.no_record else None)
+    if result.bag_dir:
+        print(f'bag: {result.bag_dir}')
+    return 0 if result.ok else 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())

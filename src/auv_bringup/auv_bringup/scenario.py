@@ -1,0 +1,167 @@
+"""Scenarios: a run's complete parameter set, checked before anything starts.
+
+A scenario file is a ROS 2 parameter file whose sections (``/**``, ``plant``, ``path``,
+``guidance``, ``autopilot``, ``runner``, ``recorder``) override the defaults of
+config/ (auv_common.params.DEFAULT_FILES). Every key of a scenario must exist in the
+defaults and have the default's type; the packages then check meaning (ranges, paths).
+The resolved scenario (defaults + overrides, one file) is what every node is started
+with and what the bag records.
+"""
+
+import math
+import os
+
+import yaml
+
+from auv_common.params import ConfigError, default_files, merge_parameter_files, \
+    read_parameter_file
+
+NODES = ('plant', 'path', 'guidance', 'autopilot', 'recorder', 'runner')
+ALL_NODES = '/**'
+
+
+class Scenario:
+    """The resolved parameters of a run: {section: {dotted_name: value}}."""
+
+    def __init__(self, sections, sources):
+        self.sections = sections
+        self.sources = list(sources)
+
+    def node(self, name):
+        """Parameters that node `name` gets: ``/**`` then its own section."""
+        values = dict(self.sections.get(ALL_NODES, {}))
+        values.update(self.sections.get(name, {}))
+        return values
+
+    @property
+    def runner(self):
+        return self.node('runner')
+
+    @property
+    def name(self):
+        return str(self.runner['name'])
+
+    def to_parameter_yaml(self):
+        """The resolved scenario as one ROS 2 parameter file (text)."""
+        tree = {}
+        for section, values in self.sections.items():
+            params = {}
+            for dotted, value in sorted(values.items()):
+                node = params
+                *parents, leaf = dotted.split('.')
+                for part in parents:
+                    node = node.setdefault(part, {})
+                node[leaf] = value
+            tree[section] = {'ros__parameters': params}
+        header = ''.join(f'# source: {os.path.basename(s)}\n' for s in self.sources)
+        return header + yaml.safe_dump(tree, sort_keys=False, default_flow_style=None, width=100)
+
+    def write(self, path):
+        with open(path, 'w', encoding='utf-8') as stream:
+            stream.write(self.to_parameter_yaml())
+        return path
+
+
+def _type_name(value):
+    if isinstance(value, bool):
+        return 'bool'
+    if isinstance(value, int):
+        return 'integer'
+    if isinstance(value, float):
+        return 'number'
+    if isinstance(value, str):
+        return 'string'
+    if isinstance(value, list):
+        return 'list'
+    return type(value).__name__
+
+
+def _check_value(path, section, key, value, default):
+    """Raise ConfigError unless `value` has the type of `default`."""
+    want, got = _type_name(default), _type_name(value)
+    where = f'{path}: {section}.{key}'
+    if want == 'number' and got == 'integer':
+        return float(value)
+    if want != got:
+        raise ConfigError(f'{where}: expected {want}, got {got} ({value!r})')
+    if want == 'number' and not math.isfinite(value):
+        raise ConfigError(f'{where}: must be finite, got {value!r}')
+    if want == 'list':
+        if default and value:
+            kind = _type_name(default[0])
+            for i, item in enumerate(value):
+                k = _type_name(item)
+                if kind == 'number' and k == 'integer':
+                    continue
+                if k != kind:
+                    raise ConfigError(f'{where}[{i}]: expected {kind}, got {k} ({item!r})')
+                if k == 'number' and not math.isfinite(item):
+                    raise ConfigError(f'{where}[{i}]: must be finite, got {item!r}')
+            if kind == 'number':
+                return [float(v) for v in value]
+        if not value:
+            raise ConfigError(f'{where}: must not be empty (ROS 2 parameters cannot be '
+                              f'empty lists)')
+    return value
+
+
+def load_scenario(path=None, defaults=None, overrides=None):
+    """Resolve a scenario: defaults, then the file at `path` (may be None), then
+    `overrides` ({section: {key: value}}). Raises ConfigError naming the file and key."""
+    default_paths = list(defaults or default_files())
+    sections = merge_parameter_files(default_paths)
+    known = {section: set(sections.get(ALL_NODES, {})) | set(values)
+             for section, values in sections.items()}
+    layers = []
+    if path is not None:
+        layers.append((str(path), read_parameter_file(path)))
+    if overrides:
+        layers.append(('overrides', overrides))
+    for source, tree in layers:
+        for section, values in tree.items():
+            section = ALL_NODES if section == ALL_NODES else section.lstrip('/')
+            if section != ALL_NODES and section not in NODES:
+                raise ConfigError(f'{source}: unknown section {section!r} '
+                                  f'(expected one of {(ALL_NODES,) + NODES})')
+            for key, value in values.items():
+                default = _default_for(sections, section, key)
+                if default is None and key not in known.get(section, set()):
+                    raise ConfigError(f'{source}: {section}.{key}: unknown parameter')
+                sections.setdefault(section, {})[key] = _check_value(
+                    source, section, key, value, default)
+    scenario = Scenario(sections, default_paths + [s for s, _ in layers])
+    validate(scenario, source=str(path) if path else 'defaults')
+    return scenario
+
+
+def _default_for(sections, section, key):
+    if key in sections.get(section, {}):
+        return sections[section][key]
+    if key in sections.get(ALL_NODES, {}):
+        return sections[ALL_NODES][key]
+    if section == ALL_NODES:
+        for values in sections.values():
+            if key in values:
+                return values[key]
+    return None
+
+
+VALIDATORS = []  # (section, callable(values) raising ValueError) registered by packages
+
+
+def validate(scenario, source):
+    """Check the meaning of the resolved parameters; errors name the source file."""
+    runner = scenario.runner
+    for key in ('duration', 'startup_timeout', 'stall_timeout', 'progress_period'):
+        if not runner[key] > 0.0:
+            raise ConfigError(f'{source}: runner.{key}: must be > 0, got {runner[key]}')
+    period = scenario.node('plant')['control_period']
+    if not period > 0.0:
+        raise ConfigError(f'{source}: control_period: must be > 0, got {period}')
+    for section, check in VALIDATORS:
+        try:
+            check(scenario.node(section))
+        except ConfigError as error:
+            raise ConfigError(f'{source}: {error}') from None
+        except ValueError as error:
+            raise ConfigError(f'{source}: {section}: {error}') from None
