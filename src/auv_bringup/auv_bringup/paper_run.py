@@ -1,0 +1,52 @@
+"""`make run`: the paper's scenario, both methods, through the whole graph, then the
+comparison. Leaves runs/latest/{method1,method2}/bag, runs/latest/report.md and
+runs/latest/figures/, and prints where."""
+
+import argparse
+import os
+import sys
+
+from auv_bringup.run import run_scenario
+from auv_bringup.scenario import load_scenario
+from auv_common.params import ConfigError, config_dir
+
+SCENARIOS = ('paper_method1.yaml', 'paper_method2.yaml')
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--out', default=os.path.join('runs', 'latest'))
+    parser.add_argument('--domain-id', type=int,
+                        default=int(os.environ.get('ROS_DOMAIN_ID', '42') or 42))
+    args = parser.parse_args(argv)
+    out = os.path.abspath(args.out)
+    os.makedirs(out, exist_ok=True)
+    bags = []
+    failed = []
+    for name in SCENARIOS:
+        path = os.path.join(config_dir(), 'scenarios', name)
+        try:
+            scenario = load_scenario(path)
+        except ConfigError as error:
+            print(f'error: {error}', file=sys.stderr)
+            return 2
+        result = run_scenario(scenario, out, args.domain_id)
+        print(f'  {result.name}: {result.sim_time:.1f} s simulated in {result.wall_time:.1f} s '
+              f'(x{result.real_time_factor:.1f}), {result.steps} steps, '
+              f'{result.missed_deadlines} missed deadlines; bag {result.bag_dir}')
+        if result.ok:
+            bags.append(result.bag_dir)
+        else:
+            failed.append(result)
+    if bags:
+        from auv_bringup.compare import compare
+        report, _ = compare(bags, out)
+        print(f'report:  {report}')
+        print(f'figures: {os.path.join(out, "figures")}')
+    for result in failed:
+        print(f'FAILED: {result.name}: {result.status}: {result.message}', file=sys.stderr)
+    return 1 if failed else 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
