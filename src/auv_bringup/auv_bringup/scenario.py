@@ -16,7 +16,7 @@ import yaml
 from auv_common.params import ConfigError, default_files, merge_parameter_files, \
     read_parameter_file
 
-NODES = ('plant', 'path', 'guidance', 'autopilot', 'recorder', 'runner')
+NODES = ('plant', 'path', 'guidance', 'autopilot', 'recorder', 'replay', 'runner')
 ALL_NODES = '/**'
 
 
@@ -99,9 +99,8 @@ def _check_value(path, section, key, value, default):
                     raise ConfigError(f'{where}[{i}]: must be finite, got {item!r}')
             if kind == 'number':
                 return [float(v) for v in value]
-        if not value:
-            raise ConfigError(f'{where}: must not be empty (ROS 2 parameters cannot be '
-                              f'empty lists)')
+        if not value and default:
+            raise ConfigError(f'{where}: must not be empty')
     return value
 
 
