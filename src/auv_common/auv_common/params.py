@@ -12,7 +12,7 @@ import yaml
 
 # One file per node plus the vehicle and the settings every node shares.
 DEFAULT_FILES = ('remus100.yaml', 'run.yaml', 'plant.yaml', 'path.yaml', 'guidance.yaml',
-                 'autopilot.yaml')
+                 'autopilot.yaml', 'recording.yaml')
 
 
 class ConfigError(ValueError):

@@ -1,0 +1,44 @@
+# Defaults of the recorder (auv_bringup recorder, like `ros2 bag record`) and of the
+# replay (auv_bringup replay / python -m auv_bringup.replay, like `ros2 bag play`).
+# See docs/recording.md.
+recorder:
+  ros__parameters:
+    # Bag folder to create (must not exist yet); empty: rosbag2_YYYY_MM_DD-HH_MM_SS in
+    # the current directory.
+    output: ''
+    # Full topic names to record; empty: every topic of auv_common.interfaces (under
+    # the namespace /auv, with /clock and /diagnostics).
+    topics: []
+    # Also record every other topic that appears on the graph (polled every
+    # discovery_period).
+    all: false
+    # Wall seconds between polls of the graph for publishers and new topics.
+    discovery_period: 0.5
+    # Uncompressed bytes per MCAP chunk before it is compressed and written.
+    chunk_size: 1048576
+    # Wall seconds after which a partly filled chunk is written anyway (what a killed
+    # recorder loses at most).
+    flush_period: 1.0
+    # Chunk compression: zstd, lz4 or none.
+    compression: zstd
+    # With use_sim_time: wall seconds to wait for the first /clock before logging on
+    # wall time instead.
+    clock_wait: 10.0
+
+replay:
+  ros__parameters:
+    # The bag folder (or its .mcap file) to play.
+    bag: ''
+    # Speed factor over the recorded timing; 0: as fast as possible, order kept.
+    rate: 1.0
+    # Full topic names to play; empty: every topic of the bag.
+    topics: []
+    # Remappings "from:=to" of recorded topic names.
+    remap: []
+    # Publish /clock from the bag's log times (and drop the bag's own /clock).
+    clock: false
+    # Wall seconds to wait, at most, for subscribers to match before playing.
+    start_delay: 2.0
+    # Wall seconds to wait, at most, after the last message for subscribers to
+    # acknowledge what was published.
+    end_delay: 2.0
