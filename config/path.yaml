@@ -1,3 +1,32 @@
-# Defaults of the path node.
+# Defaults of the path node: the desired path (PAPER.md section 5, Table 1) and the
+# virtual target (7). See docs/path.md for how the path is built from these.
 path:
-  ros__parameters: {}
+  ros__parameters:
+    path:
+      # Waypoints, NED (x north, y east, z down), m: flat [x1, y1, z1, x2, y2, z2, ...].
+      waypoints: [0.0, -20.0, 5.0,
+                  0.0, -20.0, 45.0,
+                  80.0, -20.0, 45.0,
+                  80.0, 0.0, 45.0,
+                  40.0, 0.0, 45.0,
+                  40.0, 20.0, 45.0,
+                  80.0, 20.0, 45.0]
+      # One per leg (waypoint i to i+1): 'line' or 'helix'.
+      segment_types: [helix, line, line, line, line, line]
+      # Radius of the arcs that round every corner (and the helix-line junctions), m.
+      fillet_radius: 10.0
+      helix:
+        radius: 20.0          # m
+        pitch: 40.0           # depth gained per turn, m (positive = descending)
+        turns: 1.0            # number of turns
+        sense: clockwise      # seen from above: clockwise (psi increasing) | counterclockwise
+        start_heading: 0.0    # azimuth at the start of a helix that begins the path, rad
+      # Spacing of the poses of the published nav_msgs/Path, m.
+      sample_spacing: 0.5
+    target:
+      k1: 0.1                 # adaptive gain of (7): d_x_hat rate = k1 x_e, 1/s^2
+      k2: 0.2                 # along-track gain of (7), 1/s
+      # Where the target starts: path_start (at s0, the paper: waypoint 1) or nearest
+      # (the point of the path nearest to the vehicle at the first odometry).
+      start: path_start
+      s0: 0.0                 # initial arc length for start = path_start, m

@@ -38,3 +38,41 @@ def tracking_errors(eta, target_position, theta_F, psi_F):
     x_e, y_e, z_e = position_error(eta[:3], target_position, theta_F, psi_F)
     theta_e, psi_e = attitude_error(eta[4], eta[5], theta_F, psi_F)
     return float(x_e), float(y_e), float(z_e), theta_e, psi_e
+
+
+def sf_angular_velocity(theta_F, q_F, r_F):
+    """Angular velocity of {SF} relative to {I}, in {SF} axes, rad/s: [-tan(theta_F) r_F,
+    q_F, r_F] (the frame has no roll; theta_F' = q_F, psi_F' = r_F / cos(theta_F))."""
+    return np.array([-math.tan(theta_F) * r_F, q_F, r_F])
+
+
+def error_rates(eta, nu, target_position, theta_F, psi_F, u_F, q_F, r_F):
+    """Time derivatives (x_e', y_e', z_e', theta_e^B', psi_e^B') of `tracking_errors`,
+    exactly from the kinematics (not the approximations of (5)).
+
+    eta = [x y z phi theta psi], nu = [u v w p q r] absolute body velocity (FRD). With
+    P_e1 = R1 (p - P_P): P_e1' = R1 (J1(eta) nu_1 - u_F t) - omega_F x P_e1, omega_F of
+    `sf_angular_velocity`, t the tangent (first row of R1). theta_e' = theta' - q_F and
+    psi_e' = -q_F tan(theta_F) psi_e + cos(theta_F) psi' - r_F as in (6), with theta',
+    psi' from J2 of (1) (roll included).
+    """
+    phi, theta, psi = float(eta[3]), float(eta[4]), float(eta[5])
+    r1 = rotation_inertial_to_sf(theta_F, psi_F)
+    cf, sf = math.cos(phi), math.sin(phi)
+    ct, st = math.cos(theta), math.sin(theta)
+    cs, ss = math.cos(psi), math.sin(psi)
+    j1 = np.array([[cs * ct, cs * st * sf - ss * cf, cs * st * cf + ss * sf],
+                   [ss * ct, ss * st * sf + cs * cf, ss * st * cf - cs * sf],
+                   [-st, ct * sf, ct * cf]])
+    velocity = j1 @ np.asarray(nu[:3], dtype=float)
+    p_e1 = position_error(eta[:3], target_position, theta_F, psi_F)
+    p_e1_rate = r1 @ velocity - u_F * r1[0] - np.cross(sf_angular_velocity(theta_F, q_F, r_F),
+                                                       p_e1)
+    q, r = float(nu[4]), float(nu[5])
+    theta_rate = q * cf - r * sf
+    psi_rate = (q * sf + r * cf) / ct
+    _, psi_e = attitude_error(theta, psi, theta_F, psi_F)
+    theta_e_rate = theta_rate - q_F
+    psi_e_rate = -q_F * math.tan(theta_F) * psi_e + math.cos(theta_F) * psi_rate - r_F
+    return (float(p_e1_rate[0]), float(p_e1_rate[1]), float(p_e1_rate[2]),
+            theta_e_rate, psi_e_rate)

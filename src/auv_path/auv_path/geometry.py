@@ -1,0 +1,519 @@
+"""The desired path: straight lines, circular arcs and helices, parametrised by arc length.
+
+Pure Python (math + numpy), no ROS. Every segment gives, at a local arc length u (m), the
+position (NED, m), the tangent's elevation theta_F (rad, positive up as the NED pitch,
+so a descending tangent has theta_F < 0) and azimuth psi_F (rad, clockwise from north),
+and the frame rates of PAPER.md section 2 per unit arc length: dtheta_F/ds and
+cos(theta_F) dpsi_F/ds (so that q_F = u_F dtheta_F/ds and r_F = u_F cos(theta_F) dpsi_F/ds),
+all analytically. The unit tangent is t = [cos(theta) cos(psi), cos(theta) sin(psi),
+-sin(theta)].
+
+`Path3D` joins segments and finds the one holding an arc length s by bisection on the
+cumulative lengths; `build_path` makes one from waypoints (see docs/path.md for the
+construction of the corners).
+"""
+
+import bisect
+import math
+from collections import namedtuple
+
+import numpy as np
+
+from auv_common.params import ConfigError
+
+TWO_PI = 2.0 * math.pi
+# A tangent this close to vertical has no azimuth: such paths are refused.
+MIN_COS_ELEVATION = 1e-6
+# Lengths below this (m) count as zero (e.g. the straight part between two fillets
+# that use the whole of a leg).
+LENGTH_EPS = 1e-9
+
+PathPoint = namedtuple('PathPoint', 'position theta psi dtheta_ds cos_theta_dpsi_ds segment')
+PathPoint.__doc__ = """The frame {SF} of the path at one arc length.
+
+position: np.ndarray (3,), NED, m; theta, psi: tangent elevation and azimuth, rad (psi
+continuous along the path, not wrapped); dtheta_ds: rad/m; cos_theta_dpsi_ds:
+cos(theta) dpsi/ds, rad/m; segment: index of the segment in Path3D.segments."""
+
+
+def _unit(vector):
+    vector = np.asarray(vector, dtype=float)
+    return vector / np.linalg.norm(vector)
+
+
+def tangent_angles(tangent):
+    """(theta, psi) of a unit tangent in NED: elevation positive up, azimuth from north."""
+    tx, ty, tz = float(tangent[0]), float(tangent[1]), float(tangent[2])
+    return math.atan2(-tz, math.hypot(tx, ty)), math.atan2(ty, tx)
+
+
+def tangent_vector(theta, psi):
+    """The unit tangent [c(theta)c(psi), c(theta)s(psi), -s(theta)] (NED)."""
+    ct = math.cos(theta)
+    return np.array([ct * math.cos(psi), ct * math.sin(psi), -math.sin(theta)])
+
+
+class Line:
+    """Straight segment from `start` along the unit `direction` for `length` m."""
+
+    kind = 'line'
+
+    def __init__(self, start, direction, length):
+        self.start = np.asarray(start, dtype=float)
+        self.direction = _unit(direction)
+        self.length = float(length)
+        self.theta, self.psi = tangent_angles(self.direction)
+        self.psi_offset = 0.0  # set by Path3D so that psi is continuous
+
+    def frame(self, u):
+        """(x, y, z, theta, psi, dtheta_ds, cos_theta_dpsi_ds) at local arc length u."""
+        d = self.direction
+        return (self.start[0] + u * d[0], self.start[1] + u * d[1], self.start[2] + u * d[2],
+                self.theta, self.psi + self.psi_offset, 0.0, 0.0)
+
+    def tangent(self, u):
+        return self.direction.copy()
+
+    def point(self, u):
+        return self.start + u * self.direction
+
+
+class Arc:
+    """Circular arc of `radius` m in the plane of (start tangent, normal), turning by
+    `angle` rad from `start` with unit tangent `tangent0` towards the unit `normal`
+    (which points from the start to the centre and is orthogonal to tangent0).
+
+    Position c - R cos(phi) n + R sin(phi) t0, tangent cos(phi) t0 + sin(phi) n,
+    phi = u / R; curvature 1/R.
+    """
+
+    kind = 'arc'
+
+    def __init__(self, start, tangent0, normal, radius, angle):
+        self.start = np.asarray(start, dtype=float)
+        self.t0 = _unit(tangent0)
+        self.n0 = _unit(np.asarray(normal, dtype=float) - np.dot(normal, self.t0) * self.t0)
+        self.radius = float(radius)
+        self.angle = float(angle)
+        self.length = self.radius * self.angle
+        self.centre = self.start + self.radius * self.n0
+        self.psi_offset = 0.0
+        self._check_not_vertical()
+        # Azimuth references (unwrapped) at the start, middle and end so that psi is
+        # continuous within the arc even where atan2 would wrap.
+        refs = [tangent_angles(self.tangent(f * self.length))[1] for f in (0.0, 0.5, 1.0)]
+        for i in (1, 2):
+            refs[i] = refs[i - 1] + _wrap(refs[i] - refs[i - 1])
+        self._psi_refs = refs
+
+    def _check_not_vertical(self):
+        # t_z(phi) = cos(phi) t0z + sin(phi) n0z = A cos(phi - phi_star): its largest
+        # magnitude on [0, angle] is at an end or at phi_star (+ k pi).
+        a, b = self.t0[2], self.n0[2]
+        candidates = [0.0, self.angle]
+        phi_star = math.atan2(b, a)
+        for k in range(-2, 3):
+            phi = phi_star + k * math.pi
+            if 0.0 < phi < self.angle:
+                candidates.append(phi)
+        worst = max(abs(math.cos(p) * a + math.sin(p) * b) for p in candidates)
+        if math.sqrt(max(0.0, 1.0 - worst * worst)) < MIN_COS_ELEVATION:
+            raise ValueError('arc passes through a vertical tangent (azimuth undefined)')
+
+    def tangent(self, u):
+        phi = u / self.radius
+        return math.cos(phi) * self.t0 + math.sin(phi) * self.n0
+
+    def point(self, u):
+        phi = u / self.radius
+        return self.centre - self.radius * math.cos(phi) * self.n0 \
+            + self.radius * math.sin(phi) * self.t0
+
+    def frame(self, u):
+        """(x, y, z, theta, psi, dtheta_ds, cos_theta_dpsi_ds) at local arc length u."""
+        r = self.radius
+        phi = u / r
+        c, s = math.cos(phi), math.sin(phi)
+        t0, n0, cen = self.t0, self.n0, self.centre
+        tx, ty, tz = (c * t0[0] + s * n0[0], c * t0[1] + s * n0[1], c * t0[2] + s * n0[2])
+        # dt/ds = (-sin(phi) t0 + cos(phi) n0) / R
+        kx, ky, kz = ((c * n0[0] - s * t0[0]) / r, (c * n0[1] - s * t0[1]) / r,
+                      (c * n0[2] - s * t0[2]) / r)
+        horizontal = math.hypot(tx, ty)          # = cos(theta)
+        theta = math.atan2(-tz, horizontal)
+        raw_psi = math.atan2(ty, tx)
+        ref = self._psi_refs[0] if u < 0.25 * self.length else (
+            self._psi_refs[1] if u < 0.75 * self.length else self._psi_refs[2])
+        psi = ref + _wrap(raw_psi - ref)
+        # -sin(theta) = t_z  =>  dtheta/ds = -(dt_z/ds) / cos(theta)
+        dtheta_ds = -kz / horizontal
+        # cos(theta) dpsi/ds = (t_x dt_y/ds - t_y dt_x/ds) / cos(theta)
+        cos_theta_dpsi_ds = (tx * ky - ty * kx) / horizontal
+        return (cen[0] - r * c * n0[0] + r * s * t0[0],
+                cen[1] - r * c * n0[1] + r * s * t0[1],
+                cen[2] - r * c * n0[2] + r * s * t0[2],
+                theta, psi + self.psi_offset, dtheta_ds, cos_theta_dpsi_ds)
+
+
+class Helix:
+    """Helix with a vertical axis: `radius` R (m), `pitch` h (m of depth gained per turn,
+    positive = descending, z increasing), `turns` N, `sense` +1 clockwise seen from above
+    (psi increasing, a right turn) or -1 anticlockwise, starting at `start` with
+    azimuth `heading` (rad).
+
+    With c = sqrt(R^2 + (h / 2 pi)^2) the phase after arc length u is lambda = u / c; the
+    length is 2 pi N c, the elevation theta_F = -atan(h / (2 pi R)) constant, and
+    cos(theta_F) dpsi_F/ds = sense R / c^2 (the curvature R / c^2 of the helix).
+    """
+
+    kind = 'helix'
+
+    def __init__(self, start, heading, radius, pitch, turns, sense):
+        self.start = np.asarray(start, dtype=float)
+        self.heading = float(heading)
+        self.radius = float(radius)
+        self.pitch = float(pitch)
+        self.turns = float(turns)
+        self.sense = 1.0 if sense > 0 else -1.0
+        self.rise = self.pitch / TWO_PI          # depth per radian of phase, m
+        self.c = math.hypot(self.radius, self.rise)
+        self.length = TWO_PI * self.turns * self.c
+        self.theta = -math.atan2(self.rise, self.radius)
+        # Angle of the start point seen from the axis, and the axis itself.
+        self.a0 = self.heading - self.sense * 0.5 * math.pi
+        self.axis = self.start[:2] - self.radius * np.array([math.cos(self.a0),
+                                                             math.sin(self.a0)])
+        self.psi_offset = 0.0
+        self._dpsi = self.sense / self.c
+        self._cos_dpsi = self.sense * self.radius / (self.c * self.c)
+
+    def frame(self, u):
+        """(x, y, z, theta, psi, dtheta_ds, cos_theta_dpsi_ds) at local arc length u."""
+        lam = u / self.c
+        a = self.a0 + self.sense * lam
+        return (self.axis[0] + self.radius * math.cos(a),
+                self.axis[1] + self.radius * math.sin(a),
+                self.start[2] + self.rise * lam,
+                self.theta, self.heading + self.sense * lam + self.psi_offset,
+                0.0, self._cos_dpsi)
+
+    def tangent(self, u):
+        x = self.frame(u)
+        return tangent_vector(x[3], x[4])
+
+    def point(self, u):
+        return np.array(self.frame(u)[:3])
+
+
+def _wrap(angle):
+    return (angle + math.pi) % TWO_PI - math.pi
+
+
+class Path3D:
+    """A sequence of segments joined end to end, parametrised by arc length s in [0, L].
+
+    Segments of zero length are dropped. The azimuth psi_F is made continuous across
+    segments (multiples of 2 pi are added), so it is not wrapped.
+    """
+
+    def __init__(self, segments):
+        segments = [seg for seg in segments if seg.length > LENGTH_EPS]
+        if not segments:
+            raise ValueError('a path needs at least one segment of non-zero length')
+        self.segments = segments
+        self.starts = []
+        total = 0.0
+        previous_psi = None
+        for seg in segments:
+            self.starts.append(total)
+            total += seg.length
+            raw = seg.frame(0.0)[4]
+            if previous_psi is not None:
+                seg.psi_offset = TWO_PI * round((previous_psi - raw) / TWO_PI)
+            previous_psi = seg.frame(seg.length)[4]
+        self.length = total
+
+    def locate(self, s):
+        """(segment index, local arc length) of the arc length s, clamped to [0, L]."""
+        s = min(max(float(s), 0.0), self.length)
+        index = bisect.bisect_right(self.starts, s) - 1
+        index = min(max(index, 0), len(self.segments) - 1)
+        u = min(s - self.starts[index], self.segments[index].length)
+        return index, u
+
+    def evaluate(self, s):
+        """The PathPoint at arc length s (m), s clamped to [0, L]."""
+        index, u = self.locate(s)
+        x, y, z, theta, psi, dtheta, cdpsi = self.segments[index].frame(u)
+        return PathPoint(np.array([x, y, z]), theta, psi, dtheta, cdpsi, index)
+
+    def position(self, s):
+        return self.evaluate(s).position
+
+    def tangent(self, s):
+        p = self.evaluate(s)
+        return tangent_vector(p.theta, p.psi)
+
+    def junctions(self):
+        """Arc lengths where one segment ends and the next begins."""
+        return list(self.starts[1:])
+
+    def sample_arc_lengths(self, spacing):
+        """Arc lengths at most `spacing` m apart, including 0, L and every junction."""
+        if not spacing > 0.0:
+            raise ValueError(f'sample spacing must be > 0 m, got {spacing}')
+        values = []
+        for start, seg in zip(self.starts, self.segments):
+            n = max(1, int(math.ceil(seg.length / spacing)))
+            values.extend(start + seg.length * i / n for i in range(n))
+        values.append(self.length)
+        return values
+
+    def nearest_arc_length(self, point, spacing=0.5):
+        """The arc length of the point of the path nearest to `point` (NED, m).
+
+        Global search: the path sampled every `spacing` m, then the best sample refined
+        by golden-section search over the neighbouring interval (distance is unimodal
+        there for spacing well below the curvature radius).
+        """
+        point = np.asarray(point, dtype=float)
+        samples = self.sample_arc_lengths(spacing)
+
+        def dist2(s):
+            d = self.position(s) - point
+            return float(d @ d)
+
+        best = min(range(len(samples)), key=lambda i: dist2(samples[i]))
+        lo = samples[max(best - 1, 0)]
+        hi = samples[min(best + 1, len(samples) - 1)]
+        g = 0.5 * (math.sqrt(5.0) - 1.0)
+        a, b = lo, hi
+        c, d = b - g * (b - a), a + g * (b - a)
+        fc, fd = dist2(c), dist2(d)
+        while b - a > 1e-9:
+            if fc < fd:
+                b, d, fd = d, c, fc
+                c = b - g * (b - a)
+                fc = dist2(c)
+            else:
+                a, c, fc = c, d, fd
+                d = a + g * (b - a)
+                fd = dist2(d)
+        candidates = [samples[best], 0.5 * (a + b)]
+        return min(candidates, key=dist2)
+
+
+# --- Construction from waypoints -------------------------------------------------------
+
+SEGMENT_TYPES = ('line', 'helix')
+SENSES = {'clockwise': 1, 'counterclockwise': -1}
+
+
+def _fmt(point):
+    return '(' + ', '.join(f'{v:g}' for v in point) + ')'
+
+
+def _fillet(corner, t1, t2, radius, label):
+    """The arc of `radius` tangent to the line arriving along t1 and the line leaving
+    along t2 at `corner`, in their plane; (arc or None, setback d = R tan(delta/2))."""
+    cos_delta = max(-1.0, min(1.0, float(np.dot(t1, t2))))
+    delta = math.acos(cos_delta)
+    if delta < 1e-12:
+        return None, 0.0
+    if math.pi - delta < 1e-9:
+        raise ConfigError(f'{label}: the path reverses there (a 180 deg turn): no fillet '
+                          'can join the legs')
+    normal = t2 - cos_delta * t1
+    setback = radius * math.tan(0.5 * delta)
+    try:
+        arc = Arc(corner - setback * t1, t1, normal, radius, delta)
+    except ValueError as error:
+        raise ConfigError(f'{label}: the corner fillet {error}') from None
+    return arc, setback
+
+
+def _turn_towards(start, tangent, target, radius, label):
+    """Arc of `radius` leaving `start` along `tangent`, in the plane of the tangent and
+    `target`, until the line to `target` is tangent to it; (arc or None, end point).
+    """
+    w = np.asarray(target, dtype=float) - start
+    along = float(w @ tangent)
+    across_vec = w - along * tangent
+    across = float(np.linalg.norm(across_vec))
+    if across < 1e-12 * max(1.0, float(np.linalg.norm(w))) and along > 0.0:
+        return None, start
+    if across < 1e-12:
+        raise ConfigError(f'{label}: the next waypoint lies straight behind the helix end')
+    normal = across_vec / across
+    a, b = along, across - radius      # target relative to the centre, in (t, n)
+    rho = math.hypot(a, b)
+    if rho <= radius * (1.0 + 1e-12):
+        raise ConfigError(f'{label}: the next waypoint is within path.fillet_radius '
+                          f'{radius:g} m of the turn: no arc can reach it tangentially')
+    phi = (math.atan2(b, a) + math.asin(radius / rho)) % TWO_PI
+    try:
+        arc = Arc(start, tangent, normal, radius, phi)
+    except ValueError as error:
+        raise ConfigError(f'{label}: the junction arc {error}') from None
+    return arc, arc.point(arc.length)
+
+
+def _flip_arc(arc):
+    """An arc built backwards (from the waypoint against the helix start tangent),
+    returned the way the path runs: from its far end to the waypoint."""
+    end = arc.point(arc.length)
+    tangent_end = -arc.tangent(arc.length)
+    normal = arc.centre - end
+    return Arc(end, tangent_end, normal, arc.radius, arc.angle)
+
+
+def build_path(waypoints, segment_types, fillet_radius, helix_radius=20.0, helix_pitch=40.0,
+               helix_turns=1.0, helix_sense='clockwise', helix_start_heading=0.0):
+    """A Path3D through `waypoints` (flat [x1, y1, z1, x2, ...] or (n, 3), NED, m).
+
+    `segment_types[i]` is 'line' or 'helix' for the leg from waypoint i+1 to i+2
+    (1-based). Lines meeting at a waypoint are joined by a circular arc of
+    `fillet_radius` m in the plane of the corner (tangent continuous, the corner itself is
+    cut). A helix leg starts at its first waypoint with azimuth `helix_start_heading`
+    (rad) if it begins the path, else with the azimuth of the leg before it; it has
+    `helix_radius`, `helix_pitch` (m of depth per turn, + descending), `helix_turns` and
+    `helix_sense` ('clockwise' seen from above = psi increasing, or 'counterclockwise'),
+    and must end on its second waypoint. Where a helix meets a line, the helix keeps its
+    waypoint and an arc of `fillet_radius` in the plane of the helix tangent and the far
+    waypoint of the line turns onto the line, which then runs tangent from that arc.
+
+    Raises ConfigError naming the waypoint (1-based) and the problem.
+    """
+    key = 'path.waypoints'
+    flat = np.asarray(waypoints, dtype=float).reshape(-1)
+    if flat.size % 3 != 0:
+        raise ConfigError(f'{key}: {flat.size} numbers is not a list of (x, y, z) triples')
+    points = flat.reshape(-1, 3)
+    n = len(points)
+    if n < 2:
+        raise ConfigError(f'{key}: a path needs at least two waypoints, got {n}')
+    for i, p in enumerate(points):
+        if not np.all(np.isfinite(p)):
+            raise ConfigError(f'{key}: waypoint {i + 1} {_fmt(p)} is not finite')
+    types = [str(t) for t in segment_types]
+    if len(types) != n - 1:
+        raise ConfigError(f'path.segment_types: {len(types)} types for {n - 1} legs '
+                          f'({n} waypoints): give one per leg')
+    for i, t in enumerate(types):
+        if t not in SEGMENT_TYPES:
+            raise ConfigError(f'path.segment_types: leg {i + 1} (waypoint {i + 1} to '
+                              f'{i + 2}) has type {t!r}, expected one of {SEGMENT_TYPES}')
+    for name, value in (('path.fillet_radius', fillet_radius),
+                        ('path.helix.radius', helix_radius),
+                        ('path.helix.turns', helix_turns)):
+        if not (math.isfinite(value) and value > 0.0):
+            raise ConfigError(f'{name}: must be a finite number > 0, got {value}')
+    for name, value in (('path.helix.pitch', helix_pitch),
+                        ('path.helix.start_heading', helix_start_heading)):
+        if not math.isfinite(value):
+            raise ConfigError(f'{name}: must be finite, got {value}')
+    if helix_sense not in SENSES:
+        raise ConfigError(f'path.helix.sense: {helix_sense!r}, expected one of '
+                          f'{tuple(SENSES)}')
+    sense = SENSES[helix_sense]
+
+    # Legs: ('line', anchor_a, anchor_b) with the line through both anchors, or a Helix.
+    legs = []
+    for i in range(n - 1):
+        a, b = points[i], points[i + 1]
+        if types[i] == 'line':
+            if np.linalg.norm(b - a) < LENGTH_EPS:
+                raise ConfigError(f'{key}: waypoints {i + 1} and {i + 2} are the same point '
+                                  f'{_fmt(a)}: a line leg needs distinct ends')
+            legs.append(['line', a.copy(), b.copy()])
+        else:
+            if i == 0:
+                heading = helix_start_heading
+            elif types[i - 1] == 'line':
+                d = points[i] - points[i - 1]
+                heading = math.atan2(d[1], d[0])
+            else:
+                heading = legs[i - 1].frame(legs[i - 1].length)[4]
+            helix = Helix(a, heading, helix_radius, helix_pitch, helix_turns, sense)
+            end = helix.point(helix.length)
+            if np.linalg.norm(end - b) > 1e-6 * max(1.0, helix.length):
+                raise ConfigError(
+                    f'{key}: the helix from waypoint {i + 1} {_fmt(a)} (radius '
+                    f'{helix_radius:g} m, pitch {helix_pitch:g} m, {helix_turns:g} turns, '
+                    f'{helix_sense}, start heading {math.degrees(heading):g} deg) ends at '
+                    f'{_fmt(np.round(end, 6))}, not at waypoint {i + 2} {_fmt(b)}')
+            legs.append(helix)
+    for i, leg in enumerate(legs):
+        if not isinstance(leg, Helix) and abs(_unit(leg[2] - leg[1])[2]) > 1.0 - 1e-12:
+            raise ConfigError(f'{key}: leg from waypoint {i + 1} to {i + 2} is vertical: '
+                              'its azimuth is undefined')
+        if (not isinstance(leg, Helix) and 0 < i < len(legs) - 1
+                and isinstance(legs[i - 1], Helix) and isinstance(legs[i + 1], Helix)):
+            raise ConfigError(f'{key}: the line from waypoint {i + 1} to {i + 2} is between '
+                              'two helices: not supported (put a line waypoint between)')
+
+    # Junctions with helices: arcs that replace a line's anchor at the helix side.
+    junction_arcs = {}  # waypoint index (0-based) -> Arc
+    for j in range(1, n - 1):
+        before, after = legs[j - 1], legs[j]
+        label = f'{key}: waypoint {j + 1} {_fmt(points[j])}'
+        if isinstance(before, Helix) and isinstance(after, Helix):
+            if np.linalg.norm(before.tangent(before.length) - after.tangent(0.0)) > 1e-9:
+                raise ConfigError(f'{label}: two helices meet with a tangent jump: not '
+                                  'supported')
+        elif isinstance(before, Helix):
+            arc, end = _turn_towards(points[j], before.tangent(before.length),
+                                     after[2], fillet_radius, label)
+            if arc is not None:
+                junction_arcs[j] = arc
+                after[1] = end
+        elif isinstance(after, Helix):
+            # Mirror image: from the waypoint backwards against the helix start tangent.
+            arc, end = _turn_towards(points[j], -after.tangent(0.0), before[1],
+                                     fillet_radius, label)
+            if arc is not None:
+                junction_arcs[j] = _flip_arc(arc)
+                before[2] = end
+
+    # Fillets between lines, and the straight parts that remain.
+    fillets = {}
+    setbacks = {}
+    for j in range(1, n - 1):
+        before, after = legs[j - 1], legs[j]
+        if isinstance(before, Helix) or isinstance(after, Helix):
+            continue
+        t1, t2 = _unit(before[2] - before[1]), _unit(after[2] - after[1])
+        arc, setback = _fillet(points[j], t1, t2, fillet_radius,
+                               f'{key}: waypoint {j + 1} {_fmt(points[j])}')
+        fillets[j], setbacks[j] = arc, setback
+    segments = []
+    for i, leg in enumerate(legs):
+        if i in junction_arcs:
+            segments.append(junction_arcs[i])
+        if i in fillets and fillets[i] is not None:
+            segments.append(fillets[i])
+        if isinstance(leg, Helix):
+            segments.append(leg)
+            continue
+        a, b = leg[1], leg[2]
+        direction = _unit(b - a)
+        total = float(np.linalg.norm(b - a))
+        cut_start, cut_end = setbacks.get(i, 0.0), setbacks.get(i + 1, 0.0)
+        if cut_start + cut_end > total + 1e-9:
+            worst = i + 1 if cut_end >= cut_start else i
+            raise ConfigError(
+                f'{key}: waypoint {worst + 1} {_fmt(points[worst])}: corner too sharp for '
+                f'path.fillet_radius {fillet_radius:g} m: the fillets need '
+                f'{cut_start + cut_end:.3f} m of the leg from waypoint {i + 1} to {i + 2}, '
+                f'which is {total:.3f} m long')
+        segments.append(Line(a + cut_start * direction, direction,
+                             max(0.0, total - cut_start - cut_end)))
+    return Path3D(segments)
+
+
+def path_from_parameters(values):
+    """build_path from a node's flat parameters (the `path.` ones of config/path.yaml)."""
+    return build_path(values['path.waypoints'], values['path.segment_types'],
+                      values['path.fillet_radius'], values['path.helix.radius'],
+                      values['path.helix.pitch'], values['path.helix.turns'],
+                      values['path.helix.sense'], values['path.helix.start_heading'])
