@@ -1,3 +1,40 @@
-# Defaults of the autopilot node.
+# Defaults of the autopilot node (auv_controller autopilot); see docs/autopilot.md.
+# The nominal vehicle model is the vehicle.* of remus100.yaml.
 autopilot:
-  ros__parameters: {}
+  ros__parameters:
+    # Control law: "basmc" (the paper's (10)-(12), method 1) or "pid" (baseline, method 2).
+    law: basmc
+    actuators:
+      # X_tau < 0: false = the propeller stops (n = 0); true = it turns backwards.
+      reverse_thrust: false
+      # m/s: the fin laws use max(|u_r|, min_speed), so fin angles stay finite as u_r -> 0.
+      min_speed: 0.3
+    basmc:
+      # The paper's gains (PAPER.md section 5; errata: the first "k12" is k11).
+      k5: 0.1      # adaptation of d_u_hat
+      k6: 1.0      # surge feedback, 1/s
+      k7: 25.0     # sigmoid slope, sig(x) = tanh(k7 x / 2)
+      k8: 0.1      # yaw kinematic gain, 1/s
+      k9: 0.1      # adaptation of d_r_hat
+      k10: 1.0     # yaw-rate feedback, 1/s
+      k11: 0.1     # pitch kinematic gain, 1/s
+      k12: 0.1     # adaptation of d_q_hat
+      k13: 1.0     # pitch-rate feedback, 1/s
+      eps1: 0.3    # m/s^2, surge sliding term
+      eps2: 0.1    # rad/s^2, yaw sliding term
+      eps3: 0.1    # rad/s^2, pitch sliding term
+      # Filtered differentiator of the reference signals theta_ed_dot, psi_ed_dot, q_F,
+      # r_F (not in the paper): time constant, s (must be >= control_period), and the
+      # clip of its output, rad/s^2 (bounds the transient of a reference jump).
+      diff_time_constant: 0.3
+      diff_limit: 0.5
+    pid:
+      # Pole placement on the decoupled model (3) linearised at u_r = 1 m/s
+      # (docs/autopilot.md). Units: surge N/(m/s), N/m, N/(m/s^2); pitch and yaw N m/rad,
+      # N m/(rad s), N m/(rad/s). i_max bounds the integrator (error units times s).
+      surge: {kp: 20.0, ki: 4.0, kd: 0.0, i_max: 1.5}
+      pitch: {kp: 4.0, ki: 1.0, kd: 12.0, i_max: 2.0}
+      yaw: {kp: 3.0, ki: 0.3, kd: 8.0, i_max: 5.0}
+      # Differentiator of u_r for the surge D term: time constant, s; output clip, m/s^2.
+      diff_time_constant: 0.3
+      diff_limit: 2.0

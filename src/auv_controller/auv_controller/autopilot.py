@@ -1,0 +1,84 @@
+"""Build an autopilot from the node's flat parameters (no ROS here)."""
+
+import math
+
+from auv_common.params import ConfigError
+from auv_controller.actuators import ActuatorMapping
+from auv_controller.basmc import BASMC, BASMCGains
+from auv_controller.pid import PIDAutopilot, PIDAxisGains, PIDGains
+
+LAWS = ('basmc', 'pid')
+BASMC_KEYS = ('k5', 'k6', 'k7', 'k8', 'k9', 'k10', 'k11', 'k12', 'k13', 'eps1', 'eps2',
+              'eps3', 'diff_time_constant', 'diff_limit')
+PID_AXES = ('surge', 'pitch', 'yaw')
+PID_AXIS_KEYS = ('kp', 'ki', 'kd', 'i_max')
+PID_KEYS = ('diff_time_constant', 'diff_limit')
+ACTUATOR_KEYS = ('reverse_thrust', 'min_speed')
+
+
+def parameter_names(law=None):
+    """The flat parameter names the autopilot reads (all laws when law is None)."""
+    names = [f'actuators.{k}' for k in ACTUATOR_KEYS]
+    if law in (None, 'basmc'):
+        names += [f'basmc.{k}' for k in BASMC_KEYS]
+    if law in (None, 'pid'):
+        names += [f'pid.{a}.{k}' for a in PID_AXES for k in PID_AXIS_KEYS]
+        names += [f'pid.{k}' for k in PID_KEYS]
+    return names
+
+
+def _number(params, key, source):
+    if key not in params:
+        raise ConfigError(f'{source}: missing parameter {key}')
+    value = params[key]
+    if isinstance(value, bool) or not isinstance(value, (int, float)) \
+            or not math.isfinite(value):
+        raise ConfigError(f'{source}: {key} must be a finite number, got {value!r}')
+    return float(value)
+
+
+def actuator_mapping_from(params, vehicle, source='autopilot'):
+    """ActuatorMapping from actuators.reverse_thrust (bool) and actuators.min_speed (m/s)."""
+    reverse = params.get('actuators.reverse_thrust')
+    if not isinstance(reverse, bool):
+        raise ConfigError(f'{source}: actuators.reverse_thrust must be true or false, '
+                          f'got {reverse!r}')
+    try:
+        return ActuatorMapping(vehicle, reverse,
+                               _number(params, 'actuators.min_speed', source))
+    except ValueError as error:
+        raise ConfigError(f'{source}: {error}') from None
+
+
+def basmc_gains_from(params, source='autopilot'):
+    """BASMCGains from the basmc.* parameters."""
+    try:
+        return BASMCGains(**{k: _number(params, f'basmc.{k}', source) for k in BASMC_KEYS})
+    except ValueError as error:
+        if isinstance(error, ConfigError):
+            raise
+        raise ConfigError(f'{source}: {error}') from None
+
+
+def pid_gains_from(params, source='autopilot'):
+    """PIDGains from the pid.* parameters."""
+    try:
+        axes = {a: PIDAxisGains(**{k: _number(params, f'pid.{a}.{k}', source)
+                                   for k in PID_AXIS_KEYS}, name=f'pid.{a}')
+                for a in PID_AXES}
+        return PIDGains(**axes, **{k: _number(params, f'pid.{k}', source) for k in PID_KEYS})
+    except ValueError as error:
+        if isinstance(error, ConfigError):
+            raise
+        raise ConfigError(f'{source}: {error}') from None
+
+
+def make_autopilot(law, params, vehicle, source='autopilot'):
+    """The autopilot of `law` ('basmc' or 'pid') from flat parameters (the names of
+    `parameter_names`) and the nominal VehicleParams. ConfigError names a bad key."""
+    if law not in LAWS:
+        raise ConfigError(f'{source}: law must be one of {LAWS}, got {law!r}')
+    mapping = actuator_mapping_from(params, vehicle, source)
+    if law == 'basmc':
+        return BASMC(basmc_gains_from(params, source), vehicle, mapping)
+    return PIDAutopilot(pid_gains_from(params, source), vehicle, mapping)

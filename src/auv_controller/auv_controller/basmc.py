@@ -1,0 +1,210 @@
+"""The backstepping adaptive sliding-mode autopilot (BASMC) of PAPER.md (9)-(12).
+
+Surge (10), yaw (11) and pitch (12) laws on the decoupled model (3) with nominal
+F-terms (auv_common.decoupled_model, VehicleParams of config), adaptive estimates
+d_u_hat, d_r_hat, d_q_hat of the lumped disturbances, sig(x) = tanh(k7 x / 2).
+
+Derivatives of the virtual controls (the paper does not say how it gets them): r_d_dot
+and q_d_dot are differentiated ANALYTICALLY along (6) wherever the vehicle state enters
+(theta' = q, psi_e' from (6) with the measured r, theta_e' = q - q_F), and with a
+FILTERED DIFFERENTIATOR (auv_controller.differentiator, time constant
+`diff_time_constant`, output clipped to `diff_limit`) for the reference signals whose
+derivatives guidance does not publish: theta_ed_dot, psi_ed_dot, q_F, r_F. The clip
+keeps the transient bounded when the reference jumps (path segment switch).
+
+Anti-windup: conditional integration. When an actuator saturates and the adaptive law
+would move its estimate in the direction that asks for still more of the saturated
+force, the estimate is frozen for that step (its rate is 0); it integrates again as soon
+as the demand is inside the limits or the error reverses.
+
+Surge also carries the feedforward u_rd_dot (0 for the paper's constant u_rd), so that
+V3 decreases for a time-varying u_rd too.
+"""
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from auv_common.decoupled_model import decoupled_terms, restoring_pitch_moment
+from auv_controller.command import Command
+
+INTERNAL_FIELDS = (
+    'u_re',                  # u_r - u_rd, m/s
+    'theta_tilde',           # theta_e^B - theta_ed^B, rad
+    'psi_tilde',             # psi_e^B - psi_ed^B, rad
+    'r_d', 'r_d_dot',        # virtual yaw rate (11) and its derivative, rad/s, rad/s^2
+    'r_e',                   # r - r_d, rad/s
+    'q_d', 'q_d_dot',        # virtual pitch rate (12) and its derivative
+    'q_e',                   # q - q_d, rad/s
+    'd_u_hat', 'd_r_hat', 'd_q_hat',   # adaptive estimates, m/s^2, rad/s^2, rad/s^2
+    'sig_u', 'sig_r', 'sig_q',         # sig(u_re), sig(r_e), sig(q_e)
+    'theta_ed_ddot', 'psi_ed_ddot', 'q_F_dot', 'r_F_dot',  # differentiator outputs
+    'X_tau_demand', 'M_tau_demand', 'N_tau_demand',        # the laws' output before saturation
+    'sat_X', 'sat_M', 'sat_N',         # +1 / -1 saturated above / below, 0 inside
+    'freeze_u', 'freeze_r', 'freeze_q',  # 1 while the estimate is held (anti-windup)
+)
+
+
+def sig(x, k7):
+    """sig(x) = (1 - e^(-k7 x)) / (1 + e^(-k7 x)) = tanh(k7 x / 2), section 4."""
+    return math.tanh(0.5 * k7 * x)
+
+
+@dataclass(frozen=True)
+class BASMCGains:
+    """Gains of (10)-(12) (names of PAPER.md) and of the reference differentiator.
+
+    k5, k9, k12: adaptation gains of d_u_hat, d_r_hat, d_q_hat (1/s units of the error);
+    k6, k10, k13: feedback gains of u_re, r_e, q_e, 1/s; k8, k11: kinematic gains of
+    psi_tilde, theta_tilde, 1/s; k7: sigmoid slope; eps1 (m/s^2), eps2, eps3 (rad/s^2):
+    sliding terms; diff_time_constant (s) and diff_limit (rad/s^2) of the differentiator.
+    """
+
+    k5: float
+    k6: float
+    k7: float
+    k8: float
+    k9: float
+    k10: float
+    k11: float
+    k12: float
+    k13: float
+    eps1: float
+    eps2: float
+    eps3: float
+    diff_time_constant: float
+    diff_limit: float
+
+    def __post_init__(self):
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                    or not math.isfinite(value):
+                raise ValueError(f'basmc.{f.name} must be a finite number, got {value!r}')
+            if f.name.startswith('eps'):
+                if value < 0.0:
+                    raise ValueError(f'basmc.{f.name} must be >= 0, got {value}')
+            elif value <= 0.0:
+                raise ValueError(f'basmc.{f.name} must be > 0, got {value}')
+
+    @classmethod
+    def paper(cls, diff_time_constant, diff_limit):
+        """The gains of PAPER.md section 5 (errata applied: k11 = 0.1) with the given
+        differentiator settings (the paper has none)."""
+        return cls(k5=0.1, k6=1.0, k7=25.0, k8=0.1, k9=0.1, k10=1.0, k11=0.1, k12=0.1,
+                   k13=1.0, eps1=0.3, eps2=0.1, eps3=0.1,
+                   diff_time_constant=diff_time_constant, diff_limit=diff_limit)
+
+
+def _check_inputs(eta, nu_r, dt):
+    eta = np.asarray(eta, dtype=float)
+    nu_r = np.asarray(nu_r, dtype=float)
+    if eta.shape != (6,) or nu_r.shape != (6,):
+        raise ValueError(f'eta and nu_r must have 6 elements, got {eta.shape}, {nu_r.shape}')
+    if not (np.all(np.isfinite(eta)) and np.all(np.isfinite(nu_r))):
+        raise ValueError('eta or nu_r has non-finite values')
+    if not (math.isfinite(dt) and dt >= 0.0):
+        raise ValueError(f'time step must be finite and >= 0, got {dt}')
+    if abs(math.cos(eta[4])) < 1e-3:
+        raise ValueError(f'pitch angle {eta[4]} rad is at +-90 deg: the yaw law (11) is singular')
+    return eta, nu_r
+
+
+class BASMC:
+    """The BASMC autopilot: `step(reference, eta, nu_r, dt) -> Command`.
+
+    gains: BASMCGains; vehicle: the NOMINAL VehicleParams (the F-terms of (3));
+    mapping: an auv_controller.actuators.ActuatorMapping.
+    State: d_u_hat, d_r_hat, d_q_hat and the differentiator, advanced by explicit Euler
+    (protocol order: advance by dt with the rates of the previous instant, then compute).
+    """
+
+    INTERNAL_FIELDS = INTERNAL_FIELDS
+
+    def __init__(self, gains, vehicle, mapping):
+        from auv_controller.differentiator import FilteredDifferentiator
+        self.gains = gains
+        self.vehicle = vehicle
+        self.mapping = mapping
+        self.d_hat = np.zeros(3)        # d_u_hat, d_r_hat, d_q_hat
+        self._d_hat_rate = np.zeros(3)
+        self._started = False
+        self.differentiator = FilteredDifferentiator(4, gains.diff_time_constant,
+                                                     gains.diff_limit)
+
+    def step(self, reference, eta, nu_r, dt):
+        """The command of this instant, dt seconds after the previous one (0 on the first).
+
+        reference: auv_controller.reference.Reference; eta = [x y z phi theta psi] (NED,
+        rad); nu_r = [u_r v_r w_r p q r] relative to the water (m/s, rad/s).
+        """
+        g = self.gains
+        eta, nu_r = _check_inputs(eta, nu_r, dt)
+        ref = reference
+        # 1. Advance the states with the rates of the previous instant.
+        if self._started:
+            self.d_hat = self.d_hat + dt * self._d_hat_rate
+        self._started = True
+        theta_ed_dd, psi_ed_dd, q_F_dot, r_F_dot = self.differentiator.step(
+            [ref.theta_ed_dot, ref.psi_ed_dot, ref.q_F, ref.r_F], dt)
+        d_u_hat, d_r_hat, d_q_hat = self.d_hat
+
+        # 2. Outputs of this instant.
+        u_r, q, r = nu_r[0], nu_r[4], nu_r[5]
+        theta = eta[4]
+        f = decoupled_terms(self.vehicle, nu_r)
+
+        # Surge (10).
+        u_re = u_r - ref.u_rd
+        sig_u = sig(u_re, g.k7)
+        X_dem = (ref.u_rd_dot - f.F_u * u_r - d_u_hat - g.k6 * u_re - g.eps1 * sig_u) / f.F_X
+
+        # Yaw (11): r_d = c * h with c = cos(theta)/cos(theta_F).
+        ct, st = math.cos(theta), math.sin(theta)
+        ctF, stF, ttF = math.cos(ref.theta_F), math.sin(ref.theta_F), math.tan(ref.theta_F)
+        c = ct / ctF
+        psi_t = ref.psi_e - ref.psi_ed
+        h = ref.psi_ed_dot + ref.q_F * ttF * ref.psi_e + ref.r_F - g.k8 * psi_t
+        r_d = c * h
+        psi_e_dot = -ref.q_F * ref.psi_e * ttF + r / c - ref.r_F          # (6)
+        c_dot = (-st * q * ctF + ct * stF * ref.q_F) / (ctF * ctF)         # theta' = q, theta_F' = q_F
+        h_dot = (psi_ed_dd + q_F_dot * ttF * ref.psi_e
+                 + ref.q_F * ref.q_F * ref.psi_e / (ctF * ctF)
+                 + ref.q_F * ttF * psi_e_dot + r_F_dot - g.k8 * (psi_e_dot - ref.psi_ed_dot))
+        r_d_dot = c_dot * h + c * h_dot
+        r_e = r - r_d
+        sig_r = sig(r_e, g.k7)
+        N_dem = (r_d_dot - f.F_r * r - psi_t / c - d_r_hat - g.k10 * r_e
+                 - g.eps2 * sig_r) / f.F_N
+
+        # Pitch (12).
+        theta_t = ref.theta_e - ref.theta_ed
+        q_d = ref.theta_ed_dot + ref.q_F - g.k11 * theta_t
+        theta_e_dot = q - ref.q_F                                          # (6)
+        q_d_dot = theta_ed_dd + q_F_dot - g.k11 * (theta_e_dot - ref.theta_ed_dot)
+        q_e = q - q_d
+        sig_q = sig(q_e, g.k7)
+        M_hs = restoring_pitch_moment(self.vehicle, theta)
+        M_dem = (q_d_dot - f.F_q * q - f.F_M * M_hs - theta_t - d_q_hat - g.k13 * q_e
+                 - g.eps3 * sig_q) / f.F_M
+
+        act = self.mapping.map(X_dem, M_dem, N_dem, u_r)
+
+        # 3. Rates for the next instant, with conditional integration. Each estimate
+        # enters its force with a negative sign (F_X, F_M, F_N > 0), so a rate of sign
+        # opposite to the saturation flag would push the force further into the limit.
+        rate = np.array([g.k5 * u_re, g.k9 * r_e, g.k12 * q_e])
+        sats = np.array([act.sat_X, act.sat_N, act.sat_M])
+        freeze = sats * rate < 0.0
+        self._d_hat_rate = np.where(freeze, 0.0, rate)
+
+        internals = dict(zip(INTERNAL_FIELDS, (
+            u_re, theta_t, psi_t, r_d, r_d_dot, r_e, q_d, q_d_dot, q_e,
+            d_u_hat, d_r_hat, d_q_hat, sig_u, sig_r, sig_q,
+            theta_ed_dd, psi_ed_dd, q_F_dot, r_F_dot, X_dem, M_dem, N_dem,
+            act.sat_X, act.sat_M, act.sat_N,
+            float(freeze[0]), float(freeze[1]), float(freeze[2]))))
+        return Command(X_tau=act.X, M_tau=act.M, N_tau=act.N, prop_speed=act.prop_speed,
+                       stern_plane=act.stern_plane, rudder=act.rudder,
+                       internals={k: float(v) for k, v in internals.items()})

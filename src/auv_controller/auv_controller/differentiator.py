@@ -1,0 +1,46 @@
+"""A filtered differentiator for reference signals whose derivative nobody publishes."""
+
+import numpy as np
+
+
+class FilteredDifferentiator:
+    """Estimates the time derivative of a vector signal x(t) sampled at the control
+    instants: a first-order low-pass x_f with time constant T and the estimate
+
+        D = clip((x - x_f) / T, -limit, limit),     x_f' = (x - x_f) / T
+
+    (the 'dirty derivative' s / (T s + 1)). For a ramp x = a t it settles to D = a exactly,
+    also in discrete time; a step of x gives a transient bounded by `limit` that decays
+    with T, so a jump of the reference (a path segment switch) cannot give an impulse.
+
+    Euler order of the protocol: `step(x, dt)` first advances x_f by dt with the
+    derivative computed at the previous instant, then computes D from the new x.
+    Explicit Euler is stable for dt < 2 T; step() refuses dt >= 2 T.
+    """
+
+    def __init__(self, size, time_constant, limit):
+        if not time_constant > 0.0:
+            raise ValueError(f'differentiator time constant must be > 0 s, got {time_constant}')
+        if not limit > 0.0:
+            raise ValueError(f'differentiator limit must be > 0, got {limit}')
+        self.size = int(size)
+        self.time_constant = float(time_constant)
+        self.limit = float(limit)
+        self.x_f = None
+        self._rate = np.zeros(self.size)
+
+    def step(self, x, dt):
+        """The derivative estimate of x (array of `size`) at this instant, dt s after the
+        previous one (0 on the first, which starts the filter at x and returns 0)."""
+        x = np.asarray(x, dtype=float)
+        if dt < 0.0:
+            raise ValueError(f'time step must be >= 0, got {dt}')
+        if dt >= 2.0 * self.time_constant:
+            raise ValueError(f'time step {dt} s too long for the differentiator time constant '
+                             f'{self.time_constant} s (explicit Euler needs dt < 2 T)')
+        if self.x_f is None:
+            self.x_f = x.copy()
+        else:
+            self.x_f = self.x_f + dt * self._rate
+        self._rate = (x - self.x_f) / self.time_constant
+        return np.clip(self._rate, -self.limit, self.limit)
