@@ -1,3 +1,28 @@
-# Defaults of the guidance node.
+# Defaults of the guidance node (auv_guidance, docs/guidance.md).
 guidance:
-  ros__parameters: {}
+  ros__parameters:
+    # Guidance law: improved_ilos (method 1, (8) of the seed paper) or classic_ilos
+    # (method 2, Caharija et al. 2016).
+    law: improved_ilos
+    # Desired relative surge speed u_rd, m/s (PAPER.md section 5). Both laws hand it to
+    # the autopilot; the improved law's adaptive laws are scaled by it too.
+    u_rd: 1.0
+    # Improved ILOS (8): the paper's gains.
+    improved:
+      k3: 0.02          # adaptation gain of alpha_hat, 1/m
+      k4: 0.05          # adaptation gain of beta_hat, 1/m
+      delta_theta: 6.0  # vertical look-ahead Delta_theta, m
+      delta_psi: 6.0    # horizontal look-ahead Delta_psi, m
+      delta_z: 2.0      # boundary layer Delta_z, m: alpha_hat adapts only while |z_e| <= Delta_z
+      delta_y: 2.0      # boundary layer Delta_y, m: beta_hat adapts only while |y_e| <= Delta_y
+    # Classic ILOS (Caharija et al. 2016), horizontal and vertical. Look-aheads equal to
+    # the improved law's (same plain-LOS part, a fair comparison); sigma = u_rd / 4
+    # makes the loop linearised about the path (s^2 + (U/Delta) s + U sigma/Delta^2)
+    # critically damped, and is inside Caharija's bound 0 < sigma < U_rd - 2 V_max
+    # (0.43 m/s for the paper's current of 0.28 m/s). Checked on the kinematic loop:
+    # python -m auv_guidance.kinematic_loop.
+    classic:
+      delta_y: 6.0      # horizontal look-ahead Delta, m
+      delta_z: 6.0      # vertical look-ahead Delta, m
+      sigma_y: 0.25     # horizontal integral gain sigma, m/s
+      sigma_z: 0.25     # vertical integral gain sigma, m/s

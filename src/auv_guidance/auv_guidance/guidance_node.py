@@ -1,0 +1,143 @@
+"""The guidance node: virtual target + vehicle state in, the autopilot's reference out.
+
+A thin shell around auv_guidance.ilos (docs/guidance.md). At each instant t_k it takes
+the target (trigger), the odometry and the water velocity stamped t_k (StampSync),
+computes the tracking errors (auv_path.error_model) and their measured rates
+(auv_guidance.error_rates), steps the law with dt = t_k - t_{k-1} (0 on the first), and
+publishes guidance/reference and guidance/internals stamped t_k. A message whose stamp is
+not newer than the last instant processed is ignored (the plant's discovery re-sends).
+"""
+
+import math
+
+import numpy as np
+import rclpy
+from nav_msgs.msg import Odometry
+from geometry_msgs.msg import TwistStamped
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+
+from auv_common import frames, interfaces
+from auv_common.ros_io import (declare_parameters, named_vector, ns_to_stamp, qos_for,
+                               read_odometry, read_twist, stamp_to_ns)
+from auv_common.sync import StampSync
+from auv_guidance.error_rates import position_error_rate
+from auv_guidance.ilos import PathFrame, TrackingErrors, make_guidance
+from auv_path.error_model import tracking_errors
+
+PARAMETERS = {
+    'law': "guidance law: 'improved_ilos' ((8), method 1) or 'classic_ilos' (Caharija 2016, method 2)",
+    'u_rd': 'desired relative surge speed u_rd, m/s',
+    'improved.k3': 'improved ILOS: adaptation gain k3 of alpha_hat, 1/m',
+    'improved.k4': 'improved ILOS: adaptation gain k4 of beta_hat, 1/m',
+    'improved.delta_theta': 'improved ILOS: vertical look-ahead Delta_theta, m',
+    'improved.delta_psi': 'improved ILOS: horizontal look-ahead Delta_psi, m',
+    'improved.delta_z': 'improved ILOS: boundary layer Delta_z, m (alpha_hat adapts inside)',
+    'improved.delta_y': 'improved ILOS: boundary layer Delta_y, m (beta_hat adapts inside)',
+    'classic.delta_y': 'classic ILOS: horizontal look-ahead Delta, m',
+    'classic.delta_z': 'classic ILOS: vertical look-ahead Delta, m',
+    'classic.sigma_y': 'classic ILOS: horizontal integral gain sigma, m/s',
+    'classic.sigma_z': 'classic ILOS: vertical integral gain sigma, m/s',
+    'sync_mode': "input matching: 'exact' (same stamp, simulation) or 'latest' (real vehicle)",
+}
+
+
+def read_target(msg):
+    """(P_P [m, NED], theta_F, psi_F [rad], u_F [m/s], q_F, r_F [rad/s]) from the target
+    Odometry (world_ned -> path_sf). ValueError for other frames or non-finite numbers."""
+    if msg.header.frame_id != frames.WORLD_FRAME or msg.child_frame_id != frames.PATH_FRAME:
+        raise ValueError(f'target must be {frames.WORLD_FRAME} -> {frames.PATH_FRAME}, got '
+                         f'{msg.header.frame_id!r} -> {msg.child_frame_id!r}')
+    p, o, t = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
+    numbers = (p.x, p.y, p.z, t.linear.x, t.angular.y, t.angular.z)
+    if not all(math.isfinite(v) for v in numbers):
+        raise ValueError('target has non-finite values')
+    _, theta_F, psi_F = frames.quaternion_to_euler(o.x, o.y, o.z, o.w)
+    return np.array([p.x, p.y, p.z]), theta_F, psi_F, t.linear.x, t.angular.y, t.angular.z
+
+
+def guidance_inputs(target, eta, nu):
+    """(TrackingErrors, PathFrame) of one instant from the read target and vehicle state."""
+    position, theta_F, psi_F, u_F, q_F, r_F = target
+    x_e, y_e, z_e, theta_e, psi_e = tracking_errors(eta, position, theta_F, psi_F)
+    _, y_e_dot, z_e_dot = position_error_rate(eta, nu, position, theta_F, psi_F, u_F, q_F, r_F)
+    return (TrackingErrors(x_e, y_e, z_e, theta_e, psi_e, y_e_dot, z_e_dot),
+            PathFrame(theta_F, psi_F, q_F, r_F))
+
+
+class GuidanceNode(Node):
+    """ROS shell of the guidance law chosen by the parameter `law`."""
+
+    def __init__(self):
+        super().__init__('guidance', namespace=interfaces.NAMESPACE)
+        params = declare_parameters(self, PARAMETERS)
+        self.law = make_guidance(params['law'], params, source='guidance node parameters')
+        self.sync = StampSync(('target', 'odometry', 'water_velocity'), trigger='target',
+                              mode=params['sync_mode'])
+        self._last_ns = None
+        self.reference_pub = self.create_publisher(
+            JointState, interfaces.REFERENCE.name, qos_for(interfaces.REFERENCE))
+        self.internals_pub = self.create_publisher(
+            JointState, interfaces.GUIDANCE_INTERNALS.name,
+            qos_for(interfaces.GUIDANCE_INTERNALS))
+        self.create_subscription(Odometry, interfaces.TARGET.name,
+                                 lambda m: self._on_input('target', m, read_target),
+                                 qos_for(interfaces.TARGET))
+        self.create_subscription(Odometry, interfaces.ODOMETRY.name,
+                                 lambda m: self._on_input('odometry', m, read_odometry),
+                                 qos_for(interfaces.ODOMETRY))
+        self.create_subscription(TwistStamped, interfaces.WATER_VELOCITY.name,
+                                 lambda m: self._on_input('water_velocity', m, read_twist),
+                                 qos_for(interfaces.WATER_VELOCITY))
+        self.get_logger().info(f'guidance law {params["law"]}')
+
+    def _on_input(self, name, msg, reader):
+        stamp_ns = stamp_to_ns(msg.header.stamp)
+        if self.sync.last_done_ns is not None and stamp_ns <= self.sync.last_done_ns:
+            return  # not newer than the last instant: a re-send, ignored
+        try:
+            value = reader(msg)
+        except ValueError as error:
+            self.get_logger().error(f'{name} stamped {stamp_ns} ns rejected: {error}')
+            return
+        ready = self.sync.put(name, stamp_ns, value)
+        if ready is not None:
+            self._compute(*ready)
+
+    def _compute(self, stamp_ns, inputs):
+        dt = 0.0 if self._last_ns is None else (stamp_ns - self._last_ns) * 1e-9
+        eta, nu = inputs['odometry']
+        try:
+            errors, frame = guidance_inputs(inputs['target'], eta, nu)
+            out = self.law.step(errors, frame, dt)
+        except ValueError as error:
+            self.get_logger().error(f'instant {stamp_ns} ns not computed: {error}')
+            return
+        self._last_ns = stamp_ns
+        stamp = ns_to_stamp(stamp_ns)
+        self.reference_pub.publish(named_vector(
+            stamp, interfaces.REFERENCE_FIELDS, out.reference.values(), out.reference.rates(),
+            frame_id=frames.PATH_FRAME))
+        self.internals_pub.publish(named_vector(
+            stamp, self.law.INTERNAL_FIELDS, out.internals, out.internal_rates,
+            frame_id=frames.PATH_FRAME))
+
+
+def main(args=None):
+    """Entry point `guidance` of auv_guidance."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = GuidanceNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,383 @@
+"""Line-of-sight guidance laws in the Serret-Frenet frame (pure Python, no ROS).
+
+Two laws turn the tracking errors of PAPER.md section 2 into the desired attitude errors
+theta_ed^B, psi_ed^B that the autopilot tracks:
+
+- `ImprovedILOS`: the improved ILOS (8) of the seed paper, with the adaptive estimates
+  alpha_hat, beta_hat of the angle of attack and the sideslip, switched off outside the
+  boundary layers Delta_z, Delta_y (there it is plain LOS).
+- `ClassicILOS`: the integral LOS of Caharija et al. 2016 (IEEE TCST 24(5):1623), the
+  seed's ref. [5] and its method 2, horizontally and, by analogy, vertically.
+
+Both follow the lockstep protocol's Euler order: `step(errors, frame, dt)` FIRST advances
+the internal states by dt with the derivatives computed at the previous instant, THEN
+computes this instant's outputs and derivatives from the advanced states and the new
+inputs. The derivatives of theta_ed^B and psi_ed^B are analytic (chain rule through (8)
+and the adaptive or integral laws) from the measured rates of the position error (see
+`auv_guidance.error_rates`): no differentiator, no filter, so nothing to wind up when the
+path switches segment; a jump of q_F or r_F there changes the measured error rate by a
+bounded amount (|jump| times the distance to the target), and the derivatives, being
+bounded functions of it (|d theta_ed/dt| <= |d a/dt| / Delta), jump by a bounded amount.
+
+Angles in rad, lengths in m, speeds in m/s, rates in rad/s.
+"""
+
+import math
+from dataclasses import dataclass, fields
+
+from auv_common.angles import wrap_to_pi
+from auv_common.interfaces import REFERENCE_FIELDS
+from auv_common.params import ConfigError
+
+LAWS = ('improved_ilos', 'classic_ilos')
+
+# Largest |theta_F| accepted: psi_ed^B / cos(theta_F) must stay finite.
+MAX_PATH_ELEVATION = math.radians(85.0)
+
+
+# --- Inputs and outputs ---
+@dataclass(frozen=True)
+class TrackingErrors:
+    """The errors of PAPER.md section 2 at one instant and the rates the derivatives need.
+
+    x_e, y_e, z_e: position error P_e1 in {SF}, m; theta_e, psi_e: attitude errors
+    theta_e^B, psi_e^B (psi_e^B already scaled by cos theta_F), rad; y_e_dot, z_e_dot:
+    the measured time derivatives of y_e and z_e, m/s.
+    """
+
+    x_e: float
+    y_e: float
+    z_e: float
+    theta_e: float
+    psi_e: float
+    y_e_dot: float
+    z_e_dot: float
+
+
+@dataclass(frozen=True)
+class PathFrame:
+    """The {SF} frame at the virtual target: tangent elevation theta_F and azimuth psi_F
+    (rad), and its rates q_F = u_F dtheta_F/ds, r_F = u_F cos(theta_F) dpsi_F/ds (rad/s)."""
+
+    theta_F: float
+    psi_F: float
+    q_F: float
+    r_F: float
+
+
+@dataclass(frozen=True)
+class Reference:
+    """What the autopilot tracks: the fields of auv_common.interfaces.REFERENCE_FIELDS.
+
+    `*_dot` are the time derivatives that go to the named vector's velocity slots.
+    """
+
+    u_rd: float
+    u_rd_dot: float
+    theta_ed: float
+    theta_ed_dot: float
+    psi_ed: float
+    psi_ed_dot: float
+    theta_d: float
+    theta_d_dot: float
+    psi_d: float
+    psi_d_dot: float
+    theta_e: float
+    psi_e: float
+    theta_F: float
+    psi_F: float
+    q_F: float
+    r_F: float
+
+    def values(self):
+        """The values in REFERENCE_FIELDS order."""
+        return tuple(getattr(self, name) for name in REFERENCE_FIELDS)
+
+    def rates(self):
+        """The derivatives in REFERENCE_FIELDS order (0 where the field has none)."""
+        return tuple(getattr(self, name + '_dot', 0.0) for name in REFERENCE_FIELDS)
+
+
+@dataclass(frozen=True)
+class GuidanceOutput:
+    """One instant's result: the reference and the law's internals.
+
+    internals / internal_rates are in the order of the law's INTERNAL_FIELDS; a rate is
+    the time derivative of an integrated state and 0 for the other fields.
+    """
+
+    reference: Reference
+    internals: tuple
+    internal_rates: tuple
+
+
+def reference_from(u_rd, theta_ed, theta_ed_dot, psi_ed, psi_ed_dot, errors, frame):
+    """The full Reference from the desired attitude errors and their derivatives.
+
+    theta_d = theta_F + theta_ed^B and psi_d = psi_F + psi_ed^B / cos(theta_F) (the R2
+    scaling of section 2 undone), wrapped to [-pi, pi); their derivatives use
+    dtheta_F/dt = q_F and dpsi_F/dt = r_F / cos(theta_F).
+    """
+    c, t = math.cos(frame.theta_F), math.tan(frame.theta_F)
+    return Reference(
+        u_rd=u_rd, u_rd_dot=0.0,
+        theta_ed=theta_ed, theta_ed_dot=theta_ed_dot,
+        psi_ed=psi_ed, psi_ed_dot=psi_ed_dot,
+        theta_d=frame.theta_F + theta_ed, theta_d_dot=frame.q_F + theta_ed_dot,
+        psi_d=wrap_to_pi(frame.psi_F + psi_ed / c),
+        psi_d_dot=(frame.r_F + psi_ed_dot + psi_ed * t * frame.q_F) / c,
+        theta_e=errors.theta_e, psi_e=errors.psi_e,
+        theta_F=frame.theta_F, psi_F=frame.psi_F, q_F=frame.q_F, r_F=frame.r_F)
+
+
+def check_inputs(errors, frame, dt):
+    """ValueError naming the input that is not usable (non-finite, dt < 0, steep path)."""
+    for record in (errors, frame):
+        for f in fields(record):
+            value = getattr(record, f.name)
+            if not math.isfinite(value):
+                raise ValueError(f'guidance input {f.name} is not finite: {value}')
+    if not math.isfinite(dt) or dt < 0.0:
+        raise ValueError(f'guidance time step dt must be finite and >= 0, got {dt}')
+    if abs(frame.theta_F) > MAX_PATH_ELEVATION:
+        raise ValueError(f'path elevation theta_F = {frame.theta_F:.4f} rad is steeper than '
+                         f'{MAX_PATH_ELEVATION:.4f} rad: psi_d = psi_F + psi_ed/cos(theta_F) '
+                         'is undefined')
+
+
+# --- Gains ---
+def _require(source, name, value, positive=False):
+    """A finite float (>0 or >=0) or ConfigError naming source and key."""
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise ConfigError(f'{source}: {name} must be a number, got {value!r}') from None
+    if not math.isfinite(value):
+        raise ConfigError(f'{source}: {name} must be finite, got {value}')
+    if positive and value <= 0.0:
+        raise ConfigError(f'{source}: {name} must be > 0, got {value}')
+    if not positive and value < 0.0:
+        raise ConfigError(f'{source}: {name} must be >= 0, got {value}')
+    return value
+
+
+@dataclass(frozen=True)
+class ImprovedILOSGains:
+    """Gains of (8) (PAPER.md section 3; the paper's values in config/guidance.yaml).
+
+    u_rd: desired relative surge speed, m/s (it also scales the adaptive laws);
+    k3, k4: adaptation gains of alpha_hat and beta_hat, 1/m (0 turns adaptation off:
+    plain LOS); delta_theta, delta_psi: look-ahead distances Delta_theta, Delta_psi, m;
+    delta_z, delta_y: boundary layers Delta_z, Delta_y, m (adaptation only inside).
+    """
+
+    u_rd: float
+    k3: float
+    k4: float
+    delta_theta: float
+    delta_psi: float
+    delta_z: float
+    delta_y: float
+
+    @classmethod
+    def from_parameters(cls, params, source='guidance parameters'):
+        """From flat parameters u_rd and improved.* (ConfigError on a missing/bad key)."""
+        spec = {'u_rd': True, 'improved.k3': False, 'improved.k4': False,
+                'improved.delta_theta': True, 'improved.delta_psi': True,
+                'improved.delta_z': True, 'improved.delta_y': True}
+        values = {}
+        for key, positive in spec.items():
+            if key not in params:
+                raise ConfigError(f'{source}: missing {key}')
+            values[key.split('.')[-1]] = _require(source, key, params[key], positive)
+        return cls(**values)
+
+
+@dataclass(frozen=True)
+class ClassicILOSGains:
+    """Gains of the classic ILOS (Caharija et al. 2016) in each plane.
+
+    u_rd: desired relative surge speed, m/s; delta_y, delta_z: look-ahead distances of
+    the horizontal and vertical LOS, m; sigma_y, sigma_z: integral gains, m/s (> 0).
+    """
+
+    u_rd: float
+    delta_y: float
+    delta_z: float
+    sigma_y: float
+    sigma_z: float
+
+    @classmethod
+    def from_parameters(cls, params, source='guidance parameters'):
+        """From flat parameters u_rd and classic.* (ConfigError on a missing/bad key)."""
+        spec = {'u_rd': True, 'classic.delta_y': True, 'classic.delta_z': True,
+                'classic.sigma_y': False, 'classic.sigma_z': False}
+        values = {}
+        for key, positive in spec.items():
+            if key not in params:
+                raise ConfigError(f'{source}: missing {key}')
+            values[key.split('.')[-1]] = _require(source, key, params[key], positive)
+        return cls(**values)
+
+
+# --- The improved ILOS (8) ---
+def los_pitch_error(z_e, alpha_hat, delta_theta):
+    """theta_ed^B = atan((z_e - alpha_c) / Delta_theta) with alpha_c = Delta_theta alpha_hat, (8)."""
+    return math.atan((z_e - delta_theta * alpha_hat) / delta_theta)
+
+
+def los_yaw_error(y_e, beta_hat, delta_psi):
+    """psi_ed^B = -atan((y_e + beta_c) / Delta_psi) with beta_c = Delta_psi beta_hat, (8)."""
+    return -math.atan((y_e + delta_psi * beta_hat) / delta_psi)
+
+
+def alpha_hat_rate(z_e, alpha_hat, gains):
+    """d alpha_hat/dt of (8): -k_alpha k3 u_rd Delta_theta z_e / sqrt(Delta_theta^2 + (z_e - alpha_c)^2),
+    k_alpha = 1 inside the boundary layer |z_e| <= Delta_z, else 0. Returns (rate 1/s, k_alpha)."""
+    k_alpha = 1.0 if abs(z_e) <= gains.delta_z else 0.0
+    d = gains.delta_theta
+    a = z_e - d * alpha_hat
+    return -k_alpha * gains.k3 * gains.u_rd * d * z_e / math.sqrt(d * d + a * a), k_alpha
+
+
+def beta_hat_rate(y_e, theta_e, beta_hat, gains):
+    """d beta_hat/dt of (8): k_beta k4 u_rd cos(theta_e^B) Delta_psi y_e / sqrt(Delta_psi^2 + (y_e + beta_c)^2),
+    k_beta = 1 inside the boundary layer |y_e| <= Delta_y, else 0. Returns (rate 1/s, k_beta)."""
+    k_beta = 1.0 if abs(y_e) <= gains.delta_y else 0.0
+    d = gains.delta_psi
+    a = y_e + d * beta_hat
+    return (k_beta * gains.k4 * gains.u_rd * math.cos(theta_e) * d * y_e
+            / math.sqrt(d * d + a * a)), k_beta
+
+
+def los_pitch_error_rate(z_e, z_e_dot, alpha_hat, alpha_hat_dot, delta_theta):
+    """d theta_ed^B/dt, analytic: Delta (z_e_dot - Delta alpha_hat_dot) / (Delta^2 + (z_e - Delta alpha_hat)^2)."""
+    d = delta_theta
+    a = z_e - d * alpha_hat
+    return d * (z_e_dot - d * alpha_hat_dot) / (d * d + a * a)
+
+
+def los_yaw_error_rate(y_e, y_e_dot, beta_hat, beta_hat_dot, delta_psi):
+    """d psi_ed^B/dt, analytic: -Delta (y_e_dot + Delta beta_hat_dot) / (Delta^2 + (y_e + Delta beta_hat)^2)."""
+    d = delta_psi
+    a = y_e + d * beta_hat
+    return -d * (y_e_dot + d * beta_hat_dot) / (d * d + a * a)
+
+
+class ImprovedILOS:
+    """The improved ILOS guidance (8) with the adaptive alpha_hat, beta_hat.
+
+    States: alpha_hat, beta_hat (rad; in the exact kinematics they converge to tan(alpha),
+    tan(beta), which (5) writes as alpha, beta to first order), integrated by explicit
+    Euler in the protocol's order.
+    """
+
+    LAW = 'improved_ilos'
+    INTERNAL_FIELDS = ('alpha_hat', 'beta_hat', 'k_alpha', 'k_beta', 'x_e', 'y_e', 'z_e')
+
+    def __init__(self, gains, alpha_hat=0.0, beta_hat=0.0):
+        self.gains = gains
+        self.alpha_hat = float(alpha_hat)
+        self.beta_hat = float(beta_hat)
+        self._alpha_hat_dot = 0.0  # derivatives computed at the previous instant
+        self._beta_hat_dot = 0.0
+
+    def step(self, errors, frame, dt):
+        """Advance the estimates by dt (previous derivatives), then the output at this instant."""
+        check_inputs(errors, frame, dt)
+        g = self.gains
+        self.alpha_hat += dt * self._alpha_hat_dot
+        self.beta_hat += dt * self._beta_hat_dot
+
+        theta_ed = los_pitch_error(errors.z_e, self.alpha_hat, g.delta_theta)
+        psi_ed = los_yaw_error(errors.y_e, self.beta_hat, g.delta_psi)
+        alpha_dot, k_alpha = alpha_hat_rate(errors.z_e, self.alpha_hat, g)
+        beta_dot, k_beta = beta_hat_rate(errors.y_e, errors.theta_e, self.beta_hat, g)
+        theta_ed_dot = los_pitch_error_rate(errors.z_e, errors.z_e_dot, self.alpha_hat,
+                                            alpha_dot, g.delta_theta)
+        psi_ed_dot = los_yaw_error_rate(errors.y_e, errors.y_e_dot, self.beta_hat, beta_dot,
+                                        g.delta_psi)
+        self._alpha_hat_dot, self._beta_hat_dot = alpha_dot, beta_dot
+
+        reference = reference_from(g.u_rd, theta_ed, theta_ed_dot, psi_ed, psi_ed_dot,
+                                   errors, frame)
+        internals = (self.alpha_hat, self.beta_hat, k_alpha, k_beta,
+                     errors.x_e, errors.y_e, errors.z_e)
+        rates = (alpha_dot, beta_dot, 0.0, 0.0, 0.0, errors.y_e_dot, errors.z_e_dot)
+        return GuidanceOutput(reference, internals, rates)
+
+
+# --- The classic ILOS of Caharija et al. 2016 ---
+def ilos_angle(error, integral, delta, sigma):
+    """atan((e + sigma e_int) / Delta): the LOS angle of the classic ILOS, rad."""
+    return math.atan((error + sigma * integral) / delta)
+
+
+def ilos_integral_rate(error, integral, delta, sigma):
+    """d e_int/dt = Delta e / ((e + sigma e_int)^2 + Delta^2) (Caharija et al. 2016), m/s."""
+    a = error + sigma * integral
+    return delta * error / (a * a + delta * delta)
+
+
+def ilos_angle_rate(error, error_dot, integral, integral_dot, delta, sigma):
+    """d/dt atan((e + sigma e_int)/Delta) = Delta (e_dot + sigma e_int_dot) / ((e + sigma e_int)^2 + Delta^2)."""
+    a = error + sigma * integral
+    return delta * (error_dot + sigma * integral_dot) / (a * a + delta * delta)
+
+
+class ClassicILOS:
+    """The ILOS of Caharija et al. 2016 in both planes (method 2's guidance).
+
+    Horizontal: psi_d = psi_F - atan((y_e + sigma_y y_int)/Delta_y),
+    y_int_dot = Delta_y y_e / ((y_e + sigma_y y_int)^2 + Delta_y^2).
+    Vertical (the same law, z_e down and pitch nose up): theta_d = theta_F +
+    atan((z_e + sigma_z z_int)/Delta_z), z_int_dot = Delta_z z_e / ((z_e + sigma_z z_int)^2 + Delta_z^2).
+    Expressed in the reference's fields as theta_ed^B = theta_d - theta_F and
+    psi_ed^B = cos(theta_F) wrap(psi_d - psi_F), so either autopilot can track it.
+    """
+
+    LAW = 'classic_ilos'
+    INTERNAL_FIELDS = ('y_int', 'z_int', 'x_e', 'y_e', 'z_e')
+
+    def __init__(self, gains, y_int=0.0, z_int=0.0):
+        self.gains = gains
+        self.y_int = float(y_int)
+        self.z_int = float(z_int)
+        self._y_int_dot = 0.0
+        self._z_int_dot = 0.0
+
+    def step(self, errors, frame, dt):
+        """Advance the integrators by dt (previous derivatives), then the output at this instant."""
+        check_inputs(errors, frame, dt)
+        g = self.gains
+        self.y_int += dt * self._y_int_dot
+        self.z_int += dt * self._z_int_dot
+
+        y_int_dot = ilos_integral_rate(errors.y_e, self.y_int, g.delta_y, g.sigma_y)
+        z_int_dot = ilos_integral_rate(errors.z_e, self.z_int, g.delta_z, g.sigma_z)
+        chi = -ilos_angle(errors.y_e, self.y_int, g.delta_y, g.sigma_y)   # psi_d - psi_F
+        chi_dot = -ilos_angle_rate(errors.y_e, errors.y_e_dot, self.y_int, y_int_dot,
+                                   g.delta_y, g.sigma_y)
+        theta_ed = ilos_angle(errors.z_e, self.z_int, g.delta_z, g.sigma_z)
+        theta_ed_dot = ilos_angle_rate(errors.z_e, errors.z_e_dot, self.z_int, z_int_dot,
+                                       g.delta_z, g.sigma_z)
+        c = math.cos(frame.theta_F)
+        psi_ed = c * wrap_to_pi(chi)
+        psi_ed_dot = c * chi_dot - math.sin(frame.theta_F) * frame.q_F * chi
+        self._y_int_dot, self._z_int_dot = y_int_dot, z_int_dot
+
+        reference = reference_from(g.u_rd, theta_ed, theta_ed_dot, psi_ed, psi_ed_dot,
+                                   errors, frame)
+        internals = (self.y_int, self.z_int, errors.x_e, errors.y_e, errors.z_e)
+        rates = (y_int_dot, z_int_dot, 0.0, errors.y_e_dot, errors.z_e_dot)
+        return GuidanceOutput(reference, internals, rates)
+
+
+def make_guidance(law, params, source='guidance parameters'):
+    """The guidance law named `law` ('improved_ilos' or 'classic_ilos') with its gains from
+    the flat parameters `params` (u_rd, improved.*, classic.*; config/guidance.yaml)."""
+    if law == 'improved_ilos':
+        return ImprovedILOS(ImprovedILOSGains.from_parameters(params, source))
+    if law == 'classic_ilos':
+        return ClassicILOS(ClassicILOSGains.from_parameters(params, source))
+    raise ConfigError(f'{source}: law must be one of {LAWS}, got {law!r}')
