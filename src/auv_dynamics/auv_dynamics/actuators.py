@@ -1,0 +1,79 @@
+"""The REMUS-100 actuators: propeller thrust and torque (quadratic law) and the slew of a
+rate- and angle-limited actuator (fins, propeller speed). Plain floats, no ROS."""
+
+import math
+
+TWO_PI = 2.0 * math.pi
+
+
+def propeller_thrust(vehicle, speed_rad_s):
+    """T = K_T rho n|n| D^4 (N) for the propeller speed in rad/s (n = speed / 2 pi rev/s).
+
+    Defined for negative speed (reverse thrust). K_T from VehicleParams (net figure:
+    T(1500 rpm) = X_prop = 3.86 N, REMUS100.md).
+    """
+    n = speed_rad_s / TWO_PI
+    return vehicle.K_T * vehicle.rho * n * abs(n) * vehicle.prop_diameter ** 4
+
+
+def propeller_torque(vehicle, speed_rad_s):
+    """Q = K_Q rho n|n| D^5 (N m) acting on the hull in roll, signed as K_prop (negative at
+    positive speed: -0.543 N m at 1500 rpm)."""
+    n = speed_rad_s / TWO_PI
+    return vehicle.K_Q * vehicle.rho * n * abs(n) * vehicle.prop_diameter ** 5
+
+
+def rpm_to_rad_s(rpm):
+    """Shaft speed rpm -> rad/s."""
+    return rpm * TWO_PI / 60.0
+
+
+def rad_s_to_rpm(speed):
+    """Shaft speed rad/s -> rpm."""
+    return speed * 60.0 / TWO_PI
+
+
+def clamp(value, limit):
+    """value limited to [-limit, limit]."""
+    return -limit if value < -limit else (limit if value > limit else value)
+
+
+def slew(start, target, rate_max, elapsed):
+    """The position of an actuator that moves from `start` towards `target` at most at
+    `rate_max` (units/s) after `elapsed` seconds (exact: it stops on the target)."""
+    step = rate_max * elapsed
+    diff = target - start
+    if diff > step:
+        return start + step
+    if diff < -step:
+        return start - step
+    return target
+
+
+class ActuatorLimits:
+    """Angle, rate and speed limits of the actuators (from VehicleParams, SI units)."""
+
+    def __init__(self, vehicle):
+        self.fin_angle_max = vehicle.fin_angle_max      # rad
+        self.fin_rate_max = vehicle.fin_rate_max        # rad/s
+        self.prop_speed_max = vehicle.prop_speed_max    # rad/s
+        self.prop_accel_max = vehicle.prop_accel_max    # rad/s^2
+
+    def clip_command(self, prop_speed, stern_plane, rudder):
+        """The command saturated to the speed and angle limits (rad/s, rad, rad).
+
+        Raises ValueError for a command that is not finite.
+        """
+        for name, value in (('propeller', prop_speed), ('stern_plane', stern_plane),
+                            ('rudder', rudder)):
+            if not math.isfinite(value):
+                raise ValueError(f'actuator command {name} is not finite: {value!r}')
+        return (clamp(prop_speed, self.prop_speed_max), clamp(stern_plane, self.fin_angle_max),
+                clamp(rudder, self.fin_angle_max))
+
+    def at(self, start, target, elapsed):
+        """Actuator positions (prop speed, stern plane, rudder) `elapsed` s after `start`
+        when commanded to the (already clipped) `target`."""
+        return (slew(start[0], target[0], self.prop_accel_max, elapsed),
+                slew(start[1], target[1], self.fin_rate_max, elapsed),
+                slew(start[2], target[2], self.fin_rate_max, elapsed))

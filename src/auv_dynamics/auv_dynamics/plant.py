@@ -1,0 +1,310 @@
+"""The simulated vehicle: model (coupled 6-DOF or the decoupled (3)), actuators, current
+and the model-uncertainty schedule, advanced one control period at a time with fixed-step
+RK4. No ROS: the plant node and a batch runner call the same `Plant.step`.
+
+Per control period [t_k, t_{k+1}] with the command held:
+* the actuator command is saturated (angle, rpm) and the actual fin angles and propeller
+  speed slew towards it at the rate limits; they are evaluated exactly at every RK4 stage
+  time (`ActuatorLimits.at`), so they are plant state but no extra ODE states;
+* the current is linear between its samples at t_k and t_{k+1} (constant acceleration);
+* the multiplier in force at the start of each RK4 substep scales the hydrodynamic
+  coefficients (their coefficient tuple and mass-matrix inverse are computed once per
+  multiplier value and cached);
+* after each substep |theta| > 85 deg raises AttitudeSingularityError.
+"""
+
+import math
+from dataclasses import dataclass
+
+from auv_dynamics import actuators as act
+from auv_dynamics.current import ConstantCurrent, GaussMarkovCurrent
+from auv_dynamics.model import check_pitch, coupled_coefficients, coupled_rhs, decoupled_rhs
+from auv_dynamics.uncertainty import MultiplierSchedule, scaled_vehicle
+
+MODELS = ('coupled', 'decoupled')
+COMMAND_INPUTS = ('actuator', 'wrench')
+CURRENT_MODELS = ('constant', 'gauss_markov')
+GM_CHANNELS = ('speed', 'direction', 'elevation')
+GM_FIELDS = ('mean', 'sigma', 'time_constant', 'min', 'max')
+
+
+@dataclass(frozen=True)
+class ActuatorCommand:
+    """Propeller speed (rad/s), stern plane and rudder angles (rad)."""
+
+    propeller: float
+    stern_plane: float
+    rudder: float
+
+
+@dataclass(frozen=True)
+class WrenchCommand:
+    """Generalized forces applied directly: X_tau (N), M_tau, N_tau (N m), body FRD."""
+
+    X: float
+    M: float
+    N: float
+
+
+@dataclass(frozen=True)
+class PlantConfig:
+    """Every setting of the plant core (see config/plant.yaml for the meaning)."""
+
+    model: str = 'coupled'
+    command_input: str = 'actuator'
+    control_period: float = 0.1
+    integration_step: float = 0.01
+    initial_eta: tuple = (0.0,) * 6
+    initial_nu: tuple = (0.0,) * 6
+    initial_rpm: float = 0.0
+    initial_stern_plane: float = 0.0
+    initial_rudder: float = 0.0
+    current_model: str = 'constant'
+    current_velocity: tuple = (0.0, 0.0, 0.0)
+    current_seed: int = 0
+    # {channel: (mean, sigma, time_constant, min, max)} of the Gauss-Markov current
+    current_gauss_markov: tuple = ()
+    uncertainty_times: tuple = (0.0,)
+    uncertainty_multipliers: tuple = (1.0,)
+
+    def substeps(self):
+        """Number of RK4 substeps per control period; ValueError unless the step divides it."""
+        if not (self.control_period > 0.0 and self.integration_step > 0.0):
+            raise ValueError(f'control_period ({self.control_period}) and integration_step '
+                             f'({self.integration_step}) must be > 0 s')
+        n = round(self.control_period / self.integration_step)
+        if n < 1 or abs(n * self.integration_step - self.control_period) > 1e-9:
+            raise ValueError(f'integration_step {self.integration_step} s must divide '
+                             f'control_period {self.control_period} s')
+        return n
+
+    def check(self):
+        """ValueError naming the setting that is wrong."""
+        if self.model not in MODELS:
+            raise ValueError(f'model must be one of {MODELS}, got {self.model!r}')
+        if self.command_input not in COMMAND_INPUTS:
+            raise ValueError(f'command_input must be one of {COMMAND_INPUTS}, '
+                             f'got {self.command_input!r}')
+        if self.current_model not in CURRENT_MODELS:
+            raise ValueError(f'current.model must be one of {CURRENT_MODELS}, '
+                             f'got {self.current_model!r}')
+        for name, value, size in (('initial.eta', self.initial_eta, 6),
+                                  ('initial.nu', self.initial_nu, 6)):
+            if len(value) != size or not all(math.isfinite(float(v)) for v in value):
+                raise ValueError(f'{name} must be {size} finite numbers, got {list(value)}')
+        for name in ('initial_rpm', 'initial_stern_plane', 'initial_rudder'):
+            if not math.isfinite(getattr(self, name)):
+                raise ValueError(f'{name.replace("_", ".", 1)} must be finite')
+        check_pitch(float(self.initial_eta[4]))
+        self.substeps()
+
+    @classmethod
+    def from_parameters(cls, values):
+        """From the plant node's flat parameters ({dotted.name: value}); ValueError names
+        the parameter that is wrong or missing."""
+        def get(name):
+            if name not in values:
+                raise ValueError(f'missing plant parameter {name}')
+            return values[name]
+
+        gm = tuple((ch, tuple(float(get(f'current.gauss_markov.{ch}.{f}')) for f in GM_FIELDS))
+                   for ch in GM_CHANNELS)
+        config = cls(
+            model=str(get('model')), command_input=str(get('command_input')),
+            control_period=float(get('control_period')),
+            integration_step=float(get('integration_step')),
+            initial_eta=tuple(float(v) for v in get('initial.eta')),
+            initial_nu=tuple(float(v) for v in get('initial.nu')),
+            initial_rpm=float(get('initial.rpm')),
+            initial_stern_plane=float(get('initial.stern_plane')),
+            initial_rudder=float(get('initial.rudder')),
+            current_model=str(get('current.model')),
+            current_velocity=tuple(float(v) for v in get('current.velocity')),
+            current_seed=int(get('current.seed')),
+            current_gauss_markov=gm,
+            uncertainty_times=tuple(float(v) for v in get('uncertainty.times')),
+            uncertainty_multipliers=tuple(float(v) for v in get('uncertainty.multipliers')))
+        config.check()
+        return config
+
+
+@dataclass(frozen=True)
+class PlantOutput:
+    """What the plant reports at one control instant (SI units, rad)."""
+
+    k: int                      # control instant index, t = k * control_period
+    t: float                    # s
+    eta: tuple                  # [x y z phi theta psi], NED
+    nu: tuple                   # absolute body velocity [u v w p q r], FRD
+    nu_r: tuple                 # relative to the water
+    current_ned: tuple          # v_c^I, m/s
+    current_body: tuple         # [u_c v_c w_c] = J1^T v_c^I, m/s
+    multiplier: float           # hydrodynamic-coefficient multiplier in force
+    actuators: tuple            # actual (propeller rad/s, stern plane rad, rudder rad)
+    actuator_rates: tuple       # mean rates over the last period (rad/s^2, rad/s, rad/s)
+    alpha: float                # -atan(w/u) over ground (PAPER.md section 2)
+    beta: float                 # atan(v/u) over ground
+    alpha_r: float              # the same from nu_r
+    beta_r: float
+
+
+def flow_angles(u, v, w):
+    """(alpha, beta) = (-atan(w/u), atan(v/u)), rad; for u < 0 the same ratio's angle,
+    and +-pi/2 (or 0) at u = 0 (atan2 with the sign of u moved to the numerator)."""
+    s = 1.0 if u >= 0.0 else -1.0
+    return -math.atan2(s * w, abs(u)), math.atan2(s * v, abs(u))
+
+
+def body_current(eta, current_ned):
+    """[u_c v_c w_c] = J1^T(eta) v_c^I, m/s."""
+    phi, theta, psi = eta[3], eta[4], eta[5]
+    sf, cf = math.sin(phi), math.cos(phi)
+    st, ct = math.sin(theta), math.cos(theta)
+    ss, cs = math.sin(psi), math.cos(psi)
+    n, e, d = current_ned
+    return (cs * ct * n + ss * ct * e - st * d,
+            (cs * st * sf - ss * cf) * n + (ss * st * sf + cs * cf) * e + ct * sf * d,
+            (cs * st * cf + ss * sf) * n + (ss * st * cf - cs * sf) * e + ct * cf * d)
+
+
+def make_current(config):
+    """The current model of `config`."""
+    if config.current_model == 'constant':
+        return ConstantCurrent(config.current_velocity)
+    channels = dict(config.current_gauss_markov)
+    missing = [c for c in GM_CHANNELS if c not in channels]
+    if missing:
+        raise ValueError(f'current.gauss_markov lacks {missing}')
+    return GaussMarkovCurrent(channels['speed'], channels['direction'], channels['elevation'],
+                              config.current_seed, config.control_period)
+
+
+class Plant:
+    """The simulated REMUS-100. `step(command)` advances one control period."""
+
+    def __init__(self, vehicle, config):
+        config.check()
+        self.vehicle = vehicle
+        self.config = config
+        self.n_sub = config.substeps()
+        self.h = config.control_period / self.n_sub
+        self.limits = act.ActuatorLimits(vehicle)
+        self.schedule = MultiplierSchedule(config.uncertainty_times,
+                                           config.uncertainty_multipliers)
+        self.current = make_current(config)
+        self._cache = {}
+        self.k = 0
+        self.vc = tuple(self.current.initial())
+        eta = tuple(float(v) for v in config.initial_eta)
+        uc = body_current(eta, self.vc)
+        nu = [float(v) for v in config.initial_nu]
+        self.x = list(eta) + [nu[0] - uc[0], nu[1] - uc[1], nu[2] - uc[2]] + nu[3:]
+        if config.command_input == 'actuator':
+            self.act = self.limits.clip_command(act.rpm_to_rad_s(config.initial_rpm),
+                                                config.initial_stern_plane, config.initial_rudder)
+        else:
+            self.act = (0.0, 0.0, 0.0)
+        self.act_rates = (0.0, 0.0, 0.0)
+
+    @property
+    def t(self):
+        """Simulated time of the current instant, s."""
+        return self.k * self.config.control_period
+
+    def model_for(self, multiplier):
+        """(scaled vehicle, coupled coefficient tuple) for a multiplier (cached)."""
+        entry = self._cache.get(multiplier)
+        if entry is None:
+            vehicle = scaled_vehicle(self.vehicle, multiplier)
+            entry = (vehicle, coupled_coefficients(vehicle))
+            self._cache[multiplier] = entry
+        return entry
+
+    def output(self):
+        """The state at the current instant as a PlantOutput."""
+        x = self.x
+        eta, nu_r = tuple(x[:6]), tuple(x[6:])
+        uc = body_current(eta, self.vc)
+        nu = (nu_r[0] + uc[0], nu_r[1] + uc[1], nu_r[2] + uc[2]) + nu_r[3:]
+        alpha, beta = flow_angles(nu[0], nu[1], nu[2])
+        alpha_r, beta_r = flow_angles(nu_r[0], nu_r[1], nu_r[2])
+        return PlantOutput(self.k, self.t, eta, nu, nu_r, self.vc, uc, self.schedule(self.t),
+                           self.act, self.act_rates, alpha, beta, alpha_r, beta_r)
+
+    def step(self, command):
+        """Advance from t_k to t_{k+1} holding `command` (ActuatorCommand or WrenchCommand,
+        according to config.command_input); returns the output at t_{k+1}."""
+        cfg = self.config
+        T, h, half = cfg.control_period, self.h, 0.5 * self.h
+        if cfg.command_input == 'actuator':
+            if not isinstance(command, ActuatorCommand):
+                raise ValueError(f'command_input is actuator: expected an ActuatorCommand, '
+                                 f'got {type(command).__name__}')
+            target = self.limits.clip_command(command.propeller, command.stern_plane,
+                                              command.rudder)
+            wrench = None
+        else:
+            if not isinstance(command, WrenchCommand):
+                raise ValueError(f'command_input is wrench: expected a WrenchCommand, '
+                                 f'got {type(command).__name__}')
+            wrench = (float(command.X), float(command.M), float(command.N))
+            if not all(math.isfinite(v) for v in wrench):
+                raise ValueError(f'wrench command is not finite: {wrench}')
+            target = None
+        vc0 = self.vc
+        vc1 = tuple(self.current.next())
+        ac = ((vc1[0] - vc0[0]) / T, (vc1[1] - vc0[1]) / T, (vc1[2] - vc0[2]) / T)
+        act0 = self.act
+        limits = self.limits
+        coupled = cfg.model == 'coupled'
+        t_k = self.t
+        x = self.x
+        f = self._rhs
+
+        for i in range(self.n_sub):
+            tau0 = i * h
+            vehicle, coeffs = self.model_for(self.schedule(t_k + tau0))
+            if target is not None:
+                a0 = limits.at(act0, target, tau0)
+                a1 = limits.at(act0, target, tau0 + half)
+                a2 = limits.at(act0, target, tau0 + h)
+            else:
+                a0 = a1 = a2 = None
+            k1 = f(x, coupled, vehicle, coeffs, a0, wrench, vc0, ac, tau0)
+            xs = [x[j] + half * k1[j] for j in range(12)]
+            k2 = f(xs, coupled, vehicle, coeffs, a1, wrench, vc0, ac, tau0 + half)
+            xs = [x[j] + half * k2[j] for j in range(12)]
+            k3 = f(xs, coupled, vehicle, coeffs, a1, wrench, vc0, ac, tau0 + half)
+            xs = [x[j] + h * k3[j] for j in range(12)]
+            k4 = f(xs, coupled, vehicle, coeffs, a2, wrench, vc0, ac, tau0 + h)
+            h6 = h / 6.0
+            x = [x[j] + h6 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j]) for j in range(12)]
+            check_pitch(x[4])
+            if not all(math.isfinite(v) for v in x):
+                raise FloatingPointError(f'plant state became non-finite at t = {t_k + tau0 + h} s')
+
+        self.x = x
+        self.vc = vc1
+        self.k += 1
+        if target is not None:
+            self.act = limits.at(act0, target, T)
+            self.act_rates = tuple((b - a) / T for a, b in zip(act0, self.act))
+        return self.output()
+
+    def _rhs(self, x, coupled, vehicle, coeffs, a, wrench, vc0, ac, tau):
+        """Derivative of x at time t_k + tau for the actuators `a` or the `wrench`."""
+        vc_n, vc_e, vc_d = vc0[0] + ac[0] * tau, vc0[1] + ac[1] * tau, vc0[2] + ac[2] * tau
+        if coupled:
+            if wrench is None:
+                return coupled_rhs(x, coeffs, act.propeller_thrust(vehicle, a[0]),
+                                   act.propeller_torque(vehicle, a[0]), 0.0, 0.0, a[1], a[2],
+                                   vc_n, vc_e, vc_d, ac[0], ac[1], ac[2])
+            return coupled_rhs(x, coeffs, wrench[0], 0.0, wrench[1], wrench[2], 0.0, 0.0,
+                               vc_n, vc_e, vc_d, ac[0], ac[1], ac[2])
+        if wrench is None:
+            uu = x[6] * x[6]
+            X, M, N = (act.propeller_thrust(vehicle, a[0]), vehicle.M_uuds * uu * a[1],
+                       vehicle.N_uudr * uu * a[2])
+        else:
+            X, M, N = wrench
+        return decoupled_rhs(x, vehicle, X, M, N, vc_n, vc_e, vc_d)
