@@ -1,0 +1,167 @@
+"""The path node: publishes the desired path and runs the virtual target (7).
+
+Thin shell around auv_path.geometry and auv_path.virtual_target: it converts messages,
+matches odometry and water velocity by stamp (trigger: odometry) and publishes, stamped
+with the instant t_k it computed, the target (nav_msgs/Odometry of {SF}), path/errors
+(named vector PATH_ERROR_FIELDS) and, once, path/complete = true.
+"""
+
+import sys
+
+import rclpy
+from geometry_msgs.msg import PoseStamped, TwistStamped
+from nav_msgs.msg import Odometry, Path
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from std_msgs.msg import Bool
+
+from auv_common import frames, interfaces
+from auv_common.params import ConfigError
+from auv_common.ros_io import (declare_parameters, msg_class, named_vector, ns_to_stamp,
+                               qos_for, read_odometry, read_twist, stamp_to_ns)
+from auv_common.sync import StampSync
+from auv_path.geometry import path_from_parameters
+from auv_path.virtual_target import VirtualTarget, output_error_rates
+
+PARAMETERS = {
+    'path.waypoints': 'waypoints, NED, m: flat [x1, y1, z1, x2, y2, z2, ...]',
+    'path.segment_types': "one per leg (waypoint i to i+1): 'line' or 'helix'",
+    'path.fillet_radius': 'radius of the arcs rounding corners and helix-line junctions, m',
+    'path.helix.radius': 'helix radius, m',
+    'path.helix.pitch': 'depth gained per helix turn, m (positive = descending)',
+    'path.helix.turns': 'number of helix turns',
+    'path.helix.sense': 'helix sense seen from above: clockwise (psi increasing) or '
+                        'counterclockwise',
+    'path.helix.start_heading': 'azimuth at the start of a helix that begins the path, rad',
+    'path.sample_spacing': 'spacing of the poses of the published nav_msgs/Path, m',
+    'target.k1': 'adaptive gain of (7): d_x_hat rate = k1 x_e, 1/s^2',
+    'target.k2': 'along-track gain of (7), 1/s',
+    'target.start': 'initial target: path_start (at target.s0) or nearest (to the vehicle)',
+    'target.s0': 'initial arc length of the target for start = path_start, m',
+    'sync_mode': 'input matching: exact (same stamp) or latest',
+}
+
+
+class PathNode(Node):
+    """Desired path + virtual target on the lockstep protocol."""
+
+    def __init__(self):
+        super().__init__('path', namespace=interfaces.NAMESPACE)
+        values = declare_parameters(self, PARAMETERS)
+        self.path = path_from_parameters(values)
+        self.target = VirtualTarget(self.path, values['target.k1'], values['target.k2'],
+                                    s0=values['target.s0'], start=values['target.start'])
+        self.sync = StampSync(('odometry', 'water_velocity'), 'odometry',
+                              mode=values['sync_mode'])
+        self.last_ns = None
+        self.complete_sent = False
+        self.pub_path = self._publisher(interfaces.PATH)
+        self.pub_target = self._publisher(interfaces.TARGET)
+        self.pub_errors = self._publisher(interfaces.PATH_ERRORS)
+        self.pub_complete = self._publisher(interfaces.PATH_COMPLETE)
+        self.create_subscription(Odometry, interfaces.ODOMETRY.name, self._on_odometry,
+                                 qos_for(interfaces.ODOMETRY))
+        self.create_subscription(TwistStamped, interfaces.WATER_VELOCITY.name,
+                                 self._on_water_velocity, qos_for(interfaces.WATER_VELOCITY))
+        self.pub_path.publish(self._path_message(values['path.sample_spacing']))
+        self.pub_complete.publish(Bool(data=False))
+        self.get_logger().info(
+            f'path of {len(self.path.segments)} segments, length {self.path.length:.3f} m')
+
+    def _publisher(self, topic):
+        return self.create_publisher(msg_class(topic.type), topic.name, qos_for(topic))
+
+    def _path_message(self, spacing):
+        msg = Path()
+        msg.header.frame_id = frames.WORLD_FRAME
+        msg.header.stamp = self.get_clock().now().to_msg()
+        for s in self.path.sample_arc_lengths(spacing):
+            point = self.path.evaluate(s)
+            pose = PoseStamped()
+            pose.header.frame_id = frames.WORLD_FRAME
+            pose.header.stamp = msg.header.stamp
+            p = pose.pose.position
+            p.x, p.y, p.z = (float(v) for v in point.position)
+            o = pose.pose.orientation
+            o.x, o.y, o.z, o.w = frames.euler_to_quaternion(0.0, point.theta, point.psi)
+            msg.poses.append(pose)
+        return msg
+
+    def _on_odometry(self, msg):
+        try:
+            eta, nu = read_odometry(msg)
+        except ValueError as error:
+            self.get_logger().error(f'odometry ignored: {error}')
+            return
+        self._put('odometry', stamp_to_ns(msg.header.stamp), (eta, nu))
+
+    def _on_water_velocity(self, msg):
+        try:
+            nu_r = read_twist(msg)
+        except ValueError as error:
+            self.get_logger().error(f'water velocity ignored: {error}')
+            return
+        self._put('water_velocity', stamp_to_ns(msg.header.stamp), nu_r)
+
+    def _put(self, name, stamp_ns, value):
+        if self.last_ns is not None and stamp_ns <= self.last_ns:
+            return  # not newer than the instant already computed (discovery re-sends)
+        ready = self.sync.put(name, stamp_ns, value)
+        if ready is None:
+            return
+        stamp_ns, inputs = ready
+        dt = 0.0 if self.last_ns is None else (stamp_ns - self.last_ns) * 1e-9
+        self.last_ns = stamp_ns
+        eta, nu = inputs['odometry']
+        out = self.target.step(eta, inputs['water_velocity'], dt)
+        self._publish(ns_to_stamp(stamp_ns), out, eta, nu)
+
+    def _publish(self, stamp, out, eta, nu):
+        msg = Odometry()
+        msg.header.stamp = stamp
+        msg.header.frame_id = frames.WORLD_FRAME
+        msg.child_frame_id = frames.PATH_FRAME
+        p = msg.pose.pose.position
+        p.x, p.y, p.z = (float(v) for v in out.position)
+        o = msg.pose.pose.orientation
+        o.x, o.y, o.z, o.w = frames.euler_to_quaternion(0.0, out.theta_F, out.psi_F)
+        msg.twist.twist.linear.x = float(out.u_F)
+        msg.twist.twist.angular.y = float(out.q_F)
+        msg.twist.twist.angular.z = float(out.r_F)
+        self.pub_target.publish(msg)
+        rates = output_error_rates(out, eta, nu)
+        values = {'s': out.s, 'd_x_hat': out.d_x_hat, 'u_F': out.u_F,
+                  'segment': out.segment, 'path_length': out.path_length}
+        rate_of = {'s': out.u_F, 'd_x_hat': out.d_x_hat_rate}
+        for name, value, rate in zip(('x_e', 'y_e', 'z_e', 'theta_e', 'psi_e'),
+                                     out.errors, rates):
+            values[name], rate_of[name] = value, rate
+        fields = interfaces.PATH_ERROR_FIELDS
+        self.pub_errors.publish(named_vector(stamp, fields, [values[f] for f in fields],
+                                             [rate_of.get(f, 0.0) for f in fields]))
+        if out.complete and not self.complete_sent:
+            self.complete_sent = True
+            self.pub_complete.publish(Bool(data=True))
+            self.get_logger().info(f'path complete (s = {out.s:.3f} m, '
+                                   f't = {stamp.sec + 1e-9 * stamp.nanosec:.3f} s)')
+
+
+def main(args=None):
+    rclpy.init(args=args)
+    try:
+        node = PathNode()
+    except (ConfigError, ValueError) as error:
+        print(f'path: configuration error: {error}', file=sys.stderr)
+        rclpy.try_shutdown()
+        raise SystemExit(2) from None
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()
