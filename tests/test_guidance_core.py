@@ -88,7 +88,8 @@ def test_classic_ilos_removes_the_offset(params):
     law = make_guidance('classic_ilos', params)
     run = simulate(law, ALPHA, BETA, y0=10.0, z0=-10.0, duration=400.0)
     assert abs(run.final('y')) < 1e-3 and abs(run.final('z')) < 1e-3
-    # Its integral holds the bias: sigma y_int / Delta -> tan(beta), sigma z_int / Delta -> -tan(alpha).
+    # Its integral holds the bias: sigma y_int / Delta -> tan(beta),
+    # sigma z_int / Delta -> -tan(alpha).
     assert 0.25 * law.y_int / 6.0 == pytest.approx(math.tan(BETA), abs=1e-4)
     assert 0.25 * law.z_int / 6.0 == pytest.approx(-math.tan(ALPHA), abs=1e-4)
 

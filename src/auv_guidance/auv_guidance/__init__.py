@@ -1,1 +1,2 @@
-"""Improved ILOS guidance with adaptive attack and sideslip estimates, and the classic ILOS baseline."""
+"""Improved ILOS guidance with adaptive attack and sideslip estimates, and the classic
+ILOS baseline."""

@@ -27,7 +27,8 @@ from auv_guidance.ilos import PathFrame, TrackingErrors, make_guidance
 from auv_path.error_model import tracking_errors
 
 PARAMETERS = {
-    'law': "guidance law: 'improved_ilos' ((8), method 1) or 'classic_ilos' (Caharija 2016, method 2)",
+    'law': "guidance law: 'improved_ilos' ((8), method 1) or 'classic_ilos' "
+           '(Caharija 2016, method 2)',
     'u_rd': 'desired relative surge speed u_rd, m/s',
     'improved.k3': 'improved ILOS: adaptation gain k3 of alpha_hat, 1/m',
     'improved.k4': 'improved ILOS: adaptation gain k4 of beta_hat, 1/m',

@@ -222,7 +222,7 @@ class ClassicILOSGains:
 
 # --- The improved ILOS (8) ---
 def los_pitch_error(z_e, alpha_hat, delta_theta):
-    """theta_ed^B = atan((z_e - alpha_c) / Delta_theta) with alpha_c = Delta_theta alpha_hat, (8)."""
+    """theta_ed^B = atan((z_e - alpha_c) / Delta_theta), alpha_c = Delta_theta alpha_hat (8)."""
     return math.atan((z_e - delta_theta * alpha_hat) / delta_theta)
 
 
@@ -232,7 +232,8 @@ def los_yaw_error(y_e, beta_hat, delta_psi):
 
 
 def alpha_hat_rate(z_e, alpha_hat, gains):
-    """d alpha_hat/dt of (8): -k_alpha k3 u_rd Delta_theta z_e / sqrt(Delta_theta^2 + (z_e - alpha_c)^2),
+    """d alpha_hat/dt of (8):
+    -k_alpha k3 u_rd Delta_theta z_e / sqrt(Delta_theta^2 + (z_e - alpha_c)^2),
     k_alpha = 1 inside the boundary layer |z_e| <= Delta_z, else 0. Returns (rate 1/s, k_alpha)."""
     k_alpha = 1.0 if abs(z_e) <= gains.delta_z else 0.0
     d = gains.delta_theta
@@ -241,7 +242,8 @@ def alpha_hat_rate(z_e, alpha_hat, gains):
 
 
 def beta_hat_rate(y_e, theta_e, beta_hat, gains):
-    """d beta_hat/dt of (8): k_beta k4 u_rd cos(theta_e^B) Delta_psi y_e / sqrt(Delta_psi^2 + (y_e + beta_c)^2),
+    """d beta_hat/dt of (8):
+    k_beta k4 u_rd cos(theta_e^B) Delta_psi y_e / sqrt(Delta_psi^2 + (y_e + beta_c)^2),
     k_beta = 1 inside the boundary layer |y_e| <= Delta_y, else 0. Returns (rate 1/s, k_beta)."""
     k_beta = 1.0 if abs(y_e) <= gains.delta_y else 0.0
     d = gains.delta_psi
@@ -251,14 +253,16 @@ def beta_hat_rate(y_e, theta_e, beta_hat, gains):
 
 
 def los_pitch_error_rate(z_e, z_e_dot, alpha_hat, alpha_hat_dot, delta_theta):
-    """d theta_ed^B/dt, analytic: Delta (z_e_dot - Delta alpha_hat_dot) / (Delta^2 + (z_e - Delta alpha_hat)^2)."""
+    """d theta_ed^B/dt, analytic (chain rule through (8)):
+    Delta (z_e_dot - Delta alpha_hat_dot) / (Delta^2 + (z_e - Delta alpha_hat)^2), rad/s."""
     d = delta_theta
     a = z_e - d * alpha_hat
     return d * (z_e_dot - d * alpha_hat_dot) / (d * d + a * a)
 
 
 def los_yaw_error_rate(y_e, y_e_dot, beta_hat, beta_hat_dot, delta_psi):
-    """d psi_ed^B/dt, analytic: -Delta (y_e_dot + Delta beta_hat_dot) / (Delta^2 + (y_e + Delta beta_hat)^2)."""
+    """d psi_ed^B/dt, analytic (chain rule through (8)):
+    -Delta (y_e_dot + Delta beta_hat_dot) / (Delta^2 + (y_e + Delta beta_hat)^2), rad/s."""
     d = delta_psi
     a = y_e + d * beta_hat
     return -d * (y_e_dot + d * beta_hat_dot) / (d * d + a * a)
@@ -320,7 +324,8 @@ def ilos_integral_rate(error, integral, delta, sigma):
 
 
 def ilos_angle_rate(error, error_dot, integral, integral_dot, delta, sigma):
-    """d/dt atan((e + sigma e_int)/Delta) = Delta (e_dot + sigma e_int_dot) / ((e + sigma e_int)^2 + Delta^2)."""
+    """d/dt atan((e + sigma e_int)/Delta), analytic:
+    Delta (e_dot + sigma e_int_dot) / ((e + sigma e_int)^2 + Delta^2), rad/s."""
     a = error + sigma * integral
     return delta * (error_dot + sigma * integral_dot) / (a * a + delta * delta)
 
@@ -331,7 +336,8 @@ class ClassicILOS:
     Horizontal: psi_d = psi_F - atan((y_e + sigma_y y_int)/Delta_y),
     y_int_dot = Delta_y y_e / ((y_e + sigma_y y_int)^2 + Delta_y^2).
     Vertical (the same law, z_e down and pitch nose up): theta_d = theta_F +
-    atan((z_e + sigma_z z_int)/Delta_z), z_int_dot = Delta_z z_e / ((z_e + sigma_z z_int)^2 + Delta_z^2).
+    atan((z_e + sigma_z z_int)/Delta_z),
+    z_int_dot = Delta_z z_e / ((z_e + sigma_z z_int)^2 + Delta_z^2).
     Expressed in the reference's fields as theta_ed^B = theta_d - theta_F and
     psi_ed^B = cos(theta_F) wrap(psi_d - psi_F), so either autopilot can track it.
     """
