@@ -17,5 +17,8 @@ setup(
     description='Runs, records, replays and compares scenarios of the REMUS-100 path-following graph.',
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
-    entry_points={'console_scripts': []},
+    entry_points={'console_scripts': [
+        'recorder = auv_bringup.recorder_node:main',
+        'replay = auv_bringup.replay_node:main',
+    ]},
 )

@@ -7,6 +7,7 @@ rosbag2_storage (qos.cpp, yaml.hpp) and rosbag2_storage_mcap (mcap_storage.cpp,
 message_definition_cache.cpp) of ROS 2 Jazzy.
 """
 
+import glob
 import json
 import os
 import re
@@ -260,6 +261,18 @@ def metadata_yaml(metadata):
 def serialized_metadata(metadata):
     """The 'serialized_metadata' value of the MCAP metadata record 'rosbag2'."""
     return yaml.safe_dump(metadata, sort_keys=False, default_flow_style=False)
+
+
+def mcap_path(bag):
+    """The .mcap file of a bag folder (or the file itself); ValueError if there is none."""
+    if os.path.isfile(bag):
+        return bag
+    if not os.path.isdir(bag):
+        raise ValueError(f'no bag at {bag!r}')
+    files = sorted(glob.glob(os.path.join(bag, '*.mcap')))
+    if len(files) != 1:
+        raise ValueError(f'bag {bag!r} must hold exactly one .mcap file, found {files}')
+    return files[0]
 
 
 def write_metadata_file(bag_dir, metadata):

@@ -1,0 +1,285 @@
+"""The recorder node (``auv_bringup recorder``): what ``ros2 bag record`` does, on machines
+without rosbag2. Subscribes raw (serialized bytes, no deserialization) to the topics
+of auv_common.interfaces (or a given list, or every topic that appears), writes them to
+a rosbag2 MCAP bag with `auv_bringup.bag_writer.BagWriter`, and finalizes the bag on
+SIGINT / SIGTERM. Log time is the recorder's clock: the last /clock received when
+use_sim_time is true (simulated runs), wall time otherwise. See docs/recording.md.
+"""
+
+import resource
+import signal
+import struct
+import time
+
+import rclpy
+from rclpy.clock import Clock, ClockType
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from auv_bringup.bag_schema import INFINITE_NS, QosProfile
+from auv_bringup.bag_writer import COMPRESSIONS, BagWriter, default_bag_name
+from auv_common import interfaces, ros_io
+from auv_common.params import ConfigError
+
+CLOCK_TOPIC = interfaces.CLOCK.name
+# Subscriptions keep this many messages while the recorder is busy writing a chunk.
+SUBSCRIPTION_DEPTH = 1000
+
+
+def interface_topics():
+    """{full name: Topic} of every Topic defined in auv_common.interfaces."""
+    topics = {}
+    for value in vars(interfaces).values():
+        if isinstance(value, interfaces.Topic):
+            topics[full_name(value.name)] = value
+    return topics
+
+
+def full_name(name):
+    """A topic name of interfaces made absolute under interfaces.NAMESPACE."""
+    return name if name.startswith('/') else f'{interfaces.NAMESPACE}/{name}'
+
+
+def clock_ns(data):
+    """Nanoseconds of a serialized rosgraph_msgs/Clock (CDR: 4-byte encapsulation header,
+    int32 sec, uint32 nanosec)."""
+    order = '<' if data[1] & 1 else '>'
+    sec, nanosec = struct.unpack_from(order + 'iI', data, 4)
+    return sec * 1_000_000_000 + nanosec
+
+
+def duration_pair(duration):
+    """rclpy Duration -> (sec, nsec), None when infinite."""
+    ns = duration.nanoseconds
+    if ns >= INFINITE_NS:
+        return None
+    return divmod(ns, 1_000_000_000)
+
+
+def offered_profile(qos):
+    """A bag_schema.QosProfile from the rclpy QoSProfile a publisher offers."""
+    return QosProfile(
+        history=qos.history.name.lower(), depth=int(qos.depth),
+        reliability=qos.reliability.name.lower(), durability=qos.durability.name.lower(),
+        deadline=duration_pair(qos.deadline), lifespan=duration_pair(qos.lifespan),
+        liveliness=qos.liveliness.name.lower(),
+        liveliness_lease_duration=duration_pair(qos.liveliness_lease_duration),
+        avoid_ros_namespace_conventions=bool(qos.avoid_ros_namespace_conventions))
+
+
+def declared_profile(qos):
+    """A bag_schema.QosProfile of a profile this project declares (ros_io)."""
+    return offered_profile(qos)
+
+
+def subscription_qos(offers):
+    """The QoS to request from publishers offering `offers` (rclpy profiles), as
+    rosbag2 adapts it: reliable / transient local only when every publisher offers it."""
+    reliable = bool(offers) and all(q.reliability == ReliabilityPolicy.RELIABLE for q in offers)
+    latched = bool(offers) and all(
+        q.durability == DurabilityPolicy.TRANSIENT_LOCAL for q in offers)
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=SUBSCRIPTION_DEPTH,
+        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+
+
+def known_qos(topic):
+    """The subscription QoS of a topic of interfaces: its declared profile, deeper."""
+    base = ros_io.qos_for(topic)
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST,
+                      depth=1 if base.durability == DurabilityPolicy.TRANSIENT_LOCAL
+                      else SUBSCRIPTION_DEPTH,
+                      reliability=base.reliability, durability=base.durability)
+
+
+class Recorder(Node):
+    """Records topics to a bag; `close()` finalizes it."""
+
+    def __init__(self):
+        super().__init__('recorder')
+        p = ros_io.declare_parameters(self, {
+            'output': 'bag folder to create; empty: rosbag2_YYYY_MM_DD-HH_MM_SS in the '
+                      'current directory',
+            'topics': 'full topic names to record; empty: every topic of '
+                      'auv_common.interfaces',
+            'all': 'also record every other topic that appears on the graph',
+            'discovery_period': 'wall s between polls of the graph for publishers and topics',
+            'chunk_size': 'uncompressed bytes per MCAP chunk',
+            'flush_period': 'wall s after which a partial chunk is written anyway',
+            'compression': 'chunk compression: zstd, lz4 or none',
+            'clock_wait': 'with use_sim_time: wall s to wait for /clock before logging '
+                          'on wall time',
+        })
+        for name in ('discovery_period', 'flush_period', 'clock_wait'):
+            if not float(p[name]) > 0.0:
+                raise ConfigError(f'recorder: {name} must be > 0 s, got {p[name]!r}')
+        if p['compression'] not in COMPRESSIONS:
+            raise ConfigError(f'recorder: compression must be one of {sorted(COMPRESSIONS)}, '
+                              f'got {p["compression"]!r}')
+        if int(p['chunk_size']) < 1024:
+            raise ConfigError(f'recorder: chunk_size must be >= 1024 bytes, '
+                              f'got {p["chunk_size"]!r}')
+        known = interface_topics()
+        requested = list(p['topics'] or [])
+        bad = [t for t in requested if not isinstance(t, str) or not t.startswith('/')]
+        if bad:
+            raise ConfigError(f'recorder: topics must be absolute names, got {bad}')
+        self.wanted = set(requested or known)
+        self.known = known
+        self.record_all = bool(p['all'])
+        self.use_sim_time = bool(self.get_parameter('use_sim_time').value)
+        self.clock_wait = float(p['clock_wait'])
+        output = p['output'] or default_bag_name()
+        self.bag = BagWriter(output, chunk_size=int(p['chunk_size']),
+                             compression=p['compression'], flush_period=float(p['flush_period']))
+        self.sim_ns = None                  # last /clock, ns
+        self.wall_mode = not self.use_sim_time
+        self.pending = []                   # (topic, type, data, wall ns) before the first /clock
+        self.subscriptions_by_topic = {}    # topic -> (subscription, type)
+        self.started_wall = time.monotonic()
+        self.cpu0 = _cpu_seconds()
+        self._closed = False
+        # Subscribe now to every wanted topic whose type we know, so that nothing
+        # published after the recorder is up is missed; the others on discovery.
+        for name in sorted(self.wanted):
+            if name in known:
+                self._subscribe(name, known[name].type, known_qos(known[name]))
+        if self.use_sim_time and CLOCK_TOPIC not in self.subscriptions_by_topic:
+            self._subscribe(CLOCK_TOPIC, interfaces.CLOCK.type, known_qos(interfaces.CLOCK),
+                            record=CLOCK_TOPIC in self.wanted)
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(float(p['discovery_period']), self._poll, clock=steady)
+        self._poll()
+        self.get_logger().info(
+            f'recording {len(self.subscriptions_by_topic)} topics to {self.bag.bag_dir} '
+            f'({"sim" if self.use_sim_time else "wall"} time{", all topics" if self.record_all else ""})')
+
+    # --- Subscriptions ---
+    def _subscribe(self, name, type_name, qos, record=True):
+        cls = ros_io.msg_class(type_name)
+        if name == CLOCK_TOPIC and self.use_sim_time:
+            callback = (lambda data: self._on_clock(data, record))
+        else:
+            callback = (lambda data, n=name, t=type_name: self._on_message(n, t, data))
+        sub = self.create_subscription(cls, name, callback, qos, raw=True)
+        self.subscriptions_by_topic[name] = (sub, type_name)
+
+    def _poll(self):
+        """Discovery: subscribe to wanted (or, with all, every) topics that appeared; fall
+        back to wall time when /clock does not come."""
+        for name, types in self.get_topic_names_and_types():
+            if name in self.subscriptions_by_topic or not types:
+                continue
+            if not (self.record_all or name in self.wanted):
+                continue
+            if len(types) > 1:
+                self.get_logger().warning(f'topic {name} has several types {types}: skipped')
+                continue
+            offers = [i.qos_profile for i in self.get_publishers_info_by_topic(name)]
+            if not offers:
+                continue
+            self._subscribe(name, types[0], subscription_qos(offers))
+            self.get_logger().info(f'recording {name} ({types[0]})')
+        if (not self.wall_mode and self.sim_ns is None
+                and time.monotonic() - self.started_wall > self.clock_wait):
+            self.get_logger().warning(
+                f'no {CLOCK_TOPIC} within {self.clock_wait} s although use_sim_time is '
+                'true: logging on wall time')
+            self.wall_mode = True
+            for name, type_name, data, wall_ns in self.pending:
+                self._write(name, type_name, data, wall_ns)
+            self.pending = []
+        self.bag.maybe_flush()
+
+    # --- Messages ---
+    def _on_clock(self, data, record):
+        ns = clock_ns(data)
+        first = self.sim_ns is None
+        if self.sim_ns is None or ns > self.sim_ns:
+            self.sim_ns = ns
+        if first and not self.wall_mode:
+            for name, type_name, payload, _ in self.pending:
+                self._write(name, type_name, payload, ns)
+            self.pending = []
+        if record:
+            self._on_message(CLOCK_TOPIC, interfaces.CLOCK.type, data)
+
+    def _on_message(self, name, type_name, data):
+        if self.wall_mode:
+            self._write(name, type_name, data, time.time_ns())
+        elif self.sim_ns is None:
+            self.pending.append((name, type_name, data, time.time_ns()))
+        else:
+            self._write(name, type_name, data, self.sim_ns)
+
+    def _write(self, name, type_name, data, log_ns):
+        bag = self.bag
+        if name not in bag.topics:
+            offers = [offered_profile(i.qos_profile)
+                      for i in self.get_publishers_info_by_topic(name)]
+            if not offers and name in self.known:
+                offers = [declared_profile(ros_io.qos_for(self.known[name]))]
+            bag.add_topic(name, type_name, offers)
+        bag.write_topic(name, data, log_ns)
+        bag.maybe_flush()
+
+    def close(self):
+        """Finalize the bag (summary, index, metadata.yaml); returns its metadata."""
+        if self._closed:
+            return None
+        self._closed = True
+        for name, type_name, data, wall_ns in self.pending:
+            self._write(name, type_name, data, wall_ns)
+        self.pending = []
+        metadata = self.bag.close()
+        cpu = _cpu_seconds() - self.cpu0
+        count = self.bag.message_count
+        per = 1e6 * cpu / count if count else 0.0
+        self.get_logger().info(
+            f'bag {self.bag.bag_dir}: {count} messages on {len(self.bag.topics)} topics; '
+            f'recorder CPU {cpu:.2f} s ({per:.0f} us/message) over '
+            f'{time.monotonic() - self.started_wall:.1f} s wall')
+        return metadata
+
+
+def _cpu_seconds():
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    return usage.ru_utime + usage.ru_stime
+
+
+def main(args=None):
+    """Spin until SIGINT / SIGTERM, then finalize the bag."""
+    from rclpy.experimental import EventsExecutor
+    from rclpy.signals import SignalHandlerOptions
+    stop = []
+
+    def on_signal(signum, _frame):
+        stop.append(signum)
+
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    recorder = None
+    try:
+        recorder = Recorder()
+        executor = EventsExecutor()
+        executor.add_node(recorder)
+        while not stop:
+            executor.spin_once(timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (ConfigError, FileExistsError) as error:
+        print(f'recorder: {error}', flush=True)
+        raise SystemExit(2)
+    finally:
+        if recorder is not None:
+            recorder.close()
+            recorder.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+
+
+if __name__ == '__main__':
+    main()

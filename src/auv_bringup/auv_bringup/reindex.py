@@ -1,0 +1,151 @@
+"""Rebuild a bag's metadata.yaml from its .mcap alone: ``python -m auv_bringup.reindex
+BAG_DIR`` (what ``ros2 bag reindex`` does), for bags whose recorder was killed.
+
+The MCAP file is read record by record up to the first damaged or missing record. If it
+ends properly (summary and footer), only metadata.yaml is written. Otherwise the file is
+rewritten with every message that could be read (schemas, channels and their metadata
+kept; summary, index and the 'rosbag2' metadata record added) and the damaged original
+is kept beside it as ``<name>.mcap.truncated``.
+"""
+
+import argparse
+import os
+import sys
+
+from mcap.records import Channel, DataEnd, Footer, Message, Schema
+from mcap.stream_reader import StreamReader
+from mcap.writer import CompressionType, Writer
+
+from auv_bringup import bag_schema
+from auv_bringup.bag_schema import TopicRecord
+from auv_bringup.bag_writer import LIBRARY
+
+
+class Scan:
+    """What a pass over an MCAP file found: schemas, channels, messages (in file order),
+    and whether the file ended properly."""
+
+    def __init__(self):
+        self.schemas = {}
+        self.channels = {}
+        self.messages = []
+        self.complete = False
+        self.error = ''
+
+
+def scan(path):
+    """Read every intact record of an MCAP file (a truncated file stops at the damage)."""
+    result = Scan()
+    saw_data_end = False
+    with open(path, 'rb') as stream:
+        try:
+            for record in StreamReader(stream, validate_crcs=True).records:
+                if isinstance(record, Schema):
+                    result.schemas.setdefault(record.id, record)
+                elif isinstance(record, Channel):
+                    result.channels.setdefault(record.id, record)
+                elif isinstance(record, Message):
+                    result.messages.append(record)
+                elif isinstance(record, DataEnd):
+                    saw_data_end = True
+                elif isinstance(record, Footer):
+                    result.complete = saw_data_end
+        except Exception as error:  # noqa: BLE001
+            # Whatever broke (McapError: short read, bad CRC; zstd: bad data; struct
+            # errors) ends the readable part; what was read before stays.
+            result.error = f'{type(error).__name__}: {error}'
+    return result
+
+
+def topic_records(found):
+    """TopicRecords (with message counts) of the channels of a Scan."""
+    counts = {}
+    for message in found.messages:
+        counts[message.channel_id] = counts.get(message.channel_id, 0) + 1
+    records = []
+    for channel_id, channel in sorted(found.channels.items()):
+        schema = found.schemas.get(channel.schema_id)
+        if schema is None:
+            continue
+        records.append(TopicRecord(
+            channel.topic, schema.name,
+            bag_schema.parse_qos_profiles(channel.metadata.get('offered_qos_profiles', '')),
+            channel.metadata.get('topic_type_hash', ''), counts.get(channel_id, 0),
+            channel.message_encoding))
+    return records
+
+
+def metadata_of(file_name, found):
+    """The BagMetadata mapping of a Scan."""
+    times = [m.log_time for m in found.messages]
+    return bag_schema.bag_metadata(file_name, topic_records(found),
+                                   min(times) if times else 0, max(times) if times else 0,
+                                   len(found.messages))
+
+
+def rewrite(path, found, metadata, compression=CompressionType.ZSTD):
+    """Write the Scan's schemas, channels and messages as a complete MCAP at `path`."""
+    tmp = path + '.reindex'
+    with open(tmp, 'wb') as stream:
+        writer = Writer(stream, compression=compression)
+        writer.start(profile='ros2', library=LIBRARY)
+        schema_ids, channel_ids = {}, {}
+        for old_id, schema in sorted(found.schemas.items()):
+            schema_ids[old_id] = writer.register_schema(schema.name, schema.encoding,
+                                                        schema.data)
+        for old_id, channel in sorted(found.channels.items()):
+            if channel.schema_id not in schema_ids:
+                continue
+            channel_ids[old_id] = writer.register_channel(
+                channel.topic, channel.message_encoding, schema_ids[channel.schema_id],
+                dict(channel.metadata))
+        for message in found.messages:
+            if message.channel_id in channel_ids:
+                writer.add_message(channel_ids[message.channel_id], message.log_time,
+                                   message.data, message.publish_time, message.sequence)
+        writer.add_metadata('rosbag2',
+                            {'serialized_metadata': bag_schema.serialized_metadata(metadata)})
+        writer.finish()
+    return tmp
+
+
+def reindex(bag_dir):
+    """Rebuild <bag_dir>/metadata.yaml (and a readable .mcap if it was truncated).
+
+    Returns (metadata, rewritten: bool, scan)."""
+    path = bag_schema.mcap_path(bag_dir)
+    bag_dir = os.path.dirname(os.path.abspath(path))
+    found = scan(path)
+    if not found.channels and not found.messages and found.error:
+        raise ValueError(f'{path}: nothing readable ({found.error})')
+    file_name = os.path.basename(path)
+    metadata = metadata_of(file_name, found)
+    rewritten = not found.complete
+    if rewritten:
+        tmp = rewrite(path, found, metadata)
+        os.replace(path, path + '.truncated')
+        os.replace(tmp, path)
+    bag_schema.write_metadata_file(bag_dir, metadata)
+    return metadata, rewritten, found
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(
+        prog='python -m auv_bringup.reindex',
+        description='Rebuild metadata.yaml (and a readable MCAP if truncated) of a bag.')
+    parser.add_argument('bag_dir', help='the bag folder (holding one .mcap file)')
+    args = parser.parse_args(argv)
+    try:
+        metadata, rewritten, found = reindex(args.bag_dir)
+    except (ValueError, OSError) as error:
+        print(f'reindex: {error}', file=sys.stderr)
+        return 1
+    topics = len(metadata['topics_with_message_count'])
+    print(f'{args.bag_dir}: {metadata["message_count"]} messages on {topics} topics'
+          + (f'; MCAP rewritten (original ended with {found.error or "no summary"})'
+             if rewritten else ''))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,166 @@
+"""Play a recorded bag back onto the graph: ``python -m auv_bringup.replay BAG [--rate R]
+[--topics T ...] [--remap FROM:=TO ...] [--clock]`` (what ``ros2 bag play`` does).
+
+This module holds the ROS-free part (reading a bag in log-time order, the schedule, topic
+selection, remapping, the QoS to offer) and the command line, which runs the replay node
+(`auv_bringup.replay_node`) in this process. See docs/recording.md.
+"""
+
+import argparse
+import os
+import sys
+from dataclasses import dataclass
+
+from mcap.reader import make_reader
+
+from auv_bringup import bag_schema
+from auv_bringup.bag_schema import QosProfile, parse_qos_profiles
+
+# rosbag2 offers its default history on playback when the recorded one is not usable
+# (publishers report history 'unknown', depth 0): keep_last with this depth.
+DEFAULT_DEPTH = 100
+
+
+@dataclass(frozen=True)
+class BagTopic:
+    """A recorded topic: name, type and the QoS profiles its publishers offered."""
+
+    name: str
+    type: str
+    offered_qos_profiles: tuple
+
+
+class BagReader:
+    """The topics and messages of a bag's MCAP file, messages in log-time order."""
+
+    def __init__(self, bag):
+        self.path = bag_schema.mcap_path(bag)
+        with open(self.path, 'rb') as stream:
+            summary = make_reader(stream).get_summary()
+        if summary is None:
+            raise ValueError(f'{self.path} has no summary (was its recorder killed?): '
+                             'run python -m auv_bringup.reindex on the bag first')
+        self.topics = {}
+        for channel in summary.channels.values():
+            schema = summary.schemas.get(channel.schema_id)
+            if schema is None:
+                raise ValueError(f'{self.path}: channel {channel.topic} has no schema')
+            self.topics[channel.topic] = BagTopic(
+                channel.topic, schema.name,
+                tuple(parse_qos_profiles(channel.metadata.get('offered_qos_profiles', ''))))
+        stats = summary.statistics
+        self.message_count = stats.message_count if stats else None
+        self.start_ns = stats.message_start_time if stats else None
+        self.end_ns = stats.message_end_time if stats else None
+
+    def messages(self, topics=None):
+        """(topic, log_time_ns, data) of the selected topics in log-time order (ties in
+        the order they were written)."""
+        with open(self.path, 'rb') as stream:
+            reader = make_reader(stream)
+            for _schema, channel, message in reader.iter_messages(
+                    topics=None if topics is None else list(topics), log_time_order=True):
+                yield channel.topic, message.log_time, message.data
+
+
+# --- Options ---
+def parse_rate(value):
+    """Rate factor: a number >= 0, or 'max' (= 0: as fast as possible, order kept)."""
+    if isinstance(value, str) and value.strip().lower() == 'max':
+        return 0.0
+    try:
+        rate = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"rate must be a number >= 0 or 'max', got {value!r}") from None
+    if not rate >= 0.0 or rate == float('inf'):
+        raise ValueError(f"rate must be a number >= 0 or 'max', got {value!r}")
+    return rate
+
+
+def parse_remaps(items):
+    """{from: to} of 'from:=to' items (absolute topic names)."""
+    remaps = {}
+    for item in items or ():
+        source, sep, target = str(item).partition(':=')
+        if not sep or not source.startswith('/') or not target.startswith('/'):
+            raise ValueError(f"remap must be '/from:=/to' with absolute names, got {item!r}")
+        remaps[source] = target
+    return remaps
+
+
+def select_topics(available, wanted):
+    """The recorded topic names to play: all when `wanted` is empty; ValueError naming
+    the wanted topics the bag does not have."""
+    if not wanted:
+        return sorted(available)
+    missing = [t for t in wanted if t not in available]
+    if missing:
+        raise ValueError(f'topics not in the bag: {missing} (it has {sorted(available)})')
+    return sorted(set(wanted))
+
+
+def playback_profile(offered):
+    """The QosProfile to publish with, from the profiles recorded for a topic: their
+    reliability and durability (what matching depends on), keep_last with the recorded
+    depth when usable, else DEFAULT_DEPTH (1 for transient local)."""
+    if not offered:
+        return QosProfile(depth=DEFAULT_DEPTH)
+    first = offered[0]
+    reliability = 'reliable' if all(p.reliability == 'reliable' for p in offered) \
+        else 'best_effort'
+    latched = all(p.durability == 'transient_local' for p in offered)
+    depth = first.depth if first.history == 'keep_last' and first.depth > 0 else \
+        (1 if latched else DEFAULT_DEPTH)
+    return QosProfile(history='keep_last', depth=depth, reliability=reliability,
+                      durability='transient_local' if latched else 'volatile')
+
+
+def wall_offset(log_ns, start_ns, rate):
+    """Wall seconds after the start at which a message of log time `log_ns` is due; 0 for
+    rate 0 (as fast as possible)."""
+    if rate == 0.0:
+        return 0.0
+    return (log_ns - start_ns) * 1e-9 / rate
+
+
+# --- Command line ---
+def ros_arguments(args):
+    """The --ros-args of the replay node for parsed command-line options."""
+    ros = ['--ros-args', '-p', f'bag:={os.path.abspath(args.bag)}',
+           '-p', f'rate:={parse_rate(args.rate)}',
+           '-p', f'clock:={"true" if args.clock else "false"}']
+    if args.topics:
+        ros += ['-p', 'topics:=[' + ','.join(args.topics) + ']']
+    if args.remap:
+        parse_remaps(args.remap)
+        ros += ['-p', 'remap:=[' + ','.join(f'"{r}"' for r in args.remap) + ']']
+    if args.start_delay is not None:
+        ros += ['-p', f'start_delay:={float(args.start_delay)}']
+    return ros
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(
+        prog='python -m auv_bringup.replay',
+        description='Play a rosbag2 (MCAP) bag onto the graph with its original timing.')
+    parser.add_argument('bag', help='bag folder (or its .mcap file)')
+    parser.add_argument('--rate', default='1.0',
+                        help="speed factor; 0 or 'max': as fast as possible (default 1)")
+    parser.add_argument('--topics', nargs='+', default=[], help='recorded topics to play')
+    parser.add_argument('--remap', nargs='+', default=[], metavar='FROM:=TO',
+                        help='publish recorded topic FROM as TO')
+    parser.add_argument('--clock', action='store_true',
+                        help='publish /clock from the log times (drops the recorded /clock)')
+    parser.add_argument('--start-delay', type=float, default=None,
+                        help='wall s to wait at most for subscribers before playing')
+    args = parser.parse_args(argv)
+    try:
+        ros = ros_arguments(args)
+    except ValueError as error:
+        parser.error(str(error))
+    from auv_bringup import replay_node
+    return replay_node.main(args=[sys.argv[0], *ros])
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,146 @@
+"""The replay node (``auv_bringup replay``): publishes a bag's messages back onto the
+graph with their recorded timing scaled by `rate`, as serialized bytes (no
+deserialization), with the recorded QoS (latched topics transient local). With `clock`
+it publishes /clock from the bag's log times, so nodes on use_sim_time follow the bag.
+The command line is `auv_bringup.replay`; see docs/recording.md.
+"""
+
+import time
+
+import rclpy
+from rclpy.duration import Duration
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+
+from auv_bringup import replay
+from auv_common import interfaces, ros_io
+from auv_common.params import ConfigError
+
+CLOCK_TOPIC = interfaces.CLOCK.name
+
+
+def rclpy_qos(profile):
+    """rclpy QoSProfile of a bag_schema.QosProfile (keep_last, reliability, durability)."""
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=max(1, int(profile.depth)),
+        reliability=ReliabilityPolicy.RELIABLE if profile.reliability == 'reliable'
+        else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if profile.durability == 'transient_local'
+        else DurabilityPolicy.VOLATILE)
+
+
+class Replay(Node):
+    """Plays one bag; `play()` returns the number of messages published."""
+
+    def __init__(self):
+        super().__init__('replay')
+        p = ros_io.declare_parameters(self, {
+            'bag': 'the bag folder (or its .mcap file) to play',
+            'rate': 'speed factor over the recorded timing; 0: as fast as possible',
+            'topics': 'full topic names to play; empty: every topic of the bag',
+            'remap': "remappings '/from:=/to' of recorded topic names",
+            'clock': 'publish /clock from the log times (and drop the recorded /clock)',
+            'start_delay': 'wall s to wait at most for subscribers to match before playing',
+            'end_delay': 'wall s to wait at most for subscribers to acknowledge at the end',
+        })
+        if not p['bag']:
+            raise ConfigError('replay: parameter bag (the bag folder to play) is required')
+        for name in ('start_delay', 'end_delay'):
+            if not float(p[name]) >= 0.0:
+                raise ConfigError(f'replay: {name} must be >= 0 s, got {p[name]!r}')
+        try:
+            self.rate = replay.parse_rate(p['rate'])
+            self.remaps = replay.parse_remaps(p['remap'] or [])
+            self.reader = replay.BagReader(p['bag'])
+            self.selected = replay.select_topics(self.reader.topics, p['topics'] or [])
+        except ValueError as error:
+            raise ConfigError(f'replay: {error}') from None
+        self.publish_clock = bool(p['clock'])
+        if self.publish_clock:
+            self.selected = [t for t in self.selected if t != CLOCK_TOPIC]
+        self.start_delay = float(p['start_delay'])
+        self.end_delay = float(p['end_delay'])
+        self.publishers_by_topic = {}
+        for name in self.selected:
+            topic = self.reader.topics[name]
+            qos = rclpy_qos(replay.playback_profile(topic.offered_qos_profiles))
+            self.publishers_by_topic[name] = self.create_publisher(
+                ros_io.msg_class(topic.type), self.remaps.get(name, name), qos)
+        self.clock_publisher = (self.create_publisher(Clock, CLOCK_TOPIC,
+                                                      ros_io.qos_for(interfaces.CLOCK))
+                                if self.publish_clock else None)
+        self.get_logger().info(
+            f'replaying {len(self.selected)} topics of {self.reader.path} at rate '
+            f'{self.rate or "max"}{" with /clock" if self.publish_clock else ""}')
+
+    def _all_publishers(self):
+        pubs = list(self.publishers_by_topic.values())
+        if self.clock_publisher is not None:
+            pubs.append(self.clock_publisher)
+        return pubs
+
+    def wait_for_subscribers(self):
+        """Wait up to start_delay for every publisher to have a subscriber."""
+        deadline = time.monotonic() + self.start_delay
+        while time.monotonic() < deadline:
+            if all(p.get_subscription_count() > 0 for p in self._all_publishers()):
+                return True
+            time.sleep(0.02)
+        return False
+
+    def play(self):
+        """Publish every selected message at its due wall time; returns the count."""
+        self.wait_for_subscribers()
+        start_ns = None
+        last_clock = None
+        t0 = time.monotonic()
+        count = 0
+        since_ack = {}
+        for topic, log_ns, data in self.reader.messages(self.selected):
+            if start_ns is None:
+                start_ns = log_ns
+            due = t0 + replay.wall_offset(log_ns, start_ns, self.rate)
+            delay = due - time.monotonic()
+            if delay > 0:
+                time.sleep(delay)
+            if self.clock_publisher is not None and (last_clock is None or log_ns > last_clock):
+                self.clock_publisher.publish(Clock(clock=ros_io.ns_to_stamp(log_ns)))
+                last_clock = log_ns
+            publisher = self.publishers_by_topic[topic]
+            publisher.publish(data)
+            count += 1
+            if self.rate == 0.0:
+                # As fast as possible, but never faster than reliable subscribers take it.
+                since_ack[topic] = since_ack.get(topic, 0) + 1
+                if since_ack[topic] >= publisher.qos_profile.depth // 2 + 1:
+                    publisher.wait_for_all_acked(Duration(seconds=1.0))
+                    since_ack[topic] = 0
+        for publisher in self._all_publishers():
+            publisher.wait_for_all_acked(Duration(seconds=self.end_delay))
+        self.get_logger().info(f'replayed {count} messages in {time.monotonic() - t0:.2f} s')
+        return count
+
+
+def main(args=None):
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = Replay()
+        node.play()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ConfigError as error:
+        print(f'replay: {error}', flush=True)
+        raise SystemExit(2)
+    finally:
+        if node is not None:
+            node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,167 @@
+"""The recorder as a process (like `ros2 bag record`): messages of several types, a
+latched message published before it started, sim-time log times, clean stop on SIGINT,
+and a SIGKILLed recorder's bag made readable by reindex. Bags are read back with the
+independent `rosbags` library."""
+
+import os
+import signal
+
+from rosbags.rosbag2 import Reader
+from rosbags.typesys import Stores, get_typestore
+
+from auv_common import interfaces, ros_io
+
+CONFIG = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'config')
+N = 60
+STEP_NS = 100_000_000  # 0.1 s of sim time per step
+TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+
+
+def full(topic):
+    return topic.name if topic.name.startswith('/') else f'{interfaces.NAMESPACE}/{topic.name}'
+
+
+def read_bag(bag_dir):
+    """{topic: [(log_time_ns, message)]} and the reader's connections, via rosbags."""
+    out = {}
+    with Reader(bag_dir) as reader:
+        connections = {c.topic: c for c in reader.connections}
+        for con, log_ns, raw in reader.messages():
+            out.setdefault(con.topic, []).append((log_ns, TYPESTORE.deserialize_cdr(raw, con.msgtype)))
+        return out, connections, reader.message_count
+
+
+class Publishers:
+    """The test's publishers on a few topics of the graph, one of each kind."""
+
+    def __init__(self, node):
+        from geometry_msgs.msg import WrenchStamped
+        from nav_msgs.msg import Odometry
+        from rosgraph_msgs.msg import Clock
+        from sensor_msgs.msg import JointState
+        from std_msgs.msg import String
+        self.node = node
+        self.types = (Clock, Odometry, JointState, WrenchStamped, String)
+        self.scenario = node.create_publisher(String, full(interfaces.SCENARIO),
+                                              ros_io.qos_for(interfaces.SCENARIO))
+        self.clock = node.create_publisher(Clock, '/clock', ros_io.qos_for(interfaces.CLOCK))
+        self.odometry = node.create_publisher(Odometry, full(interfaces.ODOMETRY),
+                                              ros_io.qos_for(interfaces.ODOMETRY))
+        self.actuator = node.create_publisher(JointState, full(interfaces.ACTUATOR_CMD),
+                                              ros_io.qos_for(interfaces.ACTUATOR_CMD))
+        self.wrench = node.create_publisher(WrenchStamped, full(interfaces.WRENCH_CMD),
+                                            ros_io.qos_for(interfaces.WRENCH_CMD))
+        self.all = (self.scenario, self.clock, self.odometry, self.actuator, self.wrench)
+
+    def matched(self):
+        return all(p.get_subscription_count() > 0 for p in self.all)
+
+    def step(self, k):
+        """Publish step k: /clock first, then the three stamped messages, all at t_k."""
+        Clock, Odometry, JointState, WrenchStamped, _ = self.types
+        stamp = ros_io.ns_to_stamp(k * STEP_NS)
+        self.clock.publish(Clock(clock=stamp))
+        odom = Odometry()
+        ros_io.fill_odometry(odom, stamp, [0.5 * k, -k, 2.0, 0.0, 0.0, 0.01 * k],
+                             [1.5, 0.0, 0.0, 0.0, 0.0, 0.0])
+        self.odometry.publish(odom)
+        joints = JointState(name=list(interfaces.ACTUATOR_JOINTS),
+                            position=[0.0, -0.01 * k, 0.02 * k], velocity=[100.0 + k, 0.0, 0.0])
+        joints.header.stamp = stamp
+        self.actuator.publish(joints)
+        wrench = WrenchStamped()
+        wrench.header.stamp = stamp
+        wrench.wrench.force.x = 3.0 * k
+        wrench.wrench.torque.z = -0.25 * k
+        self.wrench.publish(wrench)
+
+
+def start_recorder(launcher, bag_dir, **extra):
+    return launcher.start('auv_bringup', 'recorder', name='recorder',
+                          params_files=[os.path.join(CONFIG, 'run.yaml')],
+                          parameters={'output': str(bag_dir), **extra})
+
+
+def publish_run(ros_node, pubs, steps):
+    for k in range(steps):
+        pubs.step(k)
+        # Let the recorder keep up as a lockstep graph would (one step at a time).
+        ros_node.spin_until(lambda: False, timeout=0.002)
+
+
+def test_recorder_records_every_message_and_finalizes_on_sigint(launcher, ros_node, tmp_path):
+    from std_msgs.msg import String
+    pubs = Publishers(ros_node)
+    pubs.scenario.publish(String(data='name: test_scenario\nvalue: 42\n'))  # before the recorder
+    bag_dir = tmp_path / 'bag'
+    proc = start_recorder(launcher, bag_dir)
+    assert ros_node.spin_until(pubs.matched, timeout=20.0), 'recorder never subscribed'
+    publish_run(ros_node, pubs, N)
+    ros_node.spin_until(lambda: False, timeout=0.5)
+    assert launcher.stop(proc, timeout=10.0) == 0, open(proc.log_path).read()
+
+    messages, connections, total = read_bag(str(bag_dir))
+    odom, joints, wrench = (full(t) for t in (interfaces.ODOMETRY, interfaces.ACTUATOR_CMD,
+                                               interfaces.WRENCH_CMD))
+    scenario = full(interfaces.SCENARIO)
+    assert {t: len(v) for t, v in messages.items()} == {
+        '/clock': N, odom: N, joints: N, wrench: N, scenario: 1}
+    assert total == 4 * N + 1
+    # Contents round-trip.
+    assert messages[scenario][0][1].data == 'name: test_scenario\nvalue: 42\n'
+    for k, (_, msg) in enumerate(messages[odom]):
+        assert msg.header.stamp.sec * 10 + msg.header.stamp.nanosec // STEP_NS == k
+        assert msg.pose.pose.position.x == 0.5 * k and msg.pose.pose.position.y == -k
+        assert msg.header.frame_id == 'world_ned' and msg.child_frame_id == 'base_link_frd'
+    for k, (_, msg) in enumerate(messages[joints]):
+        assert list(msg.name) == list(interfaces.ACTUATOR_JOINTS)
+        assert msg.position[2] == 0.02 * k and msg.velocity[0] == 100.0 + k
+    for k, (_, msg) in enumerate(messages[wrench]):
+        assert msg.wrench.force.x == 3.0 * k and msg.wrench.torque.z == -0.25 * k
+    # Log times are sim time (from /clock): the clock's own messages at their value, the
+    # latched one (before any clock) at the first clock, each stamped message at its step
+    # (a different topic may overtake /clock by one step, never more).
+    assert [t for t, _ in messages['/clock']] == [k * STEP_NS for k in range(N)]
+    assert messages[scenario][0][0] == 0
+    for topic in (odom, joints, wrench):
+        lags = [ros_io.stamp_to_ns(m.header.stamp) - t for t, m in messages[topic]]
+        assert all(0 <= lag <= STEP_NS for lag in lags), lags
+        assert sum(lag == 0 for lag in lags) >= 0.8 * N
+    # Types, hashes and recorded QoS (latched stays transient local).
+    assert connections[odom].msgtype == 'nav_msgs/msg/Odometry'
+    assert connections[odom].digest.startswith('RIHS01_')
+    qos_scenario = connections[scenario].ext.offered_qos_profiles
+    assert len(qos_scenario) == 1 and qos_scenario[0].durability.name == 'TRANSIENT_LOCAL'
+    assert connections[odom].ext.offered_qos_profiles[0].durability.name == 'VOLATILE'
+    log = open(proc.log_path).read()
+    assert f'{4 * N + 1} messages on 5 topics' in log
+
+
+def test_reindex_makes_a_killed_recorders_bag_readable(launcher, ros_node, tmp_path):
+    from auv_bringup import reindex
+    pubs = Publishers(ros_node)
+    bag_dir = tmp_path / 'killed'
+    proc = start_recorder(launcher, bag_dir, flush_period=0.2)
+    assert ros_node.spin_until(lambda: all(p.get_subscription_count() > 0
+                                           for p in pubs.all[1:]), timeout=20.0)
+    publish_run(ros_node, pubs, N)
+    # Wait past the flush period so that everything published is on disk, then kill.
+    ros_node.spin_until(lambda: False, timeout=1.5)
+    os.killpg(proc.popen.pid, signal.SIGKILL)
+    proc.popen.wait(5.0)
+    assert not (bag_dir / 'metadata.yaml').exists()
+
+    metadata, rewritten, found = reindex.reindex(str(bag_dir))
+    assert rewritten and not found.complete
+    messages, connections, total = read_bag(str(bag_dir))
+    assert total == metadata['message_count'] == 4 * N
+    assert {t: len(v) for t, v in messages.items()} == {
+        '/clock': N, full(interfaces.ODOMETRY): N, full(interfaces.ACTUATOR_CMD): N,
+        full(interfaces.WRENCH_CMD): N}
+    last = messages[full(interfaces.WRENCH_CMD)][-1][1]
+    assert last.wrench.force.x == 3.0 * (N - 1)
+    assert os.path.exists(str(bag_dir / 'killed_0.mcap.truncated'))
+    # A complete bag is left as it is: only metadata.yaml is rewritten.
+    again, rewritten_again, _ = reindex.reindex(str(bag_dir))
+    assert not rewritten_again and again['message_count'] == 4 * N
+
