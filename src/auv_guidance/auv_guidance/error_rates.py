@@ -23,7 +23,8 @@ import math
 import numpy as np
 
 from auv_common.frames import rotation_matrix
-from auv_path.error_model import position_error, rotation_inertial_to_sf
+from auv_guidance.ilos import PathFrame, TrackingErrors
+from auv_path.error_model import position_error, rotation_inertial_to_sf, tracking_errors
 
 
 def position_error_rate(eta, nu, target_position, theta_F, psi_F, u_F, q_F, r_F):
@@ -40,3 +41,14 @@ def position_error_rate(eta, nu, target_position, theta_F, psi_F, u_F, q_F, r_F)
     y_e_dot = n_row @ p_dot - r_F * x_e - r_F * tan_f * z_e
     z_e_dot = b_row @ p_dot + q_F * x_e + r_F * tan_f * y_e
     return float(x_e_dot), float(y_e_dot), float(z_e_dot)
+
+
+def guidance_inputs(eta, nu, target_position, theta_F, psi_F, u_F, q_F, r_F):
+    """(TrackingErrors, PathFrame) of one instant for ImprovedILOS/ClassicILOS.step from the
+    vehicle (eta NED, absolute body velocity nu FRD) and the target (P_P NED m, theta_F,
+    psi_F rad, u_F m/s, q_F, r_F rad/s): what the node and a batch runner both call."""
+    x_e, y_e, z_e, theta_e, psi_e = tracking_errors(eta, target_position, theta_F, psi_F)
+    _, y_e_dot, z_e_dot = position_error_rate(eta, nu, target_position, theta_F, psi_F,
+                                              u_F, q_F, r_F)
+    return (TrackingErrors(x_e, y_e, z_e, theta_e, psi_e, y_e_dot, z_e_dot),
+            PathFrame(theta_F, psi_F, q_F, r_F))

@@ -2,10 +2,11 @@
 
 A thin shell around auv_guidance.ilos (docs/guidance.md). At each instant t_k it takes
 the target (trigger), the odometry and the water velocity stamped t_k (StampSync),
-computes the tracking errors (auv_path.error_model) and their measured rates
-(auv_guidance.error_rates), steps the law with dt = t_k - t_{k-1} (0 on the first), and
-publishes guidance/reference and guidance/internals stamped t_k. A message whose stamp is
-not newer than the last instant processed is ignored (the plant's discovery re-sends).
+computes the tracking errors and their measured rates
+(auv_guidance.error_rates.guidance_inputs), steps the law with dt = t_k - t_{k-1} (0 on
+the first), and publishes guidance/reference and guidance/internals stamped t_k. A
+message whose stamp is not newer than the last instant processed is ignored (the
+plant's discovery re-sends).
 """
 
 import math
@@ -22,9 +23,8 @@ from auv_common import frames, interfaces
 from auv_common.ros_io import (declare_parameters, named_vector, ns_to_stamp, qos_for,
                                read_odometry, read_twist, stamp_to_ns)
 from auv_common.sync import StampSync
-from auv_guidance.error_rates import position_error_rate
-from auv_guidance.ilos import PathFrame, TrackingErrors, make_guidance
-from auv_path.error_model import tracking_errors
+from auv_guidance.error_rates import guidance_inputs
+from auv_guidance.ilos import make_guidance
 
 PARAMETERS = {
     'law': "guidance law: 'improved_ilos' ((8), method 1) or 'classic_ilos' "
@@ -56,15 +56,6 @@ def read_target(msg):
         raise ValueError('target has non-finite values')
     _, theta_F, psi_F = frames.quaternion_to_euler(o.x, o.y, o.z, o.w)
     return np.array([p.x, p.y, p.z]), theta_F, psi_F, t.linear.x, t.angular.y, t.angular.z
-
-
-def guidance_inputs(target, eta, nu):
-    """(TrackingErrors, PathFrame) of one instant from the read target and vehicle state."""
-    position, theta_F, psi_F, u_F, q_F, r_F = target
-    x_e, y_e, z_e, theta_e, psi_e = tracking_errors(eta, position, theta_F, psi_F)
-    _, y_e_dot, z_e_dot = position_error_rate(eta, nu, position, theta_F, psi_F, u_F, q_F, r_F)
-    return (TrackingErrors(x_e, y_e, z_e, theta_e, psi_e, y_e_dot, z_e_dot),
-            PathFrame(theta_F, psi_F, q_F, r_F))
 
 
 class GuidanceNode(Node):
@@ -110,7 +101,7 @@ class GuidanceNode(Node):
         dt = 0.0 if self._last_ns is None else (stamp_ns - self._last_ns) * 1e-9
         eta, nu = inputs['odometry']
         try:
-            errors, frame = guidance_inputs(inputs['target'], eta, nu)
+            errors, frame = guidance_inputs(eta, nu, *inputs['target'])
             out = self.law.step(errors, frame, dt)
         except ValueError as error:
             self.get_logger().error(f'instant {stamp_ns} ns not computed: {error}')
