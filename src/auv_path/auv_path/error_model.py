@@ -51,8 +51,8 @@ def error_rates(eta, nu, target_position, theta_F, psi_F, u_F, q_F, r_F):
     exactly from the kinematics (not the approximations of (5)).
 
     eta = [x y z phi theta psi], nu = [u v w p q r] absolute body velocity (FRD). With
-    P_e1 = R1 (p - P_P): P_e1' = R1 (J1(eta) nu_1 - u_F t) - omega_F x P_e1, omega_F of
-    `sf_angular_velocity`, t the tangent (first row of R1). theta_e' = theta' - q_F and
+    P_e1 = R1 (p - P_P): P_e1' = R1 J1(eta) nu_1 - [u_F, 0, 0] - omega_F x P_e1, omega_F of
+    `sf_angular_velocity`. theta_e' = theta' - q_F and
     psi_e' = -q_F tan(theta_F) psi_e + cos(theta_F) psi' - r_F as in (6), with theta',
     psi' from J2 of (1) (roll included).
     """
@@ -66,8 +66,8 @@ def error_rates(eta, nu, target_position, theta_F, psi_F, u_F, q_F, r_F):
                    [-st, ct * sf, ct * cf]])
     velocity = j1 @ np.asarray(nu[:3], dtype=float)
     p_e1 = position_error(eta[:3], target_position, theta_F, psi_F)
-    p_e1_rate = r1 @ velocity - u_F * r1[0] - np.cross(sf_angular_velocity(theta_F, q_F, r_F),
-                                                       p_e1)
+    p_e1_rate = r1 @ velocity - np.cross(sf_angular_velocity(theta_F, q_F, r_F), p_e1)
+    p_e1_rate[0] -= u_F  # R1 (u_F t) = [u_F, 0, 0]
     q, r = float(nu[4]), float(nu[5])
     theta_rate = q * cf - r * sf
     psi_rate = (q * sf + r * cf) / ct
