@@ -1,0 +1,123 @@
+"""The autopilot node as a process: its commands equal the core stepped directly, carry
+the stamp of their inputs, and a re-sent instant (same stamp) is ignored."""
+
+import math
+
+import numpy as np
+import pytest
+from geometry_msgs.msg import TwistStamped, WrenchStamped
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import JointState
+
+from auv_common import interfaces
+from auv_common.params import node_defaults, vehicle_from_parameters
+from auv_common.ros_io import (fill_odometry, fill_twist, named_vector, ns_to_stamp, qos_for,
+                               read_named_vector, read_odometry, seconds_to_ns, stamp_to_ns)
+from auv_controller.autopilot import make_autopilot
+from auv_controller.reference import Reference
+
+PERIOD = 0.1
+
+
+def instant(k):
+    """Vehicle eta, nu, nu_r and the reference at t_k: moderate errors, slowly changing."""
+    t = k * PERIOD
+    eta = np.array([t, -19.0, 5.0, 0.01, -0.05 + 0.01 * t, 0.1 - 0.02 * t])
+    nu = np.array([1.1 + 0.005 * t, 0.02, -0.01, 0.0, 0.01, -0.02])
+    nu_r = nu - np.array([0.1, -0.1, 0.0, 0.0, 0.0, 0.0])
+    theta_F, psi_F = -0.1, 0.2 + 0.01 * t
+    ref = Reference(u_rd=1.0, theta_ed=0.05 - 0.01 * t, psi_ed=-0.1, theta_d=theta_F + 0.05,
+                    psi_d=psi_F - 0.1 / math.cos(theta_F), theta_e=eta[4] - theta_F,
+                    psi_e=math.cos(theta_F) * (eta[5] - psi_F), theta_F=theta_F, psi_F=psi_F,
+                    q_F=0.0, r_F=0.01 * math.cos(theta_F) if k < 3 else 0.0,
+                    theta_ed_dot=-0.01, psi_ed_dot=0.0, theta_d_dot=0.0, psi_d_dot=0.01)
+    return eta, nu, nu_r, ref
+
+
+@pytest.mark.parametrize('law_name', ['basmc', 'pid'])
+def test_node_commands_equal_core_and_carry_stamp(launcher, ros_node, law_name):
+    proc = launcher.start('auv_controller', 'autopilot', name=f'autopilot_{law_name}',
+                          parameters={'law': law_name})
+    node = ros_node
+    ns = interfaces.NAMESPACE + '/'
+    pubs = {
+        'odometry': node.create_publisher(Odometry, ns + interfaces.ODOMETRY.name,
+                                          qos_for(interfaces.ODOMETRY)),
+        'water': node.create_publisher(TwistStamped, ns + interfaces.WATER_VELOCITY.name,
+                                       qos_for(interfaces.WATER_VELOCITY)),
+        'reference': node.create_publisher(JointState, ns + interfaces.REFERENCE.name,
+                                           qos_for(interfaces.REFERENCE)),
+    }
+    wrenches, actuators, internals = [], [], []
+    node.create_subscription(WrenchStamped, ns + interfaces.WRENCH_CMD.name, wrenches.append,
+                             qos_for(interfaces.WRENCH_CMD))
+    node.create_subscription(JointState, ns + interfaces.ACTUATOR_CMD.name, actuators.append,
+                             qos_for(interfaces.ACTUATOR_CMD))
+    node.create_subscription(JointState, ns + interfaces.AUTOPILOT_INTERNALS.name,
+                             internals.append, qos_for(interfaces.AUTOPILOT_INTERNALS))
+    assert node.spin_until(
+        lambda: all(p.get_subscription_count() > 0 for p in pubs.values())
+        and node.count_publishers(ns + interfaces.WRENCH_CMD.name) > 0
+        and node.count_publishers(ns + interfaces.ACTUATOR_CMD.name) > 0
+        and node.count_publishers(ns + interfaces.AUTOPILOT_INTERNALS.name) > 0,
+        timeout=20.0), f'autopilot did not come up: {proc.describe_exit()}'
+
+    def send(k, reference_fields=interfaces.REFERENCE_FIELDS):
+        eta, nu, nu_r, ref = instant(k)
+        stamp = ns_to_stamp(seconds_to_ns(k * PERIOD))
+        pubs['odometry'].publish(fill_odometry(Odometry(), stamp, eta, nu))
+        pubs['water'].publish(fill_twist(TwistStamped(), stamp, nu_r))
+        values, rates = ref.to_named()
+        n = len(reference_fields)
+        pubs['reference'].publish(named_vector(stamp, reference_fields, values[:n], rates[:n]))
+
+    params = node_defaults('autopilot')
+    core = make_autopilot(law_name, params, vehicle_from_parameters(params))
+    # 2 re-sent at once, 1 re-sent late: both ignored; 7 arrives with a reference that
+    # lacks a field: rejected (no command), the node lives on and computes 8.
+    sent = [0, 1, 2, 2, 3, 1, 4, 5, 6, 7, 8]
+    done = []
+    for k in sent:
+        count = len(wrenches)
+        if k == 7:
+            send(k, interfaces.REFERENCE_FIELDS[:-1])
+        else:
+            send(k)
+        if k == 7 or k in done or (done and k < done[-1]):
+            node.spin_until(lambda: len(wrenches) > count, timeout=0.5)
+            assert len(wrenches) == count, f'instant {k} gave a command'
+            continue
+        assert node.spin_until(lambda: len(wrenches) > count and len(actuators) > count
+                               and len(internals) > count, timeout=10.0), \
+            f'no command for instant {k}: {proc.describe_exit()}'
+        eta, nu, nu_r, ref = instant(k)
+        eta_read, _ = read_odometry(fill_odometry(Odometry(), ns_to_stamp(0), eta, nu))
+        dt = 0.0 if not done else (k - done[-1]) * PERIOD
+        want = core.step(ref, eta_read, nu_r, dt)
+        stamp = seconds_to_ns(k * PERIOD)
+        w, a, i = wrenches[-1], actuators[-1], internals[-1]
+        assert [stamp_to_ns(m.header.stamp) for m in (w, a, i)] == [stamp] * 3
+        assert w.header.frame_id == 'base_link_frd'
+        np.testing.assert_allclose(
+            [w.wrench.force.x, w.wrench.force.y, w.wrench.force.z, w.wrench.torque.x,
+             w.wrench.torque.y, w.wrench.torque.z],
+            [want.X_tau, 0, 0, 0, want.M_tau, want.N_tau], rtol=0, atol=1e-9)
+        assert list(a.name) == list(interfaces.ACTUATOR_JOINTS)
+        joints = dict(zip(a.name, zip(a.position, a.velocity)))
+        np.testing.assert_allclose(
+            [joints['propeller'][1], joints['stern_plane'][0], joints['rudder'][0]],
+            [want.prop_speed, want.stern_plane, want.rudder], rtol=0, atol=1e-9)
+        values, _ = read_named_vector(i, core.INTERNAL_FIELDS)
+        np.testing.assert_allclose(values, [want.internals[f] for f in core.INTERNAL_FIELDS],
+                                   rtol=0, atol=1e-9)
+        done.append(k)
+    assert len(wrenches) == 8
+    # Fins inside their limits (and the BASMC's propeller; the PID's surge integrator
+    # starts at 0, so its thrust is below 0 and clipped): the comparison covered the laws.
+    inside = ('sat_X', 'sat_M', 'sat_N') if law_name == 'basmc' else ('sat_M', 'sat_N')
+    assert all(want.internals[f] == 0 for f in inside)
+    # The integrated states moved: the comparison covered the Euler advance too.
+    moved = ('d_u_hat', 'd_r_hat', 'd_q_hat') if law_name == 'basmc' else ('I_u', 'I_theta',
+                                                                          'I_psi')
+    assert max(abs(want.internals[f]) for f in moved) > 1e-6
+    assert proc.poll() is None
