@@ -1,0 +1,386 @@
+"""Read a recorded run (a rosbag2 folder) into numpy arrays, with the `rosbags` library only.
+
+The reader is independent of the recorder: it opens the bag with
+``rosbags.rosbag2.Reader`` and decodes every message with the ROS 2 Jazzy typestore of
+``rosbags.typesys`` (``deserialize_cdr``). Time is the messages' header stamp (simulated
+time, ns; seconds in `Series.t`), so topics are aligned by stamp, not by arrival.
+
+What comes out, per topic of the graph (names relative to the namespace, as in
+auv_common.interfaces), is a `Series`: stamps and named fields. Field names:
+
+- ``odometry``: x y z (m, world_ned), phi theta psi (rad), u v w (m/s), p q r (rad/s)
+  (absolute body FRD velocity);
+- ``water_velocity``: u_r v_r w_r (m/s), p q r (rad/s);
+- ``actuator_cmd`` / ``actuator_state``: propeller (rad/s, the joint's velocity),
+  stern_plane, rudder (rad, the joints' position);
+- ``wrench_cmd``: X_tau (N), M_tau, N_tau (N m);
+- ``target``: x y z (m), theta_F psi_F (rad), u_F (m/s), q_F r_F (rad/s);
+- ``truth/current``: v_x v_y v_z (m/s, world_ned);
+- named vectors (``path/errors``, ``guidance/reference``, ``guidance/internals``,
+  ``autopilot/internals``, ``truth/state``, ``plant/status``): their own names, values in
+  `Series.values`, time derivatives in `Series.rates`.
+
+Plus the desired path (``path``: N x 3 points, world_ned) and the scenario (``scenario``:
+the YAML text and its parsed dict).
+
+Bad input raises `BagError` naming the path and what is wrong. A bag cut short (a killed
+recorder, a truncated copy) is read message by message up to the first unreadable
+record; `RunData.problems` says what was lost and how many messages were read.
+"""
+
+import math
+import os
+from dataclasses import dataclass, field
+from io import BytesIO
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from auv_common import frames, interfaces
+
+
+class BagError(Exception):
+    """A bag cannot be read: the message names the path and what is wrong."""
+
+
+@dataclass
+class Series:
+    """Time series of one topic: stamps and named fields (arrays of equal length)."""
+
+    stamp_ns: np.ndarray                          # int64 header stamps, ns
+    values: dict = field(default_factory=dict)    # field name -> float array
+    rates: dict = field(default_factory=dict)     # field name -> float array (named vectors)
+
+    @property
+    def t(self):
+        """Stamps in s."""
+        return self.stamp_ns.astype(float) * 1e-9
+
+    def __len__(self):
+        return len(self.stamp_ns)
+
+    def __contains__(self, name):
+        return name in self.values
+
+    def __getitem__(self, name):
+        try:
+            return self.values[name]
+        except KeyError:
+            raise KeyError(f'no field {name!r} (has {sorted(self.values)})') from None
+
+
+@dataclass
+class RunData:
+    """Everything a run's bag holds that the comparison uses."""
+
+    name: str                                   # runner.name of the scenario, else the folder
+    bag_dir: str
+    series: dict = field(default_factory=dict)  # relative topic name -> Series
+    path_points: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    scenario_text: str = ''
+    scenario: dict = field(default_factory=dict)  # {section: ros__parameters dict}
+    messages_read: int = 0
+    messages_expected: int = 0                  # from metadata.yaml
+    problems: list = field(default_factory=list)  # what could not be read, one line each
+
+    def has(self, topic, name=None):
+        """Whether the run has `topic` with samples (and field `name`)."""
+        s = self.series.get(topic)
+        return s is not None and len(s) > 0 and (name is None or name in s)
+
+    def get(self, topic):
+        """The Series of `topic`; KeyError naming the run when absent."""
+        if not self.has(topic):
+            raise KeyError(f'run {self.name!r} has no messages on {topic!r}')
+        return self.series[topic]
+
+    def parameter(self, section, dotted, default=None):
+        """A scenario parameter (dotted name) of `section`, else of ``/**``, else `default`."""
+        for sec in (section, '/**'):
+            node = self.scenario.get(sec, {}).get('ros__parameters', {})
+            for part in dotted.split('.'):
+                if not isinstance(node, dict) or part not in node:
+                    node = None
+                    break
+                node = node[part]
+            if node is not None:
+                return node
+        return default
+
+
+# Topics decoded as named vectors (JointState: name / position / velocity).
+NAMED_VECTOR_TOPICS = (interfaces.PATH_ERRORS, interfaces.REFERENCE,
+                       interfaces.GUIDANCE_INTERNALS, interfaces.AUTOPILOT_INTERNALS,
+                       interfaces.TRUE_STATE, interfaces.PLANT_STATUS)
+ACTUATOR_TOPICS = (interfaces.ACTUATOR_CMD, interfaces.ACTUATOR_STATE)
+
+
+def _stamp_ns(header):
+    return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
+
+
+def _odometry_fields(msg):
+    p, o, t = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
+    phi, theta, psi = frames.quaternion_to_euler(o.x, o.y, o.z, o.w)
+    return {'x': p.x, 'y': p.y, 'z': p.z, 'phi': phi, 'theta': theta, 'psi': psi,
+            'u': t.linear.x, 'v': t.linear.y, 'w': t.linear.z,
+            'p': t.angular.x, 'q': t.angular.y, 'r': t.angular.z}, {}
+
+
+def _target_fields(msg):
+    p, o, t = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
+    _phi, theta, psi = frames.quaternion_to_euler(o.x, o.y, o.z, o.w)
+    return {'x': p.x, 'y': p.y, 'z': p.z, 'theta_F': theta, 'psi_F': psi,
+            'u_F': t.linear.x, 'q_F': t.angular.y, 'r_F': t.angular.z}, {}
+
+
+def _water_fields(msg):
+    t = msg.twist
+    return {'u_r': t.linear.x, 'v_r': t.linear.y, 'w_r': t.linear.z,
+            'p': t.angular.x, 'q': t.angular.y, 'r': t.angular.z}, {}
+
+
+def _wrench_fields(msg):
+    w = msg.wrench
+    return {'X_tau': w.force.x, 'M_tau': w.torque.y, 'N_tau': w.torque.z}, {}
+
+
+def _current_fields(msg):
+    v = msg.vector
+    return {'v_x': v.x, 'v_y': v.y, 'v_z': v.z}, {}
+
+
+def _named_vector_fields(msg):
+    names = list(msg.name)
+    position = np.asarray(msg.position, dtype=float)
+    velocity = np.asarray(msg.velocity, dtype=float)
+    if len(position) != len(names):
+        raise ValueError(f'{len(names)} names but {len(position)} values')
+    values = dict(zip(names, position.tolist()))
+    rates = dict(zip(names, velocity.tolist())) if len(velocity) == len(names) else {}
+    return values, rates
+
+
+def _actuator_fields(msg):
+    names = list(msg.name)
+    values = {}
+    for joint in interfaces.ACTUATOR_JOINTS:
+        if joint not in names:
+            continue
+        i = names.index(joint)
+        source = msg.velocity if joint == interfaces.PROPELLER else msg.position
+        if i >= len(source):
+            raise ValueError(f'joint {joint!r} has no {"velocity" if joint == interfaces.PROPELLER else "position"}')
+        values[joint] = float(source[i])
+    return values, {}
+
+
+DECODERS = {interfaces.ODOMETRY.name: _odometry_fields,
+            interfaces.TARGET.name: _target_fields,
+            interfaces.WATER_VELOCITY.name: _water_fields,
+            interfaces.WRENCH_CMD.name: _wrench_fields,
+            interfaces.TRUE_CURRENT.name: _current_fields}
+DECODERS.update({t.name: _named_vector_fields for t in NAMED_VECTOR_TOPICS})
+DECODERS.update({t.name: _actuator_fields for t in ACTUATOR_TOPICS})
+
+
+class _Collector:
+    """Accumulates decoded messages per topic, then builds Series sorted by stamp."""
+
+    def __init__(self, namespace):
+        self.prefix = namespace.rstrip('/') + '/'
+        self.rows = {}          # topic -> list of (stamp_ns, order, values, rates)
+        self.path_points = None
+        self.scenario_text = ''
+        self.count = 0
+
+    def relative(self, topic):
+        return topic[len(self.prefix):] if topic.startswith(self.prefix) else None
+
+    def add(self, topic, msg):
+        name = self.relative(topic)
+        self.count += 1
+        if name is None:
+            return
+        if name == interfaces.PATH.name:
+            self.path_points = np.array([[p.pose.position.x, p.pose.position.y,
+                                          p.pose.position.z] for p in msg.poses], dtype=float)
+            self.path_points = self.path_points.reshape(-1, 3)
+            return
+        if name == interfaces.SCENARIO.name:
+            self.scenario_text = str(msg.data)
+            return
+        decoder = DECODERS.get(name)
+        if decoder is None:
+            return
+        values, rates = decoder(msg)
+        self.rows.setdefault(name, []).append((_stamp_ns(msg.header), self.count, values, rates))
+
+    def series(self):
+        """{topic: Series}; per stamp the last message received wins (the plant
+        re-publishes its first state during discovery)."""
+        out = {}
+        for name, rows in self.rows.items():
+            by_stamp = {}
+            for stamp, order, values, rates in rows:
+                by_stamp[stamp] = (values, rates)
+            stamps = np.array(sorted(by_stamp), dtype=np.int64)
+            fields = {}
+            for values, _rates in by_stamp.values():
+                for key in values:
+                    fields.setdefault(key, None)
+            rate_fields = {}
+            for _values, rates in by_stamp.values():
+                for key in rates:
+                    rate_fields.setdefault(key, None)
+            ordered = [by_stamp[s] for s in stamps.tolist()]
+            vals = {k: np.array([v.get(k, math.nan) for v, _ in ordered], dtype=float)
+                    for k in fields}
+            rts = {k: np.array([r.get(k, math.nan) for _, r in ordered], dtype=float)
+                   for k in rate_fields}
+            out[name] = Series(stamps, vals, rts)
+        return out
+
+
+def _storage_files(bag_dir, metadata):
+    info = metadata.get('rosbag2_bagfile_information') if isinstance(metadata, dict) else None
+    if not isinstance(info, dict):
+        raise BagError(f'{bag_dir}/metadata.yaml: no rosbag2_bagfile_information section')
+    names = info.get('relative_file_paths') or []
+    files = [bag_dir / Path(n).name for n in names]
+    missing = [str(f) for f in files if not f.exists()]
+    if not files:
+        raise BagError(f'{bag_dir}: metadata.yaml lists no storage files')
+    if missing:
+        raise BagError(f'{bag_dir}: storage files missing: {", ".join(missing)}')
+    storage = info.get('storage_identifier', '')
+    if storage not in ('mcap', 'sqlite3'):
+        raise BagError(f'{bag_dir}: storage {storage!r} is neither mcap nor sqlite3')
+    return files, int(info.get('message_count', 0) or 0)
+
+
+def _salvage_mcap(path, collector, typestore):
+    """Read an MCAP file that rosbags cannot open (no summary or footer, cut short)
+    record by record with rosbags' own MCAP scanner; stop at the first unreadable
+    record. Returns (messages read, what stopped the scan or '')."""
+    from rosbags.rosbag2.storage_mcap import McapReader, read_sized, read_string
+
+    reader = McapReader(path)
+    reader.bio = path.open('rb')
+    read = 0
+    try:
+        if reader.bio.read(8) != b'\x89MCAP0\r\n':
+            return 0, 'not an MCAP file (bad magic)'
+        op = reader.bio.read(1)
+        if op != b'\x01':
+            return 0, 'no MCAP header record'
+        try:
+            profile = read_string(BytesIO(read_sized(reader.bio)))
+        except Exception as error:  # noqa: BLE001
+            return 0, f'MCAP header unreadable ({error})'
+        if profile != 'ros2':
+            return 0, 'MCAP profile is not ros2'
+        reader.data_start = reader.bio.tell()
+        reader.data_end = path.stat().st_size
+        try:
+            reader.meta_scan()      # schemas and channels (connections) seen on the way
+        except Exception:  # noqa: BLE001 - the scan stops where the file is broken
+            pass
+        if not reader.connections:
+            return 0, 'no channel records before the damage'
+        try:
+            for conn, _ts, raw in reader.messages_scan(reader.connections):
+                msg = typestore.deserialize_cdr(raw, conn.msgtype)
+                collector.add(conn.topic, msg)
+                read += 1
+        except Exception as error:  # noqa: BLE001
+            return read, f'{type(error).__name__}: {error}'
+        return read, ''
+    finally:
+        reader.bio.close()
+
+
+def read_run(bag_dir, namespace=interfaces.NAMESPACE):
+    """Read the run recorded in the rosbag2 folder `bag_dir` (MCAP storage) into RunData.
+
+    Raises BagError for a missing folder, a folder that is not a bag (no metadata.yaml,
+    no MCAP file), and a bag of which not a single message can be read.
+    """
+    from rosbags.rosbag2 import Reader
+    from rosbags.typesys import Stores, get_typestore
+
+    bag_dir = Path(bag_dir)
+    if not bag_dir.exists():
+        raise BagError(f'{bag_dir}: no such folder')
+    if not bag_dir.is_dir():
+        raise BagError(f'{bag_dir}: not a folder (a rosbag2 bag is a folder with '
+                       f'metadata.yaml and .mcap files)')
+    meta_path = bag_dir / 'metadata.yaml'
+    if not meta_path.exists():
+        raise BagError(f'{bag_dir}: no metadata.yaml (not a rosbag2 folder, or the '
+                       f'recording did not finish)')
+    try:
+        metadata = yaml.safe_load(meta_path.read_text(encoding='utf-8'))
+    except (OSError, yaml.YAMLError) as error:
+        raise BagError(f'{meta_path}: unreadable: {error}') from None
+    files, expected = _storage_files(bag_dir, metadata)
+
+    typestore = get_typestore(Stores.ROS2_JAZZY)
+    collector = _Collector(namespace)
+    problems = []
+    try:
+        reader = Reader(bag_dir)
+        reader.open()
+    except Exception as error:  # noqa: BLE001 - rosbags raises several kinds
+        problems.append(f'rosbags cannot open the bag ({error}); read record by record')
+        for path in files:
+            if path.suffix != '.mcap':
+                problems.append(f'{path.name}: only MCAP files can be read record by record')
+                continue
+            n, stop = _salvage_mcap(path, collector, typestore)
+            if stop:
+                problems.append(f'{path.name}: stopped at the first unreadable record after '
+                                f'{n} messages ({stop})')
+    else:
+        try:
+            for conn, _ts, raw in reader.messages():
+                try:
+                    msg = typestore.deserialize_cdr(raw, conn.msgtype)
+                    collector.add(conn.topic, msg)
+                except Exception as error:  # noqa: BLE001
+                    problems.append(f'{conn.topic}: message {collector.count + 1} cannot be '
+                                    f'decoded ({type(error).__name__}: {error}); stopped')
+                    break
+        except Exception as error:  # noqa: BLE001
+            problems.append(f'stopped at the first unreadable record after '
+                            f'{collector.count} messages ({type(error).__name__}: {error})')
+        finally:
+            reader.close()
+    if collector.count == 0:
+        raise BagError(f'{bag_dir}: no message could be read' +
+                       (f' ({"; ".join(problems)})' if problems else ' (empty bag)'))
+    if expected and collector.count < expected:
+        problems.append(f'read {collector.count} of the {expected} messages that '
+                        f'metadata.yaml announces')
+
+    scenario = {}
+    if collector.scenario_text:
+        try:
+            parsed = yaml.safe_load(collector.scenario_text)
+            scenario = parsed if isinstance(parsed, dict) else {}
+        except yaml.YAMLError as error:
+            problems.append(f'the scenario text is not valid YAML ({error})')
+    name = ''
+    runner = scenario.get('runner', {}).get('ros__parameters', {}) if scenario else {}
+    if isinstance(runner, dict) and runner.get('name'):
+        name = str(runner['name'])
+    if not name:
+        name = bag_dir.parent.name if bag_dir.name == 'bag' else bag_dir.name
+    run = RunData(name=name, bag_dir=str(os.path.abspath(bag_dir)),
+                  series=collector.series(), scenario_text=collector.scenario_text,
+                  scenario=scenario, messages_read=collector.count,
+                  messages_expected=expected, problems=problems)
+    if collector.path_points is not None:
+        run.path_points = collector.path_points
+    return run

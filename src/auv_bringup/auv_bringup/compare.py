@@ -1,0 +1,176 @@
+"""Compare recorded runs from their bags alone:
+``python -m auv_bringup.compare BAG_DIR [BAG_DIR ...] --out DIR``.
+
+Writes DIR/report.md (per-run tables, a side-by-side table of every metric with the
+better run marked, the switch and line-segment tables, the figures), DIR/metrics.json
+and DIR/figures/fig4_path.png ... fig8_speeds.png. The metrics are defined in
+docs/compare.md (auv_bringup.metrics); the bags are read with auv_bringup.bag_reader.
+"""
+
+import argparse
+import json
+import math
+import os
+import sys
+from dataclasses import asdict
+
+from auv_bringup.bag_reader import BagError, read_run
+from auv_bringup.figures import draw_all
+from auv_bringup.metrics import METRIC_TABLE, MetricSettings, compute_metrics
+
+
+def format_value(value, scale=1.0):
+    """A metric value as shown in the report (n/a for NaN, 3-4 significant digits)."""
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return 'n/a'
+    v = value * scale
+    if float(v).is_integer() and abs(v) < 1e9:
+        return f'{int(v)}'
+    a = abs(v)
+    if a >= 100:
+        return f'{v:.1f}'
+    if a >= 1:
+        return f'{v:.3f}'
+    return f'{v:.4f}'
+
+
+def best_runs(values, better):
+    """Indices of the best values under `better` ('lower', 'abs', 'higher'); [] when
+    fewer than two are known or all are equal."""
+    known = [(i, v) for i, v in enumerate(values)
+             if v is not None and not (isinstance(v, float) and math.isnan(v))]
+    if better is None or len(known) < 2:
+        return []
+    key = {'lower': lambda v: v, 'abs': abs, 'higher': lambda v: -v}[better]
+    scores = [key(v) for _i, v in known]
+    best = min(scores)
+    if all(abs(s - best) <= 1e-12 * max(1.0, abs(best)) for s in scores):
+        return []
+    return [i for (i, _v), s in zip(known, scores) if abs(s - best) <= 1e-12 * max(1.0, abs(best))]
+
+
+def _unique_names(runs):
+    seen = {}
+    for run in runs:
+        n = seen.get(run.name, 0)
+        seen[run.name] = n + 1
+        if n:
+            run.name = f'{run.name}#{n + 1}'
+
+
+def _json_safe(value):
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    return value
+
+
+def render_report(runs, metrics, figure_files, settings):
+    """The Markdown report (text)."""
+    lines = ['# Comparison of runs', '',
+             'Computed from the bags alone (auv_bringup.compare); definitions in '
+             'docs/compare.md. Bands and windows: convergence |P_e1| <= '
+             f'{settings.converge_band_m} m held {settings.converge_hold_s} s, settling band '
+             f'{settings.settle_band_m} m (cross-track), overshoot window '
+             f'{settings.overshoot_window_s} s, steady errors over the last '
+             f'{100 * settings.steady_fraction:.0f} % of each line segment.', '',
+             '## Runs', '', '| run | bag | messages read | problems |', '|---|---|---|---|']
+    for run in runs:
+        problems = '; '.join(run.problems) if run.problems else 'none'
+        lines.append(f'| {run.name} | `{run.bag_dir}` | {run.messages_read} | {problems} |')
+    lines += ['', '## Side by side', '',
+              'Best value in **bold** (lower is better, or smaller magnitude for means of '
+              'signed errors; path completed: higher).', '',
+              '| metric | unit | ' + ' | '.join(m.name for m in metrics) + ' | better |',
+              '|---|---|' + '---|' * len(metrics) + '---|']
+    for key, label, unit, scale, better in METRIC_TABLE:
+        values = [getattr(m, key) for m in metrics]
+        best = best_runs(values, better)
+        cells = [f'**{format_value(v, scale)}**' if i in best else format_value(v, scale)
+                 for i, v in enumerate(values)]
+        winner = ', '.join(metrics[i].name for i in best) if best else '-'
+        lines.append(f'| {label} | {unit} | ' + ' | '.join(cells) + f' | {winner} |')
+    for m in metrics:
+        lines += ['', f'## Run {m.name}', '', '| metric | value | unit |', '|---|---|---|']
+        for key, label, unit, scale, _better in METRIC_TABLE:
+            lines.append(f'| {label} | {format_value(getattr(m, key), scale)} | {unit} |')
+        if m.switches:
+            lines += ['', f'Segment switches of {m.name}:', '',
+                      '| t (s) | segments | before y (m) | peak y (m) | overshoot y (m) | '
+                      'before z (m) | peak z (m) | overshoot z (m) | settling (s) |',
+                      '|---|---|---|---|---|---|---|---|---|']
+            for s in m.switches:
+                lines.append(
+                    f"| {format_value(s['t_s'])} | {s['from_segment']} -> {s['to_segment']} | "
+                    f"{format_value(s['y_before_m'])} | {format_value(s['y_peak_m'])} | "
+                    f"{format_value(s['overshoot_y_m'])} | {format_value(s['z_before_m'])} | "
+                    f"{format_value(s['z_peak_m'])} | {format_value(s['overshoot_z_m'])} | "
+                    f"{format_value(s['settling_s']) if not math.isnan(s['settling_s']) else 'not settled'} |")
+        if m.line_segments:
+            lines += ['', f'Steady errors on the line segments of {m.name}:', '',
+                      '| segment | from t (s) | to t (s) | mean abs y_e (m) | max abs y_e (m) | '
+                      'mean abs z_e (m) | max abs z_e (m) |', '|---|---|---|---|---|---|---|']
+            for d in m.line_segments:
+                lines.append(f"| {d['segment']} | {format_value(d['t_from_s'])} | {format_value(d['t_to_s'])} | "
+                             f"{format_value(d['y_mean_m'])} | {format_value(d['y_max_m'])} | "
+                             f"{format_value(d['z_mean_m'])} | {format_value(d['z_max_m'])} |")
+        if m.notes:
+            lines += ['', 'Not computed: ' + '; '.join(m.notes) + '.']
+    lines += ['', '## Figures', '']
+    for name, _path in figure_files:
+        lines += [f'![{name}](figures/{name})', '']
+    return '\n'.join(lines) + '\n'
+
+
+def compare(bag_dirs, out_dir, settings=MetricSettings()):
+    """Read every bag, compute the metrics, draw the figures, write report.md and
+    metrics.json into out_dir. Returns (report path, [RunMetrics]). Raises BagError for
+    a bag that cannot be read at all, ValueError for no bags."""
+    if not bag_dirs:
+        raise ValueError('compare: no bag folders given')
+    runs = [read_run(b) for b in bag_dirs]
+    _unique_names(runs)
+    metrics = [compute_metrics(run, settings) for run in runs]
+    os.makedirs(out_dir, exist_ok=True)
+    figure_files = draw_all(runs, os.path.join(out_dir, 'figures'))
+    report_path = os.path.join(out_dir, 'report.md')
+    with open(report_path, 'w', encoding='utf-8') as stream:
+        stream.write(render_report(runs, metrics, figure_files, settings))
+    payload = {
+        'settings': asdict(settings),
+        'runs': [dict(asdict(m), bag_dir=run.bag_dir, messages_read=run.messages_read)
+                 for m, run in zip(metrics, runs)],
+        'figures': {name: os.path.relpath(path, out_dir) for name, path in figure_files},
+    }
+    with open(os.path.join(out_dir, 'metrics.json'), 'w', encoding='utf-8') as stream:
+        json.dump(_json_safe(payload), stream, indent=1)
+    return report_path, metrics
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog='python -m auv_bringup.compare',
+                                     description='Compare recorded runs from their bags.')
+    parser.add_argument('bags', nargs='+', metavar='BAG_DIR', help='rosbag2 folders (MCAP)')
+    parser.add_argument('--out', required=True, metavar='DIR', help='output folder')
+    args = parser.parse_args(argv)
+    try:
+        report, metrics = compare(args.bags, args.out)
+    except (BagError, ValueError) as error:
+        print(f'compare: error: {error}', file=sys.stderr)
+        return 2
+    for m in metrics:
+        for problem in m.bag_problems:
+            print(f'compare: warning: {m.name}: {problem}', file=sys.stderr)
+        print(f'{m.name}: RMS y_e {format_value(m.rms_y_e_conv_m)} m, z_e {format_value(m.rms_z_e_conv_m)} m '
+              f'after convergence at {format_value(m.t_converge_s)} s')
+    print(f'report: {os.path.abspath(report)}')
+    print(f'metrics: {os.path.abspath(os.path.join(args.out, "metrics.json"))}')
+    print(f'figures: {os.path.abspath(os.path.join(args.out, "figures"))}')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,203 @@
+"""The paper's figures (Yao et al. 2019, Fig. 4-8) from recorded runs, methods overlaid.
+
+Each function takes a list of RunData (auv_bringup.bag_reader) and a PNG path, draws
+one line per run labelled with the run's name (the same colour for a run in every
+figure) and returns the path. Angles are drawn in degrees, the propeller in rpm.
+Matplotlib with the Agg backend (no display).
+"""
+
+import math
+import os
+
+import matplotlib
+
+matplotlib.use('Agg')
+import matplotlib.pyplot as plt  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+DPI = 120
+DEG = 180.0 / math.pi
+RPM = 60.0 / (2.0 * math.pi)
+FIGURES = (('fig4_path.png', 'path'), ('fig5_errors.png', 'errors'),
+           ('fig6_estimates.png', 'estimates'), ('fig7_inputs.png', 'inputs'),
+           ('fig8_speeds.png', 'speeds'))
+
+
+def _colours(runs):
+    cycle = plt.rcParams['axes.prop_cycle'].by_key()['color']
+    return [cycle[i % len(cycle)] for i in range(len(runs))]
+
+
+def _save(fig, path):
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return path
+
+
+def _no_data(ax, what):
+    ax.text(0.5, 0.5, f'no {what} in the bags', ha='center', va='center',
+            transform=ax.transAxes, color='grey')
+
+
+def _plot_field(ax, runs, colours, topic, name, scale=1.0, style='-', label_suffix='',
+                lw=1.2):
+    """One line per run of topic/name against time; returns how many were drawn."""
+    drawn = 0
+    for run, colour in zip(runs, colours):
+        if run.has(topic, name):
+            s = run.series[topic]
+            ax.plot(s.t, s[name] * scale, style, color=colour, lw=lw,
+                    label=f'{run.name}{label_suffix}')
+            drawn += 1
+    return drawn
+
+
+def _finish(ax, ylabel, drawn, what):
+    ax.set_ylabel(ylabel)
+    ax.grid(True, alpha=0.3)
+    if drawn:
+        ax.legend(fontsize=7, loc='best')
+    else:
+        _no_data(ax, what)
+
+
+def figure_path(runs, path):
+    """Fig. 4: the desired path and each track in 3-D and in three projections."""
+    colours = _colours(runs)
+    fig = plt.figure(figsize=(11, 8.5))
+    ax3 = fig.add_subplot(2, 2, 1, projection='3d')
+    ax_xy = fig.add_subplot(2, 2, 2)
+    ax_xz = fig.add_subplot(2, 2, 3)
+    ax_yz = fig.add_subplot(2, 2, 4)
+    desired = next((r.path_points for r in runs if len(r.path_points)), None)
+    if desired is not None:
+        ax3.plot(desired[:, 0], desired[:, 1], desired[:, 2], 'k--', lw=1, label='desired')
+        ax_xy.plot(desired[:, 1], desired[:, 0], 'k--', lw=1, label='desired')
+        ax_xz.plot(desired[:, 0], desired[:, 2], 'k--', lw=1, label='desired')
+        ax_yz.plot(desired[:, 1], desired[:, 2], 'k--', lw=1, label='desired')
+    for run, colour in zip(runs, colours):
+        if not run.has('odometry', 'x'):
+            continue
+        o = run.series['odometry']
+        ax3.plot(o['x'], o['y'], o['z'], color=colour, lw=1.2, label=run.name)
+        ax_xy.plot(o['y'], o['x'], color=colour, lw=1.2, label=run.name)
+        ax_xz.plot(o['x'], o['z'], color=colour, lw=1.2, label=run.name)
+        ax_yz.plot(o['y'], o['z'], color=colour, lw=1.2, label=run.name)
+    ax3.set_xlabel('xi north (m)')
+    ax3.set_ylabel('eta east (m)')
+    ax3.set_zlabel('zeta depth (m)')
+    ax3.invert_zaxis()
+    ax3.set_title('3-D path (NED, depth down)')
+    ax_xy.set_xlabel('eta east (m)')
+    ax_xy.set_ylabel('xi north (m)')
+    ax_xy.set_title('horizontal projection')
+    ax_xy.set_aspect('equal', adjustable='datalim')
+    for ax, xl, title in ((ax_xz, 'xi north (m)', 'vertical projection xi-zeta'),
+                          (ax_yz, 'eta east (m)', 'vertical projection eta-zeta')):
+        ax.set_xlabel(xl)
+        ax.set_ylabel('zeta depth (m)')
+        ax.invert_yaxis()
+        ax.set_title(title)
+    for ax in (ax3, ax_xy, ax_xz, ax_yz):
+        ax.legend(fontsize=7, loc='best')
+    for ax in (ax_xy, ax_xz, ax_yz):
+        ax.grid(True, alpha=0.3)
+    fig.suptitle('Fig. 4: desired path and vehicle tracks')
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def figure_errors(runs, path):
+    """Fig. 5: position errors x_e, y_e, z_e (m) and attitude errors theta_e, psi_e (deg)."""
+    colours = _colours(runs)
+    fig, axes = plt.subplots(5, 1, figsize=(10, 11), sharex=True)
+    rows = (('x_e', 'x_e (m)', 1.0), ('y_e', 'y_e (m)', 1.0), ('z_e', 'z_e (m)', 1.0),
+            ('theta_e', 'theta_e^B (deg)', DEG), ('psi_e', 'psi_e^B (deg)', DEG))
+    for ax, (name, label, scale) in zip(axes, rows):
+        drawn = _plot_field(ax, runs, colours, 'path/errors', name, scale)
+        _finish(ax, label, drawn, f'path/errors {name}')
+    axes[-1].set_xlabel('t (s)')
+    fig.suptitle('Fig. 5: position and attitude errors in {SF}')
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def figure_estimates(runs, path):
+    """Fig. 6: true alpha, beta (solid) and the estimates alpha_hat, beta_hat (dashed), deg."""
+    colours = _colours(runs)
+    fig, axes = plt.subplots(2, 1, figsize=(10, 6.5), sharex=True)
+    for ax, (true, est, label) in zip(axes, (('alpha', 'alpha_hat', 'alpha (deg)'),
+                                             ('beta', 'beta_hat', 'beta (deg)'))):
+        drawn = _plot_field(ax, runs, colours, 'truth/state', true, DEG, '-',
+                            f' {true} (true)')
+        drawn += _plot_field(ax, runs, colours, 'guidance/internals', est, DEG, '--',
+                             f' {est}')
+        _finish(ax, label, drawn, f'{true} / {est}')
+    axes[-1].set_xlabel('t (s)')
+    fig.suptitle('Fig. 6: angle of attack and sideslip, true and estimated')
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def figure_inputs(runs, path):
+    """Fig. 7: propeller speed (rpm), stern plane and rudder (deg): actual (solid) and
+    commanded (dotted)."""
+    colours = _colours(runs)
+    fig, axes = plt.subplots(3, 1, figsize=(10, 8.5), sharex=True)
+    rows = (('propeller', 'propeller n (rpm)', RPM), ('stern_plane', 'stern plane (deg)', DEG),
+            ('rudder', 'rudder (deg)', DEG))
+    for ax, (name, label, scale) in zip(axes, rows):
+        drawn = _plot_field(ax, runs, colours, 'actuator_state', name, scale, '-', ' actual')
+        drawn += _plot_field(ax, runs, colours, 'actuator_cmd', name, scale, ':',
+                             ' commanded', lw=0.9)
+        _finish(ax, label, drawn, name)
+    axes[-1].set_xlabel('t (s)')
+    fig.suptitle('Fig. 7: control inputs')
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def _sog(run):
+    o = run.series['odometry']
+    return o.t, np.sqrt(o['u'] ** 2 + o['v'] ** 2 + o['w'] ** 2)
+
+
+def figure_speeds(runs, path):
+    """Fig. 8: u_r vs u_rd, u_F vs speed over ground (m/s); q vs q_d, r vs r_d (deg/s)."""
+    colours = _colours(runs)
+    fig, axes = plt.subplots(4, 1, figsize=(10, 10.5), sharex=True)
+    ax = axes[0]
+    drawn = _plot_field(ax, runs, colours, 'water_velocity', 'u_r', 1.0, '-', ' u_r')
+    drawn += _plot_field(ax, runs, colours, 'guidance/reference', 'u_rd', 1.0, '--', ' u_rd')
+    _finish(ax, 'u_r, u_rd (m/s)', drawn, 'u_r / u_rd')
+    ax = axes[1]
+    drawn = _plot_field(ax, runs, colours, 'path/errors', 'u_F', 1.0, '-', ' u_F')
+    for run, colour in zip(runs, colours):
+        if run.has('odometry', 'u'):
+            t, sog = _sog(run)
+            ax.plot(t, sog, '--', color=colour, lw=1.2, label=f'{run.name} speed over ground')
+            drawn += 1
+    _finish(ax, 'u_F, |v| (m/s)', drawn, 'u_F / speed over ground')
+    for ax, (rate, ref) in zip(axes[2:], (('q', 'q_d'), ('r', 'r_d'))):
+        drawn = _plot_field(ax, runs, colours, 'odometry', rate, DEG, '-', f' {rate}')
+        drawn += _plot_field(ax, runs, colours, 'autopilot/internals', ref, DEG, '--',
+                             f' {ref}')
+        _finish(ax, f'{rate}, {ref} (deg/s)', drawn, f'{rate} / {ref}')
+    axes[-1].set_xlabel('t (s)')
+    fig.suptitle('Fig. 8: speeds and angular rates with their references')
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+DRAW = {'path': figure_path, 'errors': figure_errors, 'estimates': figure_estimates,
+        'inputs': figure_inputs, 'speeds': figure_speeds}
+
+
+def draw_all(runs, out_dir):
+    """Every figure into out_dir; returns [(file name, path)]."""
+    if not runs:
+        raise ValueError('draw_all: no runs to draw')
+    os.makedirs(out_dir, exist_ok=True)
+    return [(name, DRAW[kind](runs, os.path.join(out_dir, name))) for name, kind in FIGURES]

@@ -1,0 +1,462 @@
+"""Metrics of a path-following run, computed from its recorded time series alone.
+
+Pure numpy: the input is a `RunData` (auv_bringup.bag_reader; anything with ``.name``,
+``.series`` {topic: Series with .stamp_ns, .t, .values} and ``.has(topic, field)``), the
+output a `RunMetrics`. The definitions are exact and listed in docs/compare.md; in short
+(e = error signal, t in s, band and window values in `MetricSettings`):
+
+- convergence time t_c: the first sample time from which |P_e1| = sqrt(x_e^2 + y_e^2 +
+  z_e^2) stays <= `converge_band_m` for `converge_hold_s` (or to the end of the run).
+  "After convergence" means the samples with t >= t_c.
+- RMS / max: sqrt(mean(e^2)) and max |e| over the samples of the period.
+- settling time: with the cross-track error e_c = sqrt(y_e^2 + z_e^2), the time from the
+  start of an interval (the run's start, or a segment switch) until e_c enters
+  `settle_band_m` and stays in it up to the end of the interval (the next switch or the
+  end of the run); 0 if it never leaves, NaN if it is outside at the interval's end.
+- overshoot after a switch (the segment index of path/errors changes at sample k):
+  peak = max |e| over t_k <= t <= min(t_k + `overshoot_window_s`, next switch),
+  before = |e| at sample k-1, overshoot = max(0, peak - before), for e = y_e and z_e.
+- steady errors: on each line segment (|q_F|, |r_F| <= `line_rate_tol` on every
+  interior sample of the segment, from the target topic or the guidance reference),
+  mean and max of |y_e|, |z_e| over the last `steady_fraction` of the segment's time,
+  samples after t_c only.
+- speed error u_r - u_rd (water_velocity vs guidance/reference), target speed error
+  u_F - |v| (path/errors vs the speed over ground from odometry), estimate errors
+  alpha_hat - alpha, beta_hat - beta (guidance/internals vs truth/state): after t_c,
+  samples aligned by equal stamps.
+- effort: RMS of the actual fin angles, mean |propeller speed| (actuator_state), the
+  integral of |X_tau| dt under zero-order hold (wrench_cmd): whole run.
+- chattering: total variation sum |delta_{k+1} - delta_k| divided by the time span,
+  rad/s, of the actual (actuator_state) and commanded (actuator_cmd) fin angles.
+- missed deadlines, steps, real-time factor: the last plant/status sample.
+"""
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+NAN = math.nan
+
+
+@dataclass(frozen=True)
+class MetricSettings:
+    """The bands and windows of the metric definitions (docs/compare.md)."""
+
+    converge_band_m: float = 1.0     # |P_e1| band for the convergence time
+    converge_hold_s: float = 10.0    # how long |P_e1| must stay in it
+    settle_band_m: float = 0.5       # cross-track band of the settling times
+    overshoot_window_s: float = 30.0  # window after a switch for the peak error
+    steady_fraction: float = 0.5     # last part of a line segment for steady errors
+    line_rate_tol: float = 1e-6      # |q_F|, |r_F| (rad/s) below which a segment is a line
+
+    def __post_init__(self):
+        for name in ('converge_band_m', 'converge_hold_s', 'settle_band_m',
+                     'overshoot_window_s', 'line_rate_tol'):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f'MetricSettings.{name} must be finite and > 0, got {value!r}')
+        if not 0 < self.steady_fraction <= 1:
+            raise ValueError(f'MetricSettings.steady_fraction must be in (0, 1], '
+                             f'got {self.steady_fraction!r}')
+
+
+# --- Elementary statistics (t in s, arrays of equal length) ---
+def _as_pair(t, x):
+    t = np.asarray(t, dtype=float)
+    x = np.asarray(x, dtype=float)
+    if t.shape != x.shape or t.ndim != 1:
+        raise ValueError(f'time and signal must be 1-D of equal length, got {t.shape} and '
+                         f'{x.shape}')
+    return t, x
+
+
+def rms(x):
+    """Root mean square of the samples; NaN for no samples."""
+    x = np.asarray(x, dtype=float)
+    return float(np.sqrt(np.mean(x * x))) if x.size else NAN
+
+
+def max_abs(x):
+    """max |x|; NaN for no samples."""
+    x = np.asarray(x, dtype=float)
+    return float(np.max(np.abs(x))) if x.size else NAN
+
+
+def mean(x):
+    x = np.asarray(x, dtype=float)
+    return float(np.mean(x)) if x.size else NAN
+
+
+def convergence_time(t, error_norm, band, hold):
+    """First t_i with error_norm <= band on every sample of [t_i, t_i + hold] (cut at the
+    end of the run); NaN if there is none."""
+    t, e = _as_pair(t, error_norm)
+    inside = e <= band
+    n = len(t)
+    # For each i, the index of the next sample outside the band (n if none).
+    next_out = np.full(n + 1, n)
+    for i in range(n - 1, -1, -1):
+        next_out[i] = next_out[i + 1] if inside[i] else i
+    for i in range(n):
+        if not inside[i]:
+            continue
+        j = next_out[i]
+        if j == n or t[j] > t[i] + hold:
+            return float(t[i])
+    return NAN
+
+
+def settling_time(t, error, band, t_start, t_end):
+    """Time from t_start until |error| enters the band and stays in it up to t_end
+    (samples with t_start <= t < t_end, or <= t_end when t_end is the last sample):
+    0 if it never leaves it, NaN if it is outside at the last sample or has no samples."""
+    t, e = _as_pair(t, error)
+    if t.size == 0:
+        return NAN
+    before_end = (t <= t_end) if t_end >= t[-1] else (t < t_end)
+    window = (t >= t_start) & before_end
+    tw, ew = t[window], np.abs(e[window])
+    if tw.size == 0:
+        return NAN
+    outside = np.nonzero(ew > band)[0]
+    if outside.size == 0:
+        return 0.0
+    last = outside[-1]
+    if last == tw.size - 1:
+        return NAN
+    return float(tw[last + 1] - t_start)
+
+
+def total_variation_rate(t, x):
+    """sum |x_{k+1} - x_k| / (t_last - t_first): units of x per s; NaN below 2 samples."""
+    t, x = _as_pair(t, x)
+    if t.size < 2 or t[-1] <= t[0]:
+        return NAN
+    return float(np.sum(np.abs(np.diff(x))) / (t[-1] - t[0]))
+
+
+def zoh_integral(t, x):
+    """Integral of x dt with x held from each sample to the next (the plant holds a
+    command for one period): sum x_k (t_{k+1} - t_k)."""
+    t, x = _as_pair(t, x)
+    if t.size < 2:
+        return 0.0
+    return float(np.sum(x[:-1] * np.diff(t)))
+
+
+def switch_indices(segment):
+    """Sample indices k where the segment index differs from sample k-1."""
+    seg = np.rint(np.asarray(segment, dtype=float))
+    return (np.nonzero(np.diff(seg) != 0)[0] + 1).tolist()
+
+
+def overshoot_after_switch(t, error, k, window, t_next=math.inf):
+    """(peak, before, overshoot) of |error| after the switch at sample k: peak over
+    t_k <= t <= min(t_k + window, t_next), before = |error[k-1]|,
+    overshoot = max(0, peak - before)."""
+    t, e = _as_pair(t, error)
+    if not 1 <= k < t.size:
+        raise ValueError(f'switch index {k} outside 1..{t.size - 1}')
+    t_stop = min(t[k] + window, t_next)
+    sel = (t >= t[k]) & (t <= t_stop)
+    peak = float(np.max(np.abs(e[sel])))
+    before = float(abs(e[k - 1]))
+    return peak, before, max(0.0, peak - before)
+
+
+def align(a, b):
+    """Indices (ia, ib) of the samples of Series a and b with equal stamps."""
+    _common, ia, ib = np.intersect1d(a.stamp_ns, b.stamp_ns, assume_unique=True,
+                                     return_indices=True)
+    return ia, ib
+
+
+# --- The metrics of a run ---
+@dataclass
+class RunMetrics:
+    """Metrics of one run; SI units as named; NaN where the bag lacks the data."""
+
+    name: str
+    duration_s: float = NAN
+    samples: int = 0
+    path_fraction: float = NAN          # s at the end / path length
+    t_converge_s: float = NAN
+    rms_x_e_m: float = NAN
+    rms_y_e_m: float = NAN
+    rms_z_e_m: float = NAN
+    max_x_e_m: float = NAN
+    max_y_e_m: float = NAN
+    max_z_e_m: float = NAN
+    rms_x_e_conv_m: float = NAN
+    rms_y_e_conv_m: float = NAN
+    rms_z_e_conv_m: float = NAN
+    max_x_e_conv_m: float = NAN
+    max_y_e_conv_m: float = NAN
+    max_z_e_conv_m: float = NAN
+    settling_start_s: float = NAN
+    switches_count: int = 0
+    max_overshoot_y_m: float = NAN
+    max_overshoot_z_m: float = NAN
+    max_settling_switch_s: float = NAN
+    unsettled_switches: int = 0
+    steady_y_mean_m: float = NAN
+    steady_y_max_m: float = NAN
+    steady_z_mean_m: float = NAN
+    steady_z_max_m: float = NAN
+    speed_error_mean_mps: float = NAN
+    speed_error_rms_mps: float = NAN
+    target_speed_error_mean_mps: float = NAN
+    target_speed_error_rms_mps: float = NAN
+    alpha_hat_error_rms_rad: float = NAN
+    beta_hat_error_rms_rad: float = NAN
+    stern_plane_rms_rad: float = NAN
+    rudder_rms_rad: float = NAN
+    propeller_mean_radps: float = NAN
+    x_tau_abs_integral_ns: float = NAN
+    stern_plane_tv_radps: float = NAN
+    rudder_tv_radps: float = NAN
+    stern_plane_cmd_tv_radps: float = NAN
+    rudder_cmd_tv_radps: float = NAN
+    missed_deadlines: float = NAN
+    steps: float = NAN
+    real_time_factor: float = NAN
+    switches: list = field(default_factory=list)       # per switch: dicts
+    line_segments: list = field(default_factory=list)  # per line segment: dicts
+    notes: list = field(default_factory=list)          # what could not be computed
+    bag_problems: list = field(default_factory=list)   # what the reader could not read
+
+    def scalars(self):
+        """{name: value} of the scalar metrics (everything but name and the lists)."""
+        return {k: v for k, v in self.__dict__.items()
+                if k not in ('name', 'switches', 'line_segments', 'notes', 'bag_problems')}
+
+
+# (key, label, unit shown, factor SI -> shown, better): better is 'lower' (smaller
+# value), 'abs' (smaller magnitude), 'higher' or None (not ranked).
+DEG = 180.0 / math.pi
+RPM = 60.0 / (2.0 * math.pi)
+METRIC_TABLE = (
+    ('duration_s', 'simulated time', 's', 1.0, None),
+    ('path_fraction', 'path completed', '%', 100.0, 'higher'),
+    ('t_converge_s', 'convergence time (|P_e1| <= band)', 's', 1.0, 'lower'),
+    ('rms_x_e_m', 'RMS x_e, whole run', 'm', 1.0, 'lower'),
+    ('rms_y_e_m', 'RMS y_e, whole run', 'm', 1.0, 'lower'),
+    ('rms_z_e_m', 'RMS z_e, whole run', 'm', 1.0, 'lower'),
+    ('max_x_e_m', 'max |x_e|, whole run', 'm', 1.0, 'lower'),
+    ('max_y_e_m', 'max |y_e|, whole run', 'm', 1.0, 'lower'),
+    ('max_z_e_m', 'max |z_e|, whole run', 'm', 1.0, 'lower'),
+    ('rms_x_e_conv_m', 'RMS x_e after convergence', 'm', 1.0, 'lower'),
+    ('rms_y_e_conv_m', 'RMS y_e after convergence', 'm', 1.0, 'lower'),
+    ('rms_z_e_conv_m', 'RMS z_e after convergence', 'm', 1.0, 'lower'),
+    ('max_x_e_conv_m', 'max |x_e| after convergence', 'm', 1.0, 'lower'),
+    ('max_y_e_conv_m', 'max |y_e| after convergence', 'm', 1.0, 'lower'),
+    ('max_z_e_conv_m', 'max |z_e| after convergence', 'm', 1.0, 'lower'),
+    ('settling_start_s', 'settling time from the start', 's', 1.0, 'lower'),
+    ('switches_count', 'segment switches', '', 1.0, None),
+    ('max_overshoot_y_m', 'max overshoot of |y_e| after a switch', 'm', 1.0, 'lower'),
+    ('max_overshoot_z_m', 'max overshoot of |z_e| after a switch', 'm', 1.0, 'lower'),
+    ('max_settling_switch_s', 'max settling time after a switch', 's', 1.0, 'lower'),
+    ('unsettled_switches', 'switches not settled by the next', '', 1.0, 'lower'),
+    ('steady_y_mean_m', 'steady |y_e| on lines, mean', 'm', 1.0, 'lower'),
+    ('steady_y_max_m', 'steady |y_e| on lines, max', 'm', 1.0, 'lower'),
+    ('steady_z_mean_m', 'steady |z_e| on lines, mean', 'm', 1.0, 'lower'),
+    ('steady_z_max_m', 'steady |z_e| on lines, max', 'm', 1.0, 'lower'),
+    ('speed_error_mean_mps', 'u_r - u_rd, mean', 'm/s', 1.0, 'abs'),
+    ('speed_error_rms_mps', 'u_r - u_rd, RMS', 'm/s', 1.0, 'lower'),
+    ('target_speed_error_mean_mps', 'u_F - speed over ground, mean', 'm/s', 1.0, 'abs'),
+    ('target_speed_error_rms_mps', 'u_F - speed over ground, RMS', 'm/s', 1.0, 'lower'),
+    ('alpha_hat_error_rms_rad', 'RMS alpha_hat - alpha', 'deg', DEG, 'lower'),
+    ('beta_hat_error_rms_rad', 'RMS beta_hat - beta', 'deg', DEG, 'lower'),
+    ('stern_plane_rms_rad', 'RMS stern plane', 'deg', DEG, 'lower'),
+    ('rudder_rms_rad', 'RMS rudder', 'deg', DEG, 'lower'),
+    ('propeller_mean_radps', 'mean propeller speed', 'rpm', RPM, 'lower'),
+    ('x_tau_abs_integral_ns', 'integral of |X_tau| dt', 'N s', 1.0, 'lower'),
+    ('stern_plane_tv_radps', 'stern plane total variation / s (actual)', 'deg/s', DEG,
+     'lower'),
+    ('rudder_tv_radps', 'rudder total variation / s (actual)', 'deg/s', DEG, 'lower'),
+    ('stern_plane_cmd_tv_radps', 'stern plane total variation / s (commanded)', 'deg/s',
+     DEG, 'lower'),
+    ('rudder_cmd_tv_radps', 'rudder total variation / s (commanded)', 'deg/s', DEG,
+     'lower'),
+    ('missed_deadlines', 'missed deadlines', '', 1.0, 'lower'),
+    ('steps', 'plant steps', '', 1.0, None),
+    ('real_time_factor', 'real-time factor', '', 1.0, None),
+)
+
+
+def _line_segment_flags(run, errors, settings):
+    """{segment index: is a line} from the target's (else the reference's) q_F, r_F."""
+    source = None
+    for topic in ('target', 'guidance/reference'):
+        if run.has(topic, 'q_F') and run.has(topic, 'r_F'):
+            source = run.series[topic]
+            break
+    if source is None:
+        return None
+    ie, isrc = align(errors, source)
+    seg = np.rint(errors['segment'][ie]).astype(int)
+    rate = np.maximum(np.abs(source['q_F'][isrc]), np.abs(source['r_F'][isrc]))
+    flags = {}
+    for s in np.unique(seg):
+        idx = np.nonzero(seg == s)[0]
+        interior = idx[1:-1] if idx.size > 2 else idx
+        flags[int(s)] = bool(np.all(rate[interior] <= settings.line_rate_tol))
+    return flags
+
+
+def _path_error_metrics(run, m, settings):
+    errors = run.get('path/errors')
+    t = errors.t
+    x_e, y_e, z_e = errors['x_e'], errors['y_e'], errors['z_e']
+    m.samples = len(errors)
+    m.duration_s = float(t[-1] - t[0]) if t.size else NAN
+    if 's' in errors and 'path_length' in errors and errors['path_length'][-1] > 0:
+        m.path_fraction = float(errors['s'][-1] / errors['path_length'][-1])
+    m.rms_x_e_m, m.rms_y_e_m, m.rms_z_e_m = rms(x_e), rms(y_e), rms(z_e)
+    m.max_x_e_m, m.max_y_e_m, m.max_z_e_m = max_abs(x_e), max_abs(y_e), max_abs(z_e)
+    norm = np.sqrt(x_e ** 2 + y_e ** 2 + z_e ** 2)
+    m.t_converge_s = convergence_time(t, norm, settings.converge_band_m,
+                                      settings.converge_hold_s)
+    if math.isnan(m.t_converge_s):
+        m.notes.append(f'|P_e1| never stayed within {settings.converge_band_m} m for '
+                       f'{settings.converge_hold_s} s: no after-convergence metrics')
+        conv = np.zeros_like(t, dtype=bool)
+    else:
+        conv = t >= m.t_converge_s
+    m.rms_x_e_conv_m, m.rms_y_e_conv_m, m.rms_z_e_conv_m = (
+        rms(x_e[conv]), rms(y_e[conv]), rms(z_e[conv]))
+    m.max_x_e_conv_m, m.max_y_e_conv_m, m.max_z_e_conv_m = (
+        max_abs(x_e[conv]), max_abs(y_e[conv]), max_abs(z_e[conv]))
+
+    cross = np.sqrt(y_e ** 2 + z_e ** 2)
+    switches = switch_indices(errors['segment']) if 'segment' in errors else []
+    if 'segment' not in errors:
+        m.notes.append('path/errors has no segment field: no switch metrics')
+    bounds = [t[k] for k in switches] + [t[-1]]
+    m.settling_start_s = settling_time(t, cross, settings.settle_band_m, t[0], bounds[0])
+    m.switches_count = len(switches)
+    settle_times = []
+    for n, k in enumerate(switches):
+        t_next = bounds[n + 1]
+        py, by, oy = overshoot_after_switch(t, y_e, k, settings.overshoot_window_s, t_next)
+        pz, bz, oz = overshoot_after_switch(t, z_e, k, settings.overshoot_window_s, t_next)
+        ts = settling_time(t, cross, settings.settle_band_m, t[k], t_next)
+        settle_times.append(ts)
+        m.switches.append({
+            't_s': float(t[k]), 'from_segment': int(round(errors['segment'][k - 1])),
+            'to_segment': int(round(errors['segment'][k])),
+            'y_before_m': by, 'y_peak_m': py, 'overshoot_y_m': oy,
+            'z_before_m': bz, 'z_peak_m': pz, 'overshoot_z_m': oz, 'settling_s': ts})
+    if m.switches:
+        m.max_overshoot_y_m = max(s['overshoot_y_m'] for s in m.switches)
+        m.max_overshoot_z_m = max(s['overshoot_z_m'] for s in m.switches)
+        settled = [s for s in settle_times if not math.isnan(s)]
+        m.unsettled_switches = len(settle_times) - len(settled)
+        m.max_settling_switch_s = max(settled) if settled else NAN
+
+    flags = _line_segment_flags(run, errors, settings) if 'segment' in errors else None
+    if flags is None:
+        m.notes.append('no q_F/r_F (target or guidance/reference): no steady line errors')
+        return
+    seg = np.rint(errors['segment']).astype(int)
+    for s, is_line in sorted(flags.items()):
+        if not is_line:
+            continue
+        idx = np.nonzero(seg == s)[0]
+        t0, t1 = t[idx[0]], t[idx[-1]]
+        start = t1 - settings.steady_fraction * (t1 - t0)
+        sel = idx[(t[idx] >= start) & conv[idx]]
+        if sel.size == 0:
+            continue
+        m.line_segments.append({
+            'segment': s, 't_from_s': float(t[sel[0]]), 't_to_s': float(t[sel[-1]]),
+            'y_mean_m': float(np.mean(np.abs(y_e[sel]))), 'y_max_m': max_abs(y_e[sel]),
+            'z_mean_m': float(np.mean(np.abs(z_e[sel]))), 'z_max_m': max_abs(z_e[sel])})
+    if m.line_segments:
+        m.steady_y_mean_m = mean([d['y_mean_m'] for d in m.line_segments])
+        m.steady_y_max_m = max(d['y_max_m'] for d in m.line_segments)
+        m.steady_z_mean_m = mean([d['z_mean_m'] for d in m.line_segments])
+        m.steady_z_max_m = max(d['z_max_m'] for d in m.line_segments)
+    else:
+        m.notes.append('no line segment with samples after convergence: no steady errors')
+
+
+def _after(series, t_conv, idx):
+    """The aligned indices idx of `series` whose time is >= t_conv."""
+    if math.isnan(t_conv):
+        return idx[:0]
+    return idx[series.t[idx] >= t_conv]
+
+
+def _difference_stats(run, m, a_topic, a_field, b_topic, b_field, what):
+    """(mean, rms) of a - b after convergence, aligned by stamp; NaN with a note."""
+    if not (run.has(a_topic, a_field) and run.has(b_topic, b_field)):
+        missing = [f'{tp}:{f}' for tp, f in ((a_topic, a_field), (b_topic, b_field))
+                   if not run.has(tp, f)]
+        m.notes.append(f'{what}: missing {", ".join(missing)}')
+        return NAN, NAN
+    a, b = run.series[a_topic], run.series[b_topic]
+    ia, ib = align(a, b)
+    keep = a.t[ia] >= m.t_converge_s if not math.isnan(m.t_converge_s) else ia < 0
+    diff = a[a_field][ia[keep]] - b[b_field][ib[keep]]
+    return mean(diff), rms(diff)
+
+
+def compute_metrics(run, settings=MetricSettings()):
+    """RunMetrics of `run` (RunData); everything a bag lacks is NaN with a note."""
+    m = RunMetrics(name=run.name, bag_problems=list(getattr(run, 'problems', [])))
+    if run.has('path/errors', 'y_e'):
+        _path_error_metrics(run, m, settings)
+    else:
+        m.notes.append('no path/errors: no error metrics')
+
+    m.speed_error_mean_mps, m.speed_error_rms_mps = _difference_stats(
+        run, m, 'water_velocity', 'u_r', 'guidance/reference', 'u_rd', 'speed error')
+    if run.has('path/errors', 'u_F') and run.has('odometry', 'u'):
+        errors, odom = run.series['path/errors'], run.series['odometry']
+        ie, io = align(errors, odom)
+        keep = (errors.t[ie] >= m.t_converge_s) if not math.isnan(m.t_converge_s) \
+            else ie < 0
+        sog = np.sqrt(odom['u'] ** 2 + odom['v'] ** 2 + odom['w'] ** 2)
+        diff = errors['u_F'][ie[keep]] - sog[io[keep]]
+        m.target_speed_error_mean_mps, m.target_speed_error_rms_mps = mean(diff), rms(diff)
+    else:
+        m.notes.append('target speed error: missing path/errors:u_F or odometry')
+    _mean, m.alpha_hat_error_rms_rad = _difference_stats(
+        run, m, 'guidance/internals', 'alpha_hat', 'truth/state', 'alpha', 'alpha estimate')
+    _mean, m.beta_hat_error_rms_rad = _difference_stats(
+        run, m, 'guidance/internals', 'beta_hat', 'truth/state', 'beta', 'beta estimate')
+
+    if run.has('actuator_state', 'stern_plane'):
+        act = run.series['actuator_state']
+        m.stern_plane_rms_rad = rms(act['stern_plane'])
+        m.stern_plane_tv_radps = total_variation_rate(act.t, act['stern_plane'])
+    if run.has('actuator_state', 'rudder'):
+        act = run.series['actuator_state']
+        m.rudder_rms_rad = rms(act['rudder'])
+        m.rudder_tv_radps = total_variation_rate(act.t, act['rudder'])
+    if run.has('actuator_state', 'propeller'):
+        m.propeller_mean_radps = mean(np.abs(run.series['actuator_state']['propeller']))
+    if not run.has('actuator_state'):
+        m.notes.append('no actuator_state: no actual fin/propeller metrics')
+    if run.has('actuator_cmd', 'stern_plane'):
+        cmd = run.series['actuator_cmd']
+        m.stern_plane_cmd_tv_radps = total_variation_rate(cmd.t, cmd['stern_plane'])
+    if run.has('actuator_cmd', 'rudder'):
+        cmd = run.series['actuator_cmd']
+        m.rudder_cmd_tv_radps = total_variation_rate(cmd.t, cmd['rudder'])
+    if run.has('wrench_cmd', 'X_tau'):
+        w = run.series['wrench_cmd']
+        m.x_tau_abs_integral_ns = zoh_integral(w.t, np.abs(w['X_tau']))
+    else:
+        m.notes.append('no wrench_cmd: no thrust integral')
+    if run.has('plant/status'):
+        status = run.series['plant/status']
+        for key, attr in (('missed_deadlines', 'missed_deadlines'), ('steps', 'steps'),
+                          ('real_time_factor', 'real_time_factor')):
+            if key in status:
+                setattr(m, attr, float(status[key][-1]))
+    else:
+        m.notes.append('no plant/status: missed deadlines unknown')
+    return m
