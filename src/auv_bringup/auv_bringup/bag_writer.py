@@ -20,6 +20,29 @@ COMPRESSIONS = {'zstd': CompressionType.ZSTD, 'lz4': CompressionType.LZ4,
 LIBRARY = 'auv_bringup.bag_writer (mcap-python)'
 
 
+def serialize(msg):
+    """CDR bytes of an rclpy message as a publisher puts them on the wire.
+
+    ``rclpy.serialization.serialize_message`` (rmw_fastrtps, Jazzy) may return up to 8
+    bytes of uninitialized memory after the data; strict readers (the `rosbags` library)
+    reject such messages. The wire never carries them, so they are cut here: the shortest
+    4-byte-aligned prefix that still deserializes to the same message."""
+    from rclpy.serialization import deserialize_message, serialize_message
+    data = serialize_message(msg)
+    cls = type(msg)
+    best = data
+    for cut in (4, 8):
+        if len(data) - cut < 4:
+            break
+        try:
+            if deserialize_message(data[:-cut], cls) != msg:
+                break
+        except Exception:  # noqa: BLE001 - too short: the bytes were data
+            break
+        best = data[:-cut]
+    return best
+
+
 def default_bag_name(now=None):
     """rosbag2's default folder name: rosbag2_YYYY_MM_DD-HH_MM_SS."""
     now = now or datetime.datetime.now()
