@@ -205,7 +205,7 @@ def test_basmc_stays_bounded_when_reference_jumps(params, vehicle):
         plant.advance(vehicle, cmd, dt)
     print('largest |r_d_dot|, |r| after the jump', worst, 'final psi~',
           cmd.internals['psi_tilde'])
-    assert worst < 2.0
+    assert worst < 0.6  # the differentiator's clip (0.5) plus the feedback terms
     assert abs(cmd.internals['psi_tilde']) < 0.02 and abs(cmd.internals['r_e']) < 0.01
 
 
