@@ -34,6 +34,11 @@ def format_value(value, scale=1.0):
     return f'{v:.4f}'
 
 
+def _cell(text):
+    """Text safe inside a Markdown table cell."""
+    return str(text).replace('|', '\\|')
+
+
 def best_runs(values, better):
     """Indices of the best values under `better` ('lower', 'abs', 'higher'); [] when
     fewer than two are known or all are equal."""
@@ -79,7 +84,7 @@ def render_report(runs, metrics, figure_files, settings):
              f'{100 * settings.steady_fraction:.0f} % of each line segment.', '',
              '## Runs', '', '| run | bag | messages read | problems |', '|---|---|---|---|']
     for run in runs:
-        problems = '; '.join(run.problems) if run.problems else 'none'
+        problems = _cell('; '.join(run.problems)) if run.problems else 'none'
         lines.append(f'| {run.name} | `{run.bag_dir}` | {run.messages_read} | {problems} |')
     lines += ['', '## Side by side', '',
               'Best value in **bold** (lower is better, or smaller magnitude for means of '
@@ -92,11 +97,11 @@ def render_report(runs, metrics, figure_files, settings):
         cells = [f'**{format_value(v, scale)}**' if i in best else format_value(v, scale)
                  for i, v in enumerate(values)]
         winner = ', '.join(metrics[i].name for i in best) if best else '-'
-        lines.append(f'| {label} | {unit} | ' + ' | '.join(cells) + f' | {winner} |')
+        lines.append(f'| {_cell(label)} | {unit} | ' + ' | '.join(cells) + f' | {winner} |')
     for m in metrics:
         lines += ['', f'## Run {m.name}', '', '| metric | value | unit |', '|---|---|---|']
         for key, label, unit, scale, _better in METRIC_TABLE:
-            lines.append(f'| {label} | {format_value(getattr(m, key), scale)} | {unit} |')
+            lines.append(f'| {_cell(label)} | {format_value(getattr(m, key), scale)} | {unit} |')
         if m.switches:
             lines += ['', f'Segment switches of {m.name}:', '',
                       '| t (s) | segments | before y (m) | peak y (m) | overshoot y (m) | '
