@@ -244,3 +244,15 @@ def test_bad_helix_parameters_are_refused(option, value):
     with pytest.raises(ConfigError) as info:
         build_path(TABLE1, TYPES1, 10.0, **{option: value})
     assert 'path.helix.' + option.split('_')[1] in str(info.value)
+
+
+def test_check_parameters_accepts_the_defaults_and_names_bad_keys():
+    from auv_path.parameters import check_parameters
+    values = read_parameter_file(os.path.join(REPO, 'config', 'path.yaml'))['path']
+    check_parameters(values)
+    for key, bad, word in (('path.sample_spacing', 0.0, 'path.sample_spacing'),
+                           ('target.start', 'somewhere', 'target.start'),
+                           ('path.waypoints', [0.0, 0.0, 0.0], 'at least two waypoints')):
+        with pytest.raises(ValueError) as info:
+            check_parameters({**values, key: bad})
+        assert word in str(info.value)

@@ -20,8 +20,8 @@ from auv_common.params import ConfigError
 from auv_common.ros_io import (declare_parameters, msg_class, named_vector, ns_to_stamp,
                                qos_for, read_odometry, read_twist, stamp_to_ns)
 from auv_common.sync import StampSync
-from auv_path.geometry import path_from_parameters
-from auv_path.virtual_target import VirtualTarget, output_error_rates
+from auv_path.parameters import path_and_target
+from auv_path.virtual_target import output_error_rates
 
 PARAMETERS = {
     'path.waypoints': 'waypoints, NED, m: flat [x1, y1, z1, x2, y2, z2, ...]',
@@ -48,9 +48,7 @@ class PathNode(Node):
     def __init__(self):
         super().__init__('path', namespace=interfaces.NAMESPACE)
         values = declare_parameters(self, PARAMETERS)
-        self.path = path_from_parameters(values)
-        self.target = VirtualTarget(self.path, values['target.k1'], values['target.k2'],
-                                    s0=values['target.s0'], start=values['target.start'])
+        self.path, self.target = path_and_target(values)
         self.sync = StampSync(('odometry', 'water_velocity'), 'odometry',
                               mode=values['sync_mode'])
         self.last_ns = None
