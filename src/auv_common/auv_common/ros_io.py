@@ -50,7 +50,11 @@ def declare_parameters(node, descriptions):
     if missing:
         raise ConfigError(f'node {node.get_name()}: no default in config/ for {missing}')
     for name, text in descriptions.items():
-        node.declare_parameter(name, defaults[name], ParameterDescriptor(description=text))
+        # An empty list in a YAML file says nothing of its element type: let the
+        # override (a string array, say) give it.
+        dynamic = isinstance(defaults[name], list) and not defaults[name]
+        node.declare_parameter(name, defaults[name],
+                               ParameterDescriptor(description=text, dynamic_typing=dynamic))
     return {name: node.get_parameter(name).value for name in descriptions}
 
 

@@ -1,0 +1,133 @@
+"""Replay (like `ros2 bag play`) as a process: a bag written here is played into the
+test's subscribers: every message, in order, with its contents; /clock from the bag's log
+times; the rate factor; a latched topic; topic selection and remapping; bad options."""
+
+import sys
+import time
+
+import pytest
+
+from auv_bringup import replay
+from auv_bringup.bag_schema import QosProfile
+from auv_bringup.bag_writer import BagWriter, serialize
+from auv_common import interfaces, ros_io
+
+N = 20
+STEP_NS = 100_000_000
+RELIABLE = QosProfile(depth=100)
+LATCHED = QosProfile(depth=1, durability='transient_local')
+
+
+def write_bag(bag_dir):
+    """N steps of /clock, odometry and wrench at 0.1 s, and a latched path at t = 0."""
+    from geometry_msgs.msg import WrenchStamped
+    from nav_msgs.msg import Odometry, Path
+    from rosgraph_msgs.msg import Clock
+    with BagWriter(str(bag_dir)) as bag:
+        clock = bag.add_topic('/clock', 'rosgraph_msgs/msg/Clock', [QosProfile(depth=10)])
+        path = bag.add_topic('/auv/path', 'nav_msgs/msg/Path', [LATCHED])
+        odom = bag.add_topic('/auv/odometry', 'nav_msgs/msg/Odometry', [RELIABLE])
+        wrench = bag.add_topic('/auv/wrench_cmd', 'geometry_msgs/msg/WrenchStamped', [RELIABLE])
+        p = Path()
+        p.header.frame_id = 'world_ned'
+        bag.write(path, serialize(p), 0)
+        for k in range(N):
+            t = (k + 10) * STEP_NS          # the bag starts at t = 1 s
+            stamp = ros_io.ns_to_stamp(t)
+            bag.write(clock, serialize(Clock(clock=stamp)), t)
+            o = Odometry()
+            ros_io.fill_odometry(o, stamp, [k, 2.0 * k, 5.0, 0.0, 0.0, 0.0], [1.5] + [0.0] * 5)
+            bag.write(odom, serialize(o), t)
+            w = WrenchStamped()
+            w.header.stamp = stamp
+            w.wrench.force.x = 10.0 + k
+            bag.write(wrench, serialize(w), t)
+
+
+class Inbox:
+    """Subscribers of the test node that keep what arrives, with its wall time."""
+
+    def __init__(self, node, topics):
+        from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+        self.got = {name: [] for name in topics}
+        for name, type_name in topics.items():
+            latched = name.endswith('/path')
+            qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
+                             reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL if latched
+                             else DurabilityPolicy.VOLATILE)
+            node.create_subscription(
+                ros_io.msg_class(type_name), name,
+                lambda msg, n=name: self.got[n].append((time.monotonic(), msg)), qos)
+
+
+def run_replay(launcher, args):
+    proc = launcher.start_command('replay', [sys.executable, '-m', 'auv_bringup.replay', *args])
+    return proc
+
+
+def test_replay_plays_every_message_in_order_with_clock(launcher, ros_node, tmp_path):
+    write_bag(tmp_path / 'bag')
+    inbox = Inbox(ros_node, {'/clock': 'rosgraph_msgs/msg/Clock',
+                             '/auv/odometry': 'nav_msgs/msg/Odometry',
+                             '/auv/wrench_cmd': 'geometry_msgs/msg/WrenchStamped',
+                             '/auv/path': 'nav_msgs/msg/Path'})
+    proc = run_replay(launcher, [str(tmp_path / 'bag'), '--rate', '5', '--clock'])
+    done = ros_node.spin_until(lambda: proc.poll() is not None and
+                               len(inbox.got['/auv/wrench_cmd']) >= N, timeout=30.0)
+    ros_node.spin_until(lambda: False, timeout=0.3)
+    assert done and proc.poll() == 0, open(proc.log_path).read()
+    got = inbox.got
+    assert [len(got[t]) for t in ('/auv/odometry', '/auv/wrench_cmd', '/auv/path')] == [N, N, 1]
+    # Order and contents.
+    assert [m.pose.pose.position.y for _, m in got['/auv/odometry']] == [2.0 * k for k in range(N)]
+    assert [m.wrench.force.x for _, m in got['/auv/wrench_cmd']] == [10.0 + k for k in range(N)]
+    assert got['/auv/path'][0][1].header.frame_id == 'world_ned'
+    # /clock follows the bag's log times (each once: the recorded /clock is dropped).
+    clocks = [ros_io.stamp_to_ns(m.clock) for _, m in got['/clock']]
+    assert clocks == [0] + [(k + 10) * STEP_NS for k in range(N)]
+    # Rate 5: the 1.9 s between the first and last step take at least 1.9 / 5 s of wall.
+    wall = got['/auv/odometry'][-1][0] - got['/auv/odometry'][0][0]
+    assert wall >= 0.9 * (N - 1) * STEP_NS * 1e-9 / 5
+
+
+def test_replay_selects_and_remaps_topics(launcher, ros_node, tmp_path):
+    write_bag(tmp_path / 'bag')
+    inbox = Inbox(ros_node, {'/replayed/odometry': 'nav_msgs/msg/Odometry',
+                             '/auv/odometry': 'nav_msgs/msg/Odometry',
+                             '/auv/wrench_cmd': 'geometry_msgs/msg/WrenchStamped'})
+    proc = run_replay(launcher, [str(tmp_path / 'bag'), '--rate', 'max', '--topics',
+                                 '/auv/odometry', '--remap', '/auv/odometry:=/replayed/odometry',
+                                 '--start-delay', '1.0'])
+    ros_node.spin_until(lambda: proc.poll() is not None, timeout=30.0)
+    ros_node.spin_until(lambda: False, timeout=0.3)
+    assert proc.poll() == 0, open(proc.log_path).read()
+    assert [m.pose.pose.position.x for _, m in inbox.got['/replayed/odometry']] == \
+        [float(k) for k in range(N)]
+    assert inbox.got['/auv/odometry'] == [] and inbox.got['/auv/wrench_cmd'] == []
+
+
+def test_replay_options_and_bad_input(tmp_path):
+    assert replay.parse_rate('max') == 0.0 and replay.parse_rate('2.5') == 2.5
+    for bad in ('-1', 'fast', 'inf'):
+        with pytest.raises(ValueError, match='rate'):
+            replay.parse_rate(bad)
+    assert replay.parse_remaps(['/a:=/b']) == {'/a': '/b'}
+    with pytest.raises(ValueError, match='remap'):
+        replay.parse_remaps(['/a=/b'])
+    with pytest.raises(ValueError, match=r"\['/nope'\]"):
+        replay.select_topics({'/a': None}, ['/nope'])
+    assert replay.wall_offset(3 * STEP_NS, STEP_NS, 2.0) == pytest.approx(0.1)
+    # Publishers report history 'unknown', depth 0: play with a usable history.
+    offered = (QosProfile(history='unknown', depth=0, durability='transient_local'),)
+    profile = replay.playback_profile(offered)
+    assert (profile.history, profile.depth, profile.durability) == \
+        ('keep_last', 1, 'transient_local')
+    with pytest.raises(ValueError, match='no bag'):
+        replay.BagReader(str(tmp_path / 'missing'))
+    write_bag(tmp_path / 'bag')
+    reader = replay.BagReader(str(tmp_path / 'bag'))
+    assert reader.topics['/auv/path'].offered_qos_profiles[0].durability == 'transient_local'
+    times = [t for _, t, _ in reader.messages()]
+    assert times == sorted(times) and len(times) == 3 * N + 1
+    assert interfaces.CLOCK.name in reader.topics
