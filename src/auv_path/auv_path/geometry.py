@@ -27,6 +27,7 @@ MIN_COS_ELEVATION = 1e-6
 # Lengths below this (m) count as zero (e.g. the straight part between two fillets
 # that use the whole of a leg).
 LENGTH_EPS = 1e-9
+_REFS = 16  # azimuth references per arc
 
 PathPoint = namedtuple('PathPoint', 'position theta psi dtheta_ds cos_theta_dpsi_ds segment')
 PathPoint.__doc__ = """The frame {SF} of the path at one arc length.
@@ -99,10 +100,11 @@ class Arc:
         self.centre = self.start + self.radius * self.n0
         self.psi_offset = 0.0
         self._check_not_vertical()
-        # Azimuth references (unwrapped) at the start, middle and end so that psi is
-        # continuous within the arc even where atan2 would wrap.
-        refs = [tangent_angles(self.tangent(f * self.length))[1] for f in (0.0, 0.5, 1.0)]
-        for i in (1, 2):
+        # Azimuth references (unwrapped) every 1/16 of the arc so that psi is continuous
+        # within the arc even where atan2 would wrap.
+        refs = [tangent_angles(self.tangent(k * self.length / _REFS))[1]
+                for k in range(_REFS + 1)]
+        for i in range(1, _REFS + 1):
             refs[i] = refs[i - 1] + _wrap(refs[i] - refs[i - 1])
         self._psi_refs = refs
 
@@ -142,8 +144,7 @@ class Arc:
         horizontal = math.hypot(tx, ty)          # = cos(theta)
         theta = math.atan2(-tz, horizontal)
         raw_psi = math.atan2(ty, tx)
-        ref = self._psi_refs[0] if u < 0.25 * self.length else (
-            self._psi_refs[1] if u < 0.75 * self.length else self._psi_refs[2])
+        ref = self._psi_refs[min(max(int(round(_REFS * u / self.length)), 0), _REFS)]
         psi = ref + _wrap(raw_psi - ref)
         # -sin(theta) = t_z  =>  dtheta/ds = -(dt_z/ds) / cos(theta)
         dtheta_ds = -kz / horizontal
@@ -351,6 +352,8 @@ def _turn_towards(start, tangent, target, radius, label):
         raise ConfigError(f'{label}: the next waypoint is within path.fillet_radius '
                           f'{radius:g} m of the turn: no arc can reach it tangentially')
     phi = (math.atan2(b, a) + math.asin(radius / rho)) % TWO_PI
+    if phi < 1e-12 or phi > TWO_PI - 1e-9:   # already aimed at the target (rounding)
+        return None, start
     try:
         arc = Arc(start, tangent, normal, radius, phi)
     except ValueError as error:
