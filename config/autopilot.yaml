@@ -34,7 +34,7 @@ autopilot:
       # N m/(rad s), N m/(rad/s). i_max bounds the integrator (error units times s).
       surge: {kp: 20.0, ki: 4.0, kd: 0.0, i_max: 1.5}
       pitch: {kp: 4.0, ki: 1.0, kd: 12.0, i_max: 2.0}
-      yaw: {kp: 3.0, ki: 0.3, kd: 8.0, i_max: 5.0}
+      yaw: {kp: 4.0, ki: 0.2, kd: 12.0, i_max: 7.5}
       # Differentiator of u_r for the surge D term: time constant, s; output clip, m/s^2.
       diff_time_constant: 0.3
       diff_limit: 2.0
