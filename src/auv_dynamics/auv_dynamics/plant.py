@@ -280,7 +280,7 @@ class Plant:
             h6 = h / 6.0
             x = [x[j] + h6 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j]) for j in range(12)]
             check_pitch(x[4])
-            if not all(math.isfinite(v) for v in x):
+            if not math.isfinite(sum(x)):  # any NaN or inf makes the sum non-finite
                 raise FloatingPointError(f'plant state became non-finite at t = {t_k + tau0 + h} s')
 
         self.x = x

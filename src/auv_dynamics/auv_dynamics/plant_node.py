@@ -1,0 +1,332 @@
+"""The plant node (`auv_dynamics plant`): the simulated REMUS-100, owner of /clock.
+
+Thin shell around `auv_dynamics.plant.Plant`: parameters, messages, timing. Lockstep
+(docs/plant.md): at each instant t_k it publishes /clock, water_velocity,
+actuator_state, truth/current, truth/state, plant/status and LAST odometry, all stamped
+t_k; when the command stamped t_k arrives it advances to t_{k+1}. If the command does not
+come within `step_timeout` wall seconds it holds the last command, advances and counts a
+missed deadline. Before the first command it re-publishes t_0 every
+`startup_republish_period` wall seconds (discovery). Commands not stamped t_k are ignored.
+The node runs on the wall (steady) clock, never on sim time.
+"""
+
+import math
+import sys
+import time
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import TwistStamped, Vector3Stamped
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import JointState
+
+from auv_common import frames, interfaces as itf
+from auv_common.params import ConfigError, vehicle_from_parameters
+from auv_common.ros_io import (fill_odometry, fill_twist, ns_to_stamp, qos_for, seconds_to_ns,
+                               stamp_to_ns)
+from auv_common.vehicle import VehicleParams
+from auv_dynamics.plant import (GM_CHANNELS, GM_FIELDS, ActuatorCommand, Plant, PlantConfig,
+                                WrenchCommand)
+
+MODES = ('lockstep', 'realtime')
+
+DESCRIPTIONS = {
+    'control_period': 'control period, s (run.yaml): the plant advances one period per command',
+    'mode': 'lockstep (advance on the command of t_k) or realtime (one period per wall period)',
+    'command_input': 'actuator (actuator_cmd through the actuator model) or wrench '
+                     '(wrench_cmd applied as X_tau, M_tau, N_tau)',
+    'model': 'coupled (Prestero 6-DOF) or decoupled (model (3) of PAPER.md)',
+    'integration_step': 'RK4 step, s; must divide control_period',
+    'step_timeout': 'wall s to wait for the command of t_k before holding the last (lockstep)',
+    'startup_republish_period': 'wall s between re-publications of t_0 before the first command',
+    'duration': 'simulated s after which the plant stops advancing; 0 = unlimited',
+    'diagnostics_period': 'simulated s between /diagnostics messages',
+    'initial.eta': 'initial pose [x y z] m (world_ned), [phi theta psi] rad',
+    'initial.nu': 'initial ABSOLUTE body velocity [u v w] m/s, [p q r] rad/s (base_link_frd)',
+    'initial.rpm': 'initial propeller speed, rpm',
+    'initial.stern_plane': 'initial stern-plane angle, rad',
+    'initial.rudder': 'initial rudder angle, rad',
+    'current.model': 'constant or gauss_markov',
+    'current.velocity': 'constant current [north east down], m/s (world_ned)',
+    'current.seed': 'random seed of the Gauss-Markov current',
+    'uncertainty.times': 'start times of the multiplier intervals, s (first 0.0, last held)',
+    'uncertainty.multipliers': 'multiplier on every hydrodynamic coefficient, per interval',
+}
+_GM_UNITS = {'speed': 'm/s', 'direction': 'rad from north towards east',
+             'elevation': 'rad, positive downwards'}
+for _ch in GM_CHANNELS:
+    for _f in GM_FIELDS:
+        unit = 's' if _f == 'time_constant' else _GM_UNITS[_ch]
+        DESCRIPTIONS[f'current.gauss_markov.{_ch}.{_f}'] = \
+            f'Gauss-Markov current {_ch}: {_f.replace("_", " ")}, {unit}'
+for _name in VehicleParams.__dataclass_fields__:
+    DESCRIPTIONS[f'vehicle.{_name}'] = f'REMUS-100 coefficient {_name}, SI (config/remus100.yaml)'
+
+
+class PlantNode(Node):
+    """The simulated vehicle on the graph."""
+
+    def __init__(self):
+        super().__init__('plant', namespace=itf.NAMESPACE)
+        from auv_common.ros_io import declare_parameters
+        values = declare_parameters(self, DESCRIPTIONS)
+        if self.get_parameter('use_sim_time').value:
+            raise ConfigError('plant: use_sim_time must be false: the plant publishes /clock '
+                              'and runs on the wall clock (config/plant.yaml)')
+        self.mode = values['mode']
+        if self.mode not in MODES:
+            raise ConfigError(f'plant: mode must be one of {MODES}, got {self.mode!r}')
+        for key in ('step_timeout', 'startup_republish_period', 'diagnostics_period'):
+            if not values[key] > 0.0:
+                raise ConfigError(f'plant: {key} must be > 0 s, got {values[key]!r}')
+        if not values['duration'] >= 0.0:
+            raise ConfigError(f'plant: duration must be >= 0 s, got {values["duration"]!r}')
+        try:
+            vehicle = vehicle_from_parameters(values, 'plant parameters')
+            config = PlantConfig.from_parameters(values)
+            self.plant = Plant(vehicle, config)
+        except ValueError as error:
+            raise ConfigError(f'plant: {error}') from None
+        self.config = config
+        self.period_ns = seconds_to_ns(config.control_period)
+        self.duration = float(values['duration'])
+        self.diag_every = max(1, int(round(values['diagnostics_period'] / config.control_period)))
+        self.steps = 0
+        self.missed = 0
+        self.stopped = False
+        self.started_wall = None
+        self.last_command = (ActuatorCommand(self.plant.act[0], self.plant.act[1],
+                                             self.plant.act[2])
+                             if config.command_input == 'actuator' else WrenchCommand(0.0, 0.0, 0.0))
+        self.new_command = False
+        self.last_cmd_ns = -1
+
+        self.pub_clock = self.create_publisher(ClockMsg, itf.CLOCK.name, qos_for(itf.CLOCK))
+        self.pub_odom = self.create_publisher(Odometry, itf.ODOMETRY.name, qos_for(itf.ODOMETRY))
+        self.pub_water = self.create_publisher(TwistStamped, itf.WATER_VELOCITY.name,
+                                               qos_for(itf.WATER_VELOCITY))
+        self.pub_act = self.create_publisher(JointState, itf.ACTUATOR_STATE.name,
+                                             qos_for(itf.ACTUATOR_STATE))
+        self.pub_current = self.create_publisher(Vector3Stamped, itf.TRUE_CURRENT.name,
+                                                 qos_for(itf.TRUE_CURRENT))
+        self.pub_truth = self.create_publisher(JointState, itf.TRUE_STATE.name,
+                                               qos_for(itf.TRUE_STATE))
+        self.pub_status = self.create_publisher(JointState, itf.PLANT_STATUS.name,
+                                                qos_for(itf.PLANT_STATUS))
+        self.pub_diag = self.create_publisher(DiagnosticArray, itf.DIAGNOSTICS.name,
+                                              qos_for(itf.DIAGNOSTICS))
+        if config.command_input == 'actuator':
+            from sensor_msgs.msg import JointState as CmdType
+            topic, callback = itf.ACTUATOR_CMD, self.on_actuator_cmd
+        else:
+            from geometry_msgs.msg import WrenchStamped as CmdType
+            topic, callback = itf.WRENCH_CMD, self.on_wrench_cmd
+        self.sub_cmd = self.create_subscription(CmdType, topic.name, callback, qos_for(topic))
+
+        # Messages built once and refilled each step.
+        self.msg_clock = ClockMsg()
+        self.msg_odom = Odometry()
+        self.msg_water = TwistStamped()
+        self.msg_act = JointState()
+        self.msg_act.name = list(itf.ACTUATOR_JOINTS)
+        self.msg_current = Vector3Stamped()
+        self.msg_current.header.frame_id = frames.WORLD_FRAME
+        self.msg_truth = JointState()
+        self.msg_truth.name = list(itf.TRUE_STATE_FIELDS)
+        self.msg_truth.velocity = [0.0] * len(itf.TRUE_STATE_FIELDS)
+        self.msg_status = JointState()
+        self.msg_status.name = list(itf.PLANT_STATUS_FIELDS)
+        self.msg_status.velocity = [0.0] * len(itf.PLANT_STATUS_FIELDS)
+
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.timeout_timer = None
+        self.realtime_timer = None
+        if self.mode == 'lockstep':
+            self.startup_timer = self.create_timer(values['startup_republish_period'],
+                                                   self.on_startup, clock=steady)
+            self.timeout_timer = self.create_timer(values['step_timeout'], self.on_timeout,
+                                                   clock=steady)
+            self.timeout_timer.cancel()
+        else:
+            self.startup_timer = None
+            self.realtime_timer = self.create_timer(config.control_period, self.on_realtime_tick,
+                                                    clock=steady)
+        self.get_logger().info(
+            f'plant ready: {config.model} model, {config.command_input} input, {self.mode}, '
+            f'period {config.control_period} s, RK4 step {config.integration_step} s')
+        self.publish_state(self.plant.output())
+
+    # --- Commands ---
+    def on_actuator_cmd(self, msg):
+        try:
+            index = {name: i for i, name in enumerate(msg.name)}
+            missing = [j for j in itf.ACTUATOR_JOINTS if j not in index]
+            if missing:
+                raise ValueError(f'actuator_cmd lacks joints {missing}')
+            if len(msg.velocity) != len(msg.name) or len(msg.position) != len(msg.name):
+                raise ValueError('actuator_cmd needs position and velocity for every joint')
+            command = ActuatorCommand(float(msg.velocity[index[itf.PROPELLER]]),
+                                      float(msg.position[index[itf.STERN_PLANE]]),
+                                      float(msg.position[index[itf.RUDDER]]))
+            if not all(math.isfinite(v) for v in (command.propeller, command.stern_plane,
+                                                  command.rudder)):
+                raise ValueError(f'actuator_cmd is not finite: {command}')
+        except ValueError as error:
+            self.get_logger().error(f'ignoring bad actuator_cmd: {error}')
+            return
+        self.on_command(stamp_to_ns(msg.header.stamp), command)
+
+    def on_wrench_cmd(self, msg):
+        f, t = msg.wrench.force, msg.wrench.torque
+        command = WrenchCommand(float(f.x), float(t.y), float(t.z))
+        if not all(math.isfinite(v) for v in (command.X, command.M, command.N)):
+            self.get_logger().error(f'ignoring non-finite wrench_cmd: {command}')
+            return
+        self.on_command(stamp_to_ns(msg.header.stamp), command)
+
+    def on_command(self, stamp_ns, command):
+        if self.stopped:
+            return
+        if self.mode == 'realtime':
+            if stamp_ns > self.last_cmd_ns:
+                self.last_cmd_ns = stamp_ns
+                self.last_command = command
+                self.new_command = True
+            return
+        expected = self.plant.k * self.period_ns
+        if stamp_ns != expected:
+            if stamp_ns > expected:
+                self.get_logger().warning(
+                    f'ignoring a command stamped {stamp_ns * 1e-9:.3f} s while at t = '
+                    f'{expected * 1e-9:.3f} s', throttle_duration_sec=5.0)
+            return  # older: a duplicate or a late answer to a step already advanced
+        if self.startup_timer is not None:
+            self.startup_timer.cancel()
+            self.destroy_timer(self.startup_timer)
+            self.startup_timer = None
+        self.last_command = command
+        self.advance(command)
+
+    # --- Timing ---
+    def on_startup(self):
+        """Re-publish t_0 until the first command (discovery)."""
+        if self.plant.k == 0:
+            self.publish_state(self.plant.output())
+
+    def on_timeout(self):
+        """No command for t_k within step_timeout: hold the last one (missed deadline)."""
+        if self.stopped:
+            return
+        self.missed += 1
+        self.get_logger().warning(
+            f'missed deadline at t = {self.plant.t:.3f} s: no command within the step timeout; '
+            f'holding the last command ({self.missed} missed)')
+        self.advance(self.last_command)
+
+    def on_realtime_tick(self):
+        if self.stopped:
+            return
+        if not self.new_command and self.steps > 0:
+            self.missed += 1
+        self.new_command = False
+        self.advance(self.last_command)
+
+    def advance(self, command):
+        if self.started_wall is None:
+            self.started_wall = time.monotonic()
+        out = self.plant.step(command)
+        self.steps += 1
+        self.publish_state(out)
+        if self.steps % self.diag_every == 0:
+            self.publish_diagnostics()
+        if self.duration > 0.0 and out.t >= self.duration - 1e-9:
+            self.stopped = True
+            for timer in (self.timeout_timer, self.realtime_timer):
+                if timer is not None:
+                    timer.cancel()
+            self.publish_diagnostics()
+            self.get_logger().info(f'duration {self.duration} s reached after {self.steps} '
+                                   f'steps ({self.missed} missed deadlines): stopped advancing')
+        elif self.timeout_timer is not None:
+            self.timeout_timer.reset()
+
+    # --- Output ---
+    def real_time_factor(self):
+        if self.started_wall is None:
+            return 0.0
+        wall = time.monotonic() - self.started_wall
+        return self.plant.t / wall if wall > 0.0 else 0.0
+
+    def publish_state(self, out):
+        stamp = ns_to_stamp(out.k * self.period_ns)
+        self.msg_clock.clock = stamp
+        self.pub_clock.publish(self.msg_clock)
+        self.pub_water.publish(fill_twist(self.msg_water, stamp, out.nu_r))
+        a = self.msg_act
+        a.header.stamp = stamp
+        a.position = [0.0, out.actuators[1], out.actuators[2]]
+        a.velocity = [out.actuators[0], out.actuator_rates[1], out.actuator_rates[2]]
+        self.pub_act.publish(a)
+        c = self.msg_current
+        c.header.stamp = stamp
+        c.vector.x, c.vector.y, c.vector.z = out.current_ned
+        self.pub_current.publish(c)
+        t = self.msg_truth
+        t.header.stamp = stamp
+        t.position = [out.alpha, out.beta, out.alpha_r, out.beta_r, out.multiplier,
+                      out.current_body[0], out.current_body[1], out.current_body[2]]
+        self.pub_truth.publish(t)
+        s = self.msg_status
+        s.header.stamp = stamp
+        s.position = [float(self.steps), float(self.missed), self.real_time_factor()]
+        self.pub_status.publish(s)
+        self.pub_odom.publish(fill_odometry(self.msg_odom, stamp, out.eta, out.nu))
+
+    def publish_diagnostics(self):
+        msg = DiagnosticArray()
+        msg.header.stamp = ns_to_stamp(self.plant.k * self.period_ns)
+        status = DiagnosticStatus()
+        status.name = 'auv_dynamics/plant'
+        status.hardware_id = 'remus100_sim'
+        status.level = DiagnosticStatus.OK if self.missed == 0 else DiagnosticStatus.WARN
+        status.message = (f'{self.missed} missed deadlines' if self.missed
+                          else 'in lockstep' if self.mode == 'lockstep' else 'real time')
+        status.values = [KeyValue(key='steps', value=str(self.steps)),
+                         KeyValue(key='missed_deadlines', value=str(self.missed)),
+                         KeyValue(key='sim_time', value=f'{self.plant.t:.3f}'),
+                         KeyValue(key='real_time_factor', value=f'{self.real_time_factor():.2f}')]
+        msg.status = [status]
+        self.pub_diag.publish(msg)
+
+
+def main(args=None):
+    rclpy.init(args=args)
+    node = None
+    code = 0
+    try:
+        node = PlantNode()
+        from rclpy.executors import SingleThreadedExecutor
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ConfigError as error:
+        print(f'plant: configuration error: {error}', file=sys.stderr)
+        code = 2
+    except Exception as error:  # the plant failed (e.g. the Euler singularity): say why, exit
+        print(f'plant: stopped: {type(error).__name__}: {error}', file=sys.stderr)
+        code = 1
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    sys.exit(code)
+
+
+if __name__ == '__main__':
+    main()
