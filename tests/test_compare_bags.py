@@ -294,3 +294,22 @@ def test_bad_folders_fail_clearly(bags, tmp_path):
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and 'no metadata.yaml' in lines[0] and 'Traceback' not in result.stderr
+
+
+def test_undecodable_message_stops_the_reading(tmp_path):
+    """A message whose bytes are not its type: reading stops there, what came before
+    is kept and the problem names the topic."""
+    bag = tmp_path / 'bad'
+    with Writer(bag, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        topic = interfaces.PATH_ERRORS
+        conn = writer.add_connection(interfaces.NAMESPACE + '/' + topic.name, topic.type,
+                                     typestore=TS)
+        for k in range(10):
+            msg = _joint_state(k * 100_000_000, interfaces.PATH_ERROR_FIELDS,
+                               [float(k)] * 10, [0.0] * 10)
+            writer.write(conn, k * 100_000_000 + 1, TS.serialize_cdr(msg, topic.type))
+        writer.write(conn, 10 * 100_000_000 + 1, b'\x00\x01\x00\x00\xff')
+    run = read_run(bag)
+    assert len(run.get('path/errors')) == 10
+    assert run.get('path/errors')['y_e'][-1] == 9.0
+    assert any('path/errors' in p and 'cannot be decoded' in p for p in run.problems)

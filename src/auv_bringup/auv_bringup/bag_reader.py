@@ -198,11 +198,19 @@ class _Collector:
     def relative(self, topic):
         return topic[len(self.prefix):] if topic.startswith(self.prefix) else None
 
-    def add(self, topic, msg):
+    def wanted(self, topic):
+        """Whether messages of `topic` are decoded (the others are only counted)."""
         name = self.relative(topic)
+        return name is not None and (name in DECODERS or name in (
+            interfaces.PATH.name, interfaces.SCENARIO.name))
+
+    def add(self, topic, raw, msgtype, typestore):
+        """Count one raw message; decode and keep it if its topic is wanted."""
         self.count += 1
-        if name is None:
+        if not self.wanted(topic):
             return
+        name = self.relative(topic)
+        msg = typestore.deserialize_cdr(raw, msgtype)
         if name == interfaces.PATH.name:
             self.path_points = np.array([[p.pose.position.x, p.pose.position.y,
                                           p.pose.position.z] for p in msg.poses], dtype=float)
@@ -291,8 +299,7 @@ def _salvage_mcap(path, collector, typestore):
             return 0, 'no channel records before the damage'
         try:
             for conn, _ts, raw in reader.messages_scan(reader.connections):
-                msg = typestore.deserialize_cdr(raw, conn.msgtype)
-                collector.add(conn.topic, msg)
+                collector.add(conn.topic, raw, conn.msgtype, typestore)
                 read += 1
         except Exception as error:  # noqa: BLE001
             return read, f'{type(error).__name__}: {error}'
@@ -346,10 +353,9 @@ def read_run(bag_dir, namespace=interfaces.NAMESPACE):
         try:
             for conn, _ts, raw in reader.messages():
                 try:
-                    msg = typestore.deserialize_cdr(raw, conn.msgtype)
-                    collector.add(conn.topic, msg)
+                    collector.add(conn.topic, raw, conn.msgtype, typestore)
                 except Exception as error:  # noqa: BLE001
-                    problems.append(f'{conn.topic}: message {collector.count + 1} cannot be '
+                    problems.append(f'{conn.topic}: message {collector.count} cannot be '
                                     f'decoded ({type(error).__name__}: {error}); stopped')
                     break
         except Exception as error:  # noqa: BLE001
