@@ -230,7 +230,8 @@ def test_differentiator_exact_on_ramps_and_bounded_on_steps():
 # --- Actuator mapping ---
 
 def plant_forces(vehicle, prop_speed, stern, rudder, u_r):
-    """The plant's laws written out here: X = K_T rho n|n| D^4, M = M_uuds u^2 ds, N = N_uudr u^2 dr."""
+    """The plant's laws written out here:
+    X = K_T rho n|n| D^4, M = M_uuds u^2 delta_s, N = N_uudr u^2 delta_r."""
     n = prop_speed / (2 * math.pi)
     return (vehicle.K_T * vehicle.rho * n * abs(n) * vehicle.prop_diameter ** 4,
             vehicle.M_uuds * u_r ** 2 * stern, vehicle.N_uudr * u_r ** 2 * rudder)

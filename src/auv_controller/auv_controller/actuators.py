@@ -49,7 +49,8 @@ class ActuatorMapping:
         self.vehicle = vehicle
         self.reverse_thrust = bool(reverse_thrust)
         self.min_speed = float(min_speed)
-        self.thrust_coefficient = vehicle.K_T * vehicle.rho * vehicle.prop_diameter ** 4  # N/(rev/s)^2
+        # X = thrust_coefficient * n|n|, N/(rev/s)^2
+        self.thrust_coefficient = vehicle.K_T * vehicle.rho * vehicle.prop_diameter ** 4
         self.n_max = vehicle.prop_speed_max / TWO_PI   # rev/s
         self.delta_max = vehicle.fin_angle_max         # rad
 

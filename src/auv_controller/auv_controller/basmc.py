@@ -28,6 +28,7 @@ import numpy as np
 
 from auv_common.decoupled_model import decoupled_terms, restoring_pitch_moment
 from auv_controller.command import Command
+from auv_controller.differentiator import FilteredDifferentiator
 
 INTERNAL_FIELDS = (
     'u_re',                  # u_r - u_rd, m/s
@@ -111,6 +112,55 @@ def _check_inputs(eta, nu_r, dt):
     return eta, nu_r
 
 
+def surge_law(g, f, u_r, ref, d_u_hat):
+    """(X_tau demand N, u_re, sig(u_re)) of (10), with the feedforward u_rd_dot.
+    g: BASMCGains, f: DecoupledTerms at nu_r."""
+    u_re = u_r - ref.u_rd
+    s = sig(u_re, g.k7)
+    return (ref.u_rd_dot - f.F_u * u_r - d_u_hat - g.k6 * u_re - g.eps1 * s) / f.F_X, u_re, s
+
+
+def yaw_virtual_control(g, theta, q, r, ref, psi_ed_dd, q_F_dot, r_F_dot):
+    """(r_d, r_d_dot, psi_tilde) of (11): r_d = c h with c = cos(theta)/cos(theta_F),
+    differentiated along (6) (theta' = q, theta_F' = q_F, psi_e' from (6) with r);
+    psi_ed_dd, q_F_dot, r_F_dot are the differentiator's estimates."""
+    ct, st = math.cos(theta), math.sin(theta)
+    ctF, stF, ttF = math.cos(ref.theta_F), math.sin(ref.theta_F), math.tan(ref.theta_F)
+    c = ct / ctF
+    psi_t = ref.psi_e - ref.psi_ed
+    h = ref.psi_ed_dot + ref.q_F * ttF * ref.psi_e + ref.r_F - g.k8 * psi_t
+    psi_e_dot = -ref.q_F * ref.psi_e * ttF + r / c - ref.r_F
+    c_dot = (-st * q * ctF + ct * stF * ref.q_F) / (ctF * ctF)
+    h_dot = (psi_ed_dd + q_F_dot * ttF * ref.psi_e
+             + ref.q_F * ref.q_F * ref.psi_e / (ctF * ctF)
+             + ref.q_F * ttF * psi_e_dot + r_F_dot - g.k8 * (psi_e_dot - ref.psi_ed_dot))
+    return c * h, c_dot * h + c * h_dot, psi_t
+
+
+def yaw_law(g, f, theta, r, ref, r_d, r_d_dot, psi_tilde, d_r_hat):
+    """(N_tau demand N m, r_e, sig(r_e)) of (11)."""
+    r_e = r - r_d
+    s = sig(r_e, g.k7)
+    coupling = (math.cos(ref.theta_F) / math.cos(theta)) * psi_tilde
+    return (r_d_dot - f.F_r * r - coupling - d_r_hat - g.k10 * r_e - g.eps2 * s) / f.F_N, r_e, s
+
+
+def pitch_virtual_control(g, q, ref, theta_ed_dd, q_F_dot):
+    """(q_d, q_d_dot, theta_tilde) of (12), q_d differentiated along (6): theta_e' = q - q_F."""
+    theta_t = ref.theta_e - ref.theta_ed
+    q_d = ref.theta_ed_dot + ref.q_F - g.k11 * theta_t
+    q_d_dot = theta_ed_dd + q_F_dot - g.k11 * ((q - ref.q_F) - ref.theta_ed_dot)
+    return q_d, q_d_dot, theta_t
+
+
+def pitch_law(g, f, q, M_hs, q_d, q_d_dot, theta_tilde, d_q_hat):
+    """(M_tau demand N m, q_e, sig(q_e)) of (12); M_hs the restoring moment M_HS, N m."""
+    q_e = q - q_d
+    s = sig(q_e, g.k7)
+    return (q_d_dot - f.F_q * q - f.F_M * M_hs - theta_tilde - d_q_hat - g.k13 * q_e
+            - g.eps3 * s) / f.F_M, q_e, s
+
+
 class BASMC:
     """The BASMC autopilot: `step(reference, eta, nu_r, dt) -> Command`.
 
@@ -123,7 +173,6 @@ class BASMC:
     INTERNAL_FIELDS = INTERNAL_FIELDS
 
     def __init__(self, gains, vehicle, mapping):
-        from auv_controller.differentiator import FilteredDifferentiator
         self.gains = gains
         self.vehicle = vehicle
         self.mapping = mapping
@@ -155,39 +204,13 @@ class BASMC:
         theta = eta[4]
         f = decoupled_terms(self.vehicle, nu_r)
 
-        # Surge (10).
-        u_re = u_r - ref.u_rd
-        sig_u = sig(u_re, g.k7)
-        X_dem = (ref.u_rd_dot - f.F_u * u_r - d_u_hat - g.k6 * u_re - g.eps1 * sig_u) / f.F_X
-
-        # Yaw (11): r_d = c * h with c = cos(theta)/cos(theta_F).
-        ct, st = math.cos(theta), math.sin(theta)
-        ctF, stF, ttF = math.cos(ref.theta_F), math.sin(ref.theta_F), math.tan(ref.theta_F)
-        c = ct / ctF
-        psi_t = ref.psi_e - ref.psi_ed
-        h = ref.psi_ed_dot + ref.q_F * ttF * ref.psi_e + ref.r_F - g.k8 * psi_t
-        r_d = c * h
-        psi_e_dot = -ref.q_F * ref.psi_e * ttF + r / c - ref.r_F          # (6)
-        c_dot = (-st * q * ctF + ct * stF * ref.q_F) / (ctF * ctF)         # theta' = q, theta_F' = q_F
-        h_dot = (psi_ed_dd + q_F_dot * ttF * ref.psi_e
-                 + ref.q_F * ref.q_F * ref.psi_e / (ctF * ctF)
-                 + ref.q_F * ttF * psi_e_dot + r_F_dot - g.k8 * (psi_e_dot - ref.psi_ed_dot))
-        r_d_dot = c_dot * h + c * h_dot
-        r_e = r - r_d
-        sig_r = sig(r_e, g.k7)
-        N_dem = (r_d_dot - f.F_r * r - psi_t / c - d_r_hat - g.k10 * r_e
-                 - g.eps2 * sig_r) / f.F_N
-
-        # Pitch (12).
-        theta_t = ref.theta_e - ref.theta_ed
-        q_d = ref.theta_ed_dot + ref.q_F - g.k11 * theta_t
-        theta_e_dot = q - ref.q_F                                          # (6)
-        q_d_dot = theta_ed_dd + q_F_dot - g.k11 * (theta_e_dot - ref.theta_ed_dot)
-        q_e = q - q_d
-        sig_q = sig(q_e, g.k7)
-        M_hs = restoring_pitch_moment(self.vehicle, theta)
-        M_dem = (q_d_dot - f.F_q * q - f.F_M * M_hs - theta_t - d_q_hat - g.k13 * q_e
-                 - g.eps3 * sig_q) / f.F_M
+        X_dem, u_re, sig_u = surge_law(g, f, u_r, ref, d_u_hat)
+        r_d, r_d_dot, psi_t = yaw_virtual_control(g, theta, q, r, ref, psi_ed_dd, q_F_dot,
+                                                  r_F_dot)
+        N_dem, r_e, sig_r = yaw_law(g, f, theta, r, ref, r_d, r_d_dot, psi_t, d_r_hat)
+        q_d, q_d_dot, theta_t = pitch_virtual_control(g, q, ref, theta_ed_dd, q_F_dot)
+        M_dem, q_e, sig_q = pitch_law(g, f, q, restoring_pitch_moment(self.vehicle, theta),
+                                      q_d, q_d_dot, theta_t, d_q_hat)
 
         act = self.mapping.map(X_dem, M_dem, N_dem, u_r)
 

@@ -23,6 +23,7 @@ import numpy as np
 from auv_common.angles import wrap_to_pi
 from auv_controller.basmc import _check_inputs
 from auv_controller.command import Command
+from auv_controller.differentiator import FilteredDifferentiator
 
 INTERNAL_FIELDS = (
     'e_u', 'e_theta', 'e_psi',            # errors, m/s, rad, rad
@@ -82,7 +83,6 @@ class PIDAutopilot:
     INTERNAL_FIELDS = INTERNAL_FIELDS
 
     def __init__(self, gains, vehicle, mapping):
-        from auv_controller.differentiator import FilteredDifferentiator
         self.gains = gains
         self.vehicle = vehicle
         self.mapping = mapping
