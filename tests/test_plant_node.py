@@ -1,0 +1,210 @@
+"""The plant node as a real process, driven over DDS in lockstep by a test node, checked
+against the plant core stepped directly with the same commands."""
+
+import math
+
+import numpy as np
+import pytest
+
+from auv_common import interfaces as itf
+from auv_common.params import (default_files, merge_parameter_files, parameters_for,
+                               vehicle_from_parameters)
+from auv_common.ros_io import (ns_to_stamp, qos_for, read_named_vector, read_odometry, read_twist,
+                               stamp_to_ns)
+from auv_dynamics.plant import ActuatorCommand, Plant, PlantConfig, WrenchCommand
+
+PERIOD_NS = 100_000_000
+
+
+def core_plant(overrides):
+    values = parameters_for('plant', merge_parameter_files(default_files()))
+    values.update(overrides)
+    return Plant(vehicle_from_parameters(values), PlantConfig.from_parameters(values))
+
+
+def topic(t):
+    return t.name if t.name.startswith('/') else f'{itf.NAMESPACE}/{t.name}'
+
+
+class Probe:
+    """Subscribes to the plant's outputs (by stamp) and publishes its commands."""
+
+    def __init__(self, node):
+        from diagnostic_msgs.msg import DiagnosticArray
+        from geometry_msgs.msg import TwistStamped, Vector3Stamped, WrenchStamped
+        from nav_msgs.msg import Odometry
+        from rosgraph_msgs.msg import Clock
+        from sensor_msgs.msg import JointState
+        self.node = node
+        self.odom, self.water, self.act, self.truth, self.status, self.current = ({}, {}, {},
+                                                                                 {}, {}, {})
+        self.clock, self.diag = [], []
+        self.odom_count = 0
+        subs = ((Odometry, itf.ODOMETRY, self._on_odom),
+                (TwistStamped, itf.WATER_VELOCITY, self._store(self.water)),
+                (JointState, itf.ACTUATOR_STATE, self._store(self.act)),
+                (JointState, itf.TRUE_STATE, self._store(self.truth)),
+                (JointState, itf.PLANT_STATUS, self._store(self.status)),
+                (Vector3Stamped, itf.TRUE_CURRENT, self._store(self.current)),
+                (Clock, itf.CLOCK, lambda m: self.clock.append(stamp_to_ns(m.clock))),
+                (DiagnosticArray, itf.DIAGNOSTICS, self.diag.append))
+        self.subs = [node.create_subscription(t, topic(tp), cb, qos_for(tp)) for t, tp, cb in subs]
+        self.pub_act = node.create_publisher(JointState, topic(itf.ACTUATOR_CMD),
+                                             qos_for(itf.ACTUATOR_CMD))
+        self.pub_wrench = node.create_publisher(WrenchStamped, topic(itf.WRENCH_CMD),
+                                                qos_for(itf.WRENCH_CMD))
+        self.JointState, self.WrenchStamped = JointState, WrenchStamped
+
+    def _on_odom(self, msg):
+        self.odom_count += 1
+        self.odom[stamp_to_ns(msg.header.stamp)] = msg
+
+    @staticmethod
+    def _store(target):
+        def callback(msg):
+            target[stamp_to_ns(msg.header.stamp)] = msg
+        return callback
+
+    def send_actuator(self, k, command):
+        msg = self.JointState()
+        msg.header.stamp = ns_to_stamp(k * PERIOD_NS)
+        msg.name = list(itf.ACTUATOR_JOINTS)
+        msg.position = [0.0, command.stern_plane, command.rudder]
+        msg.velocity = [command.propeller, 0.0, 0.0]
+        self.pub_act.publish(msg)
+
+    def send_wrench(self, k, command):
+        msg = self.WrenchStamped()
+        msg.header.stamp = ns_to_stamp(k * PERIOD_NS)
+        msg.header.frame_id = 'base_link_frd'
+        msg.wrench.force.x, msg.wrench.torque.y, msg.wrench.torque.z = (command.X, command.M,
+                                                                      command.N)
+        self.pub_wrench.publish(msg)
+
+    def wait_odom(self, k, timeout=20.0):
+        assert self.node.spin_until(lambda: k * PERIOD_NS in self.odom, timeout), \
+            f'no odometry for t_{k}'
+
+    def wait_all(self, k, timeout=5.0):
+        """Every per-step topic of t_k received (topics are not ordered among each other)."""
+        ns = k * PERIOD_NS
+        stores = (self.odom, self.water, self.act, self.truth, self.status, self.current)
+        assert self.node.spin_until(lambda: all(ns in s for s in stores), timeout), \
+            f'not every plant output of t_{k} arrived'
+
+
+def check_against_core(probe, plant, k):
+    """Every published output at t_k equals the core's."""
+    probe.wait_all(k)
+    out = plant.output()
+    ns = k * PERIOD_NS
+    eta, nu = read_odometry(probe.odom[ns])
+    np.testing.assert_allclose(eta, out.eta, atol=1e-9, rtol=0)
+    np.testing.assert_allclose(nu, out.nu, atol=1e-9, rtol=0)
+    np.testing.assert_allclose(read_twist(probe.water[ns]), out.nu_r, atol=1e-12, rtol=0)
+    act = probe.act[ns]
+    assert list(act.name) == list(itf.ACTUATOR_JOINTS)
+    np.testing.assert_allclose([act.velocity[0], act.position[1], act.position[2]],
+                               out.actuators, atol=1e-12, rtol=0)
+    truth, _ = read_named_vector(probe.truth[ns], itf.TRUE_STATE_FIELDS)
+    np.testing.assert_allclose(truth, [out.alpha, out.beta, out.alpha_r, out.beta_r,
+                                       out.multiplier, *out.current_body], atol=1e-12, rtol=0)
+    c = probe.current[ns]
+    assert c.header.frame_id == 'world_ned'
+    assert (c.vector.x, c.vector.y, c.vector.z) == pytest.approx(out.current_ned, abs=1e-12)
+
+
+def test_lockstep_actuator_commands_match_the_core(launcher, ros_node):
+    overrides = {'initial.nu': [1.0, 0.0, 0.0, 0.0, 0.0, 0.0], 'initial.rpm': 1200.0}
+    proc = launcher.start('auv_dynamics', 'plant', parameters=overrides)
+    probe = Probe(ros_node)
+    plant = core_plant(overrides)
+    probe.wait_odom(0)
+    steps = 30
+    commands = [ActuatorCommand(130.0 + 2.0 * k, math.radians(3.0 * math.sin(0.3 * k)),
+                                math.radians(-5.0 + 0.5 * k)) for k in range(steps)]
+    for k, command in enumerate(commands):
+        probe.wait_odom(k)
+        check_against_core(probe, plant, k)
+        if k == 5:
+            probe.send_actuator(k - 1, commands[k - 1])  # a stale duplicate: ignored
+        probe.send_actuator(k, command)
+        plant.step(command)
+    probe.wait_odom(steps)
+    check_against_core(probe, plant, steps)
+    assert ros_node.spin_until(lambda: steps * PERIOD_NS in probe.status, 5.0)
+    status, _ = read_named_vector(probe.status[steps * PERIOD_NS], itf.PLANT_STATUS_FIELDS)
+    assert status[0] == steps and status[1] == 0  # no double step, no missed deadline
+    assert max(probe.odom) == steps * PERIOD_NS
+    # /clock went through every instant, in order, and came before the odometry.
+    ticks = sorted(set(probe.clock))
+    assert ticks == [k * PERIOD_NS for k in range(steps + 1)]
+    # The scenario's multiplier and current are in force: x1.2 at the start, [0.2, 0.2, 0].
+    assert plant.output().multiplier == 1.2 and plant.output().current_ned == (0.2, 0.2, 0.0)
+    assert proc.poll() is None
+
+
+def test_wrench_input_and_duration(launcher, ros_node):
+    overrides = {'command_input': 'wrench', 'duration': 1.5,
+                 'initial.nu': [0.8, 0.0, 0.0, 0.0, 0.0, 0.0]}
+    launcher.start('auv_dynamics', 'plant', parameters=overrides)
+    probe = Probe(ros_node)
+    plant = core_plant(overrides)
+    steps = 15
+    for k in range(steps):
+        probe.wait_odom(k)
+        check_against_core(probe, plant, k)
+        command = WrenchCommand(3.0, 0.4 * math.cos(0.2 * k), -0.3)
+        probe.send_wrench(k, command)
+        plant.step(command)
+    probe.wait_odom(steps)
+    check_against_core(probe, plant, steps)
+    # Actuator state in wrench mode: zeros (the actuators are not modelled).
+    act = probe.act[steps * PERIOD_NS]
+    assert list(act.position) == [0.0, 0.0, 0.0] and list(act.velocity) == [0.0, 0.0, 0.0]
+    # Duration reached: a command for t_15 does not advance the plant any more.
+    probe.send_wrench(steps, WrenchCommand(3.0, 0.0, 0.0))
+    ros_node.spin_until(lambda: (steps + 1) * PERIOD_NS in probe.odom, 1.5)
+    assert max(probe.odom) == steps * PERIOD_NS
+
+
+def test_missed_deadlines_hold_the_last_command(launcher, ros_node):
+    overrides = {'step_timeout': 0.25, 'initial.nu': [1.2, 0.0, 0.0, 0.0, 0.0, 0.0],
+                 'initial.rpm': 1500.0, 'diagnostics_period': 0.5}
+    launcher.start('auv_dynamics', 'plant', parameters=overrides)
+    probe = Probe(ros_node)
+    plant = core_plant(overrides)
+    sent = 4
+    command = ActuatorCommand(157.0, math.radians(2.0), math.radians(4.0))
+    for k in range(sent):
+        probe.wait_odom(k)
+        probe.send_actuator(k, command)
+        plant.step(command)
+    # Now silence: the plant advances on its own, holding the command, counting misses.
+    missed = 4
+    probe.wait_odom(sent + missed, timeout=10.0)
+    for _ in range(missed):
+        plant.step(command)
+    check_against_core(probe, plant, sent + missed)
+    status, _ = read_named_vector(probe.status[(sent + missed) * PERIOD_NS],
+                                  itf.PLANT_STATUS_FIELDS)
+    assert status[0] == sent + missed and status[1] == missed
+    # /diagnostics reports the count (WARN once any deadline was missed).
+    from diagnostic_msgs.msg import DiagnosticStatus
+    assert ros_node.spin_until(
+        lambda: any(s.level == DiagnosticStatus.WARN and int({kv.key: kv.value for kv in s.values}
+                                         ['missed_deadlines']) >= missed
+                    for d in probe.diag for s in d.status), 5.0)
+    # A late command resumes lockstep from wherever the plant is.
+    k = max(probe.odom) // PERIOD_NS
+    probe.send_actuator(k, command)
+    probe.wait_odom(k + 1, timeout=5.0)
+
+
+def test_bad_parameter_fails_at_start_naming_it(launcher):
+    proc = launcher.start('auv_dynamics', 'plant', parameters={'mode': 'fast'})
+    proc.popen.wait(20.0)
+    assert proc.poll() == 2
+    with open(proc.log_path, encoding='utf-8') as log:
+        text = log.read()
+    assert 'mode' in text and "'fast'" in text
