@@ -287,6 +287,10 @@ def test_bad_folders_fail_clearly(bags, tmp_path):
         p.unlink()
     with pytest.raises(BagError, match='storage files missing'):
         read_run(no_mcap)
+    (empty / 'metadata.yaml').write_text('just: [a, list]\n')
+    with pytest.raises(BagError, match='rosbag2_bagfile_information'):
+        read_run(empty)
+    (empty / 'metadata.yaml').unlink()
     env = dict(os.environ)
     result = subprocess.run([sys.executable, '-m', 'auv_bringup.compare', str(empty),
                              '--out', str(tmp_path / 'o')], capture_output=True, text=True,
