@@ -105,7 +105,7 @@ def write_bag(bag_dir, run, storage=StoragePlugin.MCAP, repeat_first=True):
         def put(topic, ns, msg):
             writer.write(conn(topic), ns, TS.serialize_cdr(msg, topic.type))
 
-        scenario = {'runner': {'ros__parameters': {'name': run['name']}},
+        scenario = {'/**/runner': {'ros__parameters': {'name': run['name']}},
                     'guidance': {'ros__parameters': {'u_rd': 1.0}},
                     '/**': {'ros__parameters': {'control_period': DT}}}
         put(interfaces.SCENARIO, 1, T['std_msgs/msg/String'](data=yaml.safe_dump(scenario)))

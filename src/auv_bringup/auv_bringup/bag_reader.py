@@ -95,10 +95,15 @@ class RunData:
             raise KeyError(f'run {self.name!r} has no messages on {topic!r}')
         return self.series[topic]
 
+    def section(self, name):
+        """The ros__parameters of scenario section `name`: the key `name` itself or one
+        that ends in ``/name`` (``/**/runner``, ``/auv/runner``); {} when absent."""
+        return scenario_section(self.scenario, name)
+
     def parameter(self, section, dotted, default=None):
         """A scenario parameter (dotted name) of `section`, else of ``/**``, else `default`."""
         for sec in (section, '/**'):
-            node = self.scenario.get(sec, {}).get('ros__parameters', {})
+            node = self.section(sec)
             for part in dotted.split('.'):
                 if not isinstance(node, dict) or part not in node:
                     node = None
@@ -107,6 +112,18 @@ class RunData:
             if node is not None:
                 return node
         return default
+
+
+def scenario_section(scenario, name):
+    """ros__parameters of section `name` of a parsed parameter file (exact key first,
+    then a key ending in ``/name``); {} when absent."""
+    keys = [name] + [k for k in scenario if isinstance(k, str) and name != '/**'
+                     and k.endswith('/' + name)]
+    for key in keys:
+        body = scenario.get(key)
+        if isinstance(body, dict) and isinstance(body.get('ros__parameters'), dict):
+            return body['ros__parameters']
+    return {}
 
 
 # Topics decoded as named vectors (JointState: name / position / velocity).
@@ -378,8 +395,8 @@ def read_run(bag_dir, namespace=interfaces.NAMESPACE):
         except yaml.YAMLError as error:
             problems.append(f'the scenario text is not valid YAML ({error})')
     name = ''
-    runner = scenario.get('runner', {}).get('ros__parameters', {}) if scenario else {}
-    if isinstance(runner, dict) and runner.get('name'):
+    runner = scenario_section(scenario, 'runner')
+    if runner.get('name'):
         name = str(runner['name'])
     if not name:
         name = bag_dir.parent.name if bag_dir.name == 'bag' else bag_dir.name
