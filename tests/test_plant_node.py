@@ -89,7 +89,8 @@ class Probe:
         """Every per-step topic of t_k received (topics are not ordered among each other)."""
         ns = k * PERIOD_NS
         stores = (self.odom, self.water, self.act, self.truth, self.status, self.current)
-        assert self.node.spin_until(lambda: all(ns in s for s in stores), timeout), \
+        assert self.node.spin_until(lambda: all(ns in s for s in stores) and ns in self.clock,
+                                    timeout), \
             f'not every plant output of t_{k} arrived'
 
 
