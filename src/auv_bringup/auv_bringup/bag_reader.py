@@ -188,7 +188,8 @@ def _actuator_fields(msg):
         i = names.index(joint)
         source = msg.velocity if joint == interfaces.PROPELLER else msg.position
         if i >= len(source):
-            raise ValueError(f'joint {joint!r} has no {"velocity" if joint == interfaces.PROPELLER else "position"}')
+            kind = 'velocity' if joint == interfaces.PROPELLER else 'position'
+            raise ValueError(f'joint {joint!r} has no {kind}')
         values[joint] = float(source[i])
     return values, {}
 

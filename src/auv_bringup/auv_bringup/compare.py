@@ -108,18 +108,21 @@ def render_report(runs, metrics, figure_files, settings):
                       'before z (m) | peak z (m) | overshoot z (m) | settling (s) |',
                       '|---|---|---|---|---|---|---|---|---|']
             for s in m.switches:
+                settle = ('not settled' if math.isnan(s['settling_s'])
+                          else format_value(s['settling_s']))
                 lines.append(
                     f"| {format_value(s['t_s'])} | {s['from_segment']} -> {s['to_segment']} | "
                     f"{format_value(s['y_before_m'])} | {format_value(s['y_peak_m'])} | "
                     f"{format_value(s['overshoot_y_m'])} | {format_value(s['z_before_m'])} | "
                     f"{format_value(s['z_peak_m'])} | {format_value(s['overshoot_z_m'])} | "
-                    f"{format_value(s['settling_s']) if not math.isnan(s['settling_s']) else 'not settled'} |")
+                    f"{settle} |")
         if m.line_segments:
             lines += ['', f'Steady errors on the line segments of {m.name}:', '',
                       '| segment | from t (s) | to t (s) | mean abs y_e (m) | max abs y_e (m) | '
                       'mean abs z_e (m) | max abs z_e (m) |', '|---|---|---|---|---|---|---|']
             for d in m.line_segments:
-                lines.append(f"| {d['segment']} | {format_value(d['t_from_s'])} | {format_value(d['t_to_s'])} | "
+                lines.append(f"| {d['segment']} | {format_value(d['t_from_s'])} | "
+                             f"{format_value(d['t_to_s'])} | "
                              f"{format_value(d['y_mean_m'])} | {format_value(d['y_max_m'])} | "
                              f"{format_value(d['z_mean_m'])} | {format_value(d['z_max_m'])} |")
         if m.notes:
@@ -169,7 +172,8 @@ def main(argv=None):
     for m in metrics:
         for problem in m.bag_problems:
             print(f'compare: warning: {m.name}: {problem}', file=sys.stderr)
-        print(f'{m.name}: RMS y_e {format_value(m.rms_y_e_conv_m)} m, z_e {format_value(m.rms_z_e_conv_m)} m '
+        print(f'{m.name}: RMS y_e {format_value(m.rms_y_e_conv_m)} m, '
+              f'z_e {format_value(m.rms_z_e_conv_m)} m '
               f'after convergence at {format_value(m.t_converge_s)} s')
     print(f'report: {os.path.abspath(report)}')
     print(f'metrics: {os.path.abspath(os.path.join(args.out, "metrics.json"))}')
