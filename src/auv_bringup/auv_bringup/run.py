@@ -126,10 +126,15 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
     record = bool(runner['record']) if record is None else record
     run_dir = os.path.abspath(os.path.join(out_dir, name))
     os.makedirs(run_dir, exist_ok=True)
+    bag_dir = os.path.join(run_dir, 'bag')
+    # Per-node values derived from the run go into the file itself: a node-specific key
+    # of a parameter file beats a `-p` given on the command line (rcl applies -p as /**).
+    # The plant stops advancing at the scenario's end (its own `duration` parameter).
+    scenario.sections.setdefault('plant', {})['duration'] = float(runner['duration'])
+    scenario.sections.setdefault('recorder', {})['output'] = bag_dir
     params_file = scenario.write(os.path.join(run_dir, 'scenario.yaml'))
     with open(params_file, encoding='utf-8') as f:
         scenario_text = f.read()
-    bag_dir = os.path.join(run_dir, 'bag')
     if domain_id is None:
         domain_id = 1 + (os.getpid() % 100)
     env = ros_environment(domain_id, log_dir=os.path.join(run_dir, 'ros-log'))
@@ -149,8 +154,7 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
             import shutil
             shutil.rmtree(bag_dir, ignore_errors=True)
             procs['recorder'] = launcher.start(
-                'auv_bringup', 'recorder', name='recorder', params_files=[params_file],
-                parameters={'output': bag_dir})
+                'auv_bringup', 'recorder', name='recorder', params_files=[params_file])
         for package, exe in GRAPH:
             procs[exe] = launcher.start(package, exe, name=exe, params_files=[params_file])
         supervisor = Supervisor(domain_id, scenario_text)

@@ -52,7 +52,10 @@ class Scenario:
                 for part in parents:
                     node = node.setdefault(part, {})
                 node[leaf] = value
-            tree[section] = {'ros__parameters': params}
+            # A node section applies to the node of that name in any namespace (the
+            # graph's nodes live in /auv): rcl matches '/**/<name>'.
+            key = section if section == ALL_NODES else f'{ALL_NODES}/{section}'
+            tree[key] = {'ros__parameters': params}
         header = ''.join(f'# source: {os.path.basename(s)}\n' for s in self.sources)
         return header + yaml.safe_dump(tree, sort_keys=False, default_flow_style=None, width=100)
 

@@ -68,7 +68,10 @@ def read_parameter_file(path):
             params = {}
         if not isinstance(params, dict):
             raise ConfigError(f'{path}: {node}.ros__parameters must be a mapping')
-        nodes[str(node)] = flatten(params)
+        name = str(node)
+        if name.startswith('/**/'):  # '/**/plant' is the node 'plant' in any namespace
+            name = name[len('/**/'):]
+        nodes[name] = flatten(params)
     return nodes
 
 
