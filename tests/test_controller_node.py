@@ -73,7 +73,7 @@ def test_node_commands_equal_core_and_carry_stamp(launcher, ros_node, law_name):
 
     params = node_defaults('autopilot')
     core = make_autopilot(law_name, params, vehicle_from_parameters(params))
-    # 2 re-sent at once, 1 re-sent late: both ignored; 7 arrives with a reference that
+    # 2 re-sent at once: the same command again; 1 re-sent late: ignored; 7 arrives with a reference that
     # lacks a field: rejected (no command), the node lives on and computes 8.
     sent = [0, 1, 2, 2, 3, 1, 4, 5, 6, 7, 8]
     done = []
@@ -83,6 +83,13 @@ def test_node_commands_equal_core_and_carry_stamp(launcher, ros_node, law_name):
             send(k, interfaces.REFERENCE_FIELDS[:-1])
         else:
             send(k)
+        if k != 7 and done and k == done[-1]:
+            # The latest instant re-sent: the same command again, not a new step.
+            count_a = len(actuators)
+            assert node.spin_until(lambda: len(wrenches) > count and len(actuators) > count_a,
+                                   timeout=10.0)
+            assert wrenches[-1] == wrenches[-2] and actuators[-1] == actuators[-2]
+            continue
         if k == 7 or k in done or (done and k < done[-1]):
             node.spin_until(lambda: len(wrenches) > count, timeout=0.5)
             assert len(wrenches) == count, f'instant {k} gave a command'
@@ -111,7 +118,7 @@ def test_node_commands_equal_core_and_carry_stamp(launcher, ros_node, law_name):
         np.testing.assert_allclose(values, [want.internals[f] for f in core.INTERNAL_FIELDS],
                                    rtol=0, atol=1e-9)
         done.append(k)
-    assert len(wrenches) == 8
+    assert len(wrenches) == 8 + 1  # eight instants and the one re-sent answer
     # Fins inside their limits (and the BASMC's propeller; the PID's surge integrator
     # starts at 0, so its thrust is below 0 and clipped): the comparison covered the laws.
     inside = ('sat_X', 'sat_M', 'sat_N') if law_name == 'basmc' else ('sat_M', 'sat_N')

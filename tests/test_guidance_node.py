@@ -1,5 +1,6 @@
 """The guidance node as a process: its reference equals the core stepped directly, and a
-re-sent instant (same stamp) is ignored."""
+re-sent instant is not computed again: the latest one is answered with the same output
+(the plant re-sends t_0 during discovery), an older one is ignored."""
 
 import math
 
@@ -87,14 +88,20 @@ def test_node_reference_equals_core_and_ignores_duplicates(launcher, ros_node, l
         pubs['target'].publish(target_message(stamp, target))
 
     core = make_guidance(law_name, default_parameters())
-    sent = [0, 1, 2, 2, 3, 1, 4, 5, 6]  # 2 re-sent at once, 1 re-sent late: both ignored
+    sent = [0, 1, 2, 2, 3, 1, 4, 5, 6]  # 2 re-sent at once: same answer; 1 late: ignored
     done = []
+    resent = 0
     for k in sent:
         count = len(references)
         send(k)
-        if k in done or (done and k < done[-1]):
+        if done and k == done[-1]:
+            assert node.spin_until(lambda: len(references) > count, timeout=10.0)
+            assert references[-1] == references[-2], f'instant {k} re-sent was computed again'
+            resent += 1
+            continue
+        if done and k < done[-1]:
             node.spin_until(lambda: len(references) > count, timeout=0.5)
-            assert len(references) == count, f'instant {k} re-sent was computed again'
+            assert len(references) == count, f'late instant {k} was answered'
             continue
         assert node.spin_until(lambda: len(references) > count and len(internals) > count,
                                timeout=10.0), f'no reference for instant {k}'
@@ -110,7 +117,7 @@ def test_node_reference_equals_core_and_ignores_duplicates(launcher, ros_node, l
         np.testing.assert_allclose(values, want.internals, rtol=0, atol=1e-9)
         np.testing.assert_allclose(rates, want.internal_rates, rtol=0, atol=1e-9)
         done.append(k)
-    assert len(references) == 7
+    assert len(references) == 7 + resent and resent == 1
     # The integrated states moved: the comparison covered the Euler advance too.
     assert abs(want.internals[0]) > 1e-6 or abs(want.internals[1]) > 1e-6
     assert proc.poll() is None

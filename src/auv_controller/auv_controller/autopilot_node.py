@@ -20,7 +20,7 @@ from sensor_msgs.msg import JointState
 from auv_common import frames, interfaces
 from auv_common.params import ConfigError, vehicle_from_parameters
 from auv_common.ros_io import (declare_parameters, named_vector, ns_to_stamp, qos_for,
-                               read_named_vector, read_odometry, read_twist, stamp_to_ns)
+                               read_named_vector, read_odometry, read_twist, resend, stamp_to_ns)
 from auv_common.sync import StampSync
 from auv_common.vehicle import VehicleParams
 from auv_controller.autopilot import make_autopilot
@@ -115,6 +115,7 @@ class AutopilotNode(Node):
         self.sync = StampSync(('reference', 'odometry', 'water_velocity'),
                               trigger='reference', mode=params['sync_mode'])
         self._last_ns = None
+        self._last_out = []
         self.wrench_pub = self.create_publisher(
             WrenchStamped, interfaces.WRENCH_CMD.name, qos_for(interfaces.WRENCH_CMD))
         self.actuator_pub = self.create_publisher(
@@ -136,7 +137,9 @@ class AutopilotNode(Node):
     def _on_input(self, name, msg, reader):
         stamp_ns = stamp_to_ns(msg.header.stamp)
         if self.sync.last_done_ns is not None and stamp_ns <= self.sync.last_done_ns:
-            return  # not newer than the last instant: a re-send, ignored
+            if name == self.sync.trigger and stamp_ns == self.sync.last_done_ns:
+                resend(self._last_out)  # the plant re-sends t_0 until it hears a command
+            return  # not newer than the last instant: a re-send, not computed again
         try:
             value = reader(msg)
         except ValueError as error:
@@ -156,11 +159,13 @@ class AutopilotNode(Node):
             return
         self._last_ns = stamp_ns
         stamp = ns_to_stamp(stamp_ns)
-        self.wrench_pub.publish(wrench_message(stamp, command))
-        self.actuator_pub.publish(actuator_message(stamp, command))
         fields = self.law.INTERNAL_FIELDS
-        self.internals_pub.publish(named_vector(
-            stamp, fields, [command.internals[f] for f in fields], frame_id=frames.BODY_FRAME))
+        self._last_out = [
+            (self.wrench_pub, wrench_message(stamp, command)),
+            (self.actuator_pub, actuator_message(stamp, command)),
+            (self.internals_pub, named_vector(stamp, fields, [command.internals[f] for f in fields],
+                                              frame_id=frames.BODY_FRAME))]
+        resend(self._last_out)
 
 
 def main(args=None):

@@ -21,7 +21,7 @@ from sensor_msgs.msg import JointState
 
 from auv_common import frames, interfaces
 from auv_common.ros_io import (declare_parameters, named_vector, ns_to_stamp, qos_for,
-                               read_odometry, read_twist, stamp_to_ns)
+                               read_odometry, read_twist, resend, stamp_to_ns)
 from auv_common.sync import StampSync
 from auv_guidance.error_rates import guidance_inputs
 from auv_guidance.ilos import make_guidance
@@ -68,6 +68,7 @@ class GuidanceNode(Node):
         self.sync = StampSync(('target', 'odometry', 'water_velocity'), trigger='target',
                               mode=params['sync_mode'])
         self._last_ns = None
+        self._last_out = []
         self.reference_pub = self.create_publisher(
             JointState, interfaces.REFERENCE.name, qos_for(interfaces.REFERENCE))
         self.internals_pub = self.create_publisher(
@@ -87,7 +88,9 @@ class GuidanceNode(Node):
     def _on_input(self, name, msg, reader):
         stamp_ns = stamp_to_ns(msg.header.stamp)
         if self.sync.last_done_ns is not None and stamp_ns <= self.sync.last_done_ns:
-            return  # not newer than the last instant: a re-send, ignored
+            if name == self.sync.trigger and stamp_ns == self.sync.last_done_ns:
+                resend(self._last_out)  # the plant re-sends t_0 until it hears a command
+            return  # not newer than the last instant: a re-send, not computed again
         try:
             value = reader(msg)
         except ValueError as error:
@@ -108,12 +111,14 @@ class GuidanceNode(Node):
             return
         self._last_ns = stamp_ns
         stamp = ns_to_stamp(stamp_ns)
-        self.reference_pub.publish(named_vector(
-            stamp, interfaces.REFERENCE_FIELDS, out.reference.values(), out.reference.rates(),
-            frame_id=frames.PATH_FRAME))
-        self.internals_pub.publish(named_vector(
-            stamp, self.law.INTERNAL_FIELDS, out.internals, out.internal_rates,
-            frame_id=frames.PATH_FRAME))
+        self._last_out = [
+            (self.reference_pub, named_vector(
+                stamp, interfaces.REFERENCE_FIELDS, out.reference.values(),
+                out.reference.rates(), frame_id=frames.PATH_FRAME)),
+            (self.internals_pub, named_vector(
+                stamp, self.law.INTERNAL_FIELDS, out.internals, out.internal_rates,
+                frame_id=frames.PATH_FRAME))]
+        resend(self._last_out)
 
 
 def main(args=None):

@@ -18,7 +18,7 @@ from std_msgs.msg import Bool
 from auv_common import frames, interfaces
 from auv_common.params import ConfigError
 from auv_common.ros_io import (declare_parameters, msg_class, named_vector, ns_to_stamp,
-                               qos_for, read_odometry, read_twist, stamp_to_ns)
+                               qos_for, read_odometry, read_twist, resend, stamp_to_ns)
 from auv_common.sync import StampSync
 from auv_path.parameters import path_and_target
 from auv_path.virtual_target import output_error_rates
@@ -52,6 +52,7 @@ class PathNode(Node):
         self.sync = StampSync(('odometry', 'water_velocity'), 'odometry',
                               mode=values['sync_mode'])
         self.last_ns = None
+        self._last_out = []
         self.complete_sent = False
         self.pub_path = self._publisher(interfaces.PATH)
         self.pub_target = self._publisher(interfaces.TARGET)
@@ -103,6 +104,8 @@ class PathNode(Node):
 
     def _put(self, name, stamp_ns, value):
         if self.last_ns is not None and stamp_ns <= self.last_ns:
+            if name == self.sync.trigger and stamp_ns == self.last_ns:
+                resend(self._last_out)  # the plant re-sends t_0 until it hears a command
             return  # not newer than the instant already computed (discovery re-sends)
         ready = self.sync.put(name, stamp_ns, value)
         if ready is None:
@@ -126,7 +129,6 @@ class PathNode(Node):
         msg.twist.twist.linear.x = float(out.u_F)
         msg.twist.twist.angular.y = float(out.q_F)
         msg.twist.twist.angular.z = float(out.r_F)
-        self.pub_target.publish(msg)
         rates = output_error_rates(out, eta, nu)
         values = {'s': out.s, 'd_x_hat': out.d_x_hat, 'u_F': out.u_F,
                   'segment': out.segment, 'path_length': out.path_length}
@@ -135,8 +137,10 @@ class PathNode(Node):
                                      out.errors, rates):
             values[name], rate_of[name] = value, rate
         fields = interfaces.PATH_ERROR_FIELDS
-        self.pub_errors.publish(named_vector(stamp, fields, [values[f] for f in fields],
-                                             [rate_of.get(f, 0.0) for f in fields]))
+        self._last_out = [(self.pub_target, msg),
+                          (self.pub_errors, named_vector(stamp, fields, [values[f] for f in fields],
+                                                         [rate_of.get(f, 0.0) for f in fields]))]
+        resend(self._last_out)
         if out.complete and not self.complete_sent:
             self.complete_sent = True
             self.pub_complete.publish(Bool(data=True))
