@@ -17,6 +17,7 @@ import math
 from dataclasses import dataclass
 
 from auv_dynamics import actuators as act
+from auv_dynamics.actuators import TWO_PI
 from auv_dynamics.current import ConstantCurrent, GaussMarkovCurrent
 from auv_dynamics.model import check_pitch, coupled_coefficients, coupled_rhs, decoupled_rhs
 from auv_dynamics.uncertainty import MultiplierSchedule, scaled_vehicle
@@ -255,30 +256,35 @@ class Plant:
         vc1 = tuple(self.current.next())
         ac = ((vc1[0] - vc0[0]) / T, (vc1[1] - vc0[1]) / T, (vc1[2] - vc0[2]) / T)
         act0 = self.act
-        limits = self.limits
-        coupled = cfg.model == 'coupled'
         t_k = self.t
         x = self.x
-        f = self._rhs
-
+        coupled = cfg.model == 'coupled'
+        inputs = self._stage_inputs(act0, target, wrench, vc0, ac)
+        stage0 = inputs(0.0)
+        h6 = h / 6.0
         for i in range(self.n_sub):
             tau0 = i * h
             vehicle, coeffs = self.model_for(self.schedule(t_k + tau0))
-            if target is not None:
-                a0 = limits.at(act0, target, tau0)
-                a1 = limits.at(act0, target, tau0 + half)
-                a2 = limits.at(act0, target, tau0 + h)
+            stage1 = inputs(tau0 + half)
+            stage2 = inputs(tau0 + h)
+            if coupled:
+                k1 = coupled_rhs(x, coeffs, *stage0)
+                xs = [x[j] + half * k1[j] for j in range(12)]
+                k2 = coupled_rhs(xs, coeffs, *stage1)
+                xs = [x[j] + half * k2[j] for j in range(12)]
+                k3 = coupled_rhs(xs, coeffs, *stage1)
+                xs = [x[j] + h * k3[j] for j in range(12)]
+                k4 = coupled_rhs(xs, coeffs, *stage2)
             else:
-                a0 = a1 = a2 = None
-            k1 = f(x, coupled, vehicle, coeffs, a0, wrench, vc0, ac, tau0)
-            xs = [x[j] + half * k1[j] for j in range(12)]
-            k2 = f(xs, coupled, vehicle, coeffs, a1, wrench, vc0, ac, tau0 + half)
-            xs = [x[j] + half * k2[j] for j in range(12)]
-            k3 = f(xs, coupled, vehicle, coeffs, a1, wrench, vc0, ac, tau0 + half)
-            xs = [x[j] + h * k3[j] for j in range(12)]
-            k4 = f(xs, coupled, vehicle, coeffs, a2, wrench, vc0, ac, tau0 + h)
-            h6 = h / 6.0
+                k1 = self._decoupled(x, vehicle, stage0)
+                xs = [x[j] + half * k1[j] for j in range(12)]
+                k2 = self._decoupled(xs, vehicle, stage1)
+                xs = [x[j] + half * k2[j] for j in range(12)]
+                k3 = self._decoupled(xs, vehicle, stage1)
+                xs = [x[j] + h * k3[j] for j in range(12)]
+                k4 = self._decoupled(xs, vehicle, stage2)
             x = [x[j] + h6 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j]) for j in range(12)]
+            stage0 = stage2
             check_pitch(x[4])
             if not math.isfinite(sum(x)):  # any NaN or inf makes the sum non-finite
                 raise FloatingPointError(f'plant state became non-finite at t = {t_k + tau0 + h} s')
@@ -287,24 +293,33 @@ class Plant:
         self.vc = vc1
         self.k += 1
         if target is not None:
-            self.act = limits.at(act0, target, T)
+            self.act = self.limits.at(act0, target, T)
             self.act_rates = tuple((b - a) / T for a, b in zip(act0, self.act))
         return self.output()
 
-    def _rhs(self, x, coupled, vehicle, coeffs, a, wrench, vc0, ac, tau):
-        """Derivative of x at time t_k + tau for the actuators `a` or the `wrench`."""
-        vc_n, vc_e, vc_d = vc0[0] + ac[0] * tau, vc0[1] + ac[1] * tau, vc0[2] + ac[2] * tau
-        if coupled:
-            if wrench is None:
-                return coupled_rhs(x, coeffs, act.propeller_thrust(vehicle, a[0]),
-                                   act.propeller_torque(vehicle, a[0]), 0.0, 0.0, a[1], a[2],
-                                   vc_n, vc_e, vc_d, ac[0], ac[1], ac[2])
-            return coupled_rhs(x, coeffs, wrench[0], 0.0, wrench[1], wrench[2], 0.0, 0.0,
-                               vc_n, vc_e, vc_d, ac[0], ac[1], ac[2])
-        if wrench is None:
-            uu = x[6] * x[6]
-            X, M, N = (act.propeller_thrust(vehicle, a[0]), vehicle.M_uuds * uu * a[1],
-                       vehicle.N_uudr * uu * a[2])
-        else:
-            X, M, N = wrench
-        return decoupled_rhs(x, vehicle, X, M, N, vc_n, vc_e, vc_d)
+    def _stage_inputs(self, act0, target, wrench, vc0, ac):
+        """A function tau -> the coupled rhs inputs at t_k + tau: (X_ext, K_ext, M_ext, N_ext,
+        delta_s, delta_r, vc_n, vc_e, vc_d, ac_n, ac_e, ac_d). The actuators slew from
+        `act0` towards `target` (actuator input), or the `wrench` is applied."""
+        vehicle = self.vehicle  # the propeller is not a hydrodynamic coefficient: nominal
+        thrust_gain = vehicle.K_T * vehicle.rho * vehicle.prop_diameter ** 4 / TWO_PI ** 2
+        torque_gain = vehicle.K_Q * vehicle.rho * vehicle.prop_diameter ** 5 / TWO_PI ** 2
+        limits = self.limits
+        settled = target is not None and tuple(act0) == tuple(target)
+
+        def inputs(tau):
+            cur = (vc0[0] + ac[0] * tau, vc0[1] + ac[1] * tau, vc0[2] + ac[2] * tau) + ac
+            if wrench is not None:
+                return (wrench[0], 0.0, wrench[1], wrench[2], 0.0, 0.0) + cur
+            n, ds, dr = act0 if settled else limits.at(act0, target, tau)
+            nn = n * abs(n)
+            return (thrust_gain * nn, torque_gain * nn, 0.0, 0.0, ds, dr) + cur
+        return inputs
+
+    def _decoupled(self, x, vehicle, stage):
+        """Derivative of x for the decoupled model (3); fins give M_tau = M_uuds u_r^2
+        delta_s, N_tau = N_uudr u_r^2 delta_r (with the coefficients in force)."""
+        X_ext, _, M_ext, N_ext, ds, dr, vc_n, vc_e, vc_d = stage[:9]
+        uu = x[6] * x[6]
+        return decoupled_rhs(x, vehicle, X_ext, M_ext + vehicle.M_uuds * uu * ds,
+                             N_ext + vehicle.N_uudr * uu * dr, vc_n, vc_e, vc_d)

@@ -309,6 +309,8 @@ def main(args=None):
     code = 0
     try:
         node = PlantNode()
+        # (rclpy.experimental.EventsExecutor would be cheaper per callback, but with it the
+        # plant stalled in lockstep here: kept to the standard executor.)
         from rclpy.executors import SingleThreadedExecutor
         executor = SingleThreadedExecutor()
         executor.add_node(node)
