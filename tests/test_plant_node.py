@@ -209,3 +209,16 @@ def test_bad_parameter_fails_at_start_naming_it(launcher):
     with open(proc.log_path, encoding='utf-8') as log:
         text = log.read()
     assert 'mode' in text and "'fast'" in text
+
+
+def test_realtime_mode_advances_on_the_wall_clock(launcher, ros_node):
+    launcher.start('auv_dynamics', 'plant', parameters={'mode': 'realtime'})
+    probe = Probe(ros_node)
+    assert ros_node.spin_until(lambda: max(probe.odom, default=-1) >= 5 * PERIOD_NS, 20.0)
+    k = max(probe.odom) // PERIOD_NS
+    probe.wait_all(k)
+    status, _ = read_named_vector(probe.status[k * PERIOD_NS], itf.PLANT_STATUS_FIELDS)
+    # No command at all: every period after the first counts as missed.
+    assert status[0] == k and status[1] == k - 1
+    assert sorted(probe.odom) == [i * PERIOD_NS for i in range(min(probe.odom) // PERIOD_NS,
+                                                                k + 1)]
