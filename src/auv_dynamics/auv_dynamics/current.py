@@ -15,7 +15,8 @@ class ConstantCurrent:
     def __init__(self, velocity_ned):
         velocity = tuple(float(v) for v in velocity_ned)
         if len(velocity) != 3 or not all(math.isfinite(v) for v in velocity):
-            raise ValueError(f'current.velocity must be 3 finite numbers (m/s), got {velocity_ned!r}')
+            raise ValueError('current.velocity must be 3 finite numbers (m/s), '
+                             f'got {velocity_ned!r}')
         self.velocity = velocity
 
     def initial(self):

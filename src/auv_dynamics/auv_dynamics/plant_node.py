@@ -26,8 +26,8 @@ from sensor_msgs.msg import JointState
 
 from auv_common import frames, interfaces as itf
 from auv_common.params import ConfigError, vehicle_from_parameters
-from auv_common.ros_io import (fill_odometry, fill_twist, ns_to_stamp, qos_for, seconds_to_ns,
-                               stamp_to_ns)
+from auv_common.ros_io import (declare_parameters, fill_odometry, fill_twist, ns_to_stamp, qos_for,
+                               seconds_to_ns, stamp_to_ns)
 from auv_common.vehicle import VehicleParams
 from auv_dynamics.plant import (GM_CHANNELS, GM_FIELDS, ActuatorCommand, Plant, PlantConfig,
                                 WrenchCommand)
@@ -72,7 +72,6 @@ class PlantNode(Node):
 
     def __init__(self):
         super().__init__('plant', namespace=itf.NAMESPACE)
-        from auv_common.ros_io import declare_parameters
         values = declare_parameters(self, DESCRIPTIONS)
         if self.get_parameter('use_sim_time').value:
             raise ConfigError('plant: use_sim_time must be false: the plant publishes /clock '
@@ -101,7 +100,8 @@ class PlantNode(Node):
         self.started_wall = None
         self.last_command = (ActuatorCommand(self.plant.act[0], self.plant.act[1],
                                              self.plant.act[2])
-                             if config.command_input == 'actuator' else WrenchCommand(0.0, 0.0, 0.0))
+                             if config.command_input == 'actuator'
+                             else WrenchCommand(0.0, 0.0, 0.0))
         self.new_command = False
         self.last_cmd_ns = -1
 
