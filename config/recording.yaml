@@ -24,6 +24,11 @@ recorder:
     # With use_sim_time: wall seconds to wait for the first /clock before logging on
     # wall time instead.
     clock_wait: 10.0
+    # Subscription reliability of volatile topics: best_effort loads a lockstep graph
+    # less (measured: x10.7 real time against x7.4-8.1 reliable, x12-15 unrecorded, with
+    # no message lost); reliable never loses a message while the publisher still holds
+    # it. Latched topics are always subscribed reliable.
+    reliability: best_effort
 
 replay:
   ros__parameters:

@@ -96,6 +96,9 @@ def test_recorder_records_every_message_and_finalizes_on_sigint(launcher, ros_no
     bag_dir = tmp_path / 'bag'
     proc = start_recorder(launcher, bag_dir)
     assert ros_node.spin_until(pubs.matched, timeout=20.0), 'recorder never subscribed'
+    # Best-effort readers (the default for volatile topics) get messages only once they
+    # have matched the writers too: give discovery the time it takes both ways.
+    ros_node.spin_until(lambda: False, timeout=1.0)
     publish_run(ros_node, pubs, N)
     ros_node.spin_until(lambda: False, timeout=0.5)
     assert launcher.stop(proc, timeout=10.0) == 0, open(proc.log_path).read()
@@ -144,6 +147,7 @@ def test_reindex_makes_a_killed_recorders_bag_readable(launcher, ros_node, tmp_p
     proc = start_recorder(launcher, bag_dir, flush_period=0.2)
     assert ros_node.spin_until(lambda: all(p.get_subscription_count() > 0
                                            for p in pubs.all[1:]), timeout=20.0)
+    ros_node.spin_until(lambda: False, timeout=1.0)
     publish_run(ros_node, pubs, N)
     # Wait past the flush period so that everything published is on disk, then kill.
     ros_node.spin_until(lambda: False, timeout=1.5)

@@ -73,25 +73,25 @@ def declared_profile(qos):
     return offered_profile(qos)
 
 
-def subscription_qos(offers):
+def subscription_qos(offers, reliable_volatile=True):
     """The QoS to request from publishers offering `offers` (rclpy profiles), as
-    rosbag2 adapts it: reliable / transient local only when every publisher offers it."""
+    rosbag2 adapts it: reliable / transient local only when every publisher offers it.
+    With reliable_volatile false, volatile topics are requested best effort (latched ones
+    stay reliable: late joiners get the stored message only over a reliable reader)."""
     reliable = bool(offers) and all(q.reliability == ReliabilityPolicy.RELIABLE for q in offers)
     latched = bool(offers) and all(
         q.durability == DurabilityPolicy.TRANSIENT_LOCAL for q in offers)
+    if not latched and not reliable_volatile:
+        reliable = False
     return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST, depth=SUBSCRIPTION_DEPTH,
+        history=HistoryPolicy.KEEP_LAST, depth=1 if latched else SUBSCRIPTION_DEPTH,
         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
 
 
-def known_qos(topic):
-    """The subscription QoS of a topic of interfaces: its declared profile, deeper."""
-    base = ros_io.qos_for(topic)
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST,
-                      depth=1 if base.durability == DurabilityPolicy.TRANSIENT_LOCAL
-                      else SUBSCRIPTION_DEPTH,
-                      reliability=base.reliability, durability=base.durability)
+def known_qos(topic, reliable_volatile=True):
+    """The subscription QoS of a topic of interfaces, from its declared profile."""
+    return subscription_qos([ros_io.qos_for(topic)], reliable_volatile)
 
 
 class Recorder(Node):
@@ -111,6 +111,9 @@ class Recorder(Node):
             'compression': 'chunk compression: zstd, lz4 or none',
             'clock_wait': 'with use_sim_time: wall s to wait for /clock before logging '
                           'on wall time',
+            'reliability': 'subscription reliability of volatile topics: best_effort (less '
+                           'load on a lockstep graph) or reliable (latched topics are '
+                           'always reliable)',
         })
         for name in ('discovery_period', 'flush_period', 'clock_wait'):
             if not float(p[name]) > 0.0:
@@ -121,6 +124,10 @@ class Recorder(Node):
         if int(p['chunk_size']) < 1024:
             raise ConfigError(f'recorder: chunk_size must be >= 1024 bytes, '
                               f'got {p["chunk_size"]!r}')
+        if p['reliability'] not in ('best_effort', 'reliable'):
+            raise ConfigError(f'recorder: reliability must be best_effort or reliable, '
+                              f'got {p["reliability"]!r}')
+        self.reliable_volatile = p['reliability'] == 'reliable'
         known = interface_topics()
         requested = list(p['topics'] or [])
         bad = [t for t in requested if not isinstance(t, str) or not t.startswith('/')]
@@ -145,9 +152,11 @@ class Recorder(Node):
         # published after the recorder is up is missed; the others on discovery.
         for name in sorted(self.wanted):
             if name in known:
-                self._subscribe(name, known[name].type, known_qos(known[name]))
+                self._subscribe(name, known[name].type,
+                                known_qos(known[name], self.reliable_volatile))
         if self.use_sim_time and CLOCK_TOPIC not in self.subscriptions_by_topic:
-            self._subscribe(CLOCK_TOPIC, interfaces.CLOCK.type, known_qos(interfaces.CLOCK),
+            self._subscribe(CLOCK_TOPIC, interfaces.CLOCK.type,
+                            known_qos(interfaces.CLOCK, self.reliable_volatile),
                             record=CLOCK_TOPIC in self.wanted)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(float(p['discovery_period']), self._poll, clock=steady)
@@ -180,7 +189,7 @@ class Recorder(Node):
             offers = [i.qos_profile for i in self.get_publishers_info_by_topic(name)]
             if not offers:
                 continue
-            self._subscribe(name, types[0], subscription_qos(offers))
+            self._subscribe(name, types[0], subscription_qos(offers, self.reliable_volatile))
             self.get_logger().info(f'recording {name} ({types[0]})')
         if (not self.wall_mode and self.sim_ns is None
                 and time.monotonic() - self.started_wall > self.clock_wait):
