@@ -14,11 +14,12 @@ plant:
     command_input: actuator
     # coupled: Prestero's 6-DOF model; decoupled: model (3) of PAPER.md (the controller's).
     model: coupled
-    integration_step: 0.01          # s, RK4 step; must divide control_period
+    integration_step: 0.02          # s, RK4 step; must divide control_period (halving it
+                                    # changes the validation figures by < 0.1 %)
     step_timeout: 1.0               # wall s to wait for the command of t_k (lockstep)
     startup_republish_period: 0.5   # wall s between re-publications of t_0 before the first command
     duration: 0.0                   # simulated s after which the plant stops advancing; 0 = unlimited
-    diagnostics_period: 1.0         # simulated s between /diagnostics messages
+    diagnostics_period: 1.0         # simulated s between /diagnostics and plant/status messages
     initial:
       eta: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]   # [x y z] m NED, [phi theta psi] rad
       nu: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]    # ABSOLUTE body velocity [u v w] m/s, [p q r] rad/s

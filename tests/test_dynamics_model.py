@@ -19,7 +19,8 @@ def vehicle():
 @pytest.fixture(scope='module')
 def figures(vehicle):
     """The validation figures at the default step and at half of it."""
-    return validation.figures(vehicle, 0.01), validation.figures(vehicle, 0.005)
+    step = validation.default_step()
+    return validation.figures(vehicle, step), validation.figures(vehicle, step / 2.0)
 
 
 def test_steady_speed_at_1500_rpm(figures):

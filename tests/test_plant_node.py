@@ -14,6 +14,8 @@ from auv_common.ros_io import (ns_to_stamp, qos_for, read_named_vector, read_odo
 from auv_dynamics.plant import ActuatorCommand, Plant, PlantConfig, WrenchCommand
 
 PERIOD_NS = 100_000_000
+# plant/status at every step (its default is once per diagnostics_period).
+EVERY_STEP = {'diagnostics_period': PERIOD_NS * 1e-9}
 
 
 def core_plant(overrides):
@@ -117,7 +119,7 @@ def check_against_core(probe, plant, k):
 
 def test_lockstep_actuator_commands_match_the_core(launcher, ros_node):
     overrides = {'initial.nu': [1.0, 0.0, 0.0, 0.0, 0.0, 0.0], 'initial.rpm': 1200.0}
-    proc = launcher.start('auv_dynamics', 'plant', parameters=overrides)
+    proc = launcher.start('auv_dynamics', 'plant', parameters={**EVERY_STEP, **overrides})
     probe = Probe(ros_node)
     plant = core_plant(overrides)
     probe.wait_odom(0)
@@ -148,7 +150,7 @@ def test_lockstep_actuator_commands_match_the_core(launcher, ros_node):
 def test_wrench_input_and_duration(launcher, ros_node):
     overrides = {'command_input': 'wrench', 'duration': 1.5,
                  'initial.nu': [0.8, 0.0, 0.0, 0.0, 0.0, 0.0]}
-    launcher.start('auv_dynamics', 'plant', parameters=overrides)
+    launcher.start('auv_dynamics', 'plant', parameters={**EVERY_STEP, **overrides})
     probe = Probe(ros_node)
     plant = core_plant(overrides)
     steps = 15
@@ -171,8 +173,8 @@ def test_wrench_input_and_duration(launcher, ros_node):
 
 def test_missed_deadlines_hold_the_last_command(launcher, ros_node):
     overrides = {'step_timeout': 0.25, 'initial.nu': [1.2, 0.0, 0.0, 0.0, 0.0, 0.0],
-                 'initial.rpm': 1500.0, 'diagnostics_period': 0.5}
-    launcher.start('auv_dynamics', 'plant', parameters=overrides)
+                 'initial.rpm': 1500.0}
+    launcher.start('auv_dynamics', 'plant', parameters={**EVERY_STEP, **overrides})
     probe = Probe(ros_node)
     plant = core_plant(overrides)
     sent = 4
@@ -212,7 +214,7 @@ def test_bad_parameter_fails_at_start_naming_it(launcher):
 
 
 def test_realtime_mode_advances_on_the_wall_clock(launcher, ros_node):
-    launcher.start('auv_dynamics', 'plant', parameters={'mode': 'realtime'})
+    launcher.start('auv_dynamics', 'plant', parameters={**EVERY_STEP, 'mode': 'realtime'})
     probe = Probe(ros_node)
     assert ros_node.spin_until(lambda: max(probe.odom, default=-1) >= 5 * PERIOD_NS, 20.0)
     k = max(probe.odom) // PERIOD_NS

@@ -68,12 +68,14 @@ def main():
         r = run_scenario(scenario, os.path.join(out, 'rec' if record else 'norec'), domain,
                          record=record, progress=False)
         results[record] = r
+        cpu = ', '.join(f'{n} {c:.1f} s' for n, c in sorted(r.cpu_seconds.items()))
         label = 'with recording' if record else 'without recording'
         print(f'paper scenario {label}: {r.status}, {r.sim_time:.1f} s simulated in '
               f'{r.wall_time:.2f} s wall (x{r.real_time_factor:.1f} real time), '
               f'{r.steps} steps at {1.0 / period:.0f} Hz, {r.missed_deadlines} missed deadlines, '
               f'{1e3 * r.wall_time / max(r.steps, 1):.2f} ms/step '
               f'(floor: 4 hops x half a round trip = {2e3 * median:.2f} ms)')
+        print(f'  CPU per process: {cpu}')
     rec, norec = results[True], results[False]
     if norec.wall_time > 0 and rec.steps and norec.steps:
         per_rec = rec.wall_time / rec.steps

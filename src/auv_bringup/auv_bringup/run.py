@@ -41,6 +41,7 @@ class RunResult:
     missed_deadlines: int = 0
     path_fraction: float = 0.0
     died: list = field(default_factory=list)
+    cpu_seconds: dict = field(default_factory=dict)  # node -> user + system CPU time, s
 
     @property
     def ok(self):
@@ -162,6 +163,7 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
                         stream, wall0)
     finally:
         result.wall_time = time.monotonic() - wall0
+        result.cpu_seconds = _cpu_seconds(procs)
         for exe in STOP_ORDER:
             if exe in procs:
                 launcher.stop(procs[exe])
@@ -178,6 +180,19 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
         stream.write(f'{name}: {result.status}: {result.message}\n')
         stream.flush()
     return result
+
+
+def _cpu_seconds(procs):
+    """CPU time (user + system, s) each running node process has used so far."""
+    import psutil
+    seconds = {}
+    for name, proc in procs.items():
+        try:
+            times = psutil.Process(proc.popen.pid).cpu_times()
+            seconds[name] = times.user + times.system
+        except psutil.Error:
+            pass
+    return seconds
 
 
 def _watch(sup, launcher, procs, runner, result, interrupted, progress, stream, wall0):

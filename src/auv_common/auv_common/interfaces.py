@@ -46,7 +46,8 @@ TRUE_CURRENT = Topic('truth/current', 'geometry_msgs/msg/Vector3Stamped',
 TRUE_STATE = Topic('truth/state', 'sensor_msgs/msg/JointState',
                    doc='named vector TRUE_STATE_FIELDS')
 PLANT_STATUS = Topic('plant/status', 'sensor_msgs/msg/JointState',
-                     doc='named vector PLANT_STATUS_FIELDS')
+                     doc='named vector PLANT_STATUS_FIELDS, every diagnostics_period and '
+                         'when the plant stops')
 
 # --- Path node ---
 TARGET = Topic('target', 'nav_msgs/msg/Odometry',

@@ -44,7 +44,7 @@ DESCRIPTIONS = {
     'step_timeout': 'wall s to wait for the command of t_k before holding the last (lockstep)',
     'startup_republish_period': 'wall s between re-publications of t_0 before the first command',
     'duration': 'simulated s after which the plant stops advancing; 0 = unlimited',
-    'diagnostics_period': 'simulated s between /diagnostics messages',
+    'diagnostics_period': 'simulated s between /diagnostics and plant/status messages',
     'initial.eta': 'initial pose [x y z] m (world_ned), [phi theta psi] rad',
     'initial.nu': 'initial ABSOLUTE body velocity [u v w] m/s, [p q r] rad/s (base_link_frd)',
     'initial.rpm': 'initial propeller speed, rpm',
@@ -159,6 +159,7 @@ class PlantNode(Node):
             f'plant ready: {config.model} model, {config.command_input} input, {self.mode}, '
             f'period {config.control_period} s, RK4 step {config.integration_step} s')
         self.publish_state(self.plant.output())
+        self.publish_status()
 
     # --- Commands ---
     def on_actuator_cmd(self, msg):
@@ -216,6 +217,7 @@ class PlantNode(Node):
         """Re-publish t_0 until the first command (discovery)."""
         if self.plant.k == 0:
             self.publish_state(self.plant.output())
+            self.publish_status()
 
     def on_timeout(self):
         """No command for t_k within step_timeout: hold the last one (missed deadline)."""
@@ -280,13 +282,18 @@ class PlantNode(Node):
         t.position = [out.alpha, out.beta, out.alpha_r, out.beta_r, out.multiplier,
                       out.current_body[0], out.current_body[1], out.current_body[2]]
         self.pub_truth.publish(t)
-        s = self.msg_status
-        s.header.stamp = stamp
-        s.position = [float(self.steps), float(self.missed), self.real_time_factor()]
-        self.pub_status.publish(s)
         self.pub_odom.publish(fill_odometry(self.msg_odom, stamp, out.eta, out.nu))
 
+    def publish_status(self):
+        """plant/status (steps, missed deadlines, real-time factor), at the diagnostics
+        period and when the plant stops: bookkeeping, not needed at every step."""
+        s = self.msg_status
+        s.header.stamp = ns_to_stamp(self.plant.k * self.period_ns)
+        s.position = [float(self.steps), float(self.missed), self.real_time_factor()]
+        self.pub_status.publish(s)
+
     def publish_diagnostics(self):
+        self.publish_status()
         msg = DiagnosticArray()
         msg.header.stamp = ns_to_stamp(self.plant.k * self.period_ns)
         status = DiagnosticStatus()

@@ -1,6 +1,6 @@
 """Validation figures of the coupled plant against REMUS100.md (Prestero 2001):
 
-    python -m auv_dynamics.validation [--step 0.01]
+    python -m auv_dynamics.validation [--step SECONDS]
 
 prints the steady speed at 1500 rpm, the turn with 4 deg rudder (yaw rate, surge, sway),
 the pitch at 1, 2, 3, 3.8 s after a -4 deg and a +8 deg stern-plane step, the steady
@@ -119,10 +119,19 @@ def figures(vehicle, step):
     return result
 
 
+def default_step():
+    """The plant's integration step from its defaults (config/plant.yaml)."""
+    from auv_common.params import node_defaults
+    return float(node_defaults('plant')['integration_step'])
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--step', type=float, default=0.01, help='integration step, s')
+    parser.add_argument('--step', type=float, default=None,
+                        help='integration step, s (default: the plant\'s, config/plant.yaml)')
     args = parser.parse_args(argv)
+    if args.step is None:
+        args.step = default_step()
     vehicle = load_vehicle()
     full = figures(vehicle, args.step)
     half = figures(vehicle, args.step / 2.0)
