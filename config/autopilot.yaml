@@ -10,7 +10,12 @@ autopilot:
       # m/s: the fin laws use max(|u_r|, min_speed), so fin angles stay finite as u_r -> 0.
       min_speed: 0.3
     basmc:
-      # The paper's gains (PAPER.md section 5; errata: the first "k12" is k11).
+      # The paper's gains (PAPER.md section 5; errata: the first "k12" is k11), except
+      # k13: with the paper's k13 = 1 the pitch loop falls into a limit cycle on
+      # Prestero's coupled model (stern plane bang-bang between +-13.6 deg, ~10 s period,
+      # theta_e std 9.8 deg from t = 140 s), whose Munk moment M_uw makes pitch open-loop
+      # unstable (+0.44 +- 0.16j 1/s), a term (3) leaves to d_q. k13 = 2 removes it
+      # (theta_e std 0.37 deg). config/scenarios/paper_method1_exact_gains.yaml runs k13 = 1.
       k5: 0.1      # adaptation of d_u_hat
       k6: 1.0      # surge feedback, 1/s
       k7: 25.0     # sigmoid slope, sig(x) = tanh(k7 x / 2)
@@ -19,7 +24,7 @@ autopilot:
       k10: 1.0     # yaw-rate feedback, 1/s
       k11: 0.1     # pitch kinematic gain, 1/s
       k12: 0.1     # adaptation of d_q_hat
-      k13: 1.0     # pitch-rate feedback, 1/s
+      k13: 2.0     # pitch-rate feedback, 1/s (paper: 1.0, see above)
       eps1: 0.3    # m/s^2, surge sliding term
       eps2: 0.1    # rad/s^2, yaw sliding term
       eps3: 0.1    # rad/s^2, pitch sliding term
