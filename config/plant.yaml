@@ -18,6 +18,8 @@ plant:
                                     # changes the validation figures by < 0.1 %)
     step_timeout: 1.0               # wall s to wait for the command of t_k (lockstep)
     startup_republish_period: 0.5   # wall s between re-publications of t_0 before the first command
+    start_subscribers: 0            # hold t_0 until odometry has this many subscribers (the runner sets it)
+    start_settle: 0.5               # wall s to wait after that (discovery of the other endpoints)
     duration: 0.0                   # simulated s after which the plant stops advancing; 0 = unlimited
     diagnostics_period: 1.0         # simulated s between /diagnostics and plant/status messages
     initial:

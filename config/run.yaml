@@ -14,7 +14,8 @@ runner:
   ros__parameters:
     name: paper_method1          # run name, also the bag folder's name
     description: "Yao et al. 2019, method 1: improved ILOS + BASMC, REMUS-100, current [0.2, 0.2, 0] m/s, +/-20 % model uncertainty"
-    duration: 350.0              # simulated s; the run also ends when the path is complete
+    duration: 350.0              # simulated s
+    stop_at_path_end: true       # also end the run when the virtual target reaches the path's end
     record: true                 # record every topic to a rosbag2 (MCAP) folder
     startup_timeout: 30.0        # wall s for the graph to take its first step
     stall_timeout: 20.0          # wall s without a step before the run is declared stalled

@@ -118,9 +118,10 @@ class BatchRun:
         return BatchResult(complete=complete, status=status, **arrays)
 
 
-def run_batch(scenario, stop_on_complete=True):
-    """BatchRun(scenario).run(): the whole scenario in this process."""
-    return BatchRun(scenario).run(stop_on_complete)
+def run_batch(scenario):
+    """BatchRun(scenario).run(): the whole scenario in this process, ending as the graph
+    run does (at the path's end if runner.stop_at_path_end, else at runner.duration)."""
+    return BatchRun(scenario).run(bool(scenario.runner['stop_at_path_end']))
 
 
 def main(argv=None):

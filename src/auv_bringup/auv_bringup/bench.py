@@ -60,7 +60,8 @@ def main():
     print(f'DDS round trip (2 processes, reliable, SingleThreadedExecutor): '
           f'median {median * 1e3:.3f} ms, mean {mean * 1e3:.3f} ms '
           f'({1.0 / mean:.0f} round trips/s)')
-    scenario = load_scenario(None)
+    # The whole 350 s, not only until the target reaches the end of the path.
+    scenario = load_scenario(None, overrides={'runner': {'stop_at_path_end': False}})
     period = scenario.node('plant')['control_period']
     steps = int(round(scenario.runner['duration'] / period))
     results = {}

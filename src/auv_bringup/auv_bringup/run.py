@@ -133,6 +133,8 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
     # The plant stops advancing at the scenario's end (its own `duration` parameter).
     scenario.sections.setdefault('plant', {})['duration'] = float(runner['duration'])
     scenario.sections.setdefault('recorder', {})['output'] = bag_dir
+    # The plant holds t_0 until path, guidance, autopilot (and the recorder) listen.
+    scenario.sections['plant']['start_subscribers'] = len(GRAPH) - 1 + (1 if record else 0)
     params_file = scenario.write(os.path.join(run_dir, 'scenario.yaml'))
     with open(params_file, encoding='utf-8') as f:
         scenario_text = f.read()
@@ -156,9 +158,9 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
             shutil.rmtree(bag_dir, ignore_errors=True)
             procs['recorder'] = launcher.start(
                 'auv_bringup', 'recorder', name='recorder', params_files=[params_file])
+        supervisor = Supervisor(domain_id, scenario_text)
         for package, exe in GRAPH:
             procs[exe] = launcher.start(package, exe, name=exe, params_files=[params_file])
-        supervisor = Supervisor(domain_id, scenario_text)
         result = _watch(supervisor, launcher, procs, runner, result, interrupted, progress,
                         stream, wall0)
     finally:
@@ -215,9 +217,11 @@ def _watch(sup, launcher, procs, runner, result, interrupted, progress, stream, 
             result.message = f'stopped by {signal.Signals(interrupted[0]).name}'
             return result
         if sup.complete:
-            result.status = 'complete'
-            result.message = f'path complete at t = {sup.sim_time:.1f} s'
-            return result
+            result.path_fraction = 1.0
+            if runner['stop_at_path_end']:
+                result.status = 'complete'
+                result.message = f'path complete at t = {sup.sim_time:.1f} s'
+                return result
         if sup.sim_time >= duration - 1e-9:
             result.status = 'duration'
             result.message = f'scenario time {duration:.1f} s over'

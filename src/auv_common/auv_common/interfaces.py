@@ -45,7 +45,7 @@ TRUE_CURRENT = Topic('truth/current', 'geometry_msgs/msg/Vector3Stamped',
                      doc='true current velocity in world_ned, m/s')
 TRUE_STATE = Topic('truth/state', 'sensor_msgs/msg/JointState',
                    doc='named vector TRUE_STATE_FIELDS')
-PLANT_STATUS = Topic('plant/status', 'sensor_msgs/msg/JointState',
+PLANT_STATUS = Topic('plant/status', 'sensor_msgs/msg/JointState', qos='latched',
                      doc='named vector PLANT_STATUS_FIELDS, every diagnostics_period and '
                          'when the plant stops')
 

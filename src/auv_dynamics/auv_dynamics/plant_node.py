@@ -43,6 +43,10 @@ DESCRIPTIONS = {
     'integration_step': 'RK4 step, s; must divide control_period',
     'step_timeout': 'wall s to wait for the command of t_k before holding the last (lockstep)',
     'startup_republish_period': 'wall s between re-publications of t_0 before the first command',
+    'start_subscribers': 'lockstep: hold t_0 back until odometry has this many subscribers '
+                         '(the graph and the recorder); 0: start at once',
+    'start_settle': 'lockstep: wall s to wait after start_subscribers is reached (discovery '
+                    'of the other endpoints)',
     'duration': 'simulated s after which the plant stops advancing; 0 = unlimited',
     'diagnostics_period': 'simulated s between /diagnostics and plant/status messages',
     'initial.eta': 'initial pose [x y z] m (world_ned), [phi theta psi] rad',
@@ -82,6 +86,8 @@ class PlantNode(Node):
         for key in ('step_timeout', 'startup_republish_period', 'diagnostics_period'):
             if not values[key] > 0.0:
                 raise ConfigError(f'plant: {key} must be > 0 s, got {values[key]!r}')
+        if not values['start_subscribers'] >= 0 or not values['start_settle'] >= 0.0:
+            raise ConfigError('plant: start_subscribers and start_settle must be >= 0')
         if not values['duration'] >= 0.0:
             raise ConfigError(f'plant: duration must be >= 0 s, got {values["duration"]!r}')
         try:
@@ -98,6 +104,12 @@ class PlantNode(Node):
         self.missed = 0
         self.stopped = False
         self.started_wall = None
+        self.start_subscribers = int(values['start_subscribers'])
+        self.start_settle = float(values['start_settle'])
+        self.republish_period = float(values['startup_republish_period'])
+        self.gate_open = self.mode != 'lockstep' or self.start_subscribers == 0
+        self.gate_reached = None  # monotonic time the subscriber count was reached
+        self.last_republish = None
         self.last_command = (ActuatorCommand(self.plant.act[0], self.plant.act[1],
                                              self.plant.act[2])
                              if config.command_input == 'actuator'
@@ -146,7 +158,7 @@ class PlantNode(Node):
         self.timeout_timer = None
         self.realtime_timer = None
         if self.mode == 'lockstep':
-            self.startup_timer = self.create_timer(values['startup_republish_period'],
+            self.startup_timer = self.create_timer(min(0.05, self.republish_period),
                                                    self.on_startup, clock=steady)
             self.timeout_timer = self.create_timer(values['step_timeout'], self.on_timeout,
                                                    clock=steady)
@@ -158,8 +170,8 @@ class PlantNode(Node):
         self.get_logger().info(
             f'plant ready: {config.model} model, {config.command_input} input, {self.mode}, '
             f'period {config.control_period} s, RK4 step {config.integration_step} s')
-        self.publish_state(self.plant.output())
-        self.publish_status()
+        if self.gate_open:
+            self.republish_t0()
 
     # --- Commands ---
     def on_actuator_cmd(self, msg):
@@ -214,10 +226,28 @@ class PlantNode(Node):
 
     # --- Timing ---
     def on_startup(self):
-        """Re-publish t_0 until the first command (discovery)."""
-        if self.plant.k == 0:
-            self.publish_state(self.plant.output())
-            self.publish_status()
+        """Before the first command: open the start gate once enough subscribers are
+        there (and settled), then re-publish t_0 every startup_republish_period."""
+        now = time.monotonic()
+        if not self.gate_open:
+            if self.pub_odom.get_subscription_count() < self.start_subscribers:
+                self.gate_reached = None
+                return
+            if self.gate_reached is None:
+                self.gate_reached = now
+            if now - self.gate_reached < self.start_settle:
+                return
+            self.gate_open = True
+            self.get_logger().info(f'{self.pub_odom.get_subscription_count()} subscribers: '
+                                   f'starting')
+        if self.plant.k == 0 and (self.last_republish is None
+                                  or now - self.last_republish >= self.republish_period):
+            self.republish_t0()
+
+    def republish_t0(self):
+        self.last_republish = time.monotonic()
+        self.publish_state(self.plant.output())
+        self.publish_status()
 
     def on_timeout(self):
         """No command for t_k within step_timeout: hold the last one (missed deadline)."""

@@ -1,0 +1,196 @@
+"""The paper's scenario through the whole graph (four node processes, the recorder, real
+DDS, lockstep on sim time), read back from the bags with the independent `rosbags`
+library: contents, the paper's claims for method 1, the batch runner's equivalence,
+determinism, replay, and the control rate doubled."""
+
+import math
+import os
+import sys
+import zlib
+
+import numpy as np
+import pytest
+import yaml
+from rosbags.rosbag2 import Reader
+
+from auv_bringup.bag_reader import read_run
+from auv_bringup.batch import run_batch
+from auv_bringup.compare import compare
+from auv_bringup.launcher import Launcher, ros_environment
+from auv_bringup.metrics import compute_metrics
+from auv_bringup.run import run_scenario
+from auv_bringup.scenario import load_scenario
+from auv_common import interfaces
+from auv_common.params import config_dir
+
+SCENARIOS = os.path.join(config_dir(), 'scenarios')
+
+
+def domain(name):
+    return 1 + zlib.crc32(name.encode()) % 100
+
+
+@pytest.fixture(scope='module')
+def paper(tmp_path_factory):
+    """Both methods of the paper's scenario, run as `make run` runs them."""
+    out = tmp_path_factory.mktemp('paper')
+    results = {}
+    for name in ('paper_method1.yaml', 'paper_method2.yaml'):
+        scenario = load_scenario(os.path.join(SCENARIOS, name))
+        result = run_scenario(scenario, out, domain('graph-' + name), progress=False)
+        assert result.ok, f'{name}: {result.status}: {result.message}'
+        results[scenario.name] = result
+    return results
+
+
+@pytest.fixture(scope='module')
+def metrics(paper):
+    return {name: compute_metrics(read_run(r.bag_dir)) for name, r in paper.items()}
+
+
+def test_bag_holds_every_topic_of_the_graph(paper):
+    run = paper['method1']
+    with Reader(run.bag_dir) as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+    with open(os.path.join(run.bag_dir, 'metadata.yaml'), encoding='utf-8') as f:
+        info = yaml.safe_load(f)['rosbag2_bagfile_information']
+    assert info['storage_identifier'] == 'mcap' and info['compression_format'] in ('', None)
+    ns = interfaces.NAMESPACE + '/'
+    steps = run.steps
+    per_step = [interfaces.ODOMETRY, interfaces.WATER_VELOCITY, interfaces.ACTUATOR_CMD,
+                interfaces.ACTUATOR_STATE, interfaces.WRENCH_CMD, interfaces.TARGET,
+                interfaces.PATH_ERRORS, interfaces.REFERENCE, interfaces.GUIDANCE_INTERNALS,
+                interfaces.AUTOPILOT_INTERNALS, interfaces.TRUE_STATE, interfaces.TRUE_CURRENT]
+    for topic in per_step:
+        # One message per control instant (t_0 possibly re-sent during discovery).
+        assert steps <= counts[ns + topic.name] <= steps + 40, topic.name
+    assert steps <= counts['/clock'] <= steps + 40
+    assert counts[ns + interfaces.PATH.name] == 1
+    assert counts[ns + interfaces.SCENARIO.name] == 1
+    assert counts[ns + interfaces.PATH_COMPLETE.name] >= 1
+    assert counts[ns + interfaces.PLANT_STATUS.name] >= steps // 10
+    assert counts['/diagnostics'] >= steps // 10
+
+
+def test_bag_describes_its_own_run(paper):
+    data = read_run(paper['method2'].bag_dir)
+    scenario = yaml.safe_load(data.scenario_text)
+    assert scenario['/**/runner']['ros__parameters']['name'] == 'method2'
+    assert scenario['/**/guidance']['ros__parameters']['law'] == 'classic_ilos'
+    assert scenario['/**/autopilot']['ros__parameters']['law'] == 'pid'
+    assert data.path_points.shape[0] > 100
+
+
+def test_method1_shows_the_papers_claims(metrics):
+    m1, m2 = metrics['method1'], metrics['method2']
+    assert m1.path_fraction == pytest.approx(1.0)
+    # Position errors converge on every straight segment (last half of each line).
+    assert len(m1.line_segments) >= 3
+    for seg in m1.line_segments:
+        assert seg['y_max_m'] < 0.5 and seg['z_max_m'] < 0.5, seg
+    assert m1.rms_y_e_conv_m < 0.6 and m1.rms_z_e_conv_m < 0.3
+    # u_r -> u_rd = 1 m/s; the target's speed -> the speed over ground.
+    assert abs(m1.speed_error_mean_mps) < 0.005 and m1.speed_error_rms_mps < 0.01
+    assert abs(m1.target_speed_error_mean_mps) < 0.05
+    # The estimates follow the true attack and sideslip angles.
+    assert m1.alpha_hat_error_rms_rad < math.radians(5.0)
+    assert m1.beta_hat_error_rms_rad < math.radians(6.0)
+    # Smaller overshoot after segment switches than method 2, in both planes.
+    assert m1.max_overshoot_y_m < m2.max_overshoot_y_m
+    assert m1.max_overshoot_z_m < m2.max_overshoot_z_m
+    assert m1.steady_y_mean_m < m2.steady_y_mean_m
+
+
+def test_batch_runner_reproduces_the_graph(paper):
+    """Same core code, same order, same message conversions: the same trajectory."""
+    run = paper['method1']
+    graph = read_run(run.bag_dir).get('odometry')
+    batch = run_batch(load_scenario(os.path.join(run.run_dir, 'scenario.yaml')))
+    batch_ns = np.round(batch.t * 1e9).astype(np.int64)
+    common, gi, bi = np.intersect1d(graph.stamp_ns, batch_ns, return_indices=True)
+    assert len(common) >= run.steps - 1
+    gxyz = np.column_stack([graph['x'][gi], graph['y'][gi], graph['z'][gi]])
+    error = np.abs(gxyz - batch.eta[bi, :3]).max()
+    assert error < 1e-6, f'graph and batch positions differ by {error} m'
+
+
+def test_compare_writes_report_and_figures(paper, tmp_path):
+    report, runs = compare([paper['method1'].bag_dir, paper['method2'].bag_dir], tmp_path)
+    text = open(report, encoding='utf-8').read()
+    assert 'method1' in text and 'method2' in text
+    for fig in ('fig4_path.png', 'fig5_errors.png', 'fig6_estimates.png', 'fig7_inputs.png',
+                'fig8_speeds.png'):
+        path = tmp_path / 'figures' / fig
+        assert path.is_file() and path.stat().st_size > 20_000, fig
+
+
+def short_scenario(tmp_path, name, duration=25.0):
+    path = tmp_path / f'{name}.yaml'
+    path.write_text(yaml.safe_dump({'runner': {'ros__parameters': {'name': name,
+                                                                     'duration': duration}}}))
+    return load_scenario(path)
+
+
+def test_two_runs_give_the_same_messages(tmp_path):
+    bags = []
+    for i in range(2):
+        result = run_scenario(short_scenario(tmp_path, 'det'), tmp_path / f'run{i}',
+                              domain('determinism'), progress=False)
+        assert result.ok, result.message
+        bags.append(read_run(result.bag_dir))
+    for topic, fields in (('odometry', ('x', 'y', 'z', 'phi', 'theta', 'psi', 'u', 'q', 'r')),
+                          ('actuator_cmd', ('propeller', 'stern_plane', 'rudder')),
+                          ('guidance/internals', ('alpha_hat', 'beta_hat'))):
+        a, b = bags[0].get(topic), bags[1].get(topic)
+        assert len(a) == len(b) >= 250
+        assert np.array_equal(a.stamp_ns, b.stamp_ns)
+        for f in fields:
+            # Stated tolerance: bit for bit (the graph is deterministic in lockstep).
+            np.testing.assert_array_equal(a[f], b[f], err_msg=f'{topic}.{f}')
+
+
+def test_replay_drives_guidance_and_autopilot_to_the_recorded_commands(tmp_path):
+    """A recorded vehicle run, played back onto a graph of guidance and autopilot alone
+    (no plant, no path node), makes them compute the commands that were recorded."""
+    result = run_scenario(short_scenario(tmp_path, 'rec', 15.0), tmp_path, domain('replay-rec'),
+                          progress=False)
+    assert result.ok, result.message
+    recorded = read_run(result.bag_dir).get('wrench_cmd')
+    dom = domain('replay-play')
+    env = ros_environment(dom, log_dir=tmp_path / 'ros-log')
+    out_bag = str(tmp_path / 'replayed')
+    with Launcher(env, tmp_path / 'logs') as launcher:
+        params = [os.path.join(result.run_dir, 'scenario.yaml')]
+        launcher.start('auv_guidance', 'guidance', params_files=params)
+        launcher.start('auv_controller', 'autopilot', params_files=params)
+        recorder = launcher.start('auv_bringup', 'recorder', parameters={
+            'output': out_bag, 'topics': ['/auv/wrench_cmd'], 'use_sim_time': True})
+        replay = launcher.start_command('replay', [
+            sys.executable, '-m', 'auv_bringup.replay', result.bag_dir, '--rate', '3',
+            '--topics', '/clock', '/auv/odometry', '/auv/water_velocity', '/auv/target',
+            '--start-delay', '3'])
+        replay.popen.wait(120)
+        assert replay.poll() == 0, open(replay.log_path).read()[-2000:]
+        launcher.stop(recorder, timeout=20.0)
+    replayed = read_run(out_bag).get('wrench_cmd')
+    common, ri, pi = np.intersect1d(recorded.stamp_ns, replayed.stamp_ns, return_indices=True)
+    assert len(common) >= len(recorded) - 2
+    for f in ('X_tau', 'M_tau', 'N_tau'):
+        np.testing.assert_allclose(replayed[f][pi], recorded[f][ri], rtol=0, atol=1e-9)
+
+
+def test_results_hold_with_the_control_rate_doubled():
+    """The default control period (0.1 s) against 0.05 s, batch runs of the paper."""
+    base = run_batch(load_scenario(os.path.join(SCENARIOS, 'paper_method1.yaml')))
+    fast = run_batch(load_scenario(os.path.join(SCENARIOS, 'paper_method1.yaml'),
+                                   overrides={'/**': {'control_period': 0.05},
+                                              'plant': {'integration_step': 0.01}}))
+    assert base.complete and fast.complete
+    for r in (base, fast):
+        after = r.t > 150.0
+        r.rms_y = float(np.sqrt(np.mean(r.errors[after, 1] ** 2)))
+        r.rms_z = float(np.sqrt(np.mean(r.errors[after, 2] ** 2)))
+        assert r.rms_y < 0.6 and r.rms_z < 0.3
+    assert abs(fast.rms_y - base.rms_y) < 0.25 * base.rms_y + 0.05
+    assert abs(fast.rms_z - base.rms_z) < 0.25 * base.rms_z + 0.05
+    assert abs(fast.t[-1] - base.t[-1]) < 5.0
