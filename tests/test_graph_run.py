@@ -16,7 +16,6 @@ from rosbags.rosbag2 import Reader
 from auv_bringup.bag_reader import read_run
 from auv_bringup.batch import run_batch
 from auv_bringup.compare import compare
-from auv_bringup.launcher import Launcher, ros_environment
 from auv_bringup.metrics import compute_metrics
 from auv_bringup.run import run_scenario
 from auv_bringup.scenario import load_scenario
@@ -149,34 +148,42 @@ def test_two_runs_give_the_same_messages(tmp_path):
             np.testing.assert_array_equal(a[f], b[f], err_msg=f'{topic}.{f}')
 
 
-def test_replay_drives_guidance_and_autopilot_to_the_recorded_commands(tmp_path):
+def test_replay_drives_guidance_and_autopilot_to_the_recorded_commands(tmp_path, launcher,
+                                                                         ros_node):
     """A recorded vehicle run, played back onto a graph of guidance and autopilot alone
     (no plant, no path node), makes them compute the commands that were recorded."""
+    from geometry_msgs.msg import WrenchStamped
+    from auv_common.ros_io import qos_for, stamp_to_ns
     result = run_scenario(short_scenario(tmp_path, 'rec', 15.0), tmp_path, domain('replay-rec'),
                           progress=False)
     assert result.ok, result.message
     recorded = read_run(result.bag_dir).get('wrench_cmd')
-    dom = domain('replay-play')
-    env = ros_environment(dom, log_dir=tmp_path / 'ros-log')
-    out_bag = str(tmp_path / 'replayed')
-    with Launcher(env, tmp_path / 'logs') as launcher:
-        params = [os.path.join(result.run_dir, 'scenario.yaml')]
-        launcher.start('auv_guidance', 'guidance', params_files=params)
-        launcher.start('auv_controller', 'autopilot', params_files=params)
-        recorder = launcher.start('auv_bringup', 'recorder', parameters={
-            'output': out_bag, 'topics': ['/auv/wrench_cmd'], 'use_sim_time': True})
-        replay = launcher.start_command('replay', [
-            sys.executable, '-m', 'auv_bringup.replay', result.bag_dir, '--rate', '3',
-            '--topics', '/clock', '/auv/odometry', '/auv/water_velocity', '/auv/target',
-            '--start-delay', '3'])
-        replay.popen.wait(120)
-        assert replay.poll() == 0, open(replay.log_path).read()[-2000:]
-        launcher.stop(recorder, timeout=20.0)
-    replayed = read_run(out_bag).get('wrench_cmd')
-    common, ri, pi = np.intersect1d(recorded.stamp_ns, replayed.stamp_ns, return_indices=True)
-    assert len(common) >= len(recorded) - 2
-    for f in ('X_tau', 'M_tau', 'N_tau'):
-        np.testing.assert_allclose(replayed[f][pi], recorded[f][ri], rtol=0, atol=1e-9)
+    params = [os.path.join(result.run_dir, 'scenario.yaml')]
+    launcher.start('auv_guidance', 'guidance', params_files=params)
+    autopilot = launcher.start('auv_controller', 'autopilot', params_files=params)
+    replayed = {}
+    topic = interfaces.NAMESPACE + '/' + interfaces.WRENCH_CMD.name
+    ros_node.create_subscription(
+        WrenchStamped, topic,
+        lambda m: replayed.setdefault(stamp_to_ns(m.header.stamp), m.wrench),
+        qos_for(interfaces.WRENCH_CMD))
+    assert ros_node.spin_until(lambda: ros_node.count_publishers(topic) > 0, 20.0), \
+        autopilot.describe_exit()
+    ros_node.spin_until(lambda: False, 1.0)  # let the match settle both ways
+    replay = launcher.start_command('replay', [
+        sys.executable, '-m', 'auv_bringup.replay', result.bag_dir, '--rate', '3',
+        '--topics', '/clock', '/auv/odometry', '/auv/water_velocity', '/auv/target',
+        '--start-delay', '5'])
+    assert ros_node.spin_until(lambda: replay.poll() is not None, 120.0)
+    assert replay.poll() == 0, open(replay.log_path).read()[-2000:]
+    ros_node.spin_until(lambda: len(replayed) >= len(recorded), 5.0)
+    stamps = [int(ns) for ns in recorded.stamp_ns]
+    assert set(stamps) <= set(replayed), f'{len(set(stamps) - set(replayed))} instants missing'
+    for i, ns in enumerate(stamps):
+        w = replayed[ns]
+        got = (w.force.x, w.torque.y, w.torque.z)
+        want = (recorded['X_tau'][i], recorded['M_tau'][i], recorded['N_tau'][i])
+        assert np.allclose(got, want, rtol=0, atol=1e-9), (ns, got, want)
 
 
 def test_results_hold_with_the_control_rate_doubled():

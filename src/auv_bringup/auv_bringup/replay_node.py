@@ -81,11 +81,19 @@ class Replay(Node):
             pubs.append(self.clock_publisher)
         return pubs
 
+    SETTLE = 0.5  # wall s the subscriber counts must hold before playing
+
     def wait_for_subscribers(self):
-        """Wait up to start_delay for every publisher to have a subscriber."""
+        """Wait, up to start_delay, until every publisher has a subscriber and the
+        counts have held for SETTLE seconds (several nodes may be discovering at once;
+        a message sent before a subscriber matched is lost to it)."""
         deadline = time.monotonic() + self.start_delay
+        last, since = None, time.monotonic()
         while time.monotonic() < deadline:
-            if all(p.get_subscription_count() > 0 for p in self._all_publishers()):
+            counts = tuple(p.get_subscription_count() for p in self._all_publishers())
+            if counts != last:
+                last, since = counts, time.monotonic()
+            elif all(c > 0 for c in counts) and time.monotonic() - since >= self.SETTLE:
                 return True
             time.sleep(0.02)
         return False

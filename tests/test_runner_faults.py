@@ -1,0 +1,104 @@
+"""The runner ends every process it started, says which node died and how, and still
+closes the bag: on a node's death and on Ctrl-C (SIGINT)."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+import zlib
+
+import psutil
+import pytest
+import yaml
+from rosbags.rosbag2 import Reader
+
+from auv_bringup.launcher import ros_environment
+
+
+def start_runner(tmp_path, name):
+    scenario = tmp_path / 'long.yaml'
+    scenario.write_text(yaml.safe_dump({'runner': {'ros__parameters': {
+        'name': name, 'duration': 350.0}}}))
+    domain = 1 + zlib.crc32(f'runner-{name}'.encode()) % 100
+    env = ros_environment(domain, log_dir=tmp_path / 'ros-log')
+    runner = subprocess.Popen(
+        [sys.executable, '-m', 'auv_bringup.run', str(scenario), '--out', str(tmp_path / 'out'),
+         '--domain-id', str(domain)], env=env, stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, text=True)
+    return runner, tmp_path / 'out' / name / 'bag'
+
+
+def node_process(runner, executable, timeout=30.0):
+    """The child process of the runner that runs `executable`, once the run steps."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        for child in psutil.Process(runner.pid).children(recursive=True):
+            try:
+                cmd = child.cmdline()
+            except psutil.Error:
+                continue
+            if any(part.endswith(f'/lib/{executable.split("/")[0]}/{executable.split("/")[1]}')
+                   for part in cmd):
+                return child
+        time.sleep(0.1)
+    raise AssertionError(f'no {executable} process under the runner')
+
+
+def wait_for_steps(bag_dir, runner, timeout=30.0):
+    """Until the recorder has flushed something (the graph is running)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and runner.poll() is None:
+        files = list(bag_dir.glob('*.mcap')) if bag_dir.is_dir() else []
+        if files and files[0].stat().st_size > 50_000:
+            return
+        time.sleep(0.2)
+    raise AssertionError('the run did not get going')
+
+
+def children_of(runner_pid_children):
+    return [p for p in runner_pid_children if p.is_running()
+            and p.status() != psutil.STATUS_ZOMBIE]
+
+
+def assert_bag_readable(bag_dir):
+    with Reader(bag_dir) as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+        assert counts.get('/auv/odometry', 0) > 50
+        # Every message can be read back.
+        n = sum(1 for _ in reader.messages())
+        assert n == sum(counts.values())
+
+
+@pytest.mark.parametrize('victim', ['auv_guidance/guidance', 'auv_dynamics/plant'])
+def test_a_dead_node_is_named_and_the_bag_closed(tmp_path, victim):
+    runner, bag = start_runner(tmp_path, 'dies')
+    try:
+        wait_for_steps(bag, runner)
+        children = psutil.Process(runner.pid).children(recursive=True)
+        node_process(runner, victim).send_signal(signal.SIGKILL)
+        out, _ = runner.communicate(timeout=60)
+    finally:
+        if runner.poll() is None:
+            runner.kill()
+    assert runner.returncode == 1
+    exe = victim.split('/')[1]
+    assert f'node {exe} killed by SIGKILL' in out, out[-2000:]
+    assert not children_of(children), 'processes left running'
+    assert_bag_readable(bag)
+
+
+def test_ctrl_c_stops_the_graph_and_closes_the_bag(tmp_path):
+    runner, bag = start_runner(tmp_path, 'ctrlc')
+    try:
+        wait_for_steps(bag, runner)
+        children = psutil.Process(runner.pid).children(recursive=True)
+        runner.send_signal(signal.SIGINT)
+        out, _ = runner.communicate(timeout=60)
+    finally:
+        if runner.poll() is None:
+            runner.kill()
+    assert runner.returncode == 1
+    assert 'interrupted: stopped by SIGINT' in out, out[-2000:]
+    assert not children_of(children), 'processes left running'
+    assert_bag_readable(bag)
