@@ -1,7 +1,6 @@
 """The runner ends every process it started, says which node died and how, and still
 closes the bag: on a node's death and on Ctrl-C (SIGINT)."""
 
-import os
 import signal
 import subprocess
 import sys

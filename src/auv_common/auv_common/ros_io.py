@@ -36,14 +36,6 @@ def msg_class(type_name):
     return getattr(importlib.import_module(f'{pkg}.msg'), name)
 
 
-def resend(outputs):
-    """Publish each (publisher, message) of an instant's outputs (again, for a repeated
-    trigger: the plant re-sends t_0 until the graph answers, and an output published
-    before its subscriber was discovered would otherwise be lost for good)."""
-    for publisher, msg in outputs:
-        publisher.publish(msg)
-
-
 # --- Parameters ---
 def declare_parameters(node, descriptions):
     """Declare the node's parameters with their descriptions and the defaults of config/.

@@ -20,8 +20,8 @@ from sensor_msgs.msg import JointState
 from auv_common import frames, interfaces
 from auv_common.params import ConfigError, vehicle_from_parameters
 from auv_common.ros_io import (declare_parameters, named_vector, ns_to_stamp, qos_for,
-                               read_named_vector, read_odometry, read_twist, resend, stamp_to_ns)
-from auv_common.sync import StampSync
+                               read_named_vector, read_odometry, read_twist)
+from auv_common.lockstep import LockstepInputs
 from auv_common.vehicle import VehicleParams
 from auv_controller.autopilot import make_autopilot
 from auv_controller.reference import Reference
@@ -112,10 +112,6 @@ class AutopilotNode(Node):
         except ValueError as error:
             raise ConfigError(str(error)) from None
         self.law = make_autopilot(params['law'], params, vehicle, source)
-        self.sync = StampSync(('reference', 'odometry', 'water_velocity'),
-                              trigger='reference', mode=params['sync_mode'])
-        self._last_ns = None
-        self._last_out = []
         self.wrench_pub = self.create_publisher(
             WrenchStamped, interfaces.WRENCH_CMD.name, qos_for(interfaces.WRENCH_CMD))
         self.actuator_pub = self.create_publisher(
@@ -123,49 +119,23 @@ class AutopilotNode(Node):
         self.internals_pub = self.create_publisher(
             JointState, interfaces.AUTOPILOT_INTERNALS.name,
             qos_for(interfaces.AUTOPILOT_INTERNALS))
-        self.create_subscription(JointState, interfaces.REFERENCE.name,
-                                 lambda m: self._on_input('reference', m, read_reference),
-                                 qos_for(interfaces.REFERENCE))
-        self.create_subscription(Odometry, interfaces.ODOMETRY.name,
-                                 lambda m: self._on_input('odometry', m, read_odometry),
-                                 qos_for(interfaces.ODOMETRY))
-        self.create_subscription(TwistStamped, interfaces.WATER_VELOCITY.name,
-                                 lambda m: self._on_input('water_velocity', m, read_twist),
-                                 qos_for(interfaces.WATER_VELOCITY))
+        self.inputs = LockstepInputs(self, (
+            ('reference', interfaces.REFERENCE, JointState, read_reference),
+            ('odometry', interfaces.ODOMETRY, Odometry, read_odometry),
+            ('water_velocity', interfaces.WATER_VELOCITY, TwistStamped, read_twist),
+        ), trigger='reference', mode=params['sync_mode'], compute=self._compute)
         self.get_logger().info(f'autopilot law {params["law"]}')
 
-    def _on_input(self, name, msg, reader):
-        stamp_ns = stamp_to_ns(msg.header.stamp)
-        if self.sync.last_done_ns is not None and stamp_ns <= self.sync.last_done_ns:
-            if name == self.sync.trigger and stamp_ns == self.sync.last_done_ns:
-                resend(self._last_out)  # the plant re-sends t_0 until it hears a command
-            return  # not newer than the last instant: a re-send, not computed again
-        try:
-            value = reader(msg)
-        except ValueError as error:
-            self.get_logger().error(f'{name} stamped {stamp_ns} ns rejected: {error}')
-            return
-        ready = self.sync.put(name, stamp_ns, value)
-        if ready is not None:
-            self._compute(*ready)
-
-    def _compute(self, stamp_ns, inputs):
-        dt = 0.0 if self._last_ns is None else (stamp_ns - self._last_ns) * 1e-9
+    def _compute(self, stamp_ns, dt, inputs):
         eta, _ = inputs['odometry']
-        try:
-            command = self.law.step(inputs['reference'], eta, inputs['water_velocity'], dt)
-        except ValueError as error:
-            self.get_logger().error(f'instant {stamp_ns} ns not computed: {error}')
-            return
-        self._last_ns = stamp_ns
+        command = self.law.step(inputs['reference'], eta, inputs['water_velocity'], dt)
         stamp = ns_to_stamp(stamp_ns)
         fields = self.law.INTERNAL_FIELDS
-        self._last_out = [
+        return [
             (self.wrench_pub, wrench_message(stamp, command)),
             (self.actuator_pub, actuator_message(stamp, command)),
             (self.internals_pub, named_vector(stamp, fields, [command.internals[f] for f in fields],
                                               frame_id=frames.BODY_FRAME))]
-        resend(self._last_out)
 
 
 def main(args=None):

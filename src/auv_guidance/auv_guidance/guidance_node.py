@@ -21,8 +21,8 @@ from sensor_msgs.msg import JointState
 
 from auv_common import frames, interfaces
 from auv_common.ros_io import (declare_parameters, named_vector, ns_to_stamp, qos_for,
-                               read_odometry, read_twist, resend, stamp_to_ns)
-from auv_common.sync import StampSync
+                               read_odometry, read_twist)
+from auv_common.lockstep import LockstepInputs
 from auv_guidance.error_rates import guidance_inputs
 from auv_guidance.ilos import make_guidance
 
@@ -65,60 +65,30 @@ class GuidanceNode(Node):
         super().__init__('guidance', namespace=interfaces.NAMESPACE)
         params = declare_parameters(self, PARAMETERS)
         self.law = make_guidance(params['law'], params, source='guidance node parameters')
-        self.sync = StampSync(('target', 'odometry', 'water_velocity'), trigger='target',
-                              mode=params['sync_mode'])
-        self._last_ns = None
-        self._last_out = []
         self.reference_pub = self.create_publisher(
             JointState, interfaces.REFERENCE.name, qos_for(interfaces.REFERENCE))
         self.internals_pub = self.create_publisher(
             JointState, interfaces.GUIDANCE_INTERNALS.name,
             qos_for(interfaces.GUIDANCE_INTERNALS))
-        self.create_subscription(Odometry, interfaces.TARGET.name,
-                                 lambda m: self._on_input('target', m, read_target),
-                                 qos_for(interfaces.TARGET))
-        self.create_subscription(Odometry, interfaces.ODOMETRY.name,
-                                 lambda m: self._on_input('odometry', m, read_odometry),
-                                 qos_for(interfaces.ODOMETRY))
-        self.create_subscription(TwistStamped, interfaces.WATER_VELOCITY.name,
-                                 lambda m: self._on_input('water_velocity', m, read_twist),
-                                 qos_for(interfaces.WATER_VELOCITY))
+        self.inputs = LockstepInputs(self, (
+            ('target', interfaces.TARGET, Odometry, read_target),
+            ('odometry', interfaces.ODOMETRY, Odometry, read_odometry),
+            ('water_velocity', interfaces.WATER_VELOCITY, TwistStamped, read_twist),
+        ), trigger='target', mode=params['sync_mode'], compute=self._compute)
         self.get_logger().info(f'guidance law {params["law"]}')
 
-    def _on_input(self, name, msg, reader):
-        stamp_ns = stamp_to_ns(msg.header.stamp)
-        if self.sync.last_done_ns is not None and stamp_ns <= self.sync.last_done_ns:
-            if name == self.sync.trigger and stamp_ns == self.sync.last_done_ns:
-                resend(self._last_out)  # the plant re-sends t_0 until it hears a command
-            return  # not newer than the last instant: a re-send, not computed again
-        try:
-            value = reader(msg)
-        except ValueError as error:
-            self.get_logger().error(f'{name} stamped {stamp_ns} ns rejected: {error}')
-            return
-        ready = self.sync.put(name, stamp_ns, value)
-        if ready is not None:
-            self._compute(*ready)
-
-    def _compute(self, stamp_ns, inputs):
-        dt = 0.0 if self._last_ns is None else (stamp_ns - self._last_ns) * 1e-9
+    def _compute(self, stamp_ns, dt, inputs):
         eta, nu = inputs['odometry']
-        try:
-            errors, frame = guidance_inputs(eta, nu, *inputs['target'])
-            out = self.law.step(errors, frame, dt)
-        except ValueError as error:
-            self.get_logger().error(f'instant {stamp_ns} ns not computed: {error}')
-            return
-        self._last_ns = stamp_ns
+        errors, frame = guidance_inputs(eta, nu, *inputs['target'])
+        out = self.law.step(errors, frame, dt)
         stamp = ns_to_stamp(stamp_ns)
-        self._last_out = [
+        return [
             (self.reference_pub, named_vector(
                 stamp, interfaces.REFERENCE_FIELDS, out.reference.values(),
                 out.reference.rates(), frame_id=frames.PATH_FRAME)),
             (self.internals_pub, named_vector(
                 stamp, self.law.INTERNAL_FIELDS, out.internals, out.internal_rates,
                 frame_id=frames.PATH_FRAME))]
-        resend(self._last_out)
 
 
 def main(args=None):

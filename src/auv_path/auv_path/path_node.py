@@ -18,8 +18,8 @@ from std_msgs.msg import Bool
 from auv_common import frames, interfaces
 from auv_common.params import ConfigError
 from auv_common.ros_io import (declare_parameters, msg_class, named_vector, ns_to_stamp,
-                               qos_for, read_odometry, read_twist, resend, stamp_to_ns)
-from auv_common.sync import StampSync
+                               qos_for, read_odometry, read_twist)
+from auv_common.lockstep import LockstepInputs
 from auv_path.parameters import path_and_target
 from auv_path.virtual_target import output_error_rates
 
@@ -49,19 +49,15 @@ class PathNode(Node):
         super().__init__('path', namespace=interfaces.NAMESPACE)
         values = declare_parameters(self, PARAMETERS)
         self.path, self.target = path_and_target(values)
-        self.sync = StampSync(('odometry', 'water_velocity'), 'odometry',
-                              mode=values['sync_mode'])
-        self.last_ns = None
-        self._last_out = []
         self.complete_sent = False
         self.pub_path = self._publisher(interfaces.PATH)
         self.pub_target = self._publisher(interfaces.TARGET)
         self.pub_errors = self._publisher(interfaces.PATH_ERRORS)
         self.pub_complete = self._publisher(interfaces.PATH_COMPLETE)
-        self.create_subscription(Odometry, interfaces.ODOMETRY.name, self._on_odometry,
-                                 qos_for(interfaces.ODOMETRY))
-        self.create_subscription(TwistStamped, interfaces.WATER_VELOCITY.name,
-                                 self._on_water_velocity, qos_for(interfaces.WATER_VELOCITY))
+        self.inputs = LockstepInputs(self, (
+            ('odometry', interfaces.ODOMETRY, Odometry, read_odometry),
+            ('water_velocity', interfaces.WATER_VELOCITY, TwistStamped, read_twist),
+        ), trigger='odometry', mode=values['sync_mode'], compute=self._compute)
         self.pub_path.publish(self._path_message(values['path.sample_spacing']))
         self.pub_complete.publish(Bool(data=False))
         self.get_logger().info(
@@ -86,38 +82,12 @@ class PathNode(Node):
             msg.poses.append(pose)
         return msg
 
-    def _on_odometry(self, msg):
-        try:
-            eta, nu = read_odometry(msg)
-        except ValueError as error:
-            self.get_logger().error(f'odometry ignored: {error}')
-            return
-        self._put('odometry', stamp_to_ns(msg.header.stamp), (eta, nu))
-
-    def _on_water_velocity(self, msg):
-        try:
-            nu_r = read_twist(msg)
-        except ValueError as error:
-            self.get_logger().error(f'water velocity ignored: {error}')
-            return
-        self._put('water_velocity', stamp_to_ns(msg.header.stamp), nu_r)
-
-    def _put(self, name, stamp_ns, value):
-        if self.last_ns is not None and stamp_ns <= self.last_ns:
-            if name == self.sync.trigger and stamp_ns == self.last_ns:
-                resend(self._last_out)  # the plant re-sends t_0 until it hears a command
-            return  # not newer than the instant already computed (discovery re-sends)
-        ready = self.sync.put(name, stamp_ns, value)
-        if ready is None:
-            return
-        stamp_ns, inputs = ready
-        dt = 0.0 if self.last_ns is None else (stamp_ns - self.last_ns) * 1e-9
-        self.last_ns = stamp_ns
+    def _compute(self, stamp_ns, dt, inputs):
         eta, nu = inputs['odometry']
         out = self.target.step(eta, inputs['water_velocity'], dt)
-        self._publish(ns_to_stamp(stamp_ns), out, eta, nu)
+        return self._outputs(ns_to_stamp(stamp_ns), out, eta, nu)
 
-    def _publish(self, stamp, out, eta, nu):
+    def _outputs(self, stamp, out, eta, nu):
         msg = Odometry()
         msg.header.stamp = stamp
         msg.header.frame_id = frames.WORLD_FRAME
@@ -137,15 +107,15 @@ class PathNode(Node):
                                      out.errors, rates):
             values[name], rate_of[name] = value, rate
         fields = interfaces.PATH_ERROR_FIELDS
-        self._last_out = [(self.pub_target, msg),
-                          (self.pub_errors, named_vector(stamp, fields, [values[f] for f in fields],
-                                                         [rate_of.get(f, 0.0) for f in fields]))]
-        resend(self._last_out)
+        outputs = [(self.pub_target, msg),
+                   (self.pub_errors, named_vector(stamp, fields, [values[f] for f in fields],
+                                                  [rate_of.get(f, 0.0) for f in fields]))]
         if out.complete and not self.complete_sent:
             self.complete_sent = True
             self.pub_complete.publish(Bool(data=True))
             self.get_logger().info(f'path complete (s = {out.s:.3f} m, '
                                    f't = {stamp.sec + 1e-9 * stamp.nanosec:.3f} s)')
+        return outputs
 
 
 def main(args=None):
