@@ -49,10 +49,11 @@ class MetricSettings:
     overshoot_window_s: float = 30.0  # window after a switch for the peak error
     steady_fraction: float = 0.5     # last part of a line segment for steady errors
     line_rate_tol: float = 1e-6      # |q_F|, |r_F| (rad/s) below which a segment is a line
+    switch_transient_s: float = 15.0  # after a switch: a transient, not steady tracking
 
     def __post_init__(self):
         for name in ('converge_band_m', 'converge_hold_s', 'settle_band_m',
-                     'overshoot_window_s', 'line_rate_tol'):
+                     'overshoot_window_s', 'line_rate_tol', 'switch_transient_s'):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f'MetricSettings.{name} must be finite and > 0, got {value!r}')
@@ -134,6 +135,28 @@ def total_variation_rate(t, x):
     if t.size < 2 or t[-1] <= t[0]:
         return NAN
     return float(np.sum(np.abs(np.diff(x))) / (t[-1] - t[0]))
+
+
+def total_variation_rate_on(t, x, keep):
+    """Total variation per second over the stretches where `keep` holds: the sum of
+    |x_{k+1} - x_k| for k, k+1 both kept, over the kept time; NaN if nothing is kept."""
+    t, x = _as_pair(t, x)
+    keep = np.asarray(keep, dtype=bool)
+    both = keep[:-1] & keep[1:]
+    duration = float(np.sum(np.diff(t)[both]))
+    if duration <= 0.0:
+        return NAN
+    return float(np.sum(np.abs(np.diff(x))[both]) / duration)
+
+
+def steady_tracking_mask(t, t_converge, switch_times, transient_s):
+    """True where the run is in steady tracking: after convergence and not within
+    [t_switch - 1 s, t_switch + transient_s) of a segment switch."""
+    t = np.asarray(t, dtype=float)
+    keep = t >= t_converge if math.isfinite(t_converge) else np.zeros(t.shape, bool)
+    for ts in switch_times:
+        keep &= ~((t >= ts - 1.0) & (t < ts + transient_s))
+    return keep
 
 
 def zoh_integral(t, x):
@@ -218,6 +241,8 @@ class RunMetrics:
     rudder_tv_radps: float = NAN
     stern_plane_cmd_tv_radps: float = NAN
     rudder_cmd_tv_radps: float = NAN
+    stern_plane_tv_steady_radps: float = NAN   # chattering in steady tracking
+    rudder_tv_steady_radps: float = NAN
     missed_deadlines: float = NAN
     steps: float = NAN
     real_time_factor: float = NAN
@@ -277,6 +302,10 @@ METRIC_TABLE = (
     ('rudder_tv_radps', 'rudder total variation / s (actual)', 'deg/s', DEG, 'lower'),
     ('stern_plane_cmd_tv_radps', 'stern plane total variation / s (commanded)', 'deg/s',
      DEG, 'lower'),
+    ('stern_plane_tv_steady_radps', 'stern plane total variation / s, steady tracking',
+     'deg/s', DEG, 'lower'),
+    ('rudder_tv_steady_radps', 'rudder total variation / s, steady tracking', 'deg/s', DEG,
+     'lower'),
     ('rudder_cmd_tv_radps', 'rudder total variation / s (commanded)', 'deg/s', DEG,
      'lower'),
     ('missed_deadlines', 'missed deadlines', '', 1.0, 'lower'),
@@ -446,6 +475,14 @@ def compute_metrics(run, settings=MetricSettings()):
     if run.has('actuator_cmd', 'rudder'):
         cmd = run.series['actuator_cmd']
         m.rudder_cmd_tv_radps = total_variation_rate(cmd.t, cmd['rudder'])
+    if run.has('actuator_state') and m.switches is not None:
+        act = run.series['actuator_state']
+        keep = steady_tracking_mask(act.t, m.t_converge_s, [sw['t_s'] for sw in m.switches],
+                                    settings.switch_transient_s)
+        for joint in ('stern_plane', 'rudder'):
+            if joint in act:
+                setattr(m, f'{joint}_tv_steady_radps',
+                        total_variation_rate_on(act.t, act[joint], keep))
     if run.has('wrench_cmd', 'X_tau'):
         w = run.series['wrench_cmd']
         m.x_tau_abs_integral_ns = zoh_integral(w.t, np.abs(w['X_tau']))
