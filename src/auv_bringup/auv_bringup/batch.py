@@ -39,6 +39,17 @@ def target_round_trip(out):
             float(out.q_F), float(out.r_F))
 
 
+# BatchResult.extra: per-instant arrays beside the main ones (columns in this order)
+METRIC_SERIES = {
+    'nu': ('u', 'v', 'w', 'p', 'q', 'r'),                 # absolute body velocity
+    'target': ('u_F', 'q_F', 'r_F', 'segment', 'path_length', 'd_x_hat'),
+    'reference': None,                                    # REFERENCE_FIELDS
+    'internals': None,                                    # the guidance law's INTERNAL_FIELDS
+    'flow': ('alpha', 'beta'),                            # true, over ground
+    'wrench': ('X_tau', 'M_tau', 'N_tau'),                # the autopilot's wrench_cmd
+}
+
+
 @dataclass
 class BatchResult:
     """Arrays of one batch run, one row per control instant (from t_0)."""
@@ -52,20 +63,26 @@ class BatchResult:
     commands: np.ndarray        # commanded propeller rad/s, stern plane, rudder rad
     complete: bool
     status: str
-    extra: dict = field(default_factory=dict)
+    extra: dict = field(default_factory=dict)   # per-instant arrays for the metrics
+    #   (see METRIC_SERIES) and 'internal_fields': the guidance law's internals names
+    error: str = ''                              # the exception that ended the run, if any
 
 
 class BatchRun:
     """One scenario's plant, target, guidance and autopilot in one process."""
 
-    def __init__(self, scenario):
+    def __init__(self, scenario, plant_vehicle=None):
+        """`plant_vehicle`: the VehicleParams the PLANT simulates (e.g. with sampled
+        coefficient factors, auv_bringup.montecarlo); None = the scenario's. The autopilot
+        always keeps the scenario's (nominal) coefficients."""
         from auv_controller.autopilot import make_autopilot
         from auv_dynamics.plant import Plant, PlantConfig
         from auv_guidance.ilos import make_guidance
         from auv_path.parameters import path_and_target
         plant_params = scenario.node('plant')
-        self.plant = Plant(vehicle_from_parameters(plant_params, 'plant'),
-                           PlantConfig.from_parameters(plant_params))
+        if plant_vehicle is None:
+            plant_vehicle = vehicle_from_parameters(plant_params, 'plant')
+        self.plant = Plant(plant_vehicle, PlantConfig.from_parameters(plant_params))
         self.path, self.target = path_and_target(scenario.node('path'))
         guidance_params = scenario.node('guidance')
         self.guidance = make_guidance(guidance_params['law'], guidance_params)
@@ -76,16 +93,33 @@ class BatchRun:
         self.period_ns = seconds_to_ns(plant_params['control_period'])
         self.duration = float(scenario.runner['duration'])
 
-    def run(self, stop_on_complete=True):
-        """Run to the end of the path or of the scenario; returns a BatchResult."""
+    def run(self, stop_on_complete=True, catch=()):
+        """Run to the end of the path or of the scenario; returns a BatchResult.
+
+        `catch`: exception types (e.g. AttitudeSingularityError, FloatingPointError)
+        that end the run with status 'error' and the arrays up to the last instant
+        instead of propagating (Monte Carlo keeps going)."""
+        rows = {k: [] for k in ('t', 'eta', 'nu_r', 'errors', 's', 'actuators', 'commands')}
+        extra = {k: [] for k in METRIC_SERIES}
+        complete, error = False, ''
+        try:
+            complete, status = self._loop(rows, extra, stop_on_complete)
+        except catch as exc:  # an empty tuple catches nothing
+            status, error = 'error', f'{type(exc).__name__}: {exc}'
+        n = len(rows['commands'])
+        arrays = {k: np.array(v[:n], dtype=float) for k, v in rows.items()}
+        result_extra = {k: np.array(v[:n], dtype=float) for k, v in extra.items()}
+        result_extra['internal_fields'] = tuple(self.guidance.INTERNAL_FIELDS)
+        return BatchResult(complete=complete, status=status, extra=result_extra, error=error,
+                           **arrays)
+
+    def _loop(self, rows, extra, stop_on_complete):
+        """The lockstep loop; appends one row per instant; returns (complete, status)."""
         from auv_controller.reference import Reference
         from auv_dynamics.plant import ActuatorCommand, WrenchCommand
         from auv_guidance.error_rates import guidance_inputs
-        rows = {k: [] for k in ('t', 'eta', 'nu_r', 'errors', 's', 'actuators', 'commands')}
         out = self.plant.output()
         last_ns = None
-        complete = False
-        status = 'duration'
         while True:
             stamp_ns = out.k * self.period_ns
             dt = 0.0 if last_ns is None else (stamp_ns - last_ns) * 1e-9
@@ -103,19 +137,67 @@ class BatchRun:
             rows['errors'].append(target.errors)
             rows['s'].append(target.s)
             rows['actuators'].append(out.actuators)
+            extra['nu'].append(out.nu)
+            extra['target'].append((target.u_F, target.q_F, target.r_F, target.segment,
+                                    target.path_length, target.d_x_hat))
+            extra['reference'].append(guided.reference.values())
+            extra['internals'].append(guided.internals)
+            extra['flow'].append((out.alpha, out.beta))
+            extra['wrench'].append((command.X_tau, command.M_tau, command.N_tau))
             rows['commands'].append((command.prop_speed, command.stern_plane, command.rudder))
             if target.complete and stop_on_complete:
-                complete, status = True, 'complete'
-                break
+                return True, 'complete'
             if out.t >= self.duration - 1e-9:
-                break
+                return False, 'duration'
             if self.command_input == 'wrench':
                 out = self.plant.step(WrenchCommand(command.X_tau, command.M_tau, command.N_tau))
             else:
                 out = self.plant.step(ActuatorCommand(command.prop_speed, command.stern_plane,
                                                       command.rudder))
-        arrays = {k: np.array(v, dtype=float) for k, v in rows.items()}
-        return BatchResult(complete=complete, status=status, **arrays)
+
+
+def run_data(result, name='batch'):
+    """The batch run as an auv_bringup.bag_reader.RunData (the topics and fields a bag of
+    the graph has), so that auv_bringup.metrics.compute_metrics, the one definition of
+    every metric, applies to it unchanged."""
+    from auv_bringup.bag_reader import RunData, Series
+    from auv_common.interfaces import REFERENCE_FIELDS
+    stamp_ns = np.round(result.t * 1e9).astype(np.int64)
+    ex = result.extra
+
+    def series(columns):
+        return Series(stamp_ns, {k: np.asarray(v, dtype=float) for k, v in columns.items()})
+
+    def cols(array, names):
+        return {name: array[:, i] for i, name in enumerate(names)} if len(array) else \
+            {name: np.zeros(0) for name in names}
+
+    target = cols(ex['target'], METRIC_SERIES['target'])
+    errors = cols(result.errors, ('x_e', 'y_e', 'z_e', 'theta_e', 'psi_e'))
+    errors.update(s=result.s, u_F=target['u_F'], segment=target['segment'],
+                  path_length=target['path_length'], d_x_hat=target['d_x_hat'])
+    odom = cols(result.eta, ('x', 'y', 'z', 'phi', 'theta', 'psi'))
+    odom.update(cols(ex['nu'], METRIC_SERIES['nu']))
+    joints = ('propeller', 'stern_plane', 'rudder')
+    topics = {
+        'path/errors': errors,
+        'target': {k: target[k] for k in ('u_F', 'q_F', 'r_F')},
+        'odometry': odom,
+        'water_velocity': cols(result.nu_r, ('u_r', 'v_r', 'w_r', 'p', 'q', 'r')),
+        'guidance/reference': cols(ex['reference'], REFERENCE_FIELDS),
+        'guidance/internals': cols(ex['internals'], ex['internal_fields']),
+        'truth/state': cols(ex['flow'], METRIC_SERIES['flow']),
+        'actuator_state': cols(result.actuators, joints),
+        'actuator_cmd': cols(result.commands, joints),
+        'wrench_cmd': cols(ex['wrench'], METRIC_SERIES['wrench']),
+    }
+    return RunData(name=name, bag_dir='', series={k: series(v) for k, v in topics.items()})
+
+
+def batch_metrics(result, name='batch', settings=None):
+    """auv_bringup.metrics.compute_metrics of a BatchResult (via run_data)."""
+    from auv_bringup.metrics import MetricSettings, compute_metrics
+    return compute_metrics(run_data(result, name), settings or MetricSettings())
 
 
 def run_batch(scenario):
