@@ -2,7 +2,7 @@
 called in the same order with the same conversions at the message boundaries, so a
 batch trajectory is the graph's trajectory (a test holds them to 1e-6 m).
 
-    python -m auv_bringup.batch [SCENARIO]     # prints the run's summary
+    python -m auv_bringup.batch [SCENARIO] [--fast]    # prints the run's summary
 
 Per control instant t_k (the lockstep protocol of the graph):
   plant output -> odometry (Euler -> quaternion -> Euler) -> path node (VirtualTarget)
@@ -71,10 +71,11 @@ class BatchResult:
 class BatchRun:
     """One scenario's plant, target, guidance and autopilot in one process."""
 
-    def __init__(self, scenario, plant_vehicle=None):
+    def __init__(self, scenario, plant_vehicle=None, fast=False):
         """`plant_vehicle`: the VehicleParams the PLANT simulates (e.g. with sampled
         coefficient factors, auv_bringup.montecarlo); None = the scenario's. The autopilot
-        always keeps the scenario's (nominal) coefficients."""
+        always keeps the scenario's (nominal) coefficients. `fast`: the plant's RK4 runs
+        compiled (auv_bringup.fast_plant.FastPlant, the same arithmetic: tested equal)."""
         from auv_controller.autopilot import make_autopilot
         from auv_dynamics.plant import Plant, PlantConfig
         from auv_guidance.ilos import make_guidance
@@ -82,6 +83,8 @@ class BatchRun:
         plant_params = scenario.node('plant')
         if plant_vehicle is None:
             plant_vehicle = vehicle_from_parameters(plant_params, 'plant')
+        if fast:
+            from auv_bringup.fast_plant import FastPlant as Plant  # noqa: F811
         self.plant = Plant(plant_vehicle, PlantConfig.from_parameters(plant_params))
         self.path, self.target = path_and_target(scenario.node('path'))
         guidance_params = scenario.node('guidance')
@@ -200,10 +203,11 @@ def batch_metrics(result, name='batch', settings=None):
     return compute_metrics(run_data(result, name), settings or MetricSettings())
 
 
-def run_batch(scenario):
+def run_batch(scenario, fast=False):
     """BatchRun(scenario).run(): the whole scenario in this process, ending as the graph
-    run does (at the path's end if runner.stop_at_path_end, else at runner.duration)."""
-    return BatchRun(scenario).run(bool(scenario.runner['stop_at_path_end']))
+    run does (at the path's end if runner.stop_at_path_end, else at runner.duration).
+    `fast`: compiled plant RK4 (same results, see BatchRun)."""
+    return BatchRun(scenario, fast=fast).run(bool(scenario.runner['stop_at_path_end']))
 
 
 def main(argv=None):
@@ -211,6 +215,7 @@ def main(argv=None):
     from auv_bringup.scenario import load_scenario
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('scenario', nargs='?')
+    parser.add_argument('--fast', action='store_true', help='compiled plant RK4 (numba)')
     args = parser.parse_args(argv)
     try:
         scenario = load_scenario(args.scenario)
@@ -218,7 +223,7 @@ def main(argv=None):
         print(f'error: {error}', file=sys.stderr)
         return 2
     start = time.perf_counter()
-    result = run_batch(scenario)
+    result = run_batch(scenario, fast=args.fast)
     wall = time.perf_counter() - start
     e = result.errors
     after = result.t > 100.0

@@ -285,7 +285,7 @@ def run_one(sweep, method, seed):
     metrics = RunMetrics(name=method).scalars()
     try:
         scenario = load_scenario(sw.methods[method], overrides=smp.overrides)
-        run = BatchRun(scenario, plant_vehicle(scenario, smp.factors))
+        run = BatchRun(scenario, plant_vehicle(scenario, smp.factors), fast=True)
         result = run.run(bool(scenario.runner['stop_at_path_end']),
                          catch=(AttitudeSingularityError, FloatingPointError,
                                 OverflowError, ZeroDivisionError))

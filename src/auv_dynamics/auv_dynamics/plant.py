@@ -236,7 +236,7 @@ class Plant:
         """Advance from t_k to t_{k+1} holding `command` (ActuatorCommand or WrenchCommand,
         according to config.command_input); returns the output at t_{k+1}."""
         cfg = self.config
-        T, h, half = cfg.control_period, self.h, 0.5 * self.h
+        T = cfg.control_period
         if cfg.command_input == 'actuator':
             if not isinstance(command, ActuatorCommand):
                 raise ValueError(f'command_input is actuator: expected an ActuatorCommand, '
@@ -258,8 +258,23 @@ class Plant:
         act0 = self.act
         t_k = self.t
         x = self.x
-        coupled = cfg.model == 'coupled'
         inputs = self._stage_inputs(act0, target, wrench, vc0, ac)
+        x = self._integrate(x, t_k, inputs)
+
+        self.x = x
+        self.vc = vc1
+        self.k += 1
+        if target is not None:
+            self.act = self.limits.at(act0, target, T)
+            self.act_rates = tuple((b - a) / T for a, b in zip(act0, self.act))
+        return self.output()
+
+    def _integrate(self, x, t_k, inputs):
+        """The RK4 substeps of one period from state x (12 floats) at t_k, with the rhs
+        inputs `inputs(tau)`; returns the state (list) at t_k + control_period.
+        (A batch runner may override this with a compiled equivalent.)"""
+        h, half = self.h, 0.5 * self.h
+        coupled = self.config.model == 'coupled'
         stage0 = inputs(0.0)
         h6 = h / 6.0
         for i in range(self.n_sub):
@@ -288,14 +303,7 @@ class Plant:
             check_pitch(x[4])
             if not math.isfinite(sum(x)):  # any NaN or inf makes the sum non-finite
                 raise FloatingPointError(f'plant state became non-finite at t = {t_k + tau0 + h} s')
-
-        self.x = x
-        self.vc = vc1
-        self.k += 1
-        if target is not None:
-            self.act = self.limits.at(act0, target, T)
-            self.act_rates = tuple((b - a) / T for a, b in zip(act0, self.act))
-        return self.output()
+        return x
 
     def _stage_inputs(self, act0, target, wrench, vc0, ac):
         """A function tau -> the coupled rhs inputs at t_k + tau: (X_ext, K_ext, M_ext, N_ext,

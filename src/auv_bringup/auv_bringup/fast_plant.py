@@ -1,0 +1,94 @@
+"""The plant's RK4 period compiled with numba, for batch runs (no ROS).
+
+`FastPlant` is auv_dynamics.plant.Plant with `_integrate` (the RK4 substeps of one
+control period) replaced by a numba-compiled loop over the SAME right-hand side
+(auv_dynamics.model.coupled_rhs, compiled from its source as it is): the arithmetic is
+the same, so a FastPlant trajectory equals the Plant's (a test holds it to 1e-9 over the
+paper scenario). Everything else (actuator slew, current, uncertainty schedule, checks) is
+the Plant's own code. The decoupled model falls back to the Plant's Python loop.
+
+Compiled with cache=True: the first process compiles (see docs/batch.md for the time),
+later ones load the cache from __pycache__.
+"""
+
+import math
+
+import numba
+import numpy as np
+
+from auv_dynamics.model import THETA_LIMIT, check_pitch, coupled_rhs
+from auv_dynamics.plant import Plant
+
+_rhs = numba.njit(cache=True)(coupled_rhs)
+
+
+@numba.njit(cache=True)
+def _stage_rhs(x, c, s):
+    return _rhs(x, c, s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7], s[8], s[9], s[10],
+                s[11])
+
+
+@numba.njit(cache=True)
+def rk4_substeps(x, c, stages, h, n):
+    """n RK4 substeps of x (float64[12]) with coefficients c (coupled_coefficients) and
+    the rhs inputs stages[2 i], stages[2 i + 1], stages[2 i + 2] at the start, middle
+    and end of substep i: Plant._integrate's arithmetic in its order. Returns
+    (x, i_bad): i_bad = -1, else the substep after which the pitch is beyond
+    THETA_LIMIT or the state non-finite (x is then that state)."""
+    half = 0.5 * h
+    h6 = h / 6.0
+    x = x.copy()
+    xs = np.empty(12)
+    for i in range(n):
+        s0, s1, s2 = stages[2 * i], stages[2 * i + 1], stages[2 * i + 2]
+        k1 = _stage_rhs(x, c, s0)
+        for j in range(12):
+            xs[j] = x[j] + half * k1[j]
+        k2 = _stage_rhs(xs, c, s1)
+        for j in range(12):
+            xs[j] = x[j] + half * k2[j]
+        k3 = _stage_rhs(xs, c, s1)
+        for j in range(12):
+            xs[j] = x[j] + h * k3[j]
+        k4 = _stage_rhs(xs, c, s2)
+        for j in range(12):
+            x[j] = x[j] + h6 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])
+        total = 0.0
+        for j in range(12):
+            total += x[j]
+        if not abs(x[4]) < THETA_LIMIT or not math.isfinite(total):
+            return x, i
+    return x, -1
+
+
+class FastPlant(Plant):
+    """Plant whose coupled-model RK4 runs compiled (same results, see the module)."""
+
+    def _integrate(self, x, t_k, inputs):
+        if self.config.model != 'coupled':
+            return super()._integrate(x, t_k, inputs)
+        kernel = rk4_substeps
+        h, half, n = self.h, 0.5 * self.h, self.n_sub
+        # the stage times of Plant._integrate: tau0 = i h, tau0 + h/2, tau0 + h
+        stages = np.empty((2 * n + 1, 12))
+        stages[0] = inputs(0.0)
+        coeffs = []
+        for i in range(n):
+            tau0 = i * h
+            stages[2 * i + 1] = inputs(tau0 + half)
+            stages[2 * i + 2] = inputs(tau0 + h)
+            coeffs.append(self.model_for(self.schedule(t_k + tau0))[1])
+        state = np.array(x, dtype=float)
+        i = 0
+        while i < n:
+            # a run of substeps with the same coefficients goes in one kernel call
+            j = i + 1
+            while j < n and coeffs[j] is coeffs[i]:
+                j += 1
+            state, bad = kernel(state, coeffs[i], stages[2 * i:2 * j + 1], h, j - i)
+            if bad >= 0:
+                check_pitch(state[4])
+                raise FloatingPointError(f'plant state became non-finite at t = '
+                                         f'{t_k + (i + bad) * h + h} s')
+            i = j
+        return state.tolist()
