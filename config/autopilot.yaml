@@ -43,3 +43,13 @@ autopilot:
       # Differentiator of u_r for the surge D term: time constant, s; output clip, m/s^2.
       diff_time_constant: 0.3
       diff_limit: 2.0
+    # Safe state (docs/faults.md): commanded on a rejected input (non-finite, malformed,
+    # stale), a non-finite command, or no new instant for reference_timeout wall seconds
+    # after the first one. Well above a normal lockstep step (~5 ms) and above the plant's
+    # step_timeout (1 s), so a slow step is first the plant's missed deadline.
+    safe:
+      reference_timeout: 2.0    # wall s
+      propeller: 0.0            # rad/s (0: stopped)
+      stern_plane: 0.0          # rad (0: neutral)
+      rudder: 0.0               # rad (0: neutral)
+      wrench: [0.0, 0.0, 0.0]   # wrench_cmd [X_tau N, M_tau N m, N_tau N m]

@@ -8,6 +8,9 @@
     # How nodes match their inputs: "exact" (same stamp, simulation) or "latest"
     # (the newest of each input, for a real vehicle whose sensors are not co-stamped).
     sync_mode: exact
+    # Wall seconds between the periodic /diagnostics of the path, guidance and autopilot
+    # nodes (they also publish at once on every fault and recovery; docs/faults.md).
+    health_period: 1.0
 
 # The runner (python -m auv_bringup.run): what a run is.
 runner:

@@ -23,7 +23,8 @@ def test_defaults_resolve_to_the_paper_scenario():
 
 def test_override_changes_one_value_and_keeps_the_rest(tmp_path):
     path = write(tmp_path, {'runner': {'ros__parameters': {'duration': 12}},
-                            '/**': {'ros__parameters': {'control_period': 0.05}}})
+                            '/**': {'ros__parameters': {'control_period': 0.05}},
+                            'plant': {'ros__parameters': {'integration_step': 0.01}}})
     scenario = load_scenario(path)
     assert scenario.runner['duration'] == 12.0 and isinstance(scenario.runner['duration'], float)
     assert scenario.node('guidance')['control_period'] == 0.05

@@ -94,6 +94,25 @@ def known_qos(topic, reliable_volatile=True):
     return subscription_qos([ros_io.qos_for(topic)], reliable_volatile)
 
 
+def check_parameters(p, source='recorder'):
+    """Every check of the recorder's parameters (node and scenario loader): ConfigError."""
+    for name in ('discovery_period', 'flush_period', 'clock_wait'):
+        if not float(p[name]) > 0.0:
+            raise ConfigError(f'{source}: {name} must be > 0 s, got {p[name]!r}')
+    if p['compression'] not in COMPRESSIONS:
+        raise ConfigError(f'{source}: compression must be one of {sorted(COMPRESSIONS)}, '
+                          f'got {p["compression"]!r}')
+    if int(p['chunk_size']) < 1024:
+        raise ConfigError(f'{source}: chunk_size must be >= 1024 bytes, '
+                          f'got {p["chunk_size"]!r}')
+    if p['reliability'] not in ('best_effort', 'reliable'):
+        raise ConfigError(f'{source}: reliability must be best_effort or reliable, '
+                          f'got {p["reliability"]!r}')
+    bad = [t for t in (p['topics'] or []) if not isinstance(t, str) or not t.startswith('/')]
+    if bad:
+        raise ConfigError(f'{source}: topics must be absolute names, got {bad}')
+
+
 class Recorder(Node):
     """Records topics to a bag; `close()` finalizes it."""
 
@@ -115,24 +134,10 @@ class Recorder(Node):
                            'load on a lockstep graph) or reliable (latched topics are '
                            'always reliable)',
         })
-        for name in ('discovery_period', 'flush_period', 'clock_wait'):
-            if not float(p[name]) > 0.0:
-                raise ConfigError(f'recorder: {name} must be > 0 s, got {p[name]!r}')
-        if p['compression'] not in COMPRESSIONS:
-            raise ConfigError(f'recorder: compression must be one of {sorted(COMPRESSIONS)}, '
-                              f'got {p["compression"]!r}')
-        if int(p['chunk_size']) < 1024:
-            raise ConfigError(f'recorder: chunk_size must be >= 1024 bytes, '
-                              f'got {p["chunk_size"]!r}')
-        if p['reliability'] not in ('best_effort', 'reliable'):
-            raise ConfigError(f'recorder: reliability must be best_effort or reliable, '
-                              f'got {p["reliability"]!r}')
+        check_parameters(p)
         self.reliable_volatile = p['reliability'] == 'reliable'
         known = interface_topics()
         requested = list(p['topics'] or [])
-        bad = [t for t in requested if not isinstance(t, str) or not t.startswith('/')]
-        if bad:
-            raise ConfigError(f'recorder: topics must be absolute names, got {bad}')
         self.wanted = set(requested or known)
         self.known = known
         self.record_all = bool(p['all'])

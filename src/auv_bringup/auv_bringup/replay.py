@@ -123,6 +123,23 @@ def wall_offset(log_ns, start_ns, rate):
     return (log_ns - start_ns) * 1e-9 / rate
 
 
+def check_parameters(p, source='replay'):
+    """The replay's parameter ranges (node and scenario loader; the bag itself is checked
+    when it is opened): ConfigError naming the key."""
+    from auv_common.params import ConfigError
+    try:
+        parse_rate(p['rate'])
+        parse_remaps(p['remap'] or [])
+    except ValueError as error:
+        raise ConfigError(f'{source}: {error}') from None
+    for name in ('start_delay', 'end_delay'):
+        if not float(p[name]) >= 0.0:
+            raise ConfigError(f'{source}: {name} must be >= 0 s, got {p[name]!r}')
+    bad = [t for t in (p['topics'] or []) if not isinstance(t, str) or not t.startswith('/')]
+    if bad:
+        raise ConfigError(f'{source}: topics must be absolute names, got {bad}')
+
+
 # --- Command line ---
 def ros_arguments(args):
     """The --ros-args of the replay node for parsed command-line options."""

@@ -47,9 +47,7 @@ class Replay(Node):
         })
         if not p['bag']:
             raise ConfigError('replay: parameter bag (the bag folder to play) is required')
-        for name in ('start_delay', 'end_delay'):
-            if not float(p[name]) >= 0.0:
-                raise ConfigError(f'replay: {name} must be >= 0 s, got {p[name]!r}')
+        replay.check_parameters(p)
         try:
             self.rate = replay.parse_rate(p['rate'])
             self.remaps = replay.parse_remaps(p['remap'] or [])

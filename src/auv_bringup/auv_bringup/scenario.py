@@ -148,7 +148,57 @@ def _default_for(sections, section, key):
     return None
 
 
-VALIDATORS = []  # (section, callable(values) raising ValueError) registered by packages
+def _check_plant(values):
+    from auv_dynamics.plant_node import check_parameters
+    if values.get('use_sim_time'):
+        raise ConfigError('use_sim_time: must be false for the plant (it publishes /clock '
+                          'and runs on the wall clock)')
+    check_parameters(values, source='plant')
+
+
+def _check_path(values):
+    from auv_common.lockstep import check_health_period
+    from auv_path.parameters import check_parameters
+    check_health_period(values, 'path')
+    try:
+        check_parameters(values)
+    except ConfigError as error:
+        raise ConfigError(f'path: {error}') from None
+
+
+def _check_guidance(values):
+    from auv_common.lockstep import check_health_period
+    from auv_guidance.ilos import make_guidance
+    check_health_period(values, 'guidance')
+    make_guidance(values['law'], values, source='guidance')
+
+
+def _check_autopilot(values):
+    from auv_controller.autopilot_node import check_parameters
+    check_parameters(values, source='autopilot')
+
+
+def _check_recorder(values):
+    from auv_bringup.recorder_node import check_parameters
+    check_parameters(values, source='recorder')
+
+
+def _check_replay(values):
+    from auv_bringup.replay import check_parameters
+    check_parameters(values, source='replay')
+
+
+def _check_sync_mode(values):
+    from auv_common.sync import MODES
+    if values['sync_mode'] not in MODES:
+        raise ConfigError(f'sync_mode: must be one of {MODES}, got {values["sync_mode"]!r}')
+
+
+# (section, callable(values) raising ConfigError / ValueError): the checks each node
+# makes of its parameters at start, run on the resolved scenario before anything starts.
+VALIDATORS = [(ALL_NODES, _check_sync_mode), ('plant', _check_plant), ('path', _check_path),
+              ('guidance', _check_guidance), ('autopilot', _check_autopilot),
+              ('recorder', _check_recorder), ('replay', _check_replay)]
 
 
 def validate(scenario, source):
@@ -157,13 +207,18 @@ def validate(scenario, source):
     for key in ('duration', 'startup_timeout', 'stall_timeout', 'progress_period'):
         if not runner[key] > 0.0:
             raise ConfigError(f'{source}: runner.{key}: must be > 0, got {runner[key]}')
+    if not str(runner['name']).strip() or any(c in str(runner['name']) for c in '/\\\0'):
+        raise ConfigError(f'{source}: runner.name: must be a non-empty folder name without '
+                          f'/ or \\, got {runner["name"]!r}')
     period = scenario.node('plant')['control_period']
     if not period > 0.0:
         raise ConfigError(f'{source}: control_period: must be > 0, got {period}')
     for section, check in VALIDATORS:
+        values = scenario.node(section) if section != ALL_NODES else \
+            scenario.sections.get(ALL_NODES, {})
         try:
-            check(scenario.node(section))
+            check(values)
         except ConfigError as error:
             raise ConfigError(f'{source}: {error}') from None
-        except ValueError as error:
+        except (ValueError, TypeError, ArithmeticError) as error:
             raise ConfigError(f'{source}: {section}: {error}') from None

@@ -6,13 +6,27 @@ parameter `sync_mode`), steps the law of parameter `law` with dt = t_k - t_{k-1}
 the first) and publishes wrench_cmd, actuator_cmd and autopilot/internals, all stamped
 t_k. A message whose stamp is not newer than the last instant processed is ignored (the
 plant's discovery re-sends).
+
+Safe state (docs/faults.md): on a rejected input (non-finite, malformed, stale), an
+instant whose command is not finite, or no reference within `safe.reference_timeout`
+wall seconds after the first one, the node commands the configured safe state
+(`safe.propeller`, `safe.stern_plane`, `safe.rudder`; `safe.wrench`) on actuator_cmd
+and wrench_cmd, stamped with the offending message's stamp (at least the last instant;
+on a timeout the newest odometry's), reports ERROR on /diagnostics, and steps its law
+again, with dt = 0 (the integrated states frozen over the spell), at the next complete
+instant of good inputs.
 """
 
 import dataclasses
+import math
+import sys
+import time
 
 import rclpy
 from geometry_msgs.msg import TwistStamped, WrenchStamped
 from nav_msgs.msg import Odometry
+from diagnostic_msgs.msg import DiagnosticStatus
+from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
@@ -21,9 +35,10 @@ from auv_common import frames, interfaces
 from auv_common.params import ConfigError, vehicle_from_parameters
 from auv_common.ros_io import (declare_parameters, named_vector, ns_to_stamp, qos_for,
                                read_named_vector, read_odometry, read_twist)
-from auv_common.lockstep import LockstepInputs
+from auv_common.lockstep import Health, LockstepInputs, check_health_period, input_counters
 from auv_common.vehicle import VehicleParams
 from auv_controller.autopilot import make_autopilot
+from auv_controller.command import Command
 from auv_controller.reference import Reference
 
 PARAMETERS = {
@@ -48,6 +63,13 @@ PARAMETERS = {
     'basmc.diff_limit': 'BASMC: clip of the differentiator output, rad/s^2',
     'pid.diff_time_constant': 'PID: time constant of the u_r differentiator, s',
     'pid.diff_limit': 'PID: clip of the u_r differentiator output, m/s^2',
+    'health_period': 'wall s between periodic /diagnostics (also sent on every fault)',
+    'safe.reference_timeout': 'wall s without a new instant (after the first) before the '
+                              'safe state is commanded',
+    'safe.propeller': 'safe-state propeller speed, rad/s (0: stopped)',
+    'safe.stern_plane': 'safe-state stern-plane angle, rad (0: neutral)',
+    'safe.rudder': 'safe-state rudder angle, rad (0: neutral)',
+    'safe.wrench': 'safe-state wrench_cmd [X_tau N, M_tau N m, N_tau N m]',
 }
 for _axis, _units in (('surge', ('N/(m/s)', 'N/m', 'N/(m/s^2)', 'm')),
                       ('pitch', ('N m/rad', 'N m/(rad s)', 'N m/(rad/s)', 'rad s')),
@@ -99,19 +121,60 @@ def check_periods(params, source='autopilot node parameters'):
                               f'control_period = {params["control_period"]} s')
 
 
+def safe_command(params, vehicle, source='autopilot node parameters'):
+    """The safe-state Command from the safe.* parameters; ConfigError for a bad one
+    (fins beyond the vehicle's fin_angle_max, propeller beyond prop_rpm_max)."""
+    if not params['safe.reference_timeout'] > 0.0:
+        raise ConfigError(f'{source}: safe.reference_timeout: must be > 0 s, got '
+                          f'{params["safe.reference_timeout"]!r}')
+    for key, limit, unit in (('safe.stern_plane', vehicle.fin_angle_max, 'rad'),
+                             ('safe.rudder', vehicle.fin_angle_max, 'rad'),
+                             ('safe.propeller', vehicle.prop_speed_max, 'rad/s')):
+        value = params[key]
+        if not (math.isfinite(value) and abs(value) <= limit):
+            raise ConfigError(f'{source}: {key}: must be within +-{limit:.4g} {unit} (the '
+                              f'vehicle limit), got {value!r}')
+    wrench = list(params['safe.wrench'])
+    if len(wrench) != 3 or not all(math.isfinite(float(v)) for v in wrench):
+        raise ConfigError(f'{source}: safe.wrench: must be 3 finite numbers [X_tau, M_tau, '
+                          f'N_tau], got {wrench!r}')
+    return Command(X_tau=float(wrench[0]), M_tau=float(wrench[1]), N_tau=float(wrench[2]),
+                   prop_speed=float(params['safe.propeller']),
+                   stern_plane=float(params['safe.stern_plane']),
+                   rudder=float(params['safe.rudder']))
+
+
+def check_parameters(params, source='autopilot node parameters'):
+    """Every check the node makes of its parameters at start (for the scenario loader).
+    Returns (law, safe Command)."""
+    check_periods(params, source)
+    check_health_period(params, source)
+    try:
+        vehicle = vehicle_from_parameters(params, source)
+    except ValueError as error:
+        raise ConfigError(str(error)) from None
+    return make_autopilot(params['law'], params, vehicle, source), \
+        safe_command(params, vehicle, source)
+
+
+def command_is_finite(command):
+    return all(math.isfinite(v) for v in (command.X_tau, command.M_tau, command.N_tau,
+                                          command.prop_speed, command.stern_plane,
+                                          command.rudder))
+
+
 class AutopilotNode(Node):
     """ROS shell of the autopilot law chosen by the parameter `law`."""
 
     def __init__(self):
         super().__init__('autopilot', namespace=interfaces.NAMESPACE)
         params = declare_parameters(self, PARAMETERS)
-        source = 'autopilot node parameters'
-        check_periods(params, source)
-        try:
-            vehicle = vehicle_from_parameters(params, source)
-        except ValueError as error:
-            raise ConfigError(str(error)) from None
-        self.law = make_autopilot(params['law'], params, vehicle, source)
+        self.law, self.safe_cmd = check_parameters(params)
+        self.reference_timeout = float(params['safe.reference_timeout'])
+        self.safe_reason = ''         # why the safe state is commanded ('' = not safe)
+        self.safe_stamp_ns = None     # stamp of the last safe command published
+        self.safe_count = 0           # safe commands published
+        self.last_instant_wall = None  # monotonic time of the last instant computed
         self.wrench_pub = self.create_publisher(
             WrenchStamped, interfaces.WRENCH_CMD.name, qos_for(interfaces.WRENCH_CMD))
         self.actuator_pub = self.create_publisher(
@@ -123,12 +186,23 @@ class AutopilotNode(Node):
             ('reference', interfaces.REFERENCE, JointState, read_reference),
             ('odometry', interfaces.ODOMETRY, Odometry, read_odometry),
             ('water_velocity', interfaces.WATER_VELOCITY, TwistStamped, read_twist),
-        ), trigger='reference', mode=params['sync_mode'], compute=self._compute)
+        ), trigger='reference', mode=params['sync_mode'], compute=self._compute,
+            on_fault=self._on_fault, on_recover=self._on_recover, freeze_after_fault=True)
+        self.health = Health(self, 'auv_controller/autopilot', params['health_period'],
+                             values=self._health_values)
+        self.health.inputs = self.inputs
+        self.health.message = 'waiting for the first instant'
+        self.watchdog = self.create_timer(self.reference_timeout / 4.0, self._on_watchdog,
+                                          clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f'autopilot law {params["law"]}')
 
     def _compute(self, stamp_ns, dt, inputs):
         eta, _ = inputs['odometry']
         command = self.law.step(inputs['reference'], eta, inputs['water_velocity'], dt)
+        if not command_is_finite(command):
+            raise ValueError(f'the {self.law.__class__.__name__} command is not finite: '
+                             f'X {command.X_tau}, M {command.M_tau}, N {command.N_tau}')
+        self.last_instant_wall = time.monotonic()
         stamp = ns_to_stamp(stamp_ns)
         fields = self.law.INTERNAL_FIELDS
         return [
@@ -136,6 +210,56 @@ class AutopilotNode(Node):
             (self.actuator_pub, actuator_message(stamp, command)),
             (self.internals_pub, named_vector(stamp, fields, [command.internals[f] for f in fields],
                                               frame_id=frames.BODY_FRAME))]
+
+    # --- Safe state ---
+    def _on_fault(self, name, stamp_ns, text):
+        done = self.inputs.last_ns
+        self.go_safe(text, stamp_ns if done is None else max(stamp_ns, done))
+
+    def _on_recover(self, stamp_ns):
+        self.get_logger().info(f'safe state left at t = {stamp_ns * 1e-9:.3f} s: '
+                               f'{self.law.__class__.__name__} commands again')
+        self.safe_reason = ''
+        self.health.report(DiagnosticStatus.OK, f'recovered at {stamp_ns * 1e-9:.3f} s',
+                           stamp_ns)
+
+    def _on_watchdog(self):
+        """No instant within reference_timeout (armed by the first): safe state; while
+        safe for that reason, answer every newer odometry with the safe command."""
+        if self.last_instant_wall is None:
+            return
+        newest = self.inputs.newest_ns.get('odometry', self.inputs.last_ns)
+        if not self.safe_reason:
+            if time.monotonic() - self.last_instant_wall > self.reference_timeout:
+                self.go_safe(f'no new reference within {self.reference_timeout} s '
+                             f'(last instant {self.inputs.last_ns * 1e-9:.3f} s)', newest)
+        elif self.safe_reason.startswith('no new reference') and newest is not None \
+                and (self.safe_stamp_ns is None or newest > self.safe_stamp_ns):
+            self.publish_safe(newest)
+
+    def go_safe(self, reason, stamp_ns):
+        """Command the safe state stamped `stamp_ns`; ERROR on /diagnostics."""
+        if not self.safe_reason:
+            self.get_logger().error(f'safe state: {reason}')
+        self.safe_reason = reason
+        # Frozen integrators: the next instant computed steps with dt = 0.
+        self.inputs.faulted = True
+        self.publish_safe(stamp_ns)
+        self.health.report(DiagnosticStatus.ERROR, f'safe state: {reason}', stamp_ns)
+
+    def publish_safe(self, stamp_ns):
+        stamp = ns_to_stamp(stamp_ns)
+        self.wrench_pub.publish(wrench_message(stamp, self.safe_cmd))
+        self.actuator_pub.publish(actuator_message(stamp, self.safe_cmd))
+        self.safe_stamp_ns = stamp_ns
+        self.safe_count += 1
+
+    def _health_values(self):
+        values = input_counters(self.inputs)
+        values.update(safe='true' if self.safe_reason else 'false',
+                      safe_reason=self.safe_reason or 'none',
+                      safe_commands=self.safe_count)
+        return values
 
 
 def main(args=None):
@@ -147,6 +271,9 @@ def main(args=None):
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except ConfigError as error:
+        print(f'autopilot: configuration error: {error}', file=sys.stderr)
+        raise SystemExit(2) from None
     finally:
         if node is not None:
             node.destroy_node()

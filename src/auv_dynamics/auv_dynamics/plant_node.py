@@ -71,6 +71,27 @@ for _name in VehicleParams.__dataclass_fields__:
     DESCRIPTIONS[f'vehicle.{_name}'] = f'REMUS-100 coefficient {_name}, SI (config/remus100.yaml)'
 
 
+def check_parameters(values, source='plant'):
+    """Every check of the plant's parameters (for the node and the scenario loader):
+    ConfigError naming the key. Returns (Plant, PlantConfig)."""
+    mode = values['mode']
+    if mode not in MODES:
+        raise ConfigError(f'{source}: mode must be one of {MODES}, got {mode!r}')
+    for key in ('step_timeout', 'startup_republish_period', 'diagnostics_period'):
+        if not values[key] > 0.0:
+            raise ConfigError(f'{source}: {key} must be > 0 s, got {values[key]!r}')
+    if not values['start_subscribers'] >= 0 or not values['start_settle'] >= 0.0:
+        raise ConfigError(f'{source}: start_subscribers and start_settle must be >= 0')
+    if not values['duration'] >= 0.0:
+        raise ConfigError(f'{source}: duration must be >= 0 s, got {values["duration"]!r}')
+    try:
+        vehicle = vehicle_from_parameters(values, f'{source} parameters')
+        config = PlantConfig.from_parameters(values)
+        return Plant(vehicle, config), config
+    except (ValueError, ArithmeticError) as error:
+        raise ConfigError(f'{source}: {error}') from None
+
+
 class PlantNode(Node):
     """The simulated vehicle on the graph."""
 
@@ -81,27 +102,14 @@ class PlantNode(Node):
             raise ConfigError('plant: use_sim_time must be false: the plant publishes /clock '
                               'and runs on the wall clock (config/plant.yaml)')
         self.mode = values['mode']
-        if self.mode not in MODES:
-            raise ConfigError(f'plant: mode must be one of {MODES}, got {self.mode!r}')
-        for key in ('step_timeout', 'startup_republish_period', 'diagnostics_period'):
-            if not values[key] > 0.0:
-                raise ConfigError(f'plant: {key} must be > 0 s, got {values[key]!r}')
-        if not values['start_subscribers'] >= 0 or not values['start_settle'] >= 0.0:
-            raise ConfigError('plant: start_subscribers and start_settle must be >= 0')
-        if not values['duration'] >= 0.0:
-            raise ConfigError(f'plant: duration must be >= 0 s, got {values["duration"]!r}')
-        try:
-            vehicle = vehicle_from_parameters(values, 'plant parameters')
-            config = PlantConfig.from_parameters(values)
-            self.plant = Plant(vehicle, config)
-        except ValueError as error:
-            raise ConfigError(f'plant: {error}') from None
+        self.plant, config = check_parameters(values)
         self.config = config
         self.period_ns = seconds_to_ns(config.control_period)
         self.duration = float(values['duration'])
         self.diag_every = max(1, int(round(values['diagnostics_period'] / config.control_period)))
         self.steps = 0
         self.missed = 0
+        self.rejected = 0  # commands ignored as malformed or not finite
         self.stopped = False
         self.started_wall = None
         self.start_subscribers = int(values['start_subscribers'])
@@ -189,7 +197,7 @@ class PlantNode(Node):
                                                   command.rudder)):
                 raise ValueError(f'actuator_cmd is not finite: {command}')
         except ValueError as error:
-            self.get_logger().error(f'ignoring bad actuator_cmd: {error}')
+            self.reject(f'ignoring bad actuator_cmd: {error}')
             return
         self.on_command(stamp_to_ns(msg.header.stamp), command)
 
@@ -197,9 +205,15 @@ class PlantNode(Node):
         f, t = msg.wrench.force, msg.wrench.torque
         command = WrenchCommand(float(f.x), float(t.y), float(t.z))
         if not all(math.isfinite(v) for v in (command.X, command.M, command.N)):
-            self.get_logger().error(f'ignoring non-finite wrench_cmd: {command}')
+            self.reject(f'ignoring non-finite wrench_cmd: {command}')
             return
         self.on_command(stamp_to_ns(msg.header.stamp), command)
+
+    def reject(self, text):
+        """A command not used (logged; counted on /diagnostics, WARN)."""
+        self.rejected += 1
+        self.get_logger().error(text, throttle_duration_sec=1.0)
+        self.publish_diagnostics(f'{self.rejected} commands rejected, last: {text}')
 
     def on_command(self, stamp_ns, command):
         if self.stopped:
@@ -322,18 +336,21 @@ class PlantNode(Node):
         s.position = [float(self.steps), float(self.missed), self.real_time_factor()]
         self.pub_status.publish(s)
 
-    def publish_diagnostics(self):
+    def publish_diagnostics(self, problem=''):
         self.publish_status()
         msg = DiagnosticArray()
         msg.header.stamp = ns_to_stamp(self.plant.k * self.period_ns)
         status = DiagnosticStatus()
         status.name = 'auv_dynamics/plant'
         status.hardware_id = 'remus100_sim'
-        status.level = DiagnosticStatus.OK if self.missed == 0 else DiagnosticStatus.WARN
-        status.message = (f'{self.missed} missed deadlines' if self.missed
-                          else 'in lockstep' if self.mode == 'lockstep' else 'real time')
+        status.level = (DiagnosticStatus.OK if self.missed == 0 and not problem
+                        else DiagnosticStatus.WARN)
+        status.message = problem or (f'{self.missed} missed deadlines' if self.missed
+                                     else 'in lockstep' if self.mode == 'lockstep'
+                                     else 'real time')
         status.values = [KeyValue(key='steps', value=str(self.steps)),
                          KeyValue(key='missed_deadlines', value=str(self.missed)),
+                         KeyValue(key='rejected_commands', value=str(self.rejected)),
                          KeyValue(key='sim_time', value=f'{self.plant.t:.3f}'),
                          KeyValue(key='real_time_factor', value=f'{self.real_time_factor():.2f}')]
         msg.status = [status]

@@ -10,6 +10,7 @@ plant's discovery re-sends).
 """
 
 import math
+import sys
 
 import numpy as np
 import rclpy
@@ -20,9 +21,10 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from auv_common import frames, interfaces
+from auv_common.params import ConfigError
 from auv_common.ros_io import (declare_parameters, named_vector, ns_to_stamp, qos_for,
                                read_odometry, read_twist)
-from auv_common.lockstep import LockstepInputs
+from auv_common.lockstep import Health, LockstepInputs, check_health_period
 from auv_guidance.error_rates import guidance_inputs
 from auv_guidance.ilos import make_guidance
 
@@ -40,6 +42,7 @@ PARAMETERS = {
     'classic.delta_z': 'classic ILOS: vertical look-ahead Delta, m',
     'classic.sigma_y': 'classic ILOS: horizontal integral gain sigma, m/s',
     'classic.sigma_z': 'classic ILOS: vertical integral gain sigma, m/s',
+    'health_period': 'wall s between periodic /diagnostics (also sent on every fault)',
     'sync_mode': "input matching: 'exact' (same stamp, simulation) or 'latest' (real vehicle)",
 }
 
@@ -64,6 +67,7 @@ class GuidanceNode(Node):
     def __init__(self):
         super().__init__('guidance', namespace=interfaces.NAMESPACE)
         params = declare_parameters(self, PARAMETERS)
+        check_health_period(params, 'guidance')
         self.law = make_guidance(params['law'], params, source='guidance node parameters')
         self.reference_pub = self.create_publisher(
             JointState, interfaces.REFERENCE.name, qos_for(interfaces.REFERENCE))
@@ -75,6 +79,8 @@ class GuidanceNode(Node):
             ('odometry', interfaces.ODOMETRY, Odometry, read_odometry),
             ('water_velocity', interfaces.WATER_VELOCITY, TwistStamped, read_twist),
         ), trigger='target', mode=params['sync_mode'], compute=self._compute)
+        self.health = Health(self, 'auv_guidance/guidance', params['health_period'])
+        self.health.watch(self.inputs)
         self.get_logger().info(f'guidance law {params["law"]}')
 
     def _compute(self, stamp_ns, dt, inputs):
@@ -100,6 +106,9 @@ def main(args=None):
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except ConfigError as error:
+        print(f'guidance: configuration error: {error}', file=sys.stderr)
+        raise SystemExit(2) from None
     finally:
         if node is not None:
             node.destroy_node()

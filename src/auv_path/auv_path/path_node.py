@@ -19,7 +19,7 @@ from auv_common import frames, interfaces
 from auv_common.params import ConfigError
 from auv_common.ros_io import (declare_parameters, msg_class, named_vector, ns_to_stamp,
                                qos_for, read_odometry, read_twist)
-from auv_common.lockstep import LockstepInputs
+from auv_common.lockstep import Health, LockstepInputs, check_health_period
 from auv_path.parameters import path_and_target
 from auv_path.virtual_target import output_error_rates
 
@@ -38,6 +38,7 @@ PARAMETERS = {
     'target.k2': 'along-track gain of (7), 1/s',
     'target.start': 'initial target: path_start (at target.s0) or nearest (to the vehicle)',
     'target.s0': 'initial arc length of the target for start = path_start, m',
+    'health_period': 'wall s between periodic /diagnostics (also sent on every fault)',
     'sync_mode': 'input matching: exact (same stamp) or latest',
 }
 
@@ -48,6 +49,7 @@ class PathNode(Node):
     def __init__(self):
         super().__init__('path', namespace=interfaces.NAMESPACE)
         values = declare_parameters(self, PARAMETERS)
+        check_health_period(values, 'path')
         self.path, self.target = path_and_target(values)
         self.complete_sent = False
         self.pub_path = self._publisher(interfaces.PATH)
@@ -58,6 +60,8 @@ class PathNode(Node):
             ('odometry', interfaces.ODOMETRY, Odometry, read_odometry),
             ('water_velocity', interfaces.WATER_VELOCITY, TwistStamped, read_twist),
         ), trigger='odometry', mode=values['sync_mode'], compute=self._compute)
+        self.health = Health(self, 'auv_path/path', values['health_period'])
+        self.health.watch(self.inputs)
         self.pub_path.publish(self._path_message(values['path.sample_spacing']))
         self.pub_complete.publish(Bool(data=False))
         self.get_logger().info(
