@@ -54,6 +54,7 @@ class Sweep:
     require_complete: bool        # failure when the path is not completed
     source: str = ''
     metric_settings: dict = field(default_factory=dict)
+    fast: bool = True             # compiled plant RK4 (False: the plain-Python Plant)
 
     def seeds(self):
         return [self.seed + i for i in range(self.runs)]
@@ -285,7 +286,7 @@ def run_one(sweep, method, seed):
     metrics = RunMetrics(name=method).scalars()
     try:
         scenario = load_scenario(sw.methods[method], overrides=smp.overrides)
-        run = BatchRun(scenario, plant_vehicle(scenario, smp.factors), fast=True)
+        run = BatchRun(scenario, plant_vehicle(scenario, smp.factors), fast=sw.fast)
         result = run.run(bool(scenario.runner['stop_at_path_end']),
                          catch=(AttitudeSingularityError, FloatingPointError,
                                 OverflowError, ZeroDivisionError))
@@ -526,6 +527,8 @@ def main(argv=None):
     parser.add_argument('--rerun', type=int, metavar='SEED', help='run one seed, print its row')
     parser.add_argument('--method', help='with --rerun: the method (default: every method)')
     parser.add_argument('--quiet', action='store_true', help='no progress bar')
+    parser.add_argument('--plain-python', action='store_true',
+                        help='the plain-Python plant instead of the compiled RK4')
     args = parser.parse_args(argv)
     try:
         sweep = load_sweep(args.sweep)
@@ -533,6 +536,7 @@ def main(argv=None):
             if args.runs < 1:
                 raise ConfigError(f'--runs must be >= 1, got {args.runs}')
             sweep.runs = args.runs
+        sweep.fast = not args.plain_python
         if args.method is not None and args.method not in sweep.methods:
             raise ConfigError(f'--method {args.method!r}: the sweep has {list(sweep.methods)}')
     except ConfigError as error:
