@@ -73,10 +73,12 @@ def test_node_commands_equal_core_and_carry_stamp(launcher, ros_node, law_name):
 
     params = node_defaults('autopilot')
     core = make_autopilot(law_name, params, vehicle_from_parameters(params))
-    # 2 re-sent at once: the same command again; 1 re-sent late: ignored; 7 arrives with a reference that
-    # lacks a field: rejected (no command), the node lives on and computes 8.
+    # 2 re-sent at once: the same command again; 1 re-sent late: stale, 7 arrives with a
+    # reference that lacks a field: rejected; both answered with the safe command, the
+    # node lives on and computes 4 and 8 with dt = 0.
     sent = [0, 1, 2, 2, 3, 1, 4, 5, 6, 7, 8]
     done = []
+    frozen = []
     for k in sent:
         count = len(wrenches)
         if k == 7:
@@ -85,21 +87,36 @@ def test_node_commands_equal_core_and_carry_stamp(launcher, ros_node, law_name):
             send(k)
         if k != 7 and done and k == done[-1]:
             # The latest instant re-sent: the same command again, not a new step.
-            count_a = len(actuators)
-            assert node.spin_until(lambda: len(wrenches) > count and len(actuators) > count_a,
-                                   timeout=10.0)
+            count_a, count_i = len(actuators), len(internals)
+            assert node.spin_until(lambda: len(wrenches) > count and len(actuators) > count_a
+                                   and len(internals) > count_i, timeout=10.0)
             assert wrenches[-1] == wrenches[-2] and actuators[-1] == actuators[-2]
             continue
-        if k == 7 or k in done or (done and k < done[-1]):
+        if k == 7 or (done and k < done[-1]):
+            # Rejected (a field missing) or stale (issue 8, docs/faults.md): no step of the
+            # law, the safe command (propeller stopped, fins neutral) stamped with the
+            # newer of the message's stamp and the last instant; the next instant steps
+            # with dt = 0 (integrators frozen over the fault).
+            assert node.spin_until(lambda: len(wrenches) > count, timeout=10.0)
+            node.spin_until(lambda: len(wrenches) > count + 1, timeout=0.3)
+            assert len(wrenches) == count + 1, f'instant {k}: not one safe command'
+            w = wrenches[-1]
+            assert stamp_to_ns(w.header.stamp) == seconds_to_ns(max(k, done[-1]) * PERIOD)
+            assert (w.wrench.force.x, w.wrench.torque.y, w.wrench.torque.z) == (0.0, 0.0, 0.0)
+            frozen.append(k)
+            continue
+        if k in done:
             node.spin_until(lambda: len(wrenches) > count, timeout=0.5)
             assert len(wrenches) == count, f'instant {k} gave a command'
             continue
-        assert node.spin_until(lambda: len(wrenches) > count and len(actuators) > count
-                               and len(internals) > count, timeout=10.0), \
+        count_a, count_i = len(actuators), len(internals)
+        assert node.spin_until(lambda: len(wrenches) > count and len(actuators) > count_a
+                               and len(internals) > count_i, timeout=10.0), \
             f'no command for instant {k}: {proc.describe_exit()}'
         eta, nu, nu_r, ref = instant(k)
         eta_read, _ = read_odometry(fill_odometry(Odometry(), ns_to_stamp(0), eta, nu))
-        dt = 0.0 if not done else (k - done[-1]) * PERIOD
+        dt = 0.0 if not done or frozen else (k - done[-1]) * PERIOD
+        frozen.clear()
         want = core.step(ref, eta_read, nu_r, dt)
         stamp = seconds_to_ns(k * PERIOD)
         w, a, i = wrenches[-1], actuators[-1], internals[-1]
@@ -118,7 +135,7 @@ def test_node_commands_equal_core_and_carry_stamp(launcher, ros_node, law_name):
         np.testing.assert_allclose(values, [want.internals[f] for f in core.INTERNAL_FIELDS],
                                    rtol=0, atol=1e-9)
         done.append(k)
-    assert len(wrenches) == 8 + 1  # eight instants and the one re-sent answer
+    assert len(wrenches) == 8 + 1 + 2  # eight instants, the re-sent answer, two safe commands
     # Fins inside their limits (and the BASMC's propeller; the PID's surge integrator
     # starts at 0, so its thrust is below 0 and clipped): the comparison covered the laws.
     inside = ('sat_X', 'sat_M', 'sat_N') if law_name == 'basmc' else ('sat_M', 'sat_N')

@@ -239,12 +239,15 @@ class AutopilotNode(Node):
 
     def go_safe(self, reason, stamp_ns):
         """Command the safe state stamped `stamp_ns`; ERROR on /diagnostics."""
-        if not self.safe_reason:
+        entering = not self.safe_reason
+        if entering:
             self.get_logger().error(f'safe state: {reason}')
         self.safe_reason = reason
         # Frozen integrators: the next instant computed steps with dt = 0.
         self.inputs.faulted = True
-        self.publish_safe(stamp_ns)
+        # One safe command per instant: on entering, and for every newer stamp.
+        if entering or self.safe_stamp_ns is None or stamp_ns > self.safe_stamp_ns:
+            self.publish_safe(stamp_ns)
         self.health.report(DiagnosticStatus.ERROR, f'safe state: {reason}', stamp_ns)
 
     def publish_safe(self, stamp_ns):
