@@ -69,7 +69,9 @@ def assert_bag_readable(bag_dir):
         assert n == sum(counts.values())
 
 
-@pytest.mark.parametrize('victim', ['auv_guidance/guidance', 'auv_dynamics/plant'])
+@pytest.mark.parametrize('victim', ['auv_dynamics/plant', 'auv_path/path',
+                                    'auv_guidance/guidance', 'auv_controller/autopilot',
+                                    'auv_bringup/recorder'])
 def test_a_dead_node_is_named_and_the_bag_closed(tmp_path, victim):
     runner, bag = start_runner(tmp_path, 'dies')
     try:
@@ -84,6 +86,12 @@ def test_a_dead_node_is_named_and_the_bag_closed(tmp_path, victim):
     exe = victim.split('/')[1]
     assert f'node {exe} killed by SIGKILL' in out, out[-2000:]
     assert not children_of(children), 'processes left running'
+    if exe == 'recorder':
+        # Killed before closing its bag: the runner rebuilt it from the flushed chunks.
+        assert 'bag reindexed:' in out and 'MCAP rewritten' in out, out[-2000:]
+        assert list(bag.glob('*.mcap.truncated'))
+    else:
+        assert 'reindexed' not in out
     assert_bag_readable(bag)
 
 

@@ -169,19 +169,43 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
         for exe in STOP_ORDER:
             if exe in procs:
                 launcher.stop(procs[exe])
+        recorder_code = None
         if 'recorder' in procs:
             # The recorder finalizes the bag on SIGINT; give it time to write the summary.
-            launcher.stop(procs['recorder'], timeout=30.0)
+            recorder_code = launcher.stop(procs['recorder'], timeout=30.0)
         launcher.stop_all()
         if supervisor is not None:
             supervisor.close()
         for sig, handler in old_handlers.items():
             signal.signal(sig, handler)
+    if 'recorder' in procs:
+        note = repair_bag(bag_dir, recorder_code)
+        if note:
+            result.message = f'{result.message}; {note}' if result.message else note
     if progress:
         stream.write('\n')
         stream.write(f'{name}: {result.status}: {result.message}\n')
         stream.flush()
     return result
+
+
+def repair_bag(bag_dir, recorder_code):
+    """After a recorder that did not finish its bag (killed, crashed): rebuild the bag's
+    metadata (and a complete MCAP from what was flushed) with auv_bringup.reindex, so the
+    folder reads as a rosbag2 bag. Returns what was done ('' when the bag was closed)."""
+    from auv_bringup.reindex import reindex
+    finished = os.path.exists(os.path.join(bag_dir, 'metadata.yaml'))
+    if recorder_code == 0 and finished:
+        return ''
+    if not os.path.isdir(bag_dir):
+        return f'no bag at {bag_dir} (the recorder ended before creating it)'
+    try:
+        metadata, rewritten, found = reindex(bag_dir)
+    except (ValueError, OSError) as error:
+        return f'the bag could not be reindexed: {error}'
+    return (f'bag reindexed: {metadata["message_count"]} messages kept'
+            + (f' (MCAP rewritten; the original ended with {found.error or "no summary"})'
+               if rewritten else ''))
 
 
 def _cpu_seconds(procs):
