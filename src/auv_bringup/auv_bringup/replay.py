@@ -31,15 +31,30 @@ class BagTopic:
 
 
 class BagReader:
-    """The topics and messages of a bag's MCAP file, messages in log-time order."""
+    """The topics and messages of a bag's MCAP file, messages in log-time order.
+
+    A file without a summary (its recorder was killed) or that cannot be indexed is read
+    record by record (auv_bringup.reindex.scan) up to its first damaged record; `lost`
+    then says what stopped the reading (and `complete` is false). ValueError, one line
+    naming the file, when nothing playable is in it (not an MCAP file, no channel)."""
 
     def __init__(self, bag):
         self.path = bag_schema.mcap_path(bag)
-        with open(self.path, 'rb') as stream:
-            summary = make_reader(stream).get_summary()
+        self.lost = ''
+        self._scanned = None
+        try:
+            with open(self.path, 'rb') as stream:
+                summary = make_reader(stream).get_summary()
+        except OSError as error:
+            raise ValueError(f'{self.path}: cannot read: {error.strerror}') from None
+        except Exception as error:  # noqa: BLE001 - mcap raises several kinds
+            summary = None
+            why = f'{type(error).__name__}: {error}'
+        else:
+            why = 'no summary'
         if summary is None:
-            raise ValueError(f'{self.path} has no summary (was its recorder killed?): '
-                             'run python -m auv_bringup.reindex on the bag first')
+            self._scan(why)
+            return
         self.topics = {}
         for channel in summary.channels.values():
             schema = summary.schemas.get(channel.schema_id)
@@ -53,14 +68,57 @@ class BagReader:
         self.start_ns = stats.message_start_time if stats else None
         self.end_ns = stats.message_end_time if stats else None
 
+    @property
+    def complete(self):
+        return not self.lost
+
+    def _scan(self, why):
+        from auv_bringup.reindex import scan
+        found = scan(self.path)
+        self.topics = {}
+        for channel in found.channels.values():
+            schema = found.schemas.get(channel.schema_id)
+            if schema is None:
+                continue
+            self.topics[channel.topic] = BagTopic(
+                channel.topic, schema.name,
+                tuple(parse_qos_profiles(channel.metadata.get('offered_qos_profiles', ''))))
+        if not self.topics:
+            raise ValueError(f'{self.path}: not a playable MCAP bag ({found.error or why}; '
+                             f'no channel could be read)')
+        keep = {cid for cid, c in found.channels.items() if c.topic in self.topics}
+        messages = sorted((m for m in found.messages if m.channel_id in keep),
+                          key=lambda m: m.log_time)
+        self._scanned = [(found.channels[m.channel_id].topic, m.log_time, m.data)
+                         for m in messages]
+        self.message_count = len(self._scanned)
+        self.start_ns = messages[0].log_time if messages else None
+        self.end_ns = messages[-1].log_time if messages else None
+        if found.complete and not found.error:
+            return  # intact, only without a summary
+        self.lost = (f'{self.path}: {why}, read record by record: {self.message_count} '
+                     f'messages up to {"the end" if not found.error else found.error}; '
+                     f'whatever followed is lost')
+
     def messages(self, topics=None):
         """(topic, log_time_ns, data) of the selected topics in log-time order (ties in
-        the order they were written)."""
+        the order they were written). A damaged record met on the way ends the
+        iteration and is described in `lost`."""
+        wanted = None if topics is None else set(topics)
+        if self._scanned is not None:
+            for item in self._scanned:
+                if wanted is None or item[0] in wanted:
+                    yield item
+            return
         with open(self.path, 'rb') as stream:
             reader = make_reader(stream)
-            for _schema, channel, message in reader.iter_messages(
-                    topics=None if topics is None else list(topics), log_time_order=True):
-                yield channel.topic, message.log_time, message.data
+            try:
+                for _schema, channel, message in reader.iter_messages(
+                        topics=None if topics is None else list(topics), log_time_order=True):
+                    yield channel.topic, message.log_time, message.data
+            except Exception as error:  # noqa: BLE001 - damaged chunk: stop there
+                self.lost = (f'{self.path}: stopped at a damaged record '
+                             f'({type(error).__name__}: {error}); the rest is lost')
 
 
 # --- Options ---
@@ -175,6 +233,13 @@ def main(argv=None):
         ros = ros_arguments(args)
     except ValueError as error:
         parser.error(str(error))
+    try:
+        reader = BagReader(args.bag)   # fails here, before any ROS, on a bad bag
+    except ValueError as error:
+        print(f'replay: error: {error}', file=sys.stderr)
+        return 2
+    if reader.lost:
+        print(f'replay: warning: {reader.lost}', file=sys.stderr)
     from auv_bringup import replay_node
     return replay_node.main(args=[sys.argv[0], *ros])
 

@@ -5,6 +5,7 @@ it publishes /clock from the bag's log times, so nodes on use_sim_time follow th
 The command line is `auv_bringup.replay`; see docs/recording.md.
 """
 
+import sys
 import time
 
 import rclpy
@@ -126,6 +127,8 @@ class Replay(Node):
         for publisher in self._all_publishers():
             publisher.wait_for_all_acked(Duration(seconds=self.end_delay))
         self.get_logger().info(f'replayed {count} messages in {time.monotonic() - t0:.2f} s')
+        if self.reader.lost:
+            self.get_logger().warning(f'incomplete bag: {self.reader.lost}')
         return count
 
 
@@ -138,7 +141,7 @@ def main(args=None):
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except ConfigError as error:
-        print(f'replay: {error}', flush=True)
+        print(f'replay: {error}', file=sys.stderr, flush=True)
         raise SystemExit(2)
     finally:
         if node is not None:
