@@ -55,6 +55,9 @@ def read_parameter_file(path):
         raise ConfigError(f'{path}: cannot read: {error.strerror}') from None
     except yaml.YAMLError as error:
         raise ConfigError(f'{path}: not valid YAML: {error}') from None
+    except UnicodeDecodeError as error:
+        raise ConfigError(f'{path}: not UTF-8 text ({error.reason} at byte '
+                          f'{error.start})') from None
     if tree is None:
         return {}
     if not isinstance(tree, dict):
