@@ -480,7 +480,8 @@ def write_report(sweep, csv_path, out_dir):
     lines = [f'# Monte Carlo: {sweep.name}', '',
              f'Sweep file: `{sweep.source}`; {sweep.runs} runs per method, seeds '
              f'{sweep.seed}..{sweep.seed + sweep.runs - 1}. Failure: {_failure_text(sweep)}.',
-             '', '| method | runs | failures | failure rate | mean wall s |', '|---|---|---|---|---|']
+             '', '| method | runs | failures | failure rate | mean wall s |',
+             '|---|---|---|---|---|']
     for method in methods:
         mine = [r for r in rows if r['method'] == method]
         failed = [r for r in mine if r['failure']]
