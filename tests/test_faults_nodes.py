@@ -174,6 +174,15 @@ def test_autopilot_safe_state_diagnostics_and_recovery(launcher, ros_node):
     assert_safe(n, 10, 'no new reference')
     assert_law(11, 0.0)
     assert_recovered()
+    # No reference and no newer odometry (a plant stopped at the end of a run): the
+    # safe state is reported, but no command is due for any new instant.
+    n = len(actuators)
+    assert node.spin_until(lambda: any(
+        s.level == DiagnosticStatus.ERROR and 'no new reference' in s.message
+        and 'last instant 1.100 s' in s.message
+        for s in statuses(diagnostics, 'auv_controller/autopilot')), timeout=5.0)
+    node.spin_until(lambda: False, timeout=0.4)
+    assert len(actuators) == n, 'a safe command for no new instant'
     log = open(proc.log_path, encoding='utf-8').read()
     assert 'safe state: odometry stamped 0.400 s rejected' in log
     assert 'safe state left at t = 0.600 s' in log
@@ -181,7 +190,7 @@ def test_autopilot_safe_state_diagnostics_and_recovery(launcher, ros_node):
     # The periodic status carries the counters.
     last = statuses(diagnostics, 'auv_controller/autopilot')[-1]
     values = {kv.key: kv.value for kv in last.values}
-    assert values['safe'] == 'false' and int(values['safe_commands']) == 5
+    assert values['safe'] == 'true' and int(values['safe_commands']) == 5
     assert int(values['faults']) >= 3
 
 
@@ -210,8 +219,15 @@ def test_path_and_guidance_reject_and_report(launcher, ros_node):
         pubs['water_velocity'].publish(fill_twist(TwistStamped(), stamp, nu))
         pubs['odometry'].publish(msg)
 
-    send(0)
-    assert node.spin_until(lambda: len(references) == 1, timeout=10.0)
+    # t_0 re-sent until the chain answers (as the plant does during discovery).
+    for _ in range(40):
+        send(0)
+        if node.spin_until(lambda: len(references) >= 1, timeout=0.5):
+            break
+    assert node.spin_until(lambda: len(references) >= 1, timeout=5.0)
+    node.spin_until(lambda: False, timeout=0.3)
+    references.clear()
+    targets.clear()
     send(1, nan=True)
     assert node.spin_until(lambda: any(
         s.level == DiagnosticStatus.WARN and 'odometry stamped 0.100 s rejected' in s.message
@@ -220,9 +236,9 @@ def test_path_and_guidance_reject_and_report(launcher, ros_node):
         s.level == DiagnosticStatus.WARN and 'odometry stamped 0.100 s rejected' in s.message
         for s in statuses(diagnostics, 'auv_guidance/guidance')), timeout=5.0)
     node.spin_until(lambda: False, timeout=0.3)
-    assert len(targets) == 1 and len(references) == 1, 'a rejected instant was computed'
+    assert not targets and not references, 'a rejected instant was computed'
     send(2)
-    assert node.spin_until(lambda: len(references) == 2, timeout=10.0)
+    assert node.spin_until(lambda: len(references) == 1, timeout=10.0)
     assert stamp_to_ns(references[-1].header.stamp) == seconds_to_ns(0.2)
     for name in ('auv_path/path', 'auv_guidance/guidance'):
         assert node.spin_until(lambda: statuses(diagnostics, name)[-1].level

@@ -228,17 +228,23 @@ class AutopilotNode(Node):
         safe for that reason, answer every newer odometry with the safe command."""
         if self.last_instant_wall is None:
             return
-        newest = self.inputs.newest_ns.get('odometry', self.inputs.last_ns)
+        last = self.inputs.last_ns
+        newest = max(self.inputs.newest_ns.get('odometry', last), last)
+        # A command is only due for an odometry newer than the last instant (the plant
+        # waits for it); with none (the plant stopped at the end of a run, or dead) the
+        # safe state is reported, and commanded once a newer odometry comes.
+        answered = max(last, self.safe_stamp_ns or last)
         if not self.safe_reason:
             if time.monotonic() - self.last_instant_wall > self.reference_timeout:
                 self.go_safe(f'no new reference within {self.reference_timeout} s '
-                             f'(last instant {self.inputs.last_ns * 1e-9:.3f} s)', newest)
-        elif self.safe_reason.startswith('no new reference') and newest is not None \
-                and (self.safe_stamp_ns is None or newest > self.safe_stamp_ns):
+                             f'(last instant {last * 1e-9:.3f} s)', newest,
+                             publish=newest > answered)
+        elif self.safe_reason.startswith('no new reference') and newest > answered:
             self.publish_safe(newest)
 
-    def go_safe(self, reason, stamp_ns):
-        """Command the safe state stamped `stamp_ns`; ERROR on /diagnostics."""
+    def go_safe(self, reason, stamp_ns, publish=True):
+        """Command the safe state stamped `stamp_ns` (unless not `publish`); ERROR on
+        /diagnostics."""
         entering = not self.safe_reason
         if entering:
             self.get_logger().error(f'safe state: {reason}')
@@ -246,7 +252,8 @@ class AutopilotNode(Node):
         # Frozen integrators: the next instant computed steps with dt = 0.
         self.inputs.faulted = True
         # One safe command per instant: on entering, and for every newer stamp.
-        if entering or self.safe_stamp_ns is None or stamp_ns > self.safe_stamp_ns:
+        if publish and (entering or self.safe_stamp_ns is None
+                        or stamp_ns > self.safe_stamp_ns):
             self.publish_safe(stamp_ns)
         self.health.report(DiagnosticStatus.ERROR, f'safe state: {reason}', stamp_ns)
 
