@@ -241,10 +241,10 @@ def test_path_and_guidance_reject_and_report(launcher, ros_node):
     assert node.spin_until(lambda: len(references) == 1, timeout=10.0)
     assert stamp_to_ns(references[-1].header.stamp) == seconds_to_ns(0.2)
     for name in ('auv_path/path', 'auv_guidance/guidance'):
-        assert node.spin_until(lambda: statuses(diagnostics, name)[-1].level
-                               == DiagnosticStatus.OK
-                               and 'recovered at 0.200 s' in statuses(diagnostics, name)[-1].message,
-                               timeout=5.0), name
+        def recovered():
+            last = statuses(diagnostics, name)[-1]
+            return last.level == DiagnosticStatus.OK and 'recovered at 0.200 s' in last.message
+        assert node.spin_until(recovered, timeout=5.0), name
     assert path.poll() is None and guidance.poll() is None
 
 

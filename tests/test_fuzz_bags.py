@@ -38,8 +38,10 @@ def small_bag(bag_dir):
             stamp = ns_to_stamp(ns)
             eta = np.array([0.1 * k, -20.0, 5.0, 0.0, 0.01 * k, 0.02])
             nu = np.array([1.0, 0.0, 0.0, 0.0, 0.0, 0.01])
-            bag.write_topic('/auv/odometry', serialize(fill_odometry(Odometry(), stamp, eta, nu)), ns)
-            bag.write_topic('/auv/water_velocity', serialize(fill_twist(TwistStamped(), stamp, nu)), ns)
+            bag.write_topic('/auv/odometry',
+                            serialize(fill_odometry(Odometry(), stamp, eta, nu)), ns)
+            bag.write_topic('/auv/water_velocity',
+                            serialize(fill_twist(TwistStamped(), stamp, nu)), ns)
             values = [0.1, 0.2 * k, 0.3, 0.0, 0.0, 0.1 * k, 0.0, 1.0, 0.0, 100.0]
             bag.write_topic('/auv/path/errors', serialize(named_vector(
                 stamp, interfaces.PATH_ERROR_FIELDS, values)), ns)

@@ -36,7 +36,8 @@ BAD = [
     ('plant', {'mode': 'fast'}, 'mode must be one of'),
     ('plant', {'step_timeout': 0.0}, 'step_timeout must be > 0'),
     ('plant', {'use_sim_time': True}, 'use_sim_time: must be false'),
-    ('path', {'path.waypoints': HELIX + [0.0, -20.0, 45.0], 'path.segment_types': ['helix', 'line']},
+    ('path', {'path.waypoints': HELIX + [0.0, -20.0, 45.0],
+              'path.segment_types': ['helix', 'line']},
      'waypoints 2 and 3 are the same point'),
     ('path', {'path.waypoints': HELIX + [1.0]}, 'is not a list of (x, y, z) triples'),
     ('path', {'path.segment_types': ['helix', 'line']}, 'path.segment_types: 2 types for 6 legs'),
@@ -109,7 +110,8 @@ def test_the_same_values_with_good_numbers_load(tmp_path):
     """The checks are not over-eager: neighbouring good values pass."""
     good = [('plant', {'integration_step': 0.025}), ('autopilot', {'safe.rudder': -0.2}),
             ('plant', {'uncertainty.times': [0.0, 100.0], 'uncertainty.multipliers': [1.1, 0.9]}),
-            ('/**', {'control_period': 0.05, 'sync_mode': 'latest'}), ('recorder', {'topics': ['/auv/odometry']}),
+            ('/**', {'control_period': 0.05, 'sync_mode': 'latest'}),
+            ('recorder', {'topics': ['/auv/odometry']}),
             ('replay', {'rate': 0.0, 'remap': ['/auv/odometry:=/x/odometry']})]
     for section, values in good:
         overrides = {'plant': {'integration_step': 0.01}} if section == '/**' else None

@@ -121,6 +121,9 @@ def check_periods(params, source='autopilot node parameters'):
                               f'control_period = {params["control_period"]} s')
 
 
+TIMEOUT_REASON = 'no new reference'
+
+
 def safe_command(params, vehicle, source='autopilot node parameters'):
     """The safe-state Command from the safe.* parameters; ConfigError for a bad one
     (fins beyond the vehicle's fin_angle_max, propeller beyond prop_rpm_max)."""
@@ -226,27 +229,27 @@ class AutopilotNode(Node):
     def _on_watchdog(self):
         """No instant within reference_timeout (armed by the first): safe state; while
         safe for that reason, answer every newer odometry with the safe command."""
-        if self.last_instant_wall is None:
-            return
         last = self.inputs.last_ns
+        if self.last_instant_wall is None or last is None:
+            return
         newest = max(self.inputs.newest_ns.get('odometry', last), last)
         # A command is only due for an odometry newer than the last instant (the plant
         # waits for it); with none (the plant stopped at the end of a run, or dead) the
         # safe state is reported, and commanded once a newer odometry comes.
         answered = max(last, self.safe_stamp_ns or last)
-        if not self.safe_reason:
-            if time.monotonic() - self.last_instant_wall > self.reference_timeout:
-                self.go_safe(f'no new reference within {self.reference_timeout} s '
-                             f'(last instant {last * 1e-9:.3f} s)', newest,
-                             publish=newest > answered)
-        elif self.safe_reason.startswith('no new reference') and newest > answered:
+        waiting = self.safe_reason.startswith(TIMEOUT_REASON)
+        if not waiting and time.monotonic() - self.last_instant_wall > self.reference_timeout:
+            self.go_safe(f'{TIMEOUT_REASON} within {self.reference_timeout} s '
+                         f'(last instant {last * 1e-9:.3f} s)', newest,
+                         publish=newest > answered)
+        elif waiting and newest > answered:
             self.publish_safe(newest)
 
     def go_safe(self, reason, stamp_ns, publish=True):
         """Command the safe state stamped `stamp_ns` (unless not `publish`); ERROR on
         /diagnostics."""
         entering = not self.safe_reason
-        if entering:
+        if entering or reason.startswith(TIMEOUT_REASON):
             self.get_logger().error(f'safe state: {reason}')
         self.safe_reason = reason
         # Frozen integrators: the next instant computed steps with dt = 0.
