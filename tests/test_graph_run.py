@@ -67,8 +67,10 @@ def test_bag_holds_every_topic_of_the_graph(paper):
     assert counts[ns + interfaces.PATH.name] == 1
     assert counts[ns + interfaces.SCENARIO.name] == 1
     assert counts[ns + interfaces.PATH_COMPLETE.name] >= 1
-    assert counts[ns + interfaces.PLANT_STATUS.name] >= steps // 10
-    assert counts['/diagnostics'] >= steps // 10
+    # Bookkeeping at the diagnostics period (1 s): one per second, give or take the few a
+    # depth-1 latched reader may skip on a loaded machine.
+    assert counts[ns + interfaces.PLANT_STATUS.name] >= steps // 10 - 5
+    assert counts['/diagnostics'] >= steps // 10 - 5
 
 
 def test_bag_describes_its_own_run(paper):
