@@ -171,7 +171,13 @@ def test_replay_drives_guidance_and_autopilot_to_the_recorded_commands(tmp_path,
         qos_for(interfaces.WRENCH_CMD))
     assert ros_node.spin_until(lambda: ros_node.count_publishers(topic) > 0, 20.0), \
         autopilot.describe_exit()
-    ros_node.spin_until(lambda: False, 1.0)  # let the match settle both ways
+    # Both nodes subscribed to everything the replay plays (as this test's node sees the
+    # graph), then a moment for the replay's own discovery of them (its start delay).
+    ns = interfaces.NAMESPACE + '/'
+    wanted = {'/clock': 2, ns + interfaces.ODOMETRY.name: 2,
+              ns + interfaces.WATER_VELOCITY.name: 2, ns + interfaces.TARGET.name: 1}
+    assert ros_node.spin_until(lambda: all(ros_node.count_subscribers(t) >= n
+                                           for t, n in wanted.items()), 20.0)
     replay = launcher.start_command('replay', [
         sys.executable, '-m', 'auv_bringup.replay', result.bag_dir, '--rate', '3',
         '--topics', '/clock', '/auv/odometry', '/auv/water_velocity', '/auv/target',

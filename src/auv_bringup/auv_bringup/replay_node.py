@@ -80,7 +80,7 @@ class Replay(Node):
             pubs.append(self.clock_publisher)
         return pubs
 
-    SETTLE = 0.5  # wall s the subscriber counts must hold before playing
+    SETTLE = 1.0  # wall s the subscriber counts must hold before playing
 
     def wait_for_subscribers(self):
         """Wait, up to start_delay, until every publisher has a subscriber and the
