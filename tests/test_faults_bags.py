@@ -10,7 +10,6 @@ from nav_msgs.msg import Odometry
 
 from auv_bringup.reindex import scan
 from auv_bringup.replay import BagReader
-from auv_common import interfaces
 from auv_common.ros_io import RELIABLE
 
 from test_compare_bags import N, synthetic_run, write_bag

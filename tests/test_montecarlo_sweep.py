@@ -4,7 +4,6 @@ lists the failures, bad sweep files are named."""
 
 import csv
 import math
-import os
 
 import pytest
 import yaml

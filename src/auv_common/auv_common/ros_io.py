@@ -36,6 +36,32 @@ def msg_class(type_name):
     return getattr(importlib.import_module(f'{pkg}.msg'), name)
 
 
+def run_node(node_class, name, args=None):
+    """The body of a node's main(): init, construct, spin until Ctrl-C or shutdown, clean
+    up. A configuration error (ConfigError or ValueError while constructing) is printed
+    as one line '<name>: configuration error: ...' and exits with code 2."""
+    import sys
+
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = node_class()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (ConfigError, ValueError) as error:
+        if node is not None:
+            raise
+        print(f'{name}: configuration error: {error}', file=sys.stderr)
+        raise SystemExit(2) from None
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
 # --- Parameters ---
 def declare_parameters(node, descriptions):
     """Declare the node's parameters with their descriptions and the defaults of config/.

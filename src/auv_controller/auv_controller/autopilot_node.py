@@ -19,22 +19,19 @@ instant of good inputs.
 
 import dataclasses
 import math
-import sys
 import time
 
-import rclpy
 from geometry_msgs.msg import TwistStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from diagnostic_msgs.msg import DiagnosticStatus
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from auv_common import frames, interfaces
 from auv_common.params import ConfigError, vehicle_from_parameters
 from auv_common.ros_io import (declare_parameters, named_vector, ns_to_stamp, qos_for,
-                               read_named_vector, read_odometry, read_twist)
+                               read_named_vector, read_odometry, read_twist, run_node)
 from auv_common.lockstep import Health, LockstepInputs, check_health_period, input_counters
 from auv_common.vehicle import VehicleParams
 from auv_controller.autopilot import make_autopilot
@@ -277,20 +274,7 @@ class AutopilotNode(Node):
 
 def main(args=None):
     """Entry point `autopilot` of auv_controller."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = AutopilotNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ConfigError as error:
-        print(f'autopilot: configuration error: {error}', file=sys.stderr)
-        raise SystemExit(2) from None
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(AutopilotNode, 'autopilot', args)
 
 
 if __name__ == '__main__':

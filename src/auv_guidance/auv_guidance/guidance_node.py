@@ -10,20 +10,16 @@ plant's discovery re-sends).
 """
 
 import math
-import sys
 
 import numpy as np
-import rclpy
 from nav_msgs.msg import Odometry
 from geometry_msgs.msg import TwistStamped
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from auv_common import frames, interfaces
-from auv_common.params import ConfigError
 from auv_common.ros_io import (declare_parameters, named_vector, ns_to_stamp, qos_for,
-                               read_odometry, read_twist)
+                               read_odometry, read_twist, run_node)
 from auv_common.lockstep import Health, LockstepInputs, check_health_period
 from auv_guidance.error_rates import guidance_inputs
 from auv_guidance.ilos import make_guidance
@@ -99,20 +95,7 @@ class GuidanceNode(Node):
 
 def main(args=None):
     """Entry point `guidance` of auv_guidance."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = GuidanceNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ConfigError as error:
-        print(f'guidance: configuration error: {error}', file=sys.stderr)
-        raise SystemExit(2) from None
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(GuidanceNode, 'guidance', args)
 
 
 if __name__ == '__main__':

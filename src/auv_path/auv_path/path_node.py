@@ -6,19 +6,15 @@ with the instant t_k it computed, the target (nav_msgs/Odometry of {SF}), path/e
 (named vector PATH_ERROR_FIELDS) and, once, path/complete = true.
 """
 
-import sys
 
-import rclpy
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from nav_msgs.msg import Odometry, Path
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from std_msgs.msg import Bool
 
 from auv_common import frames, interfaces
-from auv_common.params import ConfigError
 from auv_common.ros_io import (declare_parameters, msg_class, named_vector, ns_to_stamp,
-                               qos_for, read_odometry, read_twist)
+                               qos_for, read_odometry, read_twist, run_node)
 from auv_common.lockstep import Health, LockstepInputs, check_health_period
 from auv_path.parameters import path_and_target
 from auv_path.virtual_target import output_error_rates
@@ -123,20 +119,8 @@ class PathNode(Node):
 
 
 def main(args=None):
-    rclpy.init(args=args)
-    try:
-        node = PathNode()
-    except (ConfigError, ValueError) as error:
-        print(f'path: configuration error: {error}', file=sys.stderr)
-        rclpy.try_shutdown()
-        raise SystemExit(2) from None
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    """Entry point `path` of auv_path."""
+    run_node(PathNode, 'path', args)
 
 
 if __name__ == '__main__':
