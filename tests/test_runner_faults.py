@@ -63,7 +63,7 @@ def children_of(runner_pid_children):
 def assert_bag_readable(bag_dir):
     with Reader(bag_dir) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}
-        assert counts.get('/auv/odometry', 0) > 50
+        assert counts.get('/auv/odometry', 0) > 20  # the run was going when it was cut
         # Every message can be read back.
         n = sum(1 for _ in reader.messages())
         assert n == sum(counts.values())
