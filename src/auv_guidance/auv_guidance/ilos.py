@@ -161,6 +161,17 @@ def _require(source, name, value, positive=False):
     return value
 
 
+def _gains(params, spec, source):
+    """{field: value} for `spec` = {dotted key: must be > 0 (else >= 0)}, the field being
+    the last part of the key; ConfigError names a missing or bad key."""
+    values = {}
+    for key, positive in spec.items():
+        if key not in params:
+            raise ConfigError(f'{source}: missing {key}')
+        values[key.split('.')[-1]] = _require(source, key, params[key], positive)
+    return values
+
+
 @dataclass(frozen=True)
 class ImprovedILOSGains:
     """Gains of (8) (PAPER.md section 3; the paper's values in config/guidance.yaml).
@@ -185,12 +196,7 @@ class ImprovedILOSGains:
         spec = {'u_rd': True, 'improved.k3': False, 'improved.k4': False,
                 'improved.delta_theta': True, 'improved.delta_psi': True,
                 'improved.delta_z': True, 'improved.delta_y': True}
-        values = {}
-        for key, positive in spec.items():
-            if key not in params:
-                raise ConfigError(f'{source}: missing {key}')
-            values[key.split('.')[-1]] = _require(source, key, params[key], positive)
-        return cls(**values)
+        return cls(**_gains(params, spec, source))
 
 
 @dataclass(frozen=True)
@@ -212,12 +218,7 @@ class ClassicILOSGains:
         """From flat parameters u_rd and classic.* (ConfigError on a missing/bad key)."""
         spec = {'u_rd': True, 'classic.delta_y': True, 'classic.delta_z': True,
                 'classic.sigma_y': False, 'classic.sigma_z': False}
-        values = {}
-        for key, positive in spec.items():
-            if key not in params:
-                raise ConfigError(f'{source}: missing {key}')
-            values[key.split('.')[-1]] = _require(source, key, params[key], positive)
-        return cls(**values)
+        return cls(**_gains(params, spec, source))
 
 
 # --- The improved ILOS (8) ---
