@@ -4,7 +4,6 @@ reference comes within safe.reference_timeout), says so on /diagnostics and in i
 freezes its integrators and recovers when good messages return; the path and guidance
 nodes report on /diagnostics; the plant ignores a non-finite command."""
 
-import math
 import time
 
 import numpy as np
@@ -18,25 +17,11 @@ from auv_common.params import node_defaults, vehicle_from_parameters
 from auv_common.ros_io import (fill_odometry, fill_twist, named_vector, ns_to_stamp, qos_for,
                                read_odometry, seconds_to_ns, stamp_to_ns)
 from auv_controller.autopilot import make_autopilot
-from auv_controller.reference import Reference
+from test_controller_node import PERIOD, instant as state
 
-PERIOD = 0.1
 NS = interfaces.NAMESPACE + '/'
 
 
-def state(k):
-    """eta, nu, nu_r and the reference of instant k: moderate errors, slowly changing."""
-    t = k * PERIOD
-    eta = np.array([t, -19.0, 5.0, 0.01, -0.05 + 0.01 * t, 0.1 - 0.02 * t])
-    nu = np.array([1.1 + 0.005 * t, 0.02, -0.01, 0.0, 0.01, -0.02])
-    nu_r = nu - np.array([0.1, -0.1, 0.0, 0.0, 0.0, 0.0])
-    theta_F, psi_F = -0.1, 0.2 + 0.01 * t
-    ref = Reference(u_rd=1.0, theta_ed=0.05 - 0.01 * t, psi_ed=-0.1, theta_d=theta_F + 0.05,
-                    psi_d=psi_F - 0.1 / math.cos(theta_F), theta_e=eta[4] - theta_F,
-                    psi_e=math.cos(theta_F) * (eta[5] - psi_F), theta_F=theta_F, psi_F=psi_F,
-                    q_F=0.0, r_F=0.0, theta_ed_dot=-0.01, psi_ed_dot=0.0, theta_d_dot=0.0,
-                    psi_d_dot=0.01)
-    return eta, nu, nu_r, ref
 
 
 def publishers(node, *topics):

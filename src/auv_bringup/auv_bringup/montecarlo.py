@@ -24,9 +24,8 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-import yaml
 
-from auv_common.params import ConfigError, config_dir
+from auv_common.params import ConfigError, config_dir, read_yaml
 
 DISTRIBUTIONS = ('uniform', 'normal', 'lognormal', 'choice')
 # The metrics of the report (RunMetrics names); every scalar metric goes to the CSV.
@@ -94,13 +93,7 @@ def _check_distribution(where, spec):
 def load_sweep(path):
     """The Sweep of a YAML file; ConfigError naming the file and the key that is wrong."""
     from auv_common.vehicle import HYDRODYNAMIC_COEFFICIENTS
-    try:
-        with open(path, encoding='utf-8') as stream:
-            tree = yaml.safe_load(stream)
-    except OSError as error:
-        raise ConfigError(f'{path}: cannot read sweep file: {error}') from None
-    except yaml.YAMLError as error:
-        raise ConfigError(f'{path}: not valid YAML: {error}') from None
+    tree = read_yaml(path)
     if not isinstance(tree, dict) or not isinstance(tree.get('sweep'), dict):
         raise ConfigError(f'{path}: expected a top-level mapping "sweep:"')
     sw = dict(tree['sweep'])

@@ -42,15 +42,12 @@ def flatten(tree, prefix=''):
     return flat
 
 
-def read_parameter_file(path):
-    """{node_name: {dotted_name: value}} of one ROS 2 parameter file.
-
-    Raises ConfigError naming the file for YAML errors and for a layout that is not
-    ``node: {ros__parameters: {...}}``.
-    """
+def read_yaml(path):
+    """The YAML document of a file; ConfigError naming the file if it cannot be read,
+    is not UTF-8 text or is not valid YAML."""
     try:
         with open(path, encoding='utf-8') as stream:
-            tree = yaml.safe_load(stream)
+            return yaml.safe_load(stream)
     except OSError as error:
         raise ConfigError(f'{path}: cannot read: {error.strerror}') from None
     except yaml.YAMLError as error:
@@ -58,6 +55,15 @@ def read_parameter_file(path):
     except UnicodeDecodeError as error:
         raise ConfigError(f'{path}: not UTF-8 text ({error.reason} at byte '
                           f'{error.start})') from None
+
+
+def read_parameter_file(path):
+    """{node_name: {dotted_name: value}} of one ROS 2 parameter file.
+
+    Raises ConfigError naming the file for YAML errors and for a layout that is not
+    ``node: {ros__parameters: {...}}``.
+    """
+    tree = read_yaml(path)
     if tree is None:
         return {}
     if not isinstance(tree, dict):
