@@ -44,6 +44,11 @@ replay:
     clock: false
     # Wall seconds to wait, at most, for subscribers to match before playing.
     start_delay: 2.0
+    # Subscriber counts to wait for before playing, "topic:=N" (published names, after
+    # remapping): play starts only when each listed topic has N matched subscribers, and
+    # the replay fails, naming the topic, when they are not there within start_delay.
+    # Empty: wait until every topic has one subscriber, or start_delay has passed.
+    wait_for: []
     # Wall seconds to wait, at most, after the last message for subscribers to
     # acknowledge what was published.
     end_delay: 2.0

@@ -165,34 +165,32 @@ def test_replay_drives_guidance_and_autopilot_to_the_recorded_commands(tmp_path,
     autopilot = launcher.start('auv_controller', 'autopilot', params_files=params)
     replayed = {}
     topic = interfaces.NAMESPACE + '/' + interfaces.WRENCH_CMD.name
-    ros_node.create_subscription(
+    probe = ros_node.create_subscription(
         WrenchStamped, topic,
         lambda m: replayed.setdefault(stamp_to_ns(m.header.stamp), m.wrench),
         qos_for(interfaces.WRENCH_CMD))
-    assert ros_node.spin_until(lambda: ros_node.count_publishers(topic) > 0, 20.0), \
+    # This test's subscription matched to the autopilot's publisher, and the replay plays
+    # only once guidance and autopilot have matched everything it plays (its wait_for):
+    # then every instant reaches both nodes and every command reaches the test.
+    assert ros_node.spin_until(lambda: probe.get_publisher_count() > 0, 30.0), \
         autopilot.describe_exit()
-    # Both nodes subscribed to everything the replay plays (as this test's node sees the
-    # graph), then a moment for the replay's own discovery of them (its start delay).
     ns = interfaces.NAMESPACE + '/'
-    wanted = {'/clock': 2, ns + interfaces.ODOMETRY.name: 2,
-              ns + interfaces.WATER_VELOCITY.name: 2, ns + interfaces.TARGET.name: 1}
-    assert ros_node.spin_until(lambda: all(ros_node.count_subscribers(t) >= n
-                                           for t, n in wanted.items()), 20.0)
+    wait_for = [f'/clock:=2', f'{ns}{interfaces.ODOMETRY.name}:=2',
+                f'{ns}{interfaces.WATER_VELOCITY.name}:=2', f'{ns}{interfaces.TARGET.name}:=1']
     replay = launcher.start_command('replay', [
         sys.executable, '-m', 'auv_bringup.replay', result.bag_dir, '--rate', '3',
         '--topics', '/clock', '/auv/odometry', '/auv/water_velocity', '/auv/target',
-        '--start-delay', '5'])
-    assert ros_node.spin_until(lambda: replay.poll() is not None, 120.0)
+        '--start-delay', '60', '--wait-for', *wait_for])
+    assert ros_node.spin_until(lambda: replay.poll() is not None, 180.0)
     assert replay.poll() == 0, open(replay.log_path).read()[-2000:]
-    ros_node.spin_until(lambda: len(replayed) >= len(recorded), 5.0)
-    # This test's own subscription may match the autopilot's publisher a moment after
-    # the first commands went out; every command it did receive must be the recorded one.
+    ros_node.spin_until(lambda: len(replayed) >= len(recorded), 10.0)
     # Equal values late in the run also show that guidance and autopilot integrated from
     # the first instant (their adaptive states carry the whole history).
     stamps = [int(ns) for ns in recorded.stamp_ns]
     got_stamps = [ns for ns in stamps if ns in replayed]
-    assert len(got_stamps) >= 0.7 * len(stamps) and got_stamps[-1] == stamps[-1], \
-        f'{len(stamps) - len(got_stamps)} of {len(stamps)} instants not received'
+    assert got_stamps == stamps, \
+        f'{len(stamps) - len(got_stamps)} of {len(stamps)} instants not received: ' \
+        f'{sorted(set(stamps) - set(got_stamps))[:10]}'
     for i, ns in enumerate(stamps):
         if ns not in replayed:
             continue

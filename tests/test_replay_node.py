@@ -131,3 +131,39 @@ def test_replay_options_and_bad_input(tmp_path):
     times = [t for _, t, _ in reader.messages()]
     assert times == sorted(times) and len(times) == 3 * N + 1
     assert interfaces.CLOCK.name in reader.topics
+
+
+def test_replay_waits_for_the_named_subscribers_or_fails_naming_them(launcher, ros_node,
+                                                                     tmp_path):
+    """wait_for: with the test's one subscriber and two asked for, nothing is played and
+    the replay exits 3 naming the topic and the counts; with one asked for it plays."""
+    write_bag(tmp_path / 'bag')
+    inbox = Inbox(ros_node, {'/auv/odometry': 'nav_msgs/msg/Odometry'})
+    proc = run_replay(launcher, [str(tmp_path / 'bag'), '--rate', 'max', '--topics',
+                                 '/auv/odometry', '--start-delay', '3',
+                                 '--wait-for', '/auv/odometry:=2'])
+    ros_node.spin_until(lambda: proc.poll() is not None, timeout=30.0)
+    log = open(proc.log_path).read()
+    assert proc.poll() == 3, log
+    assert '/auv/odometry has 1 of 2' in log and 'nothing was played' in log
+    assert inbox.got['/auv/odometry'] == []
+    proc = run_replay(launcher, [str(tmp_path / 'bag'), '--rate', 'max', '--topics',
+                                 '/auv/odometry', '--start-delay', '30',
+                                 '--wait-for', '/auv/odometry:=1'])
+    ros_node.spin_until(lambda: proc.poll() is not None and
+                        len(inbox.got['/auv/odometry']) >= N, timeout=60.0)
+    assert proc.poll() == 0, open(proc.log_path).read()
+    assert len(inbox.got['/auv/odometry']) == N
+    # A topic it does not play is a configuration error.
+    proc = run_replay(launcher, [str(tmp_path / 'bag'), '--topics', '/auv/odometry',
+                                 '--wait-for', '/auv/wrench_cmd:=1'])
+    ros_node.spin_until(lambda: proc.poll() is not None, timeout=30.0)
+    log = open(proc.log_path).read()
+    assert proc.poll() == 2 and "does not play: ['/auv/wrench_cmd']" in log, log
+
+
+def test_wait_for_items_are_checked():
+    assert replay.parse_wait_for(['/a:=2', '/b:=1']) == {'/a': 2, '/b': 1}
+    for bad in ('/a', '/a:=0', 'a:=1', '/a:=two'):
+        with pytest.raises(ValueError, match='wait_for'):
+            replay.parse_wait_for([bad])

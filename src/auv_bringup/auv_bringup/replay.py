@@ -146,6 +146,22 @@ def parse_remaps(items):
     return remaps
 
 
+def parse_wait_for(items):
+    """{topic: count} of 'topic:=N' items (absolute topic names, N >= 1)."""
+    wanted = {}
+    for item in items or ():
+        topic, sep, count = str(item).partition(':=')
+        try:
+            n = int(count)
+        except ValueError:
+            n = 0
+        if not sep or not topic.startswith('/') or n < 1:
+            raise ValueError(f"wait_for must be '/topic:=N' with an absolute name and "
+                             f"N >= 1, got {item!r}")
+        wanted[topic] = n
+    return wanted
+
+
 def select_topics(available, wanted):
     """The recorded topic names to play: all when `wanted` is empty; ValueError naming
     the wanted topics the bag does not have."""
@@ -188,6 +204,7 @@ def check_parameters(p, source='replay'):
     try:
         parse_rate(p['rate'])
         parse_remaps(p['remap'] or [])
+        parse_wait_for(p['wait_for'] or [])
     except ValueError as error:
         raise ConfigError(f'{source}: {error}') from None
     for name in ('start_delay', 'end_delay'):
@@ -211,6 +228,9 @@ def ros_arguments(args):
         ros += ['-p', 'remap:=[' + ','.join(f'"{r}"' for r in args.remap) + ']']
     if args.start_delay is not None:
         ros += ['-p', f'start_delay:={float(args.start_delay)}']
+    if args.wait_for:
+        parse_wait_for(args.wait_for)
+        ros += ['-p', 'wait_for:=[' + ','.join(f'"{w}"' for w in args.wait_for) + ']']
     return ros
 
 
@@ -228,6 +248,9 @@ def main(argv=None):
                         help='publish /clock from the log times (drops the recorded /clock)')
     parser.add_argument('--start-delay', type=float, default=None,
                         help='wall s to wait at most for subscribers before playing')
+    parser.add_argument('--wait-for', nargs='+', default=[], metavar='TOPIC:=N',
+                        help='play only once TOPIC has N matched subscribers (fails when '
+                             'they do not match within the start delay)')
     args = parser.parse_args(argv)
     try:
         ros = ros_arguments(args)

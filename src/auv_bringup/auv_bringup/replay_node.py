@@ -32,6 +32,10 @@ def rclpy_qos(profile):
         else DurabilityPolicy.VOLATILE)
 
 
+class SubscribersMissing(RuntimeError):
+    """The subscribers that `wait_for` asks for did not match within start_delay."""
+
+
 class Replay(Node):
     """Plays one bag; `play()` returns the number of messages published."""
 
@@ -44,6 +48,7 @@ class Replay(Node):
             'remap': "remappings '/from:=/to' of recorded topic names",
             'clock': 'publish /clock from the log times (and drop the recorded /clock)',
             'start_delay': 'wall s to wait at most for subscribers to match before playing',
+            'wait_for': "subscriber counts '/topic:=N' that must match before playing",
             'end_delay': 'wall s to wait at most for subscribers to acknowledge at the end',
         })
         if not p['bag']:
@@ -52,6 +57,7 @@ class Replay(Node):
         try:
             self.rate = replay.parse_rate(p['rate'])
             self.remaps = replay.parse_remaps(p['remap'] or [])
+            self.wait_for = replay.parse_wait_for(p['wait_for'] or [])
             self.reader = replay.BagReader(p['bag'])
             self.selected = replay.select_topics(self.reader.topics, p['topics'] or [])
         except ValueError as error:
@@ -70,6 +76,14 @@ class Replay(Node):
         self.clock_publisher = (self.create_publisher(Clock, CLOCK_TOPIC,
                                                       ros_io.qos_for(interfaces.CLOCK))
                                 if self.publish_clock else None)
+        published = {self.remaps.get(n, n): pub for n, pub in self.publishers_by_topic.items()}
+        if self.clock_publisher is not None:
+            published[CLOCK_TOPIC] = self.clock_publisher
+        unknown = sorted(set(self.wait_for) - set(published))
+        if unknown:
+            raise ConfigError(f'replay: wait_for names topics it does not play: {unknown} '
+                              f'(it plays {sorted(published)})')
+        self.waited = {published[t]: (t, n) for t, n in self.wait_for.items()}
         self.get_logger().info(
             f'replaying {len(self.selected)} topics of {self.reader.path} at rate '
             f'{self.rate or "max"}{" with /clock" if self.publish_clock else ""}')
@@ -85,8 +99,22 @@ class Replay(Node):
     def wait_for_subscribers(self):
         """Wait, up to start_delay, until every publisher has a subscriber and the
         counts have held for SETTLE seconds (several nodes may be discovering at once;
-        a message sent before a subscriber matched is lost to it)."""
+        a message sent before a subscriber matched is lost to it). With `wait_for`, wait
+        for exactly those counts instead, and raise SubscribersMissing naming the topics
+        short of them at the deadline."""
         deadline = time.monotonic() + self.start_delay
+        if self.waited:
+            while time.monotonic() < deadline:
+                if all(p.get_subscription_count() >= n for p, (_, n) in self.waited.items()):
+                    return True
+                time.sleep(0.02)
+            short = [f'{t} has {p.get_subscription_count()} of {n}'
+                     for p, (t, n) in self.waited.items() if p.get_subscription_count() < n]
+            if short:
+                raise SubscribersMissing(
+                    f'replay: subscribers missing after {self.start_delay} s: '
+                    + ', '.join(short) + '; nothing was played')
+            return True
         last, since = None, time.monotonic()
         while time.monotonic() < deadline:
             counts = tuple(p.get_subscription_count() for p in self._all_publishers())
@@ -141,8 +169,11 @@ def main(args=None):
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except ConfigError as error:
-        print(f'replay: {error}', file=sys.stderr, flush=True)
+        print(error, file=sys.stderr, flush=True)
         raise SystemExit(2)
+    except SubscribersMissing as error:
+        print(error, file=sys.stderr, flush=True)
+        raise SystemExit(3)
     finally:
         if node is not None:
             node.destroy_node()
