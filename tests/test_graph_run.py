@@ -105,11 +105,19 @@ def test_method1_shows_the_papers_claims(metrics):
 def test_batch_runner_reproduces_the_graph(paper):
     """Same core code, same order, same message conversions: the same trajectory."""
     run = paper['method1']
-    graph = read_run(run.bag_dir).get('odometry')
+    data = read_run(run.bag_dir)
+    graph = data.get('odometry')
     batch = run_batch(load_scenario(os.path.join(run.run_dir, 'scenario.yaml')))
+    assert batch.complete
     batch_ns = np.round(batch.t * 1e9).astype(np.int64)
-    common, gi, bi = np.intersect1d(graph.stamp_ns, batch_ns, return_indices=True)
-    assert len(common) >= run.steps - 1
+    # The graph's path node completed at the batch's last instant; the graph may step a
+    # few instants more while the runner stops it (that latency is not the trajectory).
+    errors = data.get('path/errors')
+    done = errors.stamp_ns[errors['s'] >= errors['path_length'] - 1e-9]
+    assert len(done) and done[0] == batch_ns[-1], (done[:1], batch_ns[-1])
+    upto = graph.stamp_ns[graph.stamp_ns <= batch_ns[-1]]
+    common, gi, bi = np.intersect1d(upto, batch_ns, return_indices=True)
+    assert len(common) == len(upto) == len(batch_ns)
     gxyz = np.column_stack([graph['x'][gi], graph['y'][gi], graph['z'][gi]])
     error = np.abs(gxyz - batch.eta[bi, :3]).max()
     assert error < 1e-6, f'graph and batch positions differ by {error} m'
