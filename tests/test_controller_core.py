@@ -16,7 +16,7 @@ from auv_controller.actuators import ActuatorMapping
 from auv_controller.autopilot import make_autopilot
 from auv_controller.basmc import BASMC, BASMCGains
 from auv_controller.differentiator import FilteredDifferentiator
-from auv_controller.reference import Reference
+from auv_common.reference import Reference
 
 from conftest import CONFIG
 
@@ -197,7 +197,7 @@ def test_basmc_stays_bounded_when_reference_jumps(params, vehicle):
         t = k * dt
         ref = constant_reference(plant, theta_d=0.0, psi_d=0.0)
         if 20.0 <= t < 30.0:   # psi_ed and its rate jump, ramp back to 0, stop
-            ref = Reference(**{**ref.__dict__, 'psi_ed': -0.5 + 0.05 * (t - 20.0),
+            ref = ref._replace(**{'psi_ed': -0.5 + 0.05 * (t - 20.0),
                                'psi_ed_dot': 0.05, 'theta_ed': 0.2})
         cmd = ctl.step(ref, plant.eta, plant.nu_r, 0.0 if k == 0 else dt)
         worst = max(worst, abs(cmd.internals['r_d_dot']), abs(plant.nu_r[5]))
@@ -352,7 +352,7 @@ def test_pid_anti_windup_bounded(params, vehicle):
     assert (i['I_u'], i['I_theta'], i['I_psi']) == (0.0, 0.0, 0.0)
     # Unsaturated but never satisfied: the clamp bounds the integrator.
     ctl = make_autopilot('pid', {**params, 'pid.surge.i_max': 0.1}, vehicle)
-    ref = Reference(**{**ref.__dict__, 'u_rd': 0.3})
+    ref = ref._replace(u_rd=0.3)
     for k in range(300):
         cmd = ctl.step(ref, eta, nu_r, 0.0 if k == 0 else dt)
         assert cmd.internals['sat_X'] == 0 and cmd.internals['I_u'] >= -0.1

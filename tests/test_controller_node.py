@@ -14,7 +14,7 @@ from auv_common.params import node_defaults, vehicle_from_parameters
 from auv_common.ros_io import (fill_odometry, fill_twist, named_vector, ns_to_stamp, qos_for,
                                read_named_vector, read_odometry, seconds_to_ns, stamp_to_ns)
 from auv_controller.autopilot import make_autopilot
-from auv_controller.reference import Reference
+from auv_common.reference import Reference
 
 PERIOD = 0.1
 

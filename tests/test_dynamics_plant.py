@@ -238,3 +238,12 @@ def test_config_from_the_default_parameter_file():
     assert config.uncertainty_times == (0.0, 120.0, 240.0)
     assert config.uncertainty_multipliers == (1.2, 1.0, 0.8)
     assert config.initial_eta == (0.0,) * 6 and config.substeps() == round(0.1 / config.integration_step)
+
+
+def test_multiplier_schedule_knows_where_it_is_constant():
+    from auv_dynamics.uncertainty import MultiplierSchedule
+    schedule = MultiplierSchedule([0.0, 120.0, 240.0], [1.2, 1.0, 0.8])
+    assert schedule.constant_over(0.0, 119.99) and schedule.constant_over(250.0, 1e6)
+    assert not schedule.constant_over(119.9, 120.0)      # the switch at 120 s is inside
+    assert schedule.constant_over(120.0, 120.08)         # starts at the switch: 1.0 throughout
+    assert not schedule.constant_over(100.0, 250.0)

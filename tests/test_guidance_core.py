@@ -161,7 +161,7 @@ def test_position_error_rate_matches_finite_differences_on_a_helix():
         h = 1e-5
         ahead = position_error(vehicle(t + h)[0][:3], *target(t + h))
         behind = position_error(vehicle(t - h)[0][:3], *target(t - h))
-        np.testing.assert_allclose(rate, (ahead - behind) / (2 * h), atol=1e-6)
+        np.testing.assert_allclose(rate, np.subtract(ahead, behind) / (2 * h), atol=1e-6)
 
 
 def test_reference_absolute_angle_rates_match_finite_differences():

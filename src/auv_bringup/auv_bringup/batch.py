@@ -27,15 +27,15 @@ def odometry_round_trip(eta, nu):
     the attitude goes through the quaternion."""
     q = frames.euler_to_quaternion(eta[3], eta[4], eta[5])
     phi, theta, psi = frames.quaternion_to_euler(*q)
-    return (np.array([float(eta[0]), float(eta[1]), float(eta[2]), phi, theta, psi]),
-            np.array([float(v) for v in nu]))
+    return ((float(eta[0]), float(eta[1]), float(eta[2]), phi, theta, psi),
+            tuple(float(v) for v in nu))
 
 
 def target_round_trip(out):
     """The guidance node's reading of the target message the path node makes of `out`."""
     q = frames.euler_to_quaternion(0.0, out.theta_F, out.psi_F)
     _, theta_F, psi_F = frames.quaternion_to_euler(*q)
-    return (np.array([float(v) for v in out.position]), theta_F, psi_F, float(out.u_F),
+    return (tuple(float(v) for v in out.position), theta_F, psi_F, float(out.u_F),
             float(out.q_F), float(out.r_F))
 
 
@@ -118,7 +118,7 @@ class BatchRun:
 
     def _loop(self, rows, extra, stop_on_complete):
         """The lockstep loop; appends one row per instant; returns (complete, status)."""
-        from auv_controller.reference import Reference
+        from auv_common.reference import Reference
         from auv_dynamics.plant import ActuatorCommand, WrenchCommand
         from auv_guidance.error_rates import guidance_inputs
         out = self.plant.output()
@@ -128,7 +128,7 @@ class BatchRun:
             dt = 0.0 if last_ns is None else (stamp_ns - last_ns) * 1e-9
             last_ns = stamp_ns
             eta, nu = odometry_round_trip(out.eta, out.nu)
-            nu_r = np.array([float(v) for v in out.nu_r])
+            nu_r = tuple(float(v) for v in out.nu_r)
             target = self.target.step(eta, nu_r, dt)
             errors, frame = guidance_inputs(eta, nu, *target_round_trip(target))
             guided = self.guidance.step(errors, frame, dt)

@@ -3,8 +3,8 @@
     python -m auv_bringup.bench_batch [--runs N] [--sweep FILE]
 
 1. numba compile time of the plant's RK4 kernel (a fresh cache folder, a subprocess);
-2. one batch run of the paper scenario (method 1): plain-Python plant vs compiled RK4,
-   simulated over wall time, and their ratio;
+2. one batch run of the paper scenario (method 1), best and median of 5: plain-Python
+   plant vs compiled plant, simulated over wall time, and their ratio;
 3. a sweep of N runs per method (config/sweeps/robustness.yaml) on all cores: runs per
    minute, compiled vs plain Python (the plain sweep with N // 4 runs per method), and
    the peak RSS of the parent and of the largest worker.
@@ -42,15 +42,19 @@ def compile_time():
     return cold, warm
 
 
-def one_run(fast):
+def one_run(fast, repeats=5):
+    """(simulated s, best wall s, median wall s) of `repeats` paper runs (method 1)."""
     from auv_bringup.batch import run_batch
     from auv_bringup.scenario import load_scenario
     scenario = load_scenario(os.path.join(config_dir(), 'scenarios', 'paper_method1.yaml'))
     run_batch(load_scenario(overrides={'runner': {'duration': 1.0}}), fast=fast)  # warm up
-    start = time.perf_counter()
-    result = run_batch(scenario, fast=fast)
-    wall = time.perf_counter() - start
-    return result.t[-1], wall
+    walls = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        result = run_batch(scenario, fast=fast)
+        walls.append(time.perf_counter() - start)
+    walls.sort()
+    return result.t[-1], walls[0], walls[len(walls) // 2]
 
 
 class PeakRSS:
@@ -106,11 +110,12 @@ def main(argv=None):
     cold, warm = compile_time()
     print(f'numba RK4 kernel: {cold:.2f} s to compile (empty cache), {warm:.2f} s with the '
           f'cache (import + load + first call)')
-    sim, plain = one_run(False)
-    _sim, fast = one_run(True)
-    print(f'one batch run, paper scenario ({sim:.0f} s simulated): plain Python '
-          f'{plain:.2f} s (x{sim / plain:.0f} real time), compiled RK4 {fast:.2f} s '
-          f'(x{sim / fast:.0f}); ratio {plain / fast:.2f}')
+    sim, plain, plain_median = one_run(False)
+    _sim, fast, fast_median = one_run(True)
+    print(f'one batch run, paper scenario ({sim:.0f} s simulated), best (median) of 5: plain '
+          f'Python {plain:.3f} s (x{sim / plain:.0f} real time; median {plain_median:.3f} s), '
+          f'compiled plant {fast:.3f} s (x{sim / fast:.0f}; median {fast_median:.3f} s '
+          f'x{sim / fast_median:.0f}); ratio {plain / fast:.2f}')
     with tempfile.TemporaryDirectory() as out:
         n, wall, peak = sweep_rate(args.sweep, args.runs, True, os.path.join(out, 'fast'))
         print(f'sweep, compiled RK4: {n} runs on {os.cpu_count()} cores in {wall:.1f} s = '

@@ -4,22 +4,48 @@
 control period) replaced by a numba-compiled loop over the SAME right-hand side
 (auv_dynamics.model.coupled_rhs, compiled from its source as it is): the arithmetic is
 the same, so a FastPlant trajectory equals the Plant's (a test holds it to 1e-9 over the
-paper scenario). Everything else (actuator slew, current, uncertainty schedule, checks) is
-the Plant's own code. The decoupled model falls back to the Plant's Python loop.
+paper scenario). The stage inputs of a period (the actuator slew) are the Plant's
+`actuator_stage_input` compiled from its code too; the current, the uncertainty schedule
+and the checks stay the Plant's Python code. The decoupled model falls back to the
+Plant's Python loop.
 
 Compiled with cache=True: the first process compiles (see docs/batch.md for the time),
 later ones load the cache from __pycache__.
 """
 
 import math
+import types
 
 import numba
 import numpy as np
 
+from auv_dynamics import plant as plant_module
+from auv_dynamics.actuators import slew
 from auv_dynamics.model import THETA_LIMIT, check_pitch, coupled_rhs
 from auv_dynamics.plant import Plant
 
 _rhs = numba.njit(cache=True)(coupled_rhs)
+# The plant's stage-input function compiled from its own code, with the compiled slew.
+_stage_input = numba.njit(cache=True)(types.FunctionType(
+    plant_module.actuator_stage_input.__code__,
+    {**vars(plant_module), 'slew': numba.njit(cache=True)(slew)},
+    'actuator_stage_input'))
+
+
+@numba.njit(cache=True)
+def actuator_stages(act0, target, rates, gains, vc0, ac, h, n):
+    """The (2 n + 1, 12) stage inputs of n substeps of h: at tau = 0, then for substep i
+    at i h + h/2 and i h + h (Plant._integrate's stage times)."""
+    stages = np.empty((2 * n + 1, 12))
+    half = 0.5 * h
+    stages[0] = np.array(_stage_input(0.0, act0, target, rates, gains, vc0, ac))
+    for i in range(n):
+        tau0 = i * h
+        stages[2 * i + 1] = np.array(_stage_input(tau0 + half, act0, target, rates, gains,
+                                                  vc0, ac))
+        stages[2 * i + 2] = np.array(_stage_input(tau0 + h, act0, target, rates, gains,
+                                                  vc0, ac))
+    return stages
 
 
 @numba.njit(cache=True)
@@ -70,14 +96,19 @@ class FastPlant(Plant):
         kernel = rk4_substeps
         h, half, n = self.h, 0.5 * self.h, self.n_sub
         # the stage times of Plant._integrate: tau0 = i h, tau0 + h/2, tau0 + h
-        stages = np.empty((2 * n + 1, 12))
-        stages[0] = inputs(0.0)
-        coeffs = []
-        for i in range(n):
-            tau0 = i * h
-            stages[2 * i + 1] = inputs(tau0 + half)
-            stages[2 * i + 2] = inputs(tau0 + h)
-            coeffs.append(self.model_for(self.schedule(t_k + tau0))[1])
+        if inputs.wrench is None:
+            stages = actuator_stages(inputs.act0, inputs.target, inputs.rates, inputs.gains,
+                                     inputs.vc0, inputs.ac, h, n)
+        else:
+            stages = np.empty((2 * n + 1, 12))
+            stages[0] = inputs(0.0)
+            for i in range(n):
+                stages[2 * i + 1] = inputs(i * h + half)
+                stages[2 * i + 2] = inputs(i * h + h)
+        if self.schedule.constant_over(t_k, t_k + (n - 1) * h):
+            coeffs = [self.model_for(self.schedule(t_k))[1]] * n
+        else:
+            coeffs = [self.model_for(self.schedule(t_k + i * h))[1] for i in range(n)]
         state = np.array(x, dtype=float)
         i = 0
         while i < n:

@@ -7,13 +7,12 @@ coefficients. The simulated plant can also run it (to check the controller exact
 """
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 
-@dataclass(frozen=True)
-class DecoupledTerms:
+class DecoupledTerms(NamedTuple):
     """The F-terms of (3) at one relative velocity nu_r = [u_r v_r w_r p q r]."""
 
     F_u: float

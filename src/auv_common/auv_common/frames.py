@@ -60,6 +60,18 @@ def rotation_matrix(phi, theta, psi):
         [-st, ct * sf, ct * cf]])
 
 
+def body_to_ned(phi, theta, psi, u, v, w):
+    """J1(phi, theta, psi) [u v w]: a body (FRD) vector in {I} (NED), as a tuple; the rows
+    of `rotation_matrix` written out, scalar arithmetic for the control loop."""
+    cf, sf = math.cos(phi), math.sin(phi)
+    ct, st = math.cos(theta), math.sin(theta)
+    cs, ss = math.cos(psi), math.sin(psi)
+    u, v, w = float(u), float(v), float(w)
+    return ((cs * ct) * u + (cs * st * sf - ss * cf) * v + (cs * st * cf + ss * sf) * w,
+            (ss * ct) * u + (ss * st * sf + cs * cf) * v + (ss * st * cf - cs * sf) * w,
+            -st * u + (ct * sf) * v + (ct * cf) * w)
+
+
 def ned_to_enu(vector):
     """A world vector (or position) from NED to ENU; the same function maps ENU back."""
     return _NED_ENU @ np.asarray(vector, dtype=float)

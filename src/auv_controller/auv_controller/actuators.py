@@ -14,13 +14,12 @@ Behaviour at the edges:
 """
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 TWO_PI = 2.0 * math.pi
 
 
-@dataclass(frozen=True)
-class ActuatorCommand:
+class ActuatorCommand(NamedTuple):
     """Actuator commands and the force they give by the mapping's model.
 
     prop_speed rad/s, stern_plane and rudder rad; X, M, N the achieved force (N, N m);

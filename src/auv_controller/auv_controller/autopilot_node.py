@@ -36,7 +36,7 @@ from auv_common.lockstep import Health, LockstepInputs, check_health_period, inp
 from auv_common.vehicle import VehicleParams
 from auv_controller.autopilot import make_autopilot
 from auv_controller.command import Command
-from auv_controller.reference import Reference
+from auv_common.reference import Reference
 
 PARAMETERS = {
     'law': "control law: 'basmc' ((10)-(12), method 1) or 'pid' (baseline, method 2)",

@@ -24,8 +24,6 @@ V3 decreases for a time-varying u_rd too.
 import math
 from dataclasses import dataclass, fields
 
-import numpy as np
-
 from auv_common.decoupled_model import decoupled_terms, restoring_pitch_moment
 from auv_controller.command import Command
 from auv_controller.differentiator import FilteredDifferentiator
@@ -99,11 +97,12 @@ class BASMCGains:
 
 
 def _check_inputs(eta, nu_r, dt):
-    eta = np.asarray(eta, dtype=float)
-    nu_r = np.asarray(nu_r, dtype=float)
-    if eta.shape != (6,) or nu_r.shape != (6,):
-        raise ValueError(f'eta and nu_r must have 6 elements, got {eta.shape}, {nu_r.shape}')
-    if not (np.all(np.isfinite(eta)) and np.all(np.isfinite(nu_r))):
+    """(eta, nu_r) as tuples of 6 floats; ValueError naming what is not usable."""
+    eta = tuple(float(v) for v in eta)
+    nu_r = tuple(float(v) for v in nu_r)
+    if len(eta) != 6 or len(nu_r) != 6:
+        raise ValueError(f'eta and nu_r must have 6 elements, got {len(eta)}, {len(nu_r)}')
+    if not all(map(math.isfinite, eta + nu_r)):
         raise ValueError('eta or nu_r has non-finite values')
     if not (math.isfinite(dt) and dt >= 0.0):
         raise ValueError(f'time step must be finite and >= 0, got {dt}')
@@ -176,8 +175,8 @@ class BASMC:
         self.gains = gains
         self.vehicle = vehicle
         self.mapping = mapping
-        self.d_hat = np.zeros(3)        # d_u_hat, d_r_hat, d_q_hat
-        self._d_hat_rate = np.zeros(3)
+        self.d_hat = (0.0, 0.0, 0.0)     # d_u_hat, d_r_hat, d_q_hat
+        self._d_hat_rate = (0.0, 0.0, 0.0)
         self._started = False
         self.differentiator = FilteredDifferentiator(4, gains.diff_time_constant,
                                                      gains.diff_limit)
@@ -185,7 +184,7 @@ class BASMC:
     def step(self, reference, eta, nu_r, dt):
         """The command of this instant, dt seconds after the previous one (0 on the first).
 
-        reference: auv_controller.reference.Reference; eta = [x y z phi theta psi] (NED,
+        reference: auv_common.reference.Reference; eta = [x y z phi theta psi] (NED,
         rad); nu_r = [u_r v_r w_r p q r] relative to the water (m/s, rad/s).
         """
         g = self.gains
@@ -193,7 +192,7 @@ class BASMC:
         ref = reference
         # 1. Advance the states with the rates of the previous instant.
         if self._started:
-            self.d_hat = self.d_hat + dt * self._d_hat_rate
+            self.d_hat = tuple(d + dt * rate for d, rate in zip(self.d_hat, self._d_hat_rate))
         self._started = True
         theta_ed_dd, psi_ed_dd, q_F_dot, r_F_dot = self.differentiator.step(
             [ref.theta_ed_dot, ref.psi_ed_dot, ref.q_F, ref.r_F], dt)
@@ -217,17 +216,16 @@ class BASMC:
         # 3. Rates for the next instant, with conditional integration. Each estimate
         # enters its force with a negative sign (F_X, F_M, F_N > 0), so a rate of sign
         # opposite to the saturation flag would push the force further into the limit.
-        rate = np.array([g.k5 * u_re, g.k9 * r_e, g.k12 * q_e])
-        sats = np.array([act.sat_X, act.sat_N, act.sat_M])
-        freeze = sats * rate < 0.0
-        self._d_hat_rate = np.where(freeze, 0.0, rate)
+        rate = (g.k5 * u_re, g.k9 * r_e, g.k12 * q_e)
+        freeze = tuple(sat * d < 0.0 for sat, d in zip((act.sat_X, act.sat_N, act.sat_M), rate))
+        self._d_hat_rate = tuple(0.0 if f else d for f, d in zip(freeze, rate))
 
-        internals = dict(zip(INTERNAL_FIELDS, (
+        internals = dict(zip(INTERNAL_FIELDS, map(float, (
             u_re, theta_t, psi_t, r_d, r_d_dot, r_e, q_d, q_d_dot, q_e,
             d_u_hat, d_r_hat, d_q_hat, sig_u, sig_r, sig_q,
             theta_ed_dd, psi_ed_dd, q_F_dot, r_F_dot, X_dem, M_dem, N_dem,
             act.sat_X, act.sat_M, act.sat_N,
-            float(freeze[0]), float(freeze[1]), float(freeze[2]))))
+            freeze[0], freeze[1], freeze[2]))))
         return Command(X_tau=act.X, M_tau=act.M, N_tau=act.N, prop_speed=act.prop_speed,
                        stern_plane=act.stern_plane, rudder=act.rudder,
-                       internals={k: float(v) for k, v in internals.items()})
+                       internals=internals)

@@ -1,10 +1,10 @@
 """The autopilot's output of one instant."""
 
-from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Mapping, NamedTuple
 
 
-@dataclass(frozen=True)
-class Command:
+class Command(NamedTuple):
     """Generalized force and actuator commands of one instant.
 
     X_tau (N), M_tau, N_tau (N m) are what the actuator commands produce by the mapping's
@@ -19,4 +19,4 @@ class Command:
     prop_speed: float
     stern_plane: float
     rudder: float
-    internals: dict = field(default_factory=dict)
+    internals: Mapping = MappingProxyType({})   # read-only empty by default

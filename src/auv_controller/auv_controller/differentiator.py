@@ -1,7 +1,5 @@
 """A filtered differentiator for reference signals whose derivative nobody publishes."""
 
-import numpy as np
-
 
 class FilteredDifferentiator:
     """Estimates the time derivative of a vector signal x(t) sampled at the control
@@ -26,21 +24,24 @@ class FilteredDifferentiator:
         self.size = int(size)
         self.time_constant = float(time_constant)
         self.limit = float(limit)
-        self.x_f = None
-        self._rate = np.zeros(self.size)
+        self.x_f = None                     # tuples of floats (scalar arithmetic)
+        self._rate = (0.0,) * self.size
 
     def step(self, x, dt):
-        """The derivative estimate of x (array of `size`) at this instant, dt s after the
+        """The derivative estimate (tuple of `size` floats) of x (`size` numbers) at this instant, dt s after the
         previous one (0 on the first, which starts the filter at x and returns 0)."""
-        x = np.asarray(x, dtype=float)
+        x = tuple(float(v) for v in x)
+        if len(x) != self.size:
+            raise ValueError(f'differentiator input needs {self.size} values, got {len(x)}')
         if dt < 0.0:
             raise ValueError(f'time step must be >= 0, got {dt}')
         if dt >= 2.0 * self.time_constant:
             raise ValueError(f'time step {dt} s too long for the differentiator time constant '
                              f'{self.time_constant} s (explicit Euler needs dt < 2 T)')
         if self.x_f is None:
-            self.x_f = x.copy()
+            self.x_f = x
         else:
-            self.x_f = self.x_f + dt * self._rate
-        self._rate = (x - self.x_f) / self.time_constant
-        return np.clip(self._rate, -self.limit, self.limit)
+            self.x_f = tuple(f + dt * rate for f, rate in zip(self.x_f, self._rate))
+        T, limit = self.time_constant, self.limit
+        self._rate = tuple((v - f) / T for v, f in zip(x, self.x_f))
+        return tuple(min(max(rate, -limit), limit) for rate in self._rate)

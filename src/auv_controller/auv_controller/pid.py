@@ -18,8 +18,6 @@ linearised at u_r = 1 m/s).
 import math
 from dataclasses import dataclass, fields
 
-import numpy as np
-
 from auv_common.angles import wrap_to_pi
 from auv_controller.basmc import _check_inputs
 from auv_controller.command import Command
@@ -86,20 +84,20 @@ class PIDAutopilot:
         self.gains = gains
         self.vehicle = vehicle
         self.mapping = mapping
-        self.integrators = np.zeros(3)   # I_u, I_theta, I_psi
-        self._rates = np.zeros(3)
+        self.integrators = (0.0, 0.0, 0.0)   # I_u, I_theta, I_psi
+        self._rates = (0.0, 0.0, 0.0)
         self._started = False
         self.differentiator = FilteredDifferentiator(1, gains.diff_time_constant,
                                                      gains.diff_limit)
-        self._i_max = np.array([gains.surge.i_max, gains.pitch.i_max, gains.yaw.i_max])
+        self._i_max = (gains.surge.i_max, gains.pitch.i_max, gains.yaw.i_max)
 
     def step(self, reference, eta, nu_r, dt):
         """The command of this instant (see BASMC.step for the arguments)."""
         eta, nu_r = _check_inputs(eta, nu_r, dt)
         ref, gs = reference, self.gains
         if self._started:
-            self.integrators = np.clip(self.integrators + dt * self._rates,
-                                       -self._i_max, self._i_max)
+            self.integrators = tuple(min(max(i + dt * rate, -i_max), i_max) for i, rate, i_max
+                                     in zip(self.integrators, self._rates, self._i_max))
         self._started = True
         (u_r_dot,) = self.differentiator.step([nu_r[0]], dt)
         I_u, I_th, I_psi = self.integrators
@@ -123,15 +121,14 @@ class PIDAutopilot:
 
         # Each integrator enters its force with a negative sign: integrating an error of
         # sign opposite to the saturation flag pushes further into the limit.
-        errors = np.array([e_u, e_th, e_psi])
-        sats = np.array([act.sat_X, act.sat_M, act.sat_N])
-        freeze = sats * errors < 0.0
-        self._rates = np.where(freeze, 0.0, errors)
+        errors = (e_u, e_th, e_psi)
+        freeze = tuple(sat * e < 0.0 for sat, e in zip((act.sat_X, act.sat_M, act.sat_N),
+                                                       errors))
+        self._rates = tuple(0.0 if f else e for f, e in zip(freeze, errors))
 
-        internals = dict(zip(INTERNAL_FIELDS, (
+        internals = dict(zip(INTERNAL_FIELDS, map(float, (
             e_u, e_th, e_psi, e_u_dot, e_th_dot, e_psi_dot, I_u, I_th, I_psi,
             X_dem, M_dem, N_dem, act.sat_X, act.sat_M, act.sat_N,
-            float(freeze[0]), float(freeze[1]), float(freeze[2]))))
+            freeze[0], freeze[1], freeze[2]))))
         return Command(X_tau=act.X, M_tau=act.M, N_tau=act.N, prop_speed=act.prop_speed,
-                       stern_plane=act.stern_plane, rudder=act.rudder,
-                       internals={k: float(v) for k, v in internals.items()})
+                       stern_plane=act.stern_plane, rudder=act.rudder, internals=internals)

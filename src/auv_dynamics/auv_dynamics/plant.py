@@ -15,9 +15,10 @@ Per control period [t_k, t_{k+1}] with the command held:
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from auv_dynamics import actuators as act
-from auv_dynamics.actuators import TWO_PI
+from auv_dynamics.actuators import TWO_PI, slew
 from auv_dynamics.current import ConstantCurrent, GaussMarkovCurrent
 from auv_dynamics.model import check_pitch, coupled_coefficients, coupled_rhs, decoupled_rhs
 from auv_dynamics.uncertainty import MultiplierSchedule, scaled_vehicle
@@ -29,8 +30,7 @@ GM_CHANNELS = ('speed', 'direction', 'elevation')
 GM_FIELDS = ('mean', 'sigma', 'time_constant', 'min', 'max')
 
 
-@dataclass(frozen=True)
-class ActuatorCommand:
+class ActuatorCommand(NamedTuple):
     """Propeller speed (rad/s), stern plane and rudder angles (rad)."""
 
     propeller: float
@@ -38,8 +38,7 @@ class ActuatorCommand:
     rudder: float
 
 
-@dataclass(frozen=True)
-class WrenchCommand:
+class WrenchCommand(NamedTuple):
     """Generalized forces applied directly: X_tau (N), M_tau, N_tau (N m), body FRD."""
 
     X: float
@@ -129,8 +128,7 @@ class PlantConfig:
         return config
 
 
-@dataclass(frozen=True)
-class PlantOutput:
+class PlantOutput(NamedTuple):
     """What the plant reports at one control instant (SI units, rad)."""
 
     k: int                      # control instant index, t = k * control_period
@@ -178,6 +176,42 @@ def make_current(config):
         raise ValueError(f'current.gauss_markov lacks {missing}')
     return GaussMarkovCurrent(channels['speed'], channels['direction'], channels['elevation'],
                               config.current_seed, config.control_period)
+
+
+def actuator_stage_input(tau, act0, target, rates, gains, vc0, ac):
+    """The coupled rhs inputs (X_ext, K_ext, M_ext, N_ext, delta_s, delta_r, vc_n, vc_e,
+    vc_d, ac_n, ac_e, ac_d) at t_k + tau for actuators slewing from act0 towards target
+    (prop rad/s, stern plane, rudder rad) at `rates`: propeller thrust and torque
+    gains[0] n|n|, gains[1] n|n| (n rad/s), the current vc0 + ac tau (NED, m/s) and its
+    acceleration ac. Plain arithmetic on tuples (a batch runner compiles it as it is)."""
+    n = slew(act0[0], target[0], rates[0], tau)
+    ds = slew(act0[1], target[1], rates[1], tau)
+    dr = slew(act0[2], target[2], rates[2], tau)
+    nn = n * abs(n)
+    return (gains[0] * nn, gains[1] * nn, 0.0, 0.0, ds, dr,
+            vc0[0] + ac[0] * tau, vc0[1] + ac[1] * tau, vc0[2] + ac[2] * tau,
+            ac[0], ac[1], ac[2])
+
+
+class StageInputs(NamedTuple):
+    """The rhs inputs over one control period: `inputs(tau)` at t_k + tau (s). `target`
+    (clipped actuator command) is None when the `wrench` (X, M, N) is applied instead."""
+
+    act0: tuple
+    target: tuple
+    wrench: tuple
+    vc0: tuple
+    ac: tuple
+    rates: tuple       # prop accel rad/s^2, fin rate, fin rate rad/s
+    gains: tuple       # thrust, torque per (rad/s)^2
+
+    def __call__(self, tau):
+        if self.wrench is not None:
+            w, vc0, ac = self.wrench, self.vc0, self.ac
+            return (w[0], 0.0, w[1], w[2], 0.0, 0.0,
+                    vc0[0] + ac[0] * tau, vc0[1] + ac[1] * tau, vc0[2] + ac[2] * tau) + ac
+        return actuator_stage_input(tau, self.act0, self.target, self.rates, self.gains,
+                                    self.vc0, self.ac)
 
 
 class Plant:
@@ -306,23 +340,15 @@ class Plant:
         return x
 
     def _stage_inputs(self, act0, target, wrench, vc0, ac):
-        """A function tau -> the coupled rhs inputs at t_k + tau: (X_ext, K_ext, M_ext, N_ext,
-        delta_s, delta_r, vc_n, vc_e, vc_d, ac_n, ac_e, ac_d). The actuators slew from
+        """A StageInputs: tau -> the rhs inputs at t_k + tau. The actuators slew from
         `act0` towards `target` (actuator input), or the `wrench` is applied."""
         vehicle = self.vehicle  # the propeller is not a hydrodynamic coefficient: nominal
-        thrust_gain = vehicle.K_T * vehicle.rho * vehicle.prop_diameter ** 4 / TWO_PI ** 2
-        torque_gain = vehicle.K_Q * vehicle.rho * vehicle.prop_diameter ** 5 / TWO_PI ** 2
+        gains = (vehicle.K_T * vehicle.rho * vehicle.prop_diameter ** 4 / TWO_PI ** 2,
+                 vehicle.K_Q * vehicle.rho * vehicle.prop_diameter ** 5 / TWO_PI ** 2)
         limits = self.limits
-        settled = target is not None and tuple(act0) == tuple(target)
-
-        def inputs(tau):
-            cur = (vc0[0] + ac[0] * tau, vc0[1] + ac[1] * tau, vc0[2] + ac[2] * tau) + ac
-            if wrench is not None:
-                return (wrench[0], 0.0, wrench[1], wrench[2], 0.0, 0.0) + cur
-            n, ds, dr = act0 if settled else limits.at(act0, target, tau)
-            nn = n * abs(n)
-            return (thrust_gain * nn, torque_gain * nn, 0.0, 0.0, ds, dr) + cur
-        return inputs
+        rates = (limits.prop_accel_max, limits.fin_rate_max, limits.fin_rate_max)
+        return StageInputs(tuple(act0), None if target is None else tuple(target),
+                           wrench, tuple(vc0), tuple(ac), rates, gains)
 
     def _decoupled(self, x, vehicle, stage):
         """Derivative of x for the decoupled model (3); fins give M_tau = M_uuds u_r^2

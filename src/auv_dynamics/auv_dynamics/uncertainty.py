@@ -29,6 +29,10 @@ class MultiplierSchedule:
         """The multiplier in force at time t (s, >= 0)."""
         return self.multipliers[max(0, bisect.bisect_right(self.times, t) - 1)]
 
+    def constant_over(self, t0, t1):
+        """Whether the multiplier in force is the same at every time in [t0, t1]."""
+        return bisect.bisect_right(self.times, t0) == bisect.bisect_right(self.times, t1)
+
 
 def scaled_vehicle(vehicle, multiplier):
     """`vehicle` with every hydrodynamic coefficient multiplied by `multiplier`."""

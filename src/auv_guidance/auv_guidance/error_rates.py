@@ -20,11 +20,9 @@ this is (5) with beta, alpha read as tan(beta) = v/u, tan(alpha) = -w/u.
 
 import math
 
-import numpy as np
-
-from auv_common.frames import rotation_matrix
+from auv_common.frames import body_to_ned
 from auv_guidance.ilos import PathFrame, TrackingErrors
-from auv_path.error_model import position_error, rotation_inertial_to_sf, tracking_errors
+from auv_path.error_model import ned_to_sf, position_error, tracking_errors
 
 
 def position_error_rate(eta, nu, target_position, theta_F, psi_F, u_F, q_F, r_F):
@@ -32,14 +30,13 @@ def position_error_rate(eta, nu, target_position, theta_F, psi_F, u_F, q_F, r_F)
     moving with absolute body velocity nu = [u v w ...] (FRD) relative to the target at
     target_position (NED, m) moving along the path at u_F (m/s) with {SF} rates q_F, r_F (rad/s).
     """
-    eta = np.asarray(eta, dtype=float)
-    p_dot = rotation_matrix(eta[3], eta[4], eta[5]) @ np.asarray(nu, dtype=float)[:3]
+    p_dot = body_to_ned(eta[3], eta[4], eta[5], nu[0], nu[1], nu[2])
     x_e, y_e, z_e = position_error(eta[:3], target_position, theta_F, psi_F)
-    t_row, n_row, b_row = rotation_inertial_to_sf(theta_F, psi_F)
+    t_dot, n_dot, b_dot = ned_to_sf(p_dot, theta_F, psi_F)   # t, n, b: the rows of R1
     tan_f = math.tan(theta_F)
-    x_e_dot = t_row @ p_dot - u_F + r_F * y_e - q_F * z_e
-    y_e_dot = n_row @ p_dot - r_F * x_e - r_F * tan_f * z_e
-    z_e_dot = b_row @ p_dot + q_F * x_e + r_F * tan_f * y_e
+    x_e_dot = t_dot - u_F + r_F * y_e - q_F * z_e
+    y_e_dot = n_dot - r_F * x_e - r_F * tan_f * z_e
+    z_e_dot = b_dot + q_F * x_e + r_F * tan_f * y_e
     return float(x_e_dot), float(y_e_dot), float(z_e_dot)
 
 

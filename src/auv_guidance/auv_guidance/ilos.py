@@ -23,11 +23,12 @@ Angles in rad, lengths in m, speeds in m/s, rates in rad/s.
 """
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
+from typing import NamedTuple
 
 from auv_common.angles import wrap_to_pi
-from auv_common.interfaces import REFERENCE_FIELDS
 from auv_common.params import ConfigError
+from auv_common.reference import Reference
 
 LAWS = ('improved_ilos', 'classic_ilos')
 
@@ -36,8 +37,7 @@ MAX_PATH_ELEVATION = math.radians(85.0)
 
 
 # --- Inputs and outputs ---
-@dataclass(frozen=True)
-class TrackingErrors:
+class TrackingErrors(NamedTuple):
     """The errors of PAPER.md section 2 at one instant and the rates the derivatives need.
 
     x_e, y_e, z_e: position error P_e1 in {SF}, m; theta_e, psi_e: attitude errors
@@ -54,8 +54,7 @@ class TrackingErrors:
     z_e_dot: float
 
 
-@dataclass(frozen=True)
-class PathFrame:
+class PathFrame(NamedTuple):
     """The {SF} frame at the virtual target: tangent elevation theta_F and azimuth psi_F
     (rad), and its rates q_F = u_F dtheta_F/ds, r_F = u_F cos(theta_F) dpsi_F/ds (rad/s)."""
 
@@ -65,41 +64,7 @@ class PathFrame:
     r_F: float
 
 
-@dataclass(frozen=True)
-class Reference:
-    """What the autopilot tracks: the fields of auv_common.interfaces.REFERENCE_FIELDS.
-
-    `*_dot` are the time derivatives that go to the named vector's velocity slots.
-    """
-
-    u_rd: float
-    u_rd_dot: float
-    theta_ed: float
-    theta_ed_dot: float
-    psi_ed: float
-    psi_ed_dot: float
-    theta_d: float
-    theta_d_dot: float
-    psi_d: float
-    psi_d_dot: float
-    theta_e: float
-    psi_e: float
-    theta_F: float
-    psi_F: float
-    q_F: float
-    r_F: float
-
-    def values(self):
-        """The values in REFERENCE_FIELDS order."""
-        return tuple(getattr(self, name) for name in REFERENCE_FIELDS)
-
-    def rates(self):
-        """The derivatives in REFERENCE_FIELDS order (0 where the field has none)."""
-        return tuple(getattr(self, name + '_dot', 0.0) for name in REFERENCE_FIELDS)
-
-
-@dataclass(frozen=True)
-class GuidanceOutput:
+class GuidanceOutput(NamedTuple):
     """One instant's result: the reference and the law's internals.
 
     internals / internal_rates are in the order of the law's INTERNAL_FIELDS; a rate is
@@ -130,13 +95,17 @@ def reference_from(u_rd, theta_ed, theta_ed_dot, psi_ed, psi_ed_dot, errors, fra
         theta_F=frame.theta_F, psi_F=frame.psi_F, q_F=frame.q_F, r_F=frame.r_F)
 
 
+_ERROR_NAMES = TrackingErrors._fields
+_FRAME_NAMES = PathFrame._fields
+
+
 def check_inputs(errors, frame, dt):
     """ValueError naming the input that is not usable (non-finite, dt < 0, steep path)."""
-    for record in (errors, frame):
-        for f in fields(record):
-            value = getattr(record, f.name)
+    for record, names in ((errors, _ERROR_NAMES), (frame, _FRAME_NAMES)):
+        for name in names:
+            value = getattr(record, name)
             if not math.isfinite(value):
-                raise ValueError(f'guidance input {f.name} is not finite: {value}')
+                raise ValueError(f'guidance input {name} is not finite: {value}')
     if not math.isfinite(dt) or dt < 0.0:
         raise ValueError(f'guidance time step dt must be finite and >= 0, got {dt}')
     if abs(frame.theta_F) > MAX_PATH_ELEVATION:

@@ -6,6 +6,7 @@ import math
 import numpy as np
 
 from auv_common.angles import wrap_to_pi
+from auv_common.frames import rotation_matrix
 
 
 def rotation_inertial_to_sf(theta_F, psi_F):
@@ -18,10 +19,23 @@ def rotation_inertial_to_sf(theta_F, psi_F):
                      [cp * st, sp * st, ct]])
 
 
+def ned_to_sf(vector, theta_F, psi_F):
+    """R1 vector: a vector in {I} (NED) expressed in {SF}, as a tuple (the rows of
+    `rotation_inertial_to_sf` written out: scalar arithmetic for the control loop)."""
+    x, y, z = float(vector[0]), float(vector[1]), float(vector[2])
+    ct, st = math.cos(theta_F), math.sin(theta_F)
+    cp, sp = math.cos(psi_F), math.sin(psi_F)
+    return (cp * ct * x + sp * ct * y - st * z,
+            -sp * x + cp * y,
+            cp * st * x + sp * st * y + ct * z)
+
+
 def position_error(position, target_position, theta_F, psi_F):
-    """P_e1 = [x_e y_e z_e] = R1 (P_O1 - P_P1): vehicle minus target, in {SF}, m."""
-    diff = np.asarray(position, dtype=float) - np.asarray(target_position, dtype=float)
-    return rotation_inertial_to_sf(theta_F, psi_F) @ diff
+    """P_e1 = (x_e, y_e, z_e) = R1 (P_O1 - P_P1): vehicle minus target, in {SF}, m."""
+    diff = (float(position[0]) - float(target_position[0]),
+            float(position[1]) - float(target_position[1]),
+            float(position[2]) - float(target_position[2]))
+    return ned_to_sf(diff, theta_F, psi_F)
 
 
 def attitude_error(theta, psi, theta_F, psi_F):
@@ -59,12 +73,8 @@ def error_rates(eta, nu, target_position, theta_F, psi_F, u_F, q_F, r_F):
     phi, theta, psi = float(eta[3]), float(eta[4]), float(eta[5])
     r1 = rotation_inertial_to_sf(theta_F, psi_F)
     cf, sf = math.cos(phi), math.sin(phi)
-    ct, st = math.cos(theta), math.sin(theta)
-    cs, ss = math.cos(psi), math.sin(psi)
-    j1 = np.array([[cs * ct, cs * st * sf - ss * cf, cs * st * cf + ss * sf],
-                   [ss * ct, ss * st * sf + cs * cf, ss * st * cf - cs * sf],
-                   [-st, ct * sf, ct * cf]])
-    velocity = j1 @ np.asarray(nu[:3], dtype=float)
+    ct = math.cos(theta)
+    velocity = rotation_matrix(phi, theta, psi) @ np.asarray(nu[:3], dtype=float)
     p_e1 = position_error(eta[:3], target_position, theta_F, psi_F)
     p_e1_rate = r1 @ velocity - np.cross(sf_angular_velocity(theta_F, q_F, r_F), p_e1)
     p_e1_rate[0] -= u_F  # R1 (u_F t) = [u_F, 0, 0]

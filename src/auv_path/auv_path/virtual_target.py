@@ -16,7 +16,7 @@ The reported u_F (and q_F, r_F) is the target's actual speed ds/dt, the clamped 
 """
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -25,8 +25,7 @@ from auv_path.error_model import error_rates, tracking_errors
 START_MODES = ('path_start', 'nearest')
 
 
-@dataclass(frozen=True)
-class TargetOutput:
+class TargetOutput(NamedTuple):
     """One instant of the virtual target (SI units, rad).
 
     position: P_P (NED, m); theta_F, psi_F: {SF} attitude; q_F, r_F: {SF} rates (rad/s);
