@@ -23,3 +23,7 @@ runner:
     startup_timeout: 30.0        # wall s for the graph to take its first step
     stall_timeout: 20.0          # wall s without a step before the run is declared stalled
     progress_period: 1.0         # wall s between progress lines
+    # Whether the nodes the runner starts offer the ROS 2 parameter services (what
+    # `ros2 param` uses). They cost ~10 % of a lockstep step (make bench): off for runs,
+    # on for a graph you want to inspect. Nodes started by hand always offer them.
+    parameter_services: false

@@ -117,7 +117,7 @@ class Recorder(Node):
     """Records topics to a bag; `close()` finalizes it."""
 
     def __init__(self):
-        super().__init__('recorder')
+        super().__init__('recorder', **ros_io.node_options())
         p = ros_io.declare_parameters(self, {
             'output': 'bag folder to create; empty: rosbag2_YYYY_MM_DD-HH_MM_SS in the '
                       'current directory',
@@ -177,7 +177,7 @@ class Recorder(Node):
             callback = (lambda data: self._on_clock(data, record))
         else:
             callback = (lambda data, n=name, t=type_name: self._on_message(n, t, data))
-        sub = self.create_subscription(cls, name, callback, qos, raw=True)
+        sub = ros_io.create_subscription(self, name, cls, callback, qos, raw=True)
         self.subscriptions_by_topic[name] = (sub, type_name)
 
     def _poll(self):

@@ -18,6 +18,7 @@ from auv_bringup.launcher import Launcher, ros_environment
 from auv_bringup.scenario import load_scenario
 from auv_common import interfaces
 from auv_common.params import ConfigError
+from auv_common.ros_io import PARAMETER_SERVICES_ENV
 
 # Start order: the recorder first (so it sees everything), the plant last (it waits
 # for the first command, re-publishing its initial state, so order is not critical).
@@ -141,6 +142,7 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
     if domain_id is None:
         domain_id = 1 + (os.getpid() % 100)
     env = ros_environment(domain_id, log_dir=os.path.join(run_dir, 'ros-log'))
+    env[PARAMETER_SERVICES_ENV] = '1' if scenario.runner['parameter_services'] else '0'
     result = RunResult(name, 'startup', '', run_dir, bag_dir if record else '')
     interrupted = []
 

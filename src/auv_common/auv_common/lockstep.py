@@ -25,7 +25,8 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
 
 from auv_common import interfaces
-from auv_common.ros_io import ns_to_stamp, qos_for, stamp_to_ns
+from auv_common.ros_io import (create_publisher, create_subscription, ns_to_stamp, qos_for,
+                               stamp_to_ns)
 from auv_common.sync import StampSync
 
 LEVEL_NAMES = {DiagnosticStatus.OK: 'OK', DiagnosticStatus.WARN: 'WARN',
@@ -53,8 +54,8 @@ class LockstepInputs:
         self.faults = 0            # messages or instants not acted on, in all
         self.last_fault = ''
         for name, topic, msg_type, reader in inputs:
-            node.create_subscription(
-                msg_type, topic.name,
+            create_subscription(
+                node, topic.name, msg_type,
                 lambda msg, name=name, reader=reader: self.on_message(name, msg, reader),
                 qos_for(topic))
 
@@ -147,8 +148,7 @@ class Health:
         self.values = values or (lambda: {})
         self.last_stamp_ns = None
         self.inputs = None
-        self.publisher = node.create_publisher(DiagnosticArray, interfaces.DIAGNOSTICS.name,
-                                               qos_for(interfaces.DIAGNOSTICS))
+        self.publisher = create_publisher(node, interfaces.DIAGNOSTICS, DiagnosticArray)
         self.timer = node.create_timer(float(period_s), self.publish,
                                        clock=Clock(clock_type=ClockType.STEADY_TIME))
 

@@ -3,6 +3,7 @@ between the core's numpy types and the messages. Nodes call these; nothing else 
 knows about the maths."""
 
 import math
+import os
 
 import numpy as np
 from builtin_interfaces.msg import Time
@@ -34,6 +35,51 @@ def msg_class(type_name):
     import importlib
     pkg, _, name = type_name.split('/')
     return getattr(importlib.import_module(f'{pkg}.msg'), name)
+
+
+# QoS events. rclpy gives every publisher and subscription two default event handlers
+# (incompatible QoS, incompatible type) that the executor adds to its wait set on every
+# wake-up; in the lockstep that is ~10 % of a step (make bench). Publishers here get none
+# (the subscribing side reports a mismatch) and subscriptions one: incompatible QoS.
+def create_publisher(node, topic, msg_type=None):
+    """`node`'s publisher of the interfaces.Topic `topic` with its QoS and no QoS-event
+    handlers; msg_type defaults to the topic's type."""
+    from rclpy.event_handler import PublisherEventCallbacks
+    return node.create_publisher(msg_type or msg_class(topic.type), topic.name, qos_for(topic),
+                                 event_callbacks=PublisherEventCallbacks(
+                                     use_default_callbacks=False))
+
+
+def create_subscription(node, name, msg_type, callback, qos, raw=False):
+    """`node`'s subscription to topic `name` with one QoS-event handler: a publisher
+    offering an incompatible QoS is logged as an error naming the topic and the policy
+    (its messages would never arrive)."""
+    from rclpy.event_handler import SubscriptionEventCallbacks
+    from rclpy.qos import qos_policy_name_from_kind
+
+    def incompatible(event):
+        node.get_logger().error(
+            f'{name}: a publisher offers a QoS incompatible with this subscription '
+            f'({qos_policy_name_from_kind(event.last_policy_kind)}); its messages do not '
+            'arrive')
+    return node.create_subscription(
+        msg_type, name, callback, qos, raw=raw,
+        event_callbacks=SubscriptionEventCallbacks(incompatible_qos=incompatible,
+                                                   use_default_callbacks=False))
+
+
+PARAMETER_SERVICES_ENV = 'AUV_PARAMETER_SERVICES'
+
+
+def node_options():
+    """Keyword arguments for every node's rclpy Node constructor. Parameter services are
+    on unless the environment variable AUV_PARAMETER_SERVICES is '0' (the runner sets it
+    from runner.parameter_services); ConfigError for any value but '0' or '1'."""
+    value = os.environ.get(PARAMETER_SERVICES_ENV, '1')
+    if value not in ('0', '1'):
+        raise ConfigError(f'environment variable {PARAMETER_SERVICES_ENV} must be 0 or 1, '
+                          f'got {value!r}')
+    return {'start_parameter_services': value == '1'}
 
 
 def run_node(node_class, name, args=None):

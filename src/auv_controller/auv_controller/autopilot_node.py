@@ -30,8 +30,9 @@ from sensor_msgs.msg import JointState
 
 from auv_common import frames, interfaces
 from auv_common.params import ConfigError, vehicle_from_parameters
-from auv_common.ros_io import (declare_parameters, named_vector, ns_to_stamp, qos_for,
-                               read_named_vector, read_odometry, read_twist, run_node)
+from auv_common.ros_io import (create_publisher, declare_parameters, named_vector,
+                               node_options, ns_to_stamp, read_named_vector, read_odometry,
+                               read_twist, run_node)
 from auv_common.lockstep import Health, LockstepInputs, check_health_period, input_counters
 from auv_common.vehicle import VehicleParams
 from auv_controller.autopilot import make_autopilot
@@ -167,7 +168,7 @@ class AutopilotNode(Node):
     """ROS shell of the autopilot law chosen by the parameter `law`."""
 
     def __init__(self):
-        super().__init__('autopilot', namespace=interfaces.NAMESPACE)
+        super().__init__('autopilot', namespace=interfaces.NAMESPACE, **node_options())
         params = declare_parameters(self, PARAMETERS)
         self.law, self.safe_cmd = check_parameters(params)
         self.reference_timeout = float(params['safe.reference_timeout'])
@@ -175,13 +176,9 @@ class AutopilotNode(Node):
         self.safe_stamp_ns = None     # stamp of the last safe command published
         self.safe_count = 0           # safe commands published
         self.last_instant_wall = None  # monotonic time of the last instant computed
-        self.wrench_pub = self.create_publisher(
-            WrenchStamped, interfaces.WRENCH_CMD.name, qos_for(interfaces.WRENCH_CMD))
-        self.actuator_pub = self.create_publisher(
-            JointState, interfaces.ACTUATOR_CMD.name, qos_for(interfaces.ACTUATOR_CMD))
-        self.internals_pub = self.create_publisher(
-            JointState, interfaces.AUTOPILOT_INTERNALS.name,
-            qos_for(interfaces.AUTOPILOT_INTERNALS))
+        self.wrench_pub = create_publisher(self, interfaces.WRENCH_CMD, WrenchStamped)
+        self.actuator_pub = create_publisher(self, interfaces.ACTUATOR_CMD, JointState)
+        self.internals_pub = create_publisher(self, interfaces.AUTOPILOT_INTERNALS, JointState)
         self.inputs = LockstepInputs(self, (
             ('reference', interfaces.REFERENCE, JointState, read_reference),
             ('odometry', interfaces.ODOMETRY, Odometry, read_odometry),

@@ -26,8 +26,9 @@ from sensor_msgs.msg import JointState
 
 from auv_common import frames, interfaces as itf
 from auv_common.params import ConfigError, vehicle_from_parameters
-from auv_common.ros_io import (declare_parameters, fill_odometry, fill_twist, ns_to_stamp, qos_for,
-                               seconds_to_ns, stamp_to_ns)
+from auv_common.ros_io import (create_publisher, create_subscription, declare_parameters,
+                               fill_odometry, fill_twist, node_options, ns_to_stamp,
+                               qos_for, seconds_to_ns, stamp_to_ns)
 from auv_common.vehicle import VehicleParams
 from auv_dynamics.plant import (GM_CHANNELS, GM_FIELDS, ActuatorCommand, Plant, PlantConfig,
                                 WrenchCommand)
@@ -96,7 +97,7 @@ class PlantNode(Node):
     """The simulated vehicle on the graph."""
 
     def __init__(self):
-        super().__init__('plant', namespace=itf.NAMESPACE)
+        super().__init__('plant', namespace=itf.NAMESPACE, **node_options())
         values = declare_parameters(self, DESCRIPTIONS)
         if self.get_parameter('use_sim_time').value:
             raise ConfigError('plant: use_sim_time must be false: the plant publishes /clock '
@@ -125,27 +126,21 @@ class PlantNode(Node):
         self.new_command = False
         self.last_cmd_ns = -1
 
-        self.pub_clock = self.create_publisher(ClockMsg, itf.CLOCK.name, qos_for(itf.CLOCK))
-        self.pub_odom = self.create_publisher(Odometry, itf.ODOMETRY.name, qos_for(itf.ODOMETRY))
-        self.pub_water = self.create_publisher(TwistStamped, itf.WATER_VELOCITY.name,
-                                               qos_for(itf.WATER_VELOCITY))
-        self.pub_act = self.create_publisher(JointState, itf.ACTUATOR_STATE.name,
-                                             qos_for(itf.ACTUATOR_STATE))
-        self.pub_current = self.create_publisher(Vector3Stamped, itf.TRUE_CURRENT.name,
-                                                 qos_for(itf.TRUE_CURRENT))
-        self.pub_truth = self.create_publisher(JointState, itf.TRUE_STATE.name,
-                                               qos_for(itf.TRUE_STATE))
-        self.pub_status = self.create_publisher(JointState, itf.PLANT_STATUS.name,
-                                                qos_for(itf.PLANT_STATUS))
-        self.pub_diag = self.create_publisher(DiagnosticArray, itf.DIAGNOSTICS.name,
-                                              qos_for(itf.DIAGNOSTICS))
+        self.pub_clock = create_publisher(self, itf.CLOCK, ClockMsg)
+        self.pub_odom = create_publisher(self, itf.ODOMETRY, Odometry)
+        self.pub_water = create_publisher(self, itf.WATER_VELOCITY, TwistStamped)
+        self.pub_act = create_publisher(self, itf.ACTUATOR_STATE, JointState)
+        self.pub_current = create_publisher(self, itf.TRUE_CURRENT, Vector3Stamped)
+        self.pub_truth = create_publisher(self, itf.TRUE_STATE, JointState)
+        self.pub_status = create_publisher(self, itf.PLANT_STATUS, JointState)
+        self.pub_diag = create_publisher(self, itf.DIAGNOSTICS, DiagnosticArray)
         if config.command_input == 'actuator':
             from sensor_msgs.msg import JointState as CmdType
             topic, callback = itf.ACTUATOR_CMD, self.on_actuator_cmd
         else:
             from geometry_msgs.msg import WrenchStamped as CmdType
             topic, callback = itf.WRENCH_CMD, self.on_wrench_cmd
-        self.sub_cmd = self.create_subscription(CmdType, topic.name, callback, qos_for(topic))
+        self.sub_cmd = create_subscription(self, topic.name, CmdType, callback, qos_for(topic))
 
         # Messages built once and refilled each step.
         self.msg_clock = ClockMsg()

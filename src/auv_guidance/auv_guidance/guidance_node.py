@@ -18,8 +18,9 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from auv_common import frames, interfaces
-from auv_common.ros_io import (declare_parameters, named_vector, ns_to_stamp, qos_for,
-                               read_odometry, read_twist, run_node)
+from auv_common.ros_io import (create_publisher, declare_parameters, named_vector,
+                               node_options, ns_to_stamp, read_odometry, read_twist,
+                               run_node)
 from auv_common.lockstep import Health, LockstepInputs, check_health_period
 from auv_guidance.error_rates import guidance_inputs
 from auv_guidance.ilos import make_guidance
@@ -61,15 +62,12 @@ class GuidanceNode(Node):
     """ROS shell of the guidance law chosen by the parameter `law`."""
 
     def __init__(self):
-        super().__init__('guidance', namespace=interfaces.NAMESPACE)
+        super().__init__('guidance', namespace=interfaces.NAMESPACE, **node_options())
         params = declare_parameters(self, PARAMETERS)
         check_health_period(params, 'guidance')
         self.law = make_guidance(params['law'], params, source='guidance node parameters')
-        self.reference_pub = self.create_publisher(
-            JointState, interfaces.REFERENCE.name, qos_for(interfaces.REFERENCE))
-        self.internals_pub = self.create_publisher(
-            JointState, interfaces.GUIDANCE_INTERNALS.name,
-            qos_for(interfaces.GUIDANCE_INTERNALS))
+        self.reference_pub = create_publisher(self, interfaces.REFERENCE, JointState)
+        self.internals_pub = create_publisher(self, interfaces.GUIDANCE_INTERNALS, JointState)
         self.inputs = LockstepInputs(self, (
             ('target', interfaces.TARGET, Odometry, read_target),
             ('odometry', interfaces.ODOMETRY, Odometry, read_odometry),

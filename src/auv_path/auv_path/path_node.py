@@ -13,8 +13,9 @@ from rclpy.node import Node
 from std_msgs.msg import Bool
 
 from auv_common import frames, interfaces
-from auv_common.ros_io import (declare_parameters, msg_class, named_vector, ns_to_stamp,
-                               qos_for, read_odometry, read_twist, run_node)
+from auv_common.ros_io import (create_publisher, declare_parameters, named_vector,
+                               node_options, ns_to_stamp, read_odometry, read_twist,
+                               run_node)
 from auv_common.lockstep import Health, LockstepInputs, check_health_period
 from auv_path.parameters import path_and_target
 from auv_path.virtual_target import output_error_rates
@@ -43,7 +44,7 @@ class PathNode(Node):
     """Desired path + virtual target on the lockstep protocol."""
 
     def __init__(self):
-        super().__init__('path', namespace=interfaces.NAMESPACE)
+        super().__init__('path', namespace=interfaces.NAMESPACE, **node_options())
         values = declare_parameters(self, PARAMETERS)
         check_health_period(values, 'path')
         self.path, self.target = path_and_target(values)
@@ -64,7 +65,7 @@ class PathNode(Node):
             f'path of {len(self.path.segments)} segments, length {self.path.length:.3f} m')
 
     def _publisher(self, topic):
-        return self.create_publisher(msg_class(topic.type), topic.name, qos_for(topic))
+        return create_publisher(self, topic)
 
     def _path_message(self, spacing):
         msg = Path()
