@@ -73,6 +73,7 @@ BAD = [
     ('/**', {'health_period': 0.0}, 'health_period: must be > 0'),
     ('runner', {'name': ''}, 'runner.name: must be a non-empty folder name'),
     ('runner', {'stall_timeout': 0.0}, 'runner.stall_timeout: must be > 0'),
+    ('runner', {'recorder_nice': 25}, 'runner.recorder_nice: must be in 0..19, got 25'),
 ]
 
 

@@ -2,7 +2,8 @@
 
 - the DDS round-trip floor between two processes (ping/pong), measured in this run;
 - the paper scenario (350 s) through the four-process graph at the default control
-  rate, with recording and without: wall time, real-time factor, recording overhead.
+  rate, with recording and without, alternating, BENCH_REPEATS (3) times each: wall
+  time, real-time factor, CPU per process, and the medians with the recording overhead.
 """
 
 import os
@@ -53,6 +54,9 @@ def dds_round_trip(domain_id, count=2000, log_dir=None):
     return times[len(times) // 2], sum(times) / len(times)
 
 
+REPEATS = int(os.environ.get('BENCH_REPEATS', '3'))   # graph runs of each kind
+
+
 def main():
     domain = int(os.environ.get('BENCH_DOMAIN_ID', '77'))
     out = tempfile.mkdtemp(prefix='bench-runs-')
@@ -64,25 +68,28 @@ def main():
     scenario = load_scenario(None, overrides={'runner': {'stop_at_path_end': False}})
     period = scenario.node('plant')['control_period']
     steps = int(round(scenario.runner['duration'] / period))
-    results = {}
-    for record in (True, False):
-        r = run_scenario(scenario, os.path.join(out, 'rec' if record else 'norec'), domain,
-                         record=record, progress=False)
-        results[record] = r
-        cpu = ', '.join(f'{n} {c:.1f} s' for n, c in sorted(r.cpu_seconds.items()))
-        label = 'with recording' if record else 'without recording'
-        print(f'paper scenario {label}: {r.status}, {r.sim_time:.1f} s simulated in '
-              f'{r.wall_time:.2f} s wall (x{r.real_time_factor:.1f} real time), '
-              f'{r.steps} steps at {1.0 / period:.0f} Hz, {r.missed_deadlines} missed deadlines, '
-              f'{1e3 * r.wall_time / max(r.steps, 1):.2f} ms/step '
-              f'(floor: 4 hops x half a round trip = {2e3 * median:.2f} ms)')
-        print(f'  CPU per process: {cpu}')
-    rec, norec = results[True], results[False]
-    if norec.wall_time > 0 and rec.steps and norec.steps:
-        per_rec = rec.wall_time / rec.steps
-        per_norec = norec.wall_time / norec.steps
-        print(f'recording slows the lockstep by {100.0 * (per_rec / per_norec - 1.0):+.1f} % '
-              f'(per step)')
+    # Recorded and unrecorded runs alternate, so that both see the same machine (this one
+    # is shared and its speed drifts); each is printed, then the median of each kind.
+    runs = {True: [], False: []}
+    for i in range(REPEATS):
+        for record in (True, False):
+            label = 'with recording' if record else 'without recording'
+            r = run_scenario(scenario, os.path.join(out, f'{"rec" if record else "norec"}{i}'),
+                             domain, record=record, progress=False)
+            runs[record].append(r)
+            cpu = ', '.join(f'{n} {c:.1f} s' for n, c in sorted(r.cpu_seconds.items()))
+            print(f'paper scenario {label}: {r.status}, {r.sim_time:.1f} s simulated in '
+                  f'{r.wall_time:.2f} s wall (x{r.real_time_factor:.1f} real time), '
+                  f'{r.steps} steps at {1.0 / period:.0f} Hz, {r.missed_deadlines} missed '
+                  f'deadlines, {1e3 * r.wall_time / max(r.steps, 1):.2f} ms/step '
+                  f'(floor: 4 hops x half a round trip = {2e3 * median:.2f} ms)')
+            print(f'  CPU per process: {cpu}')
+    per_step = {k: sorted(r.wall_time / max(r.steps, 1) for r in v) for k, v in runs.items()}
+    med = {k: v[len(v) // 2] for k, v in per_step.items()}
+    print(f'median of {REPEATS}: recorded {med[True] * steps:.2f} s for the {steps} steps '
+          f'(x{period / med[True]:.1f} real time), unrecorded {med[False] * steps:.2f} s '
+          f'(x{period / med[False]:.1f}); recording slows the lockstep by '
+          f'{100.0 * (med[True] / med[False] - 1.0):+.1f} % (per step)')
     print(f'(full-scenario steps: {steps}; runs under {out})')
 
 

@@ -64,8 +64,9 @@ class Launcher:
         self.processes = []
 
     def start(self, package, executable, name=None, params_files=(), parameters=None,
-              remaps=None, extra_args=()):
-        """Start `package executable` with --ros-args; its output goes to <log_dir>/<name>.log."""
+              remaps=None, extra_args=(), nice=0):
+        """Start `package executable` with --ros-args; its output goes to <log_dir>/<name>.log.
+        nice: a niceness increment for the process (0-19: lower CPU priority)."""
         name = name or executable
         cmd = [executable_path(package, executable), *extra_args, '--ros-args']
         for path in params_files:
@@ -77,7 +78,8 @@ class Launcher:
         log_path = os.path.join(self.log_dir, f'{name}.log')
         with open(log_path, 'wb') as log:
             popen = subprocess.Popen(cmd, env=self.env, stdout=log, stderr=subprocess.STDOUT,
-                                     stdin=subprocess.DEVNULL, start_new_session=True)
+                                     stdin=subprocess.DEVNULL, start_new_session=True,
+                                     preexec_fn=(lambda: os.nice(nice)) if nice else None)
         proc = NodeProcess(name, popen, log_path)
         self.processes.append(proc)
         return proc

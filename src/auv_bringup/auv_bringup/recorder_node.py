@@ -177,7 +177,10 @@ class Recorder(Node):
             callback = (lambda data: self._on_clock(data, record))
         else:
             callback = (lambda data, n=name, t=type_name: self._on_message(n, t, data))
-        sub = ros_io.create_subscription(self, name, cls, callback, qos, raw=True)
+        # No QoS-event handlers: the QoS is chosen to match what the publishers offer, and
+        # each handler is one more entity in the executor's wait set on every message.
+        sub = ros_io.create_subscription(self, name, cls, callback, qos, raw=True,
+                                         qos_events=False)
         self.subscriptions_by_topic[name] = (sub, type_name)
 
     def _poll(self):

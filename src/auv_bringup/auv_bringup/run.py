@@ -159,7 +159,8 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
             import shutil
             shutil.rmtree(bag_dir, ignore_errors=True)
             procs['recorder'] = launcher.start(
-                'auv_bringup', 'recorder', name='recorder', params_files=[params_file])
+                'auv_bringup', 'recorder', name='recorder', params_files=[params_file],
+                nice=int(scenario.runner['recorder_nice']))
         supervisor = Supervisor(domain_id, scenario_text)
         for package, exe in GRAPH:
             procs[exe] = launcher.start(package, exe, name=exe, params_files=[params_file])

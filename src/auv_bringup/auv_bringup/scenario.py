@@ -207,6 +207,9 @@ def validate(scenario, source):
     for key in ('duration', 'startup_timeout', 'stall_timeout', 'progress_period'):
         if not runner[key] > 0.0:
             raise ConfigError(f'{source}: runner.{key}: must be > 0, got {runner[key]}')
+    if not 0 <= runner['recorder_nice'] <= 19:
+        raise ConfigError(f'{source}: runner.recorder_nice: must be in 0..19, got '
+                          f'{runner["recorder_nice"]}')
     if not str(runner['name']).strip() or any(c in str(runner['name']) for c in '/\\\0'):
         raise ConfigError(f'{source}: runner.name: must be a non-empty folder name without '
                           f'/ or \\, got {runner["name"]!r}')

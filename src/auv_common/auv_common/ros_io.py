@@ -50,10 +50,11 @@ def create_publisher(node, topic, msg_type=None):
                                      use_default_callbacks=False))
 
 
-def create_subscription(node, name, msg_type, callback, qos, raw=False):
+def create_subscription(node, name, msg_type, callback, qos, raw=False, qos_events=True):
     """`node`'s subscription to topic `name` with one QoS-event handler: a publisher
     offering an incompatible QoS is logged as an error naming the topic and the policy
-    (its messages would never arrive)."""
+    (its messages would never arrive). qos_events=False: none (a recorder that takes its
+    QoS from what the publishers offer)."""
     from rclpy.event_handler import SubscriptionEventCallbacks
     from rclpy.qos import qos_policy_name_from_kind
 
@@ -64,8 +65,9 @@ def create_subscription(node, name, msg_type, callback, qos, raw=False):
             'arrive')
     return node.create_subscription(
         msg_type, name, callback, qos, raw=raw,
-        event_callbacks=SubscriptionEventCallbacks(incompatible_qos=incompatible,
-                                                   use_default_callbacks=False))
+        event_callbacks=SubscriptionEventCallbacks(
+            incompatible_qos=incompatible if qos_events else None,
+            use_default_callbacks=False))
 
 
 PARAMETER_SERVICES_ENV = 'AUV_PARAMETER_SERVICES'
