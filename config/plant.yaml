@@ -21,6 +21,7 @@ plant:
     start_subscribers: 0            # hold t_0 until odometry has this many subscribers (the runner sets it)
     start_settle: 0.5               # wall s to wait after that (discovery of the other endpoints)
     duration: 0.0                   # simulated s after which the plant stops advancing; 0 = unlimited
+    stop_at_path_end: false         # lockstep: stay at the instant path/complete turns true (the runner sets it)
     diagnostics_period: 1.0         # simulated s between /diagnostics and plant/status messages
     initial:
       eta: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]   # [x y z] m NED, [phi theta psi] rad

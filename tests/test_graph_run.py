@@ -110,11 +110,14 @@ def test_batch_runner_reproduces_the_graph(paper):
     batch = run_batch(load_scenario(os.path.join(run.run_dir, 'scenario.yaml')))
     assert batch.complete
     batch_ns = np.round(batch.t * 1e9).astype(np.int64)
-    # The graph's path node completed at the batch's last instant; the graph may step a
-    # few instants more while the runner stops it (that latency is not the trajectory).
+    # The graph's path node completed at the batch's last instant, and the plant stopped
+    # there (plant.stop_at_path_end): the graph's run ends where the batch's does (one
+    # instant more only if path/complete reached the plant after the command it answers).
     errors = data.get('path/errors')
     done = errors.stamp_ns[errors['s'] >= errors['path_length'] - 1e-9]
     assert len(done) and done[0] == batch_ns[-1], (done[:1], batch_ns[-1])
+    period_ns = int(round(batch.t[1] * 1e9))
+    assert batch_ns[-1] <= graph.stamp_ns[-1] <= batch_ns[-1] + period_ns
     upto = graph.stamp_ns[graph.stamp_ns <= batch_ns[-1]]
     common, gi, bi = np.intersect1d(upto, batch_ns, return_indices=True)
     assert len(common) == len(upto) == len(batch_ns)

@@ -133,6 +133,10 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
     # of a parameter file beats a `-p` given on the command line (rcl applies -p as /**).
     # The plant stops advancing at the scenario's end (its own `duration` parameter).
     scenario.sections.setdefault('plant', {})['duration'] = float(runner['duration'])
+    # ... and, when the run ends at the path's end, at the instant the path completed
+    # (not the few instants later that stopping the graph takes): a run's length is
+    # reproducible and the batch runner's.
+    scenario.sections['plant']['stop_at_path_end'] = bool(runner['stop_at_path_end'])
     scenario.sections.setdefault('recorder', {})['output'] = bag_dir
     # The plant holds t_0 until path, guidance, autopilot (and the recorder) listen.
     scenario.sections['plant']['start_subscribers'] = len(GRAPH) - 1 + (1 if record else 0)

@@ -49,6 +49,8 @@ DESCRIPTIONS = {
     'start_settle': 'lockstep: wall s to wait after start_subscribers is reached (discovery '
                     'of the other endpoints)',
     'duration': 'simulated s after which the plant stops advancing; 0 = unlimited',
+    'stop_at_path_end': 'lockstep: stop advancing at the instant the path node reports the '
+                        'path complete (path/complete), so a run ends there exactly',
     'diagnostics_period': 'simulated s between /diagnostics and plant/status messages',
     'initial.eta': 'initial pose [x y z] m (world_ned), [phi theta psi] rad',
     'initial.nu': 'initial ABSOLUTE body velocity [u v w] m/s, [p q r] rad/s (base_link_frd)',
@@ -140,6 +142,14 @@ class PlantNode(Node):
         else:
             from geometry_msgs.msg import WrenchStamped as CmdType
             topic, callback = itf.WRENCH_CMD, self.on_wrench_cmd
+        # path/complete before the command: of the two arriving together, it is taken first.
+        self.path_complete = False
+        self.stop_at_path_end = bool(values['stop_at_path_end'])
+        if self.stop_at_path_end:
+            from std_msgs.msg import Bool
+            self.sub_complete = create_subscription(
+                self, itf.PATH_COMPLETE.name, Bool, self.on_path_complete,
+                qos_for(itf.PATH_COMPLETE))
         self.sub_cmd = create_subscription(self, topic.name, CmdType, callback, qos_for(topic))
 
         # Messages built once and refilled each step.
@@ -210,8 +220,16 @@ class PlantNode(Node):
         self.get_logger().error(text, throttle_duration_sec=1.0)
         self.publish_diagnostics(f'{self.rejected} commands rejected, last: {text}')
 
+    def on_path_complete(self, msg):
+        if msg.data and not self.path_complete:
+            self.path_complete = True
+
     def on_command(self, stamp_ns, command):
         if self.stopped:
+            return
+        if self.path_complete and self.mode == 'lockstep':
+            # The path completed at the instant this command answers (t_k): stay at t_k.
+            self.stop(f'path complete at t = {self.plant.t:.1f} s')
             return
         if self.mode == 'realtime':
             if stamp_ns > self.last_cmd_ns:
@@ -262,6 +280,9 @@ class PlantNode(Node):
         """No command for t_k within step_timeout: hold the last one (missed deadline)."""
         if self.stopped:
             return
+        if self.path_complete and self.mode == 'lockstep':
+            self.stop(f'path complete at t = {self.plant.t:.1f} s')
+            return
         self.missed += 1
         self.get_logger().warning(
             f'missed deadline at t = {self.plant.t:.3f} s: no command within the step timeout; '
@@ -285,15 +306,19 @@ class PlantNode(Node):
         if self.steps % self.diag_every == 0:
             self.publish_diagnostics()
         if self.duration > 0.0 and out.t >= self.duration - 1e-9:
-            self.stopped = True
-            for timer in (self.timeout_timer, self.realtime_timer):
-                if timer is not None:
-                    timer.cancel()
-            self.publish_diagnostics()
-            self.get_logger().info(f'duration {self.duration} s reached after {self.steps} '
-                                   f'steps ({self.missed} missed deadlines): stopped advancing')
+            self.stop(f'duration {self.duration} s reached')
         elif self.timeout_timer is not None:
             self.timeout_timer.reset()
+
+    def stop(self, why):
+        """Stop advancing for good (the state of the last instant stays published)."""
+        self.stopped = True
+        for timer in (self.timeout_timer, self.realtime_timer):
+            if timer is not None:
+                timer.cancel()
+        self.publish_diagnostics()
+        self.get_logger().info(f'{why} after {self.steps} steps ({self.missed} missed '
+                               f'deadlines): stopped advancing')
 
     # --- Output ---
     def real_time_factor(self):
