@@ -152,23 +152,27 @@ def test_parameter_services_follow_the_environment(launcher, ros_node, monkeypat
     AUV_PARAMETER_SERVICES=0 (what the runner sets unless runner.parameter_services) it
     offers none; any other value is refused with the variable named."""
     from auv_common import ros_io
-    services = {}
+    parameter_services = {'get_parameters', 'set_parameters', 'list_parameters',
+                          'describe_parameters', 'get_parameter_types',
+                          'set_parameters_atomically'}
+
+    def services(name):
+        return {s.rsplit('/', 1)[1] for s, _ in ros_node.get_service_names_and_types()
+                if s.startswith(name + '/')}
     for value in ('1', '0'):
         launcher.env[ros_io.PARAMETER_SERVICES_ENV] = value
         proc = launcher.start('auv_controller', 'autopilot', name=f'autopilot{value}',
                               remaps={'__ns': f'/services{value}'})
         name = f'/services{value}/autopilot'
-        assert ros_node.spin_until(lambda: name in [
-            ns.rstrip('/') + '/' + n for n, ns in ros_node.get_node_names_and_namespaces()],
-            20.0), proc.describe_exit()
-        ros_node.spin_until(lambda: False, 1.0)   # the services' discovery, if any
-        services[value] = [s for s, _ in ros_node.get_service_names_and_types()
-                           if s.startswith(name + '/')]
-    parameter_services = {'get_parameters', 'set_parameters', 'list_parameters',
-                          'describe_parameters', 'get_parameter_types',
-                          'set_parameters_atomically'}
-    assert {s.rsplit('/', 1)[1] for s in services['1']} >= parameter_services
-    assert not {s.rsplit('/', 1)[1] for s in services['0']} & parameter_services
+        if value == '1':
+            assert ros_node.spin_until(lambda: services(name) >= parameter_services, 30.0), \
+                (services(name), proc.describe_exit())
+        else:
+            # Its one other service (type description) seen, then a moment more.
+            assert ros_node.spin_until(lambda: 'get_type_description' in services(name),
+                                       30.0), proc.describe_exit()
+            ros_node.spin_until(lambda: False, 1.0)
+            assert not services(name) & parameter_services, services(name)
     monkeypatch.setenv(ros_io.PARAMETER_SERVICES_ENV, 'yes')
     with pytest.raises(ros_io.ConfigError, match='AUV_PARAMETER_SERVICES must be 0 or 1'):
         ros_io.node_options()
