@@ -244,7 +244,7 @@ def test_stop_at_path_end_stays_at_the_completed_instant(launcher, ros_node):
     probe.wait_odom(4)
     assert ros_node.spin_until(lambda: complete.get_subscription_count() > 0, 10.0)
     complete.publish(Bool(data=True))
-    ros_node.spin_until(lambda: False, 0.5)      # it arrives
+    ros_node.spin_until(lambda: False, 2.0)      # it arrives (reliable, matched)
     probe.send_actuator(4, command)
     ros_node.spin_until(lambda: 5 * PERIOD_NS in probe.odom, 1.5)  # > step_timeout
     assert max(probe.odom) == 4 * PERIOD_NS
