@@ -30,7 +30,7 @@ def run(plant, command, seconds):
 
 
 def test_at_rest_stays_at_rest(vehicle):
-    plant = Plant(vehicle, PlantConfig(initial_eta=(3.0, -2.0, 10.0, 0.0, 0.0, 1.0)))
+    plant = Plant(vehicle, PlantConfig.still_water(initial_eta=(3.0, -2.0, 10.0, 0.0, 0.0, 1.0)))
     outs = run(plant, ActuatorCommand(0.0, 0.0, 0.0), 20.0)
     assert outs[-1].eta == pytest.approx((3.0, -2.0, 10.0, 0.0, 0.0, 1.0), abs=1e-12)
     assert max(abs(v) for v in outs[-1].nu) < 1e-12
@@ -39,8 +39,8 @@ def test_at_rest_stays_at_rest(vehicle):
 def test_moving_with_the_current_stays_with_it(vehicle):
     """nu_r = 0 at the start, no thrust: the vehicle drifts exactly with the current."""
     current = (0.2, 0.2, 0.0)
-    plant = Plant(vehicle, PlantConfig(current_velocity=current,
-                                       initial_nu=(0.2, 0.2, 0.0, 0.0, 0.0, 0.0)))
+    plant = Plant(vehicle, PlantConfig.still_water(current_velocity=current,
+                                                   initial_nu=(0.2, 0.2, 0.0, 0.0, 0.0, 0.0)))
     outs = run(plant, ActuatorCommand(0.0, 0.0, 0.0), 30.0)
     assert max(abs(v) for v in outs[-1].nu_r) < 1e-12
     assert outs[-1].eta[:3] == pytest.approx((6.0, 6.0, 0.0), abs=1e-9)
@@ -48,7 +48,8 @@ def test_moving_with_the_current_stays_with_it(vehicle):
 
 def test_from_rest_in_a_current_it_drifts_with_the_current(vehicle):
     current = (0.2, 0.2, 0.0)
-    plant = Plant(vehicle, PlantConfig(current_velocity=current))  # at rest over ground
+    # at rest over ground
+    plant = Plant(vehicle, PlantConfig.still_water(current_velocity=current))
     outs = run(plant, ActuatorCommand(0.0, 0.0, 0.0), 200.0)
     speed_r = [math.hypot(*o.nu_r[:3]) for o in outs]
     assert speed_r[0] == pytest.approx(math.hypot(0.2, 0.2))
@@ -67,9 +68,9 @@ def test_from_rest_in_a_current_it_drifts_with_the_current(vehicle):
 def test_froude_krylov_keeps_a_neutral_body_with_a_changing_current(vehicle):
     """Time-varying current, W = B, CG = CB, moving with the water: nu_r stays 0."""
     neutral = vehicle.replace(z_g=0.0)
-    config = PlantConfig(current_model='gauss_markov', current_gauss_markov=GM, current_seed=4)
     mean = GaussMarkovCurrent.vector(0.3, 0.5, 0.0)
-    config = PlantConfig(**{**config.__dict__, 'initial_nu': mean + (0.0, 0.0, 0.0)})
+    config = PlantConfig.still_water(current_model='gauss_markov', current_gauss_markov=GM,
+                                     current_seed=4, initial_nu=mean + (0.0, 0.0, 0.0))
     plant = Plant(neutral, config)
     outs = run(plant, ActuatorCommand(0.0, 0.0, 0.0), 30.0)
     currents = {o.current_ned for o in outs}
@@ -112,9 +113,9 @@ def test_uncertainty_schedule_values(vehicle):
 
 
 def test_multiplier_in_force_and_its_effect(vehicle):
-    config = PlantConfig(model='decoupled', uncertainty_times=(0.0, 30.0),
-                         uncertainty_multipliers=(1.2, 0.8), initial_rpm=1500.0,
-                         initial_nu=(1.4, 0, 0, 0, 0, 0))
+    config = PlantConfig.still_water(model='decoupled', uncertainty_times=(0.0, 30.0),
+                                     uncertainty_multipliers=(1.2, 0.8), initial_rpm=1500.0,
+                                     initial_nu=(1.4, 0, 0, 0, 0, 0))
     plant = Plant(vehicle, config)
     outs = run(plant, ActuatorCommand(rpm_to_rad_s(1500.0), 0.0, 0.0), 60.0)
     assert outs[0].multiplier == 1.2 and outs[299].multiplier == 1.2
@@ -125,7 +126,7 @@ def test_multiplier_in_force_and_its_effect(vehicle):
 
 
 def test_actuator_limits(vehicle):
-    plant = Plant(vehicle, PlantConfig(initial_nu=(1.5, 0, 0, 0, 0, 0)))
+    plant = Plant(vehicle, PlantConfig.still_water(initial_nu=(1.5, 0, 0, 0, 0, 0)))
     command = ActuatorCommand(rpm_to_rad_s(3000.0), math.radians(40.0), math.radians(-40.0))
     outs = run(plant, command, 3.0)
     T = plant.config.control_period
@@ -180,8 +181,9 @@ def test_decoupled_plant_follows_model_3_exactly(vehicle):
 
     uc = np.array(validation_body_current(eta0, current))
     nu_abs = tuple(np.array(nu0) + np.concatenate([uc, [0, 0, 0]]))
-    config = PlantConfig(model='decoupled', command_input='wrench', current_velocity=current,
-                         initial_eta=eta0, initial_nu=nu_abs)
+    config = PlantConfig.still_water(model='decoupled', command_input='wrench',
+                                     current_velocity=current, initial_eta=eta0,
+                                     initial_nu=nu_abs)
     plant = Plant(vehicle, config)
     outs = run(plant, WrenchCommand(X_tau, M_tau, N_tau), 10.0)
     ref = solve_ivp(f, (0.0, 10.0), list(eta0) + list(nu0), rtol=1e-11, atol=1e-12,
@@ -207,26 +209,27 @@ def test_decoupled_rhs_is_auv_common_model(vehicle):
 
 def test_euler_singularity_fails_naming_theta(vehicle):
     with pytest.raises(AttitudeSingularityError, match='theta'):
-        Plant(vehicle, PlantConfig(initial_eta=(0, 0, 0, 0, math.radians(86.0), 0)))
-    plant = Plant(vehicle, PlantConfig(command_input='wrench',
-                                       initial_eta=(0, 0, 0, 0, math.radians(80.0), 0)))
+        Plant(vehicle, PlantConfig.still_water(initial_eta=(0, 0, 0, 0, math.radians(86.0), 0)))
+    plant = Plant(vehicle, PlantConfig.still_water(command_input='wrench',
+                                                   initial_eta=(0, 0, 0, 0, math.radians(80.0), 0)))
     with pytest.raises(AttitudeSingularityError, match='theta'):
         run(plant, WrenchCommand(0.0, 20.0, 0.0), 10.0)
 
 
 def test_configuration_errors_name_the_setting(vehicle):
     with pytest.raises(ValueError, match='model'):
-        Plant(vehicle, PlantConfig(model='linear'))
+        Plant(vehicle, PlantConfig.still_water(model='linear'))
     with pytest.raises(ValueError, match='integration_step'):
-        Plant(vehicle, PlantConfig(integration_step=0.03))
+        Plant(vehicle, PlantConfig.still_water(integration_step=0.03))
     with pytest.raises(ValueError, match='command_input'):
-        Plant(vehicle, PlantConfig(command_input='joystick'))
+        Plant(vehicle, PlantConfig.still_water(command_input='joystick'))
     with pytest.raises(ValueError, match='initial.eta'):
-        Plant(vehicle, PlantConfig(initial_eta=(0.0, 0.0)))
+        Plant(vehicle, PlantConfig.still_water(initial_eta=(0.0, 0.0)))
     with pytest.raises(ValueError, match='current.velocity'):
-        Plant(vehicle, PlantConfig(current_velocity=(0.1, float('nan'), 0.0)))
+        Plant(vehicle, PlantConfig.still_water(current_velocity=(0.1, float('nan'), 0.0)))
     with pytest.raises(ValueError, match='WrenchCommand'):
-        Plant(vehicle, PlantConfig(command_input='wrench')).step(ActuatorCommand(0, 0, 0))
+        Plant(vehicle, PlantConfig.still_water(command_input='wrench')).step(
+            ActuatorCommand(0, 0, 0))
 
 
 def test_config_from_the_default_parameter_file():
@@ -247,3 +250,18 @@ def test_multiplier_schedule_knows_where_it_is_constant():
     assert not schedule.constant_over(119.9, 120.0)      # the switch at 120 s is inside
     assert schedule.constant_over(120.0, 120.08)         # starts at the switch: 1.0 throughout
     assert not schedule.constant_over(100.0, 250.0)
+
+
+def test_still_water_takes_its_settings_from_config():
+    """One default per setting: still_water is config/plant.yaml's, calm and at rest."""
+    from auv_common.params import node_defaults
+    defaults = node_defaults('plant')
+    config = PlantConfig.still_water(initial_rpm=900.0)
+    assert (config.control_period, config.integration_step, config.model,
+            config.command_input) == (defaults['control_period'],
+                                      defaults['integration_step'], defaults['model'],
+                                      defaults['command_input'])
+    assert config.current_velocity == (0.0, 0.0, 0.0) and config.uncertainty_multipliers == (1.0,)
+    assert config.initial_rpm == 900.0 and config.initial_eta == (0.0,) * 6
+    with pytest.raises(TypeError):
+        PlantConfig(model='coupled')     # no defaults in code

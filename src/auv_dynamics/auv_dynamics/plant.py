@@ -48,24 +48,41 @@ class WrenchCommand(NamedTuple):
 
 @dataclass(frozen=True)
 class PlantConfig:
-    """Every setting of the plant core (see config/plant.yaml for the meaning)."""
+    """Every setting of the plant core (config/plant.yaml has the defaults and their
+    meaning: `from_parameters`; `still_water` for a vehicle at rest in calm water)."""
 
-    model: str = 'coupled'
-    command_input: str = 'actuator'
-    control_period: float = 0.1
-    integration_step: float = 0.01
-    initial_eta: tuple = (0.0,) * 6
-    initial_nu: tuple = (0.0,) * 6
-    initial_rpm: float = 0.0
-    initial_stern_plane: float = 0.0
-    initial_rudder: float = 0.0
-    current_model: str = 'constant'
-    current_velocity: tuple = (0.0, 0.0, 0.0)
-    current_seed: int = 0
+    model: str
+    command_input: str
+    control_period: float
+    integration_step: float
+    initial_eta: tuple
+    initial_nu: tuple
+    initial_rpm: float
+    initial_stern_plane: float
+    initial_rudder: float
+    current_model: str
+    current_velocity: tuple
+    current_seed: int
     # {channel: (mean, sigma, time_constant, min, max)} of the Gauss-Markov current
-    current_gauss_markov: tuple = ()
-    uncertainty_times: tuple = (0.0,)
-    uncertainty_multipliers: tuple = (1.0,)
+    current_gauss_markov: tuple
+    uncertainty_times: tuple
+    uncertainty_multipliers: tuple
+
+    @classmethod
+    def still_water(cls, **changes):
+        """The defaults of config/ (model, input, control period, RK4 step, ...) for a
+        vehicle at rest at the origin, propeller stopped, fins neutral, in still water,
+        with the nominal coefficients throughout; `changes`: fields set otherwise. (The
+        conditions of the validation runs and of most plant tests.)"""
+        from dataclasses import replace
+
+        from auv_common.params import node_defaults
+        calm = dict(initial_eta=(0.0,) * 6, initial_nu=(0.0,) * 6, initial_rpm=0.0,
+                    initial_stern_plane=0.0, initial_rudder=0.0, current_model='constant',
+                    current_velocity=(0.0, 0.0, 0.0), uncertainty_times=(0.0,),
+                    uncertainty_multipliers=(1.0,))
+        config = replace(cls.from_parameters(node_defaults('plant')), **{**calm, **changes})
+        return config
 
     def substeps(self):
         """Number of RK4 substeps per control period; ValueError unless the step divides it."""

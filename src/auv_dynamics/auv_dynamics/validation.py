@@ -51,8 +51,8 @@ def hold_fins(out, hold_pitch=True, hold_yaw=True):
 
 def make_plant(vehicle, step, rpm=NOMINAL_RPM):
     """A coupled plant at `START_SPEED`, still water, nominal coefficients."""
-    config = PlantConfig(integration_step=step, initial_nu=(START_SPEED, 0, 0, 0, 0, 0),
-                         initial_rpm=rpm, current_velocity=(0.0, 0.0, 0.0))
+    config = PlantConfig.still_water(integration_step=step,
+                                     initial_nu=(START_SPEED, 0, 0, 0, 0, 0), initial_rpm=rpm)
     return Plant(vehicle, config)
 
 
