@@ -49,27 +49,30 @@ def quaternion_to_euler(x, y, z, w):
     return phi, theta, psi
 
 
-def rotation_matrix(phi, theta, psi):
-    """J1 of (1): the rotation {B} -> {I} (FRD to NED) from ZYX Euler angles."""
+def rotation_rows(phi, theta, psi):
+    """J1 of (1), the rotation {B} -> {I} (FRD to NED) from ZYX Euler angles, as three
+    row tuples (the one definition of its entries)."""
     cf, sf = math.cos(phi), math.sin(phi)
     ct, st = math.cos(theta), math.sin(theta)
     cs, ss = math.cos(psi), math.sin(psi)
-    return np.array([
-        [cs * ct, cs * st * sf - ss * cf, cs * st * cf + ss * sf],
-        [ss * ct, ss * st * sf + cs * cf, ss * st * cf - cs * sf],
-        [-st, ct * sf, ct * cf]])
+    return ((cs * ct, cs * st * sf - ss * cf, cs * st * cf + ss * sf),
+            (ss * ct, ss * st * sf + cs * cf, ss * st * cf - cs * sf),
+            (-st, ct * sf, ct * cf))
+
+
+def rotation_matrix(phi, theta, psi):
+    """J1 of (1) as a 3x3 array."""
+    return np.array(rotation_rows(phi, theta, psi))
 
 
 def body_to_ned(phi, theta, psi, u, v, w):
-    """J1(phi, theta, psi) [u v w]: a body (FRD) vector in {I} (NED), as a tuple; the rows
-    of `rotation_matrix` written out, scalar arithmetic for the control loop."""
-    cf, sf = math.cos(phi), math.sin(phi)
-    ct, st = math.cos(theta), math.sin(theta)
-    cs, ss = math.cos(psi), math.sin(psi)
+    """J1(phi, theta, psi) [u v w]: a body (FRD) vector in {I} (NED), as a tuple (scalar
+    arithmetic for the control loop)."""
     u, v, w = float(u), float(v), float(w)
-    return ((cs * ct) * u + (cs * st * sf - ss * cf) * v + (cs * st * cf + ss * sf) * w,
-            (ss * ct) * u + (ss * st * sf + cs * cf) * v + (ss * st * cf - cs * sf) * w,
-            -st * u + (ct * sf) * v + (ct * cf) * w)
+    r0, r1, r2 = rotation_rows(phi, theta, psi)
+    return (r0[0] * u + r0[1] * v + r0[2] * w,
+            r1[0] * u + r1[1] * v + r1[2] * w,
+            r2[0] * u + r2[1] * v + r2[2] * w)
 
 
 def ned_to_enu(vector):

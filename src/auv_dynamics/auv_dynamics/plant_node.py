@@ -144,8 +144,7 @@ class PlantNode(Node):
             topic, callback = itf.WRENCH_CMD, self.on_wrench_cmd
         # path/complete before the command: of the two arriving together, it is taken first.
         self.path_complete = False
-        self.stop_at_path_end = bool(values['stop_at_path_end'])
-        if self.stop_at_path_end:
+        if values['stop_at_path_end']:
             from std_msgs.msg import Bool
             self.sub_complete = create_subscription(
                 self, itf.PATH_COMPLETE.name, Bool, self.on_path_complete,
@@ -221,7 +220,7 @@ class PlantNode(Node):
         self.publish_diagnostics(f'{self.rejected} commands rejected, last: {text}')
 
     def on_path_complete(self, msg):
-        if msg.data and not self.path_complete:
+        if msg.data:
             self.path_complete = True
 
     def on_command(self, stamp_ns, command):

@@ -6,28 +6,33 @@ import math
 import numpy as np
 
 from auv_common.angles import wrap_to_pi
-from auv_common.frames import rotation_matrix
+from auv_common.frames import body_to_ned
+
+
+def sf_rows(theta_F, psi_F):
+    """R1 of section 2, the rotation from {I} (NED) to {SF} for tangent elevation theta_F
+    and azimuth psi_F (rad), as three row tuples: the path tangent t, normal n and
+    binormal b (the one definition of its entries)."""
+    ct, st = math.cos(theta_F), math.sin(theta_F)
+    cp, sp = math.cos(psi_F), math.sin(psi_F)
+    return ((cp * ct, sp * ct, -st),
+            (-sp, cp, 0.0),
+            (cp * st, sp * st, ct))
 
 
 def rotation_inertial_to_sf(theta_F, psi_F):
-    """R1 of section 2: the rotation from {I} (NED) to {SF} for tangent elevation theta_F
-    and azimuth psi_F (rad). Orthonormal; its first row is the path tangent."""
-    ct, st = math.cos(theta_F), math.sin(theta_F)
-    cp, sp = math.cos(psi_F), math.sin(psi_F)
-    return np.array([[cp * ct, sp * ct, -st],
-                     [-sp, cp, 0.0],
-                     [cp * st, sp * st, ct]])
+    """R1 as a 3x3 array. Orthonormal; its first row is the path tangent."""
+    return np.array(sf_rows(theta_F, psi_F))
 
 
 def ned_to_sf(vector, theta_F, psi_F):
-    """R1 vector: a vector in {I} (NED) expressed in {SF}, as a tuple (the rows of
-    `rotation_inertial_to_sf` written out: scalar arithmetic for the control loop)."""
+    """R1 vector: a vector in {I} (NED) expressed in {SF}, as a tuple (scalar arithmetic
+    for the control loop)."""
     x, y, z = float(vector[0]), float(vector[1]), float(vector[2])
-    ct, st = math.cos(theta_F), math.sin(theta_F)
-    cp, sp = math.cos(psi_F), math.sin(psi_F)
-    return (cp * ct * x + sp * ct * y - st * z,
-            -sp * x + cp * y,
-            cp * st * x + sp * st * y + ct * z)
+    t, n, b = sf_rows(theta_F, psi_F)
+    return (t[0] * x + t[1] * y + t[2] * z,
+            n[0] * x + n[1] * y + n[2] * z,
+            b[0] * x + b[1] * y + b[2] * z)
 
 
 def position_error(position, target_position, theta_F, psi_F):
@@ -54,35 +59,45 @@ def tracking_errors(eta, target_position, theta_F, psi_F):
     return float(x_e), float(y_e), float(z_e), theta_e, psi_e
 
 
-def sf_angular_velocity(theta_F, q_F, r_F):
-    """Angular velocity of {SF} relative to {I}, in {SF} axes, rad/s: [-tan(theta_F) r_F,
-    q_F, r_F] (the frame has no roll; theta_F' = q_F, psi_F' = r_F / cos(theta_F))."""
-    return np.array([-math.tan(theta_F) * r_F, q_F, r_F])
+def position_error_rate(eta, nu, target_position, theta_F, psi_F, u_F, q_F, r_F):
+    """(x_e', y_e', z_e'), m/s, exactly from the kinematics, of the vehicle
+    eta = [x y z phi theta psi] (NED) moving with absolute body velocity nu = [u v w ...]
+    (FRD), relative to the target at target_position (NED, m) moving along the path at
+    u_F (m/s) with {SF} rates q_F, r_F (rad/s).
+
+    P_e1' = R1 J1(eta) nu_1 - [u_F, 0, 0] - omega_F x P_e1, with the angular velocity of
+    {SF} omega_F = [-tan(theta_F) r_F, q_F, r_F] in {SF} axes (no roll; theta_F' = q_F,
+    psi_F' = r_F / cos(theta_F)). Written out with p' = J1 nu_1 and the rows t, n, b of R1:
+        x_e' = t . p' - u_F + r_F y_e - q_F z_e
+        y_e' = n . p' - r_F x_e - r_F tan(theta_F) z_e
+        z_e' = b . p' + q_F x_e + r_F tan(theta_F) y_e
+    """
+    p_dot = body_to_ned(eta[3], eta[4], eta[5], nu[0], nu[1], nu[2])
+    x_e, y_e, z_e = position_error(eta[:3], target_position, theta_F, psi_F)
+    t_dot, n_dot, b_dot = ned_to_sf(p_dot, theta_F, psi_F)
+    tan_f = math.tan(theta_F)
+    return (t_dot - u_F + r_F * y_e - q_F * z_e,
+            n_dot - r_F * x_e - r_F * tan_f * z_e,
+            b_dot + q_F * x_e + r_F * tan_f * y_e)
 
 
 def error_rates(eta, nu, target_position, theta_F, psi_F, u_F, q_F, r_F):
     """Time derivatives (x_e', y_e', z_e', theta_e^B', psi_e^B') of `tracking_errors`,
     exactly from the kinematics (not the approximations of (5)).
 
-    eta = [x y z phi theta psi], nu = [u v w p q r] absolute body velocity (FRD). With
-    P_e1 = R1 (p - P_P): P_e1' = R1 J1(eta) nu_1 - [u_F, 0, 0] - omega_F x P_e1, omega_F of
-    `sf_angular_velocity`. theta_e' = theta' - q_F and
+    eta = [x y z phi theta psi], nu = [u v w p q r] absolute body velocity (FRD); the
+    position part is `position_error_rate`. theta_e' = theta' - q_F and
     psi_e' = -q_F tan(theta_F) psi_e + cos(theta_F) psi' - r_F as in (6), with theta',
     psi' from J2 of (1) (roll included).
     """
+    x_e_rate, y_e_rate, z_e_rate = position_error_rate(eta, nu, target_position, theta_F,
+                                                       psi_F, u_F, q_F, r_F)
     phi, theta, psi = float(eta[3]), float(eta[4]), float(eta[5])
-    r1 = rotation_inertial_to_sf(theta_F, psi_F)
     cf, sf = math.cos(phi), math.sin(phi)
-    ct = math.cos(theta)
-    velocity = rotation_matrix(phi, theta, psi) @ np.asarray(nu[:3], dtype=float)
-    p_e1 = position_error(eta[:3], target_position, theta_F, psi_F)
-    p_e1_rate = r1 @ velocity - np.cross(sf_angular_velocity(theta_F, q_F, r_F), p_e1)
-    p_e1_rate[0] -= u_F  # R1 (u_F t) = [u_F, 0, 0]
     q, r = float(nu[4]), float(nu[5])
     theta_rate = q * cf - r * sf
-    psi_rate = (q * sf + r * cf) / ct
+    psi_rate = (q * sf + r * cf) / math.cos(theta)
     _, psi_e = attitude_error(theta, psi, theta_F, psi_F)
     theta_e_rate = theta_rate - q_F
     psi_e_rate = -q_F * math.tan(theta_F) * psi_e + math.cos(theta_F) * psi_rate - r_F
-    return (float(p_e1_rate[0]), float(p_e1_rate[1]), float(p_e1_rate[2]),
-            theta_e_rate, psi_e_rate)
+    return x_e_rate, y_e_rate, z_e_rate, theta_e_rate, psi_e_rate
