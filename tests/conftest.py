@@ -2,25 +2,23 @@
 every process it starts stopped at the end) and an in-test rclpy node on that domain."""
 
 import os
+import sys
 import time
-import zlib
 
 import pytest
 
 from auv_bringup.launcher import Launcher, ros_environment
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from domains import domain_for  # noqa: E402
+
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CONFIG = os.path.join(REPO, 'config')
 
 
-def _domain_for(nodeid):
-    # Deterministic per test and away from the default domain 0; 1..100.
-    return 1 + zlib.crc32(nodeid.encode()) % 100
-
-
 @pytest.fixture
 def domain_id(request):
-    return _domain_for(request.node.nodeid)
+    return domain_for(request.node.nodeid)
 
 
 @pytest.fixture

@@ -6,7 +6,6 @@ determinism, replay, and the control rate doubled."""
 import math
 import os
 import sys
-import zlib
 
 import numpy as np
 import pytest
@@ -25,8 +24,7 @@ from auv_common.params import config_dir
 SCENARIOS = os.path.join(config_dir(), 'scenarios')
 
 
-def domain(name):
-    return 1 + zlib.crc32(name.encode()) % 100
+from domains import domain_for as domain
 
 
 @pytest.fixture(scope='module')

@@ -5,7 +5,6 @@ import signal
 import subprocess
 import sys
 import time
-import zlib
 
 import psutil
 import pytest
@@ -13,13 +12,14 @@ import yaml
 from rosbags.rosbag2 import Reader
 
 from auv_bringup.launcher import ros_environment
+from domains import domain_for
 
 
 def start_runner(tmp_path, name):
     scenario = tmp_path / 'long.yaml'
     scenario.write_text(yaml.safe_dump({'runner': {'ros__parameters': {
         'name': name, 'duration': 350.0}}}))
-    domain = 1 + zlib.crc32(f'runner-{name}'.encode()) % 100
+    domain = domain_for(f'runner-{name}')
     env = ros_environment(domain, log_dir=tmp_path / 'ros-log')
     runner = subprocess.Popen(
         [sys.executable, '-m', 'auv_bringup.run', str(scenario), '--out', str(tmp_path / 'out'),

@@ -181,6 +181,13 @@ class BASMC:
         self.differentiator = FilteredDifferentiator(4, gains.diff_time_constant,
                                                      gains.diff_limit)
 
+    def retune(self, gains, mapping):
+        """New gains and actuator mapping from the next step on; the estimates and the
+        differentiator's state are kept (a parameter change at run time)."""
+        self.gains = gains
+        self.mapping = mapping
+        self.differentiator.retune(gains.diff_time_constant, gains.diff_limit)
+
     def step(self, reference, eta, nu_r, dt):
         """The command of this instant, dt seconds after the previous one (0 on the first).
 

@@ -17,15 +17,20 @@ class FilteredDifferentiator:
     """
 
     def __init__(self, size, time_constant, limit):
+        self.size = int(size)
+        self.retune(time_constant, limit)
+        self.x_f = None                     # tuples of floats (scalar arithmetic)
+        self._rate = (0.0,) * self.size
+
+    def retune(self, time_constant, limit):
+        """New time constant (s) and clip; the filter state is kept (a gain change at
+        run time: the next step uses them)."""
         if not time_constant > 0.0:
             raise ValueError(f'differentiator time constant must be > 0 s, got {time_constant}')
         if not limit > 0.0:
             raise ValueError(f'differentiator limit must be > 0, got {limit}')
-        self.size = int(size)
         self.time_constant = float(time_constant)
         self.limit = float(limit)
-        self.x_f = None                     # tuples of floats (scalar arithmetic)
-        self._rate = (0.0,) * self.size
 
     def step(self, x, dt):
         """The derivative estimate (tuple of `size` floats) of x (`size` numbers) at this instant, dt s after the

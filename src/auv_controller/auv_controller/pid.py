@@ -91,6 +91,14 @@ class PIDAutopilot:
                                                      gains.diff_limit)
         self._i_max = (gains.surge.i_max, gains.pitch.i_max, gains.yaw.i_max)
 
+    def retune(self, gains, mapping):
+        """New gains and actuator mapping from the next step on; the integrators (clamped
+        to the new bounds at the next step) and the differentiator's state are kept."""
+        self.gains = gains
+        self.mapping = mapping
+        self.differentiator.retune(gains.diff_time_constant, gains.diff_limit)
+        self._i_max = (gains.surge.i_max, gains.pitch.i_max, gains.yaw.i_max)
+
     def step(self, reference, eta, nu_r, dt):
         """The command of this instant (see BASMC.step for the arguments)."""
         eta, nu_r = _check_inputs(eta, nu_r, dt)

@@ -256,6 +256,10 @@ class ImprovedILOS:
         self._alpha_hat_dot = 0.0  # derivatives computed at the previous instant
         self._beta_hat_dot = 0.0
 
+    def retune(self, gains):
+        """New gains from the next step on; alpha_hat, beta_hat are kept."""
+        self.gains = gains
+
     def step(self, errors, frame, dt):
         """Advance the estimates by dt (previous derivatives), then the output at this instant."""
         check_inputs(errors, frame, dt)
@@ -321,6 +325,10 @@ class ClassicILOS:
         self.z_int = float(z_int)
         self._y_int_dot = 0.0
         self._z_int_dot = 0.0
+
+    def retune(self, gains):
+        """New gains from the next step on; the integrals are kept."""
+        self.gains = gains
 
     def step(self, errors, frame, dt):
         """Advance the integrators by dt (previous derivatives), then the output at this instant."""

@@ -63,17 +63,11 @@ class VirtualTarget:
     def __init__(self, path, k1, k2, s0=0.0, start='path_start', d_x_hat0=0.0):
         if start not in START_MODES:
             raise ValueError(f'target.start must be one of {START_MODES}, got {start!r}')
-        for name, value in (('target.k1', k1), ('target.k2', k2)):
-            if not (math.isfinite(value) and value >= 0.0):
-                raise ValueError(f'{name} must be a finite number >= 0, got {value}')
-        if not k2 > 0.0:
-            raise ValueError(f'target.k2 must be > 0, got {k2}')
+        self.retune(k1, k2)
         if not (math.isfinite(s0) and 0.0 <= s0 <= path.length):
             raise ValueError(f'target.s0 must be in [0, {path.length:.3f}] m (the path '
                              f'length), got {s0}')
         self.path = path
-        self.k1 = float(k1)
-        self.k2 = float(k2)
         self.start = start
         self.s = float(s0)
         self.d_x_hat = float(d_x_hat0)
@@ -81,6 +75,17 @@ class VirtualTarget:
         self._s_rate = 0.0
         self._d_rate = 0.0
         self._started = False
+
+    def retune(self, k1, k2):
+        """The gains of (7) (k1 >= 0, 1/s^2; k2 > 0, 1/s), from the next step on; s and
+        d_x_hat are kept. ValueError for a bad gain."""
+        for name, value in (('target.k1', k1), ('target.k2', k2)):
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f'{name} must be a finite number >= 0, got {value}')
+        if not k2 > 0.0:
+            raise ValueError(f'target.k2 must be > 0, got {k2}')
+        self.k1 = float(k1)
+        self.k2 = float(k2)
 
     def step(self, eta, nu_r, dt):
         """Advance by dt (s, >= 0; 0 on the first call) and evaluate at the new instant.
