@@ -66,3 +66,24 @@ def test_invalid_yaml_names_the_file(tmp_path):
 def test_missing_file_names_the_file(tmp_path):
     with pytest.raises(ConfigError, match='cannot read'):
         load_scenario(tmp_path / 'nope.yaml')
+
+
+def test_several_files_apply_in_order_and_name_the_bad_one(tmp_path):
+    """A condition file and a method file: later keys win, the rest adds up (as several
+    --params-file do); an error names the file it is in."""
+    conditions = write(tmp_path, {'runner': {'ros__parameters': {'name': 'calm', 'duration': 40}},
+                                  'plant': {'ros__parameters': {'current.velocity': [0, 0, 0]}}},
+                       'calm.yaml')
+    method = write(tmp_path, {'guidance': {'ros__parameters': {'law': 'classic_ilos'}},
+                              'runner': {'ros__parameters': {'duration': 30}}}, 'method.yaml')
+    scenario = load_scenario([conditions, method])
+    assert scenario.runner['duration'] == 30.0 and scenario.name == 'calm'
+    assert scenario.node('plant')['current.velocity'] == [0.0, 0.0, 0.0]
+    assert scenario.node('guidance')['law'] == 'classic_ilos'
+    assert scenario.renamed('calm-method2').name == 'calm-method2'
+    assert scenario.name == 'calm'
+    with pytest.raises(ConfigError, match='must be a non-empty folder name'):
+        scenario.renamed('a/b')
+    bad = write(tmp_path, {'guidance': {'ros__parameters': {'lw': 'x'}}}, 'bad.yaml')
+    with pytest.raises(ConfigError, match=r'bad\.yaml: guidance\.lw: unknown parameter'):
+        load_scenario([conditions, bad])

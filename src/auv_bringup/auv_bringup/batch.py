@@ -214,11 +214,12 @@ def main(argv=None):
     import time
     from auv_bringup.scenario import load_scenario
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('scenario', nargs='?')
+    parser.add_argument('scenario', nargs='*', help='scenario parameter file(s), applied in '
+                        'order (default: the paper, method 1)')
     parser.add_argument('--fast', action='store_true', help='compiled plant RK4 (numba)')
     args = parser.parse_args(argv)
     try:
-        scenario = load_scenario(args.scenario)
+        scenario = load_scenario(args.scenario or None)
     except ConfigError as error:
         print(f'error: {error}', file=sys.stderr)
         return 2

@@ -43,7 +43,7 @@ class Sweep:
     """A parsed, checked sweep file (see docs/batch.md)."""
 
     name: str
-    methods: dict                 # method name -> scenario file path
+    methods: dict                 # method name -> scenario file path (or list of paths)
     runs: int                     # runs per method
     seed: int                     # seed of run 0
     overrides: dict               # {section: {dotted: distribution or value}}
@@ -106,13 +106,22 @@ def load_sweep(path):
     if not isinstance(methods, dict) or not methods:
         raise ConfigError(f'{path}: sweep.methods: expected {{name: scenario file}}')
     resolved = {}
-    for name, scenario in methods.items():
-        candidates = [os.path.join(base, scenario), os.path.join(config_dir(), scenario)]
-        found = [c for c in candidates if os.path.isfile(c)]
-        if not found:
-            raise ConfigError(f'{path}: sweep.methods.{name}: no scenario file {scenario!r} '
-                              f'(looked in {base} and {config_dir()})')
-        resolved[str(name)] = os.path.abspath(found[0])
+    for name, files in methods.items():
+        if isinstance(files, str):
+            files = [files]
+        if not isinstance(files, list) or not files or \
+                not all(isinstance(f, str) for f in files):
+            raise ConfigError(f'{path}: sweep.methods.{name}: expected a scenario file or a '
+                              f'list of them, got {files!r}')
+        found_files = []
+        for scenario in files:
+            candidates = [os.path.join(base, scenario), os.path.join(config_dir(), scenario)]
+            found = [c for c in candidates if os.path.isfile(c)]
+            if not found:
+                raise ConfigError(f'{path}: sweep.methods.{name}: no scenario file '
+                                  f'{scenario!r} (looked in {base} and {config_dir()})')
+            found_files.append(os.path.abspath(found[0]))
+        resolved[str(name)] = found_files[0] if len(found_files) == 1 else found_files
     runs, seed = sw.get('runs'), sw.get('seed', 0)
     if not isinstance(runs, int) or isinstance(runs, bool) or runs < 1:
         raise ConfigError(f'{path}: sweep.runs: expected an integer >= 1, got {runs!r}')

@@ -279,13 +279,17 @@ def _watch(sup, launcher, procs, runner, result, interrupted, progress, stream, 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('scenario', nargs='?', help='scenario parameter file (default: the paper, method 1)')
+    parser.add_argument('scenario', nargs='*', help='scenario parameter file(s), applied in '
+                        'order (default: the paper, method 1)')
+    parser.add_argument('--name', help='run name (default: runner.name of the scenario)')
     parser.add_argument('--out', default='runs/latest', help='output folder (default runs/latest)')
     parser.add_argument('--domain-id', type=int, default=None, help='ROS_DOMAIN_ID of the graph')
     parser.add_argument('--no-record', action='store_true', help='do not record a bag')
     args = parser.parse_args(argv)
     try:
-        scenario = load_scenario(args.scenario)
+        scenario = load_scenario(args.scenario or None)
+        if args.name:
+            scenario = scenario.renamed(args.name)
     except ConfigError as error:
         print(f'error: {error}', file=sys.stderr)
         return 2

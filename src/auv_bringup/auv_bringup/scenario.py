@@ -59,6 +59,13 @@ class Scenario:
         header = ''.join(f'# source: {os.path.basename(s)}\n' for s in self.sources)
         return header + yaml.safe_dump(tree, sort_keys=False, default_flow_style=None, width=100)
 
+    def renamed(self, name):
+        """This scenario with runner.name set to `name` (checked as a folder name)."""
+        check_run_name(name, 'run name')
+        sections = {k: dict(v) for k, v in self.sections.items()}
+        sections.setdefault('runner', {})['name'] = str(name)
+        return Scenario(sections, self.sources)
+
     def write(self, path):
         with open(path, 'w', encoding='utf-8') as stream:
             stream.write(self.to_parameter_yaml())
@@ -107,16 +114,25 @@ def _check_value(path, section, key, value, default):
     return value
 
 
+def scenario_paths(path):
+    """The files of a scenario: None -> [], one path -> [path], a sequence -> list."""
+    if path is None:
+        return []
+    if isinstance(path, (str, os.PathLike)):
+        return [str(path)]
+    return [str(p) for p in path]
+
+
 def load_scenario(path=None, defaults=None, overrides=None):
-    """Resolve a scenario: defaults, then the file at `path` (may be None), then
+    """Resolve a scenario: defaults, then the file at `path` (None: none; a list: several
+    files, applied in order, later keys win, as several --params-file do), then
     `overrides` ({section: {key: value}}). Raises ConfigError naming the file and key."""
     default_paths = list(defaults or default_files())
     sections = merge_parameter_files(default_paths)
     known = {section: set(sections.get(ALL_NODES, {})) | set(values)
              for section, values in sections.items()}
-    layers = []
-    if path is not None:
-        layers.append((str(path), read_parameter_file(path)))
+    files = scenario_paths(path)
+    layers = [(p, read_parameter_file(p)) for p in files]
     if overrides:
         layers.append(('overrides', overrides))
     for source, tree in layers:
@@ -132,7 +148,7 @@ def load_scenario(path=None, defaults=None, overrides=None):
                 sections.setdefault(section, {})[key] = _check_value(
                     source, section, key, value, default)
     scenario = Scenario(sections, default_paths + [s for s, _ in layers])
-    validate(scenario, source=str(path) if path else 'defaults')
+    validate(scenario, source=' + '.join(files) if files else 'defaults')
     return scenario
 
 
@@ -201,6 +217,13 @@ VALIDATORS = [(ALL_NODES, _check_sync_mode), ('plant', _check_plant), ('path', _
               ('recorder', _check_recorder), ('replay', _check_replay)]
 
 
+def check_run_name(name, where):
+    """ConfigError unless `name` can be a run's folder name (non-empty, no / or \\)."""
+    if not str(name).strip() or any(c in str(name) for c in '/\\\0'):
+        raise ConfigError(f'{where}: must be a non-empty folder name without / or \\, '
+                          f'got {name!r}')
+
+
 def validate(scenario, source):
     """Check the meaning of the resolved parameters; errors name the source file."""
     runner = scenario.runner
@@ -210,9 +233,7 @@ def validate(scenario, source):
     if not 0 <= runner['recorder_nice'] <= 19:
         raise ConfigError(f'{source}: runner.recorder_nice: must be in 0..19, got '
                           f'{runner["recorder_nice"]}')
-    if not str(runner['name']).strip() or any(c in str(runner['name']) for c in '/\\\0'):
-        raise ConfigError(f'{source}: runner.name: must be a non-empty folder name without '
-                          f'/ or \\, got {runner["name"]!r}')
+    check_run_name(runner['name'], f'{source}: runner.name')
     period = scenario.node('plant')['control_period']
     if not period > 0.0:
         raise ConfigError(f'{source}: control_period: must be > 0, got {period}')
