@@ -18,6 +18,8 @@ setup(
          sorted(glob.glob(os.path.join('..', '..', 'config', '*.yaml')))),
         ('share/' + package_name + '/config/scenarios',
          sorted(glob.glob(os.path.join('..', '..', 'config', 'scenarios', '*.yaml')))),
+        ('share/' + package_name + '/config/methods',
+         sorted(glob.glob(os.path.join('..', '..', 'config', 'methods', '*.yaml')))),
         ('share/' + package_name + '/config/sweeps',
          sorted(glob.glob(os.path.join('..', '..', 'config', 'sweeps', '*.yaml')))),
     ],
