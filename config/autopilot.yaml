@@ -1,6 +1,6 @@
 # Defaults of the autopilot node (auv_controller autopilot); see docs/autopilot.md.
 # The nominal vehicle model is the vehicle.* of remus100.yaml.
-autopilot:
+/**/autopilot:
   ros__parameters:
     # Control law: "basmc" (the paper's (10)-(12), method 1) or "pid" (baseline, method 2).
     law: basmc

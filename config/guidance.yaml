@@ -1,5 +1,5 @@
 # Defaults of the guidance node (auv_guidance, docs/guidance.md).
-guidance:
+/**/guidance:
   ros__parameters:
     # Guidance law: improved_ilos (method 1, (8) of the seed paper) or classic_ilos
     # (method 2, Caharija et al. 2016).

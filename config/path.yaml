@@ -1,6 +1,6 @@
 # Defaults of the path node: the desired path (PAPER.md section 5, Table 1) and the
 # virtual target (7). See docs/path.md for how the path is built from these.
-path:
+/**/path:
   ros__parameters:
     path:
       # Waypoints, NED (x north, y east, z down), m: flat [x1, y1, z1, x2, y2, z2, ...].

@@ -1,7 +1,7 @@
 # Defaults of the plant node (auv_dynamics plant): the paper's scenario. Units SI, angles
 # in rad unless the name says deg. See docs/plant.md. The vehicle coefficients are the
 # `vehicle.*` of remus100.yaml; `control_period` comes from run.yaml.
-plant:
+/**/plant:
   ros__parameters:
     # The plant owns the simulated clock (/clock): it runs on the wall clock itself.
     use_sim_time: false

@@ -1,7 +1,7 @@
 # Defaults of the recorder (auv_bringup recorder, like `ros2 bag record`) and of the
 # replay (auv_bringup replay / python -m auv_bringup.replay, like `ros2 bag play`).
 # See docs/recording.md.
-recorder:
+/**/recorder:
   ros__parameters:
     # Bag folder to create (must not exist yet); empty: rosbag2_YYYY_MM_DD-HH_MM_SS in
     # the current directory.
@@ -30,7 +30,7 @@ recorder:
     # it. Latched topics are always subscribed reliable.
     reliability: best_effort
 
-replay:
+/**/replay:
   ros__parameters:
     # The bag folder (or its .mcap file) to play.
     bag: ''

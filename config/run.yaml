@@ -13,7 +13,7 @@
     health_period: 1.0
 
 # The runner (python -m auv_bringup.run): what a run is.
-runner:
+/**/runner:
   ros__parameters:
     name: paper_method1          # run name, also the bag folder's name
     description: "Yao et al. 2019, method 1: improved ILOS + BASMC, REMUS-100, current [0.2, 0.2, 0] m/s, +/-20 % model uncertainty"

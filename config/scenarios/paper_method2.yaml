@@ -1,12 +1,12 @@
 # The paper's scenario, method 2: the classic ILOS of Caharija et al. 2016 with PID
 # autopilots, on the same vehicle, current, uncertainty and path as method 1.
-runner:
+/**/runner:
   ros__parameters:
     name: method2
     description: "Yao et al. 2019, method 2: classic ILOS (Caharija 2016) + PID, REMUS-100, current [0.2, 0.2, 0] m/s, +/-20 % model uncertainty"
-guidance:
+/**/guidance:
   ros__parameters:
     law: classic_ilos
-autopilot:
+/**/autopilot:
   ros__parameters:
     law: pid

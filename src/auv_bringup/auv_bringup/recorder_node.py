@@ -7,19 +7,16 @@ use_sim_time is true (simulated runs), wall time otherwise. See docs/recording.m
 """
 
 import resource
-import signal
 import struct
 import time
 
-import rclpy
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
-from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from auv_bringup.bag_schema import INFINITE_NS, QosProfile
 from auv_bringup.bag_writer import COMPRESSIONS, BagWriter, default_bag_name
 from auv_common import interfaces, ros_io
+from auv_common.graph_node import GraphNode, run_node
 from auv_common.params import ConfigError
 
 CLOCK_TOPIC = interfaces.CLOCK.name
@@ -27,18 +24,19 @@ CLOCK_TOPIC = interfaces.CLOCK.name
 SUBSCRIPTION_DEPTH = 1000
 
 
-def interface_topics():
-    """{full name: Topic} of every Topic defined in auv_common.interfaces."""
+def interface_topics(namespace=interfaces.NAMESPACE):
+    """{full name: Topic} of every Topic defined in auv_common.interfaces, relative names
+    under `namespace`."""
     topics = {}
     for value in vars(interfaces).values():
         if isinstance(value, interfaces.Topic):
-            topics[full_name(value.name)] = value
+            topics[full_name(value.name, namespace)] = value
     return topics
 
 
-def full_name(name):
-    """A topic name of interfaces made absolute under interfaces.NAMESPACE."""
-    return name if name.startswith('/') else f'{interfaces.NAMESPACE}/{name}'
+def full_name(name, namespace=interfaces.NAMESPACE):
+    """A topic name of interfaces made absolute under `namespace`."""
+    return name if name.startswith('/') else f'{namespace.rstrip("/")}/{name}'
 
 
 def clock_ns(data):
@@ -113,30 +111,35 @@ def check_parameters(p, source='recorder'):
         raise ConfigError(f'{source}: topics must be absolute names, got {bad}')
 
 
-class Recorder(Node):
+PARAMETERS = {
+    'output': 'bag folder to create; empty: rosbag2_YYYY_MM_DD-HH_MM_SS in the '
+              'current directory',
+    'topics': 'full topic names to record; empty: every topic of auv_common.interfaces '
+              "(relative ones under the recorder's namespace)",
+    'all': 'also record every other topic that appears on the graph',
+    'discovery_period': 'wall s between polls of the graph for publishers and topics',
+    'chunk_size': 'uncompressed bytes per MCAP chunk',
+    'flush_period': 'wall s after which a partial chunk is written anyway',
+    'compression': 'chunk compression: zstd, lz4 or none',
+    'clock_wait': 'with use_sim_time: wall s to wait for /clock before logging on wall time',
+    'reliability': 'subscription reliability of volatile topics: best_effort (less load on '
+                   'a lockstep graph) or reliable (latched topics are always reliable)',
+}
+
+
+class Recorder(GraphNode):
     """Records topics to a bag; `close()` finalizes it."""
 
+    PARAMETERS = PARAMETERS
+    READ_ONLY = {name: 'the recording is set up when the bag is opened; restart the '
+                       'recorder' for name in PARAMETERS}
+
     def __init__(self):
-        super().__init__('recorder', **ros_io.node_options())
-        p = ros_io.declare_parameters(self, {
-            'output': 'bag folder to create; empty: rosbag2_YYYY_MM_DD-HH_MM_SS in the '
-                      'current directory',
-            'topics': 'full topic names to record; empty: every topic of '
-                      'auv_common.interfaces',
-            'all': 'also record every other topic that appears on the graph',
-            'discovery_period': 'wall s between polls of the graph for publishers and topics',
-            'chunk_size': 'uncompressed bytes per MCAP chunk',
-            'flush_period': 'wall s after which a partial chunk is written anyway',
-            'compression': 'chunk compression: zstd, lz4 or none',
-            'clock_wait': 'with use_sim_time: wall s to wait for /clock before logging '
-                          'on wall time',
-            'reliability': 'subscription reliability of volatile topics: best_effort (less '
-                           'load on a lockstep graph) or reliable (latched topics are '
-                           'always reliable)',
-        })
+        super().__init__('recorder')
+        p = self.parameter_values
         check_parameters(p)
         self.reliable_volatile = p['reliability'] == 'reliable'
-        known = interface_topics()
+        known = interface_topics(self.get_namespace())
         requested = list(p['topics'] or [])
         self.wanted = set(requested or known)
         self.known = known
@@ -144,8 +147,12 @@ class Recorder(Node):
         self.use_sim_time = bool(self.get_parameter('use_sim_time').value)
         self.clock_wait = float(p['clock_wait'])
         output = p['output'] or default_bag_name()
-        self.bag = BagWriter(output, chunk_size=int(p['chunk_size']),
-                             compression=p['compression'], flush_period=float(p['flush_period']))
+        try:
+            self.bag = BagWriter(output, chunk_size=int(p['chunk_size']),
+                                 compression=p['compression'],
+                                 flush_period=float(p['flush_period']))
+        except FileExistsError as error:
+            raise ConfigError(f'recorder: output: {error}') from None
         self.sim_ns = None                  # last /clock, ns
         self.wall_mode = not self.use_sim_time
         self.pending = []                   # (topic, type, data, wall ns) before the first /clock
@@ -242,6 +249,9 @@ class Recorder(Node):
         bag.write_topic(name, data, log_ns)
         bag.maybe_flush()
 
+    def on_shutdown(self):
+        self.close()
+
     def close(self):
         """Finalize the bag (summary, index, metadata.yaml); returns its metadata."""
         if self._closed:
@@ -269,33 +279,7 @@ def _cpu_seconds():
 def main(args=None):
     """Spin until SIGINT / SIGTERM, then finalize the bag."""
     from rclpy.experimental import EventsExecutor
-    from rclpy.signals import SignalHandlerOptions
-    stop = []
-
-    def on_signal(signum, _frame):
-        stop.append(signum)
-
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    signal.signal(signal.SIGINT, on_signal)
-    signal.signal(signal.SIGTERM, on_signal)
-    recorder = None
-    try:
-        recorder = Recorder()
-        executor = EventsExecutor()
-        executor.add_node(recorder)
-        while not stop:
-            executor.spin_once(timeout_sec=0.1)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (ConfigError, FileExistsError) as error:
-        print(f'recorder: {error}', flush=True)
-        raise SystemExit(2)
-    finally:
-        if recorder is not None:
-            recorder.close()
-            recorder.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
+    run_node(Recorder, 'recorder', args, executor_class=EventsExecutor)
 
 
 if __name__ == '__main__':

@@ -5,18 +5,18 @@ it publishes /clock from the bag's log times, so nodes on use_sim_time follow th
 The command line is `auv_bringup.replay`; see docs/recording.md.
 """
 
+import signal
 import sys
 import time
 
 import rclpy
 from rclpy.duration import Duration
-from rclpy.executors import ExternalShutdownException
-from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
 from auv_bringup import replay
 from auv_common import interfaces, ros_io
+from auv_common.graph_node import GraphNode
 from auv_common.params import ConfigError
 
 CLOCK_TOPIC = interfaces.CLOCK.name
@@ -36,21 +36,30 @@ class SubscribersMissing(RuntimeError):
     """The subscribers that `wait_for` asks for did not match within start_delay."""
 
 
-class Replay(Node):
-    """Plays one bag; `play()` returns the number of messages published."""
+PARAMETERS = {
+    'bag': 'the bag folder (or its .mcap file) to play',
+    'rate': 'speed factor over the recorded timing; 0: as fast as possible',
+    'topics': 'full topic names to play; empty: every topic of the bag',
+    'remap': "remappings '/from:=/to' of recorded topic names",
+    'clock': 'publish /clock from the log times (and drop the recorded /clock)',
+    'start_delay': 'wall s to wait at most for subscribers to match before playing',
+    'wait_for': "subscriber counts '/topic:=N' that must match before playing",
+    'end_delay': 'wall s to wait at most for subscribers to acknowledge at the end',
+}
+
+
+class Replay(GraphNode):
+    """Plays one bag; `play()` returns the number of messages published (it stops early,
+    between two messages, once `stop` is called: SIGINT / SIGTERM)."""
+
+    PARAMETERS = PARAMETERS
+    READ_ONLY = {name: 'the playback is set up at start; restart the replay'
+                 for name in PARAMETERS}
 
     def __init__(self):
-        super().__init__('replay')
-        p = ros_io.declare_parameters(self, {
-            'bag': 'the bag folder (or its .mcap file) to play',
-            'rate': 'speed factor over the recorded timing; 0: as fast as possible',
-            'topics': 'full topic names to play; empty: every topic of the bag',
-            'remap': "remappings '/from:=/to' of recorded topic names",
-            'clock': 'publish /clock from the log times (and drop the recorded /clock)',
-            'start_delay': 'wall s to wait at most for subscribers to match before playing',
-            'wait_for': "subscriber counts '/topic:=N' that must match before playing",
-            'end_delay': 'wall s to wait at most for subscribers to acknowledge at the end',
-        })
+        super().__init__('replay', namespace='/')
+        self.stopped = False
+        p = self.parameter_values
         if not p['bag']:
             raise ConfigError('replay: parameter bag (the bag folder to play) is required')
         replay.check_parameters(p)
@@ -104,19 +113,19 @@ class Replay(Node):
         short of them at the deadline."""
         deadline = time.monotonic() + self.start_delay
         if self.waited:
-            while time.monotonic() < deadline:
+            while time.monotonic() < deadline and not self.stopped:
                 if all(p.get_subscription_count() >= n for p, (_, n) in self.waited.items()):
                     return True
                 time.sleep(0.02)
             short = [f'{t} has {p.get_subscription_count()} of {n}'
                      for p, (t, n) in self.waited.items() if p.get_subscription_count() < n]
-            if short:
+            if short and not self.stopped:
                 raise SubscribersMissing(
                     f'replay: subscribers missing after {self.start_delay} s: '
                     + ', '.join(short) + '; nothing was played')
             return True
         last, since = None, time.monotonic()
-        while time.monotonic() < deadline:
+        while time.monotonic() < deadline and not self.stopped:
             counts = tuple(p.get_subscription_count() for p in self._all_publishers())
             if counts != last:
                 last, since = counts, time.monotonic()
@@ -134,12 +143,15 @@ class Replay(Node):
         count = 0
         since_ack = {}
         for topic, log_ns, data in self.reader.messages(self.selected):
+            if self.stopped:
+                self.get_logger().info(f'stopped after {count} messages')
+                break
             if start_ns is None:
                 start_ns = log_ns
             due = t0 + replay.wall_offset(log_ns, start_ns, self.rate)
             delay = due - time.monotonic()
             if delay > 0:
-                time.sleep(delay)
+                time.sleep(delay)   # a signal ends the sleep; the loop then stops
             if self.clock_publisher is not None and (last_clock is None or log_ns > last_clock):
                 self.clock_publisher.publish(Clock(clock=ros_io.ns_to_stamp(log_ns)))
                 last_clock = log_ns
@@ -161,24 +173,34 @@ class Replay(Node):
 
 
 def main(args=None):
-    rclpy.init(args=args)
+    """Play the bag and exit 0; SIGINT / SIGTERM (once or twice) stop the playback between
+    two messages, exit 0. A bad parameter exits 2, missing subscribers (wait_for) 3."""
+    from rclpy.signals import SignalHandlerOptions
     node = None
+
+    def on_signal(_signum, _frame):
+        if node is not None:
+            node.stopped = True
+
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, on_signal)
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    code = 0
     try:
         node = Replay()
         node.play()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
     except ConfigError as error:
         print(error, file=sys.stderr, flush=True)
-        raise SystemExit(2)
+        code = 2
     except SubscribersMissing as error:
         print(error, file=sys.stderr, flush=True)
-        raise SystemExit(3)
+        code = 3
     finally:
         if node is not None:
             node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
+        rclpy.try_shutdown()
+    if code:
+        raise SystemExit(code)
     return 0
 
 

@@ -22,7 +22,8 @@ class Topic:
 
     name: str
     type: str
-    qos: str = 'reliable'  # 'reliable' (depth 100), 'latched' (transient local, depth 1)
+    qos: str = 'reliable'  # 'reliable' (depth 100), 'latched' (transient local, depth 1),
+    #                        'clock', 'parameter_events' (rclpy's profiles of those topics)
     doc: str = ''
 
 
@@ -73,6 +74,10 @@ SCENARIO = Topic('scenario', 'std_msgs/msg/String', qos='latched',
                  doc='the scenario of the run as YAML text (so a bag describes its run)')
 DIAGNOSTICS = Topic('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray',
                     doc='node health (missed deadlines, bad input, safe state)')
+PARAMETER_EVENTS = Topic('/parameter_events', 'rcl_interfaces/msg/ParameterEvent',
+                         qos='parameter_events',
+                         doc="every node's parameters as declared and as changed at run time "
+                             '(rclpy publishes them)')
 
 # --- Joint names of the actuator messages ---
 PROPELLER = 'propeller'

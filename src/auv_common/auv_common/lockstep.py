@@ -152,6 +152,10 @@ class Health:
         self.timer = node.create_timer(float(period_s), self.publish,
                                        clock=Clock(clock_type=ClockType.STEADY_TIME))
 
+    def set_period(self, period_s):
+        """A new period (wall s) of the periodic publication."""
+        self.timer.timer_period_ns = int(float(period_s) * 1e9)
+
     def watch(self, inputs, level=DiagnosticStatus.WARN):
         """Report the faults of a LockstepInputs at `level` and its recovery as OK;
         its counters become the status values."""

@@ -7,12 +7,11 @@ import os
 
 import numpy as np
 from builtin_interfaces.msg import Time
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
 from auv_common import frames
-from auv_common.params import ConfigError, node_defaults
+from auv_common.params import ConfigError
 
 RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
                       reliability=ReliabilityPolicy.RELIABLE,
@@ -27,7 +26,9 @@ CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
 
 def qos_for(topic):
     """The QoS profile of a `auv_common.interfaces.Topic`."""
-    return {'reliable': RELIABLE, 'latched': LATCHED, 'clock': CLOCK_QOS}[topic.qos]
+    from rclpy.qos import qos_profile_parameter_events
+    return {'reliable': RELIABLE, 'latched': LATCHED, 'clock': CLOCK_QOS,
+            'parameter_events': qos_profile_parameter_events}[topic.qos]
 
 
 def msg_class(type_name):
@@ -82,54 +83,6 @@ def node_options():
         raise ConfigError(f'environment variable {PARAMETER_SERVICES_ENV} must be 0 or 1, '
                           f'got {value!r}')
     return {'start_parameter_services': value == '1'}
-
-
-def run_node(node_class, name, args=None):
-    """The body of a node's main(): init, construct, spin until Ctrl-C or shutdown, clean
-    up. A configuration error (ConfigError or ValueError while constructing) is printed
-    as one line '<name>: configuration error: ...' and exits with code 2."""
-    import sys
-
-    import rclpy
-    from rclpy.executors import ExternalShutdownException
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = node_class()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (ConfigError, ValueError) as error:
-        if node is not None:
-            raise
-        print(f'{name}: configuration error: {error}', file=sys.stderr)
-        raise SystemExit(2) from None
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-
-
-# --- Parameters ---
-def declare_parameters(node, descriptions):
-    """Declare the node's parameters with their descriptions and the defaults of config/.
-
-    `descriptions` maps each parameter name to its description (units included). The
-    default of every name comes from the installed config files (the one place of
-    defaults); a name without a default there is a programming error. Returns the values
-    in force (defaults overridden by --params-file / -p) as {name: value}.
-    """
-    defaults = node_defaults(node.get_name())
-    missing = [name for name in descriptions if name not in defaults]
-    if missing:
-        raise ConfigError(f'node {node.get_name()}: no default in config/ for {missing}')
-    for name, text in descriptions.items():
-        # An empty list in a YAML file says nothing of its element type: let the
-        # override (a string array, say) give it.
-        dynamic = isinstance(defaults[name], list) and not defaults[name]
-        node.declare_parameter(name, defaults[name],
-                               ParameterDescriptor(description=text, dynamic_typing=dynamic))
-    return {name: node.get_parameter(name).value for name in descriptions}
 
 
 # --- Stamps ---

@@ -25,14 +25,13 @@ from geometry_msgs.msg import TwistStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from diagnostic_msgs.msg import DiagnosticStatus
 from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from auv_common import frames, interfaces
 from auv_common.params import ConfigError, vehicle_from_parameters
-from auv_common.ros_io import (create_publisher, declare_parameters, named_vector,
-                               node_options, ns_to_stamp, read_named_vector, read_odometry,
-                               read_twist, run_node)
+from auv_common.graph_node import GraphNode, run_node
+from auv_common.ros_io import (create_publisher, named_vector, ns_to_stamp, read_named_vector,
+                               read_odometry, read_twist)
 from auv_common.lockstep import Health, LockstepInputs, check_health_period, input_counters
 from auv_common.vehicle import VehicleParams
 from auv_controller.autopilot import make_autopilot
@@ -79,6 +78,17 @@ for _axis, _units in (('surge', ('N/(m/s)', 'N/m', 'N/(m/s^2)', 'm')),
 for _field in dataclasses.fields(VehicleParams):
     PARAMETERS[f'vehicle.{_field.name}'] = (
         f'nominal REMUS-100 coefficient {_field.name} (SI, config/remus100.yaml)')
+
+# The parameters that cannot change while the node runs, and why; every other one
+# (gains, actuator settings, the safe state, timeouts) is dynamic.
+READ_ONLY = {
+    'law': 'the control law is chosen at start (the states of one law mean nothing to '
+           'another); restart the node with -p law:=...',
+    'sync_mode': 'how the inputs are matched is chosen at start',
+    'control_period': "the graph's control period is fixed at start (the plant steps with "
+                      'it)',
+    'vehicle.': 'the nominal vehicle model is fixed at start',
+}
 
 
 def read_reference(msg):
@@ -164,13 +174,16 @@ def command_is_finite(command):
                                           command.rudder))
 
 
-class AutopilotNode(Node):
+class AutopilotNode(GraphNode):
     """ROS shell of the autopilot law chosen by the parameter `law`."""
 
+    PARAMETERS = PARAMETERS
+    READ_ONLY = READ_ONLY
+
     def __init__(self):
-        super().__init__('autopilot', namespace=interfaces.NAMESPACE, **node_options())
-        params = declare_parameters(self, PARAMETERS)
-        self.law, self.safe_cmd = check_parameters(params)
+        super().__init__('autopilot')
+        params = self.parameter_values
+        self.law, self.safe_cmd = self.configure(params)
         self.reference_timeout = float(params['safe.reference_timeout'])
         self.safe_reason = ''         # why the safe state is commanded ('' = not safe)
         self.safe_stamp_ns = None     # stamp of the last safe command published
@@ -192,6 +205,35 @@ class AutopilotNode(Node):
         self.watchdog = self.create_timer(self.reference_timeout / 4.0, self._on_watchdog,
                                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f'autopilot law {params["law"]}')
+
+    # --- Parameters ---
+    def configure(self, values):
+        """(law, safe Command) for `values`, by the start-up checks (check_parameters)."""
+        return check_parameters(values)
+
+    def reconfigure(self, configured, changes):
+        """Gains, actuator mapping, safe state and timeouts from the next instant on; the
+        law's states are kept."""
+        law, self.safe_cmd = configured
+        self.law.retune(law.gains, law.mapping)
+        self.reference_timeout = float(self.parameter_values['safe.reference_timeout'])
+        self.watchdog.timer_period_ns = int(self.reference_timeout / 4.0 * 1e9)
+        self.health.set_period(self.parameter_values['health_period'])
+
+    def on_shutdown(self):
+        """The node's last act: the safe command (propeller stopped, fins neutral, or
+        safe.*), stamped with the newest odometry (the instant a command is due for),
+        acknowledged by the subscribers before the node goes (at most 1 s)."""
+        from rclpy.duration import Duration
+        if not self.context.ok():
+            return
+        stamps = [s for s in (self.inputs.last_ns, self.inputs.newest_ns.get('odometry'))
+                  if s is not None]
+        stamp_ns = max(stamps) if stamps else self.get_clock().now().nanoseconds
+        self.publish_safe(stamp_ns)
+        for publisher in (self.actuator_pub, self.wrench_pub):
+            publisher.wait_for_all_acked(Duration(seconds=1.0))
+        self.get_logger().info(f'shutdown: safe command sent, stamped {stamp_ns * 1e-9:.3f} s')
 
     def _compute(self, stamp_ns, dt, inputs):
         eta, _ = inputs['odometry']

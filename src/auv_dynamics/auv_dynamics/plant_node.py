@@ -11,24 +11,20 @@ The node runs on the wall (steady) clock, never on sim time.
 """
 
 import math
-import sys
 import time
 
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import TwistStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
-from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 
 from auv_common import frames, interfaces as itf
 from auv_common.params import ConfigError, vehicle_from_parameters
-from auv_common.ros_io import (create_publisher, create_subscription, declare_parameters,
-                               fill_odometry, fill_twist, node_options, ns_to_stamp,
-                               qos_for, seconds_to_ns, stamp_to_ns)
+from auv_common.graph_node import GraphNode, run_node
+from auv_common.ros_io import (create_publisher, create_subscription, fill_odometry,
+                               fill_twist, ns_to_stamp, qos_for, seconds_to_ns, stamp_to_ns)
 from auv_common.vehicle import VehicleParams
 from auv_dynamics.plant import (GM_CHANNELS, GM_FIELDS, ActuatorCommand, Plant, PlantConfig,
                                 WrenchCommand)
@@ -73,6 +69,20 @@ for _ch in GM_CHANNELS:
 for _name in VehicleParams.__dataclass_fields__:
     DESCRIPTIONS[f'vehicle.{_name}'] = f'REMUS-100 coefficient {_name}, SI (config/remus100.yaml)'
 
+# What cannot change while the plant runs, and why: the simulated scenario (vehicle, model,
+# current, uncertainty, initial state) and the stepping. Dynamic: step_timeout,
+# startup_republish_period, start_settle, duration, diagnostics_period.
+_SCENARIO = 'the simulated scenario is fixed at start; restart the plant to change it'
+READ_ONLY = {
+    'control_period': "the graph's control period is fixed at start",
+    'mode': 'the stepping (lockstep or realtime) is chosen at start',
+    'command_input': 'the command subscription is made at start',
+    'model': _SCENARIO, 'integration_step': _SCENARIO, 'initial.': _SCENARIO,
+    'current.': _SCENARIO, 'uncertainty.': _SCENARIO, 'vehicle.': _SCENARIO,
+    'start_subscribers': 'used only before the first step',
+    'stop_at_path_end': 'the path/complete subscription is made at start',
+}
+
 
 def check_parameters(values, source='plant'):
     """Every check of the plant's parameters (for the node and the scenario loader):
@@ -95,29 +105,29 @@ def check_parameters(values, source='plant'):
         raise ConfigError(f'{source}: {error}') from None
 
 
-class PlantNode(Node):
+class PlantNode(GraphNode):
     """The simulated vehicle on the graph."""
 
+    PARAMETERS = DESCRIPTIONS
+    READ_ONLY = READ_ONLY
+
     def __init__(self):
-        super().__init__('plant', namespace=itf.NAMESPACE, **node_options())
-        values = declare_parameters(self, DESCRIPTIONS)
+        super().__init__('plant')
+        values = self.parameter_values
         if self.get_parameter('use_sim_time').value:
             raise ConfigError('plant: use_sim_time must be false: the plant publishes /clock '
                               'and runs on the wall clock (config/plant.yaml)')
         self.mode = values['mode']
-        self.plant, config = check_parameters(values)
+        self.plant, config = self.configure(values)
         self.config = config
         self.period_ns = seconds_to_ns(config.control_period)
-        self.duration = float(values['duration'])
-        self.diag_every = max(1, int(round(values['diagnostics_period'] / config.control_period)))
+        self._set_timing(values)
         self.steps = 0
         self.missed = 0
         self.rejected = 0  # commands ignored as malformed or not finite
         self.stopped = False
         self.started_wall = None
         self.start_subscribers = int(values['start_subscribers'])
-        self.start_settle = float(values['start_settle'])
-        self.republish_period = float(values['startup_republish_period'])
         self.gate_open = self.mode != 'lockstep' or self.start_subscribers == 0
         self.gate_reached = None  # monotonic time the subscriber count was reached
         self.last_republish = None
@@ -184,6 +194,28 @@ class PlantNode(Node):
             f'period {config.control_period} s, RK4 step {config.integration_step} s')
         if self.gate_open:
             self.republish_t0()
+
+    # --- Parameters ---
+    def configure(self, values):
+        """(Plant, PlantConfig) of `values`, by the start-up checks (check_parameters)."""
+        return check_parameters(values)
+
+    def _set_timing(self, values):
+        self.duration = float(values['duration'])
+        self.diag_every = max(1, int(round(values['diagnostics_period']
+                                           / self.config.control_period)))
+        self.start_settle = float(values['start_settle'])
+        self.republish_period = float(values['startup_republish_period'])
+
+    def reconfigure(self, configured, changes):
+        """Timeouts and periods from the next step on (the simulation itself is
+        read-only)."""
+        self._set_timing(self.parameter_values)
+        if self.timeout_timer is not None:
+            self.timeout_timer.timer_period_ns = seconds_to_ns(
+                self.parameter_values['step_timeout'])
+            if self.stopped:
+                self.timeout_timer.cancel()
 
     # --- Commands ---
     def on_actuator_cmd(self, msg):
@@ -377,30 +409,10 @@ class PlantNode(Node):
 
 
 def main(args=None):
-    rclpy.init(args=args)
-    node = None
-    code = 0
-    try:
-        node = PlantNode()
-        # (rclpy.experimental.EventsExecutor would be cheaper per callback, but with it the
-        # plant stalled in lockstep here: kept to the standard executor.)
-        from rclpy.executors import SingleThreadedExecutor
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ConfigError as error:
-        print(f'plant: configuration error: {error}', file=sys.stderr)
-        code = 2
-    except Exception as error:  # the plant failed (e.g. the Euler singularity): say why, exit
-        print(f'plant: stopped: {type(error).__name__}: {error}', file=sys.stderr)
-        code = 1
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    sys.exit(code)
+    """Entry point `plant` of auv_dynamics. (rclpy.experimental.EventsExecutor would be
+    cheaper per callback, but with it the plant stalled in lockstep here: the standard
+    executor.)"""
+    run_node(PlantNode, 'plant', args)
 
 
 if __name__ == '__main__':

@@ -14,13 +14,12 @@ import math
 import numpy as np
 from nav_msgs.msg import Odometry
 from geometry_msgs.msg import TwistStamped
-from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from auv_common import frames, interfaces
-from auv_common.ros_io import (create_publisher, declare_parameters, named_vector,
-                               node_options, ns_to_stamp, read_odometry, read_twist,
-                               run_node)
+from auv_common.graph_node import GraphNode, run_node
+from auv_common.ros_io import (create_publisher, named_vector, ns_to_stamp, read_odometry,
+                               read_twist)
 from auv_common.lockstep import Health, LockstepInputs, check_health_period
 from auv_guidance.error_rates import guidance_inputs
 from auv_guidance.ilos import make_guidance
@@ -43,6 +42,14 @@ PARAMETERS = {
     'sync_mode': "input matching: 'exact' (same stamp, simulation) or 'latest' (real vehicle)",
 }
 
+# The parameters that cannot change while the node runs, and why; every other one
+# (u_rd, gains, look-ahead distances, boundary layers) is dynamic.
+READ_ONLY = {
+    'law': 'the guidance law is chosen at start (the states of one law mean nothing to '
+           'another); restart the node with -p law:=...',
+    'sync_mode': 'how the inputs are matched is chosen at start',
+}
+
 
 def read_target(msg):
     """(P_P [m, NED], theta_F, psi_F [rad], u_F [m/s], q_F, r_F [rad/s]) from the target
@@ -58,14 +65,16 @@ def read_target(msg):
     return np.array([p.x, p.y, p.z]), theta_F, psi_F, t.linear.x, t.angular.y, t.angular.z
 
 
-class GuidanceNode(Node):
+class GuidanceNode(GraphNode):
     """ROS shell of the guidance law chosen by the parameter `law`."""
 
+    PARAMETERS = PARAMETERS
+    READ_ONLY = READ_ONLY
+
     def __init__(self):
-        super().__init__('guidance', namespace=interfaces.NAMESPACE, **node_options())
-        params = declare_parameters(self, PARAMETERS)
-        check_health_period(params, 'guidance')
-        self.law = make_guidance(params['law'], params, source='guidance node parameters')
+        super().__init__('guidance')
+        params = self.parameter_values
+        self.law = self.configure(params)
         self.reference_pub = create_publisher(self, interfaces.REFERENCE, JointState)
         self.internals_pub = create_publisher(self, interfaces.GUIDANCE_INTERNALS, JointState)
         self.inputs = LockstepInputs(self, (
@@ -76,6 +85,17 @@ class GuidanceNode(Node):
         self.health = Health(self, 'auv_guidance/guidance', params['health_period'])
         self.health.watch(self.inputs)
         self.get_logger().info(f'guidance law {params["law"]}')
+
+    # --- Parameters ---
+    def configure(self, values):
+        """The guidance law of `values`, by the start-up checks."""
+        check_health_period(values, 'guidance')
+        return make_guidance(values['law'], values, source='guidance node parameters')
+
+    def reconfigure(self, law, changes):
+        """The new gains from the next instant on; the law's states are kept."""
+        self.law.retune(law.gains)
+        self.health.set_period(self.parameter_values['health_period'])
 
     def _compute(self, stamp_ns, dt, inputs):
         eta, nu = inputs['odometry']

@@ -9,13 +9,12 @@ with the instant t_k it computed, the target (nav_msgs/Odometry of {SF}), path/e
 
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from nav_msgs.msg import Odometry, Path
-from rclpy.node import Node
 from std_msgs.msg import Bool
 
 from auv_common import frames, interfaces
-from auv_common.ros_io import (create_publisher, declare_parameters, named_vector,
-                               node_options, ns_to_stamp, read_odometry, read_twist,
-                               run_node)
+from auv_common.graph_node import GraphNode, run_node
+from auv_common.ros_io import (create_publisher, named_vector, ns_to_stamp, read_odometry,
+                               read_twist)
 from auv_common.lockstep import Health, LockstepInputs, check_health_period
 from auv_path.parameters import path_and_target
 from auv_path.virtual_target import output_error_rates
@@ -39,15 +38,27 @@ PARAMETERS = {
     'sync_mode': 'input matching: exact (same stamp) or latest',
 }
 
+# The parameters that cannot change while the node runs, and why; the others (the
+# target's gains k1, k2, health_period) are dynamic.
+READ_ONLY = {
+    'path.': 'the path is built at start (the target and the errors refer to it); restart '
+             'the node with the new path',
+    'target.start': 'used only at the first instant',
+    'target.s0': 'used only at the first instant',
+    'sync_mode': 'how the inputs are matched is chosen at start',
+}
 
-class PathNode(Node):
+
+class PathNode(GraphNode):
     """Desired path + virtual target on the lockstep protocol."""
 
+    PARAMETERS = PARAMETERS
+    READ_ONLY = READ_ONLY
+
     def __init__(self):
-        super().__init__('path', namespace=interfaces.NAMESPACE, **node_options())
-        values = declare_parameters(self, PARAMETERS)
-        check_health_period(values, 'path')
-        self.path, self.target = path_and_target(values)
+        super().__init__('path')
+        values = self.parameter_values
+        self.path, self.target = self.configure(values)
         self.complete_sent = False
         self.pub_path = self._publisher(interfaces.PATH)
         self.pub_target = self._publisher(interfaces.TARGET)
@@ -63,6 +74,18 @@ class PathNode(Node):
         self.pub_complete.publish(Bool(data=False))
         self.get_logger().info(
             f'path of {len(self.path.segments)} segments, length {self.path.length:.3f} m')
+
+    # --- Parameters ---
+    def configure(self, values):
+        """(Path3D, VirtualTarget) of `values`, by the start-up checks."""
+        check_health_period(values, 'path')
+        return path_and_target(values)
+
+    def reconfigure(self, configured, changes):
+        """The target's gains from the next instant on (its s and d_x_hat are kept)."""
+        _, target = configured
+        self.target.retune(target.k1, target.k2)
+        self.health.set_period(self.parameter_values['health_period'])
 
     def _publisher(self, topic):
         return create_publisher(self, topic)

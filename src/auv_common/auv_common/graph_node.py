@@ -1,0 +1,280 @@
+"""The ROS side every node of the graph shares: its parameters and its start and stop.
+
+Parameters (`GraphNode`):
+- Every parameter is declared with its description and its default from config/ (the one
+  place of defaults, `auv_common.params.node_defaults`); `use_sim_time` too, unless the
+  command line or a parameter file sets it.
+- An integer given for a parameter declared as a double (``-p basmc.k13:=2``, or
+  ``ros2 param set ... 2``) is taken as that number; any other wrong type is refused in
+  one line naming the parameter (at start: a ConfigError, exit code 2).
+- Each parameter is either **read-only** (the node's `READ_ONLY`: a name or a ``prefix.``
+  with the reason; also ``use_sim_time`` and rclpy's ``qos_overrides.*``): declared
+  read-only, and a change is refused with a reason that says why; or **dynamic**: a change
+  is checked with the node's start-up rules (`configure`, the same function the node's
+  constructor and the scenario loader use), refused with its error, or applied from the
+  next callback on (`reconfigure`, between two instants), logged, and visible to tools
+  and in the bag on /parameter_events.
+
+Start and stop (`run_node`): SIGINT and SIGTERM, once or twice (a terminal's Ctrl-C
+under ``ros2 launch`` delivers two), end the node's spin; the node's `on_shutdown` runs
+(the autopilot's last safe command, the recorder's bag) and the process exits 0 with no
+traceback. A configuration error exits 2 with one line.
+"""
+
+import array
+import signal
+import sys
+
+from rcl_interfaces.msg import ParameterDescriptor, ParameterType, SetParametersResult
+from rclpy.exceptions import ParameterException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from auv_common import interfaces
+from auv_common.params import ConfigError, node_defaults
+from auv_common.ros_io import node_options
+
+# Parameters every node has (declared by rclpy) that must not change while it runs.
+BUILTIN_READ_ONLY = {
+    'use_sim_time': 'the node\'s clock (sim time from /clock, or the wall clock) is chosen '
+                    'at start: stamps and timers would jump; restart the node to change it',
+    'qos_overrides.': 'a QoS is fixed when its publisher or subscription is created; '
+                      'restart the node with the override',
+}
+
+
+def read_only_reason(name, table):
+    """Why parameter `name` cannot change at run time (from `table`: names and
+    'prefix.' entries, then BUILTIN_READ_ONLY), or None when it is dynamic."""
+    for entries in (table, BUILTIN_READ_ONLY):
+        if name in entries:
+            return entries[name]
+        for key, why in entries.items():
+            if key.endswith('.') and name.startswith(key):
+                return why
+    return None
+
+
+def plain(value):
+    """A parameter value as plain Python (arrays as lists)."""
+    if isinstance(value, (array.array, tuple)):
+        return list(value)
+    return value
+
+
+def _is_integral(value):
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _command_line_overrides(node):
+    """{name: Parameter} given to the node by --params-file / -p (rcl's overrides).
+    rclpy 7 keeps them in Node._parameter_overrides and offers no public getter."""
+    return node._parameter_overrides
+
+
+def as_declared_type(value, default):
+    """`value` converted to the type of `default` where that loses nothing: an integer
+    (or a list of integers) for a double (list of doubles). Other values unchanged."""
+    if isinstance(default, float) and _is_integral(value):
+        return float(value)
+    if (isinstance(default, list) and default and isinstance(default[0], float)
+            and isinstance(value, (list, tuple, array.array))
+            and all(_is_integral(v) for v in value)):
+        return [float(v) for v in value]
+    return value
+
+
+def _type_name(value):
+    if isinstance(value, bool):
+        return 'bool'
+    if _is_integral(value):
+        return 'integer'
+    if isinstance(value, float):
+        return 'double'
+    if isinstance(value, str):
+        return 'string'
+    if isinstance(value, (list, tuple, array.array)):
+        return 'array'
+    return type(value).__name__
+
+
+def declare_parameters(node, descriptions, read_only=None):
+    """Declare the node's parameters with their descriptions, their defaults from the
+    installed config files and the read-only flags of `read_only` ({name or 'prefix.':
+    why}); an integer override of a double is taken as the number. Returns the values in
+    force (defaults overridden by --params-file / -p) as {name: value}. ConfigError
+    names a parameter without a default (a programming error) or of the wrong type."""
+    defaults = node_defaults(node.get_name())
+    missing = [name for name in descriptions if name not in defaults]
+    if missing:
+        raise ConfigError(f'node {node.get_name()}: no default in config/ for {missing}')
+    overrides = _command_line_overrides(node)
+    for name, text in descriptions.items():
+        default = defaults[name]
+        if name in overrides:
+            given = overrides[name].value
+            converted = as_declared_type(given, default)
+            if converted is not given:
+                overrides[name] = Parameter(name, value=converted)
+        why = read_only_reason(name, read_only or {})
+        # An empty list in a YAML file says nothing of its element type: let the
+        # override (a string array, say) give it.
+        dynamic_typing = isinstance(default, list) and not default
+        descriptor = ParameterDescriptor(
+            description=text + (f' [read-only: {why}]' if why else ' [dynamic]'),
+            read_only=why is not None, dynamic_typing=dynamic_typing)
+        try:
+            node.declare_parameter(name, default, descriptor)
+        except ParameterException:
+            given = overrides[name].value if name in overrides else None
+            raise ConfigError(f'{node.get_name()}: parameter {name}: expected '
+                              f'{_type_name(default)}, got {_type_name(given)} '
+                              f'({plain(given)!r})') from None
+    if 'use_sim_time' in defaults and 'use_sim_time' not in overrides:
+        Node.set_parameters(node, [Parameter('use_sim_time', value=defaults['use_sim_time'])])
+    return {name: plain(node.get_parameter(name).value) for name in descriptions}
+
+
+class GraphNode(Node):
+    """A node of the graph. Subclasses set
+
+    - PARAMETERS: {name: description (units)} of every parameter it reads;
+    - READ_ONLY: {name or 'prefix.': why it cannot change while the node runs};
+
+    and override `configure(values)` (check the full set of parameter values with the
+    start-up rules and return what the node needs, raising ConfigError / ValueError) and
+    `reconfigure(configured, changes)` (put a checked dynamic change into effect).
+    `self.parameter_values` holds the values in force.
+    """
+
+    PARAMETERS = {}
+    READ_ONLY = {}
+
+    def __init__(self, name, namespace=interfaces.NAMESPACE, **kwargs):
+        super().__init__(name, namespace=namespace, **node_options(), **kwargs)
+        self.parameter_values = declare_parameters(self, self.PARAMETERS, self.READ_ONLY)
+        self._pending_change = None
+        self.add_pre_set_parameters_callback(self._as_declared_types)
+        self.add_on_set_parameters_callback(self._check_change)
+        self.add_post_set_parameters_callback(self._apply_change)
+
+    # --- What a subclass provides ---
+    def configure(self, values):
+        """Check `values` (every parameter) with the start-up rules; return what
+        reconfigure needs. Raise ConfigError or ValueError to refuse."""
+        return None
+
+    def reconfigure(self, configured, changes):
+        """Put the checked change into effect (`changes`: {name: new value})."""
+
+    def on_shutdown(self):
+        """The node's last acts before it is destroyed (run_node calls it; the context may
+        be shut down already: `self.context.ok()`)."""
+
+    # --- Run-time changes ---
+    def set_parameters_atomically(self, parameter_list):
+        """rclpy's, with the reason why for a read-only parameter (the parameter
+        services call this for `ros2 param set`)."""
+        for parameter in parameter_list:
+            why = read_only_reason(parameter.name, self.READ_ONLY)
+            if why is None and self.has_parameter(parameter.name) \
+                    and self.describe_parameter(parameter.name).read_only:
+                why = 'declared read-only'
+            if why is not None:
+                reason = f'{parameter.name} is read-only: {why}'
+                self.get_logger().warning(f'refused to set {reason}')
+                return SetParametersResult(successful=False, reason=reason)
+        return super().set_parameters_atomically(parameter_list)
+
+    def set_parameters(self, parameter_list):
+        return [self.set_parameters_atomically([p]) for p in parameter_list]
+
+    def _as_declared_types(self, parameters):
+        """Pre-set: an integer for a double parameter becomes that double."""
+        converted = []
+        for parameter in parameters:
+            value = parameter.value
+            if parameter.name in self.parameter_values:
+                new = as_declared_type(value, self.parameter_values[parameter.name])
+                if new is not value:
+                    parameter = Parameter(parameter.name, value=new)
+            converted.append(parameter)
+        return converted
+
+    def _check_change(self, parameters):
+        changes = {p.name: plain(p.value) for p in parameters if p.name in self.PARAMETERS}
+        if not changes:
+            return SetParametersResult(successful=True)
+        values = {**self.parameter_values, **changes}
+        try:
+            configured = self.configure(values)
+        except (ConfigError, ValueError) as error:
+            self.get_logger().warning(f'refused {changes}: {error}')
+            return SetParametersResult(successful=False, reason=str(error))
+        self._pending_change = (values, configured, changes)
+        return SetParametersResult(successful=True)
+
+    def _apply_change(self, parameters):
+        if self._pending_change is None:
+            return
+        values, configured, changes = self._pending_change
+        self._pending_change = None
+        old = self.parameter_values
+        self.parameter_values = values
+        self.reconfigure(configured, changes)
+        text = '; '.join(f'{k}: {old[k]!r} -> {v!r}' for k, v in changes.items())
+        self.get_logger().info(f'parameters changed ({text}): in effect from the next '
+                               'instant')
+
+
+def run_node(node_class, name, args=None, executor_class=None):
+    """The body of a node's main(): init, construct, spin until SIGINT / SIGTERM (once or
+    twice) or shutdown, `on_shutdown`, destroy; exit 0. A configuration error
+    (ConfigError, or ValueError while constructing) is printed as one line
+    '<name>: configuration error: ...' and exits with code 2; an error while running
+    (the plant's attitude singularity, say) as '<name>: stopped: ...', exit code 1."""
+    import rclpy
+    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+    from rclpy.signals import SignalHandlerOptions
+
+    stop = []
+
+    def on_signal(signum, _frame):
+        # The first signal ends the spin; later ones (Ctrl-C under ros2 launch delivers
+        # two) are noted and change nothing: the stop is under way.
+        stop.append(signum)
+
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, on_signal)
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    node = None
+    code = 0
+    try:
+        node = node_class()
+        executor = (executor_class or SingleThreadedExecutor)()
+        executor.add_node(node)
+        # A timeout, so that a signal (handled between callbacks) ends the spin at once.
+        while not stop and rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+        if stop:
+            node.get_logger().info(f'{signal.Signals(stop[0]).name}: shutting down')
+    except ExternalShutdownException:
+        pass
+    except Exception as error:  # noqa: BLE001 - every way out says why, in one line
+        if node is None and not isinstance(error, (ConfigError, ValueError)):
+            raise
+        if node is None:
+            print(f'{name}: configuration error: {error}', file=sys.stderr, flush=True)
+            code = 2
+        else:  # the node failed while running (the plant's attitude singularity, say)
+            print(f'{name}: stopped: {type(error).__name__}: {error}', file=sys.stderr,
+                  flush=True)
+            code = 1
+    finally:
+        if node is not None:
+            node.on_shutdown()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    if code:
+        raise SystemExit(code)
+    return 0
