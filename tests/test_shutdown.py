@@ -1,0 +1,105 @@
+"""Clean shutdown of every node: SIGINT or SIGTERM, once or twice (a terminal's Ctrl-C
+under ros2 launch delivers two: the terminal's to the process group, then launch's own),
+ends the node with exit code 0 and no traceback; the autopilot's last act is the safe
+command (propeller stopped, fins neutral); the recorder closes its bag."""
+
+import os
+import signal
+
+import pytest
+from geometry_msgs.msg import TwistStamped
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import JointState
+
+from auv_common import interfaces
+from auv_common.ros_io import (fill_odometry, fill_twist, named_vector, ns_to_stamp, qos_for,
+                               seconds_to_ns, stamp_to_ns)
+from test_controller_node import PERIOD, instant
+
+NODES = {'plant': ('auv_dynamics', interfaces.ODOMETRY),
+         'path': ('auv_path', interfaces.TARGET),
+         'guidance': ('auv_guidance', interfaces.REFERENCE),
+         'autopilot': ('auv_controller', interfaces.ACTUATOR_CMD),
+         'recorder': ('auv_bringup', None)}
+SIGNALS = {'sigint': (signal.SIGINT,), 'sigint_twice': (signal.SIGINT, signal.SIGINT),
+           'sigterm': (signal.SIGTERM,), 'sigterm_twice': (signal.SIGTERM, signal.SIGTERM)}
+
+
+def wait_up(ros_node, proc, name, topic, namespace):
+    """Wait until the node is up: its output topic has a publisher (the recorder: it
+    logged that it records)."""
+    if topic is None:
+        assert ros_node.spin_until(lambda: 'recording' in open(proc.log_path).read(), 30.0), \
+            proc.describe_exit()
+        return
+    full = f'{namespace}/{topic.name}'
+    assert ros_node.spin_until(lambda: ros_node.count_publishers(full) > 0, 30.0), \
+        f'{name} did not come up: {proc.describe_exit()}'
+
+
+def assert_clean_exit(proc, how):
+    code = proc.popen.wait(30.0)
+    text = open(proc.log_path, encoding='utf-8').read()
+    assert code == 0, f'{proc.name} after {how}: exit {code}\n{text[-2000:]}'
+    for bad in ('Traceback', 'KeyboardInterrupt', 'Error'):
+        assert bad not in text, f'{proc.name} after {how}: {bad!r} in its log\n{text[-2000:]}'
+
+
+@pytest.mark.parametrize('how', sorted(SIGNALS))
+@pytest.mark.parametrize('name', sorted(NODES))
+def test_each_node_stops_cleanly_on_one_or_two_signals(launcher, ros_node, tmp_path, name,
+                                                       how):
+    package, topic = NODES[name]
+    namespace = f'/stop_{name}_{how}'
+    parameters = {'output': str(tmp_path / 'bag')} if name == 'recorder' else {}
+    proc = launcher.start(package, name, name=f'{name}_{how}', parameters=parameters,
+                          remaps={'__ns': namespace})
+    wait_up(ros_node, proc, name, topic, namespace)
+    for sig in SIGNALS[how]:
+        os.killpg(proc.popen.pid, sig)
+    assert_clean_exit(proc, how)
+    if name == 'recorder':
+        assert (tmp_path / 'bag' / 'metadata.yaml').is_file(), 'the bag was not closed'
+
+
+@pytest.mark.parametrize('how', ['sigint_twice', 'sigterm'])
+def test_the_autopilots_last_act_is_the_safe_command(launcher, ros_node, how):
+    namespace = f'/last_{how}'
+    proc = launcher.start('auv_controller', 'autopilot', name=f'last_{how}',
+                          remaps={'__ns': namespace})
+    ns = namespace + '/'
+    pubs = {'odometry': ros_node.create_publisher(Odometry, ns + interfaces.ODOMETRY.name,
+                                                  qos_for(interfaces.ODOMETRY)),
+            'water': ros_node.create_publisher(TwistStamped, ns + interfaces.WATER_VELOCITY.name,
+                                               qos_for(interfaces.WATER_VELOCITY)),
+            'reference': ros_node.create_publisher(JointState, ns + interfaces.REFERENCE.name,
+                                                   qos_for(interfaces.REFERENCE))}
+    commands = []
+    ros_node.create_subscription(JointState, ns + interfaces.ACTUATOR_CMD.name,
+                                 commands.append, qos_for(interfaces.ACTUATOR_CMD))
+    assert ros_node.spin_until(
+        lambda: all(p.get_subscription_count() > 0 for p in pubs.values())
+        and ros_node.count_publishers(ns + interfaces.ACTUATOR_CMD.name) > 0, 30.0), \
+        proc.describe_exit()
+    for k in range(3):
+        eta, nu, nu_r, ref = instant(k)
+        stamp = ns_to_stamp(seconds_to_ns(k * PERIOD))
+        pubs['odometry'].publish(fill_odometry(Odometry(), stamp, eta, nu))
+        pubs['water'].publish(fill_twist(TwistStamped(), stamp, nu_r))
+        count = len(commands)
+        pubs['reference'].publish(named_vector(stamp, interfaces.REFERENCE_FIELDS,
+                                               *ref.to_named()))
+        assert ros_node.spin_until(lambda: len(commands) > count, 10.0)
+    moving = dict(zip(commands[-1].name, commands[-1].velocity))['propeller']
+    assert moving > 10.0, 'the law was not driving the propeller: nothing to stop'
+    count = len(commands)
+    for sig in SIGNALS[how]:
+        os.killpg(proc.popen.pid, sig)
+    assert ros_node.spin_until(lambda: len(commands) > count, 10.0), 'no last command'
+    last = commands[-1]
+    joints = dict(zip(last.name, zip(last.position, last.velocity)))
+    assert joints['propeller'][1] == 0.0
+    assert joints['stern_plane'][0] == 0.0 and joints['rudder'][0] == 0.0
+    assert stamp_to_ns(last.header.stamp) == seconds_to_ns(2 * PERIOD)
+    assert_clean_exit(proc, how)
+    assert len(commands) == count + 1
