@@ -11,6 +11,17 @@
     # Wall seconds between the periodic /diagnostics of the path, guidance and autopilot
     # nodes (they also publish at once on every fault and recovery; docs/faults.md).
     health_period: 1.0
+    # What the graph does once the virtual target has reached the end of the path, from
+    # the next instant on and for good (auv_common.mission; the autopilot says so on
+    # mission/state and /diagnostics). stop: propeller stopped, fins neutral (the vehicle
+    # coasts to rest on its drag, about 17 m from 1 m/s, then drifts with the current).
+    # loiter: circle the path's end at its depth, clockwise, on a circle of loiter.radius
+    # entered by a half circle of half that radius, at u_rd = loiter.speed. Read-only.
+    mission:
+      end_behaviour: stop
+      loiter:
+        radius: 20.0    # m
+        speed: 1.0      # m/s
 
 # The runner (python -m auv_bringup.run): what a run is.
 /**/runner:

@@ -6,6 +6,7 @@ import math
 import time
 
 import numpy as np
+import pytest
 
 from auv_common import frames, interfaces
 from auv_common.ros_io import (fill_odometry, fill_twist, ns_to_stamp, qos_for,
@@ -23,7 +24,6 @@ def test_path_node_follows_the_core_and_completes(launcher, ros_node):
     from geometry_msgs.msg import TwistStamped
     from nav_msgs.msg import Odometry, Path
     from sensor_msgs.msg import JointState
-    from std_msgs.msg import Bool
 
     proc = launcher.start('auv_path', 'path', parameters={
         'path.waypoints': WAYPOINTS, 'path.segment_types': TYPES,
@@ -36,9 +36,11 @@ def test_path_node_follows_the_core_and_completes(launcher, ros_node):
     ros_node.create_subscription(JointState, '/auv/' + interfaces.PATH_ERRORS.name,
                                  lambda m: errors.__setitem__(stamp_to_ns(m.header.stamp), m),
                                  qos_for(interfaces.PATH_ERRORS))
-    ros_node.create_subscription(Bool, '/auv/' + interfaces.PATH_COMPLETE.name,
-                                 lambda m: complete.append(m.data),
-                                 qos_for(interfaces.PATH_COMPLETE))
+    ros_node.create_subscription(
+        JointState, '/auv/' + interfaces.PATH_COMPLETE.name,
+        lambda m: complete.append((read_named_vector(m, interfaces.PATH_COMPLETE_FIELDS)[0][0]
+                                   == 1.0, stamp_to_ns(m.header.stamp), m)),
+        qos_for(interfaces.PATH_COMPLETE))
     pub_odom = ros_node.create_publisher(Odometry, '/auv/' + interfaces.ODOMETRY.name,
                                          qos_for(interfaces.ODOMETRY))
     pub_water = ros_node.create_publisher(TwistStamped, '/auv/' + interfaces.WATER_VELOCITY.name,
@@ -112,8 +114,15 @@ def test_path_node_follows_the_core_and_completes(launcher, ros_node):
     first = targets[0][0].pose.pose.position
     assert all((m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.position.z) ==
                (first.x, first.y, first.z) for m in targets[0])
-    assert ros_node.spin_until(lambda: complete and complete[-1] is True, timeout=5.0)
-    assert complete[0] is False and complete.count(True) == 1
+    assert ros_node.spin_until(lambda: complete and complete[-1][0], timeout=5.0)
+    assert not complete[0][0] and [c[0] for c in complete].count(True) == 1
+    # Stamped with the instant the target reached the end; the vehicle's distance to it.
+    _, stamp_ns, msg = complete[-1]
+    assert stamp_ns == k * PERIOD_NS
+    distance = read_named_vector(msg, interfaces.PATH_COMPLETE_FIELDS)[0][1]
+    eta = vehicle(k)[0]
+    assert distance == pytest.approx(np.linalg.norm(eta[:3] - path.position(path.length)),
+                                     abs=1e-9)
 
     # A late subscriber still gets the path (transient local).
     paths = []

@@ -230,20 +230,21 @@ def test_stop_at_path_end_stays_at_the_completed_instant(launcher, ros_node):
     """With stop_at_path_end, path/complete = true received before the command of t_k
     keeps the plant at t_k: neither that command nor the step timeout advances it.
     false (latched at the path node's start) changes nothing."""
-    from std_msgs.msg import Bool
+    from sensor_msgs.msg import JointState
+    from auv_common.ros_io import path_complete_message
     overrides = {'stop_at_path_end': True, 'step_timeout': 0.3}
     launcher.start('auv_dynamics', 'plant', parameters={**EVERY_STEP, **overrides})
     probe = Probe(ros_node)
-    complete = ros_node.create_publisher(Bool, topic(itf.PATH_COMPLETE),
+    complete = ros_node.create_publisher(JointState, topic(itf.PATH_COMPLETE),
                                          qos_for(itf.PATH_COMPLETE))
-    complete.publish(Bool(data=False))
+    complete.publish(path_complete_message(ns_to_stamp(0), False, -1.0))
     command = ActuatorCommand(130.0, 0.0, 0.0)
     for k in range(4):
         probe.wait_odom(k)
         probe.send_actuator(k, command)
     probe.wait_odom(4)
     assert ros_node.spin_until(lambda: complete.get_subscription_count() > 0, 10.0)
-    complete.publish(Bool(data=True))
+    complete.publish(path_complete_message(ns_to_stamp(4 * PERIOD_NS), True, 0.5))
     ros_node.spin_until(lambda: False, 2.0)      # it arrives (reliable, matched)
     probe.send_actuator(4, command)
     ros_node.spin_until(lambda: 5 * PERIOD_NS in probe.odom, 1.5)  # > step_timeout

@@ -76,9 +76,11 @@ class BatchRun:
         coefficient factors, auv_bringup.montecarlo); None = the scenario's. The autopilot
         always keeps the scenario's (nominal) coefficients. `fast`: the plant's RK4 runs
         compiled (auv_bringup.fast_plant.FastPlant, the same arithmetic: tested equal)."""
+        from auv_common.mission import MissionEnd
         from auv_controller.autopilot import make_autopilot
         from auv_dynamics.plant import Plant, PlantConfig
         from auv_guidance.ilos import make_guidance
+        from auv_path.mission_target import MissionTarget
         from auv_path.parameters import path_and_target
         plant_params = scenario.node('plant')
         if plant_vehicle is None:
@@ -86,7 +88,9 @@ class BatchRun:
         if fast:
             from auv_bringup.fast_plant import FastPlant as Plant  # noqa: F811
         self.plant = Plant(plant_vehicle, PlantConfig.from_parameters(plant_params))
-        self.path, self.target = path_and_target(scenario.node('path'))
+        self.path, target = path_and_target(scenario.node('path'))
+        self.mission_end = MissionEnd.from_parameters(scenario.node('autopilot'))
+        self.target = MissionTarget(target, self.mission_end)
         guidance_params = scenario.node('guidance')
         self.guidance = make_guidance(guidance_params['law'], guidance_params)
         autopilot_params = scenario.node('autopilot')
@@ -118,11 +122,15 @@ class BatchRun:
 
     def _loop(self, rows, extra, stop_on_complete):
         """The lockstep loop; appends one row per instant; returns (complete, status)."""
+        from auv_common.mission import EndSwitch
         from auv_common.reference import Reference
+        from auv_controller.command import STOP
         from auv_dynamics.plant import ActuatorCommand, WrenchCommand
         from auv_guidance.error_rates import guidance_inputs
+        from auv_guidance.ilos import with_speed
         out = self.plant.output()
         last_ns = None
+        end = EndSwitch()   # the guidance's and the autopilot's (the graph's nodes each have one)
         while True:
             stamp_ns = out.k * self.period_ns
             dt = 0.0 if last_ns is None else (stamp_ns - last_ns) * 1e-9
@@ -130,10 +138,18 @@ class BatchRun:
             eta, nu = odometry_round_trip(out.eta, out.nu)
             nu_r = tuple(float(v) for v in out.nu_r)
             target = self.target.step(eta, nu_r, dt)
+            if end.switch(stamp_ns) and self.mission_end.behaviour == 'loiter':
+                self.guidance.retune(with_speed(self.guidance.gains,
+                                                self.mission_end.loiter_speed))
             errors, frame = guidance_inputs(eta, nu, *target_round_trip(target))
             guided = self.guidance.step(errors, frame, dt)
             reference = Reference.from_named(guided.reference.values(), guided.reference.rates())
-            command = self.autopilot.step(reference, eta, nu_r, dt)
+            if end.ended and self.mission_end.behaviour == 'stop':
+                command = STOP
+            else:
+                command = self.autopilot.step(reference, eta, nu_r, dt)
+            if target.complete:
+                end.complete_at(stamp_ns)
             rows['t'].append(stamp_ns * 1e-9)
             rows['eta'].append(out.eta)
             rows['nu_r'].append(out.nu_r)

@@ -59,9 +59,9 @@ class Supervisor:
 
     def __init__(self, domain_id, scenario_text):
         import rclpy
-        from std_msgs.msg import Bool, String
+        from std_msgs.msg import String
         from sensor_msgs.msg import JointState
-        from auv_common.ros_io import qos_for, stamp_to_ns
+        from auv_common.ros_io import qos_for, stamp_to_ns, subscribe_completion
         self._rclpy = rclpy
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=domain_id)
@@ -85,8 +85,7 @@ class Supervisor:
                                       self._on_status, qos_for(interfaces.PLANT_STATUS))
         self.node.create_subscription(JointState, interfaces.PATH_ERRORS.name,
                                       self._on_errors, qos_for(interfaces.PATH_ERRORS))
-        self.node.create_subscription(Bool, interfaces.PATH_COMPLETE.name,
-                                      self._on_complete, qos_for(interfaces.PATH_COMPLETE))
+        subscribe_completion(self.node, self._on_complete)
 
     def _on_status(self, msg):
         values = dict(zip(msg.name, msg.position))
@@ -102,8 +101,8 @@ class Supervisor:
         self.s = values.get('s', self.s)
         self.length = values.get('path_length', self.length)
 
-    def _on_complete(self, msg):
-        self.complete = self.complete or bool(msg.data)
+    def _on_complete(self, _completion_ns):
+        self.complete = True
 
     def spin(self, seconds):
         deadline = time.monotonic() + seconds

@@ -56,8 +56,10 @@ TARGET = Topic('target', 'nav_msgs/msg/Odometry',
                    'world_ned; twist (child path_sf) = u_F, q_F (angular.y), r_F (angular.z)')
 PATH_ERRORS = Topic('path/errors', 'sensor_msgs/msg/JointState',
                     doc='named vector PATH_ERROR_FIELDS')
-PATH_COMPLETE = Topic('path/complete', 'std_msgs/msg/Bool', qos='latched',
-                      doc='true once the virtual target has reached the end of the path')
+PATH_COMPLETE = Topic('path/complete', 'sensor_msgs/msg/JointState', qos='latched',
+                      doc='named vector PATH_COMPLETE_FIELDS: complete = 0 at start, then 1 '
+                          'once, stamped with the instant t_c the virtual target reached '
+                          'the end of the path')
 
 # --- Guidance node ---
 REFERENCE = Topic('guidance/reference', 'sensor_msgs/msg/JointState',
@@ -68,6 +70,11 @@ GUIDANCE_INTERNALS = Topic('guidance/internals', 'sensor_msgs/msg/JointState',
 # --- Autopilot node ---
 AUTOPILOT_INTERNALS = Topic('autopilot/internals', 'sensor_msgs/msg/JointState',
                             doc='named vector, fields chosen by the law (see auv_controller)')
+
+# --- Autopilot: the mission's state ---
+MISSION_STATE = Topic('mission/state', 'std_msgs/msg/String', qos='latched',
+                      doc="'following' until the path is complete, then the end behaviour "
+                          "('stop' or 'loiter', auv_common.mission), for good")
 
 # --- Run bookkeeping ---
 SCENARIO = Topic('scenario', 'std_msgs/msg/String', qos='latched',
@@ -107,6 +114,10 @@ PATH_ERROR_FIELDS = (
     'u_F',                 # target speed, m/s
     'segment',             # index of the path segment of the target
     'path_length',         # total length L, m
+)
+PATH_COMPLETE_FIELDS = (
+    'complete',         # 1 once the virtual target has reached the end of the path, else 0
+    'distance_to_end',  # the vehicle's distance to the path's end point then, m (-1 before)
 )
 REFERENCE_FIELDS = (
     'u_rd',        # desired relative surge speed, m/s (velocity: its derivative)

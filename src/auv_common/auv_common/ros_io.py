@@ -131,6 +131,40 @@ def read_named_vector(msg, fields):
     return values, rates
 
 
+# --- Path completion (interfaces.PATH_COMPLETE) ---
+def path_complete_message(stamp, complete, distance_to_end):
+    """The path/complete named vector: complete (0/1) and the vehicle's distance to the
+    path's end (m), stamped with the instant it is about."""
+    from auv_common.interfaces import PATH_COMPLETE_FIELDS
+    return named_vector(stamp, PATH_COMPLETE_FIELDS, (1.0 if complete else 0.0,
+                                                      distance_to_end))
+
+
+def completion_instant(msg):
+    """The instant (ns) a path/complete message says the path completed, or None (not
+    complete). ValueError for a malformed message."""
+    from auv_common.interfaces import PATH_COMPLETE_FIELDS
+    values, _ = read_named_vector(msg, PATH_COMPLETE_FIELDS)
+    return stamp_to_ns(msg.header.stamp) if values[0] >= 0.5 else None
+
+
+def subscribe_completion(node, callback):
+    """`node`'s subscription to path/complete (latched): callback(completion_ns) once it
+    says the path is complete (a malformed message is logged and ignored)."""
+    from auv_common.interfaces import PATH_COMPLETE
+
+    def on_message(msg):
+        try:
+            instant = completion_instant(msg)
+        except ValueError as error:
+            node.get_logger().error(f'{PATH_COMPLETE.name}: rejected: {error}')
+            return
+        if instant is not None:
+            callback(instant)
+    return create_subscription(node, PATH_COMPLETE.name, JointState, on_message,
+                               qos_for(PATH_COMPLETE))
+
+
 # --- Vehicle state <-> nav_msgs/Odometry (NED/FRD, see auv_common.frames) ---
 def fill_odometry(msg, stamp, eta, nu):
     """Fill an Odometry from eta = [x y z phi theta psi] (NED) and nu = [u v w p q r] (FRD)."""

@@ -26,16 +26,17 @@ from nav_msgs.msg import Odometry
 from diagnostic_msgs.msg import DiagnosticStatus
 from rclpy.clock import Clock, ClockType
 from sensor_msgs.msg import JointState
+from std_msgs.msg import String
 
-from auv_common import frames, interfaces
+from auv_common import frames, interfaces, mission
 from auv_common.params import ConfigError, vehicle_from_parameters
 from auv_common.graph_node import GraphNode, run_node
 from auv_common.ros_io import (create_publisher, named_vector, ns_to_stamp, read_named_vector,
-                               read_odometry, read_twist)
+                               read_odometry, read_twist, subscribe_completion)
 from auv_common.lockstep import Health, LockstepInputs, check_health_period, input_counters
 from auv_common.vehicle import VehicleParams
 from auv_controller.autopilot import make_autopilot
-from auv_controller.command import Command
+from auv_controller.command import STOP, Command
 from auv_common.reference import Reference
 
 PARAMETERS = {
@@ -78,6 +79,7 @@ for _axis, _units in (('surge', ('N/(m/s)', 'N/m', 'N/(m/s^2)', 'm')),
 for _field in dataclasses.fields(VehicleParams):
     PARAMETERS[f'vehicle.{_field.name}'] = (
         f'nominal REMUS-100 coefficient {_field.name} (SI, config/remus100.yaml)')
+PARAMETERS.update(mission.PARAMETER_DESCRIPTIONS)
 
 # The parameters that cannot change while the node runs, and why; every other one
 # (gains, actuator settings, the safe state, timeouts) is dynamic.
@@ -88,6 +90,7 @@ READ_ONLY = {
     'control_period': "the graph's control period is fixed at start (the plant steps with "
                       'it)',
     'vehicle.': 'the nominal vehicle model is fixed at start',
+    **mission.READ_ONLY,
 }
 
 
@@ -192,6 +195,11 @@ class AutopilotNode(GraphNode):
         self.wrench_pub = create_publisher(self, interfaces.WRENCH_CMD, WrenchStamped)
         self.actuator_pub = create_publisher(self, interfaces.ACTUATOR_CMD, JointState)
         self.internals_pub = create_publisher(self, interfaces.AUTOPILOT_INTERNALS, JointState)
+        self.mission_end = mission.MissionEnd.from_parameters(params, 'autopilot')
+        self.end = mission.EndSwitch()
+        self.mission_pub = create_publisher(self, interfaces.MISSION_STATE, String)
+        self.mission_pub.publish(String(data=mission.FOLLOWING))
+        self.completion_sub = subscribe_completion(self, self.end.complete_at)
         self.inputs = LockstepInputs(self, (
             ('reference', interfaces.REFERENCE, JointState, read_reference),
             ('odometry', interfaces.ODOMETRY, Odometry, read_odometry),
@@ -235,7 +243,27 @@ class AutopilotNode(GraphNode):
             publisher.wait_for_all_acked(Duration(seconds=1.0))
         self.get_logger().info(f'shutdown: safe command sent, stamped {stamp_ns * 1e-9:.3f} s')
 
+    def _end_mission(self, stamp_ns):
+        """Switch to the end behaviour (the first instant after the path's end): say so
+        on mission/state (latched), /diagnostics and the log."""
+        state = self.mission_end.state(True)
+        what = ('propeller stopped, fins neutral' if state == 'stop' else
+                f'loitering on the {self.mission_end.loiter_radius:g} m circle about the '
+                f"path's end at {self.mission_end.loiter_speed:g} m/s")
+        text = (f'mission complete (path end at t = {self.end.completed_ns * 1e-9:.3f} s): '
+                f'{state} from t = {stamp_ns * 1e-9:.3f} s, {what}')
+        self.mission_pub.publish(String(data=state))
+        self.get_logger().info(text)
+        self.health.report(DiagnosticStatus.OK, text, stamp_ns)
+
     def _compute(self, stamp_ns, dt, inputs):
+        if self.end.switch(stamp_ns):
+            self._end_mission(stamp_ns)
+        if self.end.ended and self.mission_end.behaviour == 'stop':
+            stamp = ns_to_stamp(stamp_ns)
+            self.last_instant_wall = time.monotonic()
+            return [(self.wrench_pub, wrench_message(stamp, STOP)),
+                    (self.actuator_pub, actuator_message(stamp, STOP))]
         eta, _ = inputs['odometry']
         command = self.law.step(inputs['reference'], eta, inputs['water_velocity'], dt)
         if not command_is_finite(command):
@@ -307,7 +335,8 @@ class AutopilotNode(GraphNode):
         values = input_counters(self.inputs)
         values.update(safe='true' if self.safe_reason else 'false',
                       safe_reason=self.safe_reason or 'none',
-                      safe_commands=self.safe_count)
+                      safe_commands=self.safe_count,
+                      mission=self.mission_end.state(self.end.ended))
         return values
 
 

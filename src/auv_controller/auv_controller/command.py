@@ -20,3 +20,7 @@ class Command(NamedTuple):
     stern_plane: float
     rudder: float
     internals: Mapping = MappingProxyType({})   # read-only empty by default
+
+
+# The mission's end behaviour `stop` (auv_common.mission): propeller stopped, fins neutral.
+STOP = Command(X_tau=0.0, M_tau=0.0, N_tau=0.0, prop_speed=0.0, stern_plane=0.0, rudder=0.0)

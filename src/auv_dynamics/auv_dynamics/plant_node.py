@@ -24,7 +24,8 @@ from auv_common import frames, interfaces as itf
 from auv_common.params import ConfigError, vehicle_from_parameters
 from auv_common.graph_node import GraphNode, run_node
 from auv_common.ros_io import (create_publisher, create_subscription, fill_odometry,
-                               fill_twist, ns_to_stamp, qos_for, seconds_to_ns, stamp_to_ns)
+                               fill_twist, ns_to_stamp, qos_for, seconds_to_ns, stamp_to_ns,
+                               subscribe_completion)
 from auv_common.vehicle import VehicleParams
 from auv_dynamics.plant import (GM_CHANNELS, GM_FIELDS, ActuatorCommand, Plant, PlantConfig,
                                 WrenchCommand)
@@ -155,10 +156,7 @@ class PlantNode(GraphNode):
         # path/complete before the command: of the two arriving together, it is taken first.
         self.path_complete = False
         if values['stop_at_path_end']:
-            from std_msgs.msg import Bool
-            self.sub_complete = create_subscription(
-                self, itf.PATH_COMPLETE.name, Bool, self.on_path_complete,
-                qos_for(itf.PATH_COMPLETE))
+            self.sub_complete = subscribe_completion(self, self.on_path_complete)
         self.sub_cmd = create_subscription(self, topic.name, CmdType, callback, qos_for(topic))
 
         # Messages built once and refilled each step.
@@ -251,9 +249,8 @@ class PlantNode(GraphNode):
         self.get_logger().error(text, throttle_duration_sec=1.0)
         self.publish_diagnostics(f'{self.rejected} commands rejected, last: {text}')
 
-    def on_path_complete(self, msg):
-        if msg.data:
-            self.path_complete = True
+    def on_path_complete(self, _completion_ns):
+        self.path_complete = True
 
     def on_command(self, stamp_ns, command):
         if self.stopped:

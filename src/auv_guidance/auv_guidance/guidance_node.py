@@ -16,13 +16,13 @@ from nav_msgs.msg import Odometry
 from geometry_msgs.msg import TwistStamped
 from sensor_msgs.msg import JointState
 
-from auv_common import frames, interfaces
+from auv_common import frames, interfaces, mission
 from auv_common.graph_node import GraphNode, run_node
 from auv_common.ros_io import (create_publisher, named_vector, ns_to_stamp, read_odometry,
-                               read_twist)
+                               read_twist, subscribe_completion)
 from auv_common.lockstep import Health, LockstepInputs, check_health_period
 from auv_guidance.error_rates import guidance_inputs
-from auv_guidance.ilos import make_guidance
+from auv_guidance.ilos import make_guidance, with_speed
 
 PARAMETERS = {
     'law': "guidance law: 'improved_ilos' ((8), method 1) or 'classic_ilos' "
@@ -40,6 +40,7 @@ PARAMETERS = {
     'classic.sigma_z': 'classic ILOS: vertical integral gain sigma, m/s',
     'health_period': 'wall s between periodic /diagnostics (also sent on every fault)',
     'sync_mode': "input matching: 'exact' (same stamp, simulation) or 'latest' (real vehicle)",
+    **mission.PARAMETER_DESCRIPTIONS,
 }
 
 # The parameters that cannot change while the node runs, and why; every other one
@@ -48,6 +49,7 @@ READ_ONLY = {
     'law': 'the guidance law is chosen at start (the states of one law mean nothing to '
            'another); restart the node with -p law:=...',
     'sync_mode': 'how the inputs are matched is chosen at start',
+    **mission.READ_ONLY,
 }
 
 
@@ -75,6 +77,9 @@ class GuidanceNode(GraphNode):
         super().__init__('guidance')
         params = self.parameter_values
         self.law = self.configure(params)
+        self.mission_end = mission.MissionEnd.from_parameters(params, 'guidance')
+        self.end = mission.EndSwitch()
+        self.completion_sub = subscribe_completion(self, self.end.complete_at)
         self.reference_pub = create_publisher(self, interfaces.REFERENCE, JointState)
         self.internals_pub = create_publisher(self, interfaces.GUIDANCE_INTERNALS, JointState)
         self.inputs = LockstepInputs(self, (
@@ -94,10 +99,21 @@ class GuidanceNode(GraphNode):
 
     def reconfigure(self, law, changes):
         """The new gains from the next instant on; the law's states are kept."""
-        self.law.retune(law.gains)
+        self.law.retune(self._gains(law.gains))
         self.health.set_period(self.parameter_values['health_period'])
 
+    def _gains(self, gains):
+        """The law's gains, at the loiter speed once loitering."""
+        if self.end.ended and self.mission_end.behaviour == 'loiter':
+            return with_speed(gains, self.mission_end.loiter_speed)
+        return gains
+
     def _compute(self, stamp_ns, dt, inputs):
+        if self.end.switch(stamp_ns) and self.mission_end.behaviour == 'loiter':
+            self.law.retune(self._gains(self.law.gains))
+            self.get_logger().info(f'path complete: loitering at u_rd = '
+                                   f'{self.mission_end.loiter_speed} m/s from '
+                                   f't = {stamp_ns * 1e-9:.3f} s')
         eta, nu = inputs['odometry']
         errors, frame = guidance_inputs(eta, nu, *inputs['target'])
         out = self.law.step(errors, frame, dt)

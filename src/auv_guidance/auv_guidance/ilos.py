@@ -357,6 +357,13 @@ class ClassicILOS:
         return GuidanceOutput(reference, internals, rates)
 
 
+def with_speed(gains, u_rd):
+    """The same gains with the desired speed u_rd (m/s): the loiter speed at the end of
+    the mission (auv_common.mission)."""
+    import dataclasses
+    return dataclasses.replace(gains, u_rd=float(u_rd))
+
+
 def make_guidance(law, params, source='guidance parameters'):
     """The guidance law named `law` ('improved_ilos' or 'classic_ilos') with its gains from
     the flat parameters `params` (u_rd, improved.*, classic.*; config/guidance.yaml)."""

@@ -3,19 +3,20 @@
 Thin shell around auv_path.geometry and auv_path.virtual_target: it converts messages,
 matches odometry and water velocity by stamp (trigger: odometry) and publishes, stamped
 with the instant t_k it computed, the target (nav_msgs/Odometry of {SF}), path/errors
-(named vector PATH_ERROR_FIELDS) and, once, path/complete = true.
+(named vector PATH_ERROR_FIELDS) and, once, path/complete (stamped t_c). After t_c the
+target follows the mission's end behaviour (auv_path.mission_target).
 """
 
-
+import numpy as np
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from nav_msgs.msg import Odometry, Path
-from std_msgs.msg import Bool
 
-from auv_common import frames, interfaces
+from auv_common import frames, interfaces, mission
 from auv_common.graph_node import GraphNode, run_node
-from auv_common.ros_io import (create_publisher, named_vector, ns_to_stamp, read_odometry,
-                               read_twist)
+from auv_common.ros_io import (create_publisher, named_vector, ns_to_stamp,
+                               path_complete_message, read_odometry, read_twist)
 from auv_common.lockstep import Health, LockstepInputs, check_health_period
+from auv_path.mission_target import MissionTarget
 from auv_path.parameters import path_and_target
 from auv_path.virtual_target import output_error_rates
 
@@ -36,6 +37,7 @@ PARAMETERS = {
     'target.s0': 'initial arc length of the target for start = path_start, m',
     'health_period': 'wall s between periodic /diagnostics (also sent on every fault)',
     'sync_mode': 'input matching: exact (same stamp) or latest',
+    **mission.PARAMETER_DESCRIPTIONS,
 }
 
 # The parameters that cannot change while the node runs, and why; the others (the
@@ -46,6 +48,7 @@ READ_ONLY = {
     'target.start': 'used only at the first instant',
     'target.s0': 'used only at the first instant',
     'sync_mode': 'how the inputs are matched is chosen at start',
+    **mission.READ_ONLY,
 }
 
 
@@ -71,20 +74,22 @@ class PathNode(GraphNode):
         self.health = Health(self, 'auv_path/path', values['health_period'])
         self.health.watch(self.inputs)
         self.pub_path.publish(self._path_message(values['path.sample_spacing']))
-        self.pub_complete.publish(Bool(data=False))
+        self.pub_complete.publish(path_complete_message(self.get_clock().now().to_msg(),
+                                                        False, -1.0))
         self.get_logger().info(
             f'path of {len(self.path.segments)} segments, length {self.path.length:.3f} m')
 
     # --- Parameters ---
     def configure(self, values):
-        """(Path3D, VirtualTarget) of `values`, by the start-up checks."""
+        """(Path3D, MissionTarget) of `values`, by the start-up checks."""
         check_health_period(values, 'path')
-        return path_and_target(values)
+        path, target = path_and_target(values)
+        return path, MissionTarget(target, mission.MissionEnd.from_parameters(values, 'path'))
 
     def reconfigure(self, configured, changes):
         """The target's gains from the next instant on (its s and d_x_hat are kept)."""
         _, target = configured
-        self.target.retune(target.k1, target.k2)
+        self.target.retune(target.path_target.k1, target.path_target.k2)
         self.health.set_period(self.parameter_values['health_period'])
 
     def _publisher(self, topic):
@@ -136,9 +141,13 @@ class PathNode(GraphNode):
                                                   [rate_of.get(f, 0.0) for f in fields]))]
         if out.complete and not self.complete_sent:
             self.complete_sent = True
-            self.pub_complete.publish(Bool(data=True))
+            distance = float(np.linalg.norm(np.asarray(eta[:3])
+                                            - self.path.position(self.path.length)))
+            self.pub_complete.publish(path_complete_message(stamp, True, distance))
             self.get_logger().info(f'path complete (s = {out.s:.3f} m, '
-                                   f't = {stamp.sec + 1e-9 * stamp.nanosec:.3f} s)')
+                                   f't = {stamp.sec + 1e-9 * stamp.nanosec:.3f} s, vehicle '
+                                   f'{distance:.2f} m from the end): '
+                                   f'{self.target.mission_end.behaviour} from the next instant')
         return outputs
 
 

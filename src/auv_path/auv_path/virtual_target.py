@@ -11,7 +11,8 @@ Ends of the path: s is kept in [0, L].
   its speed is 0, and d_x_hat is frozen (not integrated) while it waits, since x_e is
   then not driven by the law and integrating it would only wind the estimate up.
 - When s reaches L the target stops for good: `complete` becomes true and stays, u_F is
-  0 and d_x_hat frozen from then on.
+  0 and d_x_hat frozen from then on; unless the path is a loop from `loop_from` (the
+  loiter circle, auv_path.loiter): then s goes round from loop_from again, never complete.
 The reported u_F (and q_F, r_F) is the target's actual speed ds/dt, the clamped value.
 """
 
@@ -60,14 +61,18 @@ class VirtualTarget:
     path nearest to the vehicle.
     """
 
-    def __init__(self, path, k1, k2, s0=0.0, start='path_start', d_x_hat0=0.0):
+    def __init__(self, path, k1, k2, s0=0.0, start='path_start', d_x_hat0=0.0,
+                 loop_from=None):
         if start not in START_MODES:
             raise ValueError(f'target.start must be one of {START_MODES}, got {start!r}')
         self.retune(k1, k2)
         if not (math.isfinite(s0) and 0.0 <= s0 <= path.length):
             raise ValueError(f'target.s0 must be in [0, {path.length:.3f}] m (the path '
                              f'length), got {s0}')
+        if loop_from is not None and not 0.0 <= loop_from < path.length:
+            raise ValueError(f'loop_from must be in [0, {path.length:.3f}) m, got {loop_from}')
         self.path = path
+        self.loop_from = loop_from
         self.start = start
         self.s = float(s0)
         self.d_x_hat = float(d_x_hat0)
@@ -103,7 +108,9 @@ class VirtualTarget:
         self.s += dt * self._s_rate
         self.d_x_hat += dt * self._d_rate
         length = self.path.length
-        if self.s >= length:
+        if self.s >= length and self.loop_from is not None:
+            self.s = self.loop_from + (self.s - length) % (length - self.loop_from)
+        elif self.s >= length:
             self.s = length
             self.complete = True
         elif self.s < 0.0:
