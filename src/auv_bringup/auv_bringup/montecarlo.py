@@ -1,11 +1,14 @@
 """Monte Carlo robustness from a sweep file: N sampled scenarios per method, run with the
 batch runner (no ROS), one row of metrics per run streamed to a CSV file, then a report
-(quantile tables, box plots, the failures with their seeds).
+(failure rates beside their thresholds, the methods compared seed by seed: wins and the
+median paired difference with a bootstrap interval, quantile tables, box plots, the
+failures with their seeds).
 
     python -m auv_bringup.montecarlo config/sweeps/robustness.yaml --out runs/mc
     python -m auv_bringup.montecarlo SWEEP --out DIR --workers 2          # local processes
     python -m auv_bringup.montecarlo SWEEP --out DIR --scheduler tcp://host:8786   # Dask
     python -m auv_bringup.montecarlo SWEEP --rerun 1007 --method method1  # one run again
+    python -m auv_bringup.montecarlo SWEEP --report DIR   # the report again from runs.csv
 
 A sample is a pure function of its seed (numpy default_rng(seed)): scenario overrides
 (currents, initial state, any parameter) plus per-coefficient factors on the PLANT's
@@ -35,6 +38,17 @@ REPORT_METRICS = ('path_fraction', 't_converge_s', 'rms_cross_track_conv_m',
                   'steady_z_mean_m', 'stern_plane_tv_radps', 'rudder_tv_radps',
                   'x_tau_abs_integral_ns')
 FIXED_COLUMNS = ('method', 'seed', 'status', 'failure', 'error', 'wall_s', 'sim_s')
+# Which way is better for the metrics montecarlo adds to RunMetrics' (the others:
+# metrics.METRIC_TABLE's last column).
+DERIVED_BETTER = {'rms_cross_track_conv_m': 'lower'}
+# The paired comparison of the report (sweep.compare overrides the first three).
+BOOTSTRAP_RESAMPLES = 10000      # percentile bootstrap over seeds
+BOOTSTRAP_CONFIDENCE = 0.95      # of the interval of the median paired difference
+BOOTSTRAP_SEED = 0               # numpy default_rng seed of the resampling
+TIE_TOLERANCE = 1e-9             # a tie: |difference| <= this x max(1, |a|, |b|)
+# Statuses whose metrics are not those of a whole run (an exception ended it, or it never
+# started): left out of the paired differences, counted as missing.
+BROKEN_STATUSES = ('error', 'config_error')
 
 
 # --- The sweep file ---
@@ -54,9 +68,23 @@ class Sweep:
     source: str = ''
     metric_settings: dict = field(default_factory=dict)
     fast: bool = True             # compiled plant RK4 (False: the plain-Python Plant)
+    reference: str = ''           # the paired comparison's reference method ('': the first)
+    all_pairs: bool = False       # True: every pair of methods, not each against reference
+    resamples: int = BOOTSTRAP_RESAMPLES
+    confidence: float = BOOTSTRAP_CONFIDENCE
+    bootstrap_seed: int = BOOTSTRAP_SEED
 
     def seeds(self):
         return [self.seed + i for i in range(self.runs)]
+
+    def comparisons(self):
+        """The (method, reference) pairs of the paired comparison: each method against the
+        reference (default the first), or every pair (all_pairs) in the file's order."""
+        names = list(self.methods)
+        if self.all_pairs:
+            return [(b, a) for i, a in enumerate(names) for b in names[i + 1:]]
+        reference = self.reference or names[0]
+        return [(m, reference) for m in names if m != reference]
 
     def to_dict(self):
         """A plain dict (sent to worker processes / Dask workers)."""
@@ -97,7 +125,7 @@ def load_sweep(path):
     if not isinstance(tree, dict) or not isinstance(tree.get('sweep'), dict):
         raise ConfigError(f'{path}: expected a top-level mapping "sweep:"')
     sw = dict(tree['sweep'])
-    known = {'name', 'methods', 'runs', 'seed', 'sample', 'failure', 'metrics'}
+    known = {'name', 'methods', 'runs', 'seed', 'sample', 'failure', 'metrics', 'compare'}
     unknown = set(sw) - known
     if unknown:
         raise ConfigError(f'{path}: sweep: unknown keys {sorted(unknown)} (known {sorted(known)})')
@@ -163,12 +191,47 @@ def load_sweep(path):
         _metric_settings(settings)
     except (TypeError, ValueError) as error:
         raise ConfigError(f'{path}: sweep.metrics: {error}') from None
+    compare = _load_compare(path, sw.get('compare') or {}, resolved)
     return Sweep(name=str(sw.get('name', os.path.splitext(os.path.basename(path))[0])),
                  methods=resolved, runs=runs, seed=seed, overrides=overrides,
                  current=current, coefficients=coefficients,
                  max_rms_cross_track_m=float(threshold),
                  require_complete=bool(failure.get('require_complete', True)),
-                 source=os.path.abspath(path), metric_settings=dict(settings))
+                 source=os.path.abspath(path), metric_settings=dict(settings), **compare)
+
+
+def _load_compare(path, compare, methods):
+    """The Sweep fields of sweep.compare (reference, all_pairs, resamples, confidence,
+    seed), checked; ConfigError naming the key."""
+    where = f'{path}: sweep.compare'
+    if not isinstance(compare, dict):
+        raise ConfigError(f'{where}: expected a mapping')
+    known = {'reference', 'all_pairs', 'resamples', 'confidence', 'seed'}
+    if set(compare) - known:
+        raise ConfigError(f'{where}: unknown keys {sorted(set(compare) - known)} '
+                          f'(known {sorted(known)})')
+    reference = compare.get('reference', '')
+    if reference and reference not in methods:
+        raise ConfigError(f'{where}.reference: {reference!r} is not one of the methods '
+                          f'{list(methods)}')
+    all_pairs = compare.get('all_pairs', False)
+    if not isinstance(all_pairs, bool):
+        raise ConfigError(f'{where}.all_pairs: expected true or false, got {all_pairs!r}')
+    if all_pairs and reference:
+        raise ConfigError(f'{where}: give reference or all_pairs: true, not both')
+    resamples = compare.get('resamples', BOOTSTRAP_RESAMPLES)
+    if not isinstance(resamples, int) or isinstance(resamples, bool) or resamples < 100:
+        raise ConfigError(f'{where}.resamples: expected an integer >= 100, got {resamples!r}')
+    confidence = compare.get('confidence', BOOTSTRAP_CONFIDENCE)
+    if not (isinstance(confidence, (int, float)) and not isinstance(confidence, bool)
+            and 0.5 <= confidence < 1.0):
+        raise ConfigError(f'{where}.confidence: expected a number in [0.5, 1), got '
+                          f'{confidence!r}')
+    seed = compare.get('seed', BOOTSTRAP_SEED)
+    if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
+        raise ConfigError(f'{where}.seed: expected an integer >= 0, got {seed!r}')
+    return {'reference': str(reference), 'all_pairs': all_pairs, 'resamples': resamples,
+            'confidence': float(confidence), 'bootstrap_seed': seed}
 
 
 def _metric_settings(values):
@@ -274,44 +337,69 @@ def classify(metrics, sweep, status, error):
     return ''
 
 
+# exceptions that end a batch run as a row (status 'error'), not as a crash of the sweep
+def _run_exceptions():
+    from auv_dynamics.model import AttitudeSingularityError
+    return (AttitudeSingularityError, FloatingPointError, OverflowError, ZeroDivisionError)
+
+
+def batch_row(scenario, name, vehicle=None, fast=True, settings=None):
+    """One batch run of a loaded `scenario` (to the path's end when runner.stop_at_path_end,
+    else runner.duration) and its metrics: {'status', 'error', 'sim_s', 'wall_s'}, every
+    scalar of RunMetrics (auv_bringup.metrics: the one definition; NaN where a run gives
+    none) and rms_cross_track_conv_m. `vehicle`: the plant's VehicleParams (None: the
+    scenario's); `settings`: a dict of MetricSettings fields. A run that raises one of
+    _run_exceptions() has status 'error' and the metrics of what it ran; a ConfigError or
+    ValueError status 'config_error'."""
+    from auv_bringup.batch import BatchRun, batch_metrics
+    from auv_bringup.metrics import RunMetrics
+    row = {'status': '', 'error': '', 'sim_s': 0.0}
+    start = time.perf_counter()
+    metrics = RunMetrics(name=name).scalars()
+    try:
+        run = BatchRun(scenario, vehicle, fast=fast)
+        result = run.run(bool(scenario.runner['stop_at_path_end']), catch=_run_exceptions())
+        row['status'], row['error'] = result.status, result.error
+        row['sim_s'] = float(result.t[-1]) if len(result.t) else 0.0
+        if len(result.t) >= 2:
+            metrics = batch_metrics(result, name, _metric_settings(settings or {})).scalars()
+    except (ConfigError, ValueError) as error:
+        row['status'], row['error'] = 'config_error', f'{type(error).__name__}: {error}'
+    row['wall_s'] = time.perf_counter() - start
+    metrics['rms_cross_track_conv_m'] = math.hypot(metrics['rms_y_e_conv_m'],
+                                                   metrics['rms_z_e_conv_m'])
+    row.update({k: float(v) for k, v in metrics.items()})
+    return row
+
+
 def run_one(sweep, method, seed):
     """Run `method` on the sample of `seed`; returns the CSV row (a flat dict).
     Deterministic: the same (sweep, method, seed) gives the same row (but wall_s)."""
-    from auv_bringup.batch import BatchRun, batch_metrics
     from auv_bringup.metrics import RunMetrics
     from auv_bringup.scenario import load_scenario
-    from auv_dynamics.model import AttitudeSingularityError
     sw = sweep if isinstance(sweep, Sweep) else Sweep(**sweep)
     smp = sample(sw, seed)
     row = {'method': method, 'seed': int(seed), 'status': '', 'failure': '', 'error': ''}
     start = time.perf_counter()
-    metrics = RunMetrics(name=method).scalars()
     try:
         scenario = load_scenario(sw.methods[method], overrides=smp.overrides)
-        run = BatchRun(scenario, plant_vehicle(scenario, smp.factors), fast=sw.fast)
-        result = run.run(bool(scenario.runner['stop_at_path_end']),
-                         catch=(AttitudeSingularityError, FloatingPointError,
-                                OverflowError, ZeroDivisionError))
-        row['status'], row['error'] = result.status, result.error
-        row['sim_s'] = float(result.t[-1]) if len(result.t) else 0.0
-        if len(result.t) >= 2:
-            metrics = batch_metrics(result, method,
-                                    _metric_settings(sw.metric_settings)).scalars()
+        vehicle = plant_vehicle(scenario, smp.factors)
     except (ConfigError, ValueError) as error:
-        row['status'], row['error'] = 'config_error', f'{type(error).__name__}: {error}'
-        row['sim_s'] = 0.0
+        metrics = RunMetrics(name=method).scalars()
+        metrics['rms_cross_track_conv_m'] = math.nan
+        row.update({k: float(v) for k, v in metrics.items()})
+        row.update(status='config_error', error=f'{type(error).__name__}: {error}', sim_s=0.0)
+    else:
+        row.update(batch_row(scenario, method, vehicle, sw.fast, sw.metric_settings))
     row['wall_s'] = time.perf_counter() - start
-    metrics['rms_cross_track_conv_m'] = math.hypot(metrics['rms_y_e_conv_m'],
-                                                   metrics['rms_z_e_conv_m'])
-    row['failure'] = classify(metrics, sw, row['status'], row['error'])
-    row.update({k: float(v) for k, v in metrics.items()})
+    row['failure'] = classify(row, sw, row['status'], row['error'])
     row.update({f'p.{k}': v for k, v in smp.values.items()})
     return row
 
 
-def _run_chunk(sweep, tasks):
-    """run_one over a list of (method, seed): one worker call for several runs."""
-    return [run_one(sweep, method, seed) for method, seed in tasks]
+def _run_chunk(function, payload, tasks):
+    """function(payload, *task) over a list of tasks: one worker call for several runs."""
+    return [function(payload, *task) for task in tasks]
 
 
 # --- Many runs ---
@@ -324,7 +412,7 @@ class Progress:
 
     def update(self, row):
         self.done += 1
-        self.failed += bool(row['failure'])
+        self.failed += bool(row.get('failure'))
         if not self.enabled:
             return
         elapsed = time.perf_counter() - self.start
@@ -347,40 +435,53 @@ def _chunks(items, size):
     return [items[i:i + size] for i in range(0, len(items), size)]
 
 
-def iter_rows_local(sweep, tasks, workers):
-    """Rows as they complete, on `workers` local processes (1: in this process)."""
+def iter_results_local(function, payload, tasks, workers, chunk=4):
+    """function(payload, *task) of every task, yielded as they complete, on `workers` local
+    processes (1: in this process, in order). `function` is a module-level function (it
+    is pickled to the workers), `payload` plain data sent with each chunk of `chunk`
+    tasks; at most 2 chunks per worker are in flight, so results stream out and memory
+    stays bounded."""
     if workers <= 1:
-        for method, seed in tasks:
-            yield run_one(sweep, method, seed)
+        for task in tasks:
+            yield function(payload, *task)
         return
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-    payload = sweep.to_dict()
-    chunks = _chunks(tasks, 4)
+    chunks = _chunks(tasks, chunk)
     with ProcessPoolExecutor(max_workers=workers) as pool:
         pending, queue = set(), list(reversed(chunks))
         while queue or pending:
             while queue and len(pending) < 2 * workers:   # bounded: rows stream out
-                pending.add(pool.submit(_run_chunk, payload, queue.pop()))
+                pending.add(pool.submit(_run_chunk, function, payload, queue.pop()))
             done, pending = wait(pending, return_when=FIRST_COMPLETED)
             for future in done:
                 yield from future.result()
 
 
-def iter_rows_dask(sweep, tasks, scheduler):
-    """Rows as they complete on the Dask cluster at `scheduler` (an address or a
-    distributed.Client / LocalCluster)."""
+def iter_results_dask(function, payload, tasks, scheduler, chunk=4):
+    """As iter_results_local, on the Dask cluster at `scheduler` (an address or a
+    distributed.Client / LocalCluster); `payload` is scattered once to every worker."""
     from distributed import Client, as_completed
     client = scheduler if isinstance(scheduler, Client) else Client(scheduler)
     try:
-        payload = client.scatter(sweep.to_dict(), broadcast=True)
-        futures = [client.submit(_run_chunk, payload, chunk, pure=False)
-                   for chunk in _chunks(tasks, 4)]
+        shared = client.scatter(payload, broadcast=True)
+        futures = [client.submit(_run_chunk, function, shared, part, pure=False)
+                   for part in _chunks(tasks, chunk)]
         for future in as_completed(futures):
             yield from future.result()
             future.release()
     finally:
         if client is not scheduler:
             client.close()
+
+
+def iter_rows_local(sweep, tasks, workers):
+    """Rows of run_one as they complete, on `workers` local processes (1: in this one)."""
+    yield from iter_results_local(run_one, sweep.to_dict(), tasks, workers)
+
+
+def iter_rows_dask(sweep, tasks, scheduler):
+    """Rows of run_one as they complete on the Dask cluster at `scheduler`."""
+    yield from iter_results_dask(run_one, sweep.to_dict(), tasks, scheduler)
 
 
 def columns_of(sweep):
@@ -415,15 +516,16 @@ def run_sweep(sweep, out_dir, workers=None, scheduler=None, progress=True):
 
 
 # --- The report ---
-def read_rows(csv_path):
-    """The rows of runs.csv: numbers as floats, the rest as strings."""
-    def value(text):
+def read_rows(csv_path, text=('method', 'status', 'failure', 'error')):
+    """The rows of runs.csv: the `text` columns as strings, numbers as floats, the rest
+    as strings."""
+    def value(cell):
         try:
-            return float(text)
+            return float(cell)
         except ValueError:
-            return text
+            return cell
     with open(csv_path, newline='', encoding='utf-8') as stream:
-        return [{k: (v if k in ('method', 'status', 'failure', 'error') else value(v))
+        return [{k: (v if k in text else value(v))
                  for k, v in row.items()} for row in csv.DictReader(stream)]
 
 
@@ -472,26 +574,305 @@ def box_plots(rows, methods, path, metrics=REPORT_METRICS):
     return path
 
 
+# --- The paired comparison (run i of every method has the sample of seed i) ---
+BETTER_TEXT = {'lower': 'lower', 'higher': 'higher', 'abs': 'smaller |x|', None: 'not ranked'}
+
+
+def better_of(metric):
+    """Which way `metric` is better: 'lower', 'higher', 'abs' (smaller magnitude) or None
+    (not ranked); metrics.METRIC_TABLE's last column, DERIVED_BETTER for montecarlo's own
+    (a metric in neither is not ranked)."""
+    from auv_bringup.metrics import METRIC_TABLE
+    if metric in DERIVED_BETTER:
+        return DERIVED_BETTER[metric]
+    return next((entry[4] for entry in METRIC_TABLE if entry[0] == metric), None)
+
+
+def usable_value(row, metric):
+    """The value of `metric` in `row` for a paired difference, or None when the run has
+    none: not a finite number, or the run did not run to its end (status in
+    BROKEN_STATUSES: an exception stopped it or its configuration was refused). Failures
+    by the sweep's thresholds (incomplete, not_converged, cross_track) keep their values:
+    they are what is compared."""
+    value = row.get(metric)
+    if row.get('status') in BROKEN_STATUSES or isinstance(value, bool) \
+            or not isinstance(value, (int, float)) or not math.isfinite(value):
+        return None
+    return float(value)
+
+
+def bootstrap_median_ci(d, resamples=BOOTSTRAP_RESAMPLES, confidence=BOOTSTRAP_CONFIDENCE,
+                        seed=BOOTSTRAP_SEED):
+    """Percentile bootstrap interval (low, high) of the median of `d`: `resamples` samples
+    of len(d) values drawn from d with replacement (numpy default_rng(seed), drawn in
+    blocks of at most 2e6 values), the (1 - confidence)/2 and (1 + confidence)/2
+    quantiles of their medians. A function of (d, resamples, confidence, seed) only;
+    (NaN, NaN) for no values."""
+    d = np.asarray(d, dtype=float)
+    if d.size == 0:
+        return math.nan, math.nan
+    rng = np.random.default_rng(seed)
+    medians = np.empty(resamples)
+    block = max(1, 2_000_000 // d.size)
+    for start in range(0, resamples, block):
+        k = min(block, resamples - start)
+        medians[start:start + k] = np.median(d[rng.integers(0, d.size, size=(k, d.size))],
+                                             axis=1)
+    tail = (1.0 - confidence) / 2.0
+    low, high = np.quantile(medians, [tail, 1.0 - tail])
+    return float(low), float(high)
+
+
+@dataclass(frozen=True)
+class Paired:
+    """The paired comparison of `method` with `reference` on one metric over the seeds.
+    d = value(method) - value(reference) per seed (|value| for 'abs' metrics); the counts
+    add up to the seeds of either method: n + missing_*."""
+
+    metric: str
+    better: object                 # 'lower' | 'higher' | 'abs' | None (see better_of)
+    method: str
+    reference: str
+    n: int                         # seeds with a usable value for both
+    method_better: object          # seeds where `method` is better (None: not ranked)
+    reference_better: object
+    ties: object                   # |d| <= TIE_TOLERANCE x max(1, |a|, |b|)
+    missing_method: int            # seeds without a usable value for `method` only
+    missing_reference: int
+    missing_both: int
+    median: float                  # median of d over the n seeds
+    ci_low: float                  # bootstrap interval of that median
+    ci_high: float
+    confidence: float
+    resamples: int
+    seed: int
+
+    def verdict(self):
+        """Whose side the whole interval lies on ('' when it holds 0 or is not ranked)."""
+        if self.better is None or not self.n or not self.ci_low <= self.ci_high:
+            return ''
+        sign = -1.0 if self.better in ('lower', 'abs') else 1.0   # sign of d when method wins
+        if sign * self.ci_low > 0 and sign * self.ci_high > 0:
+            return self.method
+        if sign * self.ci_low < 0 and sign * self.ci_high < 0:
+            return self.reference
+        return ''
+
+
+def _by_seed(rows, method):
+    """{seed: row} of one method's rows; ValueError for two rows of one seed."""
+    out = {}
+    for row in rows:
+        if row['method'] != method:
+            continue
+        seed = int(row['seed'])
+        if seed in out:
+            raise ValueError(f'two rows of method {method!r} for seed {seed}')
+        out[seed] = row
+    return out
+
+
+def paired_stats(rows, metric, method, reference, resamples=BOOTSTRAP_RESAMPLES,
+                 confidence=BOOTSTRAP_CONFIDENCE, seed=BOOTSTRAP_SEED):
+    """The Paired comparison of `method` with `reference` on `metric` from the rows of a
+    sweep (run_one's rows or read_rows of runs.csv): rows are paired by seed; a seed
+    without a usable value (usable_value) on a side counts as missing on that side."""
+    mine, theirs = _by_seed(rows, method), _by_seed(rows, reference)
+    better = better_of(metric)
+    d, wins, losses, ties = [], 0, 0, 0
+    missing = {'method': 0, 'reference': 0, 'both': 0}
+    for s in sorted(set(mine) | set(theirs)):
+        a = usable_value(mine[s], metric) if s in mine else None
+        b = usable_value(theirs[s], metric) if s in theirs else None
+        if a is None or b is None:
+            missing['both' if a is None and b is None else
+                    'method' if a is None else 'reference'] += 1
+            continue
+        diff = abs(a) - abs(b) if better == 'abs' else a - b
+        d.append(diff)
+        if abs(diff) <= TIE_TOLERANCE * max(1.0, abs(a), abs(b)):
+            ties += 1
+        elif (diff < 0) == (better in ('lower', 'abs')):
+            wins += 1
+        else:
+            losses += 1
+    low, high = bootstrap_median_ci(d, resamples, confidence, seed)
+    ranked = better is not None
+    return Paired(metric=metric, better=better, method=method, reference=reference,
+                  n=len(d), method_better=wins if ranked else None,
+                  reference_better=losses if ranked else None,
+                  ties=ties if ranked else None, missing_method=missing['method'],
+                  missing_reference=missing['reference'], missing_both=missing['both'],
+                  median=float(np.median(d)) if d else math.nan, ci_low=low, ci_high=high,
+                  confidence=confidence, resamples=resamples, seed=seed)
+
+
+def paired_comparison(rows, method, reference, metrics=REPORT_METRICS,
+                      resamples=BOOTSTRAP_RESAMPLES, confidence=BOOTSTRAP_CONFIDENCE,
+                      seed=BOOTSTRAP_SEED):
+    """[Paired] of `method` against `reference` for each metric (every bootstrap with the
+    same seed, so each is reproducible on its own)."""
+    return [paired_stats(rows, m, method, reference, resamples, confidence, seed)
+            for m in metrics]
+
+
+def failure_overlap(rows, method, reference):
+    """Seeds by who failed (the rows' failure column): {'both', 'method_only',
+    'reference_only', 'neither', 'unpaired'} (unpaired: a seed with one method's row)."""
+    mine, theirs = _by_seed(rows, method), _by_seed(rows, reference)
+    out = {'both': 0, 'method_only': 0, 'reference_only': 0, 'neither': 0,
+           'unpaired': len(set(mine) ^ set(theirs))}
+    for s in set(mine) & set(theirs):
+        a, b = bool(mine[s]['failure']), bool(theirs[s]['failure'])
+        out['both' if a and b else 'method_only' if a else
+            'reference_only' if b else 'neither'] += 1
+    return out
+
+
+def _number(value):
+    return 'n/a' if value is None or (isinstance(value, float) and math.isnan(value)) \
+        else f'{value:.4g}'
+
+
+def paired_table(stats):
+    """Markdown table of a list of Paired of one (method, reference) pair."""
+    if not stats:
+        return ''
+    m, r = stats[0].method, stats[0].reference
+    level = f'{100 * stats[0].confidence:.0f} %'
+    lines = [f'| metric | better | n | {m} better | {r} better | ties | no value '
+             f'{m} / {r} / both | median {m} - {r} | {level} CI | CI on the side of |',
+             '|---|---|---|---|---|---|---|---|---|---|']
+    for p in stats:
+        counts = ['n/a'] * 3 if p.better is None else \
+            [str(p.method_better), str(p.reference_better), str(p.ties)]
+        side = p.verdict() or ('neither (holds 0)' if p.better is not None and p.n else '')
+        lines.append(f'| {p.metric} | {BETTER_TEXT[p.better]} | {p.n} | ' + ' | '.join(counts)
+                     + f' | {p.missing_method} / {p.missing_reference} / {p.missing_both} | '
+                     f'{_number(p.median)} | [{_number(p.ci_low)}, {_number(p.ci_high)}] | '
+                     f'{side} |')
+    return '\n'.join(lines)
+
+
+PAIRED_COLUMNS = ('method', 'reference', 'metric', 'better', 'n', 'method_better',
+                  'reference_better', 'ties', 'missing_method', 'missing_reference',
+                  'missing_both', 'median', 'ci_low', 'ci_high', 'confidence', 'resamples',
+                  'seed', 'verdict')
+
+
+def write_paired_csv(stats, path):
+    """The Paired results as a CSV (PAIRED_COLUMNS; verdict: the method the interval
+    favours, empty when it holds 0)."""
+    with open(path, 'w', newline='', encoding='utf-8') as stream:
+        writer = csv.writer(stream)
+        writer.writerow(PAIRED_COLUMNS)
+        for p in stats:
+            writer.writerow([getattr(p, c) for c in PAIRED_COLUMNS[:-1]] + [p.verdict()])
+    return path
+
+
+# --- The failure thresholds ---
+THRESHOLD_FACTORS = (0.25, 0.5, 1.0, 2.0, 4.0)   # x max_rms_cross_track_m in the report
+
+
+def failure_rates_at(rows, sweep, method, thresholds):
+    """The failure rate of `method` if max_rms_cross_track_m were each of `thresholds`:
+    classify() of every row with that threshold (the other rules unchanged)."""
+    from dataclasses import replace
+    mine = [r for r in rows if r['method'] == method]
+    if not mine:
+        return [math.nan for _ in thresholds]
+    return [sum(bool(classify(r, replace(sweep, max_rms_cross_track_m=float(t)),
+                              r['status'], r['error'])) for r in mine) / len(mine)
+            for t in thresholds]
+
+
+def thresholds_text(sweep):
+    """Markdown lines: the sweep's failure thresholds and the metric settings they use."""
+    settings = _metric_settings(sweep.metric_settings)
+    return [
+        '| threshold | value | a run fails when |', '|---|---|---|',
+        f'| sweep.failure.require_complete | {str(sweep.require_complete).lower()} | '
+        'true: the path\'s end is not reached within runner.duration (`incomplete`) |',
+        f'| sweep.failure.max_rms_cross_track_m | {sweep.max_rms_cross_track_m:g} m | '
+        'sqrt(RMS y_e^2 + RMS z_e^2) after convergence is above it (`cross_track`) or NaN '
+        '(`nan`) |',
+        f'| metrics.converge_band_m, converge_hold_s | {settings.converge_band_m:g} m, '
+        f'{settings.converge_hold_s:g} s | \\|P_e1\\| never stays in the band for the hold '
+        'time (`not_converged`) |',
+        '| (always) | | an exception ended the run (its name) or the scenario was refused '
+        '(`config_error`) |']
+
+
+def _rate(x):
+    return 'n/a' if math.isnan(x) else f'{100 * x:.1f} %'
+
+
 def write_report(sweep, csv_path, out_dir):
-    """out_dir/report.md (counts, failures with seeds, quantiles) and figures/boxplots.png."""
+    """out_dir/report.md (failure rates and thresholds, the paired comparison, quantiles,
+    the failures with their seeds), out_dir/paired.csv and figures/boxplots.png, from
+    runs.csv alone."""
     rows = read_rows(csv_path)
     methods = list(sweep.methods)
     fig_dir = os.path.join(out_dir, 'figures')
     os.makedirs(fig_dir, exist_ok=True)
     box_plots(rows, methods, os.path.join(fig_dir, 'boxplots.png'))
+    seeds = sorted({int(r['seed']) for r in rows})
     lines = [f'# Monte Carlo: {sweep.name}', '',
-             f'Sweep file: `{sweep.source}`; {sweep.runs} runs per method, seeds '
-             f'{sweep.seed}..{sweep.seed + sweep.runs - 1}. Failure: {_failure_text(sweep)}.',
-             '', '| method | runs | failures | failure rate | mean wall s |',
-             '|---|---|---|---|---|']
+             f'Sweep file: `{sweep.source}`; {len(rows)} runs of {len(methods)} methods, '
+             f'{len(seeds)} seeds ' + (f'{seeds[0]}..{seeds[-1]}' if seeds else '')
+             + '; run i of every method has the sample of seed i (paired).', '', '## Failure rates and the thresholds they '
+             'hinge on', '',
+             '| method | runs | failures | failure rate | by reason | mean wall s |',
+             '|---|---|---|---|---|---|']
     for method in methods:
         mine = [r for r in rows if r['method'] == method]
         failed = [r for r in mine if r['failure']]
         wall = np.mean([r['wall_s'] for r in mine]) if mine else math.nan
         rate = len(failed) / len(mine) if mine else math.nan
-        lines.append(f'| {method} | {len(mine)} | {len(failed)} | {100 * rate:.1f} % | '
-                     f'{wall:.2f} |')
-    lines += ['', '## Distributions', '', quantile_table(rows, methods), '',
+        reasons = {}
+        for r in failed:
+            reasons[r['failure']] = reasons.get(r['failure'], 0) + 1
+        by_reason = ', '.join(f'{k} {v}' for k, v in sorted(reasons.items())) or '-'
+        lines.append(f'| {method} | {len(mine)} | {len(failed)} | {_rate(rate)} | '
+                     f'{by_reason} | {wall:.2f} |')
+    lines += ['', 'A run fails with the first of these that holds:', '']
+    lines += thresholds_text(sweep)
+    factors = THRESHOLD_FACTORS
+    thresholds = [f * sweep.max_rms_cross_track_m for f in factors]
+    lines += ['', 'The failure rate if `max_rms_cross_track_m` were another value (the other '
+              'rules unchanged):', '',
+              '| method | ' + ' | '.join(f'{t:.3g} m' for t in thresholds) + ' |',
+              '|---|' + '---|' * len(thresholds)]
+    for method in methods:
+        lines.append(f'| {method} | ' + ' | '.join(
+            _rate(x) for x in failure_rates_at(rows, sweep, method, thresholds)) + ' |')
+    all_stats = []
+    lines += ['', '## Paired comparison', '',
+              'Per seed, d = value(method) - value(reference) (for "smaller |x|" metrics: '
+              '|value(method)| - |value(reference)|). "better" is the way each metric is better; the method '
+              'with the better value wins the seed; a tie is |d| <= '
+              f'{TIE_TOLERANCE:g} x max(1, |values|). A seed gives no value for a method '
+              'when its metric is NaN or the run ended in an exception or a configuration '
+              'error (status error / config_error); such seeds are counted under "no value" '
+              'and left out of the wins and the median. Runs that fail a threshold above '
+              'keep their values. The median of d over the seeds with both values has a '
+              f'{100 * sweep.confidence:.0f} % percentile bootstrap interval over seeds '
+              f'({sweep.resamples} resamples, numpy default_rng({sweep.bootstrap_seed})); '
+              '"CI on the side of" names the method the whole interval favours.', '']
+    for method, reference in sweep.comparisons():
+        stats = paired_comparison(rows, method, reference, REPORT_METRICS, sweep.resamples,
+                                  sweep.confidence, sweep.bootstrap_seed)
+        all_stats += stats
+        overlap = failure_overlap(rows, method, reference)
+        lines += [f'### {method} vs {reference}', '', paired_table(stats), '',
+                  f'Failures on the same seeds: both {overlap["both"]}, {method} only '
+                  f'{overlap["method_only"]}, {reference} only {overlap["reference_only"]}, '
+                  f'neither {overlap["neither"]}'
+                  + (f', seeds with one method only {overlap["unpaired"]}'
+                     if overlap['unpaired'] else '') + '.', '']
+    write_paired_csv(all_stats, os.path.join(out_dir, 'paired.csv'))
+    lines += ['## Distributions', '', quantile_table(rows, methods), '',
               '![box plots](figures/boxplots.png)', '', '## Failures', '']
     failures = sorted((r for r in rows if r['failure']), key=lambda r: (r['method'], r['seed']))
     if not failures:
@@ -510,15 +891,6 @@ def write_report(sweep, csv_path, out_dir):
     return path
 
 
-def _failure_text(sweep):
-    parts = ['an exception (e.g. AttitudeSingularityError) or a configuration error',
-             'no convergence (|P_e1| never stays in its band)',
-             f'RMS cross-track after convergence > {sweep.max_rms_cross_track_m} m or NaN']
-    if sweep.require_complete:
-        parts.insert(1, 'the path not completed within the duration')
-    return '; '.join(parts)
-
-
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('sweep', help='sweep file (YAML)')
@@ -532,6 +904,8 @@ def main(argv=None):
     parser.add_argument('--quiet', action='store_true', help='no progress bar')
     parser.add_argument('--plain-python', action='store_true',
                         help='the plain-Python plant instead of the compiled RK4')
+    parser.add_argument('--report', metavar='DIR',
+                        help='no runs: write DIR/report.md again from DIR/runs.csv')
     args = parser.parse_args(argv)
     try:
         sweep = load_sweep(args.sweep)
@@ -545,6 +919,13 @@ def main(argv=None):
     except ConfigError as error:
         print(f'error: {error}', file=sys.stderr)
         return 2
+    if args.report is not None:
+        csv_path = os.path.join(args.report, 'runs.csv')
+        if not os.path.isfile(csv_path):
+            print(f'error: --report {args.report}: no runs.csv there', file=sys.stderr)
+            return 2
+        print(write_report(sweep, csv_path, args.report))
+        return 0
     if args.rerun is not None:
         for method in [args.method] if args.method else list(sweep.methods):
             print(json.dumps(run_one(sweep, method, args.rerun), default=str))
