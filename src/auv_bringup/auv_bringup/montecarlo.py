@@ -821,8 +821,8 @@ def write_report(sweep, csv_path, out_dir):
     lines = [f'# Monte Carlo: {sweep.name}', '',
              f'Sweep file: `{sweep.source}`; {len(rows)} runs of {len(methods)} methods, '
              f'{len(seeds)} seeds ' + (f'{seeds[0]}..{seeds[-1]}' if seeds else '')
-             + '; run i of every method has the sample of seed i (paired).', '', '## Failure rates and the thresholds they '
-             'hinge on', '',
+             + '; run i of every method has the sample of seed i (paired).', '',
+             '## Failure rates and the thresholds they hinge on', '',
              '| method | runs | failures | failure rate | by reason | mean wall s |',
              '|---|---|---|---|---|---|']
     for method in methods:
@@ -850,8 +850,8 @@ def write_report(sweep, csv_path, out_dir):
     all_stats = []
     lines += ['', '## Paired comparison', '',
               'Per seed, d = value(method) - value(reference) (for "smaller |x|" metrics: '
-              '|value(method)| - |value(reference)|). "better" is the way each metric is better; the method '
-              'with the better value wins the seed; a tie is |d| <= '
+              '|value(method)| - |value(reference)|). "better" is the way each metric is '
+              'better; the method with the better value wins the seed; a tie is |d| <= '
               f'{TIE_TOLERANCE:g} x max(1, |values|). A seed gives no value for a method '
               'when its metric is NaN or the run ended in an exception or a configuration '
               'error (status error / config_error); such seeds are counted under "no value" '
