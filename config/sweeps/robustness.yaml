@@ -27,3 +27,8 @@ sweep:
   failure:
     require_complete: true       # the path's end not reached within runner.duration
     max_rms_cross_track_m: 1.0   # sqrt(RMS y_e^2 + RMS z_e^2) after convergence
+  compare:                       # the report's paired comparison (seed by seed)
+    reference: method1           # each other method against it (default: the first)
+    resamples: 10000             # percentile bootstrap over seeds
+    confidence: 0.95
+    seed: 0                      # of the bootstrap's numpy default_rng
