@@ -100,6 +100,7 @@ def test_the_autopilots_last_act_is_the_safe_command(launcher, ros_node, how):
     joints = dict(zip(last.name, zip(last.position, last.velocity)))
     assert joints['propeller'][1] == 0.0
     assert joints['stern_plane'][0] == 0.0 and joints['rudder'][0] == 0.0
-    assert stamp_to_ns(last.header.stamp) == seconds_to_ns(2 * PERIOD)
+    # Instant 2 was answered by the law: the safe command comes just after it.
+    assert stamp_to_ns(last.header.stamp) == seconds_to_ns(2 * PERIOD) + 1
     assert_clean_exit(proc, how)
     assert len(commands) == count + 1

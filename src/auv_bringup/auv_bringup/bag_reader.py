@@ -245,12 +245,17 @@ class _Collector:
 
     def series(self):
         """{topic: Series}; per stamp the last message received wins (the plant
-        re-publishes its first state during discovery)."""
+        re-publishes its first state during discovery). A run's instants are the plant's:
+        messages stamped after the last odometry (the autopilot's last, safe, command when
+        it is stopped after the plant) are left out."""
+        odometry = self.rows.get(interfaces.ODOMETRY.name)
+        last = max(stamp for stamp, *_ in odometry) if odometry else None
         out = {}
         for name, rows in self.rows.items():
             by_stamp = {}
             for stamp, order, values, rates in rows:
-                by_stamp[stamp] = (values, rates)
+                if last is None or stamp <= last:
+                    by_stamp[stamp] = (values, rates)
             stamps = np.array(sorted(by_stamp), dtype=np.int64)
             fields = {}
             for values, _rates in by_stamp.values():

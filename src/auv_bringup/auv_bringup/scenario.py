@@ -13,8 +13,8 @@ import os
 
 import yaml
 
-from auv_common.params import ConfigError, default_files, merge_parameter_files, \
-    read_parameter_file
+from auv_common.params import (QOS_OVERRIDE_PREFIX, ConfigError, check_qos_override,
+                               default_files, merge_parameter_files, read_parameter_file)
 
 NODES = ('plant', 'path', 'guidance', 'autopilot', 'recorder', 'replay', 'runner')
 ALL_NODES = '/**'
@@ -142,6 +142,10 @@ def load_scenario(path=None, defaults=None, overrides=None):
                 raise ConfigError(f'{source}: unknown section {section!r} '
                                   f'(expected one of {(ALL_NODES,) + NODES})')
             for key, value in values.items():
+                if key.startswith(QOS_OVERRIDE_PREFIX) and section != ALL_NODES:
+                    sections.setdefault(section, {})[key] = check_qos_override(
+                        key, value, f'{source}: {section}')
+                    continue
                 default = _default_for(sections, section, key)
                 if default is None and key not in known.get(section, set()):
                     raise ConfigError(f'{source}: {section}.{key}: unknown parameter')

@@ -22,15 +22,16 @@ class Topic:
 
     name: str
     type: str
+    sensor: bool = False    # a measurement a vehicle's driver publishes (ros_io.input_qos)
     qos: str = 'reliable'  # 'reliable' (depth 100), 'latched' (transient local, depth 1),
     #                        'clock', 'parameter_events' (rclpy's profiles of those topics)
     doc: str = ''
 
 
 # --- Public contract (CONTRACT.md) ---
-ODOMETRY = Topic('odometry', 'nav_msgs/msg/Odometry',
+ODOMETRY = Topic('odometry', 'nav_msgs/msg/Odometry', sensor=True,
                  doc='pose of base_link_frd in world_ned; absolute twist in base_link_frd')
-WATER_VELOCITY = Topic('water_velocity', 'geometry_msgs/msg/TwistStamped',
+WATER_VELOCITY = Topic('water_velocity', 'geometry_msgs/msg/TwistStamped', sensor=True,
                        doc='body-frame velocity relative to the water (u_r, v_r, w_r; p, q, r)')
 WRENCH_CMD = Topic('wrench_cmd', 'geometry_msgs/msg/WrenchStamped',
                    doc='commanded X_tau (force.x), M_tau (torque.y), N_tau (torque.z), FRD')

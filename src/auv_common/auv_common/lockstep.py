@@ -25,7 +25,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
 
 from auv_common import interfaces
-from auv_common.ros_io import (create_publisher, create_subscription, ns_to_stamp, qos_for,
+from auv_common.ros_io import (create_publisher, create_subscription, input_qos, ns_to_stamp,
                                stamp_to_ns)
 from auv_common.sync import StampSync
 
@@ -57,7 +57,7 @@ class LockstepInputs:
             create_subscription(
                 node, topic.name, msg_type,
                 lambda msg, name=name, reader=reader: self.on_message(name, msg, reader),
-                qos_for(topic))
+                input_qos(topic, mode))
 
     def is_stale(self, name, stamp_ns):
         """(ignore, stale): whether a message stamped `stamp_ns` on input `name` is not

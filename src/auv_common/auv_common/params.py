@@ -112,3 +112,36 @@ def vehicle_from_parameters(values, source='vehicle parameters'):
     prefix = 'vehicle.'
     return VehicleParams.from_dict(
         {k[len(prefix):]: v for k, v in values.items() if k.startswith(prefix)}, source)
+
+
+# ROS 2's QoS overrides (rclpy QoSOverridingOptions): parameters
+# qos_overrides.<absolute topic>.<publisher|subscription>[_<id>].<policy> of a node.
+QOS_OVERRIDE_PREFIX = 'qos_overrides.'
+QOS_POLICY_VALUES = {'reliability': ('reliable', 'best_effort', 'system_default'),
+                     'history': ('keep_last', 'keep_all', 'system_default'),
+                     'durability': ('volatile', 'transient_local', 'system_default'),
+                     'liveliness': ('automatic', 'manual_by_topic', 'system_default')}
+QOS_POLICY_NUMBERS = ('depth',)
+
+
+def check_qos_override(key, value, where):
+    """ConfigError (naming `where` and the key) unless `key` is a well-formed QoS
+    override parameter and `value` a value of its policy."""
+    rest = key[len(QOS_OVERRIDE_PREFIX):]
+    topic, _, tail = rest.rpartition('.')
+    topic, _, entity = topic.rpartition('.')
+    policy = tail
+    if not topic.startswith('/') or not entity.startswith(('publisher', 'subscription')):
+        raise ConfigError(f'{where}: {key}: expected qos_overrides.<absolute topic>.'
+                          '<publisher|subscription>.<policy>')
+    if policy in QOS_POLICY_VALUES:
+        if value not in QOS_POLICY_VALUES[policy]:
+            raise ConfigError(f'{where}: {key}: must be one of {QOS_POLICY_VALUES[policy]}, '
+                              f'got {value!r}')
+    elif policy in QOS_POLICY_NUMBERS:
+        if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+            raise ConfigError(f'{where}: {key}: must be an integer >= 0, got {value!r}')
+    else:
+        raise ConfigError(f'{where}: {key}: unknown QoS policy {policy!r} (expected one of '
+                          f'{sorted([*QOS_POLICY_VALUES, *QOS_POLICY_NUMBERS])})')
+    return value

@@ -22,6 +22,11 @@ LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
 CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                        reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.VOLATILE)
+# Sensor data from a vehicle's driver (most publish best effort, the sensor-data QoS of
+# ROS): a best-effort subscription takes best-effort and reliable publishers alike.
+SENSOR = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                    reliability=ReliabilityPolicy.BEST_EFFORT,
+                    durability=DurabilityPolicy.VOLATILE)
 
 
 def qos_for(topic):
@@ -29,6 +34,15 @@ def qos_for(topic):
     from rclpy.qos import qos_profile_parameter_events
     return {'reliable': RELIABLE, 'latched': LATCHED, 'clock': CLOCK_QOS,
             'parameter_events': qos_profile_parameter_events}[topic.qos]
+
+
+def input_qos(topic, sync_mode):
+    """The QoS a node subscribes an input Topic with: a sensor input (odometry, water
+    velocity) best effort in `latest` mode (a real vehicle's driver; nothing waits for a
+    lost sample), its declared QoS otherwise (the lockstep needs every message)."""
+    if topic.sensor and sync_mode == 'latest':
+        return SENSOR
+    return qos_for(topic)
 
 
 def msg_class(type_name):
@@ -54,10 +68,13 @@ def create_publisher(node, topic, msg_type=None):
 def create_subscription(node, name, msg_type, callback, qos, raw=False, qos_events=True):
     """`node`'s subscription to topic `name` with one QoS-event handler: a publisher
     offering an incompatible QoS is logged as an error naming the topic and the policy
-    (its messages would never arrive). qos_events=False: none (a recorder that takes its
-    QoS from what the publishers offer)."""
+    (its messages would never arrive); and ROS 2's QoS overrides, the read-only
+    parameters qos_overrides.<topic>.subscription.{reliability,history,depth}, so that
+    a user can match any publisher. qos_events=False: neither (a recorder that takes its
+    QoS from what the publishers offer, for topics it discovers at run time)."""
     from rclpy.event_handler import SubscriptionEventCallbacks
     from rclpy.qos import qos_policy_name_from_kind
+    from rclpy.qos_overriding_options import QoSOverridingOptions
 
     def incompatible(event):
         node.get_logger().error(
@@ -68,7 +85,9 @@ def create_subscription(node, name, msg_type, callback, qos, raw=False, qos_even
         msg_type, name, callback, qos, raw=raw,
         event_callbacks=SubscriptionEventCallbacks(
             incompatible_qos=incompatible if qos_events else None,
-            use_default_callbacks=False))
+            use_default_callbacks=False),
+        qos_overriding_options=(QoSOverridingOptions.with_default_policies() if qos_events
+                                else None))
 
 
 PARAMETER_SERVICES_ENV = 'AUV_PARAMETER_SERVICES'
