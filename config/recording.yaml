@@ -29,6 +29,10 @@
     # no message lost); reliable never loses a message while the publisher still holds
     # it. Latched topics are always subscribed reliable.
     reliability: best_effort
+    # A scenario file whose text is written into the bag as <namespace>/scenario
+    # (std_msgs/String), so that the bag describes its run; empty: none. The launch
+    # file gives it its `scenario` argument (the runner: the resolved scenario).
+    scenario_file: ''
 
 /**/replay:
   ros__parameters:

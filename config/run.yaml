@@ -43,3 +43,5 @@
     # messages a topic, catches up in the gaps: recording slows the lockstep less on a
     # machine with fewer cores than processes (make bench).
     recorder_nice: 10
+    # Also start enu_view (the graph in ENU/FLU for RViz and Foxglove, REP-103), recorded.
+    view: false

@@ -1,3 +1,5 @@
+import glob
+
 from setuptools import find_packages, setup
 
 package_name = 'auv_bringup'
@@ -9,6 +11,7 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/launch', sorted(glob.glob('launch/*.launch.xml'))),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -20,5 +23,6 @@ setup(
     entry_points={'console_scripts': [
         'recorder = auv_bringup.recorder_node:main',
         'replay = auv_bringup.replay_node:main',
+        'enu_view = auv_bringup.enu_view_node:main',
     ]},
 )

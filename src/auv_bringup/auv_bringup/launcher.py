@@ -84,6 +84,15 @@ class Launcher:
         self.processes.append(proc)
         return proc
 
+    def start_launched(self, node, values_file_for):
+        """Start a node of a launch file (an auv_bringup.launch_xml.NodeLaunch) as
+        ros2 launch does: its launch-prefix, the executable, its --ros-args;
+        `values_file_for(node, values)` writes a group of name/value parameters to a
+        file and returns its path. The log is <log_dir>/<node name>.log."""
+        cmd = [*node.prefix, executable_path(node.package, node.executable),
+               *node.ros_arguments(values_file_for)]
+        return self.start_command(node.name, cmd)
+
     def start_command(self, name, cmd):
         """Start an arbitrary command (a Python module, say) under the same rules."""
         log_path = os.path.join(self.log_dir, f'{name}.log')

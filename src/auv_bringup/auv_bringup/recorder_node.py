@@ -124,6 +124,8 @@ PARAMETERS = {
     'clock_wait': 'with use_sim_time: wall s to wait for /clock before logging on wall time',
     'reliability': 'subscription reliability of volatile topics: best_effort (less load on '
                    'a lockstep graph) or reliable (latched topics are always reliable)',
+    'scenario_file': 'a scenario file whose text goes into the bag as <namespace>/scenario; '
+                     'empty: none',
 }
 
 
@@ -170,12 +172,28 @@ class Recorder(GraphNode):
             self._subscribe(CLOCK_TOPIC, interfaces.CLOCK.type,
                             known_qos(interfaces.CLOCK, self.reliable_volatile),
                             record=CLOCK_TOPIC in self.wanted)
+        if p['scenario_file']:
+            self._record_scenario(p['scenario_file'])
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(float(p['discovery_period']), self._poll, clock=steady)
         self._poll()
         self.get_logger().info(
             f'recording {len(self.subscriptions_by_topic)} topics to {self.bag.bag_dir} '
             f'({"sim" if self.use_sim_time else "wall"} time{", all topics" if self.record_all else ""})')
+
+    def _record_scenario(self, path):
+        """The scenario file's text into the bag as <namespace>/scenario (logged with the
+        first message of the run)."""
+        from rclpy.serialization import serialize_message
+        from std_msgs.msg import String
+        try:
+            with open(path, encoding='utf-8') as stream:
+                text = stream.read()
+        except (OSError, UnicodeDecodeError) as error:
+            raise ConfigError(f'recorder: scenario_file {path!r}: cannot read: {error}') \
+                from None
+        name = full_name(interfaces.SCENARIO.name, self.get_namespace())
+        self._on_message(name, interfaces.SCENARIO.type, serialize_message(String(data=text)))
 
     # --- Subscriptions ---
     def _subscribe(self, name, type_name, qos, record=True):

@@ -1,10 +1,12 @@
-"""Run a scenario through the whole node graph: ``python -m auv_bringup.run [SCENARIO]``.
+"""Run a scenario through the whole node graph: ``python -m auv_bringup.run [SCENARIO ...]``.
 
-Starts the recorder and the four nodes as separate processes (their installed
-executables, what ``ros2 run`` starts) with the resolved scenario, on sim time, in
-lockstep; prints progress; stops the graph when the path is complete or the scenario's
-time is over; finalizes the bag. Every process it started ends, also on Ctrl-C and when
-a node dies (then it says which node died and how, and still closes the bag).
+Starts the graph from the project's launch file (share/auv_bringup/launch/
+path_following.launch.xml, what ``ros2 launch`` starts; auv_bringup.launch_xml reads it)
+with the resolved scenario: the recorder and the four nodes as separate processes, on sim
+time, in lockstep; prints progress; stops the graph when the path is complete or the
+scenario's time is over; finalizes the bag. Every process it started ends, also on
+Ctrl-C and when a node dies (then it says which node died and how, and still closes the
+bag).
 """
 
 import argparse
@@ -14,17 +16,38 @@ import sys
 import time
 from dataclasses import dataclass, field
 
+from auv_bringup.launch_xml import launch_file_path, read_launch_file, write_values_file
 from auv_bringup.launcher import Launcher, ros_environment
 from auv_bringup.scenario import load_scenario
 from auv_common import interfaces
 from auv_common.params import ConfigError
 from auv_common.ros_io import PARAMETER_SERVICES_ENV
 
-# Start order: the recorder first (so it sees everything), the plant last (it waits
-# for the first command, re-publishing its initial state, so order is not critical).
-GRAPH = (('auv_controller', 'autopilot'), ('auv_guidance', 'guidance'),
-         ('auv_path', 'path'), ('auv_dynamics', 'plant'))
-STOP_ORDER = ('plant', 'path', 'guidance', 'autopilot')
+# The launch file starts the recorder first (so that it sees everything) and the plant
+# last (it holds t_0 until the others listen). The runner stops the plant first, then the
+# others in the reverse of their start, the recorder last (it closes the bag).
+PLANT, RECORDER = 'plant', 'recorder'
+
+
+def launch_arguments(scenario, params_file, record):
+    """The launch file's arguments for a run of `scenario` (its resolved file
+    `params_file`)."""
+    runner = scenario.runner
+    nice = int(runner['recorder_nice'])
+
+    def flag(value):
+        return 'true' if value else 'false'
+    return {'scenario': str(params_file), 'namespace': interfaces.NAMESPACE.strip('/'),
+            'use_sim_time': flag(scenario.node('guidance')['use_sim_time']),
+            'plant': 'true', 'record': flag(record),
+            'recorder_prefix': f'nice -n {nice}' if nice else '',
+            'view': flag(runner['view'])}
+
+
+def stop_order(names):
+    """The order in which the runner stops the started nodes `names` (start order)."""
+    middle = [n for n in reversed(names) if n not in (PLANT, RECORDER)]
+    return [n for n in (PLANT, *middle, RECORDER) if n in names]
 
 
 @dataclass
@@ -57,9 +80,8 @@ class Supervisor:
     """An rclpy node in the runner's process: publishes the scenario (latched) and
     watches the plant's status and the path's progress."""
 
-    def __init__(self, domain_id, scenario_text):
+    def __init__(self, domain_id):
         import rclpy
-        from std_msgs.msg import String
         from sensor_msgs.msg import JointState
         from auv_common.ros_io import qos_for, stamp_to_ns, subscribe_completion
         self._rclpy = rclpy
@@ -77,10 +99,6 @@ class Supervisor:
         self.length = 0.0
         self.complete = False
         self.last_step_wall = None
-        pub = self.node.create_publisher(String, interfaces.SCENARIO.name,
-                                         qos_for(interfaces.SCENARIO))
-        pub.publish(String(data=scenario_text))
-        self._scenario_pub = pub
         self.node.create_subscription(JointState, interfaces.PLANT_STATUS.name,
                                       self._on_status, qos_for(interfaces.PLANT_STATUS))
         self.node.create_subscription(JointState, interfaces.PATH_ERRORS.name,
@@ -137,11 +155,16 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
     # reproducible and the batch runner's.
     scenario.sections['plant']['stop_at_path_end'] = bool(runner['stop_at_path_end'])
     scenario.sections.setdefault('recorder', {})['output'] = bag_dir
-    # The plant holds t_0 until path, guidance, autopilot (and the recorder) listen.
-    scenario.sections['plant']['start_subscribers'] = len(GRAPH) - 1 + (1 if record else 0)
-    params_file = scenario.write(os.path.join(run_dir, 'scenario.yaml'))
-    with open(params_file, encoding='utf-8') as f:
-        scenario_text = f.read()
+    params_file = os.path.join(run_dir, 'scenario.yaml')
+    try:
+        nodes = read_launch_file(launch_file_path(),
+                                 launch_arguments(scenario, params_file, record))
+    except ValueError as error:
+        return RunResult(name, 'startup', f'launch file: {error}', run_dir)
+    # The plant holds t_0 until every other node of the graph listens to odometry.
+    scenario.sections['plant']['start_subscribers'] = len([n for n in nodes
+                                                          if n.name != PLANT])
+    scenario.write(params_file)
     if domain_id is None:
         domain_id = 1 + (os.getpid() % 100)
     env = ros_environment(domain_id, log_dir=os.path.join(run_dir, 'ros-log'))
@@ -161,24 +184,23 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
         if record:
             import shutil
             shutil.rmtree(bag_dir, ignore_errors=True)
-            procs['recorder'] = launcher.start(
-                'auv_bringup', 'recorder', name='recorder', params_files=[params_file],
-                nice=int(scenario.runner['recorder_nice']))
-        supervisor = Supervisor(domain_id, scenario_text)
-        for package, exe in GRAPH:
-            procs[exe] = launcher.start(package, exe, name=exe, params_files=[params_file])
+        supervisor = Supervisor(domain_id)
+        values_dir = os.path.join(run_dir, 'launch')
+        for node in nodes:
+            procs[node.name] = launcher.start_launched(
+                node, lambda n, values: write_values_file(values_dir, n, values))
         result = _watch(supervisor, launcher, procs, runner, result, interrupted, progress,
                         stream, wall0)
     finally:
         result.wall_time = time.monotonic() - wall0
         result.cpu_seconds = _cpu_seconds(procs)
-        for exe in STOP_ORDER:
-            if exe in procs:
-                launcher.stop(procs[exe])
         recorder_code = None
-        if 'recorder' in procs:
-            # The recorder finalizes the bag on SIGINT; give it time to write the summary.
-            recorder_code = launcher.stop(procs['recorder'], timeout=30.0)
+        for node_name in stop_order(list(procs)):
+            if node_name == RECORDER:
+                # The recorder finalizes the bag on SIGINT; time to write the summary.
+                recorder_code = launcher.stop(procs[RECORDER], timeout=30.0)
+            else:
+                launcher.stop(procs[node_name])
         launcher.stop_all()
         if supervisor is not None:
             supervisor.close()

@@ -17,6 +17,10 @@ import numpy as np
 WORLD_FRAME = 'world_ned'
 BODY_FRAME = 'base_link_frd'
 PATH_FRAME = 'path_sf'  # the Serret-Frenet frame {SF} at the virtual target
+# REP-103 frames of the view for tools (auv_bringup enu_view): East-North-Up world,
+# Forward-Left-Up body (REP-105's base_link).
+WORLD_ENU_FRAME = 'world_enu'
+BODY_FLU_FRAME = 'base_link'
 
 # NED -> ENU swaps x and y and flips z; FRD -> FLU flips y and z. Both are involutions.
 _NED_ENU = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
@@ -88,3 +92,27 @@ def frd_to_flu(vector):
 def rotation_ned_frd_to_enu_flu(rotation_ned_frd):
     """The attitude matrix of FRD in NED expressed as the attitude of FLU in ENU."""
     return _NED_ENU @ np.asarray(rotation_ned_frd, dtype=float) @ _FRD_FLU
+
+
+def matrix_to_quaternion(rotation):
+    """The unit quaternion (x, y, z, w) of a rotation matrix (w >= 0)."""
+    r = np.asarray(rotation, dtype=float)
+    trace = r[0, 0] + r[1, 1] + r[2, 2]
+    if trace > 0.0:
+        k = 2.0 * math.sqrt(1.0 + trace)
+        q = ((r[2, 1] - r[1, 2]) / k, (r[0, 2] - r[2, 0]) / k, (r[1, 0] - r[0, 1]) / k, k / 4)
+    else:
+        i = int(np.argmax(np.diag(r)))
+        j, m = (i + 1) % 3, (i + 2) % 3
+        k = 2.0 * math.sqrt(1.0 + r[i, i] - r[j, j] - r[m, m])
+        q = [0.0, 0.0, 0.0, (r[m, j] - r[j, m]) / k]
+        q[i], q[j], q[m] = k / 4, (r[j, i] + r[i, j]) / k, (r[m, i] + r[i, m]) / k
+        q = tuple(q)
+    sign = -1.0 if q[3] < 0.0 else 1.0
+    return tuple(sign * v for v in q)
+
+
+def attitude_enu_flu(phi, theta, psi):
+    """The quaternion (x, y, z, w) of the FLU body in ENU for the NED/FRD ZYX Euler angles
+    (rad): what REP-103 tools show for the vehicle's attitude."""
+    return matrix_to_quaternion(rotation_ned_frd_to_enu_flu(rotation_matrix(phi, theta, psi)))

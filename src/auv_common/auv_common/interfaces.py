@@ -72,10 +72,23 @@ GUIDANCE_INTERNALS = Topic('guidance/internals', 'sensor_msgs/msg/JointState',
 AUTOPILOT_INTERNALS = Topic('autopilot/internals', 'sensor_msgs/msg/JointState',
                             doc='named vector, fields chosen by the law (see auv_controller)')
 
+# The guidance node appends these to its law's internals: the line-of-sight point the
+# desired attitude aims at, world_ned, m (auv_guidance.ilos.los_point; for tools).
+LOS_FIELDS = ('los_x', 'los_y', 'los_z')
+
 # --- Autopilot: the mission's state ---
 MISSION_STATE = Topic('mission/state', 'std_msgs/msg/String', qos='latched',
                       doc="'following' until the path is complete, then the end behaviour "
                           "('stop' or 'loiter', auv_common.mission), for good")
+
+# --- The REP-103 view for tools (auv_bringup enu_view; optional) ---
+ENU_ODOMETRY = Topic('enu/odometry', 'nav_msgs/msg/Odometry',
+                     doc='the vehicle in world_enu -> base_link (FLU): pose and body twist')
+ENU_PATH = Topic('enu/path', 'nav_msgs/msg/Path', qos='latched',
+                 doc='the desired path in world_enu (tangent attitude as FLU)')
+MARKERS = Topic('enu/markers', 'visualization_msgs/msg/MarkerArray',
+                doc='markers in world_enu: the vehicle, the virtual target, the LOS point '
+                    'and the line of sight')
 
 # --- Run bookkeeping ---
 SCENARIO = Topic('scenario', 'std_msgs/msg/String', qos='latched',

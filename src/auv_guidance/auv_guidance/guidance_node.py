@@ -22,7 +22,7 @@ from auv_common.ros_io import (create_publisher, named_vector, ns_to_stamp, read
                                read_twist, subscribe_completion)
 from auv_common.lockstep import Health, LockstepInputs, check_health_period
 from auv_guidance.error_rates import guidance_inputs
-from auv_guidance.ilos import make_guidance, with_speed
+from auv_guidance.ilos import los_point, make_guidance, with_speed
 
 PARAMETERS = {
     'law': "guidance law: 'improved_ilos' ((8), method 1) or 'classic_ilos' "
@@ -115,16 +115,18 @@ class GuidanceNode(GraphNode):
                                    f'{self.mission_end.loiter_speed} m/s from '
                                    f't = {stamp_ns * 1e-9:.3f} s')
         eta, nu = inputs['odometry']
-        errors, frame = guidance_inputs(eta, nu, *inputs['target'])
+        target = inputs['target']
+        errors, frame = guidance_inputs(eta, nu, *target)
         out = self.law.step(errors, frame, dt)
+        los = los_point(errors, frame, out.reference, target[0], self.law.look_ahead)
         stamp = ns_to_stamp(stamp_ns)
         return [
             (self.reference_pub, named_vector(
                 stamp, interfaces.REFERENCE_FIELDS, out.reference.values(),
                 out.reference.rates(), frame_id=frames.PATH_FRAME)),
             (self.internals_pub, named_vector(
-                stamp, self.law.INTERNAL_FIELDS, out.internals, out.internal_rates,
-                frame_id=frames.PATH_FRAME))]
+                stamp, self.law.INTERNAL_FIELDS + interfaces.LOS_FIELDS, out.internals + los,
+                out.internal_rates + (0.0,) * len(los), frame_id=frames.PATH_FRAME))]
 
 
 def main(args=None):

@@ -260,6 +260,11 @@ class ImprovedILOS:
         """New gains from the next step on; alpha_hat, beta_hat are kept."""
         self.gains = gains
 
+    @property
+    def look_ahead(self):
+        """(horizontal, vertical) look-ahead distances Delta_psi, Delta_theta, m."""
+        return self.gains.delta_psi, self.gains.delta_theta
+
     def step(self, errors, frame, dt):
         """Advance the estimates by dt (previous derivatives), then the output at this instant."""
         check_inputs(errors, frame, dt)
@@ -330,6 +335,11 @@ class ClassicILOS:
         """New gains from the next step on; the integrals are kept."""
         self.gains = gains
 
+    @property
+    def look_ahead(self):
+        """(horizontal, vertical) look-ahead distances Delta_y, Delta_z, m."""
+        return self.gains.delta_y, self.gains.delta_z
+
     def step(self, errors, frame, dt):
         """Advance the integrators by dt (previous derivatives), then the output at this instant."""
         check_inputs(errors, frame, dt)
@@ -355,6 +365,23 @@ class ClassicILOS:
         internals = (self.y_int, self.z_int, errors.x_e, errors.y_e, errors.z_e)
         rates = (y_int_dot, z_int_dot, 0.0, errors.y_e_dot, errors.z_e_dot)
         return GuidanceOutput(reference, internals, rates)
+
+
+def los_point(errors, frame, reference, target_position, look_ahead):
+    """The line-of-sight point (NED, m) the desired attitude aims at: in {SF}, a look-ahead
+    Delta_h along the path from the vehicle and on the line of the desired heading and
+    pitch, (x_e + Delta_h, y_e + Delta_h tan(psi_ed^B / cos theta_F),
+    z_e - Delta_v tan(theta_ed^B)); (8) gives (x_e + Delta_psi, -beta_c, alpha_c), the
+    classic ILOS (x_e + Delta, -sigma y_int, -sigma z_int). For tools (markers), not the
+    control loop. `look_ahead`: (Delta_h, Delta_v) of the law."""
+    from auv_path.error_model import sf_rows
+    delta_h, delta_v = look_ahead
+    chi = reference.psi_ed / math.cos(frame.theta_F)
+    local = (errors.x_e + delta_h, errors.y_e + delta_h * math.tan(chi),
+             errors.z_e - delta_v * math.tan(reference.theta_ed))
+    t, n, b = sf_rows(frame.theta_F, frame.psi_F)
+    return tuple(float(target_position[i]) + t[i] * local[0] + n[i] * local[1]
+                 + b[i] * local[2] for i in range(3))
 
 
 def with_speed(gains, u_rd):

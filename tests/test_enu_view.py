@@ -1,0 +1,129 @@
+"""The REP-103 view for tools (enu_view, launch argument view:=true): read back from a
+recorded bag with the independent rosbags reader, every ENU/FLU value equals the NED/FRD
+one it shows, converted; and the conversions themselves on known attitudes."""
+
+import math
+
+import numpy as np
+import pytest
+import yaml
+from rosbags.rosbag2 import Reader
+from rosbags.typesys import Stores, get_typestore
+
+from auv_bringup.run import run_scenario
+from auv_bringup.scenario import load_scenario
+from auv_common import frames
+from auv_guidance.ilos import (ImprovedILOS, ImprovedILOSGains, PathFrame, TrackingErrors,
+                               los_point)
+from domains import domain_for
+
+
+def rotation(q):
+    x, y, z, w = q
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+@pytest.mark.parametrize('euler,expected', [
+    ((0.0, 0.0, 0.0), (0.0, 0.0, math.sin(math.pi / 4), math.cos(math.pi / 4))),  # north: ENU yaw +90
+    ((0.0, 0.0, math.pi / 2), (0.0, 0.0, 0.0, 1.0)),                               # east: yaw 0
+])
+def test_headings_in_enu(euler, expected):
+    assert np.allclose(frames.attitude_enu_flu(*euler), expected, atol=1e-12)
+
+
+def test_nose_up_and_starboard_down_in_enu():
+    # Pitch 10 deg nose up, roll 20 deg starboard down (NED/FRD): in ENU the nose points
+    # up, and FLU's left axis points up too.
+    R = rotation(frames.attitude_enu_flu(math.radians(20.0), math.radians(10.0), 0.3))
+    assert R[:, 0][2] == pytest.approx(math.sin(math.radians(10.0)))
+    assert R[:, 1][2] > 0.3
+
+
+def test_los_point_of_the_improved_law_is_the_shifted_path():
+    law = ImprovedILOS(ImprovedILOSGains(1.0, 0.02, 0.05, 6.0, 5.0, 2.0, 2.0),
+                       alpha_hat=0.05, beta_hat=-0.1)
+    errors = TrackingErrors(0.3, 1.2, -0.4, 0.0, 0.0, 0.0, 0.0)
+    frame = PathFrame(0.0, 0.4, 0.0, 0.0)
+    out = law.step(errors, frame, 0.0)
+    target = np.array([10.0, -5.0, 8.0])
+    los = los_point(errors, frame, out.reference, target, law.look_ahead)
+    t, n = np.array([math.cos(0.4), math.sin(0.4), 0.0]), np.array([-math.sin(0.4),
+                                                                   math.cos(0.4), 0.0])
+    want = target + (0.3 + 5.0) * t + (-5.0 * -0.1) * n + np.array([0, 0, 6.0 * 0.05])
+    assert np.allclose(los, want, atol=1e-12)
+
+
+def read_bag(bag_dir):
+    store = get_typestore(Stores.ROS2_JAZZY)
+    topics = {}
+    with Reader(bag_dir) as reader:
+        for connection, _, raw in reader.messages():
+            topics.setdefault(connection.topic, []).append(
+                store.deserialize_cdr(raw, connection.msgtype))
+    return topics
+
+
+def ns(stamp):
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
+def test_recorded_enu_topics_equal_the_ned_ones(tmp_path):
+    path = tmp_path / 'view.yaml'
+    path.write_text(yaml.safe_dump({'/**/runner': {'ros__parameters': {
+        'name': 'view', 'duration': 8.0, 'view': True}}}))
+    result = run_scenario(load_scenario(path), tmp_path, domain_for('enu-view'),
+                          progress=False)
+    assert result.ok, result.message
+    bag = read_bag(result.bag_dir)
+    ned = {ns(m.header.stamp): m for m in bag['/auv/odometry']}
+    enu = {ns(m.header.stamp): m for m in bag['/auv/enu/odometry']}
+    assert len(enu) >= 70 and set(enu) <= set(ned)
+    for stamp, m in enu.items():
+        n = ned[stamp]
+        assert m.header.frame_id == 'world_enu' and m.child_frame_id == 'base_link'
+        p, q = n.pose.pose.position, n.pose.pose.orientation
+        pe, qe = m.pose.pose.position, m.pose.pose.orientation
+        assert np.allclose([pe.x, pe.y, pe.z], [p.y, p.x, -p.z], atol=1e-12)
+        R_ned = rotation((q.x, q.y, q.z, q.w))
+        R_enu = rotation((qe.x, qe.y, qe.z, qe.w))
+        # Body axes: forward is forward, left is minus starboard, up is minus down.
+        for flu, frd in (([1, 0, 0], [1, 0, 0]), ([0, 1, 0], [0, -1, 0]), ([0, 0, 1], [0, 0, -1])):
+            assert np.allclose(R_enu @ flu, frames.ned_to_enu(R_ned @ frd), atol=1e-9)
+        t, te = n.twist.twist, m.twist.twist
+        assert np.allclose([te.linear.x, te.linear.y, te.linear.z, te.angular.x, te.angular.y,
+                            te.angular.z], [t.linear.x, -t.linear.y, -t.linear.z,
+                                            t.angular.x, -t.angular.y, -t.angular.z], atol=1e-12)
+    # At rest at the origin, heading north, level: ENU yaw +90 deg.
+    first = enu[min(enu)].pose.pose.orientation
+    assert np.allclose([first.x, first.y, first.z, first.w], [0, 0, 0.70710678, 0.70710678],
+                       atol=1e-6)
+    # The path, point by point.
+    (path_ned,), (path_enu,) = bag['/auv/path'], bag['/auv/enu/path']
+    assert path_enu.header.frame_id == 'world_enu' and len(path_enu.poses) == len(path_ned.poses)
+    for a, b in zip(path_ned.poses, path_enu.poses):
+        pa, pb = a.pose.position, b.pose.position
+        assert np.allclose([pb.x, pb.y, pb.z], [pa.y, pa.x, -pa.z], atol=1e-12)
+    # Markers: the vehicle at its ENU pose, the target and the LOS point at the ENU
+    # positions of the messages they are stamped with.
+    targets = {ns(m.header.stamp): m.pose.pose.position for m in bag['/auv/target']}
+    internals = {ns(m.header.stamp): dict(zip(m.name, m.position))
+                 for m in bag['/auv/guidance/internals']}
+    seen = set()
+    for array in bag['/auv/enu/markers']:
+        for mk in array.markers:
+            stamp, position = ns(mk.header.stamp), mk.pose.position
+            got = [position.x, position.y, position.z]
+            assert mk.header.frame_id == 'world_enu'
+            if mk.id == 0:
+                pe = enu[stamp].pose.pose.position
+                assert np.allclose(got, [pe.x, pe.y, pe.z], atol=1e-12)
+            elif mk.id == 1:
+                p = targets[stamp]
+                assert np.allclose(got, [p.y, p.x, -p.z], atol=1e-12)
+            elif mk.id == 2:
+                los = internals[stamp]
+                assert np.allclose(got, [los['los_y'], los['los_x'], -los['los_z']], atol=1e-12)
+            seen.add(mk.id)
+    assert seen == {0, 1, 2, 3}

@@ -1,0 +1,105 @@
+"""The launch description (share/auv_bringup/launch/path_following.launch.xml) as
+auv_bringup.launch_xml reads it: what ros2 launch would start with each argument, and a
+clear error for what it cannot use. The runner starts every graph test from this file."""
+
+import os
+
+import pytest
+
+from auv_bringup.launch_xml import LaunchFileError, launch_file_path, read_launch_file
+from auv_bringup.run import launch_arguments, stop_order
+from auv_bringup.scenario import load_scenario
+from auv_common.params import config_dir
+
+
+def test_defaults_start_the_simulated_graph_on_sim_time():
+    nodes = read_launch_file(launch_file_path())
+    assert [(n.package, n.executable, n.full_name) for n in nodes] == [
+        ('auv_controller', 'autopilot', '/auv/autopilot'),
+        ('auv_guidance', 'guidance', '/auv/guidance'),
+        ('auv_path', 'path', '/auv/path'),
+        ('auv_dynamics', 'plant', '/auv/plant')]
+    scenario = os.path.join(config_dir(), 'scenarios', 'paper_method1.yaml')
+    for node in nodes:
+        assert node.parameters[0] == ('file', scenario) and node.prefix == []
+        # The plant keeps its own clock (use_sim_time false, config/plant.yaml).
+        extra = [] if node.name == 'plant' else [('values', {'use_sim_time': True})]
+        assert node.parameters[1:] == extra, node.name
+
+
+def test_arguments_choose_the_nodes_their_namespace_and_clock(tmp_path):
+    nodes = read_launch_file(launch_file_path(), {
+        'scenario': str(tmp_path / 'vehicle.yaml'), 'namespace': 'fleet/auv2',
+        'use_sim_time': 'false', 'plant': 'false', 'record': 'true', 'view': 'true',
+        'recorder_prefix': 'nice -n 5'})
+    assert [n.full_name for n in nodes] == ['/fleet/auv2/recorder', '/fleet/auv2/autopilot',
+                                           '/fleet/auv2/guidance', '/fleet/auv2/path',
+                                           '/fleet/auv2/enu_view']
+    recorder = nodes[0]
+    assert recorder.prefix == ['nice', '-n', '5']
+    assert recorder.parameters == [('file', str(tmp_path / 'vehicle.yaml')),
+                                   ('values', {'use_sim_time': False,
+                                               'scenario_file': str(tmp_path / 'vehicle.yaml')})]
+    args = nodes[1].ros_arguments(lambda node, values: f'/tmp/{node.name}.yaml')
+    assert args == ['--ros-args', '-r', '__node:=autopilot', '-r', '__ns:=/fleet/auv2',
+                    '--params-file', str(tmp_path / 'vehicle.yaml'),
+                    '--params-file', '/tmp/autopilot.yaml']
+
+
+def test_the_runner_gives_the_file_its_run():
+    scenario = load_scenario(os.path.join(config_dir(), 'scenarios', 'paper_method2.yaml'))
+    args = launch_arguments(scenario, '/runs/x/scenario.yaml', record=True)
+    assert args == {'scenario': '/runs/x/scenario.yaml', 'namespace': 'auv',
+                    'use_sim_time': 'true', 'plant': 'true', 'record': 'true',
+                    'recorder_prefix': 'nice -n 10', 'view': 'false'}
+    names = [n.name for n in read_launch_file(launch_file_path(), args)]
+    assert names == ['recorder', 'autopilot', 'guidance', 'path', 'plant']
+    assert stop_order(names) == ['plant', 'path', 'guidance', 'autopilot', 'recorder']
+
+
+def write(tmp_path, body):
+    path = tmp_path / 'x.launch.xml'
+    path.write_text(f'<launch>{body}</launch>')
+    return path
+
+
+@pytest.mark.parametrize('body,arguments,message', [
+    ('<arg name="a" default="1"/>', {'b': '2'}, "unknown launch argument(s) ['b']"),
+    ('<arg name="a"/>', {}, '<arg a>: no default and not given'),
+    ('<node pkg="p" exec="e" if="maybe"/>', {}, "if='maybe': a condition must be true or false"),
+    ('<node pkg="p" exec="e" respawn="true"/>', {}, "attribute(s) ['respawn'] not supported"),
+    ('<include file="x"/>', {}, '<include>: element not supported here'),
+    ('<node exec="e"/>', {}, "attribute 'pkg' is required"),
+    ('<node pkg="$(var nope)" exec="e"/>', {}, '$(var nope): no such launch argument'),
+    ('<node pkg="p" exec="e" name="$(eval 1)"/>', {}, 'substitution $(eval 1) not supported'),
+    ('<node pkg="p" exec="e"><param name="k" value="[1, 2"/></node>', {}, 'is not YAML'),
+    ('<node pkg="p" exec="e"><env name="A" value="1"/></node>', {}, '<env>: element not supported'),
+])
+def test_what_the_reader_cannot_use_is_an_error_naming_it(tmp_path, body, arguments, message):
+    path = write(tmp_path, body)
+    with pytest.raises(LaunchFileError) as info:
+        read_launch_file(path, arguments)
+    assert str(path) in str(info.value) and message in str(info.value), str(info.value)
+
+
+def test_substitutions_conditions_and_groups(tmp_path, monkeypatch):
+    monkeypatch.setenv('AUV_TEST_DEPTH', '7')
+    path = write(tmp_path, '''
+        <arg name="on" default="True"/>
+        <group if="$(var on)">
+          <push-ros-namespace namespace="outer"/>
+          <node pkg="p" exec="e" name="n1" namespace="inner">
+            <param name="depth" value="$(env AUV_TEST_DEPTH)"/>
+            <param name="where" value="$(find-pkg-share q)/x"/>
+            <param from="/f.yaml"/>
+            <param name="k" value="2.5"/>
+            <remap from="a" to="b"/>
+          </node>
+        </group>
+        <node pkg="p" exec="e" unless="$(var on)"/>
+        <node pkg="p" exec="e2" name="n2" unless="0"/>''')
+    nodes = read_launch_file(path, find_package_share=lambda pkg: f'/share/{pkg}')
+    assert [n.full_name for n in nodes] == ['/outer/inner/n1', '/n2']
+    assert nodes[0].parameters == [('values', {'depth': 7, 'where': '/share/q/x'}),
+                                   ('file', '/f.yaml'), ('values', {'k': 2.5})]
+    assert nodes[0].remaps == [('a', 'b')]
