@@ -36,6 +36,8 @@
 
 /**/replay:
   ros__parameters:
+    # The replay paces itself on the wall clock (and publishes /clock with `clock`).
+    use_sim_time: false
     # The bag folder (or its .mcap file) to play.
     bag: ''
     # Speed factor over the recorded timing; 0: as fast as possible, order kept.

@@ -72,7 +72,9 @@ def test_replay_plays_every_message_in_order_with_clock(launcher, ros_node, tmp_
                              '/auv/odometry': 'nav_msgs/msg/Odometry',
                              '/auv/wrench_cmd': 'geometry_msgs/msg/WrenchStamped',
                              '/auv/path': 'nav_msgs/msg/Path'})
-    proc = run_replay(launcher, [str(tmp_path / 'bag'), '--rate', '5', '--clock'])
+    proc = run_replay(launcher, [str(tmp_path / 'bag'), '--rate', '5', '--clock',
+                                 '--start-delay', '30', '--wait-for', '/clock:=1',
+                                 '/auv/odometry:=1', '/auv/wrench_cmd:=1', '/auv/path:=1'])
     done = ros_node.spin_until(lambda: proc.poll() is not None and
                                len(inbox.got['/auv/wrench_cmd']) >= N, timeout=30.0)
     ros_node.spin_until(lambda: False, timeout=0.3)
@@ -96,9 +98,10 @@ def test_replay_selects_and_remaps_topics(launcher, ros_node, tmp_path):
     inbox = Inbox(ros_node, {'/replayed/odometry': 'nav_msgs/msg/Odometry',
                              '/auv/odometry': 'nav_msgs/msg/Odometry',
                              '/auv/wrench_cmd': 'geometry_msgs/msg/WrenchStamped'})
+    # It plays once the test's subscription has matched (wait_for), not after a guess.
     proc = run_replay(launcher, [str(tmp_path / 'bag'), '--rate', 'max', '--topics',
                                  '/auv/odometry', '--remap', '/auv/odometry:=/replayed/odometry',
-                                 '--start-delay', '1.0'])
+                                 '--start-delay', '30', '--wait-for', '/replayed/odometry:=1'])
     ros_node.spin_until(lambda: proc.poll() is not None, timeout=30.0)
     ros_node.spin_until(lambda: False, timeout=0.3)
     assert proc.poll() == 0, open(proc.log_path).read()

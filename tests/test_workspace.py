@@ -15,6 +15,7 @@ EXECUTABLES = {
     'auv_path': ['path'],
     'auv_guidance': ['guidance'],
     'auv_controller': ['autopilot'],
+    'auv_bringup': ['recorder', 'replay', 'enu_view'],
 }
 PACKAGES = ['auv_common', 'auv_dynamics', 'auv_path', 'auv_guidance', 'auv_controller',
             'auv_bringup']
@@ -47,3 +48,10 @@ def test_executable_installed_where_ros2_run_looks(package, exe):
 def test_config_installed_with_auv_common():
     config = os.path.join(get_package_share_directory('auv_common'), 'config')
     assert os.path.isfile(os.path.join(config, 'remus100.yaml'))
+
+
+def test_launch_file_installed_where_ros2_launch_looks():
+    path = os.path.join(get_package_share_directory('auv_bringup'), 'launch',
+                        'path_following.launch.xml')
+    assert os.path.isfile(path)
+    assert ET.parse(path).getroot().tag == 'launch'
