@@ -34,13 +34,9 @@ def instant(k):
     return eta, nu, nu_r, ref
 
 
-@pytest.mark.parametrize('law_name', ['basmc', 'pid'])
-def test_node_commands_equal_core_and_carry_stamp(launcher, ros_node, law_name):
-    proc = launcher.start('auv_controller', 'autopilot', name=f'autopilot_{law_name}',
-                          parameters={'law': law_name})
-    node = ros_node
-    ns = interfaces.NAMESPACE + '/'
-    pubs = {
+def autopilot_inputs(node, ns):
+    """The test node's publishers of the autopilot's three inputs under `ns` ('/auv/')."""
+    return {
         'odometry': node.create_publisher(Odometry, ns + interfaces.ODOMETRY.name,
                                           qos_for(interfaces.ODOMETRY)),
         'water': node.create_publisher(TwistStamped, ns + interfaces.WATER_VELOCITY.name,
@@ -48,6 +44,26 @@ def test_node_commands_equal_core_and_carry_stamp(launcher, ros_node, law_name):
         'reference': node.create_publisher(JointState, ns + interfaces.REFERENCE.name,
                                            qos_for(interfaces.REFERENCE)),
     }
+
+
+def send_instant(pubs, k, reference_fields=interfaces.REFERENCE_FIELDS):
+    """Publish instant k's odometry, water velocity and reference (with `reference_fields`)."""
+    eta, nu, nu_r, ref = instant(k)
+    stamp = ns_to_stamp(seconds_to_ns(k * PERIOD))
+    pubs['odometry'].publish(fill_odometry(Odometry(), stamp, eta, nu))
+    pubs['water'].publish(fill_twist(TwistStamped(), stamp, nu_r))
+    values, rates = ref.to_named()
+    n = len(reference_fields)
+    pubs['reference'].publish(named_vector(stamp, reference_fields, values[:n], rates[:n]))
+
+
+@pytest.mark.parametrize('law_name', ['basmc', 'pid'])
+def test_node_commands_equal_core_and_carry_stamp(launcher, ros_node, law_name):
+    proc = launcher.start('auv_controller', 'autopilot', name=f'autopilot_{law_name}',
+                          parameters={'law': law_name})
+    node = ros_node
+    ns = interfaces.NAMESPACE + '/'
+    pubs = autopilot_inputs(node, ns)
     wrenches, actuators, internals = [], [], []
     node.create_subscription(WrenchStamped, ns + interfaces.WRENCH_CMD.name, wrenches.append,
                              qos_for(interfaces.WRENCH_CMD))
@@ -63,13 +79,7 @@ def test_node_commands_equal_core_and_carry_stamp(launcher, ros_node, law_name):
         timeout=20.0), f'autopilot did not come up: {proc.describe_exit()}'
 
     def send(k, reference_fields=interfaces.REFERENCE_FIELDS):
-        eta, nu, nu_r, ref = instant(k)
-        stamp = ns_to_stamp(seconds_to_ns(k * PERIOD))
-        pubs['odometry'].publish(fill_odometry(Odometry(), stamp, eta, nu))
-        pubs['water'].publish(fill_twist(TwistStamped(), stamp, nu_r))
-        values, rates = ref.to_named()
-        n = len(reference_fields)
-        pubs['reference'].publish(named_vector(stamp, reference_fields, values[:n], rates[:n]))
+        send_instant(pubs, k, reference_fields)
 
     params = node_defaults('autopilot')
     core = make_autopilot(law_name, params, vehicle_from_parameters(params))

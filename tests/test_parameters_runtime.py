@@ -18,14 +18,14 @@ from sensor_msgs.msg import JointState
 from auv_bringup.scenario import load_scenario
 from auv_common import interfaces
 from auv_common.params import config_dir, node_defaults, vehicle_from_parameters
-from auv_common.ros_io import (fill_odometry, fill_twist, named_vector, ns_to_stamp, qos_for,
+from auv_common.ros_io import (fill_odometry, fill_twist, ns_to_stamp, qos_for,
                                read_named_vector, read_odometry, seconds_to_ns, stamp_to_ns)
 from auv_controller.autopilot import make_autopilot
 from auv_controller.autopilot_node import PARAMETERS as AUTOPILOT_PARAMETERS
 from auv_dynamics.plant_node import DESCRIPTIONS as PLANT_PARAMETERS
 from auv_guidance.guidance_node import PARAMETERS as GUIDANCE_PARAMETERS
 from auv_path.path_node import PARAMETERS as PATH_PARAMETERS
-from test_controller_node import PERIOD, instant
+from test_controller_node import PERIOD, autopilot_inputs, instant, send_instant
 from test_guidance_node import instant as guidance_instant, target_message
 
 NODES = {'plant': ('auv_dynamics', PLANT_PARAMETERS),
@@ -98,12 +98,7 @@ def test_autopilot_parameters_change_at_run_time(launcher, ros_node):
                           remaps={'__ns': '/dyn'})
     node = ros_node
     ns = '/dyn/'
-    pubs = {'odometry': node.create_publisher(Odometry, ns + interfaces.ODOMETRY.name,
-                                              qos_for(interfaces.ODOMETRY)),
-            'water': node.create_publisher(TwistStamped, ns + interfaces.WATER_VELOCITY.name,
-                                           qos_for(interfaces.WATER_VELOCITY)),
-            'reference': node.create_publisher(JointState, ns + interfaces.REFERENCE.name,
-                                               qos_for(interfaces.REFERENCE))}
+    pubs = autopilot_inputs(node, ns)
     wrenches, events = [], []
     node.create_subscription(WrenchStamped, ns + interfaces.WRENCH_CMD.name, wrenches.append,
                              qos_for(interfaces.WRENCH_CMD))
@@ -121,12 +116,8 @@ def test_autopilot_parameters_change_at_run_time(launcher, ros_node):
         """Send instant k; the node's wrench and the core's command for it."""
         eta, nu, nu_r, ref = instant(k)
         stamp = ns_to_stamp(seconds_to_ns(k * PERIOD))
-        pubs['odometry'].publish(fill_odometry(Odometry(), stamp, eta, nu))
-        pubs['water'].publish(fill_twist(TwistStamped(), stamp, nu_r))
-        values, rates = ref.to_named()
         count = len(wrenches)
-        pubs['reference'].publish(named_vector(stamp, interfaces.REFERENCE_FIELDS, values,
-                                               rates))
+        send_instant(pubs, k)
         assert node.spin_until(lambda: len(wrenches) > count, 10.0), f'no command for {k}'
         w = wrenches[-1]
         assert stamp_to_ns(w.header.stamp) == seconds_to_ns(k * PERIOD)

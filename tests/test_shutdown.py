@@ -7,14 +7,11 @@ import os
 import signal
 
 import pytest
-from geometry_msgs.msg import TwistStamped
-from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 
 from auv_common import interfaces
-from auv_common.ros_io import (fill_odometry, fill_twist, named_vector, ns_to_stamp, qos_for,
-                               seconds_to_ns, stamp_to_ns)
-from test_controller_node import PERIOD, instant
+from auv_common.ros_io import qos_for, seconds_to_ns, stamp_to_ns
+from test_controller_node import PERIOD, autopilot_inputs, send_instant
 
 NODES = {'plant': ('auv_dynamics', interfaces.ODOMETRY),
          'path': ('auv_path', interfaces.TARGET),
@@ -68,12 +65,7 @@ def test_the_autopilots_last_act_is_the_safe_command(launcher, ros_node, how):
     proc = launcher.start('auv_controller', 'autopilot', name=f'last_{how}',
                           remaps={'__ns': namespace})
     ns = namespace + '/'
-    pubs = {'odometry': ros_node.create_publisher(Odometry, ns + interfaces.ODOMETRY.name,
-                                                  qos_for(interfaces.ODOMETRY)),
-            'water': ros_node.create_publisher(TwistStamped, ns + interfaces.WATER_VELOCITY.name,
-                                               qos_for(interfaces.WATER_VELOCITY)),
-            'reference': ros_node.create_publisher(JointState, ns + interfaces.REFERENCE.name,
-                                                   qos_for(interfaces.REFERENCE))}
+    pubs = autopilot_inputs(ros_node, ns)
     commands = []
     ros_node.create_subscription(JointState, ns + interfaces.ACTUATOR_CMD.name,
                                  commands.append, qos_for(interfaces.ACTUATOR_CMD))
@@ -82,13 +74,8 @@ def test_the_autopilots_last_act_is_the_safe_command(launcher, ros_node, how):
         and ros_node.count_publishers(ns + interfaces.ACTUATOR_CMD.name) > 0, 30.0), \
         proc.describe_exit()
     for k in range(3):
-        eta, nu, nu_r, ref = instant(k)
-        stamp = ns_to_stamp(seconds_to_ns(k * PERIOD))
-        pubs['odometry'].publish(fill_odometry(Odometry(), stamp, eta, nu))
-        pubs['water'].publish(fill_twist(TwistStamped(), stamp, nu_r))
         count = len(commands)
-        pubs['reference'].publish(named_vector(stamp, interfaces.REFERENCE_FIELDS,
-                                               *ref.to_named()))
+        send_instant(pubs, k)
         assert ros_node.spin_until(lambda: len(commands) > count, 10.0)
     moving = dict(zip(commands[-1].name, commands[-1].velocity))['propeller']
     assert moving > 10.0, 'the law was not driving the propeller: nothing to stop'
