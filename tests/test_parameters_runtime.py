@@ -235,3 +235,56 @@ def test_guidance_and_path_gains_change_and_their_laws_stay(launcher, ros_node):
     values, _ = read_named_vector(references[-1], interfaces.REFERENCE_FIELDS)
     assert values[interfaces.REFERENCE_FIELDS.index('u_rd')] == 1.5
     assert guidance.poll() is None and path.poll() is None
+
+
+def test_a_change_during_a_run_is_recorded_and_in_effect_from_the_next_instant(
+        ros_node, domain_id, tmp_path):
+    """A runner's graph with parameter services (runner.parameter_services): u_rd changed
+    through the guidance's SetParameters mid-run is in the bag on /parameter_events, and
+    the references recorded before it carry the old value, those after it the new."""
+    import subprocess
+    import sys
+    import yaml
+    from rosbags.rosbag2 import Reader
+    from rosbags.typesys import Stores, get_typestore
+    from auv_bringup.launcher import ros_environment
+    scenario = tmp_path / 'tune.yaml'
+    scenario.write_text(yaml.safe_dump({'/**/runner': {'ros__parameters': {
+        'name': 'tune', 'duration': 120.0, 'parameter_services': True}}}))
+    runner = subprocess.Popen(
+        [sys.executable, '-m', 'auv_bringup.run', str(scenario), '--out', str(tmp_path),
+         '--domain-id', str(domain_id)], env=ros_environment(domain_id, tmp_path / 'log'),
+        stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+    try:
+        steps = []
+        ros_node.create_subscription(JointState, '/auv/' + interfaces.PLANT_STATUS.name,
+                                     lambda m: steps.append(m.position[0]),
+                                     qos_for(interfaces.PLANT_STATUS))
+        guidance = Parameters(ros_node, '/auv/guidance', timeout=60.0)
+        assert ros_node.spin_until(lambda: steps and steps[-1] >= 200, 60.0), \
+            'the run did not get going'
+        result = guidance.set('u_rd', 1.3)
+        assert result.successful, result.reason
+        assert runner.wait(120.0) == 0
+    finally:
+        if runner.poll() is None:
+            runner.kill()
+    store = get_typestore(Stores.ROS2_JAZZY)
+    changes, references = [], []
+    with Reader(tmp_path / 'tune' / 'bag') as reader:
+        for connection, _, raw in reader.messages():
+            if connection.topic == '/parameter_events':
+                event = store.deserialize_cdr(raw, connection.msgtype)
+                changes += [(event.stamp.sec * 10**9 + event.stamp.nanosec,
+                             p.value.double_value) for p in event.changed_parameters
+                            if event.node == '/auv/guidance' and p.name == 'u_rd']
+            elif connection.topic == '/auv/guidance/reference':
+                msg = store.deserialize_cdr(raw, connection.msgtype)
+                references.append((msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec,
+                                   dict(zip(msg.name, msg.position))['u_rd']))
+    assert len(changes) == 1 and changes[0][1] == 1.3, changes
+    changed_ns = changes[0][0]
+    period_ns = 100_000_000
+    before = {u for stamp, u in references if stamp < changed_ns}
+    after = {u for stamp, u in references if stamp > changed_ns + period_ns}
+    assert before == {1.0} and after == {1.3}, (before, after)
