@@ -26,8 +26,8 @@ from auv_guidance.error_rates import guidance_inputs
 from auv_guidance.ilos import make_guidance
 
 PARAMETERS = {
-    'law': "guidance law: 'improved_ilos' ((8), method 1) or 'classic_ilos' "
-           '(Caharija 2016, method 2)',
+    'law': "guidance law: 'improved_ilos' ((8), method 1), 'classic_ilos' "
+           "(Caharija 2016, method 2) or 'projected_ilos' (no false equilibrium)",
     'u_rd': 'desired relative surge speed u_rd, m/s',
     'improved.k3': 'improved ILOS: adaptation gain k3 of alpha_hat, 1/m',
     'improved.k4': 'improved ILOS: adaptation gain k4 of beta_hat, 1/m',
@@ -39,6 +39,15 @@ PARAMETERS = {
     'classic.delta_z': 'classic ILOS: vertical look-ahead Delta, m',
     'classic.sigma_y': 'classic ILOS: horizontal integral gain sigma, m/s',
     'classic.sigma_z': 'classic ILOS: vertical integral gain sigma, m/s',
+    'projected.k3': 'projected ILOS: adaptation gain k3 of alpha_hat, 1/m',
+    'projected.k4': 'projected ILOS: adaptation gain k4 of beta_hat, 1/m',
+    'projected.delta_theta': 'projected ILOS: vertical look-ahead Delta_theta, m',
+    'projected.delta_psi': 'projected ILOS: horizontal look-ahead Delta_psi, m',
+    'projected.width_z': 'projected ILOS: width of the schedule g(z_e) = 1/(1+(z_e/w)^2), m',
+    'projected.width_y': 'projected ILOS: width of the schedule g(y_e) = 1/(1+(y_e/w)^2), m',
+    'projected.alpha_bound': 'projected ILOS: projection bound on |alpha_hat| (tan alpha)',
+    'projected.beta_bound': 'projected ILOS: projection bound on |beta_hat| (tan beta)',
+    'projected.margin': 'projected ILOS: band beyond a bound where the outward rate goes to 0',
     'health_period': 'wall s between periodic /diagnostics (also sent on every fault)',
     'sync_mode': "input matching: 'exact' (same stamp, simulation) or 'latest' (real vehicle)",
 }

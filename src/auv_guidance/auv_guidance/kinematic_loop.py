@@ -12,6 +12,9 @@ attitude then takes the commanded theta_ed^B, psi_ed^B at once and holds it over
 [t_k, t_k+1], through which the errors are integrated by explicit Euler.
 
 Plain LOS (no integral action) leaves y_e = Delta_psi tan(beta), z_e = -Delta_theta tan(alpha).
+The improved ILOS started with an estimate error beyond atan(Delta_y/Delta_psi) from outside
+its boundary layer stays at that offset (the false equilibrium, LOCK_BETA_HAT below); the
+projected ILOS does not.
 
 `python -m auv_guidance.kinematic_loop` prints the steady errors and overshoots of each law
 with the gains of config/guidance.yaml.
@@ -24,7 +27,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from auv_guidance.ilos import PathFrame, TrackingErrors, make_guidance
+from auv_guidance.ilos import (ImprovedILOS, ImprovedILOSGains, PathFrame, TrackingErrors,
+                               make_guidance)
+from auv_guidance.projected_ilos import ProjectedILOS, ProjectedILOSGains
 
 LEVEL_PATH = PathFrame(theta_F=0.0, psi_F=0.0, q_F=0.0, r_F=0.0)
 
@@ -106,6 +111,19 @@ def default_parameters():
 ALPHA = 0.05
 BETA = 0.2
 OFFSET = 10.0
+# An initial beta_hat whose error tan(BETA) - LOCK_BETA_HAT = 0.353 exceeds
+# Delta_y/Delta_psi = 1/3 (the paper's gains): plain LOS settles at 6 x 0.353 = 2.12 m,
+# outside the 2 m layer.
+LOCK_BETA_HAT = -0.15
+
+
+def with_estimates(law, params, alpha_hat=0.0, beta_hat=0.0):
+    """The improved or projected ILOS with its gains from `params` and initial estimates."""
+    if law == 'improved_ilos':
+        return ImprovedILOS(ImprovedILOSGains.from_parameters(params), alpha_hat, beta_hat)
+    if law == 'projected_ilos':
+        return ProjectedILOS(ProjectedILOSGains.from_parameters(params), alpha_hat, beta_hat)
+    raise ValueError(f'initial estimates exist for improved_ilos and projected_ilos, not {law!r}')
 
 
 def figures(params=None, alpha=ALPHA, beta=BETA, offset=OFFSET):
@@ -117,13 +135,18 @@ def figures(params=None, alpha=ALPHA, beta=BETA, offset=OFFSET):
     out['plain LOS'] = {'y_final': run.final('y'), 'z_final': run.final('z'),
                         'y_expected': params['improved.delta_psi'] * math.tan(beta),
                         'z_expected': -params['improved.delta_theta'] * math.tan(alpha)}
-    for law in ('improved_ilos', 'classic_ilos'):
+    for law in ('improved_ilos', 'classic_ilos', 'projected_ilos'):
         for sign in (1.0, -1.0):
             run = simulate(make_guidance(law, params), alpha, beta,
                            y0=sign * offset, z0=sign * offset)
             out[f'{law} from {sign * offset:+.0f} m'] = {
                 'y_final': run.final('y'), 'z_final': run.final('z'),
                 'y_overshoot': run.overshoot('y'), 'z_overshoot': run.overshoot('z')}
+    for law in ('improved_ilos', 'projected_ilos'):
+        run = simulate(with_estimates(law, params, beta_hat=LOCK_BETA_HAT), alpha, beta,
+                       y0=offset)
+        out[f'{law}, beta_hat(0) = {LOCK_BETA_HAT}'] = {
+            'y_final': run.final('y'), 'beta_hat_final': run.internals['beta_hat'][-1]}
     return out
 
 
@@ -133,8 +156,9 @@ def main(argv=None):
     print(f'kinematic loop: straight level path, alpha = {ALPHA} rad, beta = {BETA} rad, '
           f'u_r = u_rd, 400 s at dt = 0.1 s (config/guidance.yaml gains)')
     for case, values in figures().items():
-        text = ', '.join(f'{k} = {v:+.4f} m' for k, v in values.items())
-        print(f'  {case:26s} {text}')
+        text = ', '.join(f'{k} = {v:+.4f}' + ('' if k.startswith('beta_hat') else ' m')
+                         for k, v in values.items())
+        print(f'  {case:36s} {text}')
     return 0
 
 

@@ -1,0 +1,179 @@
+"""An ILOS without the false equilibrium of (8): adaptation everywhere, bounded by projection.
+
+The improved ILOS (8) switches its adaptation off outside the boundary layers Delta_y,
+Delta_z. There it is plain LOS, whose equilibrium is y_e = Delta_psi (tan(beta) - beta_hat)
+(z_e = -Delta_theta (tan(alpha) - alpha_hat)): when the estimate error exceeds
+atan(Delta_y / Delta_psi) (18.4 deg with the paper's gains) that equilibrium lies outside
+the layer, nothing moves the frozen estimate, and the vehicle holds a steady offset beside
+the path (docs/guidance.md, "The false equilibrium").
+
+`ProjectedILOS` keeps the LOS angles of (8) and its adaptive laws with two changes:
+
+- the switch k_beta in {0, 1} becomes a smooth schedule g(y_e) = 1/(1 + (y_e/w_y)^2) in
+  (0, 1] (the same for k_alpha with w_z): the gain falls off far from the path, as the
+  paper's layer intends, but never to zero, so an estimate error always drives the
+  estimate;
+- each estimate's rate goes through the smooth projection of Pomet & Praly (1992, IEEE
+  TAC 37(6):729) onto |estimate| <= bound: unchanged inside the bound or when it points
+  inwards, scaled by 1 - (|estimate| - bound)/margin beyond it, so that the estimate stays
+  within bound + margin and the rate (hence the fed-forward derivative of the LOS angle)
+  stays continuous.
+
+An equilibrium needs both rates zero. y_e_dot = 0 puts the plain-LOS relation
+y_e = Delta_psi (tan(beta) - beta_hat); beta_hat_dot = 0 needs y_e = 0 (g > 0), unless the
+projection has stopped the estimate at its outer edge |beta_hat| = bound + margin pushing
+outwards, i.e. with y_e of the sign of beta_hat, which that relation forbids as long as
+the bound exceeds |tan(beta)|. So the only equilibrium is y_e = 0, beta_hat = tan(beta)
+(and z_e = 0, alpha_hat = tan(alpha)); docs/guidance.md gives the Lyapunov function.
+
+Same lockstep order and analytic derivatives as the laws of auv_guidance.ilos.
+Angles in rad, lengths in m, speeds in m/s, rates in rad/s.
+"""
+
+import math
+from dataclasses import dataclass
+
+from auv_guidance.ilos import (GuidanceOutput, _gains, check_inputs, los_pitch_error,
+                               los_pitch_error_rate, los_yaw_error, los_yaw_error_rate,
+                               reference_from)
+
+LAW = 'projected_ilos'
+
+
+@dataclass(frozen=True)
+class ProjectedILOSGains:
+    """Gains of the projected ILOS (config/guidance.yaml, section projected).
+
+    u_rd: desired relative surge speed, m/s; k3, k4: adaptation gains of alpha_hat,
+    beta_hat, 1/m (> 0: with 0 the law is plain LOS and keeps its offset);
+    delta_theta, delta_psi: look-ahead distances, m; width_z, width_y: widths w of the
+    gain schedules g(e) = 1/(1 + (e/w)^2), m; alpha_bound, beta_bound: projection bounds
+    on |alpha_hat|, |beta_hat| (they estimate tan(alpha), tan(beta)); margin: the band
+    beyond a bound over which the projection scales the outward rate to 0 (the estimate
+    stays within bound + margin).
+    """
+
+    u_rd: float
+    k3: float
+    k4: float
+    delta_theta: float
+    delta_psi: float
+    width_z: float
+    width_y: float
+    alpha_bound: float
+    beta_bound: float
+    margin: float
+
+    @classmethod
+    def from_parameters(cls, params, source='guidance parameters'):
+        """From flat parameters u_rd and projected.* (ConfigError on a missing/bad key)."""
+        keys = ('k3', 'k4', 'delta_theta', 'delta_psi', 'width_z', 'width_y', 'alpha_bound',
+                'beta_bound', 'margin')
+        spec = {'u_rd': True, **{f'projected.{k}': True for k in keys}}
+        return cls(**_gains(params, spec, source))
+
+
+def adaptation_schedule(error, width):
+    """g(e) = 1 / (1 + (e/w)^2): the share of the adaptation gain at error e, in (0, 1]."""
+    r = error / width
+    return 1.0 / (1.0 + r * r)
+
+
+def smooth_projection(estimate, rate, bound, margin):
+    """(projected rate, factor) of the scalar smooth projection (Pomet & Praly 1992) onto
+    |estimate| <= bound: factor = 1 - min(1, (|estimate| - bound)/margin) when the estimate
+    is beyond the bound and the rate points outwards, else 1; projected rate = factor rate.
+
+    It keeps |estimate| <= bound + margin, is continuous in (estimate, rate), and never
+    moves the estimate away from any value inside the bound: for |x| <= bound,
+    (estimate - x) (projected rate - rate) <= 0.
+    """
+    excess = (abs(estimate) - bound) / margin
+    if excess <= 0.0 or estimate * rate <= 0.0:
+        return rate, 1.0
+    factor = max(0.0, 1.0 - excess)
+    return factor * rate, factor
+
+
+def alpha_hat_rate(z_e, alpha_hat, gains):
+    """d alpha_hat/dt: Proj(-g(z_e) k3 u_rd Delta_theta z_e / sqrt(Delta_theta^2 +
+    (z_e - Delta_theta alpha_hat)^2)), rad/s; returns (rate, k_alpha = g(z_e) x the
+    projection's factor, the share of the raw law applied)."""
+    d = gains.delta_theta
+    a = z_e - d * alpha_hat
+    g = adaptation_schedule(z_e, gains.width_z)
+    raw = -g * gains.k3 * gains.u_rd * d * z_e / math.sqrt(d * d + a * a)
+    rate, factor = smooth_projection(alpha_hat, raw, gains.alpha_bound, gains.margin)
+    return rate, g * factor
+
+
+def beta_hat_rate(y_e, theta_e, beta_hat, gains):
+    """d beta_hat/dt: Proj(g(y_e) k4 u_rd cos(theta_e^B) Delta_psi y_e / sqrt(Delta_psi^2 +
+    (y_e + Delta_psi beta_hat)^2)), rad/s; returns (rate, k_beta = g(y_e) x the projection's
+    factor)."""
+    d = gains.delta_psi
+    a = y_e + d * beta_hat
+    g = adaptation_schedule(y_e, gains.width_y)
+    raw = g * gains.k4 * gains.u_rd * math.cos(theta_e) * d * y_e / math.sqrt(d * d + a * a)
+    rate, factor = smooth_projection(beta_hat, raw, gains.beta_bound, gains.margin)
+    return rate, g * factor
+
+
+def _inside(value, bound, name):
+    """float(value), or ValueError if |value| exceeds bound."""
+    if not abs(value) <= bound:
+        raise ValueError(f'projected ILOS: initial {name} = {value} is outside the '
+                         f'projection bound {bound} (bound + margin)')
+    return float(value)
+
+
+class ProjectedILOS:
+    """The projected ILOS: the LOS angles of (8), adaptation on everywhere with the smooth
+    schedules g(z_e), g(y_e), the estimates kept bounded by smooth projection.
+
+    States alpha_hat, beta_hat (they converge to tan(alpha), tan(beta)), integrated by
+    explicit Euler in the protocol's order and held within bound + margin (the continuous
+    law guarantees it; the Euler step is clipped there, which only acts if one step's
+    increment exceeds the margin).
+    """
+
+    LAW = LAW
+    INTERNAL_FIELDS = ('alpha_hat', 'beta_hat', 'k_alpha', 'k_beta', 'x_e', 'y_e', 'z_e')
+
+    def __init__(self, gains, alpha_hat=0.0, beta_hat=0.0):
+        """`alpha_hat`, `beta_hat`: initial estimates (within bound + margin)."""
+        self.gains = gains
+        self.alpha_hat = _inside(alpha_hat, gains.alpha_bound + gains.margin, 'alpha_hat')
+        self.beta_hat = _inside(beta_hat, gains.beta_bound + gains.margin, 'beta_hat')
+        self._alpha_hat_dot = 0.0  # derivatives computed at the previous instant
+        self._beta_hat_dot = 0.0
+
+    def retune(self, gains):
+        """New gains from the next step on; alpha_hat, beta_hat are kept (clipped into the
+        new bound + margin if it is smaller)."""
+        self.gains = gains
+
+    def step(self, errors, frame, dt):
+        """Advance the estimates by dt (previous derivatives), then the output at this instant."""
+        check_inputs(errors, frame, dt)
+        g = self.gains
+        a_max, b_max = g.alpha_bound + g.margin, g.beta_bound + g.margin
+        self.alpha_hat = min(a_max, max(-a_max, self.alpha_hat + dt * self._alpha_hat_dot))
+        self.beta_hat = min(b_max, max(-b_max, self.beta_hat + dt * self._beta_hat_dot))
+
+        theta_ed = los_pitch_error(errors.z_e, self.alpha_hat, g.delta_theta)
+        psi_ed = los_yaw_error(errors.y_e, self.beta_hat, g.delta_psi)
+        alpha_dot, k_alpha = alpha_hat_rate(errors.z_e, self.alpha_hat, g)
+        beta_dot, k_beta = beta_hat_rate(errors.y_e, errors.theta_e, self.beta_hat, g)
+        theta_ed_dot = los_pitch_error_rate(errors.z_e, errors.z_e_dot, self.alpha_hat,
+                                            alpha_dot, g.delta_theta)
+        psi_ed_dot = los_yaw_error_rate(errors.y_e, errors.y_e_dot, self.beta_hat, beta_dot,
+                                        g.delta_psi)
+        self._alpha_hat_dot, self._beta_hat_dot = alpha_dot, beta_dot
+
+        reference = reference_from(g.u_rd, theta_ed, theta_ed_dot, psi_ed, psi_ed_dot,
+                                   errors, frame)
+        internals = (self.alpha_hat, self.beta_hat, k_alpha, k_beta,
+                     errors.x_e, errors.y_e, errors.z_e)
+        rates = (alpha_dot, beta_dot, 0.0, 0.0, 0.0, errors.y_e_dot, errors.z_e_dot)
+        return GuidanceOutput(reference, internals, rates)
