@@ -29,13 +29,18 @@ guidance:
     # Projected ILOS (beyond the paper; docs/guidance.md): the LOS angles of (8) with
     # adaptation on everywhere (a smooth schedule instead of the boundary layers) and
     # the estimates bounded by smooth projection, so no offset equilibrium is left.
+    # Look-ahead and gain across track: linearised about the path the loop is
+    # s^2 + (U/Delta_psi) s + k4 U^2, zeta = 0.59 and omega_n = 0.26 rad/s (the paper's
+    # k4 = 0.05, Delta_psi = 6: zeta = 0.37); in depth the paper's values.
     projected:
-      k3: 0.04          # adaptation gain of alpha_hat, 1/m (> 0)
+      k3: 0.02          # adaptation gain of alpha_hat, 1/m (> 0)
       k4: 0.07          # adaptation gain of beta_hat, 1/m (> 0)
-      delta_theta: 4.0  # vertical look-ahead Delta_theta, m
+      delta_theta: 6.0  # vertical look-ahead Delta_theta, m
       delta_psi: 3.2    # horizontal look-ahead Delta_psi, m
       width_z: 2.0      # width w_z of the schedule g(z_e) = 1/(1 + (z_e/w_z)^2), m
       width_y: 2.0      # width w_y of the schedule g(y_e) = 1/(1 + (y_e/w_y)^2), m
+      lag_theta: 0.2    # width of the same schedule in theta_e^B - theta_ed^B, rad (anti-windup)
+      lag_psi: 0.3      # width of the same schedule in psi_e^B - psi_ed^B, rad (anti-windup)
       alpha_bound: 0.4  # projection bound on |alpha_hat| (estimates tan(alpha))
       beta_bound: 0.7   # projection bound on |beta_hat| (estimates tan(beta))
       margin: 0.1       # band beyond a bound where the outward rate falls to 0

@@ -45,6 +45,8 @@ PARAMETERS = {
     'projected.delta_psi': 'projected ILOS: horizontal look-ahead Delta_psi, m',
     'projected.width_z': 'projected ILOS: width of the schedule g(z_e) = 1/(1+(z_e/w)^2), m',
     'projected.width_y': 'projected ILOS: width of the schedule g(y_e) = 1/(1+(y_e/w)^2), m',
+    'projected.lag_theta': 'projected ILOS: width of the schedule in theta_e - theta_ed, rad',
+    'projected.lag_psi': 'projected ILOS: width of the schedule in psi_e - psi_ed, rad',
     'projected.alpha_bound': 'projected ILOS: projection bound on |alpha_hat| (tan alpha)',
     'projected.beta_bound': 'projected ILOS: projection bound on |beta_hat| (tan beta)',
     'projected.margin': 'projected ILOS: band beyond a bound where the outward rate goes to 0',

@@ -9,10 +9,12 @@ the path (docs/guidance.md, "The false equilibrium").
 
 `ProjectedILOS` keeps the LOS angles of (8) and its adaptive laws with two changes:
 
-- the switch k_beta in {0, 1} becomes a smooth schedule g(y_e) = 1/(1 + (y_e/w_y)^2) in
-  (0, 1] (the same for k_alpha with w_z): the gain falls off far from the path, as the
-  paper's layer intends, but never to zero, so an estimate error always drives the
-  estimate;
+- the switch k_beta in {0, 1} becomes a smooth schedule g(y_e) h(psi_tilde) in (0, 1]
+  (the same for k_alpha with z_e and theta_tilde), g(e) = 1/(1 + (e/w)^2): the gain falls
+  off far from the path, as the paper's layer intends, and while the attitude lags its
+  command (psi_tilde = psi_e^B - psi_ed^B, theta_tilde = theta_e^B - theta_ed^B large, a fin
+  at its limit: conditional integration against windup, Astrom & Rundqwist 1989, ACC), but
+  never to zero, so an estimate error always drives the estimate;
 - each estimate's rate goes through the smooth projection of Pomet & Praly (1992, IEEE
   TAC 37(6):729) onto |estimate| <= bound: unchanged inside the bound or when it points
   inwards, scaled by 1 - (|estimate| - bound)/margin beyond it, so that the estimate stays
@@ -20,7 +22,7 @@ the path (docs/guidance.md, "The false equilibrium").
   stays continuous.
 
 An equilibrium needs both rates zero. y_e_dot = 0 puts the plain-LOS relation
-y_e = Delta_psi (tan(beta) - beta_hat); beta_hat_dot = 0 needs y_e = 0 (g > 0), unless the
+y_e = Delta_psi (tan(beta) - beta_hat); beta_hat_dot = 0 needs y_e = 0 (k_beta > 0), unless the
 projection has stopped the estimate at its outer edge |beta_hat| = bound + margin pushing
 outwards, i.e. with y_e of the sign of beta_hat, which that relation forbids as long as
 the bound exceeds |tan(beta)|. So the only equilibrium is y_e = 0, beta_hat = tan(beta)
@@ -47,10 +49,12 @@ class ProjectedILOSGains:
     u_rd: desired relative surge speed, m/s; k3, k4: adaptation gains of alpha_hat,
     beta_hat, 1/m (> 0: with 0 the law is plain LOS and keeps its offset);
     delta_theta, delta_psi: look-ahead distances, m; width_z, width_y: widths w of the
-    gain schedules g(e) = 1/(1 + (e/w)^2), m; alpha_bound, beta_bound: projection bounds
-    on |alpha_hat|, |beta_hat| (they estimate tan(alpha), tan(beta)); margin: the band
-    beyond a bound over which the projection scales the outward rate to 0 (the estimate
-    stays within bound + margin).
+    gain schedules g(e) = 1/(1 + (e/w)^2) in the position errors, m; lag_theta, lag_psi:
+    widths of the same schedule in the attitude tracking errors theta_tilde, psi_tilde,
+    rad; alpha_bound, beta_bound: projection bounds on |alpha_hat|, |beta_hat| (they
+    estimate tan(alpha), tan(beta)); margin: the band beyond a bound over which the
+    projection scales the outward rate to 0 (the estimate stays within bound + margin).
+    All > 0.
     """
 
     u_rd: float
@@ -60,6 +64,8 @@ class ProjectedILOSGains:
     delta_psi: float
     width_z: float
     width_y: float
+    lag_theta: float
+    lag_psi: float
     alpha_bound: float
     beta_bound: float
     margin: float
@@ -67,8 +73,8 @@ class ProjectedILOSGains:
     @classmethod
     def from_parameters(cls, params, source='guidance parameters'):
         """From flat parameters u_rd and projected.* (ConfigError on a missing/bad key)."""
-        keys = ('k3', 'k4', 'delta_theta', 'delta_psi', 'width_z', 'width_y', 'alpha_bound',
-                'beta_bound', 'margin')
+        keys = ('k3', 'k4', 'delta_theta', 'delta_psi', 'width_z', 'width_y', 'lag_theta',
+                'lag_psi', 'alpha_bound', 'beta_bound', 'margin')
         spec = {'u_rd': True, **{f'projected.{k}': True for k in keys}}
         return cls(**_gains(params, spec, source))
 
@@ -95,28 +101,30 @@ def smooth_projection(estimate, rate, bound, margin):
     return factor * rate, factor
 
 
-def alpha_hat_rate(z_e, alpha_hat, gains):
-    """d alpha_hat/dt: Proj(-g(z_e) k3 u_rd Delta_theta z_e / sqrt(Delta_theta^2 +
-    (z_e - Delta_theta alpha_hat)^2)), rad/s; returns (rate, k_alpha = g(z_e) x the
-    projection's factor, the share of the raw law applied)."""
+def alpha_hat_rate(z_e, theta_tilde, alpha_hat, gains):
+    """d alpha_hat/dt = Proj(-k_alpha k3 u_rd Delta_theta z_e / sqrt(Delta_theta^2 +
+    (z_e - Delta_theta alpha_hat)^2)) with k_alpha = g(z_e; w_z) g(theta_tilde; lag_theta),
+    rad/s (theta_tilde = theta_e^B - theta_ed^B, rad). Returns (rate, k_alpha x the
+    projection's factor: the share of the full gain applied)."""
     d = gains.delta_theta
     a = z_e - d * alpha_hat
-    g = adaptation_schedule(z_e, gains.width_z)
-    raw = -g * gains.k3 * gains.u_rd * d * z_e / math.sqrt(d * d + a * a)
+    k = adaptation_schedule(z_e, gains.width_z) * adaptation_schedule(theta_tilde,
+                                                                       gains.lag_theta)
+    raw = -k * gains.k3 * gains.u_rd * d * z_e / math.sqrt(d * d + a * a)
     rate, factor = smooth_projection(alpha_hat, raw, gains.alpha_bound, gains.margin)
-    return rate, g * factor
+    return rate, k * factor
 
 
-def beta_hat_rate(y_e, theta_e, beta_hat, gains):
-    """d beta_hat/dt: Proj(g(y_e) k4 u_rd cos(theta_e^B) Delta_psi y_e / sqrt(Delta_psi^2 +
-    (y_e + Delta_psi beta_hat)^2)), rad/s; returns (rate, k_beta = g(y_e) x the projection's
-    factor)."""
+def beta_hat_rate(y_e, theta_e, psi_tilde, beta_hat, gains):
+    """d beta_hat/dt = Proj(k_beta k4 u_rd cos(theta_e^B) Delta_psi y_e / sqrt(Delta_psi^2 +
+    (y_e + Delta_psi beta_hat)^2)) with k_beta = g(y_e; w_y) g(psi_tilde; lag_psi), rad/s
+    (psi_tilde = psi_e^B - psi_ed^B, rad). Returns (rate, k_beta x the projection's factor)."""
     d = gains.delta_psi
     a = y_e + d * beta_hat
-    g = adaptation_schedule(y_e, gains.width_y)
-    raw = g * gains.k4 * gains.u_rd * math.cos(theta_e) * d * y_e / math.sqrt(d * d + a * a)
+    k = adaptation_schedule(y_e, gains.width_y) * adaptation_schedule(psi_tilde, gains.lag_psi)
+    raw = k * gains.k4 * gains.u_rd * math.cos(theta_e) * d * y_e / math.sqrt(d * d + a * a)
     rate, factor = smooth_projection(beta_hat, raw, gains.beta_bound, gains.margin)
-    return rate, g * factor
+    return rate, k * factor
 
 
 def _inside(value, bound, name):
@@ -129,7 +137,7 @@ def _inside(value, bound, name):
 
 class ProjectedILOS:
     """The projected ILOS: the LOS angles of (8), adaptation on everywhere with the smooth
-    schedules g(z_e), g(y_e), the estimates kept bounded by smooth projection.
+    schedules k_alpha, k_beta in (0, 1], the estimates kept bounded by smooth projection.
 
     States alpha_hat, beta_hat (they converge to tan(alpha), tan(beta)), integrated by
     explicit Euler in the protocol's order and held within bound + margin (the continuous
@@ -163,8 +171,10 @@ class ProjectedILOS:
 
         theta_ed = los_pitch_error(errors.z_e, self.alpha_hat, g.delta_theta)
         psi_ed = los_yaw_error(errors.y_e, self.beta_hat, g.delta_psi)
-        alpha_dot, k_alpha = alpha_hat_rate(errors.z_e, self.alpha_hat, g)
-        beta_dot, k_beta = beta_hat_rate(errors.y_e, errors.theta_e, self.beta_hat, g)
+        alpha_dot, k_alpha = alpha_hat_rate(errors.z_e, errors.theta_e - theta_ed,
+                                            self.alpha_hat, g)
+        beta_dot, k_beta = beta_hat_rate(errors.y_e, errors.theta_e, errors.psi_e - psi_ed,
+                                         self.beta_hat, g)
         theta_ed_dot = los_pitch_error_rate(errors.z_e, errors.z_e_dot, self.alpha_hat,
                                             alpha_dot, g.delta_theta)
         psi_ed_dot = los_yaw_error_rate(errors.y_e, errors.y_e_dot, self.beta_hat, beta_dot,

@@ -1,0 +1,61 @@
+"""The guidance node started with -p law:=projected_ilos runs the projected ILOS: its
+reference and internals equal the core law stepped directly on the same instants."""
+
+import numpy as np
+from geometry_msgs.msg import TwistStamped
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import JointState
+
+from auv_common import interfaces
+from auv_common.ros_io import (fill_odometry, fill_twist, ns_to_stamp, qos_for,
+                               read_named_vector, seconds_to_ns)
+from auv_guidance.ilos import make_guidance
+from auv_guidance.kinematic_loop import default_parameters
+from auv_guidance.projected_ilos import ProjectedILOS
+from test_guidance_node import PERIOD, expected_step, instant, target_message
+
+
+def test_node_runs_the_projected_ilos(launcher, ros_node):
+    proc = launcher.start('auv_guidance', 'guidance', name='guidance_projected',
+                          parameters={'law': 'projected_ilos'})
+    node = ros_node
+    ns = interfaces.NAMESPACE + '/'
+    pubs = {
+        'odometry': node.create_publisher(Odometry, ns + interfaces.ODOMETRY.name,
+                                          qos_for(interfaces.ODOMETRY)),
+        'water': node.create_publisher(TwistStamped, ns + interfaces.WATER_VELOCITY.name,
+                                       qos_for(interfaces.WATER_VELOCITY)),
+        'target': node.create_publisher(Odometry, ns + interfaces.TARGET.name,
+                                        qos_for(interfaces.TARGET)),
+    }
+    references, internals = [], []
+    node.create_subscription(JointState, ns + interfaces.REFERENCE.name, references.append,
+                             qos_for(interfaces.REFERENCE))
+    node.create_subscription(JointState, ns + interfaces.GUIDANCE_INTERNALS.name,
+                             internals.append, qos_for(interfaces.GUIDANCE_INTERNALS))
+    assert node.spin_until(lambda: all(p.get_subscription_count() > 0 for p in pubs.values())
+                           and node.count_publishers(ns + interfaces.REFERENCE.name) > 0,
+                           timeout=20.0), f'guidance did not come up: {proc.describe_exit()}'
+    core = make_guidance('projected_ilos', default_parameters())
+    assert isinstance(core, ProjectedILOS)
+    for k in range(5):
+        eta, nu, nu_r, target = instant(k)
+        stamp = ns_to_stamp(seconds_to_ns(k * PERIOD))
+        count = len(references)
+        pubs['odometry'].publish(fill_odometry(Odometry(), stamp, eta, nu))
+        pubs['water'].publish(fill_twist(TwistStamped(), stamp, nu_r))
+        pubs['target'].publish(target_message(stamp, target))
+        assert node.spin_until(lambda: len(references) > count and len(internals) > count,
+                               timeout=10.0), f'no reference for instant {k}'
+        want = expected_step(core, k, eta, nu, target, 0.0 if k == 0 else PERIOD)
+        values, rates = read_named_vector(references[-1], interfaces.REFERENCE_FIELDS)
+        np.testing.assert_allclose(values, want.reference.values(), rtol=0, atol=1e-9)
+        np.testing.assert_allclose(rates, want.reference.rates(), rtol=0, atol=1e-9)
+        values, rates = read_named_vector(internals[-1], ProjectedILOS.INTERNAL_FIELDS)
+        np.testing.assert_allclose(values, want.internals, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(rates, want.internal_rates, rtol=0, atol=1e-9)
+    # The estimates moved (the Euler advance was compared too) and adapt at a share of
+    # the gain in (0, 1]: no switch at 0.
+    assert abs(want.internals[0]) > 1e-6 and abs(want.internals[1]) > 1e-6
+    assert 0.0 < want.internals[2] <= 1.0 and 0.0 < want.internals[3] <= 1.0
+    assert proc.poll() is None
