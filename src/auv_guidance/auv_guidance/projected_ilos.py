@@ -161,6 +161,11 @@ class ProjectedILOS:
         new bound + margin if it is smaller)."""
         self.gains = gains
 
+    @property
+    def look_ahead(self):
+        """(horizontal, vertical) look-ahead distances Delta_psi, Delta_theta, m."""
+        return self.gains.delta_psi, self.gains.delta_theta
+
     def step(self, errors, frame, dt):
         """Advance the estimates by dt (previous derivatives), then the output at this instant."""
         check_inputs(errors, frame, dt)
