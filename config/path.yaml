@@ -15,6 +15,13 @@ path:
       segment_types: [helix, line, line, line, line, line]
       # Radius of the arcs that round every corner (and the helix-line junctions), m.
       fillet_radius: 10.0
+      # How corners and helix-line junctions are rounded (docs/path.md): arc (circular
+      # fillets and junction arcs: the paper's path, curvature steps at their ends) or
+      # clothoid (curvature-continuous: Euler spirals; corners keep the fillets' tangent
+      # points, junction turns keep the peak curvature 1 / fillet_radius).
+      transition: arc
+      clothoid:
+        spiral_length: 6.0    # m over which each spiral ramps the curvature (clothoid only)
       helix:
         radius: 20.0          # m
         pitch: 40.0           # depth gained per turn, m (positive = descending)

@@ -10,7 +10,9 @@ all analytically. The unit tangent is t = [cos(theta) cos(psi), cos(theta) sin(p
 
 `Path3D` joins segments and finds the one holding an arc length s by bisection on the
 cumulative lengths; `build_path` makes one from waypoints (see docs/path.md for the
-construction of the corners).
+construction of the corners), rounding corners and helix-line junctions with circular
+arcs (`transition='arc'`, the paper's path) or with the curvature-continuous transitions
+of auv_path.clothoid (`transition='clothoid'`).
 """
 
 import bisect
@@ -307,6 +309,7 @@ class Path3D:
 # --- Construction from waypoints -------------------------------------------------------
 
 SEGMENT_TYPES = ('line', 'helix')
+TRANSITIONS = ('arc', 'clothoid')   # path.transition: how corners and junctions are rounded
 SENSES = {'clockwise': 1, 'counterclockwise': -1}
 
 
@@ -361,6 +364,16 @@ def _turn_towards(start, tangent, target, radius, label):
     return arc, arc.point(arc.length)
 
 
+def _helix_part(helix, cut_start, cut_end, label):
+    """The helix without its first `cut_start` and last `cut_end` m of arc length."""
+    remaining = helix.length - cut_start - cut_end
+    if remaining <= LENGTH_EPS:
+        raise ConfigError(f'{label} is too short for its curvature-continuous junctions '
+                          f'(they take {cut_start + cut_end:.3f} m of its {helix.length:.3f} m)')
+    return Helix(helix.point(cut_start), helix.heading + helix.sense * cut_start / helix.c,
+                 helix.radius, helix.pitch, remaining / (TWO_PI * helix.c), helix.sense)
+
+
 def _flip_arc(arc):
     """An arc built backwards (from the waypoint against the helix start tangent),
     returned the way the path runs: from its far end to the waypoint."""
@@ -371,7 +384,8 @@ def _flip_arc(arc):
 
 
 def build_path(waypoints, segment_types, fillet_radius, helix_radius=20.0, helix_pitch=40.0,
-               helix_turns=1.0, helix_sense='clockwise', helix_start_heading=0.0):
+               helix_turns=1.0, helix_sense='clockwise', helix_start_heading=0.0,
+               transition='arc', spiral_length=None):
     """A Path3D through `waypoints` (flat [x1, y1, z1, x2, ...] or (n, 3), NED, m).
 
     `segment_types[i]` is 'line' or 'helix' for the leg from waypoint i+1 to i+2
@@ -384,6 +398,11 @@ def build_path(waypoints, segment_types, fillet_radius, helix_radius=20.0, helix
     and must end on its second waypoint. Where a helix meets a line, the helix keeps its
     waypoint and an arc of `fillet_radius` in the plane of the helix tangent and the far
     waypoint of the line turns onto the line, which then runs tangent from that arc.
+
+    `transition` 'arc' (the above) or 'clothoid': every fillet and junction arc is
+    replaced by a curvature-continuous auv_path.clothoid.Transition with spirals of
+    `spiral_length` m (corners keep the fillet's tangent points; see that module).
+    Every segment has a `label` naming it by its waypoints (for messages).
 
     Raises ConfigError naming the waypoint (1-based) and the problem.
     """
@@ -415,6 +434,11 @@ def build_path(waypoints, segment_types, fillet_radius, helix_radius=20.0, helix
                         ('path.helix.start_heading', helix_start_heading)):
         if not math.isfinite(value):
             raise ConfigError(f'{name}: must be finite, got {value}')
+    if transition not in TRANSITIONS:
+        raise ConfigError(f'path.transition: {transition!r}, expected one of {TRANSITIONS}')
+    if transition == 'clothoid':
+        from auv_path import clothoid
+        spiral_length = clothoid.check_spiral_length(spiral_length)
     if helix_sense not in SENSES:
         raise ConfigError(f'path.helix.sense: {helix_sense!r}, expected one of '
                           f'{tuple(SENSES)}')
@@ -457,6 +481,7 @@ def build_path(waypoints, segment_types, fillet_radius, helix_radius=20.0, helix
 
     # Junctions with helices: arcs that replace a line's anchor at the helix side.
     junction_arcs = {}  # waypoint index (0-based) -> Arc
+    helix_cuts = {i: [0.0, 0.0] for i, leg in enumerate(legs) if isinstance(leg, Helix)}
     for j in range(1, n - 1):
         before, after = legs[j - 1], legs[j]
         label = f'{key}: waypoint {j + 1} {_fmt(points[j])}'
@@ -464,6 +489,15 @@ def build_path(waypoints, segment_types, fillet_radius, helix_radius=20.0, helix
             if np.linalg.norm(before.tangent(before.length) - after.tangent(0.0)) > 1e-9:
                 raise ConfigError(f'{label}: two helices meet with a tangent jump: not '
                                   'supported')
+        elif transition == 'clothoid' and isinstance(before, Helix):
+            junction_arcs[j], cut, after[1] = clothoid.helix_junction(
+                before, True, _unit(after[2] - after[1]), fillet_radius, spiral_length, label)
+            helix_cuts[j - 1][1] = cut
+        elif transition == 'clothoid' and isinstance(after, Helix):
+            junction_arcs[j], cut, before[2] = clothoid.helix_junction(
+                after, False, _unit(before[2] - before[1]), fillet_radius, spiral_length,
+                label)
+            helix_cuts[j][0] = cut
         elif isinstance(before, Helix):
             arc, end = _turn_towards(points[j], before.tangent(before.length),
                                      after[2], fillet_radius, label)
@@ -478,30 +512,78 @@ def build_path(waypoints, segment_types, fillet_radius, helix_radius=20.0, helix
                 junction_arcs[j] = _flip_arc(arc)
                 before[2] = end
 
+    for i, (cut_start, cut_end) in helix_cuts.items():
+        if cut_start or cut_end:     # clothoid junctions leave the helix before its waypoint
+            legs[i] = _helix_part(legs[i], cut_start, cut_end,
+                                  f'{key}: the helix from waypoint {i + 1} {_fmt(points[i])}')
+
     # Fillets between lines, and the straight parts that remain.
-    fillets = {}
-    setbacks = {}
-    for j in range(1, n - 1):
-        before, after = legs[j - 1], legs[j]
-        if isinstance(before, Helix) or isinstance(after, Helix):
-            continue
-        t1, t2 = _unit(before[2] - before[1]), _unit(after[2] - after[1])
-        arc, setback = _fillet(points[j], t1, t2, fillet_radius,
-                               f'{key}: waypoint {j + 1} {_fmt(points[j])}')
-        fillets[j], setbacks[j] = arc, setback
+    corners = [j for j in range(1, n - 1)
+               if not (isinstance(legs[j - 1], Helix) or isinstance(legs[j], Helix))]
+    directions = {i: _unit(leg[2] - leg[1]) for i, leg in enumerate(legs)
+                  if not isinstance(leg, Helix)}
+    angles = {j: math.acos(max(-1.0, min(1.0, float(directions[j - 1] @ directions[j]))))
+              for j in corners}          # turn at each corner, rad
+    fillet_setbacks = {j: fillet_radius * math.tan(0.5 * angles[j]) for j in corners}
+
+    def room(i, j):
+        # The part of line leg i that the transition at waypoint j (one of its ends) may
+        # take: all of it, or its share in proportion to the fillets' setbacks.
+        other = fillet_setbacks.get(i + 1 if j == i else i, 0.0)
+        total = float(np.linalg.norm(legs[i][2] - legs[i][1]))
+        return total if other <= 0.0 else total * fillet_setbacks[j] / (
+            fillet_setbacks[j] + other)
+
+    fillets = {}       # waypoint index -> the segment rounding the corner there
+    cut_in = {}        # waypoint index -> m cut from the end of the leg arriving there
+    cut_out = {}       # waypoint index -> m cut from the start of the leg leaving it
+    skipped = set()    # line legs inside a corner group (no straight part)
+    if transition == 'clothoid':
+        lengths = {i: float(np.linalg.norm(legs[i][2] - legs[i][1])) for i in directions}
+        for group in clothoid.corner_groups(corners, directions, angles, fillet_setbacks,
+                                            lengths):
+            first, last = group[0], group[-1]
+            label = f'{key}: waypoint {first + 1} {_fmt(points[first])}' + (
+                f' to {last + 1} {_fmt(points[last])}' if last != first else '')
+            arc, cut_in[first], cut_out[last] = clothoid.group_transition(
+                [points[j] for j in group], directions[first - 1], directions[last],
+                sum(angles[j] for j in group),
+                fillet_radius, spiral_length, fillet_setbacks[first],
+                room(first - 1, first), room(last, last), label)
+            if arc is not None and last != first:
+                # In parts that meet where the fillets did (same tangent there).
+                turns = list(np.cumsum([angles[j] for j in group[:-1]]))
+                for j, part in zip(group, arc.split(turns)):
+                    fillets[j] = part
+            else:
+                fillets[first] = arc
+            skipped.update(range(first, last))
+    else:
+        for j in corners:
+            label = f'{key}: waypoint {j + 1} {_fmt(points[j])}'
+            fillets[j], setback = _fillet(points[j], directions[j - 1], directions[j],
+                                          fillet_radius, label)
+            cut_in[j] = cut_out[j] = setback
     segments = []
     for i, leg in enumerate(legs):
         if i in junction_arcs:
+            junction_arcs[i].label = f'junction at waypoint {i + 1} {_fmt(points[i])}'
             segments.append(junction_arcs[i])
         if i in fillets and fillets[i] is not None:
+            fillets[i].label = f'corner at waypoint {i + 1} {_fmt(points[i])}'
             segments.append(fillets[i])
+        leg_label = (f'waypoint {i + 1} {_fmt(points[i])} to waypoint {i + 2} '
+                     f'{_fmt(points[i + 1])}')
         if isinstance(leg, Helix):
+            leg.label = f'helix from {leg_label}'
             segments.append(leg)
             continue
+        if i in skipped:
+            continue     # no straight part between the corners of a group
         a, b = leg[1], leg[2]
         direction = _unit(b - a)
         total = float(np.linalg.norm(b - a))
-        cut_start, cut_end = setbacks.get(i, 0.0), setbacks.get(i + 1, 0.0)
+        cut_start, cut_end = cut_out.get(i, 0.0), cut_in.get(i + 1, 0.0)
         if cut_start + cut_end > total + 1e-9:
             worst = i + 1 if cut_end >= cut_start else i
             raise ConfigError(
@@ -511,6 +593,7 @@ def build_path(waypoints, segment_types, fillet_radius, helix_radius=20.0, helix
                 f'which is {total:.3f} m long')
         segments.append(Line(a + cut_start * direction, direction,
                              max(0.0, total - cut_start - cut_end)))
+        segments[-1].label = f'line from {leg_label}'
     return Path3D(segments)
 
 
@@ -519,4 +602,5 @@ def path_from_parameters(values):
     return build_path(values['path.waypoints'], values['path.segment_types'],
                       values['path.fillet_radius'], values['path.helix.radius'],
                       values['path.helix.pitch'], values['path.helix.turns'],
-                      values['path.helix.sense'], values['path.helix.start_heading'])
+                      values['path.helix.sense'], values['path.helix.start_heading'],
+                      values['path.transition'], values['path.clothoid.spiral_length'])
