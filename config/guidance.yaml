@@ -4,9 +4,8 @@ guidance:
     # Guidance law: improved_ilos (method 1, (8) of the seed paper) or classic_ilos
     # (method 2, Caharija et al. 2016).
     law: improved_ilos
-    # Desired relative surge speed u_rd, m/s (PAPER.md section 5). Both laws hand it to
-    # the autopilot; the improved law's adaptive laws are scaled by it too.
-    u_rd: 1.0
+    # The desired relative surge speed u_rd (both laws hand it to the autopilot; the
+    # improved law's adaptive laws are scaled by it) is the mission's: config/run.yaml.
     # Improved ILOS (8): the paper's gains.
     improved:
       k3: 0.02          # adaptation gain of alpha_hat, 1/m

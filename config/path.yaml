@@ -30,6 +30,11 @@ path:
         start_heading: 0.0    # azimuth at the start of a helix that begins the path, rad
       # Spacing of the poses of the published nav_msgs/Path, m.
       sample_spacing: 0.5
+      # At start, the path is checked against what the vehicle (vehicle.*) holds at u_rd
+      # (smallest turn and vertical radius, steepest climb and dive with a fin at its
+      # limit; docs/path.md): warn (log every segment that asks for more) or refuse (the
+      # node does not start, a scenario is not loaded).
+      feasibility: warn
     target:
       k1: 0.1                 # adaptive gain of (7): d_x_hat rate = k1 x_e, 1/s^2
       k2: 0.2                 # along-track gain of (7), 1/s
@@ -37,3 +42,6 @@ path:
       # (the point of the path nearest to the vehicle at the first odometry).
       start: path_start
       s0: 0.0                 # initial arc length for start = path_start, m
+      # When the target reaches the end, the vehicle counts as at the end if it is within
+      # this distance of the path's end point, m (reported with the completion).
+      end_band: 3.0

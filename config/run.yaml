@@ -8,6 +8,10 @@
     # How nodes match their inputs: "exact" (same stamp, simulation) or "latest"
     # (the newest of each input, for a real vehicle whose sensors are not co-stamped).
     sync_mode: exact
+    # Desired relative surge speed u_rd, m/s (PAPER.md section 5): the mission's speed.
+    # The guidance laws hand it to the autopilot (the improved law's adaptive laws are
+    # scaled by it); the path node checks the path's feasibility at it.
+    u_rd: 1.0
     # Wall seconds between the periodic /diagnostics of the path, guidance and autopilot
     # nodes (they also publish at once on every fault and recovery; docs/faults.md).
     health_period: 1.0

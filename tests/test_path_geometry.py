@@ -247,9 +247,13 @@ def test_bad_helix_parameters_are_refused(option, value):
 
 
 def test_check_parameters_accepts_the_defaults_and_names_bad_keys():
+    from auv_common.params import DEFAULT_FILES, merge_parameter_files, parameters_for
     from auv_path.parameters import check_parameters
-    values = read_parameter_file(os.path.join(REPO, 'config', 'path.yaml'))['path']
-    check_parameters(values)
+    # The path node's parameters: its section and /** (u_rd, vehicle.* for the
+    # feasibility check).
+    values = parameters_for('path', merge_parameter_files(
+        [os.path.join(REPO, 'config', name) for name in DEFAULT_FILES]))
+    assert check_parameters(values) == []      # the paper's path is feasible
     for key, bad, word in (('path.sample_spacing', 0.0, 'path.sample_spacing'),
                            ('target.start', 'somewhere', 'target.start'),
                            ('path.waypoints', [0.0, 0.0, 0.0], 'at least two waypoints')):

@@ -223,6 +223,10 @@ def main(argv=None):
     except ConfigError as error:
         print(f'error: {error}', file=sys.stderr)
         return 2
+    from auv_path.parameters import check_parameters
+    from auv_path.virtual_target import end_report
+    for warning in check_parameters(scenario.node('path')):
+        print(f'warning: path.feasibility: {warning}', file=sys.stderr)
     start = time.perf_counter()
     result = run_batch(scenario, fast=args.fast)
     wall = time.perf_counter() - start
@@ -230,6 +234,8 @@ def main(argv=None):
     after = result.t > 100.0
     print(f'{scenario.name}: {result.status} at t = {result.t[-1]:.1f} s, {wall:.2f} s wall '
           f'(x{result.t[-1] / wall:.0f} real time)')
+    if result.complete:
+        print(f'  {end_report(e[-1], scenario.node("path")["target.end_band"])[2]}')
     print(f'  RMS y_e, z_e after 100 s: {np.sqrt(np.mean(e[after, 1] ** 2)):.3f} m, '
           f'{np.sqrt(np.mean(e[after, 2] ** 2)):.3f} m; stern plane TV/s '
           f'{np.degrees(np.abs(np.diff(result.actuators[:, 1])).sum()) / result.t[-1]:.2f} deg/s')

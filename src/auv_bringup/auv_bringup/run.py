@@ -41,6 +41,7 @@ class RunResult:
     steps: int = 0
     missed_deadlines: int = 0
     path_fraction: float = 0.0
+    vehicle_at_end: object = None   # complete: the vehicle within target.end_band of the end
     died: list = field(default_factory=list)
     cpu_seconds: dict = field(default_factory=dict)  # node -> user + system CPU time, s
 
@@ -57,7 +58,7 @@ class Supervisor:
     """An rclpy node in the runner's process: publishes the scenario (latched) and
     watches the plant's status and the path's progress."""
 
-    def __init__(self, domain_id, scenario_text):
+    def __init__(self, domain_id, scenario_text, end_band=None):
         import rclpy
         from std_msgs.msg import Bool, String
         from sensor_msgs.msg import JointState
@@ -76,6 +77,9 @@ class Supervisor:
         self.s = 0.0
         self.length = 0.0
         self.complete = False
+        self.complete_wall = None
+        self.end_band = end_band
+        self.end_errors = None    # (x_e, y_e, z_e) of the instant the target reached the end
         self.last_step_wall = None
         pub = self.node.create_publisher(String, interfaces.SCENARIO.name,
                                          qos_for(interfaces.SCENARIO))
@@ -101,8 +105,12 @@ class Supervisor:
         values = dict(zip(msg.name, msg.position))
         self.s = values.get('s', self.s)
         self.length = values.get('path_length', self.length)
+        if self.length > 0.0 and self.s >= self.length:
+            self.end_errors = tuple(values.get(k, float('nan')) for k in ('x_e', 'y_e', 'z_e'))
 
     def _on_complete(self, msg):
+        if msg.data and not self.complete:
+            self.complete_wall = time.monotonic()
         self.complete = self.complete or bool(msg.data)
 
     def spin(self, seconds):
@@ -165,7 +173,8 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
             procs['recorder'] = launcher.start(
                 'auv_bringup', 'recorder', name='recorder', params_files=[params_file],
                 nice=int(scenario.runner['recorder_nice']))
-        supervisor = Supervisor(domain_id, scenario_text)
+        supervisor = Supervisor(domain_id, scenario_text,
+                                scenario.node('path')['target.end_band'])
         for package, exe in GRAPH:
             procs[exe] = launcher.start(package, exe, name=exe, params_files=[params_file])
         result = _watch(supervisor, launcher, procs, runner, result, interrupted, progress,
@@ -250,8 +259,14 @@ def _watch(sup, launcher, procs, runner, result, interrupted, progress, stream, 
         if sup.complete:
             result.path_fraction = 1.0
             if runner['stop_at_path_end']:
+                if sup.end_errors is None and now - sup.complete_wall < 2.0:
+                    continue      # the errors of the last instant are on their way
                 result.status = 'complete'
                 result.message = f'path complete at t = {sup.sim_time:.1f} s'
+                if sup.end_errors is not None:
+                    from auv_path.virtual_target import end_report
+                    _, result.vehicle_at_end, text = end_report(sup.end_errors, sup.end_band)
+                    result.message += f': {text}'
                 return result
         if sup.sim_time >= duration - 1e-9:
             result.status = 'duration'

@@ -18,7 +18,6 @@ with the gains of config/guidance.yaml.
 """
 
 import math
-import os
 import sys
 from dataclasses import dataclass
 
@@ -96,10 +95,10 @@ def simulate(guidance, alpha, beta, y0=0.0, z0=0.0, duration=400.0, dt=0.1):
 
 
 def default_parameters():
-    """The guidance node's parameters from the installed config/guidance.yaml."""
-    from auv_common.params import config_dir, parameters_for, read_parameter_file
-    path = os.path.join(config_dir(), 'guidance.yaml')
-    return parameters_for('guidance', read_parameter_file(path))
+    """The guidance node's parameters from the installed config/ (guidance.yaml, and u_rd
+    of run.yaml's /**)."""
+    from auv_common.params import node_defaults
+    return node_defaults('guidance')
 
 
 # The figures' scenario: sideslip of a 0.2 m/s cross current at 1 m/s, a small attack.

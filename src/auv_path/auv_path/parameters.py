@@ -1,13 +1,15 @@
 """The path node's parameters to core objects, and their check for a scenario loader.
 
 `values` are a node's flat parameters (dotted names, as config/path.yaml gives them under
-``path: ros__parameters``). Errors are ConfigError (or ValueError from VirtualTarget)
-naming the key and, for the path, the waypoint (1-based).
+``path: ros__parameters``, with u_rd and vehicle.* of ``/**``). Errors are ConfigError
+(or ValueError from VirtualTarget) naming the key and, for the path, the waypoint
+(1-based).
 """
 
 import math
 
-from auv_common.params import ConfigError
+from auv_common.params import ConfigError, vehicle_from_parameters
+from auv_path.feasibility import check_mode, check_path, maneuver_limits
 from auv_path.geometry import path_from_parameters
 from auv_path.virtual_target import VirtualTarget
 
@@ -17,13 +19,32 @@ def path_and_target(values):
     spacing = values['path.sample_spacing']
     if not (isinstance(spacing, (int, float)) and math.isfinite(spacing) and spacing > 0.0):
         raise ConfigError(f'path.sample_spacing: must be a finite number > 0 m, got {spacing}')
+    band = values['target.end_band']
+    if isinstance(band, bool) or not (isinstance(band, (int, float)) and math.isfinite(band)
+                                      and band > 0.0):
+        raise ConfigError(f'target.end_band: must be a finite number > 0 m, got {band!r}')
     path = path_from_parameters(values)
     target = VirtualTarget(path, values['target.k1'], values['target.k2'],
                            s0=values['target.s0'], start=values['target.start'])
     return path, target
 
 
+def check_feasibility(values, path):
+    """The start-up check of `path` against the vehicle (vehicle.*) at u_rd
+    (auv_path.feasibility): the findings' messages (empty: feasible), or, with
+    path.feasibility: refuse, a ConfigError naming them."""
+    mode = check_mode(values['path.feasibility'])
+    limits = maneuver_limits(vehicle_from_parameters(values, 'path'), values['u_rd'])
+    messages = [finding.message(limits) for finding in check_path(path, limits)]
+    if messages and mode == 'refuse':
+        raise ConfigError('path.feasibility: refuse: the path asks more than the vehicle '
+                          'holds: ' + '; '.join(messages))
+    return messages
+
+
 def check_parameters(values):
     """Raise ConfigError/ValueError if the path node's parameters cannot make a path and
-    a target (for auv_bringup.scenario.VALIDATORS, section 'path')."""
-    path_and_target(values)
+    a target, or (path.feasibility: refuse) the path is not feasible (for
+    auv_bringup.scenario.VALIDATORS, section 'path'). Returns the feasibility warnings."""
+    path, _ = path_and_target(values)
+    return check_feasibility(values, path)

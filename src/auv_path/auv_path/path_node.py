@@ -3,10 +3,16 @@
 Thin shell around auv_path.geometry and auv_path.virtual_target: it converts messages,
 matches odometry and water velocity by stamp (trigger: odometry) and publishes, stamped
 with the instant t_k it computed, the target (nav_msgs/Odometry of {SF}), path/errors
-(named vector PATH_ERROR_FIELDS) and, once, path/complete = true.
+(named vector PATH_ERROR_FIELDS) and, once, path/complete = true. At start it checks the
+path against the vehicle at u_rd (path.feasibility: warn logs, refuse stops); at the
+end it says whether the vehicle is within target.end_band of the end (log and the
+/diagnostics status: level OK / WARN, values vehicle_end_distance_m,
+vehicle_within_end_band).
 """
 
+import dataclasses
 
+from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from nav_msgs.msg import Odometry, Path
 from rclpy.node import Node
@@ -15,10 +21,11 @@ from std_msgs.msg import Bool
 from auv_common import frames, interfaces
 from auv_common.ros_io import (create_publisher, declare_parameters, named_vector,
                                node_options, ns_to_stamp, read_odometry, read_twist,
-                               run_node)
+                               run_node, stamp_to_ns)
 from auv_common.lockstep import Health, LockstepInputs, check_health_period
-from auv_path.parameters import path_and_target
-from auv_path.virtual_target import output_error_rates
+from auv_common.vehicle import VehicleParams
+from auv_path.parameters import check_feasibility, path_and_target
+from auv_path.virtual_target import end_report, output_error_rates
 
 PARAMETERS = {
     'path.waypoints': 'waypoints, NED, m: flat [x1, y1, z1, x2, y2, z2, ...]',
@@ -30,14 +37,26 @@ PARAMETERS = {
     'path.helix.sense': 'helix sense seen from above: clockwise (psi increasing) or '
                         'counterclockwise',
     'path.helix.start_heading': 'azimuth at the start of a helix that begins the path, rad',
+    'path.transition': "rounding of corners and helix-line junctions: 'arc' (circular, "
+                       "the paper's) or 'clothoid' (curvature-continuous)",
+    'path.clothoid.spiral_length': 'length over which each spiral of a clothoid transition '
+                                   'ramps the curvature, m',
     'path.sample_spacing': 'spacing of the poses of the published nav_msgs/Path, m',
+    'path.feasibility': "at start, a path the vehicle cannot hold at u_rd: 'warn' (log) or "
+                        "'refuse' (do not start)",
     'target.k1': 'adaptive gain of (7): d_x_hat rate = k1 x_e, 1/s^2',
     'target.k2': 'along-track gain of (7), 1/s',
     'target.start': 'initial target: path_start (at target.s0) or nearest (to the vehicle)',
     'target.s0': 'initial arc length of the target for start = path_start, m',
+    'target.end_band': 'distance from the path end within which the vehicle counts as at '
+                       'the end when the target reaches it, m',
+    'u_rd': 'desired relative surge speed u_rd, m/s (the feasibility check)',
     'health_period': 'wall s between periodic /diagnostics (also sent on every fault)',
     'sync_mode': 'input matching: exact (same stamp) or latest',
 }
+for _field in dataclasses.fields(VehicleParams):
+    PARAMETERS[f'vehicle.{_field.name}'] = (
+        f'REMUS-100 coefficient {_field.name} (SI, config/remus100.yaml): feasibility check')
 
 
 class PathNode(Node):
@@ -48,6 +67,10 @@ class PathNode(Node):
         values = declare_parameters(self, PARAMETERS)
         check_health_period(values, 'path')
         self.path, self.target = path_and_target(values)
+        for warning in check_feasibility(values, self.path):
+            self.get_logger().warning(f'path.feasibility: {warning}')
+        self.end_band = values['target.end_band']
+        self.end_status = {}
         self.complete_sent = False
         self.pub_path = self._publisher(interfaces.PATH)
         self.pub_target = self._publisher(interfaces.TARGET)
@@ -59,6 +82,8 @@ class PathNode(Node):
         ), trigger='odometry', mode=values['sync_mode'], compute=self._compute)
         self.health = Health(self, 'auv_path/path', values['health_period'])
         self.health.watch(self.inputs)
+        counters = self.health.values
+        self.health.values = lambda: {**counters(), **self.end_status}
         self.pub_path.publish(self._path_message(values['path.sample_spacing']))
         self.pub_complete.publish(Bool(data=False))
         self.get_logger().info(
@@ -114,8 +139,14 @@ class PathNode(Node):
         if out.complete and not self.complete_sent:
             self.complete_sent = True
             self.pub_complete.publish(Bool(data=True))
-            self.get_logger().info(f'path complete (s = {out.s:.3f} m, '
-                                   f't = {stamp.sec + 1e-9 * stamp.nanosec:.3f} s)')
+            distance, within, text = end_report(out.errors, self.end_band)
+            self.end_status = {'vehicle_end_distance_m': f'{distance:.3f}',
+                               'vehicle_within_end_band': str(within).lower()}
+            message = (f'path complete (s = {out.s:.3f} m, '
+                       f't = {stamp.sec + 1e-9 * stamp.nanosec:.3f} s): {text}')
+            (self.get_logger().info if within else self.get_logger().warning)(message)
+            self.health.report(DiagnosticStatus.OK if within else DiagnosticStatus.WARN,
+                               message, stamp_to_ns(stamp))
         return outputs
 
 

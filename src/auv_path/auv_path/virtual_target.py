@@ -13,6 +13,7 @@ Ends of the path: s is kept in [0, L].
 - When s reaches L the target stops for good: `complete` becomes true and stays, u_F is
   0 and d_x_hat frozen from then on.
 The reported u_F (and q_F, r_F) is the target's actual speed ds/dt, the clamped value.
+`end_report` says where the vehicle is when the target completes (target.end_band).
 """
 
 import math
@@ -137,3 +138,16 @@ def output_error_rates(output, eta, nu):
     vehicle's eta and absolute body velocity nu (see error_model.error_rates)."""
     return error_rates(eta, nu, output.position, output.theta_F, output.psi_F,
                        output.u_F, output.q_F, output.r_F)
+
+
+def end_report(errors, band):
+    """What completion means for the vehicle: (distance from the path's end, m; within
+    `band` m; a sentence) for the errors (x_e, y_e, z_e, ...) at the instant the target
+    reached the end. The target is then at the end point and R1 is a rotation, so the
+    distance is |(x_e, y_e, z_e)|. The one wording of the path node's log, the batch CLI
+    and the runner."""
+    distance = math.sqrt(sum(float(e) ** 2 for e in errors[:3]))
+    within = distance <= band
+    return distance, within, (f'the target reached the end; the vehicle is {distance:.2f} m '
+                              f'from it, {"within" if within else "OUTSIDE"} the {band:g} m '
+                              'band (target.end_band)')

@@ -1,0 +1,213 @@
+"""Can the vehicle fly this path? The path against what the vehicle holds at u_rd.
+
+Pure Python (math + numpy), no ROS. `maneuver_limits(vehicle, u_rd)` gives, at the
+relative surge speed u_r = u_rd, the steady states of the coupled 6-DOF model of the
+plant (auv_dynamics.model, PAPER.md (2): Prestero's REMUS-100) with a fin at its limit:
+
+- turn: level, rudder at +-fin_angle_max, unknowns (X, v, r) solving the surge, sway and
+  yaw force balance -> the smallest turn radius sqrt(u^2 + v^2) / |r| (relative to the
+  water);
+- climb and dive: straight (q = 0), stern plane at -+fin_angle_max, unknowns (X, w,
+  theta) solving the surge, heave and pitch balance -> the steepest flight-path elevation
+  theta - atan(w / u) the vehicle holds (where the fins overpower the restoring moment
+  z_g W sin(theta) at every pitch, the limit is the model's THETA_LIMIT, 85 deg);
+- pitch: level, stern plane at its limit, unknowns (X, w, q) -> the smallest radius
+  sqrt(u^2 + w^2) / |q| in the vertical plane (at theta = 0; the restoring moment helps a
+  pull-out of a dive and opposes a push-over, which this level value does not show).
+
+Why the coupled model and not the decoupled model (3) of the autopilot: (3) has no sway-
+yaw or heave-pitch coupling, so it leaves out the body's Munk moment (M_uw u w, N_uv u v)
+and lift, which at u_r = 1 m/s add about 1.3 times the stern plane's own moment: (3)
+would hold only 14 deg of climb and refuse the paper's helix (17.7 deg), which the vehicle
+flies. Roll is not solved (the turn heels the REMUS-100 by about 1 deg). The water frame:
+a current changes the radius over ground, and a turn that flips the crab angle needs more
+yaw than the path's curvature; the check does not know the current (the plant's).
+
+`check_path(path, limits)` compares every segment of a geometry.Path3D with them:
+|cos(theta_F) dpsi_F/ds| <= 1 / turn radius, |dtheta_F/ds| <= 1 / pitch radius, and
+-dive <= theta_F <= climb, and returns a Finding per segment and quantity that exceeds
+its limit, naming the segment by its waypoints. The figures are the steady states with
+a fin at its limit: the limits of what the vehicle can follow at all, with no margin
+left for the current and the model error.
+"""
+
+import functools
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from auv_common.params import ConfigError
+
+MODES = ('warn', 'refuse')      # path.feasibility
+_SAMPLE_SPACING = 0.5           # m between the samples of a segment (at least 9 per segment)
+
+
+class ManeuverLimits(NamedTuple):
+    """What the vehicle holds at u_rd (m/s) with a fin at fin_angle_max (rad):
+    turn_radius and pitch_radius (m), climb and dive (rad, flight-path elevation)."""
+
+    u_rd: float
+    fin_angle_max: float
+    turn_radius: float
+    pitch_radius: float
+    climb: float
+    dive: float
+
+    def describe(self):
+        return (f'at u_rd = {self.u_rd:g} m/s with a fin at {math.degrees(self.fin_angle_max):g} '
+                f'deg: turn radius >= {self.turn_radius:.2f} m, vertical radius >= '
+                f'{self.pitch_radius:.2f} m, climb <= {math.degrees(self.climb):.1f} deg, '
+                f'dive <= {math.degrees(self.dive):.1f} deg')
+
+
+class Finding(NamedTuple):
+    """One segment asking for more than the vehicle holds: `what` is 'turn radius',
+    'vertical radius', 'climb' or 'dive'; needed and possible in m or rad; s (m) where
+    the segment asks the most."""
+
+    segment: int
+    label: str
+    what: str
+    needed: float
+    possible: float
+    s: float
+
+    def message(self, limits):
+        where = f'{self.label} (s = {self.s:.1f} m)'
+        tail = (f'at u_rd = {limits.u_rd:g} m/s (a fin at its limit, '
+                f'{math.degrees(limits.fin_angle_max):g} deg)')
+        if self.what in ('climb', 'dive'):
+            return (f'{where} {"climbs" if self.what == "climb" else "dives"} at '
+                    f'{math.degrees(self.needed):.1f} deg; the vehicle holds at most '
+                    f'{math.degrees(self.possible):.1f} deg {tail}')
+        return (f'{where} needs a {self.what} of {self.needed:.2f} m; the smallest the '
+                f'vehicle holds is {self.possible:.2f} m {tail}')
+
+
+def _newton(residual, x0, tol=1e-12, iterations=60):
+    """A root of residual (R^n -> R^n) from x0, finite-difference Jacobian; None if it
+    does not converge or leaves the finite numbers."""
+    x = np.array(x0, dtype=float)
+    for _ in range(iterations):
+        r = residual(x)
+        if not np.all(np.isfinite(r)):
+            return None
+        if np.max(np.abs(r)) < tol:
+            return x
+        jac = np.empty((x.size, x.size))
+        for j in range(x.size):
+            h = 1e-7 * max(1.0, abs(x[j]))
+            step = np.zeros(x.size)
+            step[j] = h
+            jac[:, j] = (residual(x + step) - r) / h
+        try:
+            x = x - np.linalg.solve(jac, r)
+        except np.linalg.LinAlgError:
+            return None
+    return x if np.max(np.abs(residual(x))) < 1e-9 else None
+
+
+@functools.lru_cache(maxsize=32)
+def maneuver_limits(vehicle, u_rd):
+    """ManeuverLimits of a VehicleParams at u_r = u_rd (m/s, > 0); see the module
+    docstring. ConfigError if u_rd is not a finite number > 0."""
+    from auv_dynamics.model import THETA_LIMIT, coupled_coefficients, coupled_rhs, mass_matrix
+    if isinstance(u_rd, bool) or not (isinstance(u_rd, (int, float)) and math.isfinite(u_rd)
+                                      and u_rd > 0.0):
+        raise ConfigError(f'u_rd: must be a finite number > 0 m/s, got {u_rd!r}')
+    u = float(u_rd)
+    coefficients = coupled_coefficients(vehicle)
+    mass = mass_matrix(vehicle)
+    delta = vehicle.fin_angle_max
+
+    def forces(theta, nu_r, X, delta_s, delta_r):
+        """Generalized force left over (M nu_r'), N and N m: zero in a steady state."""
+        state = (0.0, 0.0, 0.0, 0.0, theta, 0.0) + tuple(nu_r)
+        acc = coupled_rhs(state, coefficients, X, 0.0, 0.0, 0.0, delta_s, delta_r,
+                          0.0, 0.0, 0.0, 0.0, 0.0, 0.0)[6:]
+        return mass @ np.array(acc)
+
+    def radius(x):
+        return math.hypot(u, x[1]) / abs(x[2]) if x is not None else math.inf
+
+    def elevation(delta_s):
+        """The steepest steady flight-path elevation theta - atan(w/u) with the stern
+        plane at delta_s (rad): the first pitch, from level towards where the fin
+        pushes, at which the pitch moment balances once surge and heave do."""
+        guess = np.array([1.0, 0.0])
+
+        def moment(theta):
+            nonlocal guess
+            x = _newton(lambda z: forces(theta, (u, 0, z[1], 0, 0, 0), z[0], delta_s, 0.0)
+                        [[0, 2]], guess)
+            if x is None:
+                return math.nan, None
+            guess = x
+            return float(forces(theta, (u, 0, x[1], 0, 0, 0), x[0], delta_s, 0.0)[4]), x
+
+        direction = -math.copysign(1.0, delta_s)      # M_uuds < 0: + stern plane dives
+        previous = moment(0.0)[0]
+        for k in range(1, 86):
+            theta = direction * min(math.radians(k), THETA_LIMIT)
+            current = moment(theta)[0]
+            if not math.isfinite(current):
+                break
+            if (current > 0.0) != (previous > 0.0):
+                lo, hi = theta - direction * math.radians(1.0), theta
+                for _ in range(60):
+                    mid = 0.5 * (lo + hi)
+                    if (moment(mid)[0] > 0.0) == (previous > 0.0):
+                        lo = mid
+                    else:
+                        hi = mid
+                root = 0.5 * (lo + hi)
+                x = moment(root)[1]
+                return abs(root - math.atan2(x[1], u))
+            previous = current
+        return THETA_LIMIT
+
+    turn = [radius(_newton(lambda z: forces(0.0, (u, z[1], 0, 0, 0, z[2]), z[0], 0.0, d)
+                           [[0, 1, 5]], [1.0, 0.0, -0.1 * math.copysign(1.0, d)]))
+            for d in (delta, -delta)]
+    pitch = [radius(_newton(lambda z: forces(0.0, (u, 0, z[1], 0, z[2], 0), z[0], d, 0.0)
+                            [[0, 2, 4]], [1.0, 0.0, -0.1 * math.copysign(1.0, d)]))
+             for d in (delta, -delta)]
+    return ManeuverLimits(u, delta, max(turn), max(pitch), climb=elevation(-delta),
+                          dive=elevation(delta))
+
+
+def check_path(path, limits):
+    """Findings (a list, empty if the path is feasible) of a Path3D against
+    ManeuverLimits: per segment, the largest horizontal and vertical curvature and the
+    steepest climb and dive, where they exceed the limits."""
+    findings = []
+    for index, (start, segment) in enumerate(zip(path.starts, path.segments)):
+        count = max(9, int(math.ceil(segment.length / _SAMPLE_SPACING)) + 1)
+        worst = {}
+        for u in np.linspace(0.0, segment.length, count):
+            frame = segment.frame(float(u))
+            theta = frame[3]
+            for what, value in (('turn radius', abs(frame[6])), ('vertical radius',
+                                                                 abs(frame[5])),
+                                ('climb', theta), ('dive', -theta)):
+                if what not in worst or value > worst[what][0]:
+                    worst[what] = (value, start + float(u))
+        label = getattr(segment, 'label', f'segment {index}')
+        for what, possible in (('turn radius', limits.turn_radius),
+                               ('vertical radius', limits.pitch_radius)):
+            curvature, s = worst[what]
+            if curvature * possible > 1.0 + 1e-9:
+                findings.append(Finding(index, label, what, 1.0 / curvature, possible, s))
+        for what, possible in (('climb', limits.climb), ('dive', limits.dive)):
+            angle, s = worst[what]
+            if angle > possible + 1e-9:
+                findings.append(Finding(index, label, what, angle, possible, s))
+    return findings
+
+
+def check_mode(mode):
+    """ConfigError unless path.feasibility is one of MODES."""
+    if mode not in MODES:
+        raise ConfigError(f'path.feasibility: {mode!r}, expected one of {MODES}')
+    return mode
