@@ -1,0 +1,178 @@
+"""The path against the vehicle (auv_path.feasibility): the steady-state limits from the
+coupled model checked against the plant and against batch runs, the check naming the
+segment and the numbers (an 80 deg dive, 3 m fillets), the paper's path passing, warn
+and refuse, and what completion says about the vehicle (target.end_band)."""
+
+import math
+import os
+
+import numpy as np
+import pytest
+
+from auv_bringup.batch import BatchRun, main as batch_main
+from auv_bringup.scenario import load_scenario
+from auv_common.params import ConfigError, config_dir, node_defaults, vehicle_from_parameters
+from auv_dynamics.plant import ActuatorCommand, Plant, PlantConfig
+from auv_path.feasibility import check_path, maneuver_limits
+from auv_path.geometry import build_path
+from auv_path.parameters import check_parameters
+from auv_path.virtual_target import end_report
+
+SCENARIOS = os.path.join(config_dir(), 'scenarios')
+TABLE1 = [0, -20, 5, 0, -20, 45, 80, -20, 45, 80, 0, 45, 40, 0, 45, 40, 20, 45, 80, 20, 45]
+TYPES1 = ['helix'] + ['line'] * 5
+
+
+@pytest.fixture(scope='module')
+def vehicle():
+    return vehicle_from_parameters(node_defaults('path'), 'path')
+
+
+@pytest.fixture(scope='module')
+def limits(vehicle):
+    return maneuver_limits(vehicle, 1.0)
+
+
+def test_limits_at_the_papers_speed(limits, vehicle):
+    assert limits.turn_radius == pytest.approx(6.04, abs=0.01)
+    assert limits.pitch_radius == pytest.approx(6.59, abs=0.01)
+    assert math.degrees(limits.climb) == pytest.approx(26.8, abs=0.1)
+    assert limits.dive == pytest.approx(limits.climb, abs=1e-6)     # W = B: symmetric
+    assert limits.fin_angle_max == vehicle.fin_angle_max
+    # Fin moments grow as u^2 against a restoring moment that does not: slower, the
+    # climb is shallower; faster, the fins hold any pitch (the model's 85 deg limit).
+    assert maneuver_limits(vehicle, 0.5).climb < math.radians(5.0)
+    assert maneuver_limits(vehicle, 1.5).climb == pytest.approx(math.radians(85.0))
+    with pytest.raises(ConfigError, match='u_rd'):
+        maneuver_limits(vehicle, 0.0)
+
+
+def test_turn_radius_is_the_plants_with_the_rudder_at_its_limit(vehicle, limits):
+    """The plant (coupled model, roll free, real propeller) with the rudder held at its
+    limit settles on the trim's circle: same radius to 0.1 %."""
+    n = 1.2 * math.sqrt(-vehicle.X_uu / (vehicle.K_T * vehicle.rho * vehicle.prop_diameter ** 4))
+    plant = Plant(vehicle, PlantConfig.still_water(initial_nu=(1.0, 0, 0, 0, 0, 0),
+                                                   initial_rpm=60.0 * n))
+    rows = []
+    while plant.t < 160.0:
+        out = plant.step(ActuatorCommand(2 * math.pi * n, 0.0, vehicle.fin_angle_max))
+        if out.t > 120.0:
+            rows.append(out.nu_r)
+    u, v, r = np.mean(rows, axis=0)[[0, 1, 5]]
+    assert u == pytest.approx(1.0, abs=0.02)
+    assert math.hypot(u, v) / abs(r) == pytest.approx(limits.turn_radius, rel=1e-3)
+
+
+def climb_run(degrees, method=()):
+    gamma, length = math.radians(degrees), 250.0
+    scenario = load_scenario(list(method), overrides={
+        'path': {'path.waypoints': [0.0, 0.0, 200.0, length * math.cos(gamma), 0.0,
+                                    200.0 - length * math.sin(gamma)],
+                 'path.segment_types': ['line']},
+        'plant': {'initial.eta': [0.0, 0.0, 200.0, 0.0, 0.0, 0.0],
+                  'current.velocity': [0.0, 0.0, 0.0]},
+        'runner': {'duration': 400.0}})
+    run = BatchRun(scenario, fast=True)
+    return run, run.run()
+
+
+@pytest.mark.parametrize('method', [(), (os.path.join(config_dir(), 'methods',
+                                                       'method2.yaml'),)])
+def test_climb_limit_against_batch_runs(limits, method):
+    """Straight climbs in closed loop (both methods): at 22 deg (< 26.8) the vehicle holds
+    the line; at 30 deg the stern plane stays at its limit and the vehicle falls below."""
+    for degrees, feasible in ((22.0, True), (30.0, False)):
+        run, result = climb_run(degrees, method)
+        last = result.t > result.t[-1] - 60.0
+        z_e = np.abs(result.errors[last, 2])
+        at_limit = np.mean(np.abs(result.actuators[last, 1]) > math.radians(13.5))
+        findings = check_path(run.path, limits)
+        if feasible:
+            assert findings == []
+            assert z_e.mean() < 0.5 and at_limit < 0.5
+        else:
+            assert [f.what for f in findings] == ['climb']
+            assert z_e.mean() > 3.0 and at_limit > 0.95
+
+
+def values_for(scenario_file=None, **path):
+    overrides = {'path': path} if path else None
+    return load_scenario([scenario_file] if scenario_file else None,
+                         overrides=overrides).node('path')
+
+
+def test_papers_path_passes(limits):
+    assert check_path(build_path(TABLE1, TYPES1, 10.0), limits) == []
+    assert check_parameters(values_for(**{'path.feasibility': 'refuse'})) == []
+    assert check_parameters(values_for(**{'path.transition': 'clothoid',
+                                          'path.feasibility': 'refuse'})) == []
+
+
+def test_80_deg_dive_is_named_with_its_numbers():
+    values = values_for(os.path.join(SCENARIOS, 'dive80.yaml'))
+    warnings = check_parameters(values)       # warn (the default): the messages
+    assert len(warnings) == 2
+    line = next(w for w in warnings if w.startswith('line'))
+    assert line.startswith('line from waypoint 2 (30, 0, 5) to waypoint 3 (40.5796, 0, 65)')
+    assert 'dives at 80.0 deg' in line and 'at most 26.8 deg' in line
+    assert 'u_rd = 1 m/s' in line
+    with pytest.raises(ConfigError) as info:
+        check_parameters({**values, 'path.feasibility': 'refuse'})
+    assert 'path.feasibility: refuse' in str(info.value) and 'waypoint 3' in str(info.value)
+    # the scenario loader runs the same check
+    with pytest.raises(ConfigError) as info:
+        load_scenario([os.path.join(SCENARIOS, 'dive80.yaml')],
+                      overrides={'path': {'path.feasibility': 'refuse'}})
+    assert 'dive80.yaml' in str(info.value) and 'dives at 80.0 deg' in str(info.value)
+
+
+def test_3m_fillets_are_named_with_their_numbers():
+    values = values_for(os.path.join(SCENARIOS, 'tight_fillets.yaml'))
+    warnings = check_parameters(values)
+    assert len(warnings) == 5     # the junction arc at waypoint 2 and the four corners
+    corner = next(w for w in warnings if w.startswith('corner at waypoint 3 (80, -20, 45)'))
+    assert 'turn radius of 3.00 m' in corner and 'smallest the vehicle holds is 6.04 m' in corner
+    junction = next(w for w in warnings if w.startswith('junction at waypoint 2'))
+    assert 'vertical radius of 3.00 m' in junction and '6.59 m' in junction
+    with pytest.raises(ConfigError):
+        check_parameters({**values, 'path.feasibility': 'refuse'})
+    # 7 m fillets fit the vehicle
+    assert check_parameters({**values, 'path.fillet_radius': 7.0,
+                             'path.feasibility': 'refuse'}) == []
+
+
+def test_bad_feasibility_options_are_named():
+    for overrides, words in (({'path.feasibility': 'ignore'}, ['path.feasibility', 'ignore']),
+                             ({'target.end_band': 0.0}, ['target.end_band', '> 0'])):
+        with pytest.raises(ConfigError) as info:
+            load_scenario(overrides={'path': overrides})
+        for word in words:
+            assert word in str(info.value)
+    with pytest.raises(ConfigError) as info:
+        load_scenario(overrides={'/**': {'u_rd': -1.0}})
+    assert 'u_rd' in str(info.value)
+
+
+def test_u_rd_is_one_fact_for_guidance_and_path():
+    scenario = load_scenario(overrides={'/**': {'u_rd': 1.2}})
+    assert scenario.node('guidance')['u_rd'] == scenario.node('path')['u_rd'] == 1.2
+    assert 'u_rd' not in load_scenario().sections['guidance']
+
+
+def test_end_report():
+    assert end_report((0.3, -0.4, 0.0, 0.1, 0.2), 3.0)[:2] == (pytest.approx(0.5), True)
+    distance, within, text = end_report((3.0, 4.0, 12.0), 3.0)
+    assert (distance, within) == (pytest.approx(13.0), False)
+    assert 'OUTSIDE the 3 m band' in text and '13.00 m' in text
+
+
+def test_completion_says_where_the_vehicle_is(capsys):
+    """The 80 deg dive 'completes' (the target reaches the end) with the vehicle ~70 m
+    from it; the batch CLI says both."""
+    assert batch_main(['--fast', os.path.join(SCENARIOS, 'dive80.yaml')]) == 0
+    out = capsys.readouterr()
+    assert 'dive80: complete' in out.out
+    line = next(s for s in out.out.splitlines() if 'the target reached the end' in s)
+    distance = float(line.split('the vehicle is ')[1].split(' m')[0])
+    assert distance > 60.0 and 'OUTSIDE the 3 m band' in line
+    assert 'warning: path.feasibility: line from waypoint 2' in out.err
