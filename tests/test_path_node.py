@@ -39,6 +39,11 @@ def test_path_node_follows_the_core_and_completes(launcher, ros_node):
     ros_node.create_subscription(Bool, '/auv/' + interfaces.PATH_COMPLETE.name,
                                  lambda m: complete.append(m.data),
                                  qos_for(interfaces.PATH_COMPLETE))
+    from diagnostic_msgs.msg import DiagnosticArray
+    statuses = []
+    ros_node.create_subscription(DiagnosticArray, interfaces.DIAGNOSTICS.name,
+                                 lambda m: statuses.extend(m.status),
+                                 qos_for(interfaces.DIAGNOSTICS))
     pub_odom = ros_node.create_publisher(Odometry, '/auv/' + interfaces.ODOMETRY.name,
                                          qos_for(interfaces.ODOMETRY))
     pub_water = ros_node.create_publisher(TwistStamped, '/auv/' + interfaces.WATER_VELOCITY.name,
@@ -138,6 +143,28 @@ def test_path_node_follows_the_core_and_completes(launcher, ros_node):
             break
         time.sleep(0.1)
     assert text.count('path complete') == 1
+    # ... saying both facts: where the vehicle is (about 0.6 m from the end point)
+    distance = float(np.linalg.norm(expected.errors[:3]))
+    assert 0.5 < distance < 1.0
+    assert (f'the target reached the end; the vehicle is {distance:.2f} m from it, within '
+            'the 3 m band') in text
+    # and on /diagnostics
+    assert ros_node.spin_until(lambda: any(
+        {v.key: v.value for v in st.values}.get('vehicle_within_end_band') == 'true'
+        for st in statuses), timeout=5.0)
+    # 2 m fillets are tighter than the vehicle turns: warned at start (path.feasibility)
+    assert 'path.feasibility: corner at waypoint 2 (6, 0, 2)' in text
+
+
+def test_path_node_refuses_an_infeasible_path(launcher):
+    proc = launcher.start('auv_path', 'path', name='infeasible_path', parameters={
+        'path.waypoints': WAYPOINTS, 'path.segment_types': TYPES,
+        'path.fillet_radius': RADIUS, 'path.feasibility': 'refuse'})
+    proc.popen.wait(20.0)
+    assert proc.poll() == 2
+    with open(proc.log_path, encoding='utf-8') as log:
+        text = log.read()
+    assert 'path.feasibility: refuse' in text and 'turn radius of 2.00 m' in text
 
 
 def test_path_node_refuses_a_degenerate_path(launcher):
