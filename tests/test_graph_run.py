@@ -36,6 +36,8 @@ def paper(tmp_path_factory):
         scenario = load_scenario(os.path.join(SCENARIOS, name))
         result = run_scenario(scenario, out, domain('graph-' + name), progress=False)
         assert result.ok, f'{name}: {result.status}: {result.message}'
+        # the runner's last line says where the vehicle is when the target completes
+        assert result.vehicle_at_end is True and 'within the 3 m band' in result.message
         results[scenario.name] = result
     return results
 
