@@ -35,6 +35,11 @@ path:
       # limit; docs/path.md): warn (log every segment that asks for more) or refuse (the
       # node does not start, a scenario is not loaded).
       feasibility: warn
+      # The current the check allows for, m/s (0 <= it < u_rd): the path's radii and
+      # slopes are what the vehicle holds over ground with a current this strong from
+      # behind (0: still water). The plant's current is the plant's; this is the mission's
+      # assumption (the paper's current is 0.28 m/s).
+      feasibility_current: 0.0
     target:
       k1: 0.1                 # adaptive gain of (7): d_x_hat rate = k1 x_e, 1/s^2
       k2: 0.2                 # along-track gain of (7), 1/s

@@ -141,8 +141,35 @@ def test_3m_fillets_are_named_with_their_numbers():
                              'path.feasibility': 'refuse'}) == []
 
 
+def test_a_current_tightens_the_limits():
+    """7 m fillets are within the still-water limits (6.04 m), but in the paper's 0.28 m/s
+    current, from behind, the vehicle turns on 6.04 x 1.28 = 7.74 m over ground; in batch
+    runs of the paper's scenario 7 m fillets give 7.7 m of cross-track error (10 m: 1.1 m)."""
+    values = values_for(**{'path.fillet_radius': 7.0})
+    assert check_parameters(values) == []
+    warnings = check_parameters({**values, 'path.feasibility_current': 0.28})
+    corner = next(w for w in warnings if w.startswith('corner at waypoint 3'))
+    assert 'turn radius of 7.00 m' in corner and '7.74 m' in corner
+    assert 'in a 0.28 m/s current' in corner
+    assert check_parameters({**values_for(), 'path.feasibility_current': 0.28}) == []
+    # climbs: the slope over ground of the steepest climb through the water, current
+    # from behind: atan2(sin 26.8 deg, cos 26.8 deg + 0.28)
+    gamma = math.radians(22.0)
+    steep = build_path([0, 0, 200, 250 * math.cos(gamma), 0, 200 - 250 * math.sin(gamma)],
+                       ['line'], 10.0)
+    limits = maneuver_limits(vehicle_from_parameters(values, 'path'), 1.0)
+    assert check_path(steep, limits) == []
+    (finding,) = check_path(steep, limits, 0.28)
+    assert finding.what == 'climb' and math.degrees(finding.possible) == pytest.approx(
+        math.degrees(math.atan2(math.sin(limits.climb), math.cos(limits.climb) + 0.28)))
+
+
 def test_bad_feasibility_options_are_named():
     for overrides, words in (({'path.feasibility': 'ignore'}, ['path.feasibility', 'ignore']),
+                             ({'path.feasibility_current': 1.0},
+                              ['path.feasibility_current', 'u_rd']),
+                             ({'path.feasibility_current': -0.1},
+                              ['path.feasibility_current']),
                              ({'target.end_band': 0.0}, ['target.end_band', '> 0'])):
         with pytest.raises(ConfigError) as info:
             load_scenario(overrides={'path': overrides})

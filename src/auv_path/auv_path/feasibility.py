@@ -23,12 +23,14 @@ flies. Roll is not solved (the turn heels the REMUS-100 by about 1 deg). The wat
 a current changes the radius over ground, and a turn that flips the crab angle needs more
 yaw than the path's curvature; the check does not know the current (the plant's).
 
-`check_path(path, limits)` compares every segment of a geometry.Path3D with them:
-|cos(theta_F) dpsi_F/ds| <= 1 / turn radius, |dtheta_F/ds| <= 1 / pitch radius, and
--dive <= theta_F <= climb, and returns a Finding per segment and quantity that exceeds
-its limit, naming the segment by its waypoints. The figures are the steady states with
-a fin at its limit: the limits of what the vehicle can follow at all, with no margin
-left for the current and the model error.
+`check_path(path, limits, current)` compares every segment of a geometry.Path3D with
+them: |cos(theta_F) dpsi_F/ds| <= 1 / turn radius, |dtheta_F/ds| <= 1 / pitch radius,
+and -dive <= theta_F <= climb, over ground in a current of up to `current` m/s (an
+assumption of the mission: path.feasibility_current; the plant's current is not the path
+node's to know), and returns a Finding per segment and quantity that exceeds its limit,
+naming the segment by its waypoints. The figures are the steady states with a fin at its
+limit: the limits of what the vehicle can follow at all, with no margin left for the
+model error or for a crab angle that changes in a turn.
 """
 
 import functools
@@ -73,10 +75,11 @@ class Finding(NamedTuple):
     possible: float
     s: float
 
-    def message(self, limits):
+    def message(self, limits, current=0.0):
         where = f'{self.label} (s = {self.s:.1f} m)'
-        tail = (f'at u_rd = {limits.u_rd:g} m/s (a fin at its limit, '
-                f'{math.degrees(limits.fin_angle_max):g} deg)')
+        tail = (f'at u_rd = {limits.u_rd:g} m/s' + (f' in a {current:g} m/s current'
+                                                    if current > 0.0 else '')
+                + f' (a fin at its limit, {math.degrees(limits.fin_angle_max):g} deg)')
         if self.what in ('climb', 'dive'):
             return (f'{where} {"climbs" if self.what == "climb" else "dives"} at '
                     f'{math.degrees(self.needed):.1f} deg; the vehicle holds at most '
@@ -177,29 +180,40 @@ def maneuver_limits(vehicle, u_rd):
                           dive=elevation(delta))
 
 
-def check_path(path, limits):
+def check_path(path, limits, current=0.0):
     """Findings (a list, empty if the path is feasible) of a Path3D against
     ManeuverLimits: per segment, the largest horizontal and vertical curvature and the
-    steepest climb and dive, where they exceed the limits."""
+    steepest climb and dive, where they exceed what the vehicle holds over ground in a
+    current of up to `current` m/s (0 <= current < u_rd) from the worst direction, from
+    behind: the radius grows with the speed over ground, R (u_rd + V) / u_rd, and the
+    elevation over ground of a water-relative elevation g is atan2(u_rd sin g,
+    u_rd cos g + V)."""
+    u, v = limits.u_rd, float(current)
+    if not (math.isfinite(v) and 0.0 <= v < u):
+        raise ConfigError(f'path.feasibility_current: must be in [0, u_rd = {u:g}) m/s, '
+                          f'got {current!r}')
+    radii = (('turn radius', limits.turn_radius * (u + v) / u),
+             ('vertical radius', limits.pitch_radius * (u + v) / u))
+    angles = tuple((what, math.atan2(u * math.sin(g), u * math.cos(g) + v))
+                   for what, g in (('climb', limits.climb), ('dive', limits.dive)))
     findings = []
     for index, (start, segment) in enumerate(zip(path.starts, path.segments)):
         count = max(9, int(math.ceil(segment.length / _SAMPLE_SPACING)) + 1)
         worst = {}
-        for u in np.linspace(0.0, segment.length, count):
-            frame = segment.frame(float(u))
+        for w in np.linspace(0.0, segment.length, count):
+            frame = segment.frame(float(w))
             theta = frame[3]
             for what, value in (('turn radius', abs(frame[6])), ('vertical radius',
                                                                  abs(frame[5])),
                                 ('climb', theta), ('dive', -theta)):
                 if what not in worst or value > worst[what][0]:
-                    worst[what] = (value, start + float(u))
+                    worst[what] = (value, start + float(w))
         label = getattr(segment, 'label', f'segment {index}')
-        for what, possible in (('turn radius', limits.turn_radius),
-                               ('vertical radius', limits.pitch_radius)):
+        for what, possible in radii:
             curvature, s = worst[what]
             if curvature * possible > 1.0 + 1e-9:
                 findings.append(Finding(index, label, what, 1.0 / curvature, possible, s))
-        for what, possible in (('climb', limits.climb), ('dive', limits.dive)):
+        for what, possible in angles:
             angle, s = worst[what]
             if angle > possible + 1e-9:
                 findings.append(Finding(index, label, what, angle, possible, s))

@@ -30,12 +30,14 @@ def path_and_target(values):
 
 
 def check_feasibility(values, path):
-    """The start-up check of `path` against the vehicle (vehicle.*) at u_rd
-    (auv_path.feasibility): the findings' messages (empty: feasible), or, with
-    path.feasibility: refuse, a ConfigError naming them."""
+    """The start-up check of `path` against the vehicle (vehicle.*) at u_rd in a current
+    of up to path.feasibility_current (auv_path.feasibility): the findings' messages
+    (empty: feasible), or, with path.feasibility: refuse, a ConfigError naming them."""
     mode = check_mode(values['path.feasibility'])
     limits = maneuver_limits(vehicle_from_parameters(values, 'path'), values['u_rd'])
-    messages = [finding.message(limits) for finding in check_path(path, limits)]
+    current = values['path.feasibility_current']
+    messages = [finding.message(limits, current)
+                for finding in check_path(path, limits, current)]
     if messages and mode == 'refuse':
         raise ConfigError('path.feasibility: refuse: the path asks more than the vehicle '
                           'holds: ' + '; '.join(messages))

@@ -44,6 +44,7 @@ PARAMETERS = {
     'path.sample_spacing': 'spacing of the poses of the published nav_msgs/Path, m',
     'path.feasibility': "at start, a path the vehicle cannot hold at u_rd: 'warn' (log) or "
                         "'refuse' (do not start)",
+    'path.feasibility_current': 'current the feasibility check allows for (from behind), m/s',
     'target.k1': 'adaptive gain of (7): d_x_hat rate = k1 x_e, 1/s^2',
     'target.k2': 'along-track gain of (7), 1/s',
     'target.start': 'initial target: path_start (at target.s0) or nearest (to the vehicle)',
