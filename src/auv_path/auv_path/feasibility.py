@@ -7,10 +7,11 @@ plant (auv_dynamics.model, PAPER.md (2): Prestero's REMUS-100) with a fin at its
 - turn: level, rudder at +-fin_angle_max, unknowns (X, v, r) solving the surge, sway and
   yaw force balance -> the smallest turn radius sqrt(u^2 + v^2) / |r| (relative to the
   water);
-- climb and dive: straight (q = 0), stern plane at -+fin_angle_max, unknowns (X, w,
-  theta) solving the surge, heave and pitch balance -> the steepest flight-path elevation
-  theta - atan(w / u) the vehicle holds (where the fins overpower the restoring moment
-  z_g W sin(theta) at every pitch, the limit is the model's THETA_LIMIT, 85 deg);
+- climb and dive: straight (q = 0), stern plane at -+fin_angle_max: (X, w) solving the
+  surge and heave balance at each pitch theta, from level towards where the fin pushes,
+  up to the pitch where the pitch moment balances too -> the steepest flight-path
+  elevation theta - atan(w / u) the vehicle holds (where the fins overpower the
+  restoring moment z_g W sin(theta) at every pitch, the model's THETA_LIMIT, 85 deg);
 - pitch: level, stern plane at its limit, unknowns (X, w, q) -> the smallest radius
   sqrt(u^2 + w^2) / |q| in the vertical plane (at theta = 0; the restoring moment helps a
   pull-out of a dive and opposes a push-over, which this level value does not show).
@@ -19,9 +20,8 @@ Why the coupled model and not the decoupled model (3) of the autopilot: (3) has 
 yaw or heave-pitch coupling, so it leaves out the body's Munk moment (M_uw u w, N_uv u v)
 and lift, which at u_r = 1 m/s add about 1.3 times the stern plane's own moment: (3)
 would hold only 14 deg of climb and refuse the paper's helix (17.7 deg), which the vehicle
-flies. Roll is not solved (the turn heels the REMUS-100 by about 1 deg). The water frame:
-a current changes the radius over ground, and a turn that flips the crab angle needs more
-yaw than the path's curvature; the check does not know the current (the plant's).
+flies. Roll is not solved: the plant, rudder held at its limit, heels by 4 deg and turns
+on the trim's radius to 0.05 % (tests/test_path_feasibility.py).
 
 `check_path(path, limits, current)` compares every segment of a geometry.Path3D with
 them: |cos(theta_F) dpsi_F/ds| <= 1 / turn radius, |dtheta_F/ds| <= 1 / pitch radius,
