@@ -152,7 +152,7 @@ class Clothoid:
 class Transition:
     """One path segment made of Clothoid pieces joined end to end (their planes may
     differ where the curvature is 0 between them). Same interface as geometry.Line/Arc:
-    frame(u), tangent(u), point(u), length, psi_offset; `pieces`, `curvature(u)`."""
+    frame(u), tangent(u), point(u), length, psi_offset; `pieces`."""
 
     kind = 'transition'
 
@@ -191,10 +191,6 @@ class Transition:
     def point(self, u):
         piece, v = self._locate(u)
         return piece.point(v)
-
-    def curvature(self, u):
-        piece, v = self._locate(u)
-        return piece.curvature(v)
 
     def split(self, turns):
         """Transitions whose junctions are where this one has turned by each of the
