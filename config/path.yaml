@@ -15,6 +15,13 @@
       segment_types: [helix, line, line, line, line, line]
       # Radius of the arcs that round every corner (and the helix-line junctions), m.
       fillet_radius: 10.0
+      # How corners and helix-line junctions are rounded (docs/path.md): arc (circular
+      # fillets and junction arcs: the paper's path, curvature steps at their ends) or
+      # clothoid (curvature-continuous: Euler spirals; corners keep the fillets' tangent
+      # points, junction turns keep the peak curvature 1 / fillet_radius).
+      transition: arc
+      clothoid:
+        spiral_length: 6.0    # m over which each spiral ramps the curvature (clothoid only)
       helix:
         radius: 20.0          # m
         pitch: 40.0           # depth gained per turn, m (positive = descending)
@@ -23,6 +30,16 @@
         start_heading: 0.0    # azimuth at the start of a helix that begins the path, rad
       # Spacing of the poses of the published nav_msgs/Path, m.
       sample_spacing: 0.5
+      # At start, the path is checked against what the vehicle (vehicle.*) holds at u_rd
+      # (smallest turn and vertical radius, steepest climb and dive with a fin at its
+      # limit; docs/path.md): warn (log every segment that asks for more) or refuse (the
+      # node does not start, a scenario is not loaded).
+      feasibility: warn
+      # The current the check allows for, m/s (0 <= it < u_rd): the path's radii and
+      # slopes are what the vehicle holds over ground with a current this strong from
+      # behind (0: still water). The plant's current is the plant's; this is the mission's
+      # assumption (the paper's current is 0.28 m/s).
+      feasibility_current: 0.0
     target:
       k1: 0.1                 # adaptive gain of (7): d_x_hat rate = k1 x_e, 1/s^2
       k2: 0.2                 # along-track gain of (7), 1/s
@@ -30,3 +47,6 @@
       # (the point of the path nearest to the vehicle at the first odometry).
       start: path_start
       s0: 0.0                 # initial arc length for start = path_start, m
+      # When the target reaches the end, the vehicle counts as at the end if it is within
+      # this distance of the path's end point, m (reported with the completion).
+      end_band: 3.0

@@ -17,7 +17,7 @@ from std_msgs.msg import String
 from auv_bringup.batch import BatchRun
 from auv_bringup.scenario import load_scenario
 from auv_common import interfaces
-from auv_common.ros_io import completion_instant, qos_for, read_odometry, stamp_to_ns
+from auv_common.ros_io import qos_for, read_completion, read_odometry, stamp_to_ns
 from auv_path.loiter import loiter_path
 
 END = np.array([60.0, 0.0, 5.0])
@@ -113,7 +113,7 @@ def test_hand_started_graph_ends_its_mission(launcher, ros_node, tmp_path, case)
                                                            + [stamp_to_ns(m.header.stamp)]),
                                  qos_for(interfaces.ODOMETRY))
     ros_node.create_subscription(JointState, ns + interfaces.PATH_COMPLETE.name,
-                                 lambda m: completion.append(completion_instant(m)),
+                                 lambda m: completion.append((read_completion(m) or (None,))[0]),
                                  qos_for(interfaces.PATH_COMPLETE))
     ros_node.create_subscription(String, ns + interfaces.MISSION_STATE.name,
                                  lambda m: states.append(m.data),

@@ -64,6 +64,7 @@ class RunResult:
     steps: int = 0
     missed_deadlines: int = 0
     path_fraction: float = 0.0
+    vehicle_at_end: object = None   # complete: the vehicle within target.end_band of the end
     died: list = field(default_factory=list)
     cpu_seconds: dict = field(default_factory=dict)  # node -> user + system CPU time, s
 
@@ -80,7 +81,7 @@ class Supervisor:
     """An rclpy node in the runner's process: publishes the scenario (latched) and
     watches the plant's status and the path's progress."""
 
-    def __init__(self, domain_id):
+    def __init__(self, domain_id, end_band=None):
         import rclpy
         from sensor_msgs.msg import JointState
         from auv_common.ros_io import qos_for, stamp_to_ns, subscribe_completion
@@ -98,6 +99,8 @@ class Supervisor:
         self.s = 0.0
         self.length = 0.0
         self.complete = False
+        self.end_band = end_band
+        self.end_distance = None  # the vehicle's distance to the end when the target got there
         self.last_step_wall = None
         self.node.create_subscription(JointState, interfaces.PLANT_STATUS.name,
                                       self._on_status, qos_for(interfaces.PLANT_STATUS))
@@ -119,8 +122,9 @@ class Supervisor:
         self.s = values.get('s', self.s)
         self.length = values.get('path_length', self.length)
 
-    def _on_complete(self, _completion_ns):
+    def _on_complete(self, _completion_ns, distance):
         self.complete = True
+        self.end_distance = distance
 
     def spin(self, seconds):
         deadline = time.monotonic() + seconds
@@ -184,7 +188,7 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
         if record:
             import shutil
             shutil.rmtree(bag_dir, ignore_errors=True)
-        supervisor = Supervisor(domain_id)
+        supervisor = Supervisor(domain_id, scenario.node('path')['target.end_band'])
         values_dir = os.path.join(run_dir, 'launch')
         for node in nodes:
             procs[node.name] = launcher.start_launched(
@@ -271,8 +275,10 @@ def _watch(sup, launcher, procs, runner, result, interrupted, progress, stream, 
         if sup.complete:
             result.path_fraction = 1.0
             if runner['stop_at_path_end']:
+                from auv_path.virtual_target import end_report
+                _, result.vehicle_at_end, text = end_report(sup.end_distance, sup.end_band)
                 result.status = 'complete'
-                result.message = f'path complete at t = {sup.sim_time:.1f} s'
+                result.message = f'path complete at t = {sup.sim_time:.1f} s: {text}'
                 return result
         if sup.sim_time >= duration - 1e-9:
             result.status = 'duration'

@@ -159,27 +159,29 @@ def path_complete_message(stamp, complete, distance_to_end):
                                                       distance_to_end))
 
 
-def completion_instant(msg):
-    """The instant (ns) a path/complete message says the path completed, or None (not
-    complete). ValueError for a malformed message."""
+def read_completion(msg):
+    """(instant ns, the vehicle's distance to the path's end m) of a path/complete message
+    that says the path is complete, None for one that does not. ValueError for a
+    malformed message."""
     from auv_common.interfaces import PATH_COMPLETE_FIELDS
     values, _ = read_named_vector(msg, PATH_COMPLETE_FIELDS)
-    return stamp_to_ns(msg.header.stamp) if values[0] >= 0.5 else None
+    return (stamp_to_ns(msg.header.stamp), float(values[1])) if values[0] >= 0.5 else None
 
 
 def subscribe_completion(node, callback):
-    """`node`'s subscription to path/complete (latched): callback(completion_ns) once it
-    says the path is complete (a malformed message is logged and ignored)."""
+    """`node`'s subscription to path/complete (latched): callback(completion_ns,
+    distance_to_end_m) once it says the path is complete (a malformed message is logged
+    and ignored)."""
     from auv_common.interfaces import PATH_COMPLETE
 
     def on_message(msg):
         try:
-            instant = completion_instant(msg)
+            completion = read_completion(msg)
         except ValueError as error:
             node.get_logger().error(f'{PATH_COMPLETE.name}: rejected: {error}')
             return
-        if instant is not None:
-            callback(instant)
+        if completion is not None:
+            callback(*completion)
     return create_subscription(node, PATH_COMPLETE.name, JointState, on_message,
                                qos_for(PATH_COMPLETE))
 

@@ -199,7 +199,8 @@ class AutopilotNode(GraphNode):
         self.end = mission.EndSwitch()
         self.mission_pub = create_publisher(self, interfaces.MISSION_STATE, String)
         self.mission_pub.publish(String(data=mission.FOLLOWING))
-        self.completion_sub = subscribe_completion(self, self.end.complete_at)
+        self.completion_sub = subscribe_completion(
+            self, lambda instant_ns, _distance: self.end.complete_at(instant_ns))
         self.inputs = LockstepInputs(self, (
             ('reference', interfaces.REFERENCE, JointState, read_reference),
             ('odometry', interfaces.ODOMETRY, Odometry, read_odometry),

@@ -249,7 +249,7 @@ class PlantNode(GraphNode):
         self.get_logger().error(text, throttle_duration_sec=1.0)
         self.publish_diagnostics(f'{self.rejected} commands rejected, last: {text}')
 
-    def on_path_complete(self, _completion_ns):
+    def on_path_complete(self, _completion_ns, _distance):
         self.path_complete = True
 
     def on_command(self, stamp_ns, command):

@@ -90,7 +90,8 @@ class GuidanceNode(GraphNode):
         self.law = self.configure(params)
         self.mission_end = mission.MissionEnd.from_parameters(params, 'guidance')
         self.end = mission.EndSwitch()
-        self.completion_sub = subscribe_completion(self, self.end.complete_at)
+        self.completion_sub = subscribe_completion(
+            self, lambda instant_ns, _distance: self.end.complete_at(instant_ns))
         self.reference_pub = create_publisher(self, interfaces.REFERENCE, JointState)
         self.internals_pub = create_publisher(self, interfaces.GUIDANCE_INTERNALS, JointState)
         self.inputs = LockstepInputs(self, (

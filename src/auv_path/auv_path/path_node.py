@@ -3,22 +3,29 @@
 Thin shell around auv_path.geometry and auv_path.virtual_target: it converts messages,
 matches odometry and water velocity by stamp (trigger: odometry) and publishes, stamped
 with the instant t_k it computed, the target (nav_msgs/Odometry of {SF}), path/errors
-(named vector PATH_ERROR_FIELDS) and, once, path/complete (stamped t_c). After t_c the
-target follows the mission's end behaviour (auv_path.mission_target).
+(named vector PATH_ERROR_FIELDS) and, once, path/complete (stamped t_c, with the
+vehicle's distance to the end). At start it checks the path against the vehicle at u_rd
+(path.feasibility: warn logs, refuse stops); at the end it says whether the vehicle is
+within target.end_band of the end (log and the /diagnostics status: level OK / WARN,
+values vehicle_end_distance_m, vehicle_within_end_band). After t_c the target follows
+the mission's end behaviour (auv_path.mission_target).
 """
 
-import numpy as np
+import dataclasses
+
+from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from nav_msgs.msg import Odometry, Path
 
 from auv_common import frames, interfaces, mission
 from auv_common.graph_node import GraphNode, run_node
 from auv_common.ros_io import (create_publisher, named_vector, ns_to_stamp,
-                               path_complete_message, read_odometry, read_twist)
+                               path_complete_message, read_odometry, read_twist, stamp_to_ns)
 from auv_common.lockstep import Health, LockstepInputs, check_health_period
+from auv_common.vehicle import VehicleParams
 from auv_path.mission_target import MissionTarget
-from auv_path.parameters import path_and_target
-from auv_path.virtual_target import output_error_rates
+from auv_path.parameters import check_feasibility, path_and_target
+from auv_path.virtual_target import end_distance, end_report, output_error_rates
 
 PARAMETERS = {
     'path.waypoints': 'waypoints, NED, m: flat [x1, y1, z1, x2, y2, z2, ...]',
@@ -30,11 +37,21 @@ PARAMETERS = {
     'path.helix.sense': 'helix sense seen from above: clockwise (psi increasing) or '
                         'counterclockwise',
     'path.helix.start_heading': 'azimuth at the start of a helix that begins the path, rad',
+    'path.transition': "rounding of corners and helix-line junctions: 'arc' (circular, "
+                       "the paper's) or 'clothoid' (curvature-continuous)",
+    'path.clothoid.spiral_length': 'length over which each spiral of a clothoid transition '
+                                   'ramps the curvature, m',
     'path.sample_spacing': 'spacing of the poses of the published nav_msgs/Path, m',
+    'path.feasibility': "at start, a path the vehicle cannot hold at u_rd: 'warn' (log) or "
+                        "'refuse' (do not start)",
+    'path.feasibility_current': 'current the feasibility check allows for (from behind), m/s',
     'target.k1': 'adaptive gain of (7): d_x_hat rate = k1 x_e, 1/s^2',
     'target.k2': 'along-track gain of (7), 1/s',
     'target.start': 'initial target: path_start (at target.s0) or nearest (to the vehicle)',
     'target.s0': 'initial arc length of the target for start = path_start, m',
+    'target.end_band': 'distance from the path end within which the vehicle counts as at '
+                       'the end when the target reaches it, m',
+    'u_rd': 'desired relative surge speed u_rd, m/s (the feasibility check)',
     'health_period': 'wall s between periodic /diagnostics (also sent on every fault)',
     'sync_mode': 'input matching: exact (same stamp) or latest',
     **mission.PARAMETER_DESCRIPTIONS,
@@ -42,12 +59,20 @@ PARAMETERS = {
 
 # The parameters that cannot change while the node runs, and why; the others (the
 # target's gains k1, k2, health_period) are dynamic.
+for _field in dataclasses.fields(VehicleParams):
+    PARAMETERS[f'vehicle.{_field.name}'] = (
+        f'REMUS-100 coefficient {_field.name} (SI, config/remus100.yaml): feasibility check')
+
+# The parameters that cannot change while the node runs, and why; the others (the
+# target's gains k1, k2, its end band, u_rd: a new one is checked for feasibility,
+# health_period) are dynamic.
 READ_ONLY = {
     'path.': 'the path is built at start (the target and the errors refer to it); restart '
              'the node with the new path',
     'target.start': 'used only at the first instant',
     'target.s0': 'used only at the first instant',
     'sync_mode': 'how the inputs are matched is chosen at start',
+    'vehicle.': 'the vehicle model of the feasibility check is fixed at start',
     **mission.READ_ONLY,
 }
 
@@ -61,7 +86,10 @@ class PathNode(GraphNode):
     def __init__(self):
         super().__init__('path')
         values = self.parameter_values
-        self.path, self.target = self.configure(values)
+        self.path, self.target, warnings = self.configure(values)
+        for warning in warnings:
+            self.get_logger().warning(f'path.feasibility: {warning}')
+        self.end_status = {}
         self.complete_sent = False
         self.pub_path = self._publisher(interfaces.PATH)
         self.pub_target = self._publisher(interfaces.TARGET)
@@ -73,6 +101,8 @@ class PathNode(GraphNode):
         ), trigger='odometry', mode=values['sync_mode'], compute=self._compute)
         self.health = Health(self, 'auv_path/path', values['health_period'])
         self.health.watch(self.inputs)
+        counters = self.health.values
+        self.health.values = lambda: {**counters(), **self.end_status}
         self.pub_path.publish(self._path_message(values['path.sample_spacing']))
         self.pub_complete.publish(path_complete_message(self.get_clock().now().to_msg(),
                                                         False, -1.0))
@@ -81,14 +111,19 @@ class PathNode(GraphNode):
 
     # --- Parameters ---
     def configure(self, values):
-        """(Path3D, MissionTarget) of `values`, by the start-up checks."""
+        """(Path3D, MissionTarget, feasibility warnings) of `values`, by the start-up
+        checks (with path.feasibility: refuse, an infeasible path at u_rd is an error)."""
         check_health_period(values, 'path')
         path, target = path_and_target(values)
-        return path, MissionTarget(target, mission.MissionEnd.from_parameters(values, 'path'))
+        warnings = check_feasibility(values, path)
+        return (path, MissionTarget(target, mission.MissionEnd.from_parameters(values, 'path')),
+                warnings)
 
     def reconfigure(self, configured, changes):
         """The target's gains from the next instant on (its s and d_x_hat are kept)."""
-        _, target = configured
+        _, target, warnings = configured
+        for warning in warnings:
+            self.get_logger().warning(f'path.feasibility at the new parameters: {warning}')
         self.target.retune(target.path_target.k1, target.path_target.k2)
         self.health.set_period(self.parameter_values['health_period'])
 
@@ -141,13 +176,18 @@ class PathNode(GraphNode):
                                                   [rate_of.get(f, 0.0) for f in fields]))]
         if out.complete and not self.complete_sent:
             self.complete_sent = True
-            distance = float(np.linalg.norm(np.asarray(eta[:3])
-                                            - self.path.position(self.path.length)))
+            distance = end_distance(out.errors)
             self.pub_complete.publish(path_complete_message(stamp, True, distance))
-            self.get_logger().info(f'path complete (s = {out.s:.3f} m, '
-                                   f't = {stamp.sec + 1e-9 * stamp.nanosec:.3f} s, vehicle '
-                                   f'{distance:.2f} m from the end): '
-                                   f'{self.target.mission_end.behaviour} from the next instant')
+            band = self.parameter_values['target.end_band']
+            _, within, text = end_report(distance, band)
+            self.end_status = {'vehicle_end_distance_m': f'{distance:.3f}',
+                               'vehicle_within_end_band': str(within).lower()}
+            message = (f'path complete (s = {out.s:.3f} m, '
+                       f't = {stamp.sec + 1e-9 * stamp.nanosec:.3f} s): {text}; '
+                       f'{self.target.mission_end.behaviour} from the next instant')
+            (self.get_logger().info if within else self.get_logger().warning)(message)
+            self.health.report(DiagnosticStatus.OK if within else DiagnosticStatus.WARN,
+                               message, stamp_to_ns(stamp))
         return outputs
 
 

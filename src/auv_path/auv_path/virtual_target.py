@@ -14,6 +14,7 @@ Ends of the path: s is kept in [0, L].
   0 and d_x_hat frozen from then on; unless the path is a loop from `loop_from` (the
   loiter circle, auv_path.loiter): then s goes round from loop_from again, never complete.
 The reported u_F (and q_F, r_F) is the target's actual speed ds/dt, the clamped value.
+`end_report` says where the vehicle is when the target completes (target.end_band).
 """
 
 import math
@@ -144,3 +145,21 @@ def output_error_rates(output, eta, nu):
     vehicle's eta and absolute body velocity nu (see error_model.error_rates)."""
     return error_rates(eta, nu, output.position, output.theta_F, output.psi_F,
                        output.u_F, output.q_F, output.r_F)
+
+
+def end_distance(errors):
+    """The vehicle's distance from the path's end (m) for the errors (x_e, y_e, z_e, ...)
+    at the instant the target reached the end: the target is then at the end point and
+    R1 is a rotation, so it is |(x_e, y_e, z_e)|."""
+    return math.sqrt(sum(float(e) ** 2 for e in errors[:3]))
+
+
+def end_report(distance, band):
+    """What completion means for the vehicle `distance` m from the path's end (the
+    path/complete distance_to_end, `end_distance`): (distance, within `band` m, a
+    sentence). The one wording of the path node's log, the batch CLI and the runner."""
+    distance = float(distance)
+    within = distance <= band
+    return distance, within, (f'the target reached the end; the vehicle is {distance:.2f} m '
+                              f'from it, {"within" if within else "OUTSIDE"} the {band:g} m '
+                              'band (target.end_band)')
