@@ -126,6 +126,8 @@ def test_hand_started_graph_ends_its_mission(launcher, ros_node, tmp_path, case)
     for package, executable in (('auv_controller', 'autopilot'), ('auv_guidance', 'guidance'),
                                 ('auv_path', 'path')):
         launcher.start(package, executable, params_files=[params])
+    # Before the end: 'following' (latched, so it reaches the test whenever it matches).
+    assert ros_node.spin_until(lambda: states == ['following'], 60.0), states
     # The plant holds t_0 until the three nodes (and this test) listen to odometry.
     plant = launcher.start('auv_dynamics', 'plant', params_files=[params],
                            parameters={'start_subscribers': 4})
@@ -137,6 +139,6 @@ def test_hand_started_graph_ends_its_mission(launcher, ros_node, tmp_path, case)
     track = np.array(sorted({row[3]: row for row in odometry}.values(), key=lambda r: r[3]))
     check_after_end(case, track[:, 3] * 1e-9, track[:, :3], t_c * 1e-9)
     assert ros_node.spin_until(lambda: states and states[-1] == case, 10.0), states
-    assert states[0] == 'following' and states.count(case) == 1
+    assert states.count(case) == 1
     assert any(text.startswith('mission complete') and f': {case} from' in text
                for text in diagnostics), diagnostics[-5:]
