@@ -64,7 +64,8 @@ class BatchResult:
     complete: bool
     status: str
     extra: dict = field(default_factory=dict)   # per-instant arrays for the metrics
-    #   (see METRIC_SERIES) and 'internal_fields': the guidance law's internals names
+    #   (see METRIC_SERIES), 'internal_fields': the guidance law's internals names and
+    #   'actuator_ranges': the actuator limits (auv_bringup.metrics.ActuatorRanges)
     error: str = ''                              # the exception that ended the run, if any
 
 
@@ -96,6 +97,12 @@ class BatchRun:
         self.period_ns = seconds_to_ns(plant_params['control_period'])
         self.duration = float(scenario.runner['duration'])
 
+    def actuator_ranges(self):
+        """The metrics' ActuatorRanges of this run: the plant's limits, the propeller's
+        lower one 0 unless the autopilot reverses thrust."""
+        from auv_bringup.metrics import ActuatorRanges
+        return ActuatorRanges.of_vehicle(self.plant.vehicle, self.autopilot.mapping.reverse_thrust)
+
     def run(self, stop_on_complete=True, catch=()):
         """Run to the end of the path or of the scenario; returns a BatchResult.
 
@@ -113,6 +120,7 @@ class BatchRun:
         arrays = {k: np.array(v[:n], dtype=float) for k, v in rows.items()}
         result_extra = {k: np.array(v[:n], dtype=float) for k, v in extra.items()}
         result_extra['internal_fields'] = tuple(self.guidance.INTERNAL_FIELDS)
+        result_extra['actuator_ranges'] = self.actuator_ranges()
         return BatchResult(complete=complete, status=status, extra=result_extra, error=error,
                            **arrays)
 
@@ -198,9 +206,11 @@ def run_data(result, name='batch'):
 
 
 def batch_metrics(result, name='batch', settings=None):
-    """auv_bringup.metrics.compute_metrics of a BatchResult (via run_data)."""
+    """auv_bringup.metrics.compute_metrics of a BatchResult (via run_data; the actuator
+    limits from the result, as a bag has them in its scenario)."""
     from auv_bringup.metrics import MetricSettings, compute_metrics
-    return compute_metrics(run_data(result, name), settings or MetricSettings())
+    return compute_metrics(run_data(result, name), settings or MetricSettings(),
+                           ranges=result.extra.get('actuator_ranges'))
 
 
 def run_batch(scenario, fast=False):
@@ -233,7 +243,27 @@ def main(argv=None):
     print(f'  RMS y_e, z_e after 100 s: {np.sqrt(np.mean(e[after, 1] ** 2)):.3f} m, '
           f'{np.sqrt(np.mean(e[after, 2] ** 2)):.3f} m; stern plane TV/s '
           f'{np.degrees(np.abs(np.diff(result.actuators[:, 1])).sum()) / result.t[-1]:.2f} deg/s')
+    for line in saturation_lines(batch_metrics(result, scenario.name)):
+        print(line)
     return 0
+
+
+def saturation_lines(m):
+    """One line per actuator: the saturation metrics of RunMetrics m (docs/compare.md)."""
+    from auv_bringup.metrics import ACTUATOR_JOINTS
+
+    def pct(v):
+        return 'n/a' if np.isnan(v) else f'{100.0 * v:.1f} %'
+    lines = []
+    for joint in ACTUATOR_JOINTS:
+        g = {k: getattr(m, f'{joint}_{k}') for k in (
+            'sat_share', 'sat_share_conv', 'sat_burst_max_s', 'rate_limited_share',
+            'limit_returns', 'limit_cycle_share')}
+        lines.append(f'  {joint}: at a limit {pct(g["sat_share"])} (after convergence '
+                     f'{pct(g["sat_share_conv"])}), longest burst {g["sat_burst_max_s"]:.1f} s, '
+                     f'rate-limited {pct(g["rate_limited_share"])}, returns to a limit '
+                     f'{g["limit_returns"]:.0f}, in a limit cycle {pct(g["limit_cycle_share"])}')
+    return lines
 
 
 if __name__ == '__main__':

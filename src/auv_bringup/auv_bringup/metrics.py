@@ -28,11 +28,21 @@ output a `RunMetrics`. The definitions are exact and listed in docs/compare.md; 
   integral of |X_tau| dt under zero-order hold (wrench_cmd): whole run.
 - chattering: total variation sum |delta_{k+1} - delta_k| divided by the time span,
   rad/s, of the actual (actuator_state) and commanded (actuator_cmd) fin angles.
+- saturation, per actuator (propeller, stern plane, rudder): an instant is at a limit
+  when the commanded value (actuator_cmd) is within `saturation_tol` of the range of its
+  magnitude limit (the plant's; the propeller's lower limit is 0 unless the autopilot
+  reverses thrust); the share of instants at a limit (whole run, after t_c), the longest
+  burst at one limit (s), the share of periods in which the actual actuator
+  (actuator_state) moved at its rate limit, the returns to a limit (a burst at a limit,
+  an excursion of at least `limit_cycle_depth` of the range away from it, a burst at a
+  limit again within `limit_cycle_window_s`) and the share of the run inside limit
+  cycles (chains of at least `limit_cycle_min_returns` returns).
 - missed deadlines, steps, real-time factor: the last plant/status sample.
 """
 
 import math
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
@@ -50,10 +60,25 @@ class MetricSettings:
     steady_fraction: float = 0.5     # last part of a line segment for steady errors
     line_rate_tol: float = 1e-6      # |q_F|, |r_F| (rad/s) below which a segment is a line
     switch_transient_s: float = 15.0  # after a switch: a transient, not steady tracking
+    saturation_tol: float = 1e-3     # at a limit: within this fraction of the range of it
+    rate_limit_tol: float = 0.01     # rate-limited: moved >= (1 - this) x rate limit x dt
+    limit_cycle_depth: float = 0.25  # a return leaves the limit by this fraction of the range
+    limit_cycle_window_s: float = 10.0  # ... and reaches a limit again within this time
+    limit_cycle_min_returns: int = 3  # returns in a chain that make a limit cycle
 
     def __post_init__(self):
+        for name in ('saturation_tol', 'rate_limit_tol', 'limit_cycle_depth'):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and 0 < value < 1):
+                raise ValueError(f'MetricSettings.{name} must be in (0, 1), got {value!r}')
+        if isinstance(self.limit_cycle_min_returns, bool) or \
+                not isinstance(self.limit_cycle_min_returns, int) or \
+                self.limit_cycle_min_returns < 1:
+            raise ValueError(f'MetricSettings.limit_cycle_min_returns must be an integer '
+                             f'>= 1, got {self.limit_cycle_min_returns!r}')
         for name in ('converge_band_m', 'converge_hold_s', 'settle_band_m',
-                     'overshoot_window_s', 'line_rate_tol', 'switch_transient_s'):
+                     'overshoot_window_s', 'line_rate_tol', 'switch_transient_s',
+                     'limit_cycle_window_s'):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f'MetricSettings.{name} must be finite and > 0, got {value!r}')
@@ -195,6 +220,132 @@ def align(a, b):
     return ia, ib
 
 
+# --- Saturation of the actuators ---
+ACTUATOR_JOINTS = ('propeller', 'stern_plane', 'rudder')
+
+
+class ActuatorRanges(NamedTuple):
+    """The actuators' limits a run had: propeller speed range [prop_min, prop_max]
+    (rad/s; prop_min = 0 when the autopilot does not reverse thrust, else -prop_max),
+    fin angle limit fin_max (rad, both fins), rate limits prop_rate (rad/s^2) and
+    fin_rate (rad/s)."""
+
+    prop_min: float
+    prop_max: float
+    fin_max: float
+    prop_rate: float
+    fin_rate: float
+
+    @classmethod
+    def of_vehicle(cls, vehicle, reverse_thrust):
+        """From a VehicleParams (the plant's) and the autopilot's actuators.reverse_thrust."""
+        return cls(-vehicle.prop_speed_max if reverse_thrust else 0.0,
+                   vehicle.prop_speed_max, vehicle.fin_angle_max, vehicle.prop_accel_max,
+                   vehicle.fin_rate_max)
+
+    def of_joint(self, joint):
+        """(lower limit, upper limit, rate limit) of a joint of ACTUATOR_JOINTS."""
+        if joint == 'propeller':
+            return self.prop_min, self.prop_max, self.prop_rate
+        return -self.fin_max, self.fin_max, self.fin_rate
+
+
+def actuator_ranges(run):
+    """ActuatorRanges from the scenario a run recorded (the plant's vehicle.* limits, the
+    autopilot's actuators.reverse_thrust); None when the scenario lacks one of them."""
+    keys = ('prop_rpm_max', 'fin_angle_max_deg', 'prop_rpm_rate_max', 'fin_rate_max_deg_s')
+    values = [run.parameter('plant', f'vehicle.{k}') for k in keys]
+    reverse = run.parameter('autopilot', 'actuators.reverse_thrust')
+    if any(not isinstance(v, (int, float)) or isinstance(v, bool) for v in values) \
+            or not isinstance(reverse, bool):
+        return None
+    rpm_max, fin_deg, rpm_rate, fin_rate_deg = (float(v) for v in values)
+    prop_max = rpm_max * 2.0 * math.pi / 60.0
+    return ActuatorRanges(-prop_max if reverse else 0.0, prop_max, math.radians(fin_deg),
+                          rpm_rate * 2.0 * math.pi / 60.0, math.radians(fin_rate_deg))
+
+
+def limit_flags(x, lower, upper, tol):
+    """Per sample +1 (within tol x (upper - lower) of the upper limit or above), -1 (of
+    the lower limit or below), 0 inside."""
+    x = np.asarray(x, dtype=float)
+    band = tol * (upper - lower)
+    return np.where(x >= upper - band, 1, np.where(x <= lower + band, -1, 0))
+
+
+def limit_bursts(flags):
+    """[(first, last, sign)]: the maximal runs of equal non-zero flags (sample indices)."""
+    flags = np.asarray(flags)
+    bursts, start = [], None
+    for k, f in enumerate(flags):
+        if start is not None and f != flags[start]:
+            bursts.append((start, k - 1, int(flags[start])))
+            start = None
+        if start is None and f != 0:
+            start = k
+    if start is not None:
+        bursts.append((start, len(flags) - 1, int(flags[start])))
+    return bursts
+
+
+def _held_until(t, k):
+    """The time up to which sample k holds (the next sample's; one period more at the end)."""
+    if k + 1 < t.size:
+        return float(t[k + 1])
+    return float(t[k] + (np.median(np.diff(t)) if t.size > 1 else 0.0))
+
+
+def burst_durations(t, bursts):
+    """Durations (s) of bursts from limit_bursts: a command holds until the next sample."""
+    t = np.asarray(t, dtype=float)
+    return [_held_until(t, last) - float(t[first]) for first, last, _sign in bursts]
+
+
+def limit_returns(t, x, bursts, lower, upper, depth, window):
+    """Indices i (into bursts) of the bursts that are returns: burst i-1 ended (its last
+    sample's hold) at most `window` s before burst i starts, and between them x left the
+    limit of burst i-1 by at least depth x (upper - lower) (always so when burst i is at
+    the other limit)."""
+    t, x = _as_pair(t, x)
+    reach = depth * (upper - lower)
+    returns = []
+    for i in range(1, len(bursts)):
+        (_f0, l0, s0), (f1, _l1, _s1) = bursts[i - 1], bursts[i]
+        if float(t[f1]) - _held_until(t, l0) > window:
+            continue
+        between = x[l0 + 1:f1 + 1]
+        away = (upper - between.min()) if s0 > 0 else (between.max() - lower)
+        if away >= reach:
+            returns.append(i)
+    return returns
+
+
+def limit_cycle_time(t, bursts, returns, min_returns):
+    """Time (s) covered by chains of at least `min_returns` consecutive returns (a chain:
+    bursts i, i+1, ... each a return of the one before), from the start of the chain's
+    first burst to the hold of its last."""
+    t = np.asarray(t, dtype=float)
+    total, chain = 0.0, []
+    for i in list(returns) + [None]:
+        if chain and (i is None or i != chain[-1] + 1):
+            if len(chain) >= min_returns:
+                first = bursts[chain[0] - 1][0]
+                total += _held_until(t, bursts[chain[-1]][1]) - float(t[first])
+            chain = []
+        if i is not None:
+            chain.append(i)
+    return total
+
+
+def rate_limited_share(t, x, rate, tol):
+    """Share of the sample periods in which x moved at its rate limit:
+    |x_{k+1} - x_k| >= (1 - tol) rate (t_{k+1} - t_k); NaN below 2 samples."""
+    t, x = _as_pair(t, x)
+    if t.size < 2:
+        return NAN
+    return float(np.mean(np.abs(np.diff(x)) >= (1.0 - tol) * rate * np.diff(t)))
+
+
 # --- The metrics of a run ---
 @dataclass
 class RunMetrics:
@@ -243,6 +394,24 @@ class RunMetrics:
     rudder_cmd_tv_radps: float = NAN
     stern_plane_tv_steady_radps: float = NAN   # chattering in steady tracking
     rudder_tv_steady_radps: float = NAN
+    propeller_sat_share: float = NAN          # share of instants at a limit, whole run
+    propeller_sat_share_conv: float = NAN     # the same after convergence
+    propeller_sat_burst_max_s: float = NAN    # longest burst at one limit, s
+    propeller_rate_limited_share: float = NAN  # share of periods moving at the rate limit
+    propeller_limit_returns: float = NAN      # returns to a limit (see limit_returns)
+    propeller_limit_cycle_share: float = NAN  # share of the run inside limit cycles
+    stern_plane_sat_share: float = NAN          # share of instants at a limit, whole run
+    stern_plane_sat_share_conv: float = NAN     # the same after convergence
+    stern_plane_sat_burst_max_s: float = NAN    # longest burst at one limit, s
+    stern_plane_rate_limited_share: float = NAN  # share of periods moving at the rate limit
+    stern_plane_limit_returns: float = NAN      # returns to a limit (see limit_returns)
+    stern_plane_limit_cycle_share: float = NAN  # share of the run inside limit cycles
+    rudder_sat_share: float = NAN          # share of instants at a limit, whole run
+    rudder_sat_share_conv: float = NAN     # the same after convergence
+    rudder_sat_burst_max_s: float = NAN    # longest burst at one limit, s
+    rudder_rate_limited_share: float = NAN  # share of periods moving at the rate limit
+    rudder_limit_returns: float = NAN      # returns to a limit (see limit_returns)
+    rudder_limit_cycle_share: float = NAN  # share of the run inside limit cycles
     missed_deadlines: float = NAN
     steps: float = NAN
     real_time_factor: float = NAN
@@ -308,6 +477,24 @@ METRIC_TABLE = (
      'lower'),
     ('rudder_cmd_tv_radps', 'rudder total variation / s (commanded)', 'deg/s', DEG,
      'lower'),
+    ('propeller_sat_share', 'propeller at a limit, whole run', '%', 100.0, 'lower'),
+    ('propeller_sat_share_conv', 'propeller at a limit after convergence', '%', 100.0, 'lower'),
+    ('propeller_sat_burst_max_s', 'propeller: longest burst at a limit', 's', 1.0, 'lower'),
+    ('propeller_rate_limited_share', 'propeller at its rate limit', '%', 100.0, 'lower'),
+    ('propeller_limit_returns', 'propeller: returns to a limit', '', 1.0, 'lower'),
+    ('propeller_limit_cycle_share', 'propeller in a limit cycle', '%', 100.0, 'lower'),
+    ('stern_plane_sat_share', 'stern plane at a limit, whole run', '%', 100.0, 'lower'),
+    ('stern_plane_sat_share_conv', 'stern plane at a limit after convergence', '%', 100.0, 'lower'),
+    ('stern_plane_sat_burst_max_s', 'stern plane: longest burst at a limit', 's', 1.0, 'lower'),
+    ('stern_plane_rate_limited_share', 'stern plane at its rate limit', '%', 100.0, 'lower'),
+    ('stern_plane_limit_returns', 'stern plane: returns to a limit', '', 1.0, 'lower'),
+    ('stern_plane_limit_cycle_share', 'stern plane in a limit cycle', '%', 100.0, 'lower'),
+    ('rudder_sat_share', 'rudder at a limit, whole run', '%', 100.0, 'lower'),
+    ('rudder_sat_share_conv', 'rudder at a limit after convergence', '%', 100.0, 'lower'),
+    ('rudder_sat_burst_max_s', 'rudder: longest burst at a limit', 's', 1.0, 'lower'),
+    ('rudder_rate_limited_share', 'rudder at its rate limit', '%', 100.0, 'lower'),
+    ('rudder_limit_returns', 'rudder: returns to a limit', '', 1.0, 'lower'),
+    ('rudder_limit_cycle_share', 'rudder in a limit cycle', '%', 100.0, 'lower'),
     ('missed_deadlines', 'missed deadlines', '', 1.0, 'lower'),
     ('steps', 'plant steps', '', 1.0, None),
     ('real_time_factor', 'real-time factor', '', 1.0, None),
@@ -432,8 +619,45 @@ def _difference_stats(run, m, a_topic, a_field, b_topic, b_field, what):
     return mean(diff), rms(diff)
 
 
-def compute_metrics(run, settings=MetricSettings()):
-    """RunMetrics of `run` (RunData); everything a bag lacks is NaN with a note."""
+def _saturation_metrics(run, m, settings, ranges):
+    """The saturation metrics of each actuator (see the module's docstring)."""
+    if ranges is None:
+        ranges = actuator_ranges(run)
+    if ranges is None:
+        m.notes.append('the scenario lacks the actuator limits (plant vehicle.*, autopilot '
+                       'actuators.reverse_thrust): no saturation metrics')
+        return
+    if not run.has('actuator_cmd'):
+        m.notes.append('no actuator_cmd: no saturation metrics')
+    act = run.series['actuator_state'] if run.has('actuator_state') else None
+    for joint in ACTUATOR_JOINTS:
+        lower, upper, rate = ranges.of_joint(joint)
+        if act is not None and joint in act:
+            setattr(m, f'{joint}_rate_limited_share', rate_limited_share(
+                act.t, act[joint], rate, settings.rate_limit_tol))
+        if not run.has('actuator_cmd', joint):
+            continue
+        cmd = run.series['actuator_cmd']
+        t, x = cmd.t, cmd[joint]
+        flags = limit_flags(x, lower, upper, settings.saturation_tol)
+        at_limit = flags != 0
+        conv = t >= m.t_converge_s if math.isfinite(m.t_converge_s) else np.zeros(t.shape, bool)
+        bursts = limit_bursts(flags)
+        returns = limit_returns(t, x, bursts, lower, upper, settings.limit_cycle_depth,
+                                settings.limit_cycle_window_s)
+        span = _held_until(t, t.size - 1) - float(t[0])
+        setattr(m, f'{joint}_sat_share', float(np.mean(at_limit)))
+        setattr(m, f'{joint}_sat_share_conv',
+                float(np.mean(at_limit[conv])) if conv.any() else NAN)
+        setattr(m, f'{joint}_sat_burst_max_s', max(burst_durations(t, bursts), default=0.0))
+        setattr(m, f'{joint}_limit_returns', float(len(returns)))
+        setattr(m, f'{joint}_limit_cycle_share', limit_cycle_time(
+            t, bursts, returns, settings.limit_cycle_min_returns) / span if span > 0 else NAN)
+
+
+def compute_metrics(run, settings=MetricSettings(), ranges=None):
+    """RunMetrics of `run` (RunData); everything a bag lacks is NaN with a note.
+    `ranges`: the ActuatorRanges of the run (None: from the scenario the run recorded)."""
     m = RunMetrics(name=run.name, bag_problems=list(getattr(run, 'problems', [])))
     if run.has('path/errors', 'y_e'):
         _path_error_metrics(run, m, settings)
@@ -483,6 +707,7 @@ def compute_metrics(run, settings=MetricSettings()):
             if joint in act:
                 setattr(m, f'{joint}_tv_steady_radps',
                         total_variation_rate_on(act.t, act[joint], keep))
+    _saturation_metrics(run, m, settings, ranges)
     if run.has('wrench_cmd', 'X_tau'):
         w = run.series['wrench_cmd']
         m.x_tau_abs_integral_ns = zoh_integral(w.t, np.abs(w['X_tau']))
