@@ -2,7 +2,9 @@
 # The nominal vehicle model is the vehicle.* of remus100.yaml.
 autopilot:
   ros__parameters:
-    # Control law: "basmc" (the paper's (10)-(12), method 1) or "pid" (baseline, method 2).
+    # Control law: "basmc" (the paper's (10)-(12), method 1), "pid" (baseline, method 2) or
+    # "basmc_aware" (the BASMC made actuator-aware: command filters, anti-windup on the
+    # achieved command, boundary layers matched to the control period; docs/autopilot.md).
     law: basmc
     actuators:
       # X_tau < 0: false = the propeller stops (n = 0); true = it turns backwards.
@@ -33,6 +35,47 @@ autopilot:
       # clip of its output, rad/s^2 (bounds the transient of a reference jump).
       diff_time_constant: 0.3
       diff_limit: 0.5
+    basmc_aware:
+      # The actuator-aware BASMC (docs/autopilot.md: design, argument and figures).
+      # Feedback, kinematic and adaptation gains as the BASMC's above; the sliding gains
+      # eps only cover what the adaptation leaves (the estimates take the slow part of d).
+      k5: 0.1      # adaptation of d_u_hat
+      k6: 1.0      # surge feedback, 1/s
+      k8: 0.1      # yaw kinematic gain, 1/s
+      k9: 0.1      # adaptation of d_r_hat
+      k10: 1.0     # yaw-rate feedback, 1/s
+      k11: 0.1     # pitch kinematic gain, 1/s
+      k12: 0.1     # adaptation of d_q_hat
+      k13: 1.5     # pitch-rate feedback, 1/s
+      # Weights of psi_tilde, theta_tilde in V = the gains of the backstepping cross
+      # terms, 1/s^2 (the paper's law: 1). 0.25 in yaw: on Prestero's model the straight
+      # run is unstable in yaw (+0.64 1/s at 1 m/s); a stiff heading term then leaves the
+      # heading loop badly damped for fins weaker than the model's.
+      yaw_coupling: 0.25
+      pitch_coupling: 1.0
+      eps1: 0.05   # m/s^2, surge sliding gain
+      eps2: 0.05   # rad/s^2, yaw sliding gain
+      eps3: 0.05   # rad/s^2, pitch sliding gain
+      # The plants the law is designed for: thrust and fin lift between input_gain_min and
+      # input_gain_max times the model's. Above 1, boundary layers phi = eps / (K - k),
+      # K = loop_gain_margin / (input_gain_max * control_period) (= 2 1/s with these
+      # values and control_period 0.1 s; each of k6, k10, k13 must be below it), keep
+      # the discrete loop gain <= loop_gain_margin. Below 1, an estimate of the
+      # effectiveness (rho = 1 / b_hat, rho' = -input_gain_adaptation z a) raises the
+      # loop gain.
+      input_gain_min: 0.3
+      input_gain_max: 3.0
+      input_gain_adaptation: 100.0
+      loop_gain_margin: 0.6
+      # Command filters (second order, damping 1) of u_rd, r_d, q_d: natural frequency,
+      # rad/s (filter_frequency * control_period < 1); the share of the actuators'
+      # acceleration the shaped references may use (the rest is the feedback's); the
+      # tightest turn they ask for, m (|r_c|, |q_c| <= u_r / turn_radius; the coupled
+      # model turns on a 6 m radius at full rudder and 0.92 m/s); the steepest pitch, rad.
+      filter_frequency: 2.0
+      authority: 0.5
+      turn_radius: 7.0
+      pitch_max: 0.5
     pid:
       # Pole placement on the decoupled model (3) linearised at u_r = 1 m/s
       # (docs/autopilot.md). Units: surge N/(m/s), N/m, N/(m/s^2); pitch and yaw N m/rad,

@@ -101,6 +101,26 @@ class ActuatorMapping:
         rudder, N, sat_N = self._fin(N_tau, self.vehicle.N_uudr, u2, self.delta_max)
         return ActuatorCommand(prop, stern, rudder, X, M, N, sat_X, sat_M, sat_N)
 
+    def map_rate_limited(self, X_tau, M_tau, N_tau, u_r, previous, dt):
+        """ActuatorCommand as `map`, with the commands also kept within the rate limits
+        (prop_accel_max, fin_rate_max of the vehicle) of the `previous` command
+        (prop_speed, stern_plane, rudder; None: no previous command, magnitude limits only)
+        over dt s: the command a rate-limited actuator reaches within one period, and the
+        force it gives. The flags are +1 / -1 when the demand is above / below what the
+        limits let the actuator achieve, 0 when it is achieved."""
+        free = self.map(X_tau, M_tau, N_tau, u_r)
+        if previous is None:
+            return free
+        v = self.vehicle
+        prop = _within(free.prop_speed, previous[0], v.prop_accel_max * dt)
+        stern = _within(free.stern_plane, previous[1], v.fin_rate_max * dt)
+        rudder = _within(free.rudder, previous[2], v.fin_rate_max * dt)
+        X, M, N = self.forces(prop, stern, rudder, self.fin_speed(u_r))
+        return ActuatorCommand(prop, stern, rudder, X, M, N,
+                               _flag(X_tau, X, free.sat_X if prop == free.prop_speed else None),
+                               _flag(M_tau, M, free.sat_M if stern == free.stern_plane else None),
+                               _flag(N_tau, N, free.sat_N if rudder == free.rudder else None))
+
     # --- commands -> force (the laws the plant uses) ---
     def forces(self, prop_speed, stern_plane, rudder, u_r):
         """(X, M, N) that propeller speed (rad/s) and fin angles (rad) give at u_r (m/s),
@@ -110,3 +130,16 @@ class ActuatorMapping:
         return (self.thrust_coefficient * n * abs(n),
                 self.vehicle.M_uuds * u2 * stern_plane,
                 self.vehicle.N_uudr * u2 * rudder)
+
+
+def _within(value, previous, step):
+    """value kept within previous +- step."""
+    return min(max(value, previous - step), previous + step)
+
+
+def _flag(demand, achieved, magnitude_flag):
+    """The saturation flag of a rate-limited command: the magnitude flag when the rate limit
+    did not act (magnitude_flag not None), else the sign of demand - achieved."""
+    if magnitude_flag is not None:
+        return magnitude_flag
+    return 1 if demand > achieved else (-1 if demand < achieved else 0)

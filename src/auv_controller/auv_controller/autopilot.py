@@ -5,11 +5,16 @@ import math
 from auv_common.params import ConfigError
 from auv_controller.actuators import ActuatorMapping
 from auv_controller.basmc import BASMC, BASMCGains
+from auv_controller.basmc_aware import AwareBASMC, AwareGains
 from auv_controller.pid import PIDAutopilot, PIDAxisGains, PIDGains
 
-LAWS = ('basmc', 'pid')
+LAWS = ('basmc', 'pid', 'basmc_aware')
 BASMC_KEYS = ('k5', 'k6', 'k7', 'k8', 'k9', 'k10', 'k11', 'k12', 'k13', 'eps1', 'eps2',
               'eps3', 'diff_time_constant', 'diff_limit')
+AWARE_KEYS = ('k5', 'k6', 'k8', 'k9', 'k10', 'k11', 'k12', 'k13', 'yaw_coupling',
+              'pitch_coupling', 'eps1', 'eps2', 'eps3', 'input_gain_min', 'input_gain_max',
+              'input_gain_adaptation', 'loop_gain_margin', 'filter_frequency', 'authority',
+              'turn_radius', 'pitch_max')
 PID_AXES = ('surge', 'pitch', 'yaw')
 PID_AXIS_KEYS = ('kp', 'ki', 'kd', 'i_max')
 PID_KEYS = ('diff_time_constant', 'diff_limit')
@@ -24,6 +29,8 @@ def parameter_names(law=None):
     if law in (None, 'pid'):
         names += [f'pid.{a}.{k}' for a in PID_AXES for k in PID_AXIS_KEYS]
         names += [f'pid.{k}' for k in PID_KEYS]
+    if law in (None, 'basmc_aware'):
+        names += [f'basmc_aware.{k}' for k in AWARE_KEYS] + ['control_period']
     return names
 
 
@@ -60,6 +67,17 @@ def basmc_gains_from(params, source='autopilot'):
         raise ConfigError(f'{source}: {error}') from None
 
 
+def aware_gains_from(params, source='autopilot'):
+    """AwareGains from the basmc_aware.* parameters and control_period."""
+    try:
+        return AwareGains(**{k: _number(params, f'basmc_aware.{k}', source) for k in AWARE_KEYS},
+                          control_period=_number(params, 'control_period', source))
+    except ValueError as error:
+        if isinstance(error, ConfigError):
+            raise
+        raise ConfigError(f'{source}: {error}') from None
+
+
 def pid_gains_from(params, source='autopilot'):
     """PIDGains from the pid.* parameters."""
     try:
@@ -74,11 +92,13 @@ def pid_gains_from(params, source='autopilot'):
 
 
 def make_autopilot(law, params, vehicle, source='autopilot'):
-    """The autopilot of `law` ('basmc' or 'pid') from flat parameters (the names of
+    """The autopilot of `law` (one of LAWS) from flat parameters (the names of
     `parameter_names`) and the nominal VehicleParams. ConfigError names a bad key."""
     if law not in LAWS:
         raise ConfigError(f'{source}: law must be one of {LAWS}, got {law!r}')
     mapping = actuator_mapping_from(params, vehicle, source)
     if law == 'basmc':
         return BASMC(basmc_gains_from(params, source), vehicle, mapping)
+    if law == 'basmc_aware':
+        return AwareBASMC(aware_gains_from(params, source), vehicle, mapping)
     return PIDAutopilot(pid_gains_from(params, source), vehicle, mapping)

@@ -40,7 +40,8 @@ from auv_controller.command import Command
 from auv_common.reference import Reference
 
 PARAMETERS = {
-    'law': "control law: 'basmc' ((10)-(12), method 1) or 'pid' (baseline, method 2)",
+    'law': "control law: 'basmc' ((10)-(12), method 1), 'pid' (baseline, method 2) or "
+           "'basmc_aware' (actuator-aware BASMC, docs/autopilot.md)",
     'sync_mode': "input matching: 'exact' (same stamp, simulation) or 'latest' (real vehicle)",
     'control_period': 'control period of the graph, s (checked against the differentiators)',
     'actuators.reverse_thrust': 'X_tau < 0: false = propeller stops, true = turns backwards',
@@ -59,6 +60,31 @@ PARAMETERS = {
     'basmc.eps3': 'BASMC: pitch sliding gain epsilon_3, rad/s^2 (12)',
     'basmc.diff_time_constant': 'BASMC: time constant of the reference differentiator, s',
     'basmc.diff_limit': 'BASMC: clip of the differentiator output, rad/s^2',
+    'basmc_aware.k5': 'aware BASMC: adaptation gain of d_u_hat',
+    'basmc_aware.k6': 'aware BASMC: surge feedback gain, 1/s',
+    'basmc_aware.k8': 'aware BASMC: yaw kinematic gain, 1/s',
+    'basmc_aware.k9': 'aware BASMC: adaptation gain of d_r_hat',
+    'basmc_aware.k10': 'aware BASMC: yaw-rate feedback gain, 1/s',
+    'basmc_aware.k11': 'aware BASMC: pitch kinematic gain, 1/s',
+    'basmc_aware.k12': 'aware BASMC: adaptation gain of d_q_hat',
+    'basmc_aware.k13': 'aware BASMC: pitch-rate feedback gain, 1/s',
+    'basmc_aware.yaw_coupling': 'aware BASMC: cross-term gain (weight of psi_tilde in V), 1/s^2',
+    'basmc_aware.pitch_coupling': 'aware BASMC: cross-term gain (weight of theta_tilde in V), '
+                                  '1/s^2',
+    'basmc_aware.eps1': 'aware BASMC: surge sliding gain, m/s^2',
+    'basmc_aware.eps2': 'aware BASMC: yaw sliding gain, rad/s^2',
+    'basmc_aware.eps3': 'aware BASMC: pitch sliding gain, rad/s^2',
+    'basmc_aware.input_gain_min': 'aware BASMC: smallest plant/model thrust or fin-lift ratio '
+                                  '(lower bound of the effectiveness estimate)',
+    'basmc_aware.input_gain_max': 'aware BASMC: largest plant/model thrust or fin-lift ratio '
+                                  '(the boundary layers are designed for it)',
+    'basmc_aware.input_gain_adaptation': 'aware BASMC: adaptation gain of 1 / effectiveness',
+    'basmc_aware.loop_gain_margin': 'aware BASMC: discrete loop gain allowed at that ratio (< 1)',
+    'basmc_aware.filter_frequency': 'aware BASMC: natural frequency of the command filters, rad/s',
+    'basmc_aware.authority': 'aware BASMC: share of the actuator acceleration the shaped '
+                             'references may use, (0, 1]',
+    'basmc_aware.turn_radius': 'aware BASMC: tightest turn the shaped rates ask for, m',
+    'basmc_aware.pitch_max': 'aware BASMC: steepest pitch the shaped reference asks for, rad',
     'pid.diff_time_constant': 'PID: time constant of the u_r differentiator, s',
     'pid.diff_limit': 'PID: clip of the u_r differentiator output, m/s^2',
     'health_period': 'wall s between periodic /diagnostics (also sent on every fault)',
