@@ -2,7 +2,8 @@
 ``python -m auv_bringup.compare BAG_DIR [BAG_DIR ...] --out DIR``.
 
 Writes DIR/report.md (per-run tables, a side-by-side table of every metric with the
-better run marked, the switch and line-segment tables, the figures), DIR/metrics.json
+better run marked, the actuators at their limits, the switch and line-segment tables,
+the figures), DIR/metrics.json
 and DIR/figures/fig4_path.png ... fig8_speeds.png. The metrics are defined in
 docs/compare.md (auv_bringup.metrics); the bags are read with auv_bringup.bag_reader.
 """
@@ -16,7 +17,7 @@ from dataclasses import asdict
 
 from auv_bringup.bag_reader import BagError, read_run
 from auv_bringup.figures import draw_all
-from auv_bringup.metrics import METRIC_TABLE, MetricSettings, compute_metrics
+from auv_bringup.metrics import ACTUATOR_JOINTS, METRIC_TABLE, MetricSettings, compute_metrics
 
 
 def format_value(value, scale=1.0):
@@ -98,6 +99,7 @@ def render_report(runs, metrics, figure_files, settings):
                  for i, v in enumerate(values)]
         winner = ', '.join(metrics[i].name for i in best) if best else '-'
         lines.append(f'| {_cell(label)} | {unit} | ' + ' | '.join(cells) + f' | {winner} |')
+    lines += saturation_table(metrics, settings)
     for m in metrics:
         lines += ['', f'## Run {m.name}', '', '| metric | value | unit |', '|---|---|---|']
         for key, label, unit, scale, _better in METRIC_TABLE:
@@ -131,6 +133,30 @@ def render_report(runs, metrics, figure_files, settings):
     for name, _path in figure_files:
         lines += [f'![{name}](figures/{name})', '']
     return '\n'.join(lines) + '\n'
+
+
+def saturation_table(metrics, settings):
+    """The report's section on the actuators' limits: one row per run and actuator."""
+    lines = ['', '## Actuators at their limits', '',
+             'Per actuator (docs/compare.md): share of instants whose command is at a '
+             'magnitude limit (whole run, after convergence), the longest burst at one '
+             'limit, the share of periods the actual actuator moved at its rate limit, the '
+             'returns to a limit (at a limit, away by at least '
+             f'{100 * settings.limit_cycle_depth:.0f} % of the range, at a limit again within '
+             f'{settings.limit_cycle_window_s:g} s) and the share of the run in limit '
+             f'cycles (chains of at least {settings.limit_cycle_min_returns} returns).', '',
+             '| run | actuator | at a limit (%) | after convergence (%) | longest burst (s) | '
+             'rate-limited (%) | returns to a limit | in a limit cycle (%) |',
+             '|---|---|---|---|---|---|---|---|']
+    for m in metrics:
+        for joint in ACTUATOR_JOINTS:
+            def value(key, scale=1.0):
+                return format_value(getattr(m, f'{joint}_{key}'), scale)
+            lines.append(f'| {m.name} | {joint} | {value("sat_share", 100.0)} | '
+                         f'{value("sat_share_conv", 100.0)} | {value("sat_burst_max_s")} | '
+                         f'{value("rate_limited_share", 100.0)} | {value("limit_returns")} | '
+                         f'{value("limit_cycle_share", 100.0)} |')
+    return lines
 
 
 def compare(bag_dirs, out_dir, settings=MetricSettings()):

@@ -267,9 +267,11 @@ class AwareBASMC:
         z_theta, z_q = theta_t - xi_theta, q_e - xi_q
         phi_u, phi_r, phi_q = g.boundary_layers()
         # The damping of (3) is fed forward at the shaped reference, not cancelled at the
-        # measured state: the vehicle's own (monotone) damping acts on the errors.
-        fc = decoupled_terms(self.vehicle, (u_c, nu_r[1], nu_r[2], nu_r[3], q_c, r_c))
-        a_u = (u_c_dot - fc.F_u * u_c - d_u_hat - g.k6 * u_re - sliding(g.eps1, z_u, phi_u))
+        # measured state: the vehicle's own damping, monotone in u_r, q, r (at the measured
+        # u_r for q and r), acts on the errors.
+        F_u_c = decoupled_terms(self.vehicle, (u_c, 0.0, 0.0, 0.0, 0.0, 0.0)).F_u
+        fc = decoupled_terms(self.vehicle, (u_r, nu_r[1], nu_r[2], nu_r[3], q_c, r_c))
+        a_u = (u_c_dot - F_u_c * u_c - d_u_hat - g.k6 * u_re - sliding(g.eps1, z_u, phi_u))
         a_r = (r_c_dot - fc.F_r * r_c - g.yaw_coupling * g1 * z_psi - d_r_hat - g.k10 * r_e
                - sliding(g.eps2, z_r, phi_r))
         a_q = (q_c_dot - fc.F_q * q_c - f.F_M * restoring_pitch_moment(self.vehicle, theta)
