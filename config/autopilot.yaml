@@ -66,6 +66,7 @@ autopilot:
       input_gain_min: 0.3
       input_gain_max: 3.0
       input_gain_adaptation: 100.0
+      input_gain_leakage: 0.02
       loop_gain_margin: 0.6
       # Command filters (second order, damping 1) of u_rd, r_d, q_d: natural frequency,
       # rad/s (filter_frequency * control_period < 1); the share of the actuators'

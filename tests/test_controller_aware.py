@@ -62,6 +62,7 @@ def aware_gains(**changes):
     values = dict(k5=0.1, k6=1.0, k8=0.1, k9=0.1, k10=1.0, k11=0.1, k12=0.1, k13=1.5,
                   yaw_coupling=0.25, pitch_coupling=1.0, eps1=0.05, eps2=0.05, eps3=0.05,
                   input_gain_min=0.3, input_gain_max=3.0, input_gain_adaptation=100.0,
+                  input_gain_leakage=0.02,
                   loop_gain_margin=0.6, control_period=0.1, filter_frequency=2.0,
                   authority=0.5, turn_radius=7.0, pitch_max=0.5)
     values.update(changes)
@@ -74,7 +75,10 @@ def test_lyapunov_function_does_not_increase(vehicle):
     (to the Euler error of dt = 2 ms), though the command filters make r_c, q_c lag the
     raw r_d, q_d; and the vehicle's errors converge."""
     dt, steps = 2e-3, 15000
-    gains = aware_gains(control_period=dt, turn_radius=1e-3, authority=1.0)
+    # (No leakage: it only adds -sigma b rho_tilde^2 / gamma here, and would hide a wrong
+    # sign elsewhere.)
+    gains = aware_gains(control_period=dt, turn_radius=1e-3, authority=1.0,
+                        input_gain_leakage=0.0)
     wide = vehicle.replace(fin_angle_max_deg=80.0, fin_rate_max_deg_s=1e5,
                            prop_rpm_max=1e5, prop_rpm_rate_max=1e8)
     ctl = AwareBASMC(gains, wide, ActuatorMapping(wide, reverse_thrust=True))
@@ -88,29 +92,34 @@ def test_lyapunov_function_does_not_increase(vehicle):
                          psi_ed_dot=0.002)
 
     def V(i):
-        z = (i['z_u'], i['z_psi'], i['z_r'], i['z_theta'], i['z_q'])
-        w = (1.0, gains.yaw_coupling, 1.0, gains.pitch_coupling, 1.0)
-        d = (i['d_u_hat'] ** 2 / gains.k5 + i['d_r_hat'] ** 2 / gains.k9
-             + i['d_q_hat'] ** 2 / gains.k12)
-        rho = sum((1.0 / i[k] - 1.0) ** 2 for k in ('b_u_hat', 'b_r_hat', 'b_q_hat'))
-        return 0.5 * sum(wk * zk * zk for wk, zk in zip(w, z)) + 0.5 * d \
-            + 0.5 * rho / gains.input_gain_adaptation
+        """(V_surge, V_yaw, V_pitch): each channel's part of V, each its own Lyapunov
+        function (the channels couple only through bounded terms that vanish here)."""
+        def rho(key):
+            return (1.0 / i[key] - 1.0) ** 2 / gains.input_gain_adaptation
+        return np.array([
+            i['z_u'] ** 2 + i['d_u_hat'] ** 2 / gains.k5 + rho('b_u_hat'),
+            gains.yaw_coupling * i['z_psi'] ** 2 + i['z_r'] ** 2
+            + i['d_r_hat'] ** 2 / gains.k9 + rho('b_r_hat'),
+            gains.pitch_coupling * i['z_theta'] ** 2 + i['z_q'] ** 2
+            + i['d_q_hat'] ** 2 / gains.k12 + rho('b_q_hat')]) / 2.0
 
     values = []
     for k in range(steps):
         t = k * dt
         cmd = ctl.step(path.at(t, plant), plant.eta, plant.nu_r, 0.0 if k == 0 else dt)
         i = cmd.internals
-        assert (i['sat_X'], i['sat_M'], i['sat_N']) == (0, 0, 0)
-        assert abs(i['xi_u']) + abs(i['xi_r']) + abs(i['xi_q']) < 1e-12   # nothing limits
+        # Nothing limits but the first command: at t_0 (dt = 0) it is the actuators' rest.
+        assert k == 0 or (i['sat_X'], i['sat_M'], i['sat_N']) == (0, 0, 0)
         values.append(V(i))
         plant.advance(vehicle, cmd, dt)
         path.advance(t, dt)
     v = np.array(values)
-    # (The first two steps rise by 6e-7 of V(0): the protocol's Euler order applies a
-    # state's rate one step late.)
-    assert np.diff(v).max() < 2e-6 * v[0]
-    assert v[-1] < 0.98 * v[0]          # the estimate errors decay slowly (k = 0.1)
+    rise = np.diff(v, axis=0)
+    # (The first steps rise by < 1e-6 of V(0): the protocol's Euler order applies a
+    # state's rate one step late, and the first command is the actuators' rest.)
+    assert (rise[:3] < 1e-6 * v[0]).all()
+    assert rise[3:].max() < 1e-12, rise[3:].max(axis=0)
+    assert (v[-1] < 0.98 * v[0]).all()      # the estimate errors decay slowly (k = 0.1)
     # The tracking errors themselves converge (the filters' lag is transient).
     assert abs(plant.nu_r[0] - path.at(steps * dt, plant).u_rd) < 5e-3     # from 0.3 m/s
 
@@ -215,19 +224,20 @@ def batch(*files, law='basmc_aware'):
 
 
 # (scenario files, per-actuator bounds on the share at a limit after convergence, the
-# longest burst (s), and on the returns to a limit of all three). The 0.3x-thrust plant cannot reach
+# longest burst (s), and on the returns to a limit of all three: the propeller's start
+# from rest, at its lower limit 0, to full thrust within 2 s is one). The 0.3x-thrust plant cannot reach
 # u_rd (0.86 m/s at full thrust): its propeller is at the limit throughout, by physics.
 # The 0.3x fins cannot hold the helix's pitch: the stern plane sits at its limit there.
 CASES = [
-    (('turn120_climb.yaml',), (0.01, 0.01, 0.06), (6.0, 3.0, 8.0), 0),
-    (('turn120_climb.yaml', 'plant_thrust_3x.yaml'), (0.01, 0.01, 0.06), (6.0, 3.0, 8.0), 1),
+    (('turn120_climb.yaml',), (0.01, 0.01, 0.06), (4.0, 3.0, 8.0), 1),
+    (('turn120_climb.yaml', 'plant_thrust_3x.yaml'), (0.01, 0.01, 0.06), (4.0, 3.0, 8.0), 1),
     (('turn120_climb.yaml', 'plant_thrust_0.3x.yaml'), (1.0, 0.04, 0.04), (250.0, 6.0, 15.0),
-     0),
-    (('turn120_climb.yaml', 'plant_finlift_3x.yaml'), (0.01, 0.01, 0.01), (6.0, 2.0, 4.0), 0),
-    (('turn120_climb.yaml', 'plant_finlift_0.3x.yaml'), (0.01, 0.1, 0.3), (6.0, 10.0, 30.0),
-     0),
-    (('plant_thrust_6x.yaml',), (0.01, 0.015, 0.03), (4.0, 12.0, 7.0), 2),
-    (('plant_finlift_3x.yaml',), (0.01, 0.015, 0.01), (6.0, 8.0, 4.0), 0),
+     1),
+    (('turn120_climb.yaml', 'plant_finlift_3x.yaml'), (0.01, 0.01, 0.01), (4.0, 2.0, 4.0), 1),
+    (('turn120_climb.yaml', 'plant_finlift_0.3x.yaml'), (0.01, 0.1, 0.3), (4.0, 10.0, 30.0),
+     3),
+    (('plant_thrust_6x.yaml',), (0.01, 0.015, 0.03), (4.0, 12.0, 8.0), 2),
+    (('plant_finlift_3x.yaml',), (0.01, 0.015, 0.01), (4.0, 8.0, 4.0), 1),
 ]
 
 

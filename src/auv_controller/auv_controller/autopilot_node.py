@@ -79,6 +79,7 @@ PARAMETERS = {
     'basmc_aware.input_gain_max': 'aware BASMC: largest plant/model thrust or fin-lift ratio '
                                   '(the boundary layers are designed for it)',
     'basmc_aware.input_gain_adaptation': 'aware BASMC: adaptation gain of 1 / effectiveness',
+    'basmc_aware.input_gain_leakage': 'aware BASMC: leakage of 1 / effectiveness towards 1, 1/s',
     'basmc_aware.loop_gain_margin': 'aware BASMC: discrete loop gain allowed at that ratio (< 1)',
     'basmc_aware.filter_frequency': 'aware BASMC: natural frequency of the command filters, rad/s',
     'basmc_aware.authority': 'aware BASMC: share of the actuator acceleration the shaped '

@@ -96,7 +96,7 @@ class AwareGains:
     the plant's thrust and fin lift to the model's that the law is designed for (the
     effectiveness estimate covers [input_gain_min, 1], the boundary layers [1,
     input_gain_max]); input_gain_adaptation: gamma of rho = 1 / b_hat (s^3/rad^2 for the
-    fins); loop_gain_margin: the discrete loop gain allowed at input_gain_max (< 1);
+    fins); input_gain_leakage: sigma of its leakage towards 1, 1/s; loop_gain_margin: the discrete loop gain allowed at input_gain_max (< 1);
     control_period: T, s (the graph's); filter_frequency: omega of the command filters,
     rad/s; authority: share (0, 1] of the actuators' acceleration the shaped references
     may use; turn_radius: m, the tightest turn (horizontal and vertical) they ask for;
@@ -119,6 +119,7 @@ class AwareGains:
     input_gain_min: float
     input_gain_max: float
     input_gain_adaptation: float
+    input_gain_leakage: float
     loop_gain_margin: float
     control_period: float
     filter_frequency: float
@@ -133,7 +134,7 @@ class AwareGains:
             if isinstance(value, bool) or not isinstance(value, (int, float)) \
                     or not math.isfinite(value):
                 raise ValueError(f'{name} must be a finite number, got {value!r}')
-            if f.name.startswith('eps'):
+            if f.name.startswith('eps') or f.name == 'input_gain_leakage':
                 if value < 0.0:
                     raise ValueError(f'{name} must be >= 0, got {value}')
             elif value <= 0.0:
@@ -202,7 +203,9 @@ class AwareBASMC:
         self.b_hat = (1.0, 1.0, 1.0)              # thrust, rudder, stern-plane effectiveness
         self._rates = None                        # (d_hat, xi, rho rates) of the last step
         self.filters = tuple(CommandFilter(gains.filter_frequency) for _ in range(3))
-        self.previous = None                      # the last command (prop, stern, rudder)
+        # The last command (prop, stern, rudder); at the first instant the actuators are
+        # taken to be at rest and neutral (the plant's default start, plant.initial).
+        self.previous = (0.0, 0.0, 0.0)
 
     def retune(self, gains, mapping):
         """New gains and actuator mapping from the next step on; estimates, compensating
@@ -295,7 +298,8 @@ class AwareBASMC:
         # rho = 1 / b_hat: rho' = -gamma z a (the achieved acceleration as regressor),
         # projected onto [1, 1 / input_gain_min].
         rho_rate = tuple(
-            effectiveness_rate(b, g.input_gain_adaptation * z * a, g.input_gain_min, 1.0)
+            effectiveness_rate(b, g.input_gain_adaptation * z * a, g.input_gain_leakage,
+                               g.input_gain_min)
             for b, z, a in ((b_u, z_u, g_u), (b_r, z_r, g_r), (b_q, z_q, g_q)))
         self._rates = (d_rate, xi_rate, rho_rate)
 
@@ -309,11 +313,12 @@ class AwareBASMC:
                        stern_plane=act.stern_plane, rudder=act.rudder, internals=internals)
 
 
-def effectiveness_rate(b_hat, gamma_z_a, lower, upper):
-    """The rate of rho = 1 / b_hat: -gamma z a, held at 0 where it would take b_hat
-    out of [lower, upper] (projection)."""
-    rate = -gamma_z_a
-    if (b_hat >= upper and rate < 0.0) or (b_hat <= lower and rate > 0.0):
+def effectiveness_rate(b_hat, gamma_z_a, leakage, lower):
+    """The rate of rho = 1 / b_hat: -gamma z a - leakage (rho - 1) (sigma-modification:
+    without evidence the estimate returns to the model's effectiveness), held at 0 where
+    it would take b_hat out of [lower, 1] (projection)."""
+    rate = -gamma_z_a - leakage * (1.0 / b_hat - 1.0)
+    if (b_hat >= 1.0 and rate < 0.0) or (b_hat <= lower and rate > 0.0):
         return 0.0
     return rate
 
