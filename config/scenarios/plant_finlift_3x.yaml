@@ -3,6 +3,8 @@
 # M_uuds, N_uudr x3). The vehicle.* keys of the plant section reach only the plant: the
 # autopilot keeps the nominal vehicle.* of remus100.yaml (docs/autopilot.md). Method 1
 # by default; add a file of config/methods/ for another method.
+# The paper's BASMC limit-cycles all three actuators on this plant (the stern plane on 92 %
+# of the run); the PID and the basmc_aware law do not (docs/autopilot.md).
 /**/runner:
   ros__parameters:
     name: plant_finlift_3x

@@ -33,9 +33,10 @@ propeller and the fins only what they can deliver. Design and argument: docs/aut
    errors, and a plant whose fins are stronger than the model's gets no positive
    feedback from an over-cancelled damping.
 6. Estimated effectiveness b_hat in [input_gain_min, 1] of thrust, rudder and stern
-   plane (the demand is a / (b_hat F)): rho = 1 / b_hat adapts as rho' = -gamma z a_ach
-   (a_ach the achieved acceleration), projected. It only ever raises the loop gain, for a
-   plant weaker than the model; item 4 covers the stronger ones.
+   plane (the demand is a / (b_hat F)): rho = 1 / b_hat adapts as
+   rho' = -gamma z a_ach - sigma (rho - 1) (a_ach the achieved acceleration; leakage
+   sigma towards the model's effectiveness), projected. It only ever raises the loop
+   gain, for a plant weaker than the model; item 4 covers the stronger ones.
 
 The laws (errors u_re = u_r - u_c, r_e = r - r_c, q_e = q - q_c; psi_tilde, theta_tilde
 as in (9), theta_ed shaped; lambda_psi, lambda_theta the cross-term weights):
@@ -47,7 +48,8 @@ as in (9), theta_ed shaped; lambda_psi, lambda_theta the cross-term weights):
     X0 = a_u / (b_u F_X),  N0 = a_r / (b_r F_N),  M0 = a_q / (b_q F_M),
     d_hat' = (k5 z_u, k9 z_r, k12 z_q)
 With V = 1/2 (z_u^2 + lambda_psi z_psi^2 + z_r^2 + lambda_theta z_theta^2 + z_q^2)
-+ sum d_tilde^2 / (2 k) + sum b rho_tilde^2 / (2 gamma), the nominal part of V' is
++ sum d_tilde^2 / (2 k) + sum b rho_tilde^2 / (2 gamma) (each channel on its own), the
+nominal part of V' is
 -k6 z_u^2 - lambda_psi k8 z_psi^2 - k10 z_r^2 - lambda_theta k11 z_theta^2 - k13 z_q^2
 - sum eps z sat(z / phi) <= 0 for constant d, whatever the limits do; the damping fed
 forward adds z (D(x) - D(x_c)) <= 0 while no limit acts (docs/autopilot.md).
