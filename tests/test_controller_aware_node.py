@@ -2,17 +2,17 @@
 commands and internals equal the core stepped directly, stamped with their inputs."""
 
 import numpy as np
-from geometry_msgs.msg import TwistStamped, WrenchStamped
+from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 
 from auv_common import interfaces
 from auv_common.params import node_defaults, vehicle_from_parameters
-from auv_common.ros_io import (fill_odometry, fill_twist, named_vector, ns_to_stamp, qos_for,
-                               read_named_vector, read_odometry, seconds_to_ns, stamp_to_ns)
+from auv_common.ros_io import (fill_odometry, ns_to_stamp, qos_for, read_named_vector,
+                               read_odometry, seconds_to_ns, stamp_to_ns)
 from auv_controller.autopilot import make_autopilot
 
-from test_controller_node import PERIOD, instant
+from test_controller_node import PERIOD, autopilot_inputs, instant, send_instant
 
 
 def test_node_runs_the_aware_law(launcher, ros_node):
@@ -20,14 +20,7 @@ def test_node_runs_the_aware_law(launcher, ros_node):
                           parameters={'law': 'basmc_aware'})
     node = ros_node
     ns = interfaces.NAMESPACE + '/'
-    pubs = {
-        'odometry': node.create_publisher(Odometry, ns + interfaces.ODOMETRY.name,
-                                          qos_for(interfaces.ODOMETRY)),
-        'water': node.create_publisher(TwistStamped, ns + interfaces.WATER_VELOCITY.name,
-                                       qos_for(interfaces.WATER_VELOCITY)),
-        'reference': node.create_publisher(JointState, ns + interfaces.REFERENCE.name,
-                                           qos_for(interfaces.REFERENCE)),
-    }
+    pubs = autopilot_inputs(node, ns)
     wrenches, actuators, internals = [], [], []
     node.create_subscription(WrenchStamped, ns + interfaces.WRENCH_CMD.name, wrenches.append,
                              qos_for(interfaces.WRENCH_CMD))
@@ -44,13 +37,8 @@ def test_node_runs_the_aware_law(launcher, ros_node):
     core = make_autopilot('basmc_aware', params, vehicle_from_parameters(params))
     for k in range(6):
         eta, nu, nu_r, ref = instant(k)
-        stamp = ns_to_stamp(seconds_to_ns(k * PERIOD))
         count = len(internals)
-        pubs['odometry'].publish(fill_odometry(Odometry(), stamp, eta, nu))
-        pubs['water'].publish(fill_twist(TwistStamped(), stamp, nu_r))
-        values, rates = ref.to_named()
-        pubs['reference'].publish(named_vector(stamp, interfaces.REFERENCE_FIELDS, values,
-                                               rates))
+        send_instant(pubs, k)
         assert node.spin_until(lambda: len(internals) > count and len(wrenches) > count
                                and len(actuators) > count, timeout=10.0), \
             f'no command for instant {k}: {proc.describe_exit()}'

@@ -49,6 +49,27 @@ def target_message(stamp, target):
     return msg
 
 
+def guidance_inputs_publishers(node, ns):
+    """The test node's publishers of the guidance's three inputs under `ns` ('/auv/')."""
+    return {
+        'odometry': node.create_publisher(Odometry, ns + interfaces.ODOMETRY.name,
+                                          qos_for(interfaces.ODOMETRY)),
+        'water': node.create_publisher(TwistStamped, ns + interfaces.WATER_VELOCITY.name,
+                                       qos_for(interfaces.WATER_VELOCITY)),
+        'target': node.create_publisher(Odometry, ns + interfaces.TARGET.name,
+                                        qos_for(interfaces.TARGET)),
+    }
+
+
+def send_guidance_instant(pubs, k):
+    """Publish instant k's odometry, water velocity and target."""
+    eta, nu, nu_r, target = instant(k)
+    stamp = ns_to_stamp(seconds_to_ns(k * PERIOD))
+    pubs['odometry'].publish(fill_odometry(Odometry(), stamp, eta, nu))
+    pubs['water'].publish(fill_twist(TwistStamped(), stamp, nu_r))
+    pubs['target'].publish(target_message(stamp, target))
+
+
 def expected_step(law, k, eta, nu, target, dt):
     position, theta_F, psi_F, u_F, q_F, r_F = target
     x_e, y_e, z_e, theta_e, psi_e = tracking_errors(eta, position, theta_F, psi_F)
@@ -63,14 +84,7 @@ def test_node_reference_equals_core_and_ignores_duplicates(launcher, ros_node, l
                           parameters={'law': law_name})
     node = ros_node
     ns = interfaces.NAMESPACE + '/'
-    pubs = {
-        'odometry': node.create_publisher(Odometry, ns + interfaces.ODOMETRY.name,
-                                          qos_for(interfaces.ODOMETRY)),
-        'water': node.create_publisher(TwistStamped, ns + interfaces.WATER_VELOCITY.name,
-                                       qos_for(interfaces.WATER_VELOCITY)),
-        'target': node.create_publisher(Odometry, ns + interfaces.TARGET.name,
-                                        qos_for(interfaces.TARGET)),
-    }
+    pubs = guidance_inputs_publishers(node, ns)
     references, internals = [], []
     node.create_subscription(JointState, ns + interfaces.REFERENCE.name, references.append,
                              qos_for(interfaces.REFERENCE))
@@ -81,11 +95,7 @@ def test_node_reference_equals_core_and_ignores_duplicates(launcher, ros_node, l
                            timeout=20.0), f'guidance did not come up: {proc.describe_exit()}'
 
     def send(k):
-        eta, nu, nu_r, target = instant(k)
-        stamp = ns_to_stamp(seconds_to_ns(k * PERIOD))
-        pubs['odometry'].publish(fill_odometry(Odometry(), stamp, eta, nu))
-        pubs['water'].publish(fill_twist(TwistStamped(), stamp, nu_r))
-        pubs['target'].publish(target_message(stamp, target))
+        send_guidance_instant(pubs, k)
 
     core = make_guidance(law_name, default_parameters())
     sent = [0, 1, 2, 2, 3, 1, 4, 5, 6]  # 2 re-sent at once: same answer; 1 late: ignored

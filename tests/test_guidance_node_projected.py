@@ -2,17 +2,15 @@
 reference and internals equal the core law stepped directly on the same instants."""
 
 import numpy as np
-from geometry_msgs.msg import TwistStamped
-from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 
 from auv_common import interfaces
-from auv_common.ros_io import (fill_odometry, fill_twist, ns_to_stamp, qos_for,
-                               read_named_vector, seconds_to_ns)
+from auv_common.ros_io import qos_for, read_named_vector
 from auv_guidance.ilos import make_guidance
 from auv_guidance.kinematic_loop import default_parameters
 from auv_guidance.projected_ilos import ProjectedILOS
-from test_guidance_node import PERIOD, expected_step, instant, target_message
+from test_guidance_node import (PERIOD, expected_step, guidance_inputs_publishers, instant,
+                                send_guidance_instant)
 
 
 def test_node_runs_the_projected_ilos(launcher, ros_node):
@@ -20,14 +18,7 @@ def test_node_runs_the_projected_ilos(launcher, ros_node):
                           parameters={'law': 'projected_ilos'})
     node = ros_node
     ns = interfaces.NAMESPACE + '/'
-    pubs = {
-        'odometry': node.create_publisher(Odometry, ns + interfaces.ODOMETRY.name,
-                                          qos_for(interfaces.ODOMETRY)),
-        'water': node.create_publisher(TwistStamped, ns + interfaces.WATER_VELOCITY.name,
-                                       qos_for(interfaces.WATER_VELOCITY)),
-        'target': node.create_publisher(Odometry, ns + interfaces.TARGET.name,
-                                        qos_for(interfaces.TARGET)),
-    }
+    pubs = guidance_inputs_publishers(node, ns)
     references, internals = [], []
     node.create_subscription(JointState, ns + interfaces.REFERENCE.name, references.append,
                              qos_for(interfaces.REFERENCE))
@@ -40,11 +31,8 @@ def test_node_runs_the_projected_ilos(launcher, ros_node):
     assert isinstance(core, ProjectedILOS)
     for k in range(5):
         eta, nu, nu_r, target = instant(k)
-        stamp = ns_to_stamp(seconds_to_ns(k * PERIOD))
         count = len(references)
-        pubs['odometry'].publish(fill_odometry(Odometry(), stamp, eta, nu))
-        pubs['water'].publish(fill_twist(TwistStamped(), stamp, nu_r))
-        pubs['target'].publish(target_message(stamp, target))
+        send_guidance_instant(pubs, k)
         assert node.spin_until(lambda: len(references) > count and len(internals) > count,
                                timeout=10.0), f'no reference for instant {k}'
         want = expected_step(core, k, eta, nu, target, 0.0 if k == 0 else PERIOD)

@@ -26,7 +26,7 @@ from auv_dynamics.plant_node import DESCRIPTIONS as PLANT_PARAMETERS
 from auv_guidance.guidance_node import PARAMETERS as GUIDANCE_PARAMETERS
 from auv_path.path_node import PARAMETERS as PATH_PARAMETERS
 from test_controller_node import PERIOD, autopilot_inputs, instant, send_instant
-from test_guidance_node import instant as guidance_instant, target_message
+from test_guidance_node import guidance_inputs_publishers, send_guidance_instant
 
 NODES = {'plant': ('auv_dynamics', PLANT_PARAMETERS),
          'path': ('auv_path', PATH_PARAMETERS),
@@ -214,23 +214,13 @@ def test_guidance_and_path_gains_change_and_their_laws_stay(launcher, ros_node):
     assert not result.successful and "the node's clock" in result.reason
     assert p.get(['target.k2']) == {'target.k2': 0.4}
     # The next reference carries the new u_rd.
-    pubs = {'odometry': ros_node.create_publisher(Odometry, '/gd/' + interfaces.ODOMETRY.name,
-                                                  qos_for(interfaces.ODOMETRY)),
-            'water': ros_node.create_publisher(TwistStamped,
-                                               '/gd/' + interfaces.WATER_VELOCITY.name,
-                                               qos_for(interfaces.WATER_VELOCITY)),
-            'target': ros_node.create_publisher(Odometry, '/gd/' + interfaces.TARGET.name,
-                                                qos_for(interfaces.TARGET))}
+    pubs = guidance_inputs_publishers(ros_node, '/gd/')
     references = []
     ros_node.create_subscription(JointState, '/gd/' + interfaces.REFERENCE.name,
                                  references.append, qos_for(interfaces.REFERENCE))
     assert ros_node.spin_until(lambda: all(p.get_subscription_count() > 0
                                            for p in pubs.values()), 30.0)
-    eta, nu, nu_r, target = guidance_instant(0)
-    stamp = ns_to_stamp(0)
-    pubs['odometry'].publish(fill_odometry(Odometry(), stamp, eta, nu))
-    pubs['water'].publish(fill_twist(TwistStamped(), stamp, nu_r))
-    pubs['target'].publish(target_message(stamp, target))
+    send_guidance_instant(pubs, 0)
     assert ros_node.spin_until(lambda: references, 10.0), 'no reference'
     values, _ = read_named_vector(references[-1], interfaces.REFERENCE_FIELDS)
     assert values[interfaces.REFERENCE_FIELDS.index('u_rd')] == 1.5

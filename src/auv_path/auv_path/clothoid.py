@@ -47,7 +47,7 @@ import numpy as np
 
 from auv_common.params import ConfigError
 from auv_path.geometry import (LENGTH_EPS, MIN_COS_ELEVATION, TWO_PI, _unit, _wrap,
-                               tangent_angles, tangent_vector)
+                               check_not_vertical, tangent_angles, tangent_vector)
 
 GAUSS_NODES = 24
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(GAUSS_NODES)
@@ -98,17 +98,8 @@ class Clothoid:
         return self.kappa0 + self.sharpness * u
 
     def _check_not_vertical(self):
-        # t_z = cos(phi) a + sin(phi) b over phi in [0, angle] (phi increases with u).
-        a, b = self.t0[2], self.n0[2]
-        candidates = [0.0, self.angle]
-        phi_star = math.atan2(b, a)
-        for k in range(-2, 5):
-            phi = phi_star + k * math.pi
-            if 0.0 < phi < self.angle:
-                candidates.append(phi)
-        worst = max(abs(math.cos(p) * a + math.sin(p) * b) for p in candidates)
-        if math.sqrt(max(0.0, 1.0 - worst * worst)) < MIN_COS_ELEVATION:
-            raise ValueError('transition passes through a vertical tangent (azimuth undefined)')
+        # phi increases with u over [0, angle]: the tangent sweeps the same plane as an arc's.
+        check_not_vertical(self.t0, self.n0, self.angle, 'transition')
 
     def tangent(self, u):
         phi = self.phi(u)

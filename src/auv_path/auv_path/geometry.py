@@ -81,6 +81,22 @@ class Line:
         return self.start + u * self.direction
 
 
+def check_not_vertical(t0, n0, angle, what):
+    """ValueError unless the tangent cos(phi) t0 + sin(phi) n0 (unit t0, n0 orthogonal)
+    stays off the vertical for phi in [0, angle] (a plane curve turning by `angle` rad):
+    t_z(phi) = A cos(phi - phi_star), largest at an end or at phi_star + k pi."""
+    a, b = t0[2], n0[2]
+    candidates = [0.0, angle]
+    phi_star = math.atan2(b, a)
+    for k in range(-2, 5):
+        phi = phi_star + k * math.pi
+        if 0.0 < phi < angle:
+            candidates.append(phi)
+    worst = max(abs(math.cos(p) * a + math.sin(p) * b) for p in candidates)
+    if math.sqrt(max(0.0, 1.0 - worst * worst)) < MIN_COS_ELEVATION:
+        raise ValueError(f'{what} passes through a vertical tangent (azimuth undefined)')
+
+
 class Arc:
     """Circular arc of `radius` m in the plane of (start tangent, normal), turning by
     `angle` rad from `start` with unit tangent `tangent0` towards the unit `normal`
@@ -111,18 +127,7 @@ class Arc:
         self._psi_refs = refs
 
     def _check_not_vertical(self):
-        # t_z(phi) = cos(phi) t0z + sin(phi) n0z = A cos(phi - phi_star): its largest
-        # magnitude on [0, angle] is at an end or at phi_star (+ k pi).
-        a, b = self.t0[2], self.n0[2]
-        candidates = [0.0, self.angle]
-        phi_star = math.atan2(b, a)
-        for k in range(-2, 3):
-            phi = phi_star + k * math.pi
-            if 0.0 < phi < self.angle:
-                candidates.append(phi)
-        worst = max(abs(math.cos(p) * a + math.sin(p) * b) for p in candidates)
-        if math.sqrt(max(0.0, 1.0 - worst * worst)) < MIN_COS_ELEVATION:
-            raise ValueError('arc passes through a vertical tangent (azimuth undefined)')
+        check_not_vertical(self.t0, self.n0, self.angle, 'arc')
 
     def tangent(self, u):
         phi = u / self.radius
