@@ -46,14 +46,13 @@ import math
 import numpy as np
 
 from auv_common.params import ConfigError
-from auv_path.geometry import (LENGTH_EPS, MIN_COS_ELEVATION, TWO_PI, _unit, _wrap,
-                               check_not_vertical, tangent_angles, tangent_vector)
+from auv_path.geometry import (_REFS, LENGTH_EPS, MIN_COS_ELEVATION, TWO_PI, _unit, _wrap,
+                               azimuth_references, check_not_vertical, tangent_vector)
 
 GAUSS_NODES = 24
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(GAUSS_NODES)
 _GL_X = 0.5 * (_GL_X + 1.0)     # nodes on [0, 1]
 _GL_W = 0.5 * _GL_W
-_REFS = 16                      # azimuth references per piece (continuity of psi)
 
 
 def _fresnel(kappa0, sharpness, u):
@@ -83,11 +82,7 @@ class Clothoid:
         self.angle = self.phi(self.length)
         self.psi_offset = 0.0
         self._check_not_vertical()
-        refs = [tangent_angles(self.tangent(k * self.length / _REFS))[1]
-                for k in range(_REFS + 1)]
-        for i in range(1, _REFS + 1):
-            refs[i] = refs[i - 1] + _wrap(refs[i] - refs[i - 1])
-        self._psi_refs = refs
+        self._psi_refs = azimuth_references(self.tangent, self.length)
 
     def phi(self, u):
         """Turn angle after local arc length u, rad."""
@@ -436,11 +431,7 @@ class AngleBlend:
         tz = self._tangents(np.linspace(0.0, 1.0, 8 * _REFS + 1))[:, 2]
         if math.sqrt(max(0.0, 1.0 - float(np.max(tz * tz)))) < MIN_COS_ELEVATION:
             raise ValueError('transition passes through a vertical tangent (azimuth undefined)')
-        refs = [tangent_angles(self.tangent(k * self.length / _REFS))[1]
-                for k in range(_REFS + 1)]
-        for i in range(1, _REFS + 1):
-            refs[i] = refs[i - 1] + _wrap(refs[i] - refs[i - 1])
-        self._psi_refs = refs
+        self._psi_refs = azimuth_references(self.tangent, self.length)
 
     def _tangents(self, sigma):
         """Unit tangents (n, 3) at the array sigma."""

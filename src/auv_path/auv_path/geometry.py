@@ -81,6 +81,15 @@ class Line:
         return self.start + u * self.direction
 
 
+def azimuth_references(tangent, length):
+    """Unwrapped azimuths of tangent(u) (rad) at _REFS + 1 points evenly over [0, length]:
+    the references that keep psi continuous within a curve where atan2 would wrap."""
+    refs = [tangent_angles(tangent(k * length / _REFS))[1] for k in range(_REFS + 1)]
+    for i in range(1, _REFS + 1):
+        refs[i] = refs[i - 1] + _wrap(refs[i] - refs[i - 1])
+    return refs
+
+
 def check_not_vertical(t0, n0, angle, what):
     """ValueError unless the tangent cos(phi) t0 + sin(phi) n0 (unit t0, n0 orthogonal)
     stays off the vertical for phi in [0, angle] (a plane curve turning by `angle` rad):
@@ -118,13 +127,7 @@ class Arc:
         self.centre = self.start + self.radius * self.n0
         self.psi_offset = 0.0
         self._check_not_vertical()
-        # Azimuth references (unwrapped) every 1/16 of the arc so that psi is continuous
-        # within the arc even where atan2 would wrap.
-        refs = [tangent_angles(self.tangent(k * self.length / _REFS))[1]
-                for k in range(_REFS + 1)]
-        for i in range(1, _REFS + 1):
-            refs[i] = refs[i - 1] + _wrap(refs[i] - refs[i - 1])
-        self._psi_refs = refs
+        self._psi_refs = azimuth_references(self.tangent, self.length)
 
     def _check_not_vertical(self):
         check_not_vertical(self.t0, self.n0, self.angle, 'arc')
