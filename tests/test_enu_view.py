@@ -44,7 +44,7 @@ def test_nose_up_and_starboard_down_in_enu():
 def test_los_point_of_the_improved_law_is_the_shifted_path():
     law = ImprovedILOS(ImprovedILOSGains(1.0, 0.02, 0.05, 6.0, 5.0, 2.0, 2.0),
                        alpha_hat=0.05, beta_hat=-0.1)
-    errors = TrackingErrors(0.3, 1.2, -0.4, 0.0, 0.0, 0.0, 0.0)
+    errors = TrackingErrors(0.3, 1.2, -0.4, 0.0, 0.0, 0.0, 0.0, 1.0)
     frame = PathFrame(0.0, 0.4, 0.0, 0.0)
     out = law.step(errors, frame, 0.0)
     target = np.array([10.0, -5.0, 8.0])

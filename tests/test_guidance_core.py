@@ -168,7 +168,7 @@ def test_reference_absolute_angle_rates_match_finite_differences():
     def at(t):
         frame = PathFrame(theta_F=0.3 * math.sin(t), psi_F=2.0 * t, q_F=0.3 * math.cos(t),
                           r_F=2.0 * math.cos(0.3 * math.sin(t)))
-        errors = TrackingErrors(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        errors = TrackingErrors(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0)
         return reference_from(1.0, 0.1 * t, 0.1, 0.2 * math.cos(t), -0.2 * math.sin(t),
                               errors, frame)
     h = 1e-6
@@ -192,7 +192,7 @@ def test_derivatives_bounded_across_a_segment_switch(params, law):
     for k, (q_F, r_F) in enumerate([(0.0, 0.0)] * 5 + [(0.1, 0.1)] * 5):
         x_e, y_e, z_e = position_error(eta[:3], target, 0.0, 0.0)
         rates = position_error_rate(eta, nu, target, 0.0, 0.0, 1.0, q_F, r_F)
-        errors = TrackingErrors(x_e, y_e, z_e, eta[4], eta[5], rates[1], rates[2])
+        errors = TrackingErrors(x_e, y_e, z_e, eta[4], eta[5], rates[1], rates[2], nu[0])
         ref = guidance.step(errors, PathFrame(0.0, 0.0, q_F, r_F), 0.0 if k == 0 else 0.1).reference
         if k == 4:
             before = ref
@@ -210,12 +210,12 @@ def test_derivatives_bounded_across_a_segment_switch(params, law):
 
 def test_euler_order_advances_with_the_previous_derivatives(params):
     law = make_guidance('improved_ilos', params)
-    errors = TrackingErrors(0.0, 1.0, -0.5, 0.02, -0.1, -0.05, 0.03)
+    errors = TrackingErrors(0.0, 1.0, -0.5, 0.02, -0.1, -0.05, 0.03, 1.0)
     frame = PathFrame(0.1, 0.2, 0.0, 0.0)
     first = law.step(errors, frame, 0.0)
     beta_dot, alpha_dot = first.internal_rates[1], first.internal_rates[0]
     assert first.internals[:2] == (0.0, 0.0) and beta_dot > 0.0 and alpha_dot > 0.0
-    second = law.step(TrackingErrors(0.0, 5.0, 5.0, 0.0, 0.0, 0.0, 0.0), frame, 0.1)
+    second = law.step(TrackingErrors(0.0, 5.0, 5.0, 0.0, 0.0, 0.0, 0.0, 1.0), frame, 0.1)
     # Advanced by the derivative computed at the first instant, not at the second.
     assert second.internals[0] == pytest.approx(0.1 * alpha_dot, abs=1e-15)
     assert second.internals[1] == pytest.approx(0.1 * beta_dot, abs=1e-15)
@@ -228,7 +228,7 @@ def test_euler_order_advances_with_the_previous_derivatives(params):
 
 def test_reference_fields_and_classic_expression(params):
     frame = PathFrame(theta_F=0.3, psi_F=3.1, q_F=0.0, r_F=0.0)
-    errors = TrackingErrors(0.0, -2.0, 1.0, 0.0, 0.0, 0.0, 0.0)
+    errors = TrackingErrors(0.0, -2.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0)
     ref = make_guidance('classic_ilos', params).step(errors, frame, 0.0).reference
     psi_d = 3.1 + math.atan(2.0 / 6.0)  # beyond pi: wrapped
     assert ref.psi_d == pytest.approx(psi_d - 2 * math.pi)
@@ -248,9 +248,10 @@ def test_bad_input_and_config_are_named(params):
     with pytest.raises(ConfigError, match='missing improved.k4'):
         make_guidance('improved_ilos', {k: v for k, v in params.items() if k != 'improved.k4'})
     law = make_guidance('improved_ilos', params)
-    good = TrackingErrors(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    good = TrackingErrors(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0)
     with pytest.raises(ValueError, match='y_e is not finite'):
-        law.step(TrackingErrors(0.0, math.nan, 0.0, 0.0, 0.0, 0.0, 0.0), PathFrame(0, 0, 0, 0), 0.1)
+        law.step(TrackingErrors(0.0, math.nan, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0), PathFrame(0, 0, 0, 0),
+                 0.1)
     with pytest.raises(ValueError, match='dt must be'):
         law.step(good, PathFrame(0, 0, 0, 0), -0.1)
     with pytest.raises(ValueError, match='steeper'):

@@ -53,7 +53,7 @@ def expected_step(law, k, eta, nu, target, dt):
     position, theta_F, psi_F, u_F, q_F, r_F = target
     x_e, y_e, z_e, theta_e, psi_e = tracking_errors(eta, position, theta_F, psi_F)
     _, y_dot, z_dot = position_error_rate(eta, nu, position, theta_F, psi_F, u_F, q_F, r_F)
-    return law.step(TrackingErrors(x_e, y_e, z_e, theta_e, psi_e, y_dot, z_dot),
+    return law.step(TrackingErrors(x_e, y_e, z_e, theta_e, psi_e, y_dot, z_dot, nu[0]),
                     PathFrame(theta_F, psi_F, q_F, r_F), dt)
 
 

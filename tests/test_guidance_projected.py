@@ -144,7 +144,8 @@ def test_retune_keeps_the_estimates_and_clips_them_into_a_smaller_bound(params):
     assert law.beta_hat == kept and law.gains.k4 == 0.01
     law.retune(ProjectedILOSGains.from_parameters(
         dict(params, **{'projected.beta_bound': 0.1, 'projected.margin': 0.05})))
-    law.step(TrackingErrors(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0), PathFrame(0, 0, 0, 0), 0.1)
+    law.step(TrackingErrors(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0), PathFrame(0, 0, 0, 0),
+             0.1)
     assert law.beta_hat == pytest.approx(0.15)
     with pytest.raises(ValueError, match='outside the projection bound'):
         ProjectedILOS(law.gains, beta_hat=0.2)

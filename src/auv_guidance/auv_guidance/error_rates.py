@@ -22,11 +22,12 @@ __all__ = ['guidance_inputs', 'position_error_rate']
 
 
 def guidance_inputs(eta, nu, target_position, theta_F, psi_F, u_F, q_F, r_F):
-    """(TrackingErrors, PathFrame) of one instant for ImprovedILOS/ClassicILOS.step from the
+    """(TrackingErrors, PathFrame) of one instant for a guidance law's step from the
     vehicle (eta NED, absolute body velocity nu FRD) and the target (P_P NED m, theta_F,
-    psi_F rad, u_F m/s, q_F, r_F rad/s): what the node and a batch runner both call."""
+    psi_F rad, u_F m/s, q_F, r_F rad/s): what the node and a batch runner both call. The
+    surge speed over ground TrackingErrors.u is nu[0]."""
     x_e, y_e, z_e, theta_e, psi_e = tracking_errors(eta, target_position, theta_F, psi_F)
     _, y_e_dot, z_e_dot = position_error_rate(eta, nu, target_position, theta_F, psi_F,
                                               u_F, q_F, r_F)
-    return (TrackingErrors(x_e, y_e, z_e, theta_e, psi_e, y_e_dot, z_e_dot),
+    return (TrackingErrors(x_e, y_e, z_e, theta_e, psi_e, y_e_dot, z_e_dot, float(nu[0])),
             PathFrame(theta_F, psi_F, q_F, r_F))

@@ -42,7 +42,9 @@ class TrackingErrors(NamedTuple):
 
     x_e, y_e, z_e: position error P_e1 in {SF}, m; theta_e, psi_e: attitude errors
     theta_e^B, psi_e^B (psi_e^B already scaled by cos theta_F), rad; y_e_dot, z_e_dot:
-    the measured time derivatives of y_e and z_e, m/s.
+    the measured time derivatives of y_e and z_e, m/s; u: the measured surge speed over
+    ground (body x of the absolute velocity), m/s, the speed that multiplies the attitude
+    errors in y_e_dot and z_e_dot (k_y u_r, k_u u_r of (5)).
     """
 
     x_e: float
@@ -52,6 +54,7 @@ class TrackingErrors(NamedTuple):
     psi_e: float
     y_e_dot: float
     z_e_dot: float
+    u: float
 
 
 class PathFrame(NamedTuple):

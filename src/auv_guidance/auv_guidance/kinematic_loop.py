@@ -7,9 +7,10 @@ x_e held at 0) with an ideal attitude response and u_r = u_rd, k_u = k_y = 1:
     z_e_dot = -u_r (sin(theta_e^B) + tan(alpha) cos(theta_e^B))
 
 (exact kinematics of a velocity at sideslip beta and attack alpha; (5) writes tan as the
-angle). At each instant t_k the law steps with the errors and their measured rates; the
-attitude then takes the commanded theta_ed^B, psi_ed^B at once and holds it over
-[t_k, t_k+1], through which the errors are integrated by explicit Euler.
+angle). At each instant t_k the law steps with the errors, their measured rates and the
+surge speed over ground u = u_r; the attitude then takes the commanded theta_ed^B,
+psi_ed^B at once and holds it over [t_k, t_k+1], through which the errors are
+integrated by explicit Euler.
 
 Plain LOS (no integral action) leaves y_e = Delta_psi tan(beta), z_e = -Delta_theta tan(alpha).
 The improved ILOS started with an estimate error beyond atan(Delta_y/Delta_psi) from outside
@@ -82,7 +83,7 @@ def simulate(guidance, alpha, beta, y0=0.0, z0=0.0, duration=400.0, dt=0.1):
     y, z, theta_e, psi_e = float(y0), float(z0), 0.0, 0.0
     for k in range(steps):
         y_dot, z_dot = error_rates(theta_e, psi_e, u_r, alpha, beta)
-        out = guidance.step(TrackingErrors(0.0, y, z, theta_e, psi_e, y_dot, z_dot),
+        out = guidance.step(TrackingErrors(0.0, y, z, theta_e, psi_e, y_dot, z_dot, u_r),
                             LEVEL_PATH, 0.0 if k == 0 else dt)
         ref = out.reference
         for name, value in (('t', k * dt), ('y_e', y), ('z_e', z),
