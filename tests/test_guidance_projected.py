@@ -1,8 +1,10 @@
 """The projected ILOS (auv_guidance.projected_ilos), no ROS: where the paper's improved
 ILOS locks beside the path (an estimate error beyond atan(Delta_y/Delta_psi), approached
 from outside the layer) it converges; the estimates stay inside the projection bounds;
-its analytic derivatives equal finite differences and do not jump; it meets the issue's
-targets in batch on the paper scenario and the lawnmower; bad gains are named."""
+its analytic derivatives equal finite differences and do not jump; beta_hat does not wind
+up while the vehicle gathers speed from rest; it meets the issue's targets in batch on
+the six scenarios with clothoid transitions and on five with the paper's fillets; bad
+gains are named."""
 
 import math
 import os
@@ -184,10 +186,16 @@ def test_schedule_is_positive_and_falls_off(params):
     assert adaptation_schedule(1e6, 2.0) > 0.0
     # k_beta: the position schedule times the attitude-lag schedule (w_y = 2 m, 0.3 rad).
     g = ProjectedILOSGains.from_parameters(params)
-    full, k_full = beta_hat_rate(1.0, 0.0, 0.0, 0.0, g)
-    lagging, k_lag = beta_hat_rate(1.0, 0.0, g.lag_psi, 0.0, g)
-    assert k_full == pytest.approx(0.8) and k_lag == pytest.approx(0.4)
+    full, k_full = beta_hat_rate(1.0, 0.0, 0.0, 0.0, 1.0, g)
+    lagging, k_lag = beta_hat_rate(1.0, 0.0, g.lag_psi, 0.0, 1.0, g)
+    share = 1.0 / (1.0 + (1.0 / g.width_y) ** 2)
+    assert k_full == pytest.approx(share) and k_lag == pytest.approx(0.5 * share)
     assert lagging == pytest.approx(0.5 * full) and full > 0.0
+    # beta_hat adapts at the surge speed over ground: in proportion to it, not at rest
+    # nor drifting backwards (the schedule's share is the same).
+    assert beta_hat_rate(1.0, 0.0, 0.0, 0.0, 0.4, g) == (pytest.approx(0.4 * full), k_full)
+    assert beta_hat_rate(1.0, 0.0, 0.0, 0.0, 0.0, g)[0] == 0.0
+    assert beta_hat_rate(1.0, 0.0, 0.0, 0.0, -0.2, g)[0] == 0.0
     rate, k_alpha = alpha_hat_rate(-1.0, -g.lag_theta, 0.0, g)
     assert k_alpha == pytest.approx(0.5 / (1.0 + (1.0 / g.width_z) ** 2)) and rate > 0.0
 
@@ -212,26 +220,76 @@ def test_attitude_lag_schedule_stops_the_windup_of_alpha_hat():
     assert out[0.2][0] < 0.25 and out[0.2][1] < 1.2
 
 
+class AtDesiredSpeed:
+    """A guidance law told that the vehicle moves at u_rd all along (the paper's scaling of
+    the adaptive laws), for comparison; everything else is the law's."""
+
+    def __init__(self, law):
+        self.law = law
+
+    def __getattr__(self, name):
+        return getattr(self.law, name)
+
+    def step(self, errors, frame, dt):
+        return self.law.step(errors._replace(u=self.law.gains.u_rd), frame, dt)
+
+
+def test_no_windup_of_beta_hat_while_the_vehicle_gathers_speed_from_rest():
+    # turn120_climb starts at rest on the first leg in a [0.2, 0.2] m/s current: for ~10 s
+    # the current sets the vehicle off the path (tan(beta) > 0.5 at 4 s) faster than the
+    # rudder, at its limit, can turn it. Adapting at u_rd learns that drift as sideslip;
+    # at the surge speed over ground the estimate waits for the speed.
+    scenario = load_scenario([os.path.join(SCENARIOS, 'turn120_climb.yaml'),
+                              os.path.join(METHODS, 'projected_ilos.yaml')])
+    out = {}
+    for name in ('ours', 'at u_rd'):
+        run = BatchRun(scenario, fast=True)
+        if name == 'at u_rd':
+            run.guidance = AtDesiredSpeed(run.guidance)
+        result = run.run()
+        fields = result.extra['internal_fields']
+        beta_hat = result.extra['internals'][:, fields.index('beta_hat')]
+        out[name] = (beta_hat[np.searchsorted(result.t, 10.0)],
+                     batch_metrics(result).line_segments[0]['y_max_m'])
+    assert out['ours'][0] < 0.16 and out['at u_rd'][0] > 0.18      # beta_hat at 10 s
+    assert out['ours'][1] <= 0.25 < out['at u_rd'][1]               # first leg's steady max
+
+
 # --- The issue's targets in batch ---
-def scenario_metrics(conditions, method):
-    scenario = load_scenario([conditions, method])
+def scenario_metrics(files, method):
+    scenario = load_scenario(files + [method])
     return batch_metrics(BatchRun(scenario, fast=True).run())
 
 
-@pytest.mark.parametrize('conditions', ['paper_method1', 'lawnmower'])
-def test_targets_on_the_paper_scenario_and_the_lawnmower(conditions):
-    conditions = os.path.join(SCENARIOS, conditions + '.yaml')
-    ours = scenario_metrics(conditions, os.path.join(METHODS, 'projected_ilos.yaml'))
-    method2 = scenario_metrics(conditions, os.path.join(METHODS, 'method2.yaml'))
+# With the paper's circular fillets the target is met on four of the six scenarios (and
+# on the lawnmower's survey legs, not on its 0.6 m 'line' inside a U-turn); on
+# harsh_model_error the paper's BASMC limit-cycles on the last leg (docs/guidance.md).
+CASES = [(name, 'clothoid') for name in ('paper_method1', 'lawnmower', 'turn120_climb',
+                                         'strong_current_3d', 'start_off_away',
+                                         'harsh_model_error')] + \
+        [(name, 'arc') for name in ('paper_method1', 'lawnmower', 'turn120_climb',
+                                    'strong_current_3d', 'start_off_away')]
+
+
+@pytest.mark.parametrize('conditions,transition', CASES)
+def test_targets_on_the_scenarios(conditions, transition):
+    files = [os.path.join(SCENARIOS, conditions + '.yaml')]
+    if transition == 'clothoid':
+        files.append(os.path.join(SCENARIOS, 'clothoid.yaml'))
+    ours = scenario_metrics(files, os.path.join(METHODS, 'projected_ilos.yaml'))
+    method2 = scenario_metrics(files, os.path.join(METHODS, 'method2.yaml'))
     legs = [d for d in ours.line_segments if d['t_to_s'] - d['t_from_s'] >= 5.0]
     assert len(legs) >= 3
     # Steady max |y_e| on every straight leg (steady window >= 5 s) <= 0.25 m.
     assert max(d['y_max_m'] for d in legs) <= 0.25
     assert ours.rms_y_e_conv_m < method2.rms_y_e_conv_m
-    if 'paper' in conditions:
-        assert ours.steady_y_mean_m < 0.05
+    assert math.hypot(ours.rms_y_e_conv_m, ours.rms_z_e_conv_m) < \
+        math.hypot(method2.rms_y_e_conv_m, method2.rms_z_e_conv_m)
+    if conditions == 'paper_method1':
         assert max(d['y_max_m'] for d in ours.line_segments) <= 0.25   # all three legs
-    else:
+        if transition == 'arc':
+            assert ours.steady_y_mean_m < 0.05
+    if conditions == 'lawnmower':
         # The survey legs: well inside the target.
         assert max(d['y_max_m'] for d in legs) < 0.1
 

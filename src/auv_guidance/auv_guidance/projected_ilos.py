@@ -19,13 +19,20 @@ the path (docs/guidance.md, "The false equilibrium").
   TAC 37(6):729) onto |estimate| <= bound: unchanged inside the bound or when it points
   inwards, scaled by 1 - (|estimate| - bound)/margin beyond it, so that the estimate stays
   within bound + margin and the rate (hence the fed-forward derivative of the LOS angle)
-  stays continuous.
+  stays continuous;
+- beta_hat's rate is scaled by the measured surge speed over ground u (TrackingErrors.u,
+  held at 0 when negative) instead of the constant u_rd: u is the factor that multiplies
+  the estimate error in y_e_dot, so the Lyapunov derivative's cross term cancels at every
+  speed, not only at u = u_rd; and a vehicle that starts from rest does not learn the
+  current's drift across the path, which it has no speed yet to crab against, as a
+  sideslip (that wound beta_hat up to twice tan(beta) on turn120_climb's first leg).
+  alpha_hat keeps the paper's u_rd (measured: u there raises RMS z_e; docs/guidance.md).
 
 An equilibrium needs both rates zero. y_e_dot = 0 puts the plain-LOS relation
-y_e = Delta_psi (tan(beta) - beta_hat); beta_hat_dot = 0 needs y_e = 0 (k_beta > 0), unless the
-projection has stopped the estimate at its outer edge |beta_hat| = bound + margin pushing
-outwards, i.e. with y_e of the sign of beta_hat, which that relation forbids as long as
-the bound exceeds |tan(beta)|. So the only equilibrium is y_e = 0, beta_hat = tan(beta)
+y_e = Delta_psi (tan(beta) - beta_hat); beta_hat_dot = 0 needs y_e = 0 (k_beta > 0 and, the
+vehicle under way, u > 0), unless the projection has stopped the estimate at its outer
+edge |beta_hat| = bound + margin pushing outwards, i.e. with y_e of the sign of beta_hat,
+which that relation forbids as long as the bound exceeds |tan(beta)|. So the only equilibrium is y_e = 0, beta_hat = tan(beta)
 (and z_e = 0, alpha_hat = tan(alpha)); docs/guidance.md gives the Lyapunov function.
 
 Same lockstep order and analytic derivatives as the laws of auv_guidance.ilos.
@@ -115,14 +122,16 @@ def alpha_hat_rate(z_e, theta_tilde, alpha_hat, gains):
     return rate, k * factor
 
 
-def beta_hat_rate(y_e, theta_e, psi_tilde, beta_hat, gains):
-    """d beta_hat/dt = Proj(k_beta k4 u_rd cos(theta_e^B) Delta_psi y_e / sqrt(Delta_psi^2 +
-    (y_e + Delta_psi beta_hat)^2)) with k_beta = g(y_e; w_y) g(psi_tilde; lag_psi), rad/s
-    (psi_tilde = psi_e^B - psi_ed^B, rad). Returns (rate, k_beta x the projection's factor)."""
+def beta_hat_rate(y_e, theta_e, psi_tilde, beta_hat, u, gains):
+    """d beta_hat/dt = Proj(k_beta k4 max(u, 0) cos(theta_e^B) Delta_psi y_e /
+    sqrt(Delta_psi^2 + (y_e + Delta_psi beta_hat)^2)) with k_beta = g(y_e; w_y)
+    g(psi_tilde; lag_psi), rad/s (psi_tilde = psi_e^B - psi_ed^B, rad; u the surge speed
+    over ground, m/s). Returns (rate, k_beta x the projection's factor)."""
     d = gains.delta_psi
     a = y_e + d * beta_hat
     k = adaptation_schedule(y_e, gains.width_y) * adaptation_schedule(psi_tilde, gains.lag_psi)
-    raw = k * gains.k4 * gains.u_rd * math.cos(theta_e) * d * y_e / math.sqrt(d * d + a * a)
+    speed = max(u, 0.0)
+    raw = k * gains.k4 * speed * math.cos(theta_e) * d * y_e / math.sqrt(d * d + a * a)
     rate, factor = smooth_projection(beta_hat, raw, gains.beta_bound, gains.margin)
     return rate, k * factor
 
@@ -137,7 +146,8 @@ def _inside(value, bound, name):
 
 class ProjectedILOS:
     """The projected ILOS: the LOS angles of (8), adaptation on everywhere with the smooth
-    schedules k_alpha, k_beta in (0, 1], the estimates kept bounded by smooth projection.
+    schedules k_alpha, k_beta in (0, 1] (beta_hat's scaled by the surge speed over ground),
+    the estimates kept bounded by smooth projection.
 
     States alpha_hat, beta_hat (they converge to tan(alpha), tan(beta)), integrated by
     explicit Euler in the protocol's order and held within bound + margin (the continuous
@@ -179,7 +189,7 @@ class ProjectedILOS:
         alpha_dot, k_alpha = alpha_hat_rate(errors.z_e, errors.theta_e - theta_ed,
                                             self.alpha_hat, g)
         beta_dot, k_beta = beta_hat_rate(errors.y_e, errors.theta_e, errors.psi_e - psi_ed,
-                                         self.beta_hat, g)
+                                         self.beta_hat, errors.u, g)
         theta_ed_dot = los_pitch_error_rate(errors.z_e, errors.z_e_dot, self.alpha_hat,
                                             alpha_dot, g.delta_theta)
         psi_ed_dot = los_yaw_error_rate(errors.y_e, errors.y_e_dot, self.beta_hat, beta_dot,
