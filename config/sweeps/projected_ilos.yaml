@@ -8,6 +8,7 @@ sweep:
     method1: scenarios/paper_method1.yaml
     method2: scenarios/paper_method2.yaml
     projected: [scenarios/paper_method1.yaml, methods/projected_ilos.yaml]
+    projected_clothoid: [scenarios/paper_method1.yaml, methods/projected_clothoid.yaml]
   runs: 200                      # runs per method; run i has seed = seed + i
   seed: 1000
   sample:
