@@ -278,3 +278,12 @@ def test_a_change_during_a_run_is_recorded_and_in_effect_from_the_next_instant(
     before = {u for stamp, u in references if stamp < changed_ns}
     after = {u for stamp, u in references if stamp > changed_ns + period_ns}
     assert before == {1.0} and after == {1.3}, (before, after)
+
+
+def test_a_renamed_node_keeps_its_defaults(launcher, ros_node):
+    """-r __node:=... (a launch file's name=) changes the node's name, not its defaults."""
+    proc = launcher.start('auv_controller', 'autopilot', name='renamed',
+                          remaps={'__node': 'autopilot_b', '__ns': '/fleet'})
+    got = Parameters(ros_node, '/fleet/autopilot_b').get(['law', 'basmc.k13', 'control_period'])
+    assert got == {'law': 'basmc', 'basmc.k13': 2.0, 'control_period': 0.1}
+    assert proc.poll() is None

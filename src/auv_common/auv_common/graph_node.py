@@ -98,13 +98,15 @@ def _type_name(value):
     return type(value).__name__
 
 
-def declare_parameters(node, descriptions, read_only=None):
+def declare_parameters(node, descriptions, read_only=None, kind=None):
     """Declare the node's parameters with their descriptions, their defaults from the
-    installed config files and the read-only flags of `read_only` ({name or 'prefix.':
-    why}); an integer override of a double is taken as the number. Returns the values in
-    force (defaults overridden by --params-file / -p) as {name: value}. ConfigError
-    names a parameter without a default (a programming error) or of the wrong type."""
-    defaults = node_defaults(node.get_name())
+    installed config files (the section of `kind`, the node's own name by default: a node
+    renamed at start, -r __node:=other, keeps its defaults) and the read-only flags of
+    `read_only` ({name or 'prefix.': why}); an integer override of a double is taken as
+    the number. Returns the values in force (defaults overridden by --params-file / -p)
+    as {name: value}. ConfigError names a parameter without a default (a programming
+    error) or of the wrong type."""
+    defaults = node_defaults(kind or node.get_name())
     missing = [name for name in descriptions if name not in defaults]
     if missing:
         raise ConfigError(f'node {node.get_name()}: no default in config/ for {missing}')
@@ -152,7 +154,8 @@ class GraphNode(Node):
 
     def __init__(self, name, namespace=interfaces.NAMESPACE, **kwargs):
         super().__init__(name, namespace=namespace, **node_options(), **kwargs)
-        self.parameter_values = declare_parameters(self, self.PARAMETERS, self.READ_ONLY)
+        self.parameter_values = declare_parameters(self, self.PARAMETERS, self.READ_ONLY,
+                                                   kind=name)
         self._pending_change = None
         self.add_pre_set_parameters_callback(self._as_declared_types)
         self.add_on_set_parameters_callback(self._check_change)
