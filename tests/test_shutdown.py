@@ -1,4 +1,4 @@
-"""Clean shutdown of every node: SIGINT or SIGTERM, once or twice (a terminal's Ctrl-C
+"""Clean shutdown of every node (and the view): SIGINT or SIGTERM, once or twice (a terminal's Ctrl-C
 under ros2 launch delivers two: the terminal's to the process group, then launch's own),
 ends the node with exit code 0 and no traceback; the autopilot's last act is the safe
 command (propeller stopped, fins neutral); the recorder closes its bag."""
@@ -17,7 +17,8 @@ NODES = {'plant': ('auv_dynamics', interfaces.ODOMETRY),
          'path': ('auv_path', interfaces.TARGET),
          'guidance': ('auv_guidance', interfaces.REFERENCE),
          'autopilot': ('auv_controller', interfaces.ACTUATOR_CMD),
-         'recorder': ('auv_bringup', None)}
+         'recorder': ('auv_bringup', None),
+         'enu_view': ('auv_bringup', interfaces.ENU_ODOMETRY)}
 SIGNALS = {'sigint': (signal.SIGINT,), 'sigint_twice': (signal.SIGINT, signal.SIGINT),
            'sigterm': (signal.SIGTERM,), 'sigterm_twice': (signal.SIGTERM, signal.SIGTERM)}
 
