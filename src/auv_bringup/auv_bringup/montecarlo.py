@@ -504,6 +504,16 @@ def run_sweep(sweep, out_dir, workers=None, scheduler=None, progress=True):
         rows = iter_rows_dask(sweep, tasks, scheduler)
     else:
         rows = iter_rows_local(sweep, tasks, workers or os.cpu_count() or 1)
+    for _ in write_rows(csv_path, header, rows, bar):
+        pass
+    write_report(sweep, csv_path, out_dir)
+    return csv_path
+
+
+def write_rows(csv_path, header, rows, bar):
+    """Write each row of the iterable `rows` to the CSV file `csv_path` (columns
+    `header`) as it comes, flushed (a killed sweep keeps what it ran), show it on the
+    Progress `bar`, and yield it."""
     with open(csv_path, 'w', newline='', encoding='utf-8') as stream:
         writer = csv.DictWriter(stream, fieldnames=header, extrasaction='raise')
         writer.writeheader()
@@ -511,8 +521,7 @@ def run_sweep(sweep, out_dir, workers=None, scheduler=None, progress=True):
             writer.writerow({k: row.get(k, '') for k in header})
             stream.flush()
             bar.update(row)
-    write_report(sweep, csv_path, out_dir)
-    return csv_path
+            yield row
 
 
 # --- The report ---

@@ -18,7 +18,6 @@ to montecarlo's worker pool (local processes, or a Dask cluster). docs/batch.md.
 """
 
 import argparse
-import csv
 import glob
 import math
 import os
@@ -247,15 +246,8 @@ def run_matrix(scenarios, methods, out_dir, workers=None, scheduler=None,
                                         chunk=1)
     header = columns()
     bar = mc.Progress(len(tasks), enabled=progress)
-    rows, start = [], time.perf_counter()
-    with open(csv_path, 'w', newline='', encoding='utf-8') as stream:
-        writer = csv.DictWriter(stream, fieldnames=header, extrasaction='raise')
-        writer.writeheader()
-        for row in results:
-            writer.writerow({k: row.get(k, '') for k in header})
-            stream.flush()
-            rows.append(row)
-            bar.update(row)
+    start = time.perf_counter()
+    rows = list(mc.write_rows(csv_path, header, results, bar))
     write_markdown(rows, scenarios, methods, md_path, metrics, time.perf_counter() - start)
     return md_path, csv_path
 

@@ -241,6 +241,24 @@ def los_yaw_error_rate(y_e, y_e_dot, beta_hat, beta_hat_dot, delta_psi):
     return -d * (y_e_dot + d * beta_hat_dot) / (d * d + a * a)
 
 
+def adaptive_los_output(errors, frame, gains, alpha_hat, beta_hat, theta_ed, psi_ed,
+                        alpha_dot, beta_dot, k_alpha, k_beta):
+    """The GuidanceOutput of an adaptive LOS law of the form (8) (the improved ILOS and
+    the projected ILOS): the derivatives of theta_ed^B = los_pitch_error(...) and
+    psi_ed^B = los_yaw_error(...) through the estimates' rates alpha_dot, beta_dot, the
+    reference, and the internals (alpha_hat, beta_hat, k_alpha, k_beta, x_e, y_e, z_e)
+    with their rates. `gains`: u_rd, delta_theta, delta_psi."""
+    theta_ed_dot = los_pitch_error_rate(errors.z_e, errors.z_e_dot, alpha_hat, alpha_dot,
+                                        gains.delta_theta)
+    psi_ed_dot = los_yaw_error_rate(errors.y_e, errors.y_e_dot, beta_hat, beta_dot,
+                                    gains.delta_psi)
+    reference = reference_from(gains.u_rd, theta_ed, theta_ed_dot, psi_ed, psi_ed_dot,
+                               errors, frame)
+    internals = (alpha_hat, beta_hat, k_alpha, k_beta, errors.x_e, errors.y_e, errors.z_e)
+    rates = (alpha_dot, beta_dot, 0.0, 0.0, 0.0, errors.y_e_dot, errors.z_e_dot)
+    return GuidanceOutput(reference, internals, rates)
+
+
 class ImprovedILOS:
     """The improved ILOS guidance (8) with the adaptive alpha_hat, beta_hat.
 
@@ -279,18 +297,9 @@ class ImprovedILOS:
         psi_ed = los_yaw_error(errors.y_e, self.beta_hat, g.delta_psi)
         alpha_dot, k_alpha = alpha_hat_rate(errors.z_e, self.alpha_hat, g)
         beta_dot, k_beta = beta_hat_rate(errors.y_e, errors.theta_e, self.beta_hat, g)
-        theta_ed_dot = los_pitch_error_rate(errors.z_e, errors.z_e_dot, self.alpha_hat,
-                                            alpha_dot, g.delta_theta)
-        psi_ed_dot = los_yaw_error_rate(errors.y_e, errors.y_e_dot, self.beta_hat, beta_dot,
-                                        g.delta_psi)
         self._alpha_hat_dot, self._beta_hat_dot = alpha_dot, beta_dot
-
-        reference = reference_from(g.u_rd, theta_ed, theta_ed_dot, psi_ed, psi_ed_dot,
-                                   errors, frame)
-        internals = (self.alpha_hat, self.beta_hat, k_alpha, k_beta,
-                     errors.x_e, errors.y_e, errors.z_e)
-        rates = (alpha_dot, beta_dot, 0.0, 0.0, 0.0, errors.y_e_dot, errors.z_e_dot)
-        return GuidanceOutput(reference, internals, rates)
+        return adaptive_los_output(errors, frame, g, self.alpha_hat, self.beta_hat, theta_ed,
+                                   psi_ed, alpha_dot, beta_dot, k_alpha, k_beta)
 
 
 # --- The classic ILOS of Caharija et al. 2016 ---

@@ -42,9 +42,8 @@ Angles in rad, lengths in m, speeds in m/s, rates in rad/s.
 import math
 from dataclasses import dataclass
 
-from auv_guidance.ilos import (GuidanceOutput, _gains, check_inputs, los_pitch_error,
-                               los_pitch_error_rate, los_yaw_error, los_yaw_error_rate,
-                               reference_from)
+from auv_guidance.ilos import (_gains, adaptive_los_output, check_inputs, los_pitch_error,
+                               los_yaw_error)
 
 LAW = 'projected_ilos'
 
@@ -190,15 +189,6 @@ class ProjectedILOS:
                                             self.alpha_hat, g)
         beta_dot, k_beta = beta_hat_rate(errors.y_e, errors.theta_e, errors.psi_e - psi_ed,
                                          self.beta_hat, errors.u, g)
-        theta_ed_dot = los_pitch_error_rate(errors.z_e, errors.z_e_dot, self.alpha_hat,
-                                            alpha_dot, g.delta_theta)
-        psi_ed_dot = los_yaw_error_rate(errors.y_e, errors.y_e_dot, self.beta_hat, beta_dot,
-                                        g.delta_psi)
         self._alpha_hat_dot, self._beta_hat_dot = alpha_dot, beta_dot
-
-        reference = reference_from(g.u_rd, theta_ed, theta_ed_dot, psi_ed, psi_ed_dot,
-                                   errors, frame)
-        internals = (self.alpha_hat, self.beta_hat, k_alpha, k_beta,
-                     errors.x_e, errors.y_e, errors.z_e)
-        rates = (alpha_dot, beta_dot, 0.0, 0.0, 0.0, errors.y_e_dot, errors.z_e_dot)
-        return GuidanceOutput(reference, internals, rates)
+        return adaptive_los_output(errors, frame, g, self.alpha_hat, self.beta_hat, theta_ed,
+                                   psi_ed, alpha_dot, beta_dot, k_alpha, k_beta)
