@@ -17,6 +17,11 @@ from auv_common.params import (QOS_OVERRIDE_PREFIX, ConfigError, check_qos_overr
                                default_files, merge_parameter_files, read_parameter_file)
 
 NODES = ('plant', 'path', 'guidance', 'autopilot', 'recorder', 'replay', 'runner')
+# Facts of the whole mission that several nodes read: one value, in /** only.
+SHARED_ONLY = {'u_rd': "the mission's speed (the guidance tracks it, the path node checks "
+                       'feasibility at it)',
+               'mission.end_behaviour': "the mission's end", 'mission.loiter.radius':
+               "the mission's end", 'mission.loiter.speed': "the mission's end"}
 ALL_NODES = '/**'
 
 
@@ -142,6 +147,9 @@ def load_scenario(path=None, defaults=None, overrides=None):
                 raise ConfigError(f'{source}: unknown section {section!r} '
                                   f'(expected one of {(ALL_NODES,) + NODES})')
             for key, value in values.items():
+                if key in SHARED_ONLY and section != ALL_NODES:
+                    raise ConfigError(f'{source}: {section}.{key}: {SHARED_ONLY[key]}: set it '
+                                      f'in /** (every node reads the same)')
                 if key.startswith(QOS_OVERRIDE_PREFIX) and section != ALL_NODES:
                     sections.setdefault(section, {})[key] = check_qos_override(
                         key, value, f'{source}: {section}')
@@ -208,6 +216,11 @@ def _check_replay(values):
     check_parameters(values, source='replay')
 
 
+def _check_mission(values):
+    from auv_common.mission import MissionEnd
+    MissionEnd.from_parameters(values, 'mission')
+
+
 def _check_sync_mode(values):
     from auv_common.sync import MODES
     if values['sync_mode'] not in MODES:
@@ -216,7 +229,8 @@ def _check_sync_mode(values):
 
 # (section, callable(values) raising ConfigError / ValueError): the checks each node
 # makes of its parameters at start, run on the resolved scenario before anything starts.
-VALIDATORS = [(ALL_NODES, _check_sync_mode), ('plant', _check_plant), ('path', _check_path),
+VALIDATORS = [(ALL_NODES, _check_sync_mode), (ALL_NODES, _check_mission),
+              ('plant', _check_plant), ('path', _check_path),
               ('guidance', _check_guidance), ('autopilot', _check_autopilot),
               ('recorder', _check_recorder), ('replay', _check_replay)]
 
