@@ -166,8 +166,8 @@ class ProjectedILOS:
         self._beta_hat_dot = 0.0
 
     def retune(self, gains):
-        """New gains from the next step on; alpha_hat, beta_hat are kept (clipped into the
-        new bound + margin if it is smaller)."""
+        """New gains from the next step on; alpha_hat, beta_hat are kept (the next step
+        clips them into the new bound + margin if it is smaller)."""
         self.gains = gains
 
     @property

@@ -47,7 +47,8 @@ import numpy as np
 
 from auv_common.params import ConfigError
 from auv_path.geometry import (_REFS, LENGTH_EPS, MIN_COS_ELEVATION, TWO_PI, _unit, _wrap,
-                               azimuth_references, check_not_vertical, tangent_vector)
+                               azimuth_references, check_not_vertical, corner_angle,
+                               tangent_vector)
 
 GAUSS_NODES = 24
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(GAUSS_NODES)
@@ -299,13 +300,10 @@ def corner_transition(corner, t1, t2, radius, spiral_length, max_setback, label)
     arriving along unit t1 and the line leaving along unit t2, in their plane, leaving
     the lines at most `max_setback` m from the corner (corner_specs); (Transition or None
     for a straight corner, setback m)."""
-    cos_delta = max(-1.0, min(1.0, float(np.dot(t1, t2))))
-    delta = math.acos(cos_delta)
-    if delta < 1e-12:
+    angle = corner_angle(t1, t2, label, 'transition')
+    if angle is None:
         return None, 0.0
-    if math.pi - delta < 1e-9:
-        raise ConfigError(f'{label}: the path reverses there (a 180 deg turn): no transition '
-                          'can join the legs')
+    delta, cos_delta = angle
     specs, setback = corner_specs(delta, radius, spiral_length,
                                   max(max_setback, radius * math.tan(0.5 * delta)))
     try:

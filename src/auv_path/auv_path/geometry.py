@@ -325,16 +325,27 @@ def _fmt(point):
     return '(' + ', '.join(f'{v:g}' for v in point) + ')'
 
 
-def _fillet(corner, t1, t2, radius, label):
-    """The arc of `radius` tangent to the line arriving along t1 and the line leaving
-    along t2 at `corner`, in their plane; (arc or None, setback d = R tan(delta/2))."""
+def corner_angle(t1, t2, label, what):
+    """(turn angle delta rad, cos delta) of a corner from the unit direction t1 to t2;
+    None for a straight corner (no turn); ConfigError naming `label` for a reversal
+    (180 deg), which no `what` (fillet, transition) can join."""
     cos_delta = max(-1.0, min(1.0, float(np.dot(t1, t2))))
     delta = math.acos(cos_delta)
     if delta < 1e-12:
-        return None, 0.0
+        return None
     if math.pi - delta < 1e-9:
-        raise ConfigError(f'{label}: the path reverses there (a 180 deg turn): no fillet '
+        raise ConfigError(f'{label}: the path reverses there (a 180 deg turn): no {what} '
                           'can join the legs')
+    return delta, cos_delta
+
+
+def _fillet(corner, t1, t2, radius, label):
+    """The arc of `radius` tangent to the line arriving along t1 and the line leaving
+    along t2 at `corner`, in their plane; (arc or None, setback d = R tan(delta/2))."""
+    angle = corner_angle(t1, t2, label, 'fillet')
+    if angle is None:
+        return None, 0.0
+    delta, cos_delta = angle
     normal = t2 - cos_delta * t1
     setback = radius * math.tan(0.5 * delta)
     try:
