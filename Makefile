@@ -30,7 +30,7 @@ test: build
 	$(ENVSH) && python -m pytest -q tests
 
 bench: build
-	$(ENVSH) && python -m auv_bringup.bench && python -m auv_bringup.bench_batch
+	$(ENVSH) && python -m auv_bringup.bench && python -m auv_batch.bench_batch
 
 clean:
 	rm -rf build install log runs/latest

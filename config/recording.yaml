@@ -1,5 +1,5 @@
-# Defaults of the recorder (auv_bringup recorder, like `ros2 bag record`) and of the
-# replay (auv_bringup replay / python -m auv_bringup.replay, like `ros2 bag play`).
+# Defaults of the recorder (auv_bag recorder, like `ros2 bag record`) and of the
+# replay (auv_bag replay / python -m auv_bag.replay, like `ros2 bag play`).
 # See docs/recording.md.
 /**/recorder:
   ros__parameters:

@@ -12,9 +12,9 @@ from mcap.records import Chunk
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
-from auv_bringup import bag_schema
-from auv_bringup.bag_schema import QosProfile
-from auv_bringup.bag_writer import BagWriter, serialize
+from auv_bag import bag_schema
+from auv_bag.bag_schema import QosProfile
+from auv_bag.bag_writer import BagWriter, serialize
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 RELIABLE = QosProfile(depth=100)

@@ -1,4 +1,4 @@
-"""The batch runner's compiled plant (auv_bringup.fast_plant) against the reference
+"""The batch runner's compiled plant (auv_batch.fast_plant) against the reference
 batch path (the nodes' objects, Plant in Python), and the metrics of a batch run."""
 
 import math
@@ -7,8 +7,8 @@ import os
 import numpy as np
 import pytest
 
-from auv_bringup.batch import BatchRun, batch_metrics, run_batch, run_data
-from auv_bringup.fast_plant import FastPlant
+from auv_batch.batch import BatchRun, batch_metrics, run_batch, run_data
+from auv_batch.fast_plant import FastPlant
 from auv_bringup.scenario import load_scenario
 from auv_common.params import config_dir, vehicle_from_parameters
 from auv_dynamics.plant import ActuatorCommand, Plant, PlantConfig, WrenchCommand

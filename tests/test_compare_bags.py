@@ -14,9 +14,9 @@ import yaml
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
-from auv_bringup.bag_reader import BagError, read_run
-from auv_bringup.compare import compare, format_value
-from auv_bringup.metrics import compute_metrics
+from auv_bag.bag_reader import BagError, read_run
+from auv_eval.compare import compare, format_value
+from auv_eval.metrics import compute_metrics
 from auv_common import frames, interfaces
 
 TS = get_typestore(Stores.ROS2_JAZZY)
@@ -292,7 +292,7 @@ def test_bad_folders_fail_clearly(bags, tmp_path):
         read_run(empty)
     (empty / 'metadata.yaml').unlink()
     env = dict(os.environ)
-    result = subprocess.run([sys.executable, '-m', 'auv_bringup.compare', str(empty),
+    result = subprocess.run([sys.executable, '-m', 'auv_eval.compare', str(empty),
                              '--out', str(tmp_path / 'o')], capture_output=True, text=True,
                             env=env, timeout=60)
     assert result.returncode == 2

@@ -8,8 +8,8 @@ import sys
 import pytest
 from nav_msgs.msg import Odometry
 
-from auv_bringup.reindex import scan
-from auv_bringup.replay import BagReader
+from auv_bag.reindex import scan
+from auv_bag.playback import BagReader
 from auv_common.ros_io import RELIABLE
 
 from test_compare_bags import N, synthetic_run, write_bag
@@ -57,7 +57,7 @@ def test_replay_cli_truncated_plays_and_says_what_was_lost(damaged, launcher, ro
     got = []
     ros_node.create_subscription(Odometry, '/auv/odometry', got.append, RELIABLE)
     proc = launcher.start_command('replay', [
-        sys.executable, '-m', 'auv_bringup.replay', str(damaged['cut']), '--rate', 'max',
+        sys.executable, '-m', 'auv_bag.replay', str(damaged['cut']), '--rate', 'max',
         '--topics', '/auv/odometry', '--start-delay', '10'])
     assert ros_node.spin_until(lambda: proc.poll() is not None and len(got) >= expected,
                                timeout=60.0)
@@ -70,19 +70,19 @@ def test_replay_cli_truncated_plays_and_says_what_was_lost(damaged, launcher, ro
 
 
 def test_replay_cli_garbage_fails_with_one_line(damaged):
-    result = run_cli('auv_bringup.replay', damaged['garbage'], '--rate', 'max')
+    result = run_cli('auv_bag.replay', damaged['garbage'], '--rate', 'max')
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1, result.stderr
     assert lines[0].startswith('replay: error:') and 'not a playable MCAP bag' in lines[0]
     assert 'Traceback' not in result.stderr
-    missing = run_cli('auv_bringup.replay', damaged['garbage'].parent / 'nothing')
+    missing = run_cli('auv_bag.replay', damaged['garbage'].parent / 'nothing')
     assert missing.returncode == 2 and len(missing.stderr.strip().splitlines()) == 1
     assert 'no bag at' in missing.stderr
 
 
 def test_compare_cli_uses_what_a_truncated_bag_holds(damaged, tmp_path):
-    result = run_cli('auv_bringup.compare', damaged['cut'], damaged['good'],
+    result = run_cli('auv_eval.compare', damaged['cut'], damaged['good'],
                      '--out', tmp_path / 'cmp')
     assert result.returncode == 0, result.stderr[-2000:]
     assert 'Traceback' not in result.stderr
@@ -94,7 +94,7 @@ def test_compare_cli_uses_what_a_truncated_bag_holds(damaged, tmp_path):
 
 
 def test_compare_cli_garbage_fails_with_one_line(damaged, tmp_path):
-    result = run_cli('auv_bringup.compare', damaged['garbage'], '--out', tmp_path / 'cmp')
+    result = run_cli('auv_eval.compare', damaged['garbage'], '--out', tmp_path / 'cmp')
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1, result.stderr

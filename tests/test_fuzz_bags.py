@@ -11,9 +11,9 @@ from geometry_msgs.msg import TwistStamped
 from nav_msgs.msg import Odometry
 from std_msgs.msg import String
 
-from auv_bringup.bag_reader import BagError, read_run
-from auv_bringup.bag_writer import BagWriter, serialize
-from auv_bringup.recorder_node import offered_profile
+from auv_bag.bag_reader import BagError, read_run
+from auv_bag.bag_writer import BagWriter, serialize
+from auv_bag.recorder_node import offered_profile
 from auv_common import interfaces
 from auv_common.ros_io import (fill_odometry, fill_twist, named_vector, ns_to_stamp,
                                qos_for, seconds_to_ns)

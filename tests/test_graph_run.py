@@ -12,10 +12,10 @@ import pytest
 import yaml
 from rosbags.rosbag2 import Reader
 
-from auv_bringup.bag_reader import read_run
-from auv_bringup.batch import run_batch
-from auv_bringup.compare import compare
-from auv_bringup.metrics import compute_metrics
+from auv_bag.bag_reader import read_run
+from auv_batch.batch import run_batch
+from auv_eval.compare import compare
+from auv_eval.metrics import compute_metrics
 from auv_bringup.run import run_scenario
 from auv_bringup.scenario import load_scenario
 from auv_common import interfaces
@@ -189,7 +189,7 @@ def test_replay_drives_guidance_and_autopilot_to_the_recorded_commands(tmp_path,
     wait_for = [f'/clock:=2', f'{ns}{interfaces.ODOMETRY.name}:=2',
                 f'{ns}{interfaces.WATER_VELOCITY.name}:=2', f'{ns}{interfaces.TARGET.name}:=1']
     replay = launcher.start_command('replay', [
-        sys.executable, '-m', 'auv_bringup.replay', result.bag_dir, '--rate', '3',
+        sys.executable, '-m', 'auv_bag.replay', result.bag_dir, '--rate', '3',
         '--topics', '/clock', '/auv/odometry', '/auv/water_velocity', '/auv/target',
         '--start-delay', '60', '--wait-for', *wait_for])
     assert ros_node.spin_until(lambda: replay.poll() is not None, 180.0)

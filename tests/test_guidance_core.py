@@ -9,8 +9,8 @@ import pytest
 
 from auv_common.params import ConfigError
 from auv_guidance.error_rates import position_error_rate
-from auv_guidance.ilos import (ClassicILOS, ImprovedILOS, PathFrame, TrackingErrors,
-                               make_guidance, reference_from)
+from auv_guidance.ilos import ClassicILOS, ImprovedILOS, PathFrame, TrackingErrors, reference_from
+from auv_guidance.laws import make_guidance
 from auv_guidance.kinematic_loop import default_parameters, simulate
 from auv_path.error_model import position_error
 

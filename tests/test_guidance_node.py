@@ -14,7 +14,8 @@ from auv_common import frames, interfaces
 from auv_common.ros_io import (fill_odometry, fill_twist, ns_to_stamp, qos_for,
                                read_named_vector, seconds_to_ns, stamp_to_ns)
 from auv_guidance.error_rates import position_error_rate
-from auv_guidance.ilos import PathFrame, TrackingErrors, make_guidance
+from auv_guidance.ilos import PathFrame, TrackingErrors
+from auv_guidance.laws import make_guidance
 from auv_guidance.kinematic_loop import default_parameters
 from auv_path.error_model import tracking_errors
 

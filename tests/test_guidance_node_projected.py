@@ -6,7 +6,7 @@ from sensor_msgs.msg import JointState
 
 from auv_common import interfaces
 from auv_common.ros_io import qos_for, read_named_vector
-from auv_guidance.ilos import make_guidance
+from auv_guidance.laws import make_guidance
 from auv_guidance.kinematic_loop import default_parameters
 from auv_guidance.projected_ilos import ProjectedILOS
 from test_guidance_node import (PERIOD, expected_step, guidance_inputs_publishers, instant,

@@ -12,10 +12,11 @@ import os
 import numpy as np
 import pytest
 
-from auv_bringup.batch import BatchRun, batch_metrics
+from auv_batch.batch import BatchRun, batch_metrics
 from auv_bringup.scenario import load_scenario
 from auv_common.params import ConfigError, config_dir
-from auv_guidance.ilos import PathFrame, TrackingErrors, make_guidance
+from auv_guidance.ilos import PathFrame, TrackingErrors
+from auv_guidance.laws import make_guidance
 from auv_guidance.kinematic_loop import LOCK_BETA_HAT, default_parameters, simulate, \
     with_estimates
 from auv_guidance.projected_ilos import (ProjectedILOS, ProjectedILOSGains,

@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from auv_bringup.bag_reader import RunData, Series
-from auv_bringup.metrics import (MetricSettings, compute_metrics, convergence_time,
+from auv_bag.bag_reader import RunData, Series
+from auv_eval.metrics import (MetricSettings, compute_metrics, convergence_time,
                                  max_abs, overshoot_after_switch, rms, settling_time,
                                  switch_indices, total_variation_rate, zoh_integral)
 

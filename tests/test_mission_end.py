@@ -14,7 +14,7 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
-from auv_bringup.batch import BatchRun
+from auv_batch.batch import BatchRun
 from auv_bringup.scenario import load_scenario
 from auv_common import interfaces
 from auv_common.ros_io import qos_for, read_completion, read_odometry, stamp_to_ns

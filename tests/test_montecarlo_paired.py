@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 import yaml
 
-from auv_bringup import montecarlo as mc
+from auv_batch import montecarlo as mc
 from auv_common.params import ConfigError
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))

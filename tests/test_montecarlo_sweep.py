@@ -8,7 +8,7 @@ import math
 import pytest
 import yaml
 
-from auv_bringup import montecarlo as mc
+from auv_batch import montecarlo as mc
 from auv_common.params import ConfigError
 from auv_common.vehicle import HYDRODYNAMIC_COEFFICIENTS
 

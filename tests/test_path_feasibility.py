@@ -9,12 +9,12 @@ import os
 import numpy as np
 import pytest
 
-from auv_bringup.batch import BatchRun, main as batch_main
+from auv_batch.batch import BatchRun, main as batch_main
 from auv_bringup.scenario import load_scenario
 from auv_common.params import ConfigError, config_dir, node_defaults, vehicle_from_parameters
 from auv_dynamics.plant import ActuatorCommand, Plant, PlantConfig
 from auv_path.feasibility import check_path, maneuver_limits
-from auv_path.geometry import build_path
+from auv_path.waypoint_path import build_path
 from auv_path.parameters import check_parameters
 from auv_path.virtual_target import end_distance, end_report
 

@@ -9,7 +9,8 @@ import pytest
 
 from auv_common.params import ConfigError, read_parameter_file
 from auv_path.error_model import rotation_inertial_to_sf
-from auv_path.geometry import Arc, Helix, build_path, path_from_parameters, tangent_vector
+from auv_path.geometry import Arc, Helix, tangent_vector
+from auv_path.waypoint_path import build_path, path_from_parameters
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TABLE1 = [0, -20, 5, 0, -20, 45, 80, -20, 45, 80, 0, 45, 40, 0, 45, 40, 20, 45, 80, 20, 45]

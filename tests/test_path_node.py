@@ -11,7 +11,7 @@ import pytest
 from auv_common import frames, interfaces
 from auv_common.ros_io import (fill_odometry, fill_twist, ns_to_stamp, qos_for,
                                read_named_vector, stamp_to_ns)
-from auv_path.geometry import build_path
+from auv_path.waypoint_path import build_path
 from auv_path.virtual_target import VirtualTarget
 
 WAYPOINTS = [0.0, 0.0, 2.0, 6.0, 0.0, 2.0, 6.0, 6.0, 4.0]

@@ -8,7 +8,7 @@ import pytest
 
 from auv_path.error_model import (attitude_error, error_rates, position_error,
                                   tracking_errors)
-from auv_path.geometry import build_path
+from auv_path.waypoint_path import build_path
 from auv_path.virtual_target import VirtualTarget
 
 TABLE1 = [0, -20, 5, 0, -20, 45, 80, -20, 45, 80, 0, 45, 40, 0, 45, 40, 20, 45, 80, 20, 45]

@@ -12,7 +12,8 @@ from scipy.integrate import quad
 
 from auv_common.params import ConfigError, config_dir
 from auv_path.clothoid import AngleBlend, Clothoid, Transition
-from auv_path.geometry import build_path, tangent_vector
+from auv_path.geometry import tangent_vector
+from auv_path.waypoint_path import build_path
 
 TABLE1 = [0, -20, 5, 0, -20, 45, 80, -20, 45, 80, 0, 45, 40, 0, 45, 40, 20, 45, 80, 20, 45]
 TYPES1 = ['helix'] + ['line'] * 5
@@ -248,7 +249,7 @@ def test_scenario_loader_refuses_bad_options():
 @pytest.fixture(scope='module')
 def turn120_runs():
     """Batch runs of the 120 deg turns, method 1 and 2, with arcs and with clothoids."""
-    from auv_bringup.batch import BatchRun, batch_metrics
+    from auv_batch.batch import BatchRun, batch_metrics
     from auv_bringup.scenario import load_scenario
     runs = {}
     for method, extra in (('method1', []), ('method2', ['../methods/method2.yaml'])):

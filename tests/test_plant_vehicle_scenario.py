@@ -8,7 +8,7 @@ import os
 import numpy as np
 import pytest
 
-from auv_bringup.batch import BatchRun
+from auv_batch.batch import BatchRun
 from auv_bringup.scenario import load_scenario
 from auv_common.params import config_dir
 

@@ -77,7 +77,7 @@ class Publishers:
 
 
 def start_recorder(launcher, bag_dir, **extra):
-    return launcher.start('auv_bringup', 'recorder', name='recorder',
+    return launcher.start('auv_bag', 'recorder', name='recorder',
                           params_files=[os.path.join(CONFIG, 'run.yaml')],
                           parameters={'output': str(bag_dir), **extra})
 
@@ -141,7 +141,7 @@ def test_recorder_records_every_message_and_finalizes_on_sigint(launcher, ros_no
 
 
 def test_reindex_makes_a_killed_recorders_bag_readable(launcher, ros_node, tmp_path):
-    from auv_bringup import reindex
+    from auv_bag import reindex
     pubs = Publishers(ros_node)
     bag_dir = tmp_path / 'killed'
     proc = start_recorder(launcher, bag_dir, flush_period=0.2)

@@ -7,9 +7,9 @@ import time
 
 import pytest
 
-from auv_bringup import replay
-from auv_bringup.bag_schema import QosProfile
-from auv_bringup.bag_writer import BagWriter, serialize
+from auv_bag import playback
+from auv_bag.bag_schema import QosProfile
+from auv_bag.bag_writer import BagWriter, serialize
 from auv_common import interfaces, ros_io
 
 N = 20
@@ -62,7 +62,7 @@ class Inbox:
 
 
 def run_replay(launcher, args):
-    proc = launcher.start_command('replay', [sys.executable, '-m', 'auv_bringup.replay', *args])
+    proc = launcher.start_command('replay', [sys.executable, '-m', 'auv_bag.replay', *args])
     return proc
 
 
@@ -111,25 +111,25 @@ def test_replay_selects_and_remaps_topics(launcher, ros_node, tmp_path):
 
 
 def test_replay_options_and_bad_input(tmp_path):
-    assert replay.parse_rate('max') == 0.0 and replay.parse_rate('2.5') == 2.5
+    assert playback.parse_rate('max') == 0.0 and playback.parse_rate('2.5') == 2.5
     for bad in ('-1', 'fast', 'inf'):
         with pytest.raises(ValueError, match='rate'):
-            replay.parse_rate(bad)
-    assert replay.parse_remaps(['/a:=/b']) == {'/a': '/b'}
+            playback.parse_rate(bad)
+    assert playback.parse_remaps(['/a:=/b']) == {'/a': '/b'}
     with pytest.raises(ValueError, match='remap'):
-        replay.parse_remaps(['/a=/b'])
+        playback.parse_remaps(['/a=/b'])
     with pytest.raises(ValueError, match=r"\['/nope'\]"):
-        replay.select_topics({'/a': None}, ['/nope'])
-    assert replay.wall_offset(3 * STEP_NS, STEP_NS, 2.0) == pytest.approx(0.1)
+        playback.select_topics({'/a': None}, ['/nope'])
+    assert playback.wall_offset(3 * STEP_NS, STEP_NS, 2.0) == pytest.approx(0.1)
     # Publishers report history 'unknown', depth 0: play with a usable history.
     offered = (QosProfile(history='unknown', depth=0, durability='transient_local'),)
-    profile = replay.playback_profile(offered)
+    profile = playback.playback_profile(offered)
     assert (profile.history, profile.depth, profile.durability) == \
         ('keep_last', 1, 'transient_local')
     with pytest.raises(ValueError, match='no bag'):
-        replay.BagReader(str(tmp_path / 'missing'))
+        playback.BagReader(str(tmp_path / 'missing'))
     write_bag(tmp_path / 'bag')
-    reader = replay.BagReader(str(tmp_path / 'bag'))
+    reader = playback.BagReader(str(tmp_path / 'bag'))
     assert reader.topics['/auv/path'].offered_qos_profiles[0].durability == 'transient_local'
     times = [t for _, t, _ in reader.messages()]
     assert times == sorted(times) and len(times) == 3 * N + 1
@@ -166,7 +166,7 @@ def test_replay_waits_for_the_named_subscribers_or_fails_naming_them(launcher, r
 
 
 def test_wait_for_items_are_checked():
-    assert replay.parse_wait_for(['/a:=2', '/b:=1']) == {'/a': 2, '/b': 1}
+    assert playback.parse_wait_for(['/a:=2', '/b:=1']) == {'/a': 2, '/b': 1}
     for bad in ('/a', '/a:=0', 'a:=1', '/a:=two'):
         with pytest.raises(ValueError, match='wait_for'):
-            replay.parse_wait_for([bad])
+            playback.parse_wait_for([bad])

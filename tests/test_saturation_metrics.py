@@ -1,4 +1,4 @@
-"""The saturation metrics (auv_bringup.metrics, docs/compare.md): the definitions on
+"""The saturation metrics (auv_eval.metrics, docs/compare.md): the definitions on
 made-up signals with answers known by hand, where the limits come from, the report's
 table, and the indicator on the limit cycles that method 1 really has on mismatched plants
 (issue 12, items 2 and 3)."""
@@ -9,10 +9,10 @@ import os
 import numpy as np
 import pytest
 
-from auv_bringup.bag_reader import RunData, Series
-from auv_bringup.batch import BatchRun, batch_metrics, run_data
-from auv_bringup.compare import format_value, saturation_table
-from auv_bringup.metrics import (ActuatorRanges, MetricSettings, actuator_ranges,
+from auv_bag.bag_reader import RunData, Series
+from auv_batch.batch import BatchRun, batch_metrics, run_data
+from auv_eval.compare import format_value, saturation_table
+from auv_eval.metrics import (ActuatorRanges, MetricSettings, actuator_ranges,
                                  burst_durations, compute_metrics, limit_bursts,
                                  limit_cycle_time, limit_flags, limit_returns,
                                  rate_limited_share)

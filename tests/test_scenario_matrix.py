@@ -8,8 +8,8 @@ import os
 import pytest
 import yaml
 
-from auv_bringup import scenario_matrix as sm
-from auv_bringup.metrics import RunMetrics
+from auv_batch import scenario_matrix as sm
+from auv_eval.metrics import RunMetrics
 from auv_common.params import ConfigError
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

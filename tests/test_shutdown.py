@@ -17,7 +17,7 @@ NODES = {'plant': ('auv_dynamics', interfaces.ODOMETRY),
          'path': ('auv_path', interfaces.TARGET),
          'guidance': ('auv_guidance', interfaces.REFERENCE),
          'autopilot': ('auv_controller', interfaces.ACTUATOR_CMD),
-         'recorder': ('auv_bringup', None),
+         'recorder': ('auv_bag', None),
          'enu_view': ('auv_bringup', interfaces.ENU_ODOMETRY)}
 SIGNALS = {'sigint': (signal.SIGINT,), 'sigint_twice': (signal.SIGINT, signal.SIGINT),
            'sigterm': (signal.SIGTERM,), 'sigterm_twice': (signal.SIGTERM, signal.SIGTERM)}

@@ -15,10 +15,11 @@ EXECUTABLES = {
     'auv_path': ['path'],
     'auv_guidance': ['guidance'],
     'auv_controller': ['autopilot'],
-    'auv_bringup': ['recorder', 'replay', 'enu_view'],
+    'auv_bag': ['recorder', 'replay'],
+    'auv_bringup': ['enu_view'],
 }
 PACKAGES = ['auv_common', 'auv_dynamics', 'auv_path', 'auv_guidance', 'auv_controller',
-            'auv_bringup']
+            'auv_bag', 'auv_eval', 'auv_batch', 'auv_bringup']
 
 
 @pytest.mark.parametrize('package', PACKAGES)

@@ -3,7 +3,7 @@
 # (path.transition: clothoid, docs/path.md: r_F and q_F no longer step) and the ILOS
 # without the false equilibrium (guidance law projected_ilos, docs/guidance.md), with
 # the paper's BASMC. To layer after a scenario file:
-#   python -m auv_bringup.batch --fast config/scenarios/turn120_climb.yaml config/methods/projected_clothoid.yaml
+#   python -m auv_batch.batch --fast config/scenarios/turn120_climb.yaml config/methods/projected_clothoid.yaml
 /**/path:
   ros__parameters:
     path:

@@ -3,7 +3,7 @@
 # switch) and the estimates bounded by smooth projection, so the improved ILOS's false
 # equilibrium beside the path is gone. Its gains are config/guidance.yaml projected.*.
 # A method file to put after a scenario file of conditions:
-#   python -m auv_bringup.batch config/scenarios/lawnmower.yaml config/methods/projected_ilos.yaml
+#   python -m auv_batch.batch config/scenarios/lawnmower.yaml config/methods/projected_ilos.yaml
 /**/guidance:
   ros__parameters:
     law: projected_ilos

@@ -4,7 +4,7 @@
 # falls behind in depth; the target still reaches the end. The path node warns at start
 # (path.feasibility: warn, the default; refuse stops it) and the completion says how far
 # the vehicle is from the end:
-#   python -m auv_bringup.batch --fast config/scenarios/dive80.yaml
+#   python -m auv_batch.batch --fast config/scenarios/dive80.yaml
 /**/runner:
   ros__parameters:
     name: dive80

@@ -5,7 +5,7 @@
 # (towards the east): on every survey leg the vehicle crabs into it, and the crab angle
 # flips sign at every turn. Method 1 by default; add a file of config/methods/ for
 # another method:
-#   python -m auv_bringup.batch config/scenarios/lawnmower.yaml config/methods/method2.yaml
+#   python -m auv_batch.batch config/scenarios/lawnmower.yaml config/methods/method2.yaml
 /**/runner:
   ros__parameters:
     name: lawnmower

@@ -3,7 +3,7 @@
 # radius (6.59 m in the vertical plane) that the REMUS-100 holds at u_rd = 1 m/s with a
 # fin at its limit (auv_path.feasibility). The path node warns at start
 # (path.feasibility: warn; refuse stops it):
-#   python -m auv_bringup.batch --fast config/scenarios/tight_fillets.yaml
+#   python -m auv_batch.batch --fast config/scenarios/tight_fillets.yaml
 /**/runner:
   ros__parameters:
     name: tight_fillets

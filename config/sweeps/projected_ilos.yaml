@@ -1,7 +1,7 @@
 # Monte Carlo of the projected ILOS (docs/guidance.md) against the paper's two methods,
 # with the sampling of config/sweeps/robustness.yaml (same seeds, so the runs of method 1
 # and method 2 are those of that sweep and every seed is paired across the three).
-#   python -m auv_bringup.montecarlo config/sweeps/projected_ilos.yaml --out runs/mc-projected
+#   python -m auv_batch.montecarlo config/sweeps/projected_ilos.yaml --out runs/mc-projected
 sweep:
   name: projected_ilos
   methods:                       # name: scenario file(s) (relative to this file or config/)

@@ -1,5 +1,5 @@
 # Monte Carlo robustness of the paper's two methods (docs/batch.md: the format).
-#   python -m auv_bringup.montecarlo config/sweeps/robustness.yaml --out runs/mc
+#   python -m auv_batch.montecarlo config/sweeps/robustness.yaml --out runs/mc
 sweep:
   name: robustness
   methods:                       # name: scenario file (relative to this file or config/)

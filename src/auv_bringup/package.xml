@@ -3,7 +3,7 @@
 <package format="3">
   <name>auv_bringup</name>
   <version>0.1.0</version>
-  <description>Runs, records, replays and compares scenarios of the REMUS-100 path-following graph.</description>
+  <description>Starts the REMUS-100 path-following graph: its launch description, the runner, the scenario files, the ENU view.</description>
   <maintainer email="maintainers@remus-pathfollow.org">REMUS path-following maintainers</maintainer>
   <license>Apache-2.0</license>
 
@@ -12,6 +12,8 @@
   <exec_depend>auv_path</exec_depend>
   <exec_depend>auv_guidance</exec_depend>
   <exec_depend>auv_controller</exec_depend>
+  <exec_depend>auv_bag</exec_depend>
+  <exec_depend>auv_eval</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>rclpy</exec_depend>

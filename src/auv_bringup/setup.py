@@ -17,12 +17,10 @@ setup(
     zip_safe=True,
     maintainer='REMUS path-following maintainers',
     maintainer_email='maintainers@remus-pathfollow.org',
-    description='Runs, records, replays and compares scenarios of the REMUS-100 path-following graph.',
+    description='Starts the REMUS-100 path-following graph: its launch description, the runner, the scenario files, the ENU view.',
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
     entry_points={'console_scripts': [
-        'recorder = auv_bringup.recorder_node:main',
-        'replay = auv_bringup.replay_node:main',
         'enu_view = auv_bringup.enu_view_node:main',
     ]},
 )

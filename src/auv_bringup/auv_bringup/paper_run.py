@@ -39,7 +39,7 @@ def main(argv=None):
         else:
             failed.append(result)
     if bags:
-        from auv_bringup.compare import compare
+        from auv_eval.compare import compare
         report, _ = compare(bags, out)
         print(f'report:  {report}')
         print(f'figures: {os.path.join(out, "figures")}')

@@ -223,9 +223,9 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
 
 def repair_bag(bag_dir, recorder_code):
     """After a recorder that did not finish its bag (killed, crashed): rebuild the bag's
-    metadata (and a complete MCAP from what was flushed) with auv_bringup.reindex, so the
+    metadata (and a complete MCAP from what was flushed) with auv_bag.reindex, so the
     folder reads as a rosbag2 bag. Returns what was done ('' when the bag was closed)."""
-    from auv_bringup.reindex import reindex
+    from auv_bag.reindex import reindex
     finished = os.path.exists(os.path.join(bag_dir, 'metadata.yaml'))
     if recorder_code == 0 and finished:
         return ''

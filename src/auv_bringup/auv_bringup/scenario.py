@@ -196,7 +196,7 @@ def _check_path(values):
 
 def _check_guidance(values):
     from auv_common.lockstep import check_health_period
-    from auv_guidance.ilos import make_guidance
+    from auv_guidance.laws import make_guidance
     check_health_period(values, 'guidance')
     make_guidance(values['law'], values, source='guidance')
 
@@ -207,12 +207,12 @@ def _check_autopilot(values):
 
 
 def _check_recorder(values):
-    from auv_bringup.recorder_node import check_parameters
+    from auv_bag.recorder_node import check_parameters
     check_parameters(values, source='recorder')
 
 
 def _check_replay(values):
-    from auv_bringup.replay import check_parameters
+    from auv_bag.playback import check_parameters
     check_parameters(values, source='replay')
 
 

@@ -25,7 +25,7 @@
 
   <group>
     <push-ros-namespace namespace="$(var namespace)"/>
-    <node pkg="auv_bringup" exec="recorder" name="recorder" if="$(var record)"
+    <node pkg="auv_bag" exec="recorder" name="recorder" if="$(var record)"
           launch-prefix="$(var recorder_prefix)" output="screen">
       <param from="$(var scenario)"/>
       <param name="use_sim_time" value="$(var use_sim_time)"/>

@@ -22,7 +22,8 @@ from auv_common.ros_io import (create_publisher, named_vector, ns_to_stamp, read
                                read_twist, subscribe_completion)
 from auv_common.lockstep import Health, LockstepInputs, check_health_period
 from auv_guidance.error_rates import guidance_inputs
-from auv_guidance.ilos import los_point, make_guidance, with_speed
+from auv_guidance.ilos import los_point, with_speed
+from auv_guidance.laws import make_guidance
 
 PARAMETERS = {
     'law': "guidance law: 'improved_ilos' ((8), method 1), 'classic_ilos' "

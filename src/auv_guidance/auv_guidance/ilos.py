@@ -30,8 +30,6 @@ from auv_common.angles import wrap_to_pi
 from auv_common.params import ConfigError
 from auv_common.reference import Reference
 
-LAWS = ('improved_ilos', 'classic_ilos', 'projected_ilos')
-
 # Largest |theta_F| accepted: psi_ed^B / cos(theta_F) must stay finite.
 MAX_PATH_ELEVATION = math.radians(85.0)
 
@@ -401,18 +399,3 @@ def with_speed(gains, u_rd):
     the mission (auv_common.mission)."""
     import dataclasses
     return dataclasses.replace(gains, u_rd=float(u_rd))
-
-
-def make_guidance(law, params, source='guidance parameters'):
-    """The guidance law named `law` (one of LAWS) with its gains from the flat parameters
-    `params` (u_rd and the law's section improved.*, classic.* or projected.*;
-    config/guidance.yaml)."""
-    if law == 'improved_ilos':
-        return ImprovedILOS(ImprovedILOSGains.from_parameters(params, source))
-    if law == 'classic_ilos':
-        return ClassicILOS(ClassicILOSGains.from_parameters(params, source))
-    if law == 'projected_ilos':
-        # auv_guidance.projected_ilos builds on this module's helpers: imported here.
-        from auv_guidance.projected_ilos import ProjectedILOS, ProjectedILOSGains
-        return ProjectedILOS(ProjectedILOSGains.from_parameters(params, source))
-    raise ConfigError(f'{source}: law must be one of {LAWS}, got {law!r}')

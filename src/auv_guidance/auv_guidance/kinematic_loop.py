@@ -27,8 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from auv_guidance.ilos import (ImprovedILOS, ImprovedILOSGains, PathFrame, TrackingErrors,
-                               make_guidance)
+from auv_guidance.ilos import ImprovedILOS, ImprovedILOSGains, PathFrame, TrackingErrors
+from auv_guidance.laws import make_guidance
 from auv_guidance.projected_ilos import ProjectedILOS, ProjectedILOSGains
 
 LEVEL_PATH = PathFrame(theta_F=0.0, psi_F=0.0, q_F=0.0, r_F=0.0)

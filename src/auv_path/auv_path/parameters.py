@@ -10,7 +10,7 @@ import math
 
 from auv_common.params import ConfigError, vehicle_from_parameters
 from auv_path.feasibility import check_mode, check_path, maneuver_limits
-from auv_path.geometry import path_from_parameters
+from auv_path.waypoint_path import path_from_parameters
 from auv_path.virtual_target import VirtualTarget
 
 

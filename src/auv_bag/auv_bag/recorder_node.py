@@ -1,7 +1,7 @@
-"""The recorder node (``auv_bringup recorder``): what ``ros2 bag record`` does, on machines
+"""The recorder node (``auv_bag recorder``): what ``ros2 bag record`` does, on machines
 without rosbag2. Subscribes raw (serialized bytes, no deserialization) to the topics
 of auv_common.interfaces (or a given list, or every topic that appears), writes them to
-a rosbag2 MCAP bag with `auv_bringup.bag_writer.BagWriter`, and finalizes the bag on
+a rosbag2 MCAP bag with `auv_bag.bag_writer.BagWriter`, and finalizes the bag on
 SIGINT / SIGTERM. Log time is the recorder's clock: the last /clock received when
 use_sim_time is true (simulated runs), wall time otherwise. See docs/recording.md.
 """
@@ -13,8 +13,8 @@ import time
 from rclpy.clock import Clock, ClockType
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from auv_bringup.bag_schema import INFINITE_NS, QosProfile
-from auv_bringup.bag_writer import COMPRESSIONS, BagWriter, default_bag_name
+from auv_bag.bag_schema import INFINITE_NS, QosProfile
+from auv_bag.bag_writer import COMPRESSIONS, BagWriter, default_bag_name
 from auv_common import interfaces, ros_io
 from auv_common.graph_node import GraphNode, run_node
 from auv_common.params import ConfigError

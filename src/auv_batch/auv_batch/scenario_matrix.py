@@ -1,15 +1,15 @@
 """Every scenario (conditions file) x every method (method file) in batch mode (no ROS):
 one table with a row per scenario and the methods side by side, and a CSV of every metric.
 
-    python -m auv_bringup.scenario_matrix --out runs/matrix              # the defaults
-    python -m auv_bringup.scenario_matrix --out DIR \\
+    python -m auv_batch.scenario_matrix --out runs/matrix              # the defaults
+    python -m auv_batch.scenario_matrix --out DIR \\
         --scenarios defaults config/scenarios/lawnmower.yaml \\
         --methods defaults config/methods/method2.yaml --workers 2 \\
         --metrics rms_y_e_conv_m,steady_y_max_m
 
 A cell is load_scenario([conditions file, method file]) run to the path's end (or
 runner.duration) by montecarlo.batch_row, the one batch run + metrics of the Monte Carlo
-(auv_bringup.metrics: the one definition of every metric). `defaults` stands for no file:
+(auv_eval.metrics: the one definition of every metric). `defaults` stands for no file:
 as a scenario the paper's conditions (config/ as it is, named `paper`), as a method the
 paper's method 1 (named `method1`). Default scenarios: `defaults` and every
 config/scenarios/*.yaml but the paper_* files (the paper's method files: their conditions
@@ -25,7 +25,7 @@ import sys
 import time
 from dataclasses import dataclass
 
-from auv_bringup import montecarlo as mc
+from auv_batch import montecarlo as mc
 from auv_common.params import ConfigError, config_dir
 
 DEFAULTS = 'defaults'
@@ -98,7 +98,7 @@ def run_cell(payload, scenario, method, files):
     """The CSV row of one cell: scenario, method, files and montecarlo.batch_row's fields
     (status, error, sim_s, wall_s, every scalar metric); failure is the exception's name
     (or config_error) when the run did not run to its end, else empty."""
-    from auv_bringup.metrics import RunMetrics
+    from auv_eval.metrics import RunMetrics
     from auv_bringup.scenario import load_scenario
     row = {'scenario': scenario, 'method': method, 'files': ' + '.join(files)}
     try:
@@ -118,7 +118,7 @@ def run_cell(payload, scenario, method, files):
 def columns():
     """The CSV header: the fixed columns, then every scalar metric (RunMetrics' and
     montecarlo's derived ones), so a metric added to metrics.py appears by itself."""
-    from auv_bringup.metrics import RunMetrics
+    from auv_eval.metrics import RunMetrics
     return list(FIXED_COLUMNS) + list(RunMetrics(name='').scalars()) + \
         list(mc.DERIVED_BETTER)
 
@@ -131,7 +131,7 @@ def known_metrics():
 def _display(metric):
     """(label, unit, factor SI -> shown, better) from metrics.METRIC_TABLE; a metric not
     in it is shown by its name, in SI, not ranked (montecarlo.better_of)."""
-    from auv_bringup.metrics import METRIC_TABLE
+    from auv_eval.metrics import METRIC_TABLE
     for key, label, unit, factor, better in METRIC_TABLE:
         if key == metric:
             return label, unit, factor, better
@@ -201,7 +201,7 @@ def write_markdown(rows, scenarios, methods, path, metrics=MATRIX_METRICS, wall_
     m_names = [m.name for m in methods]
     lines = ['# Scenario matrix', '',
              f'Each cell: {" / ".join(m_names)} (the best in bold). Batch runs (no ROS), '
-             'metrics of auv_bringup.metrics (docs/compare.md); "after convergence": from '
+             'metrics of auv_eval.metrics (docs/compare.md); "after convergence": from '
              'the first time |P_e1| stays within its band.', '',
              matrix_table(rows, [s.name for s in scenarios], m_names, metrics), '',
              '| scenario | file |', '|---|---|']
@@ -236,7 +236,7 @@ def run_matrix(scenarios, methods, out_dir, workers=None, scheduler=None,
     csv_path = os.path.join(out_dir, 'matrix.csv')
     md_path = os.path.join(out_dir, 'matrix.md')
     # run_cell by its module's name, also when this runs as __main__ (workers import it)
-    from auv_bringup.scenario_matrix import run_cell as cell
+    from auv_batch.scenario_matrix import run_cell as cell
     tasks = tasks_of(scenarios, methods)
     payload = {'fast': fast, 'settings': dict(settings or {})}
     if scheduler is not None:

@@ -1,20 +1,14 @@
-"""Play a recorded bag back onto the graph: ``python -m auv_bringup.replay BAG [--rate R]
-[--topics T ...] [--remap FROM:=TO ...] [--clock]`` (what ``ros2 bag play`` does).
-
-This module holds the ROS-free part (reading a bag in log-time order, the schedule, topic
-selection, remapping, the QoS to offer) and the command line, which runs the replay node
-(`auv_bringup.replay_node`) in this process. See docs/recording.md.
+"""The ROS-free part of playing a bag back (``python -m auv_bag.replay``): reading a bag
+in log-time order, the schedule, topic selection, remapping, the QoS to offer. The node
+is auv_bag.replay_node, the command line auv_bag.replay. See docs/recording.md.
 """
 
-import argparse
-import os
-import sys
 from dataclasses import dataclass
 
 from mcap.reader import make_reader
 
-from auv_bringup import bag_schema
-from auv_bringup.bag_schema import QosProfile, parse_qos_profiles
+from auv_bag import bag_schema
+from auv_bag.bag_schema import QosProfile, parse_qos_profiles
 
 # rosbag2 offers its default history on playback when the recorded one is not usable
 # (publishers report history 'unknown', depth 0): keep_last with this depth.
@@ -34,7 +28,7 @@ class BagReader:
     """The topics and messages of a bag's MCAP file, messages in log-time order.
 
     A file without a summary (its recorder was killed) or that cannot be indexed is read
-    record by record (auv_bringup.reindex.scan) up to its first damaged record; `lost`
+    record by record (auv_bag.reindex.scan) up to its first damaged record; `lost`
     then says what stopped the reading (and `complete` is false). ValueError, one line
     naming the file, when nothing playable is in it (not an MCAP file, no channel)."""
 
@@ -73,7 +67,7 @@ class BagReader:
         return not self.lost
 
     def _scan(self, why):
-        from auv_bringup.reindex import scan
+        from auv_bag.reindex import scan
         found = scan(self.path)
         self.topics = {}
         for channel in found.channels.values():
@@ -213,59 +207,3 @@ def check_parameters(p, source='replay'):
     bad = [t for t in (p['topics'] or []) if not isinstance(t, str) or not t.startswith('/')]
     if bad:
         raise ConfigError(f'{source}: topics must be absolute names, got {bad}')
-
-
-# --- Command line ---
-def ros_arguments(args):
-    """The --ros-args of the replay node for parsed command-line options."""
-    ros = ['--ros-args', '-p', f'bag:={os.path.abspath(args.bag)}',
-           '-p', f'rate:={parse_rate(args.rate)}',
-           '-p', f'clock:={"true" if args.clock else "false"}']
-    if args.topics:
-        ros += ['-p', 'topics:=[' + ','.join(args.topics) + ']']
-    if args.remap:
-        parse_remaps(args.remap)
-        ros += ['-p', 'remap:=[' + ','.join(f'"{r}"' for r in args.remap) + ']']
-    if args.start_delay is not None:
-        ros += ['-p', f'start_delay:={float(args.start_delay)}']
-    if args.wait_for:
-        parse_wait_for(args.wait_for)
-        ros += ['-p', 'wait_for:=[' + ','.join(f'"{w}"' for w in args.wait_for) + ']']
-    return ros
-
-
-def main(argv=None):
-    parser = argparse.ArgumentParser(
-        prog='python -m auv_bringup.replay',
-        description='Play a rosbag2 (MCAP) bag onto the graph with its original timing.')
-    parser.add_argument('bag', help='bag folder (or its .mcap file)')
-    parser.add_argument('--rate', default='1.0',
-                        help="speed factor; 0 or 'max': as fast as possible (default 1)")
-    parser.add_argument('--topics', nargs='+', default=[], help='recorded topics to play')
-    parser.add_argument('--remap', nargs='+', default=[], metavar='FROM:=TO',
-                        help='publish recorded topic FROM as TO')
-    parser.add_argument('--clock', action='store_true',
-                        help='publish /clock from the log times (drops the recorded /clock)')
-    parser.add_argument('--start-delay', type=float, default=None,
-                        help='wall s to wait at most for subscribers before playing')
-    parser.add_argument('--wait-for', nargs='+', default=[], metavar='TOPIC:=N',
-                        help='play only once TOPIC has N matched subscribers (fails when '
-                             'they do not match within the start delay)')
-    args = parser.parse_args(argv)
-    try:
-        ros = ros_arguments(args)
-    except ValueError as error:
-        parser.error(str(error))
-    try:
-        reader = BagReader(args.bag)   # fails here, before any ROS, on a bad bag
-    except ValueError as error:
-        print(f'replay: error: {error}', file=sys.stderr)
-        return 2
-    if reader.lost:
-        print(f'replay: warning: {reader.lost}', file=sys.stderr)
-    from auv_bringup import replay_node
-    return replay_node.main(args=[sys.argv[0], *ros])
-
-
-if __name__ == '__main__':
-    sys.exit(main())

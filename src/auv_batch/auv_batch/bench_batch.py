@@ -1,6 +1,6 @@
 """Speed and memory of batch runs and Monte Carlo sweeps (printed, never asserted).
 
-    python -m auv_bringup.bench_batch [--runs N] [--sweep FILE]
+    python -m auv_batch.bench_batch [--runs N] [--sweep FILE]
 
 1. numba compile time of the plant's RK4 kernel (a fresh cache folder, a subprocess);
 2. one batch run of the paper scenario (method 1), best and median of 5: plain-Python
@@ -24,7 +24,7 @@ import psutil
 from auv_common.params import config_dir
 
 COMPILE = ('import time; t = time.perf_counter(); '
-           'from auv_bringup.fast_plant import rk4_substeps; import numpy as np; '
+           'from auv_batch.fast_plant import rk4_substeps; import numpy as np; '
            'from auv_dynamics.model import coupled_coefficients; '
            'from auv_common.params import vehicle_from_parameters; '
            'from auv_bringup.scenario import load_scenario; '
@@ -44,7 +44,7 @@ def compile_time():
 
 def one_run(fast, repeats=5):
     """(simulated s, best wall s, median wall s) of `repeats` paper runs (method 1)."""
-    from auv_bringup.batch import run_batch
+    from auv_batch.batch import run_batch
     from auv_bringup.scenario import load_scenario
     scenario = load_scenario(os.path.join(config_dir(), 'scenarios', 'paper_method1.yaml'))
     run_batch(load_scenario(overrides={'runner': {'duration': 1.0}}), fast=fast)  # warm up
@@ -88,7 +88,7 @@ class PeakRSS:
 
 
 def sweep_rate(path, runs, fast, out):
-    from auv_bringup.montecarlo import load_sweep, run_sweep
+    from auv_batch.montecarlo import load_sweep, run_sweep
     sweep = load_sweep(path)
     sweep.runs, sweep.fast = runs, fast
     with PeakRSS() as peak:

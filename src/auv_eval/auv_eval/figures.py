@@ -1,6 +1,6 @@
 """The paper's figures (Yao et al. 2019, Fig. 4-8) from recorded runs, methods overlaid.
 
-Each function takes a list of RunData (auv_bringup.bag_reader) and a PNG path, draws
+Each function takes a list of RunData (auv_bag.bag_reader) and a PNG path, draws
 one line per run labelled with the run's name (the same colour for a run in every
 figure) and returns the path. Angles are drawn in degrees, the propeller in rpm.
 Matplotlib with the Agg backend (no display).

@@ -4,11 +4,11 @@ batch runner (no ROS), one row of metrics per run streamed to a CSV file, then a
 median paired difference with a bootstrap interval, quantile tables, box plots, the
 failures with their seeds).
 
-    python -m auv_bringup.montecarlo config/sweeps/robustness.yaml --out runs/mc
-    python -m auv_bringup.montecarlo SWEEP --out DIR --workers 2          # local processes
-    python -m auv_bringup.montecarlo SWEEP --out DIR --scheduler tcp://host:8786   # Dask
-    python -m auv_bringup.montecarlo SWEEP --rerun 1007 --method method1  # one run again
-    python -m auv_bringup.montecarlo SWEEP --report DIR   # the report again from runs.csv
+    python -m auv_batch.montecarlo config/sweeps/robustness.yaml --out runs/mc
+    python -m auv_batch.montecarlo SWEEP --out DIR --workers 2          # local processes
+    python -m auv_batch.montecarlo SWEEP --out DIR --scheduler tcp://host:8786   # Dask
+    python -m auv_batch.montecarlo SWEEP --rerun 1007 --method method1  # one run again
+    python -m auv_batch.montecarlo SWEEP --report DIR   # the report again from runs.csv
 
 A sample is a pure function of its seed (numpy default_rng(seed)): scenario overrides
 (currents, initial state, any parameter) plus per-coefficient factors on the PLANT's
@@ -235,7 +235,7 @@ def _load_compare(path, compare, methods):
 
 
 def _metric_settings(values):
-    from auv_bringup.metrics import MetricSettings
+    from auv_eval.metrics import MetricSettings
     return MetricSettings(**values)
 
 
@@ -346,13 +346,13 @@ def _run_exceptions():
 def batch_row(scenario, name, vehicle=None, fast=True, settings=None):
     """One batch run of a loaded `scenario` (to the path's end when runner.stop_at_path_end,
     else runner.duration) and its metrics: {'status', 'error', 'sim_s', 'wall_s'}, every
-    scalar of RunMetrics (auv_bringup.metrics: the one definition; NaN where a run gives
+    scalar of RunMetrics (auv_eval.metrics: the one definition; NaN where a run gives
     none) and rms_cross_track_conv_m. `vehicle`: the plant's VehicleParams (None: the
     scenario's); `settings`: a dict of MetricSettings fields. A run that raises one of
     _run_exceptions() has status 'error' and the metrics of what it ran; a ConfigError or
     ValueError status 'config_error'."""
-    from auv_bringup.batch import BatchRun, batch_metrics
-    from auv_bringup.metrics import RunMetrics
+    from auv_batch.batch import BatchRun, batch_metrics
+    from auv_eval.metrics import RunMetrics
     row = {'status': '', 'error': '', 'sim_s': 0.0}
     start = time.perf_counter()
     metrics = RunMetrics(name=name).scalars()
@@ -375,7 +375,7 @@ def batch_row(scenario, name, vehicle=None, fast=True, settings=None):
 def run_one(sweep, method, seed):
     """Run `method` on the sample of `seed`; returns the CSV row (a flat dict).
     Deterministic: the same (sweep, method, seed) gives the same row (but wall_s)."""
-    from auv_bringup.metrics import RunMetrics
+    from auv_eval.metrics import RunMetrics
     from auv_bringup.scenario import load_scenario
     sw = sweep if isinstance(sweep, Sweep) else Sweep(**sweep)
     smp = sample(sw, seed)
@@ -486,7 +486,7 @@ def iter_rows_dask(sweep, tasks, scheduler):
 
 def columns_of(sweep):
     """The CSV header: fixed columns, every scalar metric, then the drawn values."""
-    from auv_bringup.metrics import RunMetrics
+    from auv_eval.metrics import RunMetrics
     metrics = list(RunMetrics(name='').scalars()) + ['rms_cross_track_conv_m']
     drawn = list(sample(sweep, sweep.seed).values)
     return list(FIXED_COLUMNS) + metrics + [f'p.{k}' for k in drawn]
@@ -591,7 +591,7 @@ def better_of(metric):
     """Which way `metric` is better: 'lower', 'higher', 'abs' (smaller magnitude) or None
     (not ranked); metrics.METRIC_TABLE's last column, DERIVED_BETTER for montecarlo's own
     (a metric in neither is not ranked)."""
-    from auv_bringup.metrics import METRIC_TABLE
+    from auv_eval.metrics import METRIC_TABLE
     if metric in DERIVED_BETTER:
         return DERIVED_BETTER[metric]
     return next((entry[4] for entry in METRIC_TABLE if entry[0] == metric), None)
@@ -892,7 +892,7 @@ def write_report(sweep, csv_path, out_dir):
         for r in failures:
             lines.append(f"| {r['method']} | {int(r['seed'])} | {r['failure']} | {r['status']} | "
                          f"{r['rms_cross_track_conv_m']:.3g} | {r['error']} |")
-        lines += ['', 'Rerun one: `python -m auv_bringup.montecarlo '
+        lines += ['', 'Rerun one: `python -m auv_batch.montecarlo '
                   f'{sweep.source} --rerun SEED --method METHOD`']
     path = os.path.join(out_dir, 'report.md')
     with open(path, 'w', encoding='utf-8') as stream:

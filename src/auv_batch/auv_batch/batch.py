@@ -2,7 +2,7 @@
 called in the same order with the same conversions at the message boundaries, so a
 batch trajectory is the graph's trajectory (a test holds them to 1e-6 m).
 
-    python -m auv_bringup.batch [SCENARIO] [--fast]    # prints the run's summary
+    python -m auv_batch.batch [SCENARIO] [--fast]    # prints the run's summary
 
 Per control instant t_k (the lockstep protocol of the graph):
   plant output -> odometry (Euler -> quaternion -> Euler) -> path node (VirtualTarget)
@@ -65,7 +65,7 @@ class BatchResult:
     status: str
     extra: dict = field(default_factory=dict)   # per-instant arrays for the metrics
     #   (see METRIC_SERIES), 'internal_fields': the guidance law's internals names and
-    #   'actuator_ranges': the actuator limits (auv_bringup.metrics.ActuatorRanges)
+    #   'actuator_ranges': the actuator limits (auv_eval.metrics.ActuatorRanges)
     error: str = ''                              # the exception that ended the run, if any
 
 
@@ -74,20 +74,20 @@ class BatchRun:
 
     def __init__(self, scenario, plant_vehicle=None, fast=False):
         """`plant_vehicle`: the VehicleParams the PLANT simulates (e.g. with sampled
-        coefficient factors, auv_bringup.montecarlo); None = the scenario's. The autopilot
+        coefficient factors, auv_batch.montecarlo); None = the scenario's. The autopilot
         always keeps the scenario's (nominal) coefficients. `fast`: the plant's RK4 runs
-        compiled (auv_bringup.fast_plant.FastPlant, the same arithmetic: tested equal)."""
+        compiled (auv_batch.fast_plant.FastPlant, the same arithmetic: tested equal)."""
         from auv_common.mission import MissionEnd
         from auv_controller.autopilot import make_autopilot
         from auv_dynamics.plant import Plant, PlantConfig
-        from auv_guidance.ilos import make_guidance
+        from auv_guidance.laws import make_guidance
         from auv_path.mission_target import MissionTarget
         from auv_path.parameters import path_and_target
         plant_params = scenario.node('plant')
         if plant_vehicle is None:
             plant_vehicle = vehicle_from_parameters(plant_params, 'plant')
         if fast:
-            from auv_bringup.fast_plant import FastPlant as Plant  # noqa: F811
+            from auv_batch.fast_plant import FastPlant as Plant  # noqa: F811
         self.plant = Plant(plant_vehicle, PlantConfig.from_parameters(plant_params))
         self.path, target = path_and_target(scenario.node('path'))
         self.mission_end = MissionEnd.from_parameters(scenario.node('autopilot'))
@@ -104,7 +104,7 @@ class BatchRun:
     def actuator_ranges(self):
         """The metrics' ActuatorRanges of this run: the plant's limits, the propeller's
         lower one 0 unless the autopilot reverses thrust."""
-        from auv_bringup.metrics import ActuatorRanges
+        from auv_eval.metrics import ActuatorRanges
         return ActuatorRanges.of_vehicle(self.plant.vehicle, self.autopilot.mapping.reverse_thrust)
 
     def run(self, stop_on_complete=True, catch=()):
@@ -184,10 +184,10 @@ class BatchRun:
 
 
 def run_data(result, name='batch'):
-    """The batch run as an auv_bringup.bag_reader.RunData (the topics and fields a bag of
-    the graph has), so that auv_bringup.metrics.compute_metrics, the one definition of
+    """The batch run as an auv_bag.bag_reader.RunData (the topics and fields a bag of
+    the graph has), so that auv_eval.metrics.compute_metrics, the one definition of
     every metric, applies to it unchanged."""
-    from auv_bringup.bag_reader import RunData, Series
+    from auv_bag.bag_reader import RunData, Series
     from auv_common.interfaces import REFERENCE_FIELDS
     stamp_ns = np.round(result.t * 1e9).astype(np.int64)
     ex = result.extra
@@ -222,9 +222,9 @@ def run_data(result, name='batch'):
 
 
 def batch_metrics(result, name='batch', settings=None):
-    """auv_bringup.metrics.compute_metrics of a BatchResult (via run_data; the actuator
+    """auv_eval.metrics.compute_metrics of a BatchResult (via run_data; the actuator
     limits from the result, as a bag has them in its scenario)."""
-    from auv_bringup.metrics import MetricSettings, compute_metrics
+    from auv_eval.metrics import MetricSettings, compute_metrics
     return compute_metrics(run_data(result, name), settings or MetricSettings(),
                            ranges=result.extra.get('actuator_ranges'))
 
@@ -273,7 +273,7 @@ def main(argv=None):
 
 def saturation_lines(m):
     """One line per actuator: the saturation metrics of RunMetrics m (docs/compare.md)."""
-    from auv_bringup.metrics import ACTUATOR_JOINTS
+    from auv_eval.metrics import ACTUATOR_JOINTS
 
     def pct(v):
         return 'n/a' if np.isnan(v) else f'{100.0 * v:.1f} %'

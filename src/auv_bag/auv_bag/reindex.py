@@ -1,4 +1,4 @@
-"""Rebuild a bag's metadata.yaml from its .mcap alone: ``python -m auv_bringup.reindex
+"""Rebuild a bag's metadata.yaml from its .mcap alone: ``python -m auv_bag.reindex
 BAG_DIR`` (what ``ros2 bag reindex`` does), for bags whose recorder was killed.
 
 The MCAP file is read record by record up to the first damaged or missing record. If it
@@ -16,9 +16,9 @@ from mcap.records import Channel, DataEnd, Footer, Message, Schema
 from mcap.stream_reader import StreamReader
 from mcap.writer import CompressionType, Writer
 
-from auv_bringup import bag_schema
-from auv_bringup.bag_schema import TopicRecord
-from auv_bringup.bag_writer import LIBRARY
+from auv_bag import bag_schema
+from auv_bag.bag_schema import TopicRecord
+from auv_bag.bag_writer import LIBRARY
 
 
 class Scan:
@@ -131,7 +131,7 @@ def reindex(bag_dir):
 
 def main(argv=None):
     parser = argparse.ArgumentParser(
-        prog='python -m auv_bringup.reindex',
+        prog='python -m auv_bag.reindex',
         description='Rebuild metadata.yaml (and a readable MCAP if truncated) of a bag.')
     parser.add_argument('bag_dir', help='the bag folder (holding one .mcap file)')
     args = parser.parse_args(argv)

@@ -1,11 +1,11 @@
 """Compare recorded runs from their bags alone:
-``python -m auv_bringup.compare BAG_DIR [BAG_DIR ...] --out DIR``.
+``python -m auv_eval.compare BAG_DIR [BAG_DIR ...] --out DIR``.
 
 Writes DIR/report.md (per-run tables, a side-by-side table of every metric with the
 better run marked, the actuators at their limits, the switch and line-segment tables,
 the figures), DIR/metrics.json
 and DIR/figures/fig4_path.png ... fig8_speeds.png. The metrics are defined in
-docs/compare.md (auv_bringup.metrics); the bags are read with auv_bringup.bag_reader.
+docs/compare.md (auv_eval.metrics); the bags are read with auv_bag.bag_reader.
 """
 
 import argparse
@@ -15,9 +15,9 @@ import os
 import sys
 from dataclasses import asdict
 
-from auv_bringup.bag_reader import BagError, read_run
-from auv_bringup.figures import draw_all
-from auv_bringup.metrics import ACTUATOR_JOINTS, METRIC_TABLE, MetricSettings, compute_metrics
+from auv_bag.bag_reader import BagError, read_run
+from auv_eval.figures import draw_all
+from auv_eval.metrics import ACTUATOR_JOINTS, METRIC_TABLE, MetricSettings, compute_metrics
 
 
 def format_value(value, scale=1.0):
@@ -77,7 +77,7 @@ def _json_safe(value):
 def render_report(runs, metrics, figure_files, settings):
     """The Markdown report (text)."""
     lines = ['# Comparison of runs', '',
-             'Computed from the bags alone (auv_bringup.compare); definitions in '
+             'Computed from the bags alone (auv_eval.compare); definitions in '
              'docs/compare.md. Bands and windows: convergence |P_e1| <= '
              f'{settings.converge_band_m} m held {settings.converge_hold_s} s, settling band '
              f'{settings.settle_band_m} m (cross-track), overshoot window '
@@ -185,7 +185,7 @@ def compare(bag_dirs, out_dir, settings=MetricSettings()):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(prog='python -m auv_bringup.compare',
+    parser = argparse.ArgumentParser(prog='python -m auv_eval.compare',
                                      description='Compare recorded runs from their bags.')
     parser.add_argument('bags', nargs='+', metavar='BAG_DIR', help='rosbag2 folders (MCAP)')
     parser.add_argument('--out', required=True, metavar='DIR', help='output folder')

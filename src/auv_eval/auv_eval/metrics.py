@@ -1,6 +1,6 @@
 """Metrics of a path-following run, computed from its recorded time series alone.
 
-Pure numpy: the input is a `RunData` (auv_bringup.bag_reader; anything with ``.name``,
+Pure numpy: the input is a `RunData` (auv_bag.bag_reader; anything with ``.name``,
 ``.series`` {topic: Series with .stamp_ns, .t, .values} and ``.has(topic, field)``), the
 output a `RunMetrics`. The definitions are exact and listed in docs/compare.md; in short
 (e = error signal, t in s, band and window values in `MetricSettings`):

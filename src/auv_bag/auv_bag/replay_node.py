@@ -1,8 +1,8 @@
-"""The replay node (``auv_bringup replay``): publishes a bag's messages back onto the
+"""The replay node (``auv_bag replay``): publishes a bag's messages back onto the
 graph with their recorded timing scaled by `rate`, as serialized bytes (no
 deserialization), with the recorded QoS (latched topics transient local). With `clock`
 it publishes /clock from the bag's log times, so nodes on use_sim_time follow the bag.
-The command line is `auv_bringup.replay`; see docs/recording.md.
+The command line is `auv_bag.replay`; see docs/recording.md.
 """
 
 import signal
@@ -14,7 +14,7 @@ from rclpy.duration import Duration
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
-from auv_bringup import replay
+from auv_bag import playback
 from auv_common import interfaces, ros_io
 from auv_common.graph_node import GraphNode
 from auv_common.params import ConfigError
@@ -62,13 +62,13 @@ class Replay(GraphNode):
         p = self.parameter_values
         if not p['bag']:
             raise ConfigError('replay: parameter bag (the bag folder to play) is required')
-        replay.check_parameters(p)
+        playback.check_parameters(p)
         try:
-            self.rate = replay.parse_rate(p['rate'])
-            self.remaps = replay.parse_remaps(p['remap'] or [])
-            self.wait_for = replay.parse_wait_for(p['wait_for'] or [])
-            self.reader = replay.BagReader(p['bag'])
-            self.selected = replay.select_topics(self.reader.topics, p['topics'] or [])
+            self.rate = playback.parse_rate(p['rate'])
+            self.remaps = playback.parse_remaps(p['remap'] or [])
+            self.wait_for = playback.parse_wait_for(p['wait_for'] or [])
+            self.reader = playback.BagReader(p['bag'])
+            self.selected = playback.select_topics(self.reader.topics, p['topics'] or [])
         except ValueError as error:
             raise ConfigError(f'replay: {error}') from None
         self.publish_clock = bool(p['clock'])
@@ -79,7 +79,7 @@ class Replay(GraphNode):
         self.publishers_by_topic = {}
         for name in self.selected:
             topic = self.reader.topics[name]
-            qos = rclpy_qos(replay.playback_profile(topic.offered_qos_profiles))
+            qos = rclpy_qos(playback.playback_profile(topic.offered_qos_profiles))
             self.publishers_by_topic[name] = self.create_publisher(
                 ros_io.msg_class(topic.type), self.remaps.get(name, name), qos)
         self.clock_publisher = (self.create_publisher(Clock, CLOCK_TOPIC,
@@ -148,7 +148,7 @@ class Replay(GraphNode):
                 break
             if start_ns is None:
                 start_ns = log_ns
-            due = t0 + replay.wall_offset(log_ns, start_ns, self.rate)
+            due = t0 + playback.wall_offset(log_ns, start_ns, self.rate)
             delay = due - time.monotonic()
             if delay > 0:
                 time.sleep(delay)   # a signal ends the sleep; the loop then stops

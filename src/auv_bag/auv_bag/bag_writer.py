@@ -12,12 +12,12 @@ import time
 
 from mcap.writer import CompressionType, Writer
 
-from auv_bringup import bag_schema
-from auv_bringup.bag_schema import TopicRecord
+from auv_bag import bag_schema
+from auv_bag.bag_schema import TopicRecord
 
 COMPRESSIONS = {'zstd': CompressionType.ZSTD, 'lz4': CompressionType.LZ4,
                 'none': CompressionType.NONE}
-LIBRARY = 'auv_bringup.bag_writer (mcap-python)'
+LIBRARY = 'auv_bag.bag_writer (mcap-python)'
 
 
 def serialize(msg):

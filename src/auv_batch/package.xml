@@ -1,0 +1,24 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>auv_batch</name>
+  <version>0.1.0</version>
+  <description>Batch runs, Monte Carlo sweeps and the scenario matrix of the path-following cores, without ROS.</description>
+  <maintainer email="maintainers@remus-pathfollow.org">REMUS path-following maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>auv_common</exec_depend>
+  <exec_depend>auv_dynamics</exec_depend>
+  <exec_depend>auv_path</exec_depend>
+  <exec_depend>auv_guidance</exec_depend>
+  <exec_depend>auv_controller</exec_depend>
+  <exec_depend>auv_bag</exec_depend>
+  <exec_depend>auv_eval</exec_depend>
+  <exec_depend>auv_bringup</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

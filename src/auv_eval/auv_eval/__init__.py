@@ -1,0 +1,1 @@
+"""Evaluating runs: the metrics (one definition each), compare (bags to report), figures. See docs/compare.md."""

@@ -1,0 +1,93 @@
+"""The house: every package's modules import only packages its package.xml declares, and
+no import cycle exists between modules or between packages (function-level imports
+included)."""
+
+import ast
+import os
+import xml.etree.ElementTree as ET
+
+SRC = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'src')
+PACKAGES = sorted(p for p in os.listdir(SRC) if os.path.isfile(os.path.join(SRC, p, 'package.xml')))
+
+
+def module_imports():
+    """{module: set of our modules it imports} over src/*/<pkg>/*.py."""
+    graph = {}
+    for package in PACKAGES:
+        folder = os.path.join(SRC, package, package)
+        for name in sorted(os.listdir(folder)):
+            if not name.endswith('.py'):
+                continue
+            module = f'{package}.{name[:-3]}'.removesuffix('.__init__')
+            tree = ast.parse(open(os.path.join(folder, name)).read())
+            found = set()
+            for node in ast.walk(tree):
+                if isinstance(node, ast.Import):
+                    found.update(a.name for a in node.names)
+                elif isinstance(node, ast.ImportFrom) and node.module:
+                    found.add(node.module)
+                    found.update(f'{node.module}.{a.name}' for a in node.names)
+            graph[module] = {m for m in found if m.split('.')[0] in PACKAGES}
+    modules = set(graph)
+    return {m: {d for d in deps if d in modules and d != m} for m, deps in graph.items()}
+
+
+def cycle(graph):
+    """One cycle of a directed graph as a list of nodes, or None."""
+    state = {}
+
+    def visit(node, trail):
+        state[node] = 'open'
+        for nxt in sorted(graph.get(node, ())):
+            if state.get(nxt) == 'open':
+                return trail[trail.index(nxt):] + [nxt]
+            if nxt not in state:
+                found = visit(nxt, trail + [nxt])
+                if found:
+                    return found
+        state[node] = 'done'
+        return None
+
+    for node in sorted(graph):
+        if node not in state:
+            found = visit(node, [node])
+            if found:
+                return found
+    return None
+
+
+def package_imports():
+    graph = {p: set() for p in PACKAGES}
+    for module, deps in module_imports().items():
+        graph[module.split('.')[0]].update(d.split('.')[0] for d in deps)
+    return {p: deps - {p} for p, deps in graph.items()}
+
+
+def test_split_packages_exist():
+    assert {'auv_bag', 'auv_eval', 'auv_batch', 'auv_bringup'} <= set(PACKAGES)
+
+
+def test_no_module_import_cycle():
+    assert cycle(module_imports()) is None, cycle(module_imports())
+
+
+def test_no_package_import_cycle():
+    assert cycle(package_imports()) is None, cycle(package_imports())
+
+
+def test_package_xml_declares_every_package_imported():
+    for package, deps in package_imports().items():
+        xml = ET.parse(os.path.join(SRC, package, 'package.xml')).getroot()
+        declared = {e.text for e in xml if e.tag in ('exec_depend', 'depend')}
+        assert deps <= declared, f'{package} imports {sorted(deps - declared)} undeclared'
+
+
+def test_each_job_has_its_package():
+    """Where a bag is written, where a metric is defined, where a batch runs."""
+    modules = module_imports()
+    assert {'auv_bag.bag_writer', 'auv_bag.recorder_node', 'auv_bag.bag_reader',
+            'auv_bag.replay', 'auv_bag.reindex'} <= set(modules)
+    assert {'auv_eval.metrics', 'auv_eval.compare', 'auv_eval.figures'} <= set(modules)
+    assert {'auv_batch.batch', 'auv_batch.montecarlo'} <= set(modules)
+    assert not any(m.startswith('auv_bringup.') and m.split('.')[1].startswith(('bag_', 'metrics'))
+                   for m in modules)
