@@ -7,6 +7,7 @@ import os
 import shutil
 import subprocess
 import sys
+from dataclasses import asdict
 
 import numpy as np
 import pytest
@@ -15,7 +16,7 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from auv_bag.bag_reader import BagError, read_run
-from auv_eval.compare import compare, format_value
+from auv_eval.compare import _json_safe, compare, format_value
 from auv_eval.metrics import compute_metrics
 from auv_common import frames, interfaces
 
@@ -300,9 +301,10 @@ def test_bad_folders_fail_clearly(bags, tmp_path):
     assert len(lines) == 1 and 'no metadata.yaml' in lines[0] and 'Traceback' not in result.stderr
 
 
-def test_undecodable_message_stops_the_reading(tmp_path):
-    """A message whose bytes are not its type: reading stops there, what came before
-    is kept and the problem names the topic."""
+def test_undecodable_messages_are_skipped_and_the_reading_goes_on(tmp_path):
+    """Messages whose bytes are not their type, in the middle of a topic: each is
+    skipped, every later message is read, and the problem names the topic, the count
+    and the first reason."""
     bag = tmp_path / 'bad'
     with Writer(bag, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
         topic = interfaces.PATH_ERRORS
@@ -312,8 +314,72 @@ def test_undecodable_message_stops_the_reading(tmp_path):
             msg = _joint_state(k * 100_000_000, interfaces.PATH_ERROR_FIELDS,
                                [float(k)] * 10, [0.0] * 10)
             writer.write(conn, k * 100_000_000 + 1, TS.serialize_cdr(msg, topic.type))
-        writer.write(conn, 10 * 100_000_000 + 1, b'\x00\x01\x00\x00\xff')
+            if k in (4, 6):
+                writer.write(conn, k * 100_000_000 + 2, b'\x00\x01\x00\x00\xff')
     run = read_run(bag)
-    assert len(run.get('path/errors')) == 10
-    assert run.get('path/errors')['y_e'][-1] == 9.0
-    assert any('path/errors' in p and 'cannot be decoded' in p for p in run.problems)
+    assert run.messages_read == 12
+    assert run.get('path/errors')['y_e'].tolist() == [float(k) for k in range(10)]
+    assert list(run.skipped) == ['/auv/path/errors'] and run.skipped['/auv/path/errors'][0] == 2
+    assert 'message 6:' in run.skipped['/auv/path/errors'][1]
+    assert [p for p in run.problems if 'skipped' in p] == [
+        f"/auv/path/errors: skipped 2 unreadable messages (first: "
+        f"{run.skipped['/auv/path/errors'][1]})"]
+
+
+def _rewrite_with_our_writer(src, dst, insert):
+    """Copy the bag `src` message by message into `dst` with auv_bag.bag_writer (the
+    project's writer), writing `insert(topic, log_ns)`'s (topic, data, log_ns) items after
+    each message."""
+    from rosbags.rosbag2 import Reader
+
+    from auv_bag.bag_schema import QosProfile
+    from auv_bag.bag_writer import BagWriter
+    with Reader(src) as reader, BagWriter(str(dst)) as bag:
+        for conn in reader.connections:
+            bag.add_topic(conn.topic, conn.msgtype, [QosProfile()])
+        for conn, log_ns, raw in reader.messages():
+            bag.write_topic(conn.topic, bytes(raw), log_ns)
+            for topic, data, at in insert(conn.topic, log_ns):
+                bag.write_topic(topic, data, at)
+    return dst
+
+
+def test_compare_skips_a_joint_state_with_mismatched_arrays(bags, tmp_path):
+    """A bag written by our writer with, in the middle, an actuator command whose arrays
+    do not match its names (3 names, 2 positions: the plant rejects it): compare skips it,
+    reads every message after it, reports the skip, and the metrics are those of the bag
+    without it."""
+    from sensor_msgs.msg import JointState
+
+    from auv_bag.bag_writer import serialize
+    from auv_common.ros_io import ns_to_stamp
+    cmd_topic = interfaces.NAMESPACE + '/' + interfaces.ACTUATOR_CMD.name
+    middle_ns = int(round(N // 2 * DT * 1e9))
+    bad = JointState(name=list(interfaces.ACTUATOR_JOINTS), position=[0.0, 0.3],
+                     velocity=[1500.0, 0.0, 0.0])
+    bad.header.stamp = ns_to_stamp(middle_ns + 50_000_000)   # between two instants
+
+    def insert(topic, log_ns):
+        if topic == cmd_topic and middle_ns <= log_ns < middle_ns + 50_000_000:
+            return [(cmd_topic, serialize(bad), log_ns)]
+        return []
+
+    clean = _rewrite_with_our_writer(bags['a'][0], tmp_path / 'clean', lambda t, n: [])
+    dirty = _rewrite_with_our_writer(bags['a'][0], tmp_path / 'dirty', insert)
+    ref, run = read_run(clean), read_run(dirty)
+    assert run.messages_read == run.messages_expected == ref.messages_read + 1
+    assert run.skipped == {cmd_topic: (1, run.skipped[cmd_topic][1])}
+    assert '3 names but 2 positions' in run.skipped[cmd_topic][1]
+    np.testing.assert_array_equal(run.get('actuator_cmd').stamp_ns,
+                                  ref.get('actuator_cmd').stamp_ns)
+    assert len(run.get('actuator_cmd')) == N
+    report, (m,) = compare([dirty], tmp_path / 'cmp')
+    _report, (m_ref,) = compare([clean], tmp_path / 'cmp_ref')
+    got, want = (_json_safe(asdict(x)) for x in (m, m_ref))
+    assert got.pop('bag_problems') == [p for p in run.problems] and \
+        want.pop('bag_problems') == []
+    assert got == want and got['stern_plane_cmd_tv_radps'] is not None
+    text = open(report, encoding='utf-8').read()
+    assert f'{cmd_topic}: skipped 1 unreadable message (first: message ' in text
+    data = json.loads((tmp_path / 'cmp' / 'metrics.json').read_text())
+    assert data['runs'][0]['skipped'][cmd_topic]['count'] == 1

@@ -25,7 +25,10 @@ the YAML text and its parsed dict).
 
 Bad input raises `BagError` naming the path and what is wrong. A bag cut short (a killed
 recorder, a truncated copy) is read message by message up to the first unreadable
-record; `RunData.problems` says what was lost and how many messages were read.
+record; `RunData.problems` says what was lost and how many messages were read. A message
+that is read but cannot be decoded or used (a JointState whose arrays do not match its
+names, a CDR payload of the wrong size) is skipped and the reading goes on:
+`RunData.skipped` counts them per topic with the first reason, and `problems` says so.
 """
 
 import math
@@ -83,6 +86,7 @@ class RunData:
     messages_read: int = 0
     messages_expected: int = 0                  # from metadata.yaml
     problems: list = field(default_factory=list)  # what could not be read, one line each
+    skipped: dict = field(default_factory=dict)   # topic -> (messages skipped, first reason)
 
     def has(self, topic, name=None):
         """Whether the run has `topic` with samples (and field `name`)."""
@@ -173,24 +177,26 @@ def _named_vector_fields(msg):
     position = np.asarray(msg.position, dtype=float)
     velocity = np.asarray(msg.velocity, dtype=float)
     if len(position) != len(names):
-        raise ValueError(f'{len(names)} names but {len(position)} values')
+        raise ValueError(f'{len(names)} names but {len(position)} positions')
     values = dict(zip(names, position.tolist()))
     rates = dict(zip(names, velocity.tolist())) if len(velocity) == len(names) else {}
     return values, rates
 
 
 def _actuator_fields(msg):
+    """The joints' commands: the propeller's velocity, the planes' positions. Like the
+    plant, a message whose position or velocity array is not one value per name is not
+    usable (ValueError)."""
     names = list(msg.name)
+    for kind, array in (('positions', msg.position), ('velocities', msg.velocity)):
+        if len(array) != len(names):
+            raise ValueError(f'{len(names)} names but {len(array)} {kind}')
     values = {}
     for joint in interfaces.ACTUATOR_JOINTS:
-        if joint not in names:
-            continue
-        i = names.index(joint)
-        source = msg.velocity if joint == interfaces.PROPELLER else msg.position
-        if i >= len(source):
-            kind = 'velocity' if joint == interfaces.PROPELLER else 'position'
-            raise ValueError(f'joint {joint!r} has no {kind}')
-        values[joint] = float(source[i])
+        if joint in names:
+            i = names.index(joint)
+            source = msg.velocity if joint == interfaces.PROPELLER else msg.position
+            values[joint] = float(source[i])
     return values, {}
 
 
@@ -212,6 +218,7 @@ class _Collector:
         self.path_points = None
         self.scenario_text = ''
         self.count = 0
+        self.skipped = {}       # topic -> [count, the first reason]
 
     def relative(self, topic):
         return topic[len(self.prefix):] if topic.startswith(self.prefix) else None
@@ -223,10 +230,26 @@ class _Collector:
             interfaces.PATH.name, interfaces.SCENARIO.name))
 
     def add(self, topic, raw, msgtype, typestore):
-        """Count one raw message; decode and keep it if its topic is wanted."""
+        """Count one raw message; decode and keep it if its topic is wanted. A message
+        that cannot be decoded or used is skipped (counted per topic with the first
+        reason) and the reading goes on."""
         self.count += 1
         if not self.wanted(topic):
             return
+        try:
+            self._decode(topic, raw, msgtype, typestore)
+        except Exception as error:  # noqa: BLE001 - any bad message: skip it, read on
+            entry = self.skipped.setdefault(topic, [0, ''])
+            if not entry[0]:
+                entry[1] = f'message {self.count}: {type(error).__name__}: {error}'
+            entry[0] += 1
+
+    def skipped_problems(self):
+        """One line per topic with skipped messages: how many and the first reason."""
+        return [f'{topic}: skipped {n} unreadable message{"s" if n > 1 else ""} '
+                f'(first: {why})' for topic, (n, why) in sorted(self.skipped.items())]
+
+    def _decode(self, topic, raw, msgtype, typestore):
         name = self.relative(topic)
         msg = typestore.deserialize_cdr(raw, msgtype)
         if name == interfaces.PATH.name:
@@ -375,17 +398,13 @@ def read_run(bag_dir, namespace=interfaces.NAMESPACE):
     else:
         try:
             for conn, _ts, raw in reader.messages():
-                try:
-                    collector.add(conn.topic, raw, conn.msgtype, typestore)
-                except Exception as error:  # noqa: BLE001
-                    problems.append(f'{conn.topic}: message {collector.count} cannot be '
-                                    f'decoded ({type(error).__name__}: {error}); stopped')
-                    break
+                collector.add(conn.topic, raw, conn.msgtype, typestore)
         except Exception as error:  # noqa: BLE001
             problems.append(f'stopped at the first unreadable record after '
                             f'{collector.count} messages ({type(error).__name__}: {error})')
         finally:
             reader.close()
+    problems += collector.skipped_problems()
     if collector.count == 0:
         raise BagError(f'{bag_dir}: no message could be read' +
                        (f' ({"; ".join(problems)})' if problems else ' (empty bag)'))
@@ -409,7 +428,8 @@ def read_run(bag_dir, namespace=interfaces.NAMESPACE):
     run = RunData(name=name, bag_dir=str(os.path.abspath(bag_dir)),
                   series=collector.series(), scenario_text=collector.scenario_text,
                   scenario=scenario, messages_read=collector.count,
-                  messages_expected=expected, problems=problems)
+                  messages_expected=expected, problems=problems,
+                  skipped={t: tuple(v) for t, v in collector.skipped.items()})
     if collector.path_points is not None:
         run.path_points = collector.path_points
     return run

@@ -175,7 +175,9 @@ def compare(bag_dirs, out_dir, settings=MetricSettings()):
         stream.write(render_report(runs, metrics, figure_files, settings))
     payload = {
         'settings': asdict(settings),
-        'runs': [dict(asdict(m), bag_dir=run.bag_dir, messages_read=run.messages_read)
+        'runs': [dict(asdict(m), bag_dir=run.bag_dir, messages_read=run.messages_read,
+                      skipped={t: {'count': n, 'first_reason': why}
+                               for t, (n, why) in run.skipped.items()})
                  for m, run in zip(metrics, runs)],
         'figures': {name: os.path.relpath(path, out_dir) for name, path in figure_files},
     }
