@@ -298,20 +298,13 @@ class _Collector:
 
 
 def _storage_files(bag_dir, metadata):
-    info = metadata.get('rosbag2_bagfile_information') if isinstance(metadata, dict) else None
-    if not isinstance(info, dict):
-        raise BagError(f'{bag_dir}/metadata.yaml: no rosbag2_bagfile_information section')
-    names = info.get('relative_file_paths') or []
-    files = [bag_dir / Path(n).name for n in names]
-    missing = [str(f) for f in files if not f.exists()]
-    if not files:
-        raise BagError(f'{bag_dir}: metadata.yaml lists no storage files')
-    if missing:
-        raise BagError(f'{bag_dir}: storage files missing: {", ".join(missing)}')
-    storage = info.get('storage_identifier', '')
-    if storage not in ('mcap', 'sqlite3'):
-        raise BagError(f'{bag_dir}: storage {storage!r} is neither mcap nor sqlite3')
-    return files, int(info.get('message_count', 0) or 0)
+    from auv_bag.bag_schema import listed_files
+    try:
+        _storage, files = listed_files(bag_dir, metadata)
+    except ValueError as error:
+        raise BagError(str(error)) from None
+    info = metadata['rosbag2_bagfile_information']
+    return [Path(f) for f in files], int(info.get('message_count', 0) or 0)
 
 
 def _salvage_mcap(path, collector, typestore):

@@ -275,6 +275,29 @@ def mcap_path(bag):
     return files[0]
 
 
+STORAGE_IDENTIFIERS = ('mcap', 'sqlite3')   # what rosbag2 Jazzy (and rosbags) read
+
+
+def listed_files(bag_dir, metadata):
+    """(storage identifier, [paths]) of the storage files that a bag's parsed
+    metadata.yaml lists, in its order; ValueError naming the folder when the section is
+    missing, it lists no file, a file is missing or the storage is unknown."""
+    info = metadata.get('rosbag2_bagfile_information') if isinstance(metadata, dict) else None
+    if not isinstance(info, dict):
+        raise ValueError(f'{bag_dir}/metadata.yaml: no rosbag2_bagfile_information section')
+    names = info.get('relative_file_paths') or []
+    files = [os.path.join(str(bag_dir), os.path.basename(str(n))) for n in names]
+    if not files:
+        raise ValueError(f'{bag_dir}: metadata.yaml lists no storage files')
+    missing = [f for f in files if not os.path.exists(f)]
+    if missing:
+        raise ValueError(f'{bag_dir}: storage files missing: {", ".join(missing)}')
+    storage = info.get('storage_identifier', '')
+    if storage not in STORAGE_IDENTIFIERS:
+        raise ValueError(f'{bag_dir}: storage {storage!r} is neither mcap nor sqlite3')
+    return storage, files
+
+
 def write_metadata_file(bag_dir, metadata):
     """Write <bag_dir>/metadata.yaml atomically."""
     path = os.path.join(bag_dir, 'metadata.yaml')

@@ -1,13 +1,17 @@
 """The ROS-free part of playing a bag back (``python -m auv_bag.replay``): reading a bag
-in log-time order, the schedule, topic selection, remapping, the QoS to offer. The node
+(MCAP, split MCAP or SQLite3; damaged files refused) in log-time order, the schedule, topic selection, remapping, the QoS to offer. The node
 is auv_bag.replay_node, the command line auv_bag.replay. See docs/recording.md.
 """
 
+import glob
+import heapq
+import os
 from dataclasses import dataclass
 
+import yaml
 from mcap.reader import make_reader
 
-from auv_bag import bag_schema
+from auv_bag import bag_schema, mcap_records
 from auv_bag.bag_schema import QosProfile, parse_qos_profiles
 
 # rosbag2 offers its default history on playback when the recorded one is not usable
@@ -25,94 +29,216 @@ class BagTopic:
 
 
 class BagReader:
-    """The topics and messages of a bag's MCAP file, messages in log-time order.
+    """The topics and messages of a bag, messages in log-time order, in the storages that
+    rosbag2 Jazzy writes and `rosbags` reads: a folder with metadata.yaml listing one or
+    several (split) MCAP files, or SQLite3 (.db3) files; a folder without metadata.yaml
+    (its recorder was killed) with one .mcap file; or an .mcap file.
 
-    A file without a summary (its recorder was killed) or that cannot be indexed is read
-    record by record (auv_bag.reindex.scan) up to its first damaged record; `lost`
-    then says what stopped the reading (and `complete` is false). ValueError, one line
-    naming the file, when nothing playable is in it (not an MCAP file, no channel)."""
+    MCAP files are read with the `mcap` library, checked record by record first
+    (auv_bag.mcap_records: every chunk's CRC, the data section's and the summary's): a
+    damaged file refuses the whole bag (ValueError naming the file, the chunk and its
+    offset; nothing is played). A file cut short (no footer: a killed recorder, a
+    truncated copy) plays what precedes the cut; `lost` says what was lost (and
+    `complete` is false). The messages of split files are merged by log time. SQLite3
+    bags are read with `rosbags` (rosbags.rosbag2.Reader); they carry no checksums.
+    Either way the messages are the serialized CDR bytes as stored. ValueError, one line
+    naming the bag or file, for anything not playable."""
 
     def __init__(self, bag):
-        self.path = bag_schema.mcap_path(bag)
-        self.lost = ''
-        self._scanned = None
-        try:
-            with open(self.path, 'rb') as stream:
-                summary = make_reader(stream).get_summary()
-        except OSError as error:
-            raise ValueError(f'{self.path}: cannot read: {error.strerror}') from None
-        except Exception as error:  # noqa: BLE001 - mcap raises several kinds
-            summary = None
-            why = f'{type(error).__name__}: {error}'
+        storage, files, folder = locate(bag)
+        self.path = files[0] if len(files) == 1 else folder
+        self.damaged = ''   # a damaged record met while playing (the file changed)
+        if storage == 'sqlite3':
+            self._parts = [_RosbagsBag(folder, files)]
         else:
-            why = 'no summary'
-        if summary is None:
-            self._scan(why)
-            return
+            self._parts = [_McapFile(f) for f in files]
         self.topics = {}
-        for channel in summary.channels.values():
-            schema = summary.schemas.get(channel.schema_id)
-            if schema is None:
-                raise ValueError(f'{self.path}: channel {channel.topic} has no schema')
-            self.topics[channel.topic] = BagTopic(
-                channel.topic, schema.name,
-                tuple(parse_qos_profiles(channel.metadata.get('offered_qos_profiles', ''))))
-        stats = summary.statistics
-        self.message_count = stats.message_count if stats else None
-        self.start_ns = stats.message_start_time if stats else None
-        self.end_ns = stats.message_end_time if stats else None
+        for part in self._parts:
+            for name, topic in part.topics.items():
+                known = self.topics.setdefault(name, topic)
+                if known.type != topic.type:
+                    raise ValueError(f'{folder}: topic {name} is {known.type} in one file '
+                                     f'and {topic.type} in {part.path}')
+        self.lost = '; '.join(part.lost for part in self._parts if part.lost)
+        counts = [part.message_count for part in self._parts]
+        self.message_count = None if None in counts else sum(counts)
 
     @property
     def complete(self):
         return not self.lost
 
-    def _scan(self, why):
-        from auv_bag.reindex import scan
-        found = scan(self.path)
-        self.topics = {}
-        for channel in found.channels.values():
-            schema = found.schemas.get(channel.schema_id)
-            if schema is None:
-                continue
-            self.topics[channel.topic] = BagTopic(
-                channel.topic, schema.name,
-                tuple(parse_qos_profiles(channel.metadata.get('offered_qos_profiles', ''))))
-        if not self.topics:
-            raise ValueError(f'{self.path}: not a playable MCAP bag ({found.error or why}; '
-                             f'no channel could be read)')
-        keep = {cid for cid, c in found.channels.items() if c.topic in self.topics}
-        messages = sorted((m for m in found.messages if m.channel_id in keep),
-                          key=lambda m: m.log_time)
-        self._scanned = [(found.channels[m.channel_id].topic, m.log_time, m.data)
-                         for m in messages]
-        self.message_count = len(self._scanned)
-        self.start_ns = messages[0].log_time if messages else None
-        self.end_ns = messages[-1].log_time if messages else None
-        if found.complete and not found.error:
-            return  # intact, only without a summary
-        self.lost = (f'{self.path}: {why}, read record by record: {self.message_count} '
-                     f'messages up to {"the end" if not found.error else found.error}; '
-                     f'whatever followed is lost')
-
     def messages(self, topics=None):
         """(topic, log_time_ns, data) of the selected topics in log-time order (ties in
-        the order they were written). A damaged record met on the way ends the
-        iteration and is described in `lost`."""
+        the order they were written, the files in their listed order). A damaged record
+        met on the way (the file changed since it was checked) ends the iteration; it is
+        described in `damaged`."""
         wanted = None if topics is None else set(topics)
-        if self._scanned is not None:
-            for item in self._scanned:
-                if wanted is None or item[0] in wanted:
-                    yield item
+        streams = [part.messages(wanted) for part in self._parts]
+        try:
+            if len(streams) == 1:
+                yield from streams[0]
+            else:
+                yield from heapq.merge(*streams, key=lambda item: item[1])
+        finally:
+            self.damaged = '; '.join(part.damaged for part in self._parts if part.damaged)
+
+
+def locate(bag):
+    """(storage identifier, [files], folder) of the bag at `bag` (a folder or an .mcap
+    file); ValueError naming it when there is none."""
+    bag = str(bag)
+    if os.path.isfile(bag):
+        if bag.endswith('.db3'):
+            raise ValueError(f'{bag}: an SQLite3 file is played from its bag folder (the '
+                             f'folder with metadata.yaml): give the folder')
+        return bag_schema.STORAGE_IDENTIFIER, [bag], os.path.dirname(bag)
+    if not os.path.isdir(bag):
+        raise ValueError(f'no bag at {bag!r}')
+    meta = os.path.join(bag, 'metadata.yaml')
+    if not os.path.exists(meta):
+        if glob.glob(os.path.join(bag, '*.db3')):
+            raise ValueError(f'{bag}: SQLite3 files but no metadata.yaml: not a complete '
+                             f'rosbag2 bag')
+        return bag_schema.STORAGE_IDENTIFIER, [bag_schema.mcap_path(bag)], bag
+    try:
+        with open(meta, encoding='utf-8') as stream:
+            metadata = yaml.safe_load(stream)
+    except (OSError, yaml.YAMLError) as error:
+        raise ValueError(f'{meta}: unreadable: {error}') from None
+    storage, files = bag_schema.listed_files(bag, metadata)
+    return storage, files, bag
+
+
+def _topic(name, type_name, qos_profiles):
+    return BagTopic(name, type_name, tuple(qos_profiles))
+
+
+class _McapFile:
+    """One MCAP file, checked record by record when opened (see BagReader)."""
+
+    def __init__(self, path):
+        from mcap.records import Channel, Message, Schema
+        self.path = path
+        self.lost = ''
+        self.damaged = ''
+        try:
+            with open(path, 'rb') as stream:
+                summary = make_reader(stream).get_summary()
+        except OSError as error:
+            raise ValueError(f'{path}: cannot read: {error.strerror}') from None
+        except Exception:  # noqa: BLE001 - mcap raises several kinds; the check says why
+            summary = None
+        # Without a chunk index the messages are kept from the check, to be sorted.
+        self._kept = [] if summary is None or not summary.chunk_indexes else None
+        schemas, channels, damage = {}, {}, None
+        count = 0
+        try:
+            for _offset, _chunk, record in mcap_records.records(path):
+                if isinstance(record, Schema):
+                    schemas.setdefault(record.id, record)
+                elif isinstance(record, Channel):
+                    channels.setdefault(record.id, record)
+                elif isinstance(record, Message):
+                    count += 1
+                    if self._kept is not None:
+                        self._kept.append((record.channel_id, record.log_time, record.data))
+        except mcap_records.McapDamage as error:
+            damage = error
+        except OSError as error:
+            raise ValueError(f'{path}: cannot read: {error.strerror}') from None
+        self.topics = {}
+        self._topic_of = {}
+        for cid, channel in channels.items():
+            schema = schemas.get(channel.schema_id)
+            if schema is None:
+                continue
+            self._topic_of[cid] = channel.topic
+            self.topics[channel.topic] = _topic(
+                channel.topic, schema.name,
+                parse_qos_profiles(channel.metadata.get('offered_qos_profiles', '')))
+        if not self.topics:
+            raise ValueError(f'{path}: not a playable MCAP bag '
+                             f'({damage.detail if damage else "no channel"}; '
+                             f'no channel could be read)')
+        if damage is not None and not damage.cut:
+            raise ValueError(f'{damage}; the bag is damaged: nothing was played '
+                             f'(nothing altered is ever played)')
+        self.message_count = count
+        if self._kept is not None:
+            self._kept.sort(key=lambda item: item[1])    # stable: ties in file order
+        if damage is not None:
+            self.lost = (f'{path}: no summary, read record by record: {count} messages up '
+                         f'to {damage.detail}; whatever followed is lost')
+
+    def messages(self, wanted):
+        if self._kept is not None:
+            for cid, log_time, data in self._kept:
+                topic = self._topic_of.get(cid)
+                if topic is not None and (wanted is None or topic in wanted):
+                    yield topic, log_time, data
             return
         with open(self.path, 'rb') as stream:
-            reader = make_reader(stream)
+            reader = make_reader(stream, validate_crcs=True)
             try:
                 for _schema, channel, message in reader.iter_messages(
-                        topics=None if topics is None else list(topics), log_time_order=True):
+                        topics=None if wanted is None else sorted(wanted),
+                        log_time_order=True):
                     yield channel.topic, message.log_time, message.data
-            except Exception as error:  # noqa: BLE001 - damaged chunk: stop there
-                self.lost = (f'{self.path}: stopped at a damaged record '
-                             f'({type(error).__name__}: {error}); the rest is lost')
+            except Exception as error:  # noqa: BLE001 - changed since checked: stop there
+                self.damaged = (f'{self.path}: a damaged record met while playing '
+                                f'({type(error).__name__}: {error}); the rest was not '
+                                f'played')
+
+
+class _RosbagsBag:
+    """An SQLite3 bag (all its files), read with rosbags.rosbag2.Reader."""
+
+    def __init__(self, folder, files):
+        from rosbags.rosbag2 import Reader
+        self.path = folder
+        self.lost = ''
+        self.damaged = ''
+        try:
+            with Reader(folder) as reader:
+                connections = list(reader.connections)
+                self.message_count = reader.message_count
+        except Exception as error:  # noqa: BLE001 - rosbags raises several kinds
+            raise ValueError(f'{folder}: rosbags cannot open the bag '
+                             f'({type(error).__name__}: {error})') from None
+        self.topics = {}
+        for conn in connections:
+            qos = getattr(conn.ext, 'offered_qos_profiles', None) or []
+            self.topics.setdefault(conn.topic, _topic(conn.topic, conn.msgtype,
+                                                      [rosbags_qos(q) for q in qos]))
+        if not self.topics:
+            raise ValueError(f'{folder}: not a playable bag (no topic in {files})')
+
+    def messages(self, wanted):
+        from rosbags.rosbag2 import Reader
+        try:
+            with Reader(self.path) as reader:
+                connections = [c for c in reader.connections
+                               if wanted is None or c.topic in wanted]
+                if not connections:
+                    return
+                for conn, log_time, data in reader.messages(connections):
+                    yield conn.topic, log_time, bytes(data)
+        except Exception as error:  # noqa: BLE001 - a malformed database file
+            self.damaged = (f'{self.path}: unreadable while playing '
+                            f'({type(error).__name__}: {error}); the rest was not played')
+
+
+def rosbags_qos(qos):
+    """Our QosProfile of a rosbags.interfaces.Qos (its enums are rmw's numbers)."""
+    def duration(t):
+        return {'sec': int(t.sec), 'nsec': int(t.nsec)}
+    return QosProfile.from_dict({
+        'history': qos.history.value, 'depth': qos.depth,
+        'reliability': qos.reliability.value, 'durability': qos.durability.value,
+        'deadline': duration(qos.deadline), 'lifespan': duration(qos.lifespan),
+        'liveliness': qos.liveliness.value,
+        'liveliness_lease_duration': duration(qos.liveliness_lease_duration),
+        'avoid_ros_namespace_conventions': qos.avoid_ros_namespace_conventions})
 
 
 # --- Options ---

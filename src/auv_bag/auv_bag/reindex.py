@@ -13,17 +13,18 @@ import os
 import sys
 
 from mcap.records import Channel, DataEnd, Footer, Message, Schema
-from mcap.stream_reader import StreamReader
 from mcap.writer import CompressionType, Writer
 
 from auv_bag import bag_schema
 from auv_bag.bag_schema import TopicRecord
 from auv_bag.bag_writer import LIBRARY
+from auv_bag.mcap_records import McapDamage, records
 
 
 class Scan:
     """What a pass over an MCAP file found: schemas, channels, messages (in file order),
-    and whether the file ended properly."""
+    whether the file ended properly, and what stopped the pass (`error`, '' if nothing;
+    `damage`: the McapDamage, None if nothing)."""
 
     def __init__(self):
         self.schemas = {}
@@ -31,29 +32,29 @@ class Scan:
         self.messages = []
         self.complete = False
         self.error = ''
+        self.damage = None
 
 
 def scan(path):
-    """Read every intact record of an MCAP file (a truncated file stops at the damage)."""
+    """Read every intact record of an MCAP file, every CRC checked (auv_bag.mcap_records);
+    a damaged or truncated file stops at the first damaged record."""
     result = Scan()
     saw_data_end = False
-    with open(path, 'rb') as stream:
-        try:
-            for record in StreamReader(stream, validate_crcs=True).records:
-                if isinstance(record, Schema):
-                    result.schemas.setdefault(record.id, record)
-                elif isinstance(record, Channel):
-                    result.channels.setdefault(record.id, record)
-                elif isinstance(record, Message):
-                    result.messages.append(record)
-                elif isinstance(record, DataEnd):
-                    saw_data_end = True
-                elif isinstance(record, Footer):
-                    result.complete = saw_data_end
-        except Exception as error:  # noqa: BLE001
-            # Whatever broke (McapError: short read, bad CRC; zstd: bad data; struct
-            # errors) ends the readable part; what was read before stays.
-            result.error = f'{type(error).__name__}: {error}'
+    try:
+        for _offset, _chunk, record in records(path):
+            if isinstance(record, Schema):
+                result.schemas.setdefault(record.id, record)
+            elif isinstance(record, Channel):
+                result.channels.setdefault(record.id, record)
+            elif isinstance(record, Message):
+                result.messages.append(record)
+            elif isinstance(record, DataEnd):
+                saw_data_end = True
+            elif isinstance(record, Footer):
+                result.complete = saw_data_end
+    except McapDamage as damage:
+        # What was read before the damage stays.
+        result.error, result.damage = damage.detail, damage
     return result
 
 

@@ -36,6 +36,11 @@ class SubscribersMissing(RuntimeError):
     """The subscribers that `wait_for` asks for did not match within start_delay."""
 
 
+class DamagedWhilePlaying(RuntimeError):
+    """A record of the bag was damaged when it came to be played (the file changed after
+    it was checked): the playback stopped before it."""
+
+
 PARAMETERS = {
     'bag': 'the bag folder (or its .mcap file) to play',
     'rate': 'speed factor over the recorded timing; 0: as fast as possible',
@@ -169,12 +174,17 @@ class Replay(GraphNode):
         self.get_logger().info(f'replayed {count} messages in {time.monotonic() - t0:.2f} s')
         if self.reader.lost:
             self.get_logger().warning(f'incomplete bag: {self.reader.lost}')
+        if self.reader.damaged:
+            raise DamagedWhilePlaying(f'replay: error: stopped after {count} messages: '
+                                      f'{self.reader.damaged}')
         return count
 
 
 def main(args=None):
     """Play the bag and exit 0; SIGINT / SIGTERM (once or twice) stop the playback between
-    two messages, exit 0. A bad parameter exits 2, missing subscribers (wait_for) 3."""
+    two messages, exit 0. A bad parameter or a bad or damaged bag exits 2 (nothing
+    played), missing subscribers (wait_for) 3, a record found damaged while playing 4
+    (what precedes it was played)."""
     from rclpy.signals import SignalHandlerOptions
     node = None
 
@@ -195,6 +205,9 @@ def main(args=None):
     except SubscribersMissing as error:
         print(error, file=sys.stderr, flush=True)
         code = 3
+    except DamagedWhilePlaying as error:
+        print(error, file=sys.stderr, flush=True)
+        code = 4
     finally:
         if node is not None:
             node.destroy_node()
