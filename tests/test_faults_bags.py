@@ -12,6 +12,7 @@ from auv_bag.reindex import scan
 from auv_bag.playback import BagReader
 from auv_common.ros_io import RELIABLE
 
+from replay_gate import open_gate
 from test_compare_bags import N, synthetic_run, write_bag
 
 
@@ -55,10 +56,12 @@ def test_reader_plays_what_a_truncated_file_holds(damaged):
 def test_replay_cli_truncated_plays_and_says_what_was_lost(damaged, launcher, ros_node):
     expected = sum(1 for _ in BagReader(damaged['cut']).messages(['/auv/odometry']))
     got = []
-    ros_node.create_subscription(Odometry, '/auv/odometry', got.append, RELIABLE)
+    sub = ros_node.create_subscription(Odometry, '/auv/odometry', got.append, RELIABLE)
+    # It plays once the subscription has matched both ways (tests/replay_gate.py).
     proc = launcher.start_command('replay', [
         sys.executable, '-m', 'auv_bag.replay', str(damaged['cut']), '--rate', 'max',
-        '--topics', '/auv/odometry', '--start-delay', '10'])
+        '--topics', '/auv/odometry', '--start-delay', '60', '--wait-for', '/auv/odometry:=2'])
+    open_gate(ros_node, [sub], '/auv/odometry', Odometry, RELIABLE)
     assert ros_node.spin_until(lambda: proc.poll() is not None and len(got) >= expected,
                                timeout=60.0)
     ros_node.spin_until(lambda: len(got) > expected, timeout=0.5)

@@ -12,6 +12,8 @@ from auv_bag.bag_schema import QosProfile
 from auv_bag.bag_writer import BagWriter, serialize
 from auv_common import interfaces, ros_io
 
+from replay_gate import open_gate
+
 N = 20
 STEP_NS = 100_000_000
 RELIABLE = QosProfile(depth=100)
@@ -50,15 +52,16 @@ class Inbox:
     def __init__(self, node, topics):
         from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
         self.got = {name: [] for name in topics}
+        self.subscriptions = []
         for name, type_name in topics.items():
             latched = name.endswith('/path')
             qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
                              reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL if latched
                              else DurabilityPolicy.VOLATILE)
-            node.create_subscription(
+            self.subscriptions.append(node.create_subscription(
                 ros_io.msg_class(type_name), name,
-                lambda msg, n=name: self.got[n].append((time.monotonic(), msg)), qos)
+                lambda msg, n=name: self.got[n].append((time.monotonic(), msg)), qos))
 
 
 def run_replay(launcher, args):
@@ -67,14 +70,18 @@ def run_replay(launcher, args):
 
 
 def test_replay_plays_every_message_in_order_with_clock(launcher, ros_node, tmp_path):
+    from rosgraph_msgs.msg import Clock
     write_bag(tmp_path / 'bag')
     inbox = Inbox(ros_node, {'/clock': 'rosgraph_msgs/msg/Clock',
                              '/auv/odometry': 'nav_msgs/msg/Odometry',
                              '/auv/wrench_cmd': 'geometry_msgs/msg/WrenchStamped',
                              '/auv/path': 'nav_msgs/msg/Path'})
+    # It plays once every subscription of the test has matched both ways (the gate on
+    # /clock: tests/replay_gate.py), not after a guess.
     proc = run_replay(launcher, [str(tmp_path / 'bag'), '--rate', '5', '--clock',
-                                 '--start-delay', '30', '--wait-for', '/clock:=1',
+                                 '--start-delay', '60', '--wait-for', '/clock:=2',
                                  '/auv/odometry:=1', '/auv/wrench_cmd:=1', '/auv/path:=1'])
+    open_gate(ros_node, inbox.subscriptions, '/clock', Clock, ros_io.CLOCK_QOS)
     done = ros_node.spin_until(lambda: proc.poll() is not None and
                                len(inbox.got['/auv/wrench_cmd']) >= N, timeout=30.0)
     ros_node.spin_until(lambda: False, timeout=0.3)
@@ -94,14 +101,18 @@ def test_replay_plays_every_message_in_order_with_clock(launcher, ros_node, tmp_
 
 
 def test_replay_selects_and_remaps_topics(launcher, ros_node, tmp_path):
+    from nav_msgs.msg import Odometry
     write_bag(tmp_path / 'bag')
     inbox = Inbox(ros_node, {'/replayed/odometry': 'nav_msgs/msg/Odometry',
                              '/auv/odometry': 'nav_msgs/msg/Odometry',
                              '/auv/wrench_cmd': 'geometry_msgs/msg/WrenchStamped'})
-    # It plays once the test's subscription has matched (wait_for), not after a guess.
+    # It plays once the test's subscription has matched both ways (the gate), not
+    # after a guess.
     proc = run_replay(launcher, [str(tmp_path / 'bag'), '--rate', 'max', '--topics',
                                  '/auv/odometry', '--remap', '/auv/odometry:=/replayed/odometry',
-                                 '--start-delay', '30', '--wait-for', '/replayed/odometry:=1'])
+                                 '--start-delay', '60', '--wait-for', '/replayed/odometry:=2'])
+    open_gate(ros_node, inbox.subscriptions[:1], '/replayed/odometry', Odometry,
+              ros_io.RELIABLE)
     ros_node.spin_until(lambda: proc.poll() is not None, timeout=30.0)
     ros_node.spin_until(lambda: False, timeout=0.3)
     assert proc.poll() == 0, open(proc.log_path).read()
@@ -139,7 +150,9 @@ def test_replay_options_and_bad_input(tmp_path):
 def test_replay_waits_for_the_named_subscribers_or_fails_naming_them(launcher, ros_node,
                                                                      tmp_path):
     """wait_for: with the test's one subscriber and two asked for, nothing is played and
-    the replay exits 3 naming the topic and the counts; with one asked for it plays."""
+    the replay exits 3 naming the topic and the counts; with the test's subscription and
+    the gate asked for, it plays."""
+    from nav_msgs.msg import Odometry
     write_bag(tmp_path / 'bag')
     inbox = Inbox(ros_node, {'/auv/odometry': 'nav_msgs/msg/Odometry'})
     proc = run_replay(launcher, [str(tmp_path / 'bag'), '--rate', 'max', '--topics',
@@ -150,9 +163,13 @@ def test_replay_waits_for_the_named_subscribers_or_fails_naming_them(launcher, r
     assert proc.poll() == 3, log
     assert '/auv/odometry has 1 of 2' in log and 'nothing was played' in log
     assert inbox.got['/auv/odometry'] == []
+    # The second replay plays once the test's subscription has matched it both ways
+    # (the first replay's publisher gone first, then the gate).
+    assert ros_node.spin_until(lambda: inbox.subscriptions[0].get_publisher_count() == 0, 30.0)
     proc = run_replay(launcher, [str(tmp_path / 'bag'), '--rate', 'max', '--topics',
-                                 '/auv/odometry', '--start-delay', '30',
-                                 '--wait-for', '/auv/odometry:=1'])
+                                 '/auv/odometry', '--start-delay', '60',
+                                 '--wait-for', '/auv/odometry:=2'])
+    open_gate(ros_node, inbox.subscriptions, '/auv/odometry', Odometry, ros_io.RELIABLE)
     ros_node.spin_until(lambda: proc.poll() is not None and
                         len(inbox.got['/auv/odometry']) >= N, timeout=60.0)
     assert proc.poll() == 0, open(proc.log_path).read()

@@ -71,8 +71,11 @@ class BagWriter:
         self.file_name = os.path.basename(bag_dir) + '_0.mcap'
         self.path = os.path.join(bag_dir, self.file_name)
         self._stream = open(self.path, 'wb')
+        # Chunk and summary CRCs are on by default; the data section's CRC (over every
+        # record outside the chunks too) is turned on, so that a reader can check all of
+        # the file (auv_bag.mcap_records).
         self._writer = Writer(self._stream, chunk_size=int(chunk_size),
-                              compression=COMPRESSIONS[compression])
+                              compression=COMPRESSIONS[compression], enable_data_crcs=True)
         self._writer.start(profile='ros2', library=LIBRARY)
         self._schemas = {}    # type -> schema id
         self._channels = {}   # topic -> channel id

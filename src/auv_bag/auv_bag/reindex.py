@@ -88,7 +88,7 @@ def rewrite(path, found, metadata, compression=CompressionType.ZSTD):
     """Write the Scan's schemas, channels and messages as a complete MCAP at `path`."""
     tmp = path + '.reindex'
     with open(tmp, 'wb') as stream:
-        writer = Writer(stream, compression=compression)
+        writer = Writer(stream, compression=compression, enable_data_crcs=True)
         writer.start(profile='ros2', library=LIBRARY)
         schema_ids, channel_ids = {}, {}
         for old_id, schema in sorted(found.schemas.items()):

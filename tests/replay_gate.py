@@ -1,0 +1,24 @@
+"""Play a bag into the test's subscriptions only once they have matched both ways.
+
+The replay's `--wait-for TOPIC:=N` counts the subscriptions its publishers have matched
+(the writer's side of discovery). A subscription can be matched on that side before it
+has matched the replay's publisher on its own side, and a volatile subscription drops
+what arrives from a publisher it has not matched yet: the messages played in that gap
+are lost to it. So a test that must receive every message waits until each of its
+subscriptions has matched the replay's publisher (its own side, `get_publisher_count`),
+then creates one more subscription, the gate, on a topic the replay plays, and starts
+the replay with that topic's count one higher: the replay plays only once it has
+matched the gate, which is after every subscription of the test has matched. No fixed
+wait anywhere.
+"""
+
+
+def open_gate(ros_node, subscriptions, topic, msg_type, qos, timeout=30.0):
+    """Spin until every subscription in `subscriptions` has matched a publisher, then
+    create the gate subscription on `topic` and return it; AssertionError naming the
+    subscriptions still unmatched at `timeout`."""
+    matched = ros_node.spin_until(
+        lambda: all(s.get_publisher_count() > 0 for s in subscriptions), timeout=timeout)
+    assert matched, 'no publisher matched: ' + ', '.join(
+        s.topic_name for s in subscriptions if s.get_publisher_count() == 0)
+    return ros_node.create_subscription(msg_type, topic, lambda _msg: None, qos)
