@@ -15,6 +15,7 @@ from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from auv_bag import mcap_records, playback
+from auv_bag.bag_reader import read_run
 from auv_bag.bag_writer import BagWriter, serialize
 from auv_bag.bag_schema import QosProfile
 from auv_common import ros_io
@@ -145,6 +146,10 @@ def test_reader_reads_sqlite3_and_split_mcap_bags_in_log_time_order(bags, kind):
     data = {(topic, t): d for topic, t, d in bag.messages(['/auv/wrench_cmd'])}
     assert data[('/auv/wrench_cmd', _log_ns(9))] == _step_messages(9)[1][1]
     assert len(data) == N
+    # compare's reader reads them too.
+    run = read_run(bags[kind])
+    assert run.problems == [] and run.messages_read == 2 * N + 1
+    assert run.get('wrench_cmd')['X_tau'].tolist() == [10.0 + k for k in range(N)]
 
 
 @pytest.mark.parametrize('kind', ['sqlite3', 'split'])
