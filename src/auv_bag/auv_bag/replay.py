@@ -34,8 +34,10 @@ def ros_arguments(args):
 def main(argv=None):
     parser = argparse.ArgumentParser(
         prog='python -m auv_bag.replay',
-        description='Play a rosbag2 (MCAP) bag onto the graph with its original timing.')
-    parser.add_argument('bag', help='bag folder (or its .mcap file)')
+        description='Play a rosbag2 bag (MCAP, split MCAP or SQLite3) onto the graph '
+                    'with its original timing.')
+    parser.add_argument('bag', help='bag folder (or its .mcap file); a damaged MCAP file is '
+                        'refused (exit 2)')
     parser.add_argument('--rate', default='1.0',
                         help="speed factor; 0 or 'max': as fast as possible (default 1)")
     parser.add_argument('--topics', nargs='+', default=[], help='recorded topics to play')
