@@ -17,11 +17,10 @@ from rosbags.typesys import Stores, get_typestore
 from auv_bag import mcap_records, playback
 from auv_bag.bag_reader import read_run
 from auv_bag.bag_writer import BagWriter, serialize
-from auv_bag.bag_schema import QosProfile
 from auv_common import ros_io
 
 from replay_gate import open_gate
-from test_replay_node import LATCHED, N, RELIABLE, STEP_NS, Inbox, run_replay, write_bag
+from test_replay_node import N, RELIABLE, STEP_NS, Inbox, run_replay
 
 TS = get_typestore(Stores.ROS2_JAZZY)
 INFINITE = QosTime(sec=9223372036, nsec=854775807)
