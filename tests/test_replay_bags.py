@@ -138,6 +138,8 @@ def test_reader_reads_sqlite3_and_split_mcap_bags_in_log_time_order(bags, kind):
         assert len(list(reader.messages())) == 2 * N + 1
     bag = playback.BagReader(str(bags[kind]))
     assert bag.complete and bag.message_count == 2 * N + 1
+    # rosbags writes MCAP chunks without CRCs: the replay says they were not checked.
+    assert ('chunks were written without a CRC' in bag.unchecked) == (kind == 'split')
     assert bag.topics['/auv/path'].offered_qos_profiles[0].durability == 'transient_local'
     assert bag.topics['/auv/odometry'].type == 'nav_msgs/msg/Odometry'
     assert [(topic, t) for topic, t, _ in bag.messages()] == expected_order()
@@ -225,7 +227,8 @@ def damaged(tmp_path_factory):
 
 def test_a_flipped_bit_anywhere_refuses_the_bag_naming_file_chunk_and_offset(damaged):
     for name in ('none', 'zstd'):
-        assert len(list(playback.BagReader(str(damaged[name])).messages())) == 2 * N
+        intact = playback.BagReader(str(damaged[name]))
+        assert len(list(intact.messages())) == 2 * N and intact.unchecked == ''
     number, offset = damaged['chunk']
     for name, want in (('in_chunk', f'chunk {number} (the record at byte {offset}): the '
                                     f'chunk fails its CRC check'),
@@ -248,6 +251,21 @@ def _replay_parameters(path, **values):
     """A parameter file for the replay node (started as its executable)."""
     path.write_text(yaml.safe_dump({'/**': {'ros__parameters': values}}))
     return path
+
+
+def test_a_chunk_lost_from_a_file_without_crcs_refuses_the_bag(bags, tmp_path):
+    """A file written without CRCs (rosbags' writer) whose chunk's opcode has a flipped
+    bit: the chunk is no longer read as one, and the message count the summary's
+    statistics announce tells."""
+    bag = tmp_path / 'split'
+    shutil.copytree(bags['split'], bag)
+    mcap = bag / 'split_1.mcap'
+    spans = _chunk_spans(mcap)
+    _flip(mcap, spans[0][1], bit=6)
+    with pytest.raises(ValueError, match=r'messages readable but its statistics announce '
+                                         r'\d+: the bag is damaged: nothing was played') as error:
+        playback.BagReader(str(bag))
+    assert str(error.value).startswith(f'{mcap}: ')
 
 
 def test_replay_publishes_nothing_of_a_damaged_bag_and_says_why(damaged, launcher, ros_node,

@@ -69,9 +69,10 @@ def summary_crc_ok(stream, footer, footer_offset):
 
 def records(path):
     """Yield (offset, chunk number or 0, record) for every record of the MCAP file at
-    `path` in file order, the records inside a chunk broken out (each with its chunk's
-    offset and number) once the chunk's CRC has been checked. Raises McapDamage at the
-    first damaged or missing record: what was yielded before it is intact."""
+    `path` in file order; a Chunk record is yielded (with its number) once its CRC has
+    been checked, then the records inside it (with its offset and number). Raises
+    McapDamage at the first damaged or missing record: what was yielded before it is
+    intact."""
     cut_is_possible = not has_footer(path)
     with open(path, 'rb') as stream:
         reader = StreamReader(stream, emit_chunks=True, validate_crcs=True).records
@@ -108,6 +109,7 @@ def records(path):
                 except Exception as error:  # noqa: BLE001 - zstd / lz4 errors, bad records
                     raise McapDamage(path, offset, chunks, f'the chunk cannot be unpacked '
                                      f'({type(error).__name__}: {error})') from None
+                yield offset, chunks, record
                 for item in inner:
                     yield offset, chunks, item
             else:

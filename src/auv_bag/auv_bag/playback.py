@@ -41,6 +41,8 @@ class BagReader:
     truncated copy) plays what precedes the cut; `lost` says what was lost (and
     `complete` is false). The messages of split files are merged by log time. SQLite3
     bags are read with `rosbags` (rosbags.rosbag2.Reader); they carry no checksums.
+    `unchecked` names the MCAP files with chunks written without a CRC (0: rosbags'
+    writer), which could not be checked.
     Either way the messages are the serialized CDR bytes as stored. ValueError, one line
     naming the bag or file, for anything not playable."""
 
@@ -60,6 +62,8 @@ class BagReader:
                     raise ValueError(f'{folder}: topic {name} is {known.type} in one file '
                                      f'and {topic.type} in {part.path}')
         self.lost = '; '.join(part.lost for part in self._parts if part.lost)
+        # What could not be checked (MCAP chunks written without a CRC; SQLite3 files).
+        self.unchecked = '; '.join(part.unchecked for part in self._parts if part.unchecked)
         counts = [part.message_count for part in self._parts]
         self.message_count = None if None in counts else sum(counts)
 
@@ -117,9 +121,10 @@ class _McapFile:
     """One MCAP file, checked record by record when opened (see BagReader)."""
 
     def __init__(self, path):
-        from mcap.records import Channel, Message, Schema
+        from mcap.records import Channel, Chunk, Message, Schema
         self.path = path
         self.lost = ''
+        self.unchecked = ''
         self.damaged = ''
         try:
             with open(path, 'rb') as stream:
@@ -131,10 +136,13 @@ class _McapFile:
         # Without a chunk index the messages are kept from the check, to be sorted.
         self._kept = [] if summary is None or not summary.chunk_indexes else None
         schemas, channels, damage = {}, {}, None
-        count = 0
+        count, chunks, without_crc = 0, 0, 0
         try:
             for _offset, _chunk, record in mcap_records.records(path):
-                if isinstance(record, Schema):
+                if isinstance(record, Chunk):
+                    chunks += 1
+                    without_crc += record.uncompressed_crc == 0
+                elif isinstance(record, Schema):
                     schemas.setdefault(record.id, record)
                 elif isinstance(record, Channel):
                     channels.setdefault(record.id, record)
@@ -163,6 +171,14 @@ class _McapFile:
         if damage is not None and not damage.cut:
             raise ValueError(f'{damage}; the bag is damaged: nothing was played '
                              f'(nothing altered is ever played)')
+        stats = summary.statistics if summary is not None and damage is None else None
+        if stats is not None and stats.message_count != count:
+            raise ValueError(f'{path}: {count} messages readable but its statistics '
+                             f'announce {stats.message_count}: the bag is damaged: nothing '
+                             f'was played (nothing altered is ever played)')
+        if without_crc:
+            self.unchecked = (f'{path}: {without_crc} of {chunks} chunks were written '
+                              f'without a CRC: their data could not be checked')
         self.message_count = count
         if self._kept is not None:
             self._kept.sort(key=lambda item: item[1])    # stable: ties in file order
@@ -197,6 +213,7 @@ class _RosbagsBag:
         from rosbags.rosbag2 import Reader
         self.path = folder
         self.lost = ''
+        self.unchecked = ''       # SQLite3 has no checksums to check: said in the docs
         self.damaged = ''
         try:
             with Reader(folder) as reader:

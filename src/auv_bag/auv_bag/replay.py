@@ -60,8 +60,9 @@ def main(argv=None):
     except ValueError as error:
         print(f'replay: error: {error}', file=sys.stderr)
         return 2
-    if reader.lost:
-        print(f'replay: warning: {reader.lost}', file=sys.stderr)
+    for warning in (reader.lost, reader.unchecked):
+        if warning:
+            print(f'replay: warning: {warning}', file=sys.stderr)
     from auv_bag import replay_node  # noqa: E402 (ROS imported only for a good bag)
     return replay_node.main(args=[sys.argv[0], *ros])
 

@@ -101,6 +101,8 @@ class Replay(GraphNode):
         self.get_logger().info(
             f'replaying {len(self.selected)} topics of {self.reader.path} at rate '
             f'{self.rate or "max"}{" with /clock" if self.publish_clock else ""}')
+        if self.reader.unchecked:
+            self.get_logger().warning(self.reader.unchecked)
 
     def _all_publishers(self):
         pubs = list(self.publishers_by_topic.values())
