@@ -55,6 +55,8 @@
     # the replay fails, naming the topic, when they are not there within start_delay.
     # Empty: wait until every topic has one subscriber, or start_delay has passed.
     wait_for: []
-    # Wall seconds to wait, at most, after the last message for subscribers to
-    # acknowledge what was published.
-    end_delay: 2.0
+    # Wall seconds to wait, at most, after the last message for the reliable
+    # subscribers to acknowledge what was published (a warning names the topics that are
+    # not acknowledged by then). Fast DDS asks for the last acknowledgements with its
+    # periodic heartbeat (3 s by default): 2 s here was often too short (seen: 2.99 s).
+    end_delay: 5.0

@@ -61,7 +61,7 @@ def test_replay_cli_truncated_plays_and_says_what_was_lost(damaged, launcher, ro
     proc = launcher.start_command('replay', [
         sys.executable, '-m', 'auv_bag.replay', str(damaged['cut']), '--rate', 'max',
         '--topics', '/auv/odometry', '--start-delay', '60', '--wait-for', '/auv/odometry:=2'])
-    open_gate(ros_node, [sub], '/auv/odometry', Odometry, RELIABLE)
+    open_gate(ros_node, [sub], '/auv/odometry', Odometry)
     assert ros_node.spin_until(lambda: proc.poll() is not None and len(got) >= expected,
                                timeout=60.0)
     ros_node.spin_until(lambda: len(got) > expected, timeout=0.5)

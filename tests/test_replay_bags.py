@@ -160,7 +160,7 @@ def test_replay_plays_sqlite3_and_split_mcap_bags(bags, kind, launcher, ros_node
     proc = run_replay(launcher, [str(bags[kind]), '--rate', 'max', '--start-delay', '60',
                                  '--wait-for', '/auv/odometry:=2', '/auv/wrench_cmd:=1',
                                  '/auv/path:=1'])
-    open_gate(ros_node, inbox.subscriptions, '/auv/odometry', Odometry, ros_io.RELIABLE)
+    open_gate(ros_node, inbox.subscriptions, '/auv/odometry', Odometry)
     ros_node.spin_until(lambda: proc.poll() is not None and
                         len(inbox.got['/auv/wrench_cmd']) >= N, timeout=60.0)
     assert proc.poll() == 0, open(proc.log_path).read()[-2000:]
@@ -280,7 +280,7 @@ def test_replay_publishes_nothing_of_a_damaged_bag_and_says_why(damaged, launche
         _replay_parameters(tmp_path / 'good.yaml', bag=str(damaged['none']), rate=0.0,
                            start_delay=60.0, topics=['/auv/odometry'],
                            wait_for=['/auv/odometry:=2'])])
-    open_gate(ros_node, inbox.subscriptions, '/auv/odometry', Odometry, ros_io.RELIABLE)
+    open_gate(ros_node, inbox.subscriptions, '/auv/odometry', Odometry)
     ros_node.spin_until(lambda: good.poll() is not None and
                         len(inbox.got['/auv/odometry']) >= N, timeout=60.0)
     assert good.poll() == 0 and len(inbox.got['/auv/odometry']) == N

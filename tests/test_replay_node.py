@@ -81,7 +81,7 @@ def test_replay_plays_every_message_in_order_with_clock(launcher, ros_node, tmp_
     proc = run_replay(launcher, [str(tmp_path / 'bag'), '--rate', '5', '--clock',
                                  '--start-delay', '60', '--wait-for', '/clock:=2',
                                  '/auv/odometry:=1', '/auv/wrench_cmd:=1', '/auv/path:=1'])
-    open_gate(ros_node, inbox.subscriptions, '/clock', Clock, ros_io.CLOCK_QOS)
+    open_gate(ros_node, inbox.subscriptions, '/clock', Clock)
     done = ros_node.spin_until(lambda: proc.poll() is not None and
                                len(inbox.got['/auv/wrench_cmd']) >= N, timeout=30.0)
     ros_node.spin_until(lambda: False, timeout=0.3)
@@ -111,8 +111,7 @@ def test_replay_selects_and_remaps_topics(launcher, ros_node, tmp_path):
     proc = run_replay(launcher, [str(tmp_path / 'bag'), '--rate', 'max', '--topics',
                                  '/auv/odometry', '--remap', '/auv/odometry:=/replayed/odometry',
                                  '--start-delay', '60', '--wait-for', '/replayed/odometry:=2'])
-    open_gate(ros_node, inbox.subscriptions[:1], '/replayed/odometry', Odometry,
-              ros_io.RELIABLE)
+    open_gate(ros_node, inbox.subscriptions[:1], '/replayed/odometry', Odometry)
     ros_node.spin_until(lambda: proc.poll() is not None, timeout=30.0)
     ros_node.spin_until(lambda: False, timeout=0.3)
     assert proc.poll() == 0, open(proc.log_path).read()
@@ -169,7 +168,7 @@ def test_replay_waits_for_the_named_subscribers_or_fails_naming_them(launcher, r
     proc = run_replay(launcher, [str(tmp_path / 'bag'), '--rate', 'max', '--topics',
                                  '/auv/odometry', '--start-delay', '60',
                                  '--wait-for', '/auv/odometry:=2'])
-    open_gate(ros_node, inbox.subscriptions, '/auv/odometry', Odometry, ros_io.RELIABLE)
+    open_gate(ros_node, inbox.subscriptions, '/auv/odometry', Odometry)
     ros_node.spin_until(lambda: proc.poll() is not None and
                         len(inbox.got['/auv/odometry']) >= N, timeout=60.0)
     assert proc.poll() == 0, open(proc.log_path).read()

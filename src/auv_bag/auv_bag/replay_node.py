@@ -171,9 +171,18 @@ class Replay(GraphNode):
                 if since_ack[topic] >= publisher.qos_profile.depth // 2 + 1:
                     publisher.wait_for_all_acked(Duration(seconds=1.0))
                     since_ack[topic] = 0
-        for publisher in self._all_publishers():
-            publisher.wait_for_all_acked(Duration(seconds=self.end_delay))
+        deadline = time.monotonic() + self.end_delay
+        unacked = [publisher.topic_name for publisher in self._all_publishers()
+                   if not publisher.wait_for_all_acked(
+                       Duration(seconds=max(0.0, deadline - time.monotonic())))]
         self.get_logger().info(f'replayed {count} messages in {time.monotonic() - t0:.2f} s')
+        if unacked:
+            # A reliable subscriber that has not acknowledged may not have everything
+            # (it may have matched late, or be slow): say so rather than end silently.
+            self.get_logger().warning(
+                f'not acknowledged by every reliable subscriber within end_delay '
+                f'{self.end_delay} s: {", ".join(sorted(unacked))}; they may have missed '
+                f'messages')
         if self.reader.lost:
             self.get_logger().warning(f'incomplete bag: {self.reader.lost}')
         if self.reader.damaged:
