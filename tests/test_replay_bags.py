@@ -299,4 +299,5 @@ def test_replay_publishes_nothing_of_a_damaged_bag_and_says_why(damaged, launche
                          capture_output=True, text=True, timeout=120)
     lines = cli.stderr.strip().splitlines()
     assert cli.returncode == 2 and len(lines) == 1, cli.stderr
-    assert lines[0].startswith(f'replay: error: {mcap}: chunk ') and 'nothing was played' in lines[0]
+    assert lines[0].startswith(f'replay: error: {mcap}: chunk ')
+    assert 'nothing was played' in lines[0]

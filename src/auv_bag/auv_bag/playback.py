@@ -1,6 +1,7 @@
 """The ROS-free part of playing a bag back (``python -m auv_bag.replay``): reading a bag
-(MCAP, split MCAP or SQLite3; damaged files refused) in log-time order, the schedule, topic selection, remapping, the QoS to offer. The node
-is auv_bag.replay_node, the command line auv_bag.replay. See docs/recording.md.
+(MCAP, split MCAP or SQLite3; damaged files refused) in log-time order, the schedule,
+topic selection, remapping, the QoS to offer. The node is auv_bag.replay_node, the
+command line auv_bag.replay. See docs/recording.md.
 """
 
 import glob
