@@ -34,8 +34,10 @@ def ros_arguments(args):
 def main(argv=None):
     parser = argparse.ArgumentParser(
         prog='python -m auv_bag.replay',
-        description='Play a rosbag2 (MCAP) bag onto the graph with its original timing.')
-    parser.add_argument('bag', help='bag folder (or its .mcap file)')
+        description='Play a rosbag2 bag (MCAP, split MCAP or SQLite3) onto the graph '
+                    'with its original timing.')
+    parser.add_argument('bag', help='bag folder (or its .mcap file); a damaged MCAP file is '
+                        'refused (exit 2)')
     parser.add_argument('--rate', default='1.0',
                         help="speed factor; 0 or 'max': as fast as possible (default 1)")
     parser.add_argument('--topics', nargs='+', default=[], help='recorded topics to play')
@@ -58,8 +60,9 @@ def main(argv=None):
     except ValueError as error:
         print(f'replay: error: {error}', file=sys.stderr)
         return 2
-    if reader.lost:
-        print(f'replay: warning: {reader.lost}', file=sys.stderr)
+    for warning in (reader.lost, reader.unchecked):
+        if warning:
+            print(f'replay: warning: {warning}', file=sys.stderr)
     from auv_bag import replay_node  # noqa: E402 (ROS imported only for a good bag)
     return replay_node.main(args=[sys.argv[0], *ros])
 

@@ -36,6 +36,11 @@ class SubscribersMissing(RuntimeError):
     """The subscribers that `wait_for` asks for did not match within start_delay."""
 
 
+class DamagedWhilePlaying(RuntimeError):
+    """A record of the bag was damaged when it came to be played (the file changed after
+    it was checked): the playback stopped before it."""
+
+
 PARAMETERS = {
     'bag': 'the bag folder (or its .mcap file) to play',
     'rate': 'speed factor over the recorded timing; 0: as fast as possible',
@@ -96,6 +101,8 @@ class Replay(GraphNode):
         self.get_logger().info(
             f'replaying {len(self.selected)} topics of {self.reader.path} at rate '
             f'{self.rate or "max"}{" with /clock" if self.publish_clock else ""}')
+        if self.reader.unchecked:
+            self.get_logger().warning(self.reader.unchecked)
 
     def _all_publishers(self):
         pubs = list(self.publishers_by_topic.values())
@@ -164,17 +171,31 @@ class Replay(GraphNode):
                 if since_ack[topic] >= publisher.qos_profile.depth // 2 + 1:
                     publisher.wait_for_all_acked(Duration(seconds=1.0))
                     since_ack[topic] = 0
-        for publisher in self._all_publishers():
-            publisher.wait_for_all_acked(Duration(seconds=self.end_delay))
+        deadline = time.monotonic() + self.end_delay
+        unacked = [publisher.topic_name for publisher in self._all_publishers()
+                   if not publisher.wait_for_all_acked(
+                       Duration(seconds=max(0.0, deadline - time.monotonic())))]
         self.get_logger().info(f'replayed {count} messages in {time.monotonic() - t0:.2f} s')
+        if unacked:
+            # A reliable subscriber that has not acknowledged may not have everything
+            # (it may have matched late, or be slow): say so rather than end silently.
+            self.get_logger().warning(
+                f'not acknowledged by every reliable subscriber within end_delay '
+                f'{self.end_delay} s: {", ".join(sorted(unacked))}; they may have missed '
+                f'messages')
         if self.reader.lost:
             self.get_logger().warning(f'incomplete bag: {self.reader.lost}')
+        if self.reader.damaged:
+            raise DamagedWhilePlaying(f'replay: error: stopped after {count} messages: '
+                                      f'{self.reader.damaged}')
         return count
 
 
 def main(args=None):
     """Play the bag and exit 0; SIGINT / SIGTERM (once or twice) stop the playback between
-    two messages, exit 0. A bad parameter exits 2, missing subscribers (wait_for) 3."""
+    two messages, exit 0. A bad parameter or a bad or damaged bag exits 2 (nothing
+    played), missing subscribers (wait_for) 3, a record found damaged while playing 4
+    (what precedes it was played)."""
     from rclpy.signals import SignalHandlerOptions
     node = None
 
@@ -195,6 +216,9 @@ def main(args=None):
     except SubscribersMissing as error:
         print(error, file=sys.stderr, flush=True)
         code = 3
+    except DamagedWhilePlaying as error:
+        print(error, file=sys.stderr, flush=True)
+        code = 4
     finally:
         if node is not None:
             node.destroy_node()
