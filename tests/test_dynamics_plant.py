@@ -208,7 +208,8 @@ def test_decoupled_rhs_is_auv_common_model(vehicle):
 
 
 def test_euler_singularity_fails_naming_theta(vehicle):
-    with pytest.raises(AttitudeSingularityError, match='theta'):
+    # An initial pitch there is a configuration error naming the key (the loader's one line).
+    with pytest.raises(ValueError, match=r'initial\.eta\[4\] \(pitch\).*theta = 86\.00 deg'):
         Plant(vehicle, PlantConfig.still_water(initial_eta=(0, 0, 0, 0, math.radians(86.0), 0)))
     plant = Plant(vehicle, PlantConfig.still_water(command_input='wrench',
                                                    initial_eta=(0, 0, 0, 0, math.radians(80.0), 0)))

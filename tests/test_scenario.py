@@ -82,7 +82,7 @@ def test_several_files_apply_in_order_and_name_the_bad_one(tmp_path):
     assert scenario.node('guidance')['law'] == 'classic_ilos'
     assert scenario.renamed('calm-method2').name == 'calm-method2'
     assert scenario.name == 'calm'
-    with pytest.raises(ConfigError, match='must be a non-empty folder name'):
+    with pytest.raises(ConfigError, match=r'must not contain / or \\'):
         scenario.renamed('a/b')
     bad = write(tmp_path, {'guidance': {'ros__parameters': {'lw': 'x'}}}, 'bad.yaml')
     with pytest.raises(ConfigError, match=r'bad\.yaml: guidance\.lw: unknown parameter'):

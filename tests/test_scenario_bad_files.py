@@ -75,7 +75,7 @@ BAD = [
     ('guidance', {'u_rd': 1.2}, "guidance.u_rd: the mission's speed"),
     ('autopilot', {'mission.end_behaviour': 'loiter'}, "autopilot.mission.end_behaviour: the mission's end"),
     ('/**', {'health_period': 0.0}, 'health_period: must be > 0'),
-    ('runner', {'name': ''}, 'runner.name: must be a non-empty folder name'),
+    ('runner', {'name': ''}, 'runner.name: must not be empty (a run name is one folder name)'),
     ('runner', {'stall_timeout': 0.0}, 'runner.stall_timeout: must be > 0'),
     ('runner', {'recorder_nice': 25}, 'runner.recorder_nice: must be in 0..19, got 25'),
 ]

@@ -18,9 +18,8 @@ from dataclasses import dataclass, field
 
 from auv_bringup.launch_xml import launch_file_path, read_launch_file, write_values_file
 from auv_bringup.launcher import Launcher, ros_environment
-from auv_bringup.scenario import load_scenario
+from auv_bringup.scenario import CommandLineParser, load_from_command_line
 from auv_common import interfaces
-from auv_common.params import ConfigError
 from auv_common.ros_io import PARAMETER_SERVICES_ENV
 
 # The launch file starts the recorder first (so that it sees everything) and the plant
@@ -304,21 +303,33 @@ def _watch(sup, launcher, procs, runner, result, interrupted, progress, stream, 
             stream.flush()
 
 
+# ROS_DOMAIN_ID values a graph can use: 0..232 (DDS ports of a larger id exceed 65535 on
+# Linux; ROS 2 "About domain ID").
+DOMAIN_IDS = range(0, 233)
+
+
+def domain_id_argument(text):
+    """--domain-id: an integer in DOMAIN_IDS (argparse type)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'must be an integer in 0..232, got {text!r}') \
+            from None
+    if value not in DOMAIN_IDS:
+        raise argparse.ArgumentTypeError(f'must be in 0..232, got {value}')
+    return value
+
+
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('scenario', nargs='*', help='scenario parameter file(s), applied in '
-                        'order (default: the paper, method 1)')
+    parser = CommandLineParser(__doc__.splitlines()[0])
     parser.add_argument('--name', help='run name (default: runner.name of the scenario)')
     parser.add_argument('--out', default='runs/latest', help='output folder (default runs/latest)')
-    parser.add_argument('--domain-id', type=int, default=None, help='ROS_DOMAIN_ID of the graph')
+    parser.add_argument('--domain-id', type=domain_id_argument, default=None,
+                        help='ROS_DOMAIN_ID of the graph, 0..232')
     parser.add_argument('--no-record', action='store_true', help='do not record a bag')
     args = parser.parse_args(argv)
-    try:
-        scenario = load_scenario(args.scenario or None)
-        if args.name:
-            scenario = scenario.renamed(args.name)
-    except ConfigError as error:
-        print(f'error: {error}', file=sys.stderr)
+    scenario = load_from_command_line(args.scenario, args.name)
+    if scenario is None:
         return 2
     result = run_scenario(scenario, args.out, args.domain_id,
                           record=False if args.no_record else None)

@@ -8,29 +8,42 @@ The resolved scenario (defaults + overrides, one file) is what every node is sta
 with and what the bag records.
 """
 
+import argparse
 import math
 import os
+import sys
+import unicodedata
 
 import yaml
 
-from auv_common.params import (QOS_OVERRIDE_PREFIX, ConfigError, check_qos_override,
-                               default_files, merge_parameter_files, read_parameter_file)
+from auv_common.params import (EXTENDS, INT64, QOS_OVERRIDE_PREFIX, ConfigError,
+                               check_qos_override, default_files, merge_parameter_files,
+                               read_scenario_file)
 
 NODES = ('plant', 'path', 'guidance', 'autopilot', 'recorder', 'replay', 'runner')
-# Facts of the whole mission that several nodes read: one value, in /** only.
+# Facts of the whole mission that several nodes read: one value, in /** only (a node
+# section that sets one is refused, whatever the value: the nodes would disagree).
 SHARED_ONLY = {'u_rd': "the mission's speed (the guidance tracks it, the path node checks "
                        'feasibility at it)',
+               'control_period': 'the period of every instant (the plant steps by it, the '
+                                 'other nodes integrate their laws with it)',
+               'sync_mode': 'how every node matches its inputs',
                'mission.end_behaviour': "the mission's end", 'mission.loiter.radius':
                "the mission's end", 'mission.loiter.speed': "the mission's end"}
 ALL_NODES = '/**'
 
 
 class Scenario:
-    """The resolved parameters of a run: {section: {dotted_name: value}}."""
+    """The resolved parameters of a run: {section: {dotted_name: value}}; `sources` the
+    files applied in order (defaults first), `origins` {(section, key): source} of every
+    value that a scenario file (not config/) set, `extended_by` {base: the file that
+    extends it}."""
 
-    def __init__(self, sections, sources):
+    def __init__(self, sections, sources, origins=None, extended_by=None):
         self.sections = sections
         self.sources = list(sources)
+        self.origins = dict(origins or {})
+        self.extended_by = dict(extended_by or {})
 
     def node(self, name):
         """Parameters that node `name` gets: ``/**`` then its own section."""
@@ -44,10 +57,15 @@ class Scenario:
 
     @property
     def name(self):
-        return str(self.runner['name'])
+        """runner.name, checked again (a folder under the output folder: it must never
+        reach outside it, also when a caller changed the sections)."""
+        name = self.runner['name']
+        check_run_name(name, 'runner.name')
+        return name
 
     def to_parameter_yaml(self):
-        """The resolved scenario as one ROS 2 parameter file (text)."""
+        """The resolved scenario as one ROS 2 parameter file (text): every value, and in
+        its header the files it was resolved from and which file set which key."""
         tree = {}
         for section, values in self.sections.items():
             params = {}
@@ -61,20 +79,49 @@ class Scenario:
             # graph's nodes live in /auv): rcl matches '/**/<name>'.
             key = section if section == ALL_NODES else f'{ALL_NODES}/{section}'
             tree[key] = {'ros__parameters': params}
-        header = ''.join(f'# source: {os.path.basename(s)}\n' for s in self.sources)
-        return header + yaml.safe_dump(tree, sort_keys=False, default_flow_style=None, width=100)
+        return self.provenance() + yaml.safe_dump(tree, sort_keys=False,
+                                                  default_flow_style=None, width=100)
+
+    def provenance(self):
+        """Comment lines: the sources in order, then the keys each scenario file set."""
+        lines = []
+        for source in self.sources:
+            by = self.extended_by.get(source)
+            lines.append(f'# source: {_shown(source)}'
+                         + (f' (extended by {_shown(by)})' if by else ''))
+        for source in dict.fromkeys(self.origins.values()):
+            keys = [f'{sec}.{key}' for (sec, key), src in self.origins.items() if src == source]
+            lines.append(f'# set by {_shown(source)}: {", ".join(keys)}')
+        return ''.join(' '.join(line.split()) + '\n' for line in lines)
 
     def renamed(self, name):
         """This scenario with runner.name set to `name` (checked as a folder name)."""
         check_run_name(name, 'run name')
         sections = {k: dict(v) for k, v in self.sections.items()}
         sections.setdefault('runner', {})['name'] = str(name)
-        return Scenario(sections, self.sources)
+        origins = dict(self.origins)
+        origins[('runner', 'name')] = '--name'
+        return Scenario(sections, self.sources, origins, self.extended_by)
 
     def write(self, path):
         with open(path, 'w', encoding='utf-8') as stream:
             stream.write(self.to_parameter_yaml())
         return path
+
+
+def _shown(source):
+    """A source as the header names it: the file's name for config/ files and shipped
+    scenarios, the path as given otherwise."""
+    text = str(source)
+    return os.path.basename(text) if text.startswith(_config_root()) else text
+
+
+def _config_root():
+    try:
+        from auv_common.params import config_dir
+        return os.path.join(config_dir(), '')
+    except (ImportError, LookupError, ValueError):
+        return os.sep + '\0'
 
 
 def _type_name(value):
@@ -91,27 +138,51 @@ def _type_name(value):
     return type(value).__name__
 
 
+def _as_number(where, value):
+    """An integer given for a number: the float (as rcl reads an integer beyond int64)."""
+    try:
+        return float(value)
+    except OverflowError:
+        raise ConfigError(f'{where}: {value} is out of the range of a number') from None
+
+
+def _check_integer(where, value):
+    if not INT64[0] <= value <= INT64[1]:
+        raise ConfigError(f'{where}: {value} is out of the range of a ROS 2 integer '
+                          f'parameter ({INT64[0]}..{INT64[1]})')
+    return value
+
+
 def _check_value(path, section, key, value, default):
     """Raise ConfigError unless `value` has the type of `default`."""
     want, got = _type_name(default), _type_name(value)
     where = f'{path}: {section}.{key}'
     if want == 'number' and got == 'integer':
-        return float(value)
+        return _as_number(where, value)
     if want != got:
         raise ConfigError(f'{where}: expected {want}, got {got} ({value!r})')
+    if want == 'integer':
+        return _check_integer(where, value)
     if want == 'number' and not math.isfinite(value):
         raise ConfigError(f'{where}: must be finite, got {value!r}')
     if want == 'list':
+        kinds = {_type_name(item) for item in value}
+        if kinds == {'integer', 'number'}:
+            raise ConfigError(f'{where}: a list mixes integers and numbers (rcl refuses it: '
+                              'write 2.0 for 2)')
         if default and value:
             kind = _type_name(default[0])
             for i, item in enumerate(value):
                 k = _type_name(item)
                 if kind == 'number' and k == 'integer':
+                    _as_number(f'{where}[{i}]', item)
                     continue
                 if k != kind:
                     raise ConfigError(f'{where}[{i}]: expected {kind}, got {k} ({item!r})')
                 if k == 'number' and not math.isfinite(item):
                     raise ConfigError(f'{where}[{i}]: must be finite, got {item!r}')
+                if k == 'integer':
+                    _check_integer(f'{where}[{i}]', item)
             if kind == 'number':
                 return [float(v) for v in value]
         if not value and default:
@@ -128,25 +199,55 @@ def scenario_paths(path):
     return [str(p) for p in path]
 
 
+# How many files an `extends` chain may hold (a longer one is a mistake, not a design).
+MAX_EXTENDS = 16
+
+
+def scenario_layers(path, chain=()):
+    """[(file, {section: {key: value}}, extended_by)] of a scenario file: the files it
+    `extends` (relative to its own folder; each resolved the same way, in order) before
+    the file itself. ConfigError for a cycle (naming the chain), for a chain longer than
+    MAX_EXTENDS and for a file that cannot be read."""
+    real = os.path.realpath(path)
+    names = [os.path.basename(c) for c in chain]
+    if real in chain:
+        cycle = ' -> '.join(names[list(chain).index(real):] + [os.path.basename(real)])
+        raise ConfigError(f'{path}: {EXTENDS}: cycle: {cycle}')
+    if len(chain) >= MAX_EXTENDS:
+        raise ConfigError(f'{path}: {EXTENDS}: more than {MAX_EXTENDS} files in the chain '
+                          f'({" -> ".join(names)} -> ...)')
+    bases, tree = read_scenario_file(path)
+    layers = []
+    for base in bases:
+        base_path = os.path.join(os.path.dirname(str(path)), os.path.expanduser(base))
+        for layer in scenario_layers(base_path, chain + (real,)):
+            layers.append(layer if layer[2] else (layer[0], layer[1], str(path)))
+    layers.append((str(path), tree, None))
+    return layers
+
+
 def load_scenario(path=None, defaults=None, overrides=None):
     """Resolve a scenario: defaults, then the file at `path` (None: none; a list: several
-    files, applied in order, later keys win, as several --params-file do), then
-    `overrides` ({section: {key: value}}). Raises ConfigError naming the file and key."""
+    files, applied in order, later keys win, as several --params-file do; each file after
+    the files it `extends`), then `overrides` ({section: {key: value}}). Raises
+    ConfigError naming the file and key."""
     default_paths = list(defaults or default_files())
     sections = merge_parameter_files(default_paths)
     known = {section: set(sections.get(ALL_NODES, {})) | set(values)
              for section, values in sections.items()}
     files = scenario_paths(path)
-    layers = [(p, read_parameter_file(p)) for p in files]
+    layers = [layer for p in files for layer in scenario_layers(p)]
     if overrides:
-        layers.append(('overrides', overrides))
-    for source, tree in layers:
+        layers.append(('overrides', overrides, None))
+    origins = {}
+    for source, tree, _ in layers:
         for section, values in tree.items():
             section = ALL_NODES if section == ALL_NODES else section.lstrip('/')
             if section != ALL_NODES and section not in NODES:
                 raise ConfigError(f'{source}: unknown section {section!r} '
                                   f'(expected one of {(ALL_NODES,) + NODES})')
             for key, value in values.items():
+                origins[(section, key)] = source
                 if key in SHARED_ONLY and section != ALL_NODES:
                     raise ConfigError(f'{source}: {section}.{key}: {SHARED_ONLY[key]}: set it '
                                       f'in /** (every node reads the same)')
@@ -159,7 +260,8 @@ def load_scenario(path=None, defaults=None, overrides=None):
                     raise ConfigError(f'{source}: {section}.{key}: unknown parameter')
                 sections.setdefault(section, {})[key] = _check_value(
                     source, section, key, value, default)
-    scenario = Scenario(sections, default_paths + [s for s, _ in layers])
+    scenario = Scenario(sections, default_paths + [s for s, _, _ in layers], origins,
+                        {s: by for s, _, by in layers if by})
     validate(scenario, source=' + '.join(files) if files else 'defaults')
     return scenario
 
@@ -235,11 +337,35 @@ VALIDATORS = [(ALL_NODES, _check_sync_mode), (ALL_NODES, _check_mission),
               ('recorder', _check_recorder), ('replay', _check_replay)]
 
 
+# The longest file name of the file systems a run's folder lives on (NAME_MAX, bytes).
+NAME_MAX = 255
+
+
 def check_run_name(name, where):
-    """ConfigError unless `name` can be a run's folder name (non-empty, no / or \\)."""
-    if not str(name).strip() or any(c in str(name) for c in '/\\\0'):
-        raise ConfigError(f'{where}: must be a non-empty folder name without / or \\, '
-                          f'got {name!r}')
+    """ConfigError unless `name` is a single safe path component, the name of a run's
+    folder under the output folder: a non-empty string of at most NAME_MAX bytes (UTF-8),
+    not `.` or `..`, without / or \\, control characters or surrounding blanks."""
+    text = name if isinstance(name, str) else None
+    problem = None
+    if text is None:
+        problem = f'must be a string, got {type(name).__name__}'
+    elif not text.strip():
+        problem = 'must not be empty'
+    elif text in ('.', '..'):
+        problem = 'must not be . or .. (it would name the output folder or its parent)'
+    elif any(c in text for c in '/\\'):
+        problem = 'must not contain / or \\ (one folder, under the output folder)'
+    elif any(unicodedata.category(c) in ('Cc', 'Cf', 'Zl', 'Zp') for c in text):
+        problem = 'must not contain control characters'
+    elif text != text.strip():
+        problem = 'must not start or end with blanks'
+    elif len(text.encode('utf-8')) > NAME_MAX:
+        problem = (f'must be at most {NAME_MAX} bytes (a file name), has '
+                   f'{len(text.encode("utf-8"))}')
+    if problem:
+        shown = repr(name) if text is None else repr(text if len(text) <= 40
+                                                     else text[:40] + '...')
+        raise ConfigError(f'{where}: {problem} (a run name is one folder name), got {shown}')
 
 
 def validate(scenario, source):
@@ -264,3 +390,59 @@ def validate(scenario, source):
             raise ConfigError(f'{source}: {error}') from None
         except (ValueError, TypeError, ArithmeticError) as error:
             raise ConfigError(f'{source}: {section}: {error}') from None
+
+
+class CommandLineParser(argparse.ArgumentParser):
+    """argparse for the commands that take scenario files: errors in one line
+    (``error: ...``, exit code 2), like the loader's; the positional scenario files."""
+
+    def __init__(self, description, scenario_help='(default: the paper, method 1)'):
+        super().__init__(description=description)
+        self.add_argument('scenario', nargs='*', help='scenario parameter file(s), applied '
+                          f'in order, each after the files it extends {scenario_help}')
+
+    def error(self, message):
+        self.exit(2, f'error: {message}\n')
+
+
+def load_from_command_line(files, name=None):
+    """The Scenario of the command line's files (renamed to `name` if given), or None
+    after printing the loader's one-line error on stderr."""
+    try:
+        scenario = load_scenario(files or None)
+        return scenario.renamed(name) if name else scenario
+    except ConfigError as error:
+        print(f'error: {error}', file=sys.stderr)
+        return None
+
+
+def main(argv=None):
+    """``python -m auv_bringup.scenario [--resolve] FILE ...``: check a scenario (the
+    files applied in order, each after the files it extends) and, with --resolve, write
+    the resolved parameter file: every parameter of every node, one file that rcl reads
+    (a hand-started node cannot read `extends`: give it this file with --params-file)."""
+    parser = CommandLineParser(main.__doc__.splitlines()[0].strip('`'),
+                               '(none: the defaults of config/)')
+    parser.add_argument('--resolve', action='store_true',
+                        help='write the resolved parameter file (to --output or stdout)')
+    parser.add_argument('-o', '--output', help='file to write the resolved scenario to')
+    args = parser.parse_args(argv)
+    scenario = load_from_command_line(args.scenario)
+    if scenario is None:
+        return 2
+    if not (args.resolve or args.output):
+        print(f'{scenario.name}: ok ({len(scenario.sources)} files)')
+        return 0
+    if args.output:
+        try:
+            scenario.write(args.output)
+        except OSError as error:
+            print(f'error: {args.output}: cannot write: {error.strerror}', file=sys.stderr)
+            return 1
+    else:
+        sys.stdout.write(scenario.to_parameter_yaml())
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -238,6 +238,7 @@ def run_node(node_class, name, args=None, executor_class=None):
     (the plant's attitude singularity, say) as '<name>: stopped: ...', exit code 1."""
     import rclpy
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+    from rclpy._rclpy_pybind11 import RCLError
     from rclpy.signals import SignalHandlerOptions
 
     stop = []
@@ -249,7 +250,12 @@ def run_node(node_class, name, args=None, executor_class=None):
 
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, on_signal)
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except RCLError as error:  # a --params-file rcl cannot parse (one that `extends`, say)
+        print(f'{name}: configuration error: {" ".join(str(error).split())}',
+              file=sys.stderr, flush=True)
+        raise SystemExit(2) from None
     node = None
     code = 0
     try:

@@ -6,7 +6,11 @@ ROS 2 does. The defaults of every parameter are in the repository's config/ (ins
 to share/auv_common/config): `DEFAULT_FILES`, read in that order.
 """
 
+import math
 import os
+import re
+import stat
+import sys
 
 import yaml
 
@@ -42,32 +46,149 @@ def flatten(tree, prefix=''):
     return flat
 
 
-def read_yaml(path):
-    """The YAML document of a file; ConfigError naming the file if it cannot be read,
-    is not UTF-8 text or is not valid YAML."""
+# What the project's YAML reader takes (read_yaml, parse_yaml): parameter files are small
+# (config/ files are a few kB), nested a few levels, and written without aliases.
+MAX_FILE_BYTES = 4 * 1024 * 1024
+MAX_DEPTH = 64
+INT64 = (-2 ** 63, 2 ** 63 - 1)   # the range of a ROS 2 integer parameter
+
+# Plain scalars as rcl reads them (rcl_yaml_param_parser: strtoll, then strtod, else a
+# string), not as YAML 1.1 does: `1e3` and `1.0e308` are numbers (YAML 1.1: strings), so
+# are `inf`, `nan` and hex floats (`0x1p3`); `1_000`, `1:30` (sexagesimal), `0b101` and
+# dates are strings (YAML 1.1: numbers, dates), and so is a number beyond the range of a
+# double (`1e309`, `1e-400`: strtod's ERANGE). An integer beyond int64 stays an integer
+# here (rcl: a double) so that the loader can say what is wrong with it.
+_INT = re.compile(r'^[-+]?(?:0[xX][0-9a-fA-F]+|0[0-7]*|[1-9][0-9]*)$')
+_FLOAT = re.compile(r'^(?:[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?'
+                    r'|[-+]?0[xX](?:[0-9a-fA-F]+\.?[0-9a-fA-F]*|\.[0-9a-fA-F]+)[pP][-+]?[0-9]+'
+                    r'|[-+]?(?:[iI][nN][fF](?:[iI][nN][iI][tT][yY])?|[nN][aA][nN])'
+                    r'|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$')
+_INT_TAG, _FLOAT_TAG = 'tag:yaml.org,2002:int', 'tag:yaml.org,2002:float'
+_DROPPED_TAGS = (_INT_TAG, _FLOAT_TAG, 'tag:yaml.org,2002:timestamp',
+                 'tag:yaml.org,2002:merge')
+
+
+class _ParameterLoader(yaml.SafeLoader):
+    """yaml.SafeLoader reading scalars as rcl does, refusing aliases (rcl refuses them:
+    "Will not support aliasing"; so no alias bomb) and nesting deeper than MAX_DEPTH
+    (no RecursionError)."""
+
+    def __init__(self, stream):
+        super().__init__(stream)
+        self._depth = 0
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            raise yaml.composer.ComposerError(
+                None, None, 'aliases (*name) are not supported (rcl refuses them too): '
+                'write the value', self.peek_event().start_mark)
+        if self._depth >= MAX_DEPTH:
+            raise yaml.composer.ComposerError(
+                None, None, f'nested deeper than {MAX_DEPTH} levels',
+                self.peek_event().start_mark)
+        self._depth += 1
+        try:
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+    def construct_yaml_float(self, node):
+        text = self.construct_scalar(node)
+        plain = text.lower().lstrip('+-')
+        if plain.startswith('.') and plain[1:] in ('inf', 'nan'):
+            return super().construct_yaml_float(node)
+        value = float.fromhex(text) if 'x' in plain else float(text)
+        mantissa = plain.split('p' if 'x' in plain else 'e')[0]
+        if math.isinf(value) and not plain.startswith('inf') or \
+                abs(value) < sys.float_info.min and mantissa.strip('0.x'):
+            return text   # out of the range of a double: rcl's strtod fails, a string
+        return value
+
+
+_ParameterLoader.yaml_implicit_resolvers = {
+    first: [(tag, regexp) for tag, regexp in resolvers if tag not in _DROPPED_TAGS]
+    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+_ParameterLoader.add_implicit_resolver(_INT_TAG, _INT, list('-+0123456789'))
+_ParameterLoader.add_implicit_resolver(_FLOAT_TAG, _FLOAT, list('-+0123456789.iInN'))
+_ParameterLoader.add_constructor(_FLOAT_TAG, _ParameterLoader.construct_yaml_float)
+
+
+def _yaml_problem(error):
+    """A YAML error in one line: the problem and where."""
+    if isinstance(error, yaml.MarkedYAMLError):
+        mark = error.problem_mark or error.context_mark
+        problem = error.problem or error.context or 'error'
+        where = f' at line {mark.line + 1}, column {mark.column + 1}' if mark else ''
+        context = f' ({error.context})' if error.context and error.problem else ''
+        return ' '.join(f'{problem}{context}{where}'.split())
+    return ' '.join(str(error).split())
+
+
+def parse_yaml(text, source):
+    """The YAML document of `text` read as rcl reads a parameter file (see
+    _ParameterLoader); ConfigError naming `source` for invalid YAML."""
     try:
-        with open(path, encoding='utf-8') as stream:
-            return yaml.safe_load(stream)
+        return yaml.load(text, Loader=_ParameterLoader)  # noqa: S506 (a SafeLoader)
+    except yaml.YAMLError as error:
+        raise ConfigError(f'{source}: not valid YAML: {_yaml_problem(error)}') from None
+
+
+def read_yaml(path):
+    """The YAML document of a file, read as rcl reads a parameter file (parse_yaml);
+    ConfigError naming the file if it cannot be read, is not a regular file (a FIFO would
+    block), is larger than MAX_FILE_BYTES, is not UTF-8 text or is not valid YAML."""
+    try:
+        # O_NONBLOCK: opening a FIFO does not wait for a writer; fstat then refuses it.
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)
     except OSError as error:
         raise ConfigError(f'{path}: cannot read: {error.strerror}') from None
-    except yaml.YAMLError as error:
-        raise ConfigError(f'{path}: not valid YAML: {error}') from None
+    try:
+        info = os.fstat(fd)
+        if not stat.S_ISREG(info.st_mode):
+            raise ConfigError(f'{path}: not a regular file')
+        if info.st_size > MAX_FILE_BYTES:
+            raise ConfigError(f'{path}: {info.st_size} bytes, more than a parameter file '
+                              f'({MAX_FILE_BYTES} bytes at most)')
+        with os.fdopen(fd, 'rb') as stream:
+            fd = None
+            data = stream.read(MAX_FILE_BYTES + 1)
+    except OSError as error:
+        raise ConfigError(f'{path}: cannot read: {error.strerror}') from None
+    finally:
+        if fd is not None:
+            os.close(fd)
+    if len(data) > MAX_FILE_BYTES:
+        raise ConfigError(f'{path}: more than a parameter file ({MAX_FILE_BYTES} bytes at '
+                          'most)')
+    try:
+        text = data.decode('utf-8')
     except UnicodeDecodeError as error:
         raise ConfigError(f'{path}: not UTF-8 text ({error.reason} at byte '
                           f'{error.start})') from None
+    return parse_yaml(text, path)
 
 
-def read_parameter_file(path):
-    """{node_name: {dotted_name: value}} of one ROS 2 parameter file.
+# The key of a scenario file that names the file(s) it builds on (auv_bringup.scenario).
+# rcl does not know it: a file that has it is refused by a node at start.
+EXTENDS = 'extends'
 
-    Raises ConfigError naming the file for YAML errors and for a layout that is not
-    ``node: {ros__parameters: {...}}``.
-    """
+
+def read_scenario_file(path):
+    """(extends, nodes) of a parameter file that may build on others: `extends` the list of
+    the paths its top-level ``extends:`` names, as written (a string or a list of
+    strings; [] without it), `nodes` as read_parameter_file."""
     tree = read_yaml(path)
     if tree is None:
-        return {}
+        return [], {}
     if not isinstance(tree, dict):
         raise ConfigError(f'{path}: top level must map node names to parameters')
+    extends = tree.pop(EXTENDS, [])
+    if isinstance(extends, str):
+        extends = [extends]
+    if not isinstance(extends, list) or not all(isinstance(e, str) and e.strip()
+                                                for e in extends):
+        raise ConfigError(f'{path}: {EXTENDS}: expected a file name or a list of file '
+                          f'names, got {extends!r}')
     nodes = {}
     for node, body in tree.items():
         if not isinstance(body, dict) or set(body) != {'ros__parameters'}:
@@ -81,6 +202,20 @@ def read_parameter_file(path):
         if name.startswith('/**/'):  # '/**/plant' is the node 'plant' in any namespace
             name = name[len('/**/'):]
         nodes[name] = flatten(params)
+    return extends, nodes
+
+
+def read_parameter_file(path):
+    """{node_name: {dotted_name: value}} of one ROS 2 parameter file.
+
+    Raises ConfigError naming the file for YAML errors and for a layout that is not
+    ``node: {ros__parameters: {...}}`` (also for ``extends:``, which only the scenario
+    loader reads).
+    """
+    extends, nodes = read_scenario_file(path)
+    if extends:
+        raise ConfigError(f'{path}: {EXTENDS}: only a scenario file (auv_bringup.scenario) '
+                          'may build on another')
     return nodes
 
 

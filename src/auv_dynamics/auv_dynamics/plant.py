@@ -20,7 +20,8 @@ from typing import NamedTuple
 from auv_dynamics import actuators as act
 from auv_dynamics.actuators import TWO_PI, slew
 from auv_dynamics.current import ConstantCurrent, GaussMarkovCurrent
-from auv_dynamics.model import check_pitch, coupled_coefficients, coupled_rhs, decoupled_rhs
+from auv_dynamics.model import (AttitudeSingularityError, check_pitch, coupled_coefficients,
+                                coupled_rhs, decoupled_rhs)
 from auv_dynamics.uncertainty import MultiplierSchedule, scaled_vehicle
 
 MODELS = ('coupled', 'decoupled')
@@ -112,7 +113,11 @@ class PlantConfig:
         for name in ('initial_rpm', 'initial_stern_plane', 'initial_rudder'):
             if not math.isfinite(getattr(self, name)):
                 raise ValueError(f'{name.replace("_", ".", 1)} must be finite')
-        check_pitch(float(self.initial_eta[4]))
+        try:
+            check_pitch(float(self.initial_eta[4]))
+        except AttitudeSingularityError as error:
+            raise ValueError(f'initial.eta[4] (pitch) = {self.initial_eta[4]} rad: {error}') \
+                from None
         self.substeps()
 
     @classmethod
