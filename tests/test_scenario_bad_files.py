@@ -3,6 +3,7 @@ names the file, the key and the problem: types and unknown keys (auv_bringup.sce
 then the checks each node makes of its parameters at start (plant and vehicle, path,
 guidance, autopilot and its safe state, recorder, replay), run at load time."""
 
+import os
 import subprocess
 import sys
 
@@ -10,7 +11,7 @@ import pytest
 import yaml
 
 from auv_bringup.scenario import load_scenario
-from auv_common.params import ConfigError
+from auv_common.params import MAX_FILE_BYTES, ConfigError
 
 HELIX = [0.0, -20.0, 5.0, 0.0, -20.0, 45.0]
 
@@ -78,7 +79,126 @@ BAD = [
     ('runner', {'name': ''}, 'runner.name: must not be empty (a run name is one folder name)'),
     ('runner', {'stall_timeout': 0.0}, 'runner.stall_timeout: must be > 0'),
     ('runner', {'recorder_nice': 25}, 'runner.recorder_nice: must be in 0..19, got 25'),
+    # Issue 13, item 5: a run name is one folder under --out, nothing else.
+    ('runner', {'name': '..'}, "runner.name: must not be . or .., which name the output folder "
+                               "or its parent (a run name is one folder name), got '..'"),
+    ('runner', {'name': '.'}, "runner.name: must not be . or .., which name the output folder "
+                              "or its parent (a run name is one folder name), got '.'"),
+    ('runner', {'name': '../up'}, "runner.name: must not contain / or \\ (a run name is one "
+                                  "folder name), got '../up'"),
+    ('runner', {'name': '/tmp/abs'}, "must not contain / or \\ (a run name is one folder name), "
+                                     "got '/tmp/abs'"),
+    ('runner', {'name': 'a\\b'}, "must not contain / or \\ (a run name is one folder name), "
+                                  "got 'a\\\\b'"),
+    ('runner', {'name': 'x' * 300}, 'runner.name: must be at most 255 bytes (a file name), has 300'),
+    ('runner', {'name': '\u00e9' * 128}, 'runner.name: must be at most 255 bytes (a file name), has 256'),
+    ('runner', {'name': 'run\nname'}, "must not contain control characters (a run name is one "
+                                     "folder name), got 'run\\nname'"),
+    ('runner', {'name': 'run\x1b[2J'}, "must not contain control characters (a run name is one "
+                                       "folder name), got 'run\\x1b[2J'"),
+    ('runner', {'name': ' run'}, 'runner.name: must not start or end with blanks'),
+    # Integers of ROS 2 parameters are int64.
+    ('plant', {'current.seed': 2 ** 63}, 'plant.current.seed: 9223372036854775808 is out of the '
+                                          'range of a ROS 2 integer parameter'),
+    ('plant', {'current.seed': -2 ** 63 - 1}, 'is out of the range of a ROS 2 integer parameter'),
+    ('plant', {'current.seed': 1e20}, 'plant.current.seed: expected integer, got number (1e+20)'),
+    ('plant', {'current.velocity': [1, 0.5, 0]}, 'plant.current.velocity: a list mixes integers '
+                                                 'and numbers (rcl refuses it'),
+    # One value of the control period (and of the sync mode) for every node.
+    ('plant', {'control_period': 0.7}, 'plant.control_period: the period of every instant'),
+    ('autopilot', {'control_period': 0.1}, 'autopilot.control_period: the period of every instant'),
+    ('guidance', {'sync_mode': 'latest'}, 'guidance.sync_mode: how every node matches its inputs'),
+    ('/**', {'control_period': 0.7}, 'basmc.diff_time_constant = 0.3 s must be more than half'),
+    # An initial pitch at the Euler-angle singularity: the key, not a traceback.
+    ('plant', {'initial.eta': [0.0, 0.0, 0.0, 0.0, 1.5707963267948966, 0.0]},
+     'plant: initial.eta[4] (pitch) = 1.5707963267948966 rad: pitch angle theta = 90.00 deg'),
+    ('plant', {'initial.eta': [0.0, 0.0, 0.0, 0.0, -1.5, 0.0]}, 'initial.eta[4] (pitch)'),
 ]
+
+# Files that are not a parameter file at all (issue 13, item 5): (name, text, message).
+DEEP = 3000
+BOMB = 'a0: &a0 [x, x, x, x, x, x, x, x, x]\n' + ''.join(
+    f'a{i}: &a{i} [{", ".join([f"*a{i - 1}"] * 9)}]\n' for i in range(1, 12))
+DICT_BOMB = 'b0: &b0 {k: v}\n' + ''.join(
+    f'b{i}: &b{i} {{{", ".join(f"k{j}: *b{i - 1}" for j in range(9))}}}\n' for i in range(1, 12))
+BAD_TEXT = [
+    ('bomb', BOMB, 'not valid YAML: aliases (*name) are not supported (rcl refuses them too)'),
+    ('dict_bomb', DICT_BOMB, 'not valid YAML: aliases (*name) are not supported'),
+    ('recursive', 'a: &a [*a]\n', 'not valid YAML: aliases (*name) are not supported'),
+    ('recursive_map', '/**: &r\n  ros__parameters: {x: *r}\n', 'aliases (*name) are not supported'),
+    ('alias', '/**/runner:\n  ros__parameters:\n    duration: &d 20.0\n    '
+              'stall_timeout: *d\n', 'aliases (*name) are not supported'),
+    ('deep_list', '/**/runner:\n  ros__parameters:\n    name: ' + '[' * DEEP + ']' * DEEP + '\n',
+     'not valid YAML: nested deeper than 64 levels'),
+    ('deep_map', '/**/runner:\n  ros__parameters:\n    name: ' + '{a: ' * DEEP + '1' + '}' * DEEP
+     + '\n', 'not valid YAML: nested deeper than 64 levels'),
+    ('seed_1e20', '/**/plant:\n  ros__parameters:\n    current:\n      seed: 1e20\n',
+     'plant.current.seed: expected integer, got number (1e+20)'),
+    ('seed_big', '/**/plant:\n  ros__parameters:\n    current:\n      seed: 100000000000000000000\n',
+     'plant.current.seed: 100000000000000000000 is out of the range of a ROS 2 integer'),
+    ('beyond_double', '/**/runner:\n  ros__parameters:\n    duration: 1e309\n',
+     "runner.duration: expected number, got string ('1e309')"),
+    ('sexagesimal', '/**/runner:\n  ros__parameters:\n    duration: 1:30\n',
+     "runner.duration: expected number, got string ('1:30')"),
+    ('inf', '/**/runner:\n  ros__parameters:\n    duration: inf\n',
+     'runner.duration: must be finite, got inf'),
+    ('mixed_list', '/**/plant:\n  ros__parameters:\n    current:\n      velocity: [1e-1, 0, 0]\n',
+     'a list mixes integers and numbers'),
+    ('not_utf8', b'\xff\xfe/**:\n', 'not UTF-8 text'),
+]
+
+
+@pytest.mark.parametrize('name,text,expected', BAD_TEXT, ids=[n for n, _, _ in BAD_TEXT])
+def test_bad_text_is_one_line_naming_the_file(tmp_path, name, text, expected):
+    path = tmp_path / f'{name}.yaml'
+    (path.write_bytes if isinstance(text, bytes) else path.write_text)(text)
+    with pytest.raises(ConfigError) as info:
+        load_scenario(path)
+    message = str(info.value)
+    assert message.startswith(f'{path}: ') and expected in message, message
+    assert '\n' not in message
+
+
+def test_exponent_floats_are_numbers(tmp_path):
+    """`1e3` and `1.0e308` are numbers, as rcl reads them (YAML 1.1 would say strings)."""
+    path = tmp_path / 'exp.yaml'
+    path.write_text('/**/runner:\n  ros__parameters:\n    duration: 1e3\n    stall_timeout: '
+                    '1.0e308\n    startup_timeout: 3E+1\n/**/plant:\n  ros__parameters:\n'
+                    '    current:\n      velocity: [2e-1, 1.5E-1, 0e0]\n')
+    scenario = load_scenario(path)
+    runner = scenario.runner
+    assert (runner['duration'], runner['stall_timeout'], runner['startup_timeout']) == \
+        (1000.0, 1e308, 30.0)
+    assert scenario.node('plant')['current.velocity'] == [0.2, 0.15, 0.0]
+
+
+def test_a_fifo_or_a_folder_is_refused_without_blocking(tmp_path):
+    """Read in a child process with a time limit, so that a regression (open() waiting for
+    a writer) fails the test instead of hanging it."""
+    fifo = tmp_path / 'scenario.fifo'
+    os.mkfifo(fifo)
+    for path, expected in ((fifo, 'not a regular file'), (tmp_path, 'not a regular file'),
+                           ('/dev/zero', 'not a regular file')):
+        result = subprocess.run([sys.executable, '-m', 'auv_bringup.scenario', str(path)],
+                                capture_output=True, text=True, timeout=60)
+        assert result.returncode == 2, result.stderr
+        assert result.stderr == f'error: {path}: {expected}\n', result.stderr
+
+
+def test_a_huge_file_is_refused_before_it_is_parsed(tmp_path):
+    path = tmp_path / 'huge.yaml'
+    with open(path, 'wb') as stream:
+        stream.truncate(MAX_FILE_BYTES + 1)
+    with pytest.raises(ConfigError, match=f'{MAX_FILE_BYTES + 1} bytes, more than a parameter '
+                                          f'file \\({MAX_FILE_BYTES} bytes at most\\)'):
+        load_scenario(path)
+
+
+def test_a_name_changed_after_loading_is_checked_again():
+    scenario = load_scenario(None)
+    scenario.sections['runner']['name'] = '..'
+    with pytest.raises(ConfigError, match=r'runner\.name: must not be \. or \.\.'):
+        scenario.name  # noqa: B018 - the property checks
 
 
 def scenario_file(tmp_path, section, values):
@@ -133,3 +253,26 @@ def test_runner_cli_prints_one_line_and_exits_2(tmp_path):
     assert str(path) in lines[0] and 'basmc.k7 must be > 0' in lines[0]
     assert 'Traceback' not in result.stderr
     assert not (tmp_path / 'out').exists(), 'the runner started something'
+
+
+@pytest.mark.parametrize('args,expected', [
+    (['--domain-id', '-1'], 'error: argument --domain-id: must be in 0..232, got -1'),
+    (['--domain-id', '300'], 'error: argument --domain-id: must be in 0..232, got 300'),
+    (['--domain-id', 'x'], "error: argument --domain-id: must be an integer in 0..232, got 'x'"),
+    (['--name', '..'], 'error: run name: must not be . or .., which name the output folder or '
+                       'its parent'),
+    (['--name', 'x' * 300], 'error: run name: must be at most 255 bytes (a file name), has 300'),
+])
+def test_runner_cli_refuses_bad_arguments_before_anything_starts(tmp_path, args, expected):
+    """Nothing is created, nothing is deleted: a `..` name would have made the run folder
+    the parent of --out and removed its bag/ (issue 13, item 5)."""
+    keep = tmp_path / 'bag' / 'precious.mcap'
+    keep.parent.mkdir()
+    keep.write_bytes(b'user data')
+    result = subprocess.run([sys.executable, '-m', 'auv_bringup.run', *args, '--out',
+                             str(tmp_path / 'out')], capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(expected), result.stderr
+    assert keep.read_bytes() == b'user data'
+    assert sorted(p.name for p in tmp_path.iterdir()) == ['bag']

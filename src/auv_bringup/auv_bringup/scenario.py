@@ -139,11 +139,9 @@ def _type_name(value):
 
 
 def _as_number(where, value):
-    """An integer given for a number: the float (as rcl reads an integer beyond int64)."""
-    try:
-        return float(value)
-    except OverflowError:
-        raise ConfigError(f'{where}: {value} is out of the range of a number') from None
+    """An integer given for a number: the float. Beyond int64 refused (rcl would read it
+    as a double, and a leading 0 as decimal where YAML says octal: ambiguous)."""
+    return float(_check_integer(where, value))
 
 
 def _check_integer(where, value):
@@ -352,9 +350,9 @@ def check_run_name(name, where):
     elif not text.strip():
         problem = 'must not be empty'
     elif text in ('.', '..'):
-        problem = 'must not be . or .. (it would name the output folder or its parent)'
+        problem = 'must not be . or .., which name the output folder or its parent'
     elif any(c in text for c in '/\\'):
-        problem = 'must not contain / or \\ (one folder, under the output folder)'
+        problem = 'must not contain / or \\'
     elif any(unicodedata.category(c) in ('Cc', 'Cf', 'Zl', 'Zp') for c in text):
         problem = 'must not contain control characters'
     elif text != text.strip():

@@ -56,16 +56,20 @@ INT64 = (-2 ** 63, 2 ** 63 - 1)   # the range of a ROS 2 integer parameter
 # string), not as YAML 1.1 does: `1e3` and `1.0e308` are numbers (YAML 1.1: strings), so
 # are `inf`, `nan` and hex floats (`0x1p3`); `1_000`, `1:30` (sexagesimal), `0b101` and
 # dates are strings (YAML 1.1: numbers, dates), and so is a number beyond the range of a
-# double (`1e309`, `1e-400`: strtod's ERANGE). An integer beyond int64 stays an integer
-# here (rcl: a double) so that the loader can say what is wrong with it.
+# double (`1e309`, `1e-400`: strtod's ERANGE); `y` and `n` are booleans, `~` and `null`
+# strings. An integer beyond int64 stays an integer here (rcl: a double, read as a
+# decimal) so that the loader can refuse it naming the key.
 _INT = re.compile(r'^[-+]?(?:0[xX][0-9a-fA-F]+|0[0-7]*|[1-9][0-9]*)$')
 _FLOAT = re.compile(r'^(?:[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?'
                     r'|[-+]?0[xX](?:[0-9a-fA-F]+\.?[0-9a-fA-F]*|\.[0-9a-fA-F]+)[pP][-+]?[0-9]+'
                     r'|[-+]?(?:[iI][nN][fF](?:[iI][nN][iI][tT][yY])?|[nN][aA][nN])'
                     r'|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$')
+_BOOL = re.compile(r'^(?:[yY]|yes|Yes|YES|true|True|TRUE|on|On|ON'
+                   r'|[nN]|no|No|NO|false|False|FALSE|off|Off|OFF)$')
+_TRUE = ('y', 'yes', 'true', 'on')
+_NULL = re.compile(r'^$')   # only an empty value; rcl reads `~` and `null` as strings
 _INT_TAG, _FLOAT_TAG = 'tag:yaml.org,2002:int', 'tag:yaml.org,2002:float'
-_DROPPED_TAGS = (_INT_TAG, _FLOAT_TAG, 'tag:yaml.org,2002:timestamp',
-                 'tag:yaml.org,2002:merge')
+_BOOL_TAG, _NULL_TAG = 'tag:yaml.org,2002:bool', 'tag:yaml.org,2002:null'
 
 
 class _ParameterLoader(yaml.SafeLoader):
@@ -82,6 +86,11 @@ class _ParameterLoader(yaml.SafeLoader):
             raise yaml.composer.ComposerError(
                 None, None, 'aliases (*name) are not supported (rcl refuses them too): '
                 'write the value', self.peek_event().start_mark)
+        event = self.peek_event()
+        if getattr(event, 'tag', None) is not None:
+            raise yaml.composer.ComposerError(
+                None, None, f'explicit tags ({event.tag}) are not supported (rcl ignores '
+                'them)', event.start_mark)
         if self._depth >= MAX_DEPTH:
             raise yaml.composer.ComposerError(
                 None, None, f'nested deeper than {MAX_DEPTH} levels',
@@ -91,6 +100,17 @@ class _ParameterLoader(yaml.SafeLoader):
             return super().compose_node(parent, index)
         finally:
             self._depth -= 1
+
+    def construct_yaml_bool(self, node):
+        return self.construct_scalar(node).lower() in _TRUE
+
+    def construct_yaml_int(self, node):
+        text = self.construct_scalar(node)
+        digits = text.lstrip('+-')
+        sign = -1 if text.startswith('-') else 1
+        if digits[:2] in ('0x', '0X'):
+            return sign * int(digits[2:], 16)
+        return sign * int(digits, 8 if len(digits) > 1 and digits[0] == '0' else 10)
 
     def construct_yaml_float(self, node):
         text = self.construct_scalar(node)
@@ -105,11 +125,14 @@ class _ParameterLoader(yaml.SafeLoader):
         return value
 
 
-_ParameterLoader.yaml_implicit_resolvers = {
-    first: [(tag, regexp) for tag, regexp in resolvers if tag not in _DROPPED_TAGS]
-    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+# Only these implicit types (YAML 1.1's timestamps, merge keys and `=` are strings).
+_ParameterLoader.yaml_implicit_resolvers = {}
+_ParameterLoader.add_implicit_resolver(_NULL_TAG, _NULL, [''])
+_ParameterLoader.add_implicit_resolver(_BOOL_TAG, _BOOL, list('yYnNtTfFoO'))
 _ParameterLoader.add_implicit_resolver(_INT_TAG, _INT, list('-+0123456789'))
 _ParameterLoader.add_implicit_resolver(_FLOAT_TAG, _FLOAT, list('-+0123456789.iInN'))
+_ParameterLoader.add_constructor(_BOOL_TAG, _ParameterLoader.construct_yaml_bool)
+_ParameterLoader.add_constructor(_INT_TAG, _ParameterLoader.construct_yaml_int)
 _ParameterLoader.add_constructor(_FLOAT_TAG, _ParameterLoader.construct_yaml_float)
 
 
@@ -131,6 +154,9 @@ def parse_yaml(text, source):
         return yaml.load(text, Loader=_ParameterLoader)  # noqa: S506 (a SafeLoader)
     except yaml.YAMLError as error:
         raise ConfigError(f'{source}: not valid YAML: {_yaml_problem(error)}') from None
+    except (ValueError, TypeError, OverflowError) as error:  # an explicit tag: !!int x
+        raise ConfigError(f'{source}: not valid YAML: {" ".join(str(error).split())}') \
+            from None
 
 
 def read_yaml(path):
