@@ -6,8 +6,11 @@ double is taken as the number; a wrong type at start is one line, exit code 2.""
 
 import glob
 import os
+import subprocess
+import sys
 
 import pytest
+import yaml
 from geometry_msgs.msg import TwistStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import ParameterEvent
@@ -68,17 +71,36 @@ class Parameters:
         return future.result().results[0]
 
 
+def extends(path):
+    return 'extends' in (yaml.safe_load(open(path, encoding='utf-8')) or {})
+
+
+def params_file_for_a_node(path, tmp_path):
+    """What a user gives a hand-started node for shipped file `path`: the file itself, or
+    for one that extends others (rcl does not know `extends`) the file that the documented
+    command writes, `python -m auv_bringup.scenario --resolve FILE -o resolved.yaml`."""
+    if not extends(path):
+        return path
+    resolved = tmp_path / f'resolved_{os.path.basename(path)}'
+    subprocess.run([sys.executable, '-m', 'auv_bringup.scenario', '--resolve', path, '-o',
+                    str(resolved)], check=True, capture_output=True, timeout=60)
+    return str(resolved)
+
+
 @pytest.mark.parametrize('path', SHIPPED, ids=os.path.basename)
 def test_a_shipped_file_configures_each_hand_started_node_as_the_runner_does(
-        launcher, ros_node, path):
-    """`--params-file config/scenarios/X.yaml` alone (defaults from config/ otherwise):
-    every parameter of every node reads back as the resolved scenario has it."""
+        launcher, ros_node, path, tmp_path):
+    """`--params-file config/scenarios/X.yaml` alone (defaults from config/ otherwise;
+    for a file that extends others, its resolved file): every parameter of every node
+    reads back as the runner's resolved scenario has it."""
     scenario = load_scenario(path)
     tag = os.path.basename(path).split('.')[0].replace('-', '_')
+    params_file = params_file_for_a_node(path, tmp_path)
     procs = {}
     for name, (package, _) in NODES.items():
         # Each node in its own namespace: they do not form a graph (nothing steps).
-        procs[name] = launcher.start(package, name, name=f'{tag}_{name}', params_files=[path],
+        procs[name] = launcher.start(package, name, name=f'{tag}_{name}',
+                                     params_files=[params_file],
                                      remaps={'__ns': f'/{tag}_{name}'})
     for name, (_, parameters) in NODES.items():
         names = list(parameters) + ['use_sim_time']
@@ -178,6 +200,18 @@ def test_an_integer_for_a_double_at_start_is_the_number(launcher, ros_node):
     assert got == {'basmc.k13': 2.0, 'safe.wrench': [0.0, 0.0, 1.0]}
     assert all(isinstance(v, float) for v in [got['basmc.k13'], *got['safe.wrench']])
     assert proc.poll() is None
+
+
+def test_a_file_that_extends_is_refused_by_a_node_in_one_line(launcher):
+    """rcl cannot read `extends`: a node given such a file stops at start, exit code 2,
+    one line that names the file (never configured from half of the scenario)."""
+    path = next(p for p in SHIPPED if extends(p))
+    proc = launcher.start('auv_guidance', 'guidance', name='extends_raw', params_files=[path])
+    assert proc.popen.wait(30.0) == 2
+    lines = [line for line in open(proc.log_path, encoding='utf-8').read().splitlines()
+             if line.startswith('guidance: ')]
+    assert len(lines) == 1 and lines[0].startswith('guidance: configuration error: ') \
+        and f"Couldn't parse params file: '--params-file {path}'" in lines[0], lines
 
 
 def test_a_wrong_type_at_start_is_one_line_and_exit_2(launcher):

@@ -1,11 +1,14 @@
 """Scenario files: resolved over the defaults, and rejected with a message that names
 the file, the key and the problem."""
 
+import glob
+import os
+
 import pytest
 import yaml
 
 from auv_bringup.scenario import load_scenario
-from auv_common.params import ConfigError
+from auv_common.params import ConfigError, config_dir
 
 
 def write(tmp_path, tree, name='scenario.yaml'):
@@ -87,3 +90,145 @@ def test_several_files_apply_in_order_and_name_the_bad_one(tmp_path):
     bad = write(tmp_path, {'guidance': {'ros__parameters': {'lw': 'x'}}}, 'bad.yaml')
     with pytest.raises(ConfigError, match=r'bad\.yaml: guidance\.lw: unknown parameter'):
         load_scenario([conditions, bad])
+
+
+# --- extends: scenario files that build on one another (issue 14) ---
+
+def scenario_text(name, body, extends=None):
+    """A scenario file's text: `extends` (a name or a list), then runner.name and `body`
+    ({section: {key: value}} with dotted keys written as they are)."""
+    tree = {}
+    if extends is not None:
+        tree['extends'] = extends
+    for section, values in {'/**/runner': {'name': name}, **body}.items():
+        tree.setdefault(section, {'ros__parameters': {}})['ros__parameters'].update(values)
+    return yaml.safe_dump(tree, sort_keys=False)
+
+
+def test_extends_applies_the_chain_in_order_and_records_where_each_value_came_from(tmp_path):
+    (tmp_path / 'methods').mkdir()
+    write(tmp_path, scenario_text('base', {'/**/runner': {'duration': 40.0},
+                                           '/**/plant': {'current': {'velocity': [0.0, 0.1, 0.0]}}}),
+          'base.yaml')
+    write(tmp_path, scenario_text('middle', {'/**/runner': {'duration': 30.0}}, 'base.yaml'),
+          'middle.yaml')
+    write(tmp_path, yaml.safe_dump({'/**/guidance': {'ros__parameters': {'law': 'classic_ilos'}}}),
+          'methods/m2.yaml')
+    top = write(tmp_path, scenario_text('top', {'/**/plant': {'vehicle': {'X_uu': -2.0}}},
+                                        ['middle.yaml', 'methods/m2.yaml']), 'top.yaml')
+    scenario = load_scenario(top)
+    assert (scenario.name, scenario.runner['duration']) == ('top', 30.0)
+    assert scenario.node('plant')['current.velocity'] == [0.0, 0.1, 0.0]
+    assert scenario.node('plant')['vehicle.X_uu'] == -2.0
+    assert scenario.node('guidance')['law'] == 'classic_ilos'
+    # The same as the files of the chain given in order, without extends.
+    flat = [write(tmp_path, yaml.safe_dump({k: v for k, v in yaml.safe_load(
+        (tmp_path / f).read_text()).items() if k != 'extends'}), f'flat_{i}.yaml')
+        for i, f in enumerate(['base.yaml', 'middle.yaml', 'methods/m2.yaml', 'top.yaml'])]
+    assert load_scenario(flat).sections == scenario.sections
+    text = scenario.to_parameter_yaml()
+    header = [line for line in text.splitlines() if line.startswith('#')]
+    assert header[-8:] == [
+        f'# source: {tmp_path}/base.yaml (extended by {tmp_path}/middle.yaml)',
+        f'# source: {tmp_path}/middle.yaml (extended by {top})',
+        f'# source: {tmp_path}/methods/m2.yaml (extended by {top})',
+        f'# source: {top}',
+        f'# set by {tmp_path}/base.yaml: plant.current.velocity',
+        f'# set by {tmp_path}/middle.yaml: runner.duration',
+        f'# set by {tmp_path}/methods/m2.yaml: guidance.law',
+        f'# set by {top}: runner.name, plant.vehicle.X_uu'], header
+    # The resolved file is complete without the chain: rcl reads it, the loader too.
+    resolved = scenario.write(tmp_path / 'resolved.yaml')
+    assert 'extends' not in yaml.safe_load(resolved.read_text())
+    assert load_scenario(resolved).sections == scenario.sections
+
+
+@pytest.mark.parametrize('files,expected', [
+    ({'a.yaml': 'a.yaml'}, 'a.yaml: extends: cycle: a.yaml -> a.yaml'),
+    ({'a.yaml': 'b.yaml', 'b.yaml': 'c.yaml', 'c.yaml': 'a.yaml'},
+     'a.yaml: extends: cycle: a.yaml -> b.yaml -> c.yaml -> a.yaml'),
+    ({'a.yaml': ['b.yaml', 'c.yaml'], 'b.yaml': None, 'c.yaml': 'b.yaml', },
+     None),   # a diamond is no cycle
+    ({'a.yaml': 'missing.yaml'}, 'a.yaml: extends: missing.yaml: no such file'),
+    ({'a.yaml': 5}, 'a.yaml: extends: expected a file name or a list of file names, got 5'),
+    ({'a.yaml': ['']}, "a.yaml: extends: expected a file name or a list of file names, got ['']"),
+])
+def test_extends_refuses_cycles_and_bad_bases_naming_the_chain(tmp_path, files, expected):
+    for name, base in files.items():
+        write(tmp_path, scenario_text(name[0], {}, base), name)
+    if expected is None:
+        assert load_scenario(tmp_path / 'a.yaml').name == 'a'
+        return
+    with pytest.raises(ConfigError) as info:
+        load_scenario(tmp_path / 'a.yaml')
+    assert expected in str(info.value) and '\n' not in str(info.value), str(info.value)
+
+
+def test_a_long_chain_is_refused_and_a_bad_key_names_its_file(tmp_path):
+    for i in range(20):
+        write(tmp_path, scenario_text(f's{i}', {}, f's{i + 1}.yaml' if i < 19 else None),
+              f's{i}.yaml')
+    with pytest.raises(ConfigError, match=r'more than 16 files in the chain \(s0\.yaml -> '):
+        load_scenario(tmp_path / 's0.yaml')
+    write(tmp_path, scenario_text('base', {'/**/guidance': {'lw': 'x'}}), 'base.yaml')
+    write(tmp_path, scenario_text('top', {}, 'base.yaml'), 'top.yaml')
+    with pytest.raises(ConfigError, match=rf'^{tmp_path}/base\.yaml: guidance\.lw: unknown'):
+        load_scenario(tmp_path / 'top.yaml')
+
+
+def test_only_scenario_files_extend(tmp_path):
+    """The defaults of config/ (and any file read as a plain parameter file) cannot."""
+    from auv_common.params import read_parameter_file
+    path = write(tmp_path, scenario_text('x', {}, 'y.yaml'), 'x.yaml')
+    with pytest.raises(ConfigError, match='x.yaml: extends: only a scenario file'):
+        read_parameter_file(path)
+    with pytest.raises(ConfigError, match='x.yaml: extends: only a scenario file'):
+        load_scenario(None, defaults=[path])
+
+
+def test_resolve_command_writes_the_file_a_hand_started_node_takes(tmp_path):
+    """`python -m auv_bringup.scenario --resolve FILE`: the resolved parameter file (no
+    extends; every value), to stdout or -o; a bad file is one line, exit 2."""
+    import subprocess
+    import sys
+    write(tmp_path, scenario_text('base', {'/**/runner': {'duration': 40.0}}), 'base.yaml')
+    top = write(tmp_path, scenario_text('top', {}, 'base.yaml'), 'top.yaml')
+    out = tmp_path / 'resolved.yaml'
+    command = [sys.executable, '-m', 'auv_bringup.scenario', '--resolve', str(top)]
+    printed = subprocess.run(command, capture_output=True, text=True, timeout=60, check=True)
+    subprocess.run(command + ['-o', str(out)], capture_output=True, text=True, timeout=60,
+                   check=True)
+    assert printed.stdout == out.read_text()
+    tree = yaml.safe_load(out.read_text())
+    assert 'extends' not in tree and tree['/**/runner']['ros__parameters']['duration'] == 40.0
+    assert tree['/**']['ros__parameters']['vehicle']['X_uu'] == -1.62
+    assert load_scenario(out).sections == load_scenario(top).sections
+    bad = write(tmp_path, scenario_text('bad', {}, 'bad.yaml'), 'bad.yaml')
+    failed = subprocess.run(command[:-1] + [str(bad)], capture_output=True, text=True, timeout=60)
+    assert failed.returncode == 2 and failed.stdout == ''
+    assert failed.stderr == f'error: {bad}: extends: cycle: bad.yaml -> bad.yaml\n'
+
+
+# The commit before the shipped variants were rewritten to say only what differs
+# (`extends`). Their resolution must stay what it was then: each file's resolved
+# parameters, over today's config/ defaults, equal those of its text at that commit.
+# (A file changed on purpose since: compare it against the commit that changed it.)
+BEFORE_EXTENDS = '0aa9d81'
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SHIPPED = sorted(glob.glob(os.path.join(config_dir(), 'scenarios', '*.yaml'))
+                 + glob.glob(os.path.join(config_dir(), 'methods', '*.yaml')))
+
+
+def test_shipped_files_that_extend_resolve_as_before_they_did(tmp_path):
+    import subprocess
+    extending = 0
+    for path in SHIPPED:
+        relative = os.path.relpath(path, config_dir())
+        old = subprocess.run(['git', '-C', REPO, 'show', f'{BEFORE_EXTENDS}:config/{relative}'],
+                             capture_output=True, text=True, check=True).stdout
+        assert 'extends' not in yaml.safe_load(old)
+        old_path = tmp_path / relative.replace('/', '_')
+        old_path.write_text(old)
+        assert load_scenario(path).sections == load_scenario(old_path).sections, relative
+        extending += 'extends' in yaml.safe_load(open(path, encoding='utf-8'))
+    assert len(SHIPPED) == 21 and extending == 13

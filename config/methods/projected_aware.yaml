@@ -2,9 +2,7 @@
 # (guidance law projected_ilos, docs/guidance.md) and the actuator-aware BASMC
 # (autopilot law basmc_aware, docs/autopilot.md). To layer after a scenario file:
 #   python -m auv_batch.batch config/scenarios/lawnmower.yaml config/methods/projected_aware.yaml
-/**/guidance:
-  ros__parameters:
-    law: projected_ilos
+extends: projected_ilos.yaml
 /**/autopilot:
   ros__parameters:
     law: basmc_aware

@@ -4,10 +4,7 @@
 # without the false equilibrium (guidance law projected_ilos, docs/guidance.md), with
 # the paper's BASMC. To layer after a scenario file:
 #   python -m auv_batch.batch --fast config/scenarios/turn120_climb.yaml config/methods/projected_clothoid.yaml
-/**/path:
-  ros__parameters:
-    path:
-      transition: clothoid
+extends: ../scenarios/clothoid.yaml
 /**/guidance:
   ros__parameters:
     law: projected_ilos

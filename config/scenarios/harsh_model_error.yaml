@@ -1,6 +1,7 @@
 # The paper's scenario with harsher model error (beyond the paper): the plant's
 # hydrodynamic coefficients are x1.5 of the nominal ones the autopilot uses for 0-120 s,
 # nominal for 120-240 s and x0.6 from 240 s (the paper: x1.2, x1.0, x0.8).
+extends: paper_method1.yaml
 /**/runner:
   ros__parameters:
     name: harsh_model_error

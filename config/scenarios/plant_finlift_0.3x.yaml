@@ -3,6 +3,7 @@
 # M_uuds, N_uudr x0.3). The vehicle.* keys of the plant section reach only the plant:
 # the autopilot keeps the nominal vehicle.* of remus100.yaml (docs/autopilot.md). Method
 # 1 by default; add a file of config/methods/ for another method.
+extends: paper_method1.yaml
 /**/runner:
   ros__parameters:
     name: plant_finlift_0.3x

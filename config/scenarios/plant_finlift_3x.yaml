@@ -5,6 +5,7 @@
 # by default; add a file of config/methods/ for another method.
 # The paper's BASMC limit-cycles all three actuators on this plant (the stern plane on 92 %
 # of the run); the PID and the basmc_aware law do not (docs/autopilot.md).
+extends: paper_method1.yaml
 /**/runner:
   ros__parameters:
     name: plant_finlift_3x

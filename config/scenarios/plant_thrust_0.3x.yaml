@@ -5,6 +5,7 @@
 # At full thrust this plant makes only 0.86 m/s through the water (u_rd = 1 m/s cannot
 # be reached: the propeller stays at its limit), hence the longer duration. Method 1 by
 # default; add a file of config/methods/ for another method.
+extends: paper_method1.yaml
 /**/runner:
   ros__parameters:
     name: plant_thrust_0.3x

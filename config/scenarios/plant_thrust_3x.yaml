@@ -3,6 +3,7 @@
 # at 1500 rpm against 3.86 N). The vehicle.* keys of the plant section reach only the
 # plant: the autopilot keeps the nominal vehicle.* of remus100.yaml (docs/autopilot.md).
 # Method 1 by default; add a file of config/methods/ for another method.
+extends: paper_method1.yaml
 /**/runner:
   ros__parameters:
     name: plant_thrust_3x

@@ -7,6 +7,7 @@
 # at 3x its surge loop rings but settles); the PID and the basmc_aware law hold the speed
 # (docs/autopilot.md).
 # Method 1 by default; add a file of config/methods/ for another method.
+extends: paper_method1.yaml
 /**/runner:
   ros__parameters:
     name: plant_thrust_6x

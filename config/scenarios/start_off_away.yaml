@@ -1,5 +1,6 @@
 # The paper's path with the vehicle starting 30 m off it and heading away (beyond the
 # paper): at rest 30 m west of the first waypoint, at its depth, heading west.
+extends: paper_method1.yaml
 /**/runner:
   ros__parameters:
     name: start_off_away

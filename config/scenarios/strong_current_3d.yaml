@@ -2,6 +2,7 @@
 # (north-east) with 0.05 m/s downwards, against the paper's 0.28 m/s level current. The
 # classic ILOS's condition sigma < U_rd - 2 V_max (Caharija 2016) no longer holds for
 # sigma = 0.25 m/s.
+extends: paper_method1.yaml
 /**/runner:
   ros__parameters:
     name: strong_current_3d

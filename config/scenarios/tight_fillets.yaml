@@ -4,6 +4,7 @@
 # fin at its limit (auv_path.feasibility). The path node warns at start
 # (path.feasibility: warn; refuse stops it):
 #   python -m auv_batch.batch --fast config/scenarios/tight_fillets.yaml
+extends: paper_method1.yaml
 /**/runner:
   ros__parameters:
     name: tight_fillets

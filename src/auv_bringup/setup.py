@@ -22,5 +22,6 @@ setup(
     extras_require={'test': ['pytest']},
     entry_points={'console_scripts': [
         'enu_view = auv_bringup.enu_view_node:main',
+        'scenario = auv_bringup.scenario:main',
     ]},
 )

@@ -89,9 +89,11 @@ class Scenario:
             by = self.extended_by.get(source)
             lines.append(f'# source: {_shown(source)}'
                          + (f' (extended by {_shown(by)})' if by else ''))
-        for source in dict.fromkeys(self.origins.values()):
+        setters = dict.fromkeys(self.sources + list(self.origins.values()))
+        for source in setters:
             keys = [f'{sec}.{key}' for (sec, key), src in self.origins.items() if src == source]
-            lines.append(f'# set by {_shown(source)}: {", ".join(keys)}')
+            if keys:
+                lines.append(f'# set by {_shown(source)}: {", ".join(keys)}')
         return ''.join(' '.join(line.split()) + '\n' for line in lines)
 
     def renamed(self, name):
@@ -110,10 +112,11 @@ class Scenario:
 
 
 def _shown(source):
-    """A source as the header names it: the file's name for config/ files and shipped
-    scenarios, the path as given otherwise."""
+    """A source as the header names it: relative to config/ for the shipped files
+    (`scenarios/paper_method1.yaml`), the path as given otherwise."""
     text = str(source)
-    return os.path.basename(text) if text.startswith(_config_root()) else text
+    root = _config_root()
+    return os.path.relpath(text, root) if text.startswith(root) else text
 
 
 def _config_root():
@@ -217,7 +220,10 @@ def scenario_layers(path, chain=()):
     bases, tree = read_scenario_file(path)
     layers = []
     for base in bases:
-        base_path = os.path.join(os.path.dirname(str(path)), os.path.expanduser(base))
+        base_path = os.path.normpath(os.path.join(os.path.dirname(str(path)),
+                                                  os.path.expanduser(base)))
+        if not os.path.exists(base_path):
+            raise ConfigError(f'{path}: {EXTENDS}: {base}: no such file ({base_path})')
         for layer in scenario_layers(base_path, chain + (real,)):
             layers.append(layer if layer[2] else (layer[0], layer[1], str(path)))
     layers.append((str(path), tree, None))
