@@ -31,8 +31,9 @@
       eps2: 0.1    # rad/s^2, yaw sliding term
       eps3: 0.1    # rad/s^2, pitch sliding term
       # Filtered differentiator of the reference signals theta_ed_dot, psi_ed_dot, q_F,
-      # r_F (not in the paper): time constant, s (must be >= control_period), and the
-      # clip of its output, rad/s^2 (bounds the transient of a reference jump).
+      # r_F (not in the paper): time constant, s (must be more than control_period / 2:
+      # explicit Euler; auv_controller.autopilot_node.check_periods refuses less), and
+      # the clip of its output, rad/s^2 (bounds the transient of a reference jump).
       diff_time_constant: 0.3
       diff_limit: 0.5
     basmc_aware:
@@ -84,7 +85,8 @@
       surge: {kp: 20.0, ki: 4.0, kd: 0.0, i_max: 1.5}
       pitch: {kp: 4.0, ki: 1.0, kd: 12.0, i_max: 2.0}
       yaw: {kp: 4.0, ki: 0.2, kd: 12.0, i_max: 7.5}
-      # Differentiator of u_r for the surge D term: time constant, s; output clip, m/s^2.
+      # Differentiator of u_r for the surge D term: time constant, s (more than
+      # control_period / 2, as the BASMC's); output clip, m/s^2.
       diff_time_constant: 0.3
       diff_limit: 2.0
     # Safe state (docs/faults.md): commanded on a rejected input (non-finite, malformed,

@@ -15,7 +15,8 @@
     # coupled: Prestero's 6-DOF model; decoupled: model (3) of PAPER.md (the controller's).
     model: coupled
     integration_step: 0.02          # s, RK4 step; must divide control_period (halving it
-                                    # changes the validation figures by < 0.1 %)
+                                    # changes the validation figures by < 0.001 %,
+                                    # docs/plant.md)
     step_timeout: 1.0               # wall s to wait for the command of t_k (lockstep)
     startup_republish_period: 0.5   # wall s between re-publications of t_0 before the first command
     start_subscribers: 0            # hold t_0 until odometry has this many subscribers (the runner sets it)

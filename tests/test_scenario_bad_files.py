@@ -57,6 +57,11 @@ BAD = [
     ('autopilot', {'basmc.k7': 0.0}, 'basmc.k7 must be > 0'),
     ('autopilot', {'basmc.diff_time_constant': 0.04},
      'basmc.diff_time_constant = 0.04 s must be more than half of control_period'),
+    # The one rule (config/autopilot.yaml, docs/autopilot.md): T > control_period / 2.
+    ('autopilot', {'basmc.diff_time_constant': 0.05},
+     'basmc.diff_time_constant = 0.05 s must be more than half of control_period = 0.1 s'),
+    ('autopilot', {'pid.diff_time_constant': 0.05},
+     'pid.diff_time_constant = 0.05 s must be more than half of control_period = 0.1 s'),
     ('autopilot', {'law': 'pid', 'pid.yaw.kp': -1.0}, 'pid.yaw.kp must be a finite number >= 0'),
     ('autopilot', {'actuators.min_speed': 0.0}, 'actuators.min_speed must be > 0'),
     ('autopilot', {'safe.rudder': 1.0}, 'safe.rudder: must be within'),
@@ -234,6 +239,7 @@ def test_bad_file_names_file_key_and_problem(tmp_path, section, values, expected
 def test_the_same_values_with_good_numbers_load(tmp_path):
     """The checks are not over-eager: neighbouring good values pass."""
     good = [('plant', {'integration_step': 0.025}), ('autopilot', {'safe.rudder': -0.2}),
+            ('autopilot', {'basmc.diff_time_constant': 0.051, 'pid.diff_time_constant': 0.051}),
             ('plant', {'uncertainty.times': [0.0, 100.0], 'uncertainty.multipliers': [1.1, 0.9]}),
             ('/**', {'control_period': 0.05, 'sync_mode': 'latest'}),
             ('recorder', {'topics': ['/auv/odometry']}),
