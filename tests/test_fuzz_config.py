@@ -1,6 +1,8 @@
 """The config loader fuzzed (hypothesis, bounded): arbitrary text, bytes and YAML
 structures given to read_parameter_file and load_scenario either load or raise
-ConfigError — never another exception."""
+ConfigError — never another exception; so do deep nesting and aliases (never a
+RecursionError). A run name is refused or one folder under the output folder. Scalars
+read as rcl reads them (compared with rcl itself)."""
 
 import math
 import os

@@ -168,7 +168,7 @@ def _check_value(path, section, key, value, default):
         raise ConfigError(f'{where}: must be finite, got {value!r}')
     if want == 'list':
         kinds = {_type_name(item) for item in value}
-        if kinds == {'integer', 'number'}:
+        if kinds == {'integer', 'number'} and path != OVERRIDES:  # rcl reads files only
             raise ConfigError(f'{where}: a list mixes integers and numbers (rcl refuses it: '
                               'write 2.0 for 2)')
         if default and value:
@@ -200,6 +200,8 @@ def scenario_paths(path):
     return [str(p) for p in path]
 
 
+# The source of load_scenario's `overrides` (values from code, not from a file).
+OVERRIDES = 'overrides'
 # How many files an `extends` chain may hold (a longer one is a mistake, not a design).
 MAX_EXTENDS = 16
 
@@ -242,7 +244,7 @@ def load_scenario(path=None, defaults=None, overrides=None):
     files = scenario_paths(path)
     layers = [layer for p in files for layer in scenario_layers(p)]
     if overrides:
-        layers.append(('overrides', overrides, None))
+        layers.append((OVERRIDES, overrides, None))
     origins = {}
     for source, tree, _ in layers:
         for section, values in tree.items():
