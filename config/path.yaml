@@ -50,3 +50,11 @@
       # When the target reaches the end, the vehicle counts as at the end if it is within
       # this distance of the path's end point, m (reported with the completion).
       end_band: 3.0
+    # Where a run that happened as configured keeps the vehicle (auv_path.envelope): the
+    # path node reports a breach on /diagnostics (WARN, counted) and the runner's verdict
+    # calls such a run degraded (docs/faults.md). Checked until the path's end (with
+    # mission.end_behaviour stop; for good with loiter). The paper's runs stay within
+    # 22 m (the start, 20 m off the path's first waypoint) and at z >= 0.
+    envelope:
+      max_path_distance: 50.0 # m, hypot(y_e, z_e): the distance from the path
+      min_depth: 0.0          # m, world_ned z: the vehicle above it (z < 0: out of the water) leaves the envelope

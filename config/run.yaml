@@ -15,6 +15,12 @@
     # Wall seconds between the periodic /diagnostics of the path, guidance and autopilot
     # nodes (they also publish at once on every fault and recovery; docs/faults.md).
     health_period: 1.0
+    # How far, s, an input's stamp may be ahead of the time a node knows before the
+    # input is refused (auv_common.stamps; docs/faults.md "Stamps"): exact mode, the last
+    # instant computed (or the node's /clock); latest mode, the node's clock. A stamp
+    # going backwards is always refused. 10 control periods: far above a lockstep's one
+    # step and a real vehicle's clock offsets, far below a spoofed or broken stamp.
+    max_stamp_jump: 1.0
     # What the graph does once the virtual target has reached the end of the path, from
     # the next instant on and for good (auv_common.mission; the autopilot says so on
     # mission/state and /diagnostics). stop: propeller stopped, fins neutral (the vehicle

@@ -122,9 +122,9 @@ def write_bag(bag_dir, run, storage=StoragePlugin.MCAP, repeat_first=True):
         for k in order:
             ns = int(round(run['t'][k] * 1e9))
             log = ns + 10 + len(conns)
-            status = [k, 2.0 if k > 100 else 0.0, 20.0]
+            status = [k, 2.0 if k > 100 else 0.0, 20.0, 0.0, 0.0]
             put(interfaces.PLANT_STATUS, log, _joint_state(
-                ns, interfaces.PLANT_STATUS_FIELDS, status, [0, 0, 0]))
+                ns, interfaces.PLANT_STATUS_FIELDS, status, [0] * len(status)))
             put(interfaces.TRUE_STATE, log, _joint_state(
                 ns, ('alpha', 'beta'), [run['alpha'][k], run['beta'][k]], [0, 0]))
             put(interfaces.ACTUATOR_STATE, log, _joint_state(

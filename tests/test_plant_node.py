@@ -124,7 +124,9 @@ def test_lockstep_actuator_commands_match_the_core(launcher, ros_node):
     plant = core_plant(overrides)
     probe.wait_odom(0)
     steps = 30
-    commands = [ActuatorCommand(130.0 + 2.0 * k, math.radians(3.0 * math.sin(0.3 * k)),
+    # Within the actuators' limits (159.7 rad/s, 13.6 deg): beyond them a command is
+    # refused (tests/test_plant_commands.py).
+    commands = [ActuatorCommand(130.0 + 1.0 * k, math.radians(3.0 * math.sin(0.3 * k)),
                                 math.radians(-5.0 + 0.5 * k)) for k in range(steps)]
     for k, command in enumerate(commands):
         probe.wait_odom(k)

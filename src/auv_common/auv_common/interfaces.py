@@ -48,8 +48,8 @@ TRUE_CURRENT = Topic('truth/current', 'geometry_msgs/msg/Vector3Stamped',
 TRUE_STATE = Topic('truth/state', 'sensor_msgs/msg/JointState',
                    doc='named vector TRUE_STATE_FIELDS')
 PLANT_STATUS = Topic('plant/status', 'sensor_msgs/msg/JointState', qos='latched',
-                     doc='named vector PLANT_STATUS_FIELDS, every diagnostics_period and '
-                         'when the plant stops')
+                     doc='named vector PLANT_STATUS_FIELDS, every diagnostics_period, on '
+                         'every refused command and when the plant stops')
 
 # --- Path node ---
 TARGET = Topic('target', 'nav_msgs/msg/Odometry',
@@ -119,6 +119,10 @@ PLANT_STATUS_FIELDS = (
     'steps',             # control periods advanced
     'missed_deadlines',  # periods advanced on a held command after the timeout
     'real_time_factor',  # simulated over wall time since the start
+    'rejected_commands',  # commands not applied for their content: malformed (joints
+    #                       missing, arrays of unequal length), not finite, or beyond the
+    #                       actuators' limits (docs/faults.md)
+    'refused_stamps',    # commands refused as stamped after the instant being computed
 )
 PATH_ERROR_FIELDS = (
     'x_e', 'y_e', 'z_e',   # position error in {SF}, m (velocity = its derivative per (5))

@@ -12,9 +12,11 @@ the last outputs are published again, so that an output sent before its subscrib
 discovered is not lost for good.
 
 Faults (docs/faults.md): a message the reader rejects (non-finite, wrong frame, missing
-field), a *stale* message (stamped before the last instant computed; in ``latest`` mode,
-a non-trigger input stamped before the newest of that input) and an instant whose
-computation raises ValueError are not acted on: they are logged, counted and handed to
+field), a message refused for its stamp (auv_common.stamps: *stale*, stamped before the
+last instant computed, in ``latest`` mode for a non-trigger input before the newest of
+that input; or *ahead*, more than `max_stamp_jump` s after the node's time) and an
+instant whose computation raises ValueError are not acted on: they are logged (a stamp
+refusal once per input and kind), counted and handed to
 `on_fault(name, stamp_ns, reason)`. The next instant computed is handed to
 `on_recover(stamp_ns)`. With `freeze_after_fault` that instant is computed with dt = 0:
 the integrated states stay where the last good instant left them instead of being
@@ -26,7 +28,8 @@ from rclpy.clock import Clock, ClockType
 
 from auv_common import interfaces
 from auv_common.ros_io import (create_publisher, create_subscription, input_qos, ns_to_stamp,
-                               stamp_to_ns)
+                               seconds_to_ns, stamp_to_ns)
+from auv_common.stamps import AHEAD, NEW, REPEAT, classify_stamp, refusal_text
 from auv_common.sync import StampSync
 
 LEVEL_NAMES = {DiagnosticStatus.OK: 'OK', DiagnosticStatus.WARN: 'WARN',
@@ -36,12 +39,18 @@ LEVEL_NAMES = {DiagnosticStatus.OK: 'OK', DiagnosticStatus.WARN: 'WARN',
 class LockstepInputs:
     """Subscribes a node's inputs and runs its computation once per instant."""
 
-    def __init__(self, node, inputs, trigger, mode, compute, on_fault=None, on_recover=None,
-                 freeze_after_fault=False):
+    def __init__(self, node, inputs, trigger, mode, compute, max_jump, on_fault=None,
+                 on_recover=None, freeze_after_fault=False):
         """`inputs`: sequence of (name, topic, message class, reader) with `topic` an
         auv_common.interfaces.Topic; `compute(stamp_ns, dt, values)` returns a list of
-        (publisher, message), or None when the instant could not be computed."""
+        (publisher, message), or None when the instant could not be computed;
+        `max_jump`: how far (s) a stamp may be ahead of the node's time (the parameter
+        max_stamp_jump)."""
         self.node = node
+        self.set_max_jump(max_jump)
+        self.sim_clock = bool(node.get_parameter('use_sim_time').value)
+        self.refused_stamps = 0    # messages refused for their stamp (backwards or ahead)
+        self.logged = set()        # (input, kind) of the stamp refusals logged
         self.sync = StampSync(tuple(name for name, *_ in inputs), trigger, mode)
         self.compute = compute
         self.on_fault = on_fault
@@ -59,30 +68,62 @@ class LockstepInputs:
                 lambda msg, name=name, reader=reader: self.on_message(name, msg, reader),
                 input_qos(topic, mode))
 
-    def is_stale(self, name, stamp_ns):
-        """(ignore, stale): whether a message stamped `stamp_ns` on input `name` is not
-        to be used, and whether that is because its stamp went backwards."""
-        done = self.sync.last_done_ns
+    def set_max_jump(self, seconds):
+        """A new bound (s, max_stamp_jump) from the next message on."""
+        self.max_jump_ns = seconds_to_ns(seconds)
+
+    def last_of(self, name):
+        """The stamp a new message of input `name` must be after: the last instant
+        computed (for a non-trigger input in ``latest`` mode, its newest message)."""
         if self.sync.mode == 'latest' and name != self.sync.trigger:
-            newest = self.newest_ns.get(name)
-            if newest is None:
-                return False, False
-            return stamp_ns <= newest, stamp_ns < newest
-        if done is None or stamp_ns > done:
-            return False, False
-        return True, stamp_ns < done
+            return self.newest_ns.get(name)
+        return self.sync.last_done_ns
+
+    def reference_ns(self):
+        """The newest time the node knows, that an input may be at most max_jump ahead
+        of: ``exact``: the last instant computed (before the first, the node's clock if
+        it runs on /clock and has received one); ``latest``: the node's clock (wall or
+        /clock), before it runs the newest message received."""
+        if self.sync.mode == 'latest':
+            now = self.node.get_clock().now().nanoseconds
+            return now if now > 0 else max(self.newest_ns.values(), default=None)
+        done = self.sync.last_done_ns
+        if done is None and self.sim_clock:
+            now = self.node.get_clock().now().nanoseconds
+            return now if now > 0 else None
+        return done
+
+    def classify(self, name, stamp_ns):
+        """(kind, last, reference) of a message stamped `stamp_ns` on input `name`
+        (auv_common.stamps.classify_stamp). In ``exact`` mode a stamp ahead of the
+        last instant is also measured against the node's /clock (a replay played
+        faster than the node keeps up), looked up only then."""
+        last = self.last_of(name)
+        reference = self.reference_ns()
+        kind = classify_stamp(stamp_ns, last, reference, self.max_jump_ns)
+        if kind == AHEAD and self.sync.mode == 'exact' and self.sim_clock:
+            now = self.node.get_clock().now().nanoseconds
+            if now > reference:
+                reference = now
+                kind = classify_stamp(stamp_ns, last, reference, self.max_jump_ns)
+        return kind, last, reference
 
     def on_message(self, name, msg, reader):
         stamp_ns = stamp_to_ns(msg.header.stamp)
-        ignore, stale = self.is_stale(name, stamp_ns)
-        if ignore:
-            if stale:
-                newest = max(v for v in (self.sync.last_done_ns, self.newest_ns.get(name))
-                             if v is not None)
-                self.fault(name, stamp_ns, f'stale: stamped {stamp_ns * 1e-9:.3f} s, older '
-                                           f'than {newest * 1e-9:.3f} s already processed')
-            elif name == self.sync.trigger and stamp_ns == self.sync.last_done_ns:
-                self.publish(self.last_outputs)
+        kind, last, reference = self.classify(name, stamp_ns)
+        if kind != NEW:
+            if kind == REPEAT:
+                if name == self.sync.trigger and stamp_ns == self.sync.last_done_ns:
+                    self.publish(self.last_outputs)
+                return
+            self.refused_stamps += 1
+            first = (name, kind) not in self.logged
+            self.logged.add((name, kind))
+            text = refusal_text(kind, stamp_ns, last, reference, self.max_jump_ns)
+            # A stamp ahead stands for no instant: the fault is about the node's time.
+            self.fault(name, stamp_ns, text,
+                       about_ns=reference if kind == AHEAD else stamp_ns,
+                       log=first, once=True)
             return
         try:
             value = reader(msg)
@@ -114,17 +155,23 @@ class LockstepInputs:
             if self.on_recover is not None:
                 self.on_recover(stamp_ns)
 
-    def fault(self, name, stamp_ns, reason):
-        """A message (of input `name`; None: the instant) not acted on."""
+    def fault(self, name, stamp_ns, reason, about_ns=None, log=True, once=False):
+        """A message (of input `name`; None: the instant) stamped `stamp_ns` not acted
+        on; `about_ns`: the instant the fault is reported for (default: `stamp_ns`).
+        `log` False: counted and reported, not logged (a stamp refusal is logged once
+        per input and kind, `once`: the log line says so)."""
         what = f'{name} stamped {stamp_ns * 1e-9:.3f} s' if name else \
             f'instant {stamp_ns * 1e-9:.3f} s'
         text = f'{what} {reason}'
         self.faulted = True
         self.faults += 1
         self.last_fault = text
-        self.node.get_logger().error(text)
+        if log:
+            self.node.get_logger().error(
+                text + (f' (refused; further {name} stamps of this kind are counted, not '
+                        'logged)' if once else ''))
         if self.on_fault is not None:
-            self.on_fault(name, stamp_ns, text)
+            self.on_fault(name, stamp_ns if about_ns is None else about_ns, text)
 
     @staticmethod
     def publish(outputs):
@@ -192,15 +239,18 @@ class Health:
 
 
 def check_health_period(values, source):
-    """ConfigError unless health_period (wall s) is > 0."""
+    """ConfigError unless health_period (wall s) and max_stamp_jump (s) are > 0: the
+    parameters of Health and LockstepInputs."""
     from auv_common.params import ConfigError
-    period = values['health_period']
-    if not period > 0.0:
-        raise ConfigError(f'{source}: health_period: must be > 0 s, got {period!r}')
+    for key in ('health_period', 'max_stamp_jump'):
+        if not values[key] > 0.0:
+            raise ConfigError(f'{source}: {key}: must be > 0 s, got {values[key]!r}')
 
 
 def input_counters(inputs):
-    """Status values of a LockstepInputs: last instant, faults, the last fault."""
+    """Status values of a LockstepInputs: last instant, faults (every message or instant
+    not acted on), of them the messages refused for their stamp, the last fault."""
     last = inputs.last_ns
     return {'last_instant_s': 'none' if last is None else f'{last * 1e-9:.3f}',
-            'faults': inputs.faults, 'last_fault': inputs.last_fault or 'none'}
+            'faults': inputs.faults, 'refused_stamps': inputs.refused_stamps,
+            'last_fault': inputs.last_fault or 'none'}

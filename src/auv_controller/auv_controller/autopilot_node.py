@@ -43,6 +43,8 @@ PARAMETERS = {
     'law': "control law: 'basmc' ((10)-(12), method 1), 'pid' (baseline, method 2) or "
            "'basmc_aware' (actuator-aware BASMC, docs/autopilot.md)",
     'sync_mode': "input matching: 'exact' (same stamp, simulation) or 'latest' (real vehicle)",
+    'max_stamp_jump': "s an input's stamp may be ahead of the node's time (its last instant, "
+                      'its clock) before the input is refused',
     'control_period': 'control period of the graph, s (checked against the differentiators)',
     'actuators.reverse_thrust': 'X_tau < 0: false = propeller stops, true = turns backwards',
     'actuators.min_speed': 'floor of |u_r| in the fin laws, m/s (finite angles as u_r -> 0)',
@@ -233,7 +235,8 @@ class AutopilotNode(GraphNode):
             ('odometry', interfaces.ODOMETRY, Odometry, read_odometry),
             ('water_velocity', interfaces.WATER_VELOCITY, TwistStamped, read_twist),
         ), trigger='reference', mode=params['sync_mode'], compute=self._compute,
-            on_fault=self._on_fault, on_recover=self._on_recover, freeze_after_fault=True)
+            max_jump=params['max_stamp_jump'], on_fault=self._on_fault,
+            on_recover=self._on_recover, freeze_after_fault=True)
         self.health = Health(self, 'auv_controller/autopilot', params['health_period'],
                              values=self._health_values)
         self.health.inputs = self.inputs
@@ -255,6 +258,7 @@ class AutopilotNode(GraphNode):
         self.reference_timeout = float(self.parameter_values['safe.reference_timeout'])
         self.watchdog.timer_period_ns = int(self.reference_timeout / 4.0 * 1e9)
         self.health.set_period(self.parameter_values['health_period'])
+        self.inputs.set_max_jump(self.parameter_values['max_stamp_jump'])
 
     def on_shutdown(self):
         """The node's last act: the safe command (propeller stopped, fins neutral, or

@@ -50,6 +50,10 @@ def slew(start, target, rate_max, elapsed):
     return target
 
 
+# Relative margin above a limit within which a command still counts as in range.
+RANGE_TOLERANCE = 1e-9
+
+
 class ActuatorLimits:
     """Angle, rate and speed limits of the actuators (from VehicleParams, SI units)."""
 
@@ -70,6 +74,20 @@ class ActuatorLimits:
                 raise ValueError(f'actuator command {name} is not finite: {value!r}')
         return (clamp(prop_speed, self.prop_speed_max), clamp(stern_plane, self.fin_angle_max),
                 clamp(rudder, self.fin_angle_max))
+
+    def out_of_range(self, prop_speed, stern_plane, rudder):
+        """Why a command (rad/s, rad, rad) is not one these actuators can take: a value
+        that is not finite or beyond its limit (`RANGE_TOLERANCE` relative: a command
+        saturated at the limit by a controller that computes the limit the same way is
+        in range); '' for a command in range."""
+        for name, value, limit, unit in (('propeller', prop_speed, self.prop_speed_max, 'rad/s'),
+                                         ('stern_plane', stern_plane, self.fin_angle_max, 'rad'),
+                                         ('rudder', rudder, self.fin_angle_max, 'rad')):
+            if not math.isfinite(value):
+                return f'{name} is not finite ({value!r})'
+            if abs(value) > limit * (1.0 + RANGE_TOLERANCE):
+                return f'{name} {value:.6g} {unit} is beyond the limit +-{limit:.6g} {unit}'
+        return ''
 
     def at(self, start, target, elapsed):
         """Actuator positions (prop speed, stern plane, rudder) `elapsed` s after `start`

@@ -6,7 +6,10 @@ actuator_state, truth/current, truth/state, plant/status and LAST odometry, all 
 t_k; when the command stamped t_k arrives it advances to t_{k+1}. If the command does not
 come within `step_timeout` wall seconds it holds the last command, advances and counts a
 missed deadline. Before the first command it re-publishes t_0 every
-`startup_republish_period` wall seconds (discovery). Commands not stamped t_k are ignored.
+`startup_republish_period` wall seconds (discovery). Commands stamped before t_k are
+ignored (duplicates); stamped after it, refused and counted (auv_common.stamps); a
+malformed, non-finite or out-of-range command (beyond the actuators' limits) is
+refused and counted, and the plant waits for a good command of t_k (docs/faults.md).
 The node runs on the wall (steady) clock, never on sim time.
 """
 
@@ -22,6 +25,7 @@ from sensor_msgs.msg import JointState
 
 from auv_common import frames, interfaces as itf
 from auv_common.params import ConfigError, vehicle_from_parameters
+from auv_common.stamps import AHEAD, classify_stamp
 from auv_common.graph_node import GraphNode, run_node
 from auv_common.ros_io import (create_publisher, create_subscription, fill_odometry,
                                fill_twist, ns_to_stamp, qos_for, seconds_to_ns, stamp_to_ns,
@@ -125,7 +129,8 @@ class PlantNode(GraphNode):
         self._set_timing(values)
         self.steps = 0
         self.missed = 0
-        self.rejected = 0  # commands ignored as malformed or not finite
+        self.rejected = 0  # commands ignored as malformed, not finite or out of range
+        self.refused_stamps = 0  # commands ignored as stamped after the current instant
         self.stopped = False
         self.started_wall = None
         self.start_subscribers = int(values['start_subscribers'])
@@ -223,15 +228,18 @@ class PlantNode(GraphNode):
             if missing:
                 raise ValueError(f'actuator_cmd lacks joints {missing}')
             if len(msg.velocity) != len(msg.name) or len(msg.position) != len(msg.name):
-                raise ValueError('actuator_cmd needs position and velocity for every joint')
+                raise ValueError(f'actuator_cmd needs position and velocity for every joint '
+                                 f'(name {len(msg.name)}, position {len(msg.position)}, '
+                                 f'velocity {len(msg.velocity)})')
             command = ActuatorCommand(float(msg.velocity[index[itf.PROPELLER]]),
                                       float(msg.position[index[itf.STERN_PLANE]]),
                                       float(msg.position[index[itf.RUDDER]]))
-            if not all(math.isfinite(v) for v in (command.propeller, command.stern_plane,
-                                                  command.rudder)):
-                raise ValueError(f'actuator_cmd is not finite: {command}')
+            problem = self.plant.limits.out_of_range(*command)
+            if problem:
+                raise ValueError(f'actuator_cmd out of range: {problem}')
         except ValueError as error:
-            self.reject(f'ignoring bad actuator_cmd: {error}')
+            self.reject(f'ignoring bad actuator_cmd stamped '
+                        f'{stamp_to_ns(msg.header.stamp) * 1e-9:.3f} s: {error}')
             return
         self.on_command(stamp_to_ns(msg.header.stamp), command)
 
@@ -239,15 +247,28 @@ class PlantNode(GraphNode):
         f, t = msg.wrench.force, msg.wrench.torque
         command = WrenchCommand(float(f.x), float(t.y), float(t.z))
         if not all(math.isfinite(v) for v in (command.X, command.M, command.N)):
-            self.reject(f'ignoring non-finite wrench_cmd: {command}')
+            self.reject(f'ignoring non-finite wrench_cmd stamped '
+                        f'{stamp_to_ns(msg.header.stamp) * 1e-9:.3f} s: {command}')
             return
         self.on_command(stamp_to_ns(msg.header.stamp), command)
 
     def reject(self, text):
-        """A command not used (logged; counted on /diagnostics, WARN)."""
+        """A command not used for its content (logged, throttled; counted in plant/status
+        and on /diagnostics, WARN)."""
         self.rejected += 1
         self.get_logger().error(text, throttle_duration_sec=1.0)
         self.publish_diagnostics(f'{self.rejected} commands rejected, last: {text}')
+
+    def refuse_stamp(self, stamp_ns, expected_ns):
+        """A command stamped after the instant being computed: refused (logged once;
+        counted in plant/status and on /diagnostics, WARN)."""
+        self.refused_stamps += 1
+        text = (f'command stamped {stamp_ns * 1e-9:.3f} s refused: after the instant being '
+                f'computed, t = {expected_ns * 1e-9:.3f} s')
+        if self.refused_stamps == 1:
+            self.get_logger().error(f'{text} (further ones are counted, not logged)')
+        self.publish_diagnostics(f'{self.refused_stamps} commands refused for their stamp, '
+                                 f'last: {text}')
 
     def on_path_complete(self, _completion_ns, _distance):
         self.path_complete = True
@@ -259,18 +280,19 @@ class PlantNode(GraphNode):
             # The path completed at the instant this command answers (t_k): stay at t_k.
             self.stop(f'path complete at t = {self.plant.t:.1f} s')
             return
+        expected = self.plant.k * self.period_ns
+        # The plant owns the clock: a command for an instant it has not reached is no
+        # command (auv_common.stamps, bound 0).
+        if classify_stamp(stamp_ns, None, expected, 0) == AHEAD:
+            self.refuse_stamp(stamp_ns, expected)
+            return
         if self.mode == 'realtime':
             if stamp_ns > self.last_cmd_ns:
                 self.last_cmd_ns = stamp_ns
                 self.last_command = command
                 self.new_command = True
             return
-        expected = self.plant.k * self.period_ns
         if stamp_ns != expected:
-            if stamp_ns > expected:
-                self.get_logger().warning(
-                    f'ignoring a command stamped {stamp_ns * 1e-9:.3f} s while at t = '
-                    f'{expected * 1e-9:.3f} s', throttle_duration_sec=5.0)
             return  # older: a duplicate or a late answer to a step already advanced
         if self.startup_timer is not None:
             self.startup_timer.cancel()
@@ -376,12 +398,26 @@ class PlantNode(GraphNode):
         self.pub_truth.publish(t)
         self.pub_odom.publish(fill_odometry(self.msg_odom, stamp, out.eta, out.nu))
 
+    def on_shutdown(self):
+        """The last status (plant/status and /diagnostics), acknowledged by their
+        subscribers (at most 1 s each): the counts a run's verdict is made of are
+        complete however the plant is stopped."""
+        from rclpy.duration import Duration
+        if not self.context.ok():
+            return
+        self.publish_diagnostics()
+        for publisher in (self.pub_status, self.pub_diag):
+            publisher.wait_for_all_acked(Duration(seconds=1.0))
+
     def publish_status(self):
-        """plant/status (steps, missed deadlines, real-time factor), at the diagnostics
-        period and when the plant stops: bookkeeping, not needed at every step."""
+        """plant/status (interfaces.PLANT_STATUS_FIELDS: steps, missed deadlines,
+        real-time factor, rejected commands, refused command stamps), at the diagnostics
+        period, on every refused command and when the plant stops or shuts down:
+        bookkeeping, not needed at every step."""
         s = self.msg_status
         s.header.stamp = ns_to_stamp(self.plant.k * self.period_ns)
-        s.position = [float(self.steps), float(self.missed), self.real_time_factor()]
+        s.position = [float(self.steps), float(self.missed), self.real_time_factor(),
+                      float(self.rejected), float(self.refused_stamps)]
         self.pub_status.publish(s)
 
     def publish_diagnostics(self, problem=''):
@@ -391,14 +427,17 @@ class PlantNode(GraphNode):
         status = DiagnosticStatus()
         status.name = 'auv_dynamics/plant'
         status.hardware_id = 'remus100_sim'
-        status.level = (DiagnosticStatus.OK if self.missed == 0 and not problem
-                        else DiagnosticStatus.WARN)
-        status.message = problem or (f'{self.missed} missed deadlines' if self.missed
-                                     else 'in lockstep' if self.mode == 'lockstep'
-                                     else 'real time')
+        counts = [f'{n} {what}' for n, what in ((self.missed, 'missed deadlines'),
+                                                (self.rejected, 'commands rejected'),
+                                                (self.refused_stamps, 'command stamps refused'))
+                  if n]
+        status.level = DiagnosticStatus.WARN if problem or counts else DiagnosticStatus.OK
+        status.message = problem or ', '.join(counts) or (
+            'in lockstep' if self.mode == 'lockstep' else 'real time')
         status.values = [KeyValue(key='steps', value=str(self.steps)),
                          KeyValue(key='missed_deadlines', value=str(self.missed)),
                          KeyValue(key='rejected_commands', value=str(self.rejected)),
+                         KeyValue(key='refused_stamps', value=str(self.refused_stamps)),
                          KeyValue(key='sim_time', value=f'{self.plant.t:.3f}'),
                          KeyValue(key='real_time_factor', value=f'{self.real_time_factor():.2f}')]
         msg.status = [status]

@@ -52,6 +52,8 @@ PARAMETERS = {
     'projected.margin': 'projected ILOS: band beyond a bound where the outward rate goes to 0',
     'health_period': 'wall s between periodic /diagnostics (also sent on every fault)',
     'sync_mode': "input matching: 'exact' (same stamp, simulation) or 'latest' (real vehicle)",
+    'max_stamp_jump': "s an input's stamp may be ahead of the node's time (its last instant, "
+                      'its clock) before the input is refused',
     **mission.PARAMETER_DESCRIPTIONS,
 }
 
@@ -99,7 +101,8 @@ class GuidanceNode(GraphNode):
             ('target', interfaces.TARGET, Odometry, read_target),
             ('odometry', interfaces.ODOMETRY, Odometry, read_odometry),
             ('water_velocity', interfaces.WATER_VELOCITY, TwistStamped, read_twist),
-        ), trigger='target', mode=params['sync_mode'], compute=self._compute)
+        ), trigger='target', mode=params['sync_mode'], compute=self._compute,
+            max_jump=params['max_stamp_jump'])
         self.health = Health(self, 'auv_guidance/guidance', params['health_period'])
         self.health.watch(self.inputs)
         self.get_logger().info(f'guidance law {params["law"]}')
@@ -114,6 +117,7 @@ class GuidanceNode(GraphNode):
         """The new gains from the next instant on; the law's states are kept."""
         self.law.retune(self._gains(law.gains))
         self.health.set_period(self.parameter_values['health_period'])
+        self.inputs.set_max_jump(self.parameter_values['max_stamp_jump'])
 
     def _gains(self, gains):
         """The law's gains, at the loiter speed once loitering."""

@@ -48,5 +48,7 @@ def check_parameters(values):
     """Raise ConfigError/ValueError if the path node's parameters cannot make a path and
     a target, or (path.feasibility: refuse) the path is not feasible (for
     auv_bringup.scenario.VALIDATORS, section 'path'). Returns the feasibility warnings."""
+    from auv_path.envelope import Envelope
     path, _ = path_and_target(values)
+    Envelope.from_parameters(values, 'path')
     return check_feasibility(values, path)

@@ -23,6 +23,7 @@ from auv_common.ros_io import (create_publisher, named_vector, ns_to_stamp,
                                path_complete_message, read_odometry, read_twist, stamp_to_ns)
 from auv_common.lockstep import Health, LockstepInputs, check_health_period
 from auv_common.vehicle import VehicleParams
+from auv_path.envelope import Envelope, EnvelopeWatch
 from auv_path.mission_target import MissionTarget
 from auv_path.parameters import check_feasibility, path_and_target
 from auv_path.virtual_target import end_distance, end_report, output_error_rates
@@ -51,9 +52,15 @@ PARAMETERS = {
     'target.s0': 'initial arc length of the target for start = path_start, m',
     'target.end_band': 'distance from the path end within which the vehicle counts as at '
                        'the end when the target reaches it, m',
+    'envelope.max_path_distance': 'the vehicle farther than this from the path, hypot(y_e, '
+                                  'z_e) m, leaves the envelope (reported, /diagnostics)',
+    'envelope.min_depth': 'the vehicle above this depth, world_ned z m (0: the surface), '
+                          'leaves the envelope (reported, /diagnostics)',
     'u_rd': 'desired relative surge speed u_rd, m/s (the feasibility check)',
     'health_period': 'wall s between periodic /diagnostics (also sent on every fault)',
     'sync_mode': 'input matching: exact (same stamp) or latest',
+    'max_stamp_jump': "s an input's stamp may be ahead of the node's time (its last instant, "
+                      'its clock) before the input is refused',
     **mission.PARAMETER_DESCRIPTIONS,
 }
 
@@ -86,7 +93,8 @@ class PathNode(GraphNode):
     def __init__(self):
         super().__init__('path')
         values = self.parameter_values
-        self.path, self.target, warnings = self.configure(values)
+        self.path, self.target, warnings, envelope = self.configure(values)
+        self.envelope = EnvelopeWatch(envelope)
         for warning in warnings:
             self.get_logger().warning(f'path.feasibility: {warning}')
         self.end_status = {}
@@ -98,11 +106,13 @@ class PathNode(GraphNode):
         self.inputs = LockstepInputs(self, (
             ('odometry', interfaces.ODOMETRY, Odometry, read_odometry),
             ('water_velocity', interfaces.WATER_VELOCITY, TwistStamped, read_twist),
-        ), trigger='odometry', mode=values['sync_mode'], compute=self._compute)
+        ), trigger='odometry', mode=values['sync_mode'], compute=self._compute,
+            max_jump=values['max_stamp_jump'])
         self.health = Health(self, 'auv_path/path', values['health_period'])
         self.health.watch(self.inputs)
         counters = self.health.values
-        self.health.values = lambda: {**counters(), **self.end_status}
+        self.health.values = lambda: {**counters(), **self.envelope.values(),
+                                      **self.end_status}
         self.pub_path.publish(self._path_message(values['path.sample_spacing']))
         self.pub_complete.publish(path_complete_message(self.get_clock().now().to_msg(),
                                                         False, -1.0))
@@ -111,21 +121,26 @@ class PathNode(GraphNode):
 
     # --- Parameters ---
     def configure(self, values):
-        """(Path3D, MissionTarget, feasibility warnings) of `values`, by the start-up
-        checks (with path.feasibility: refuse, an infeasible path at u_rd is an error)."""
+        """(Path3D, MissionTarget, feasibility warnings, Envelope) of `values`, by the
+        start-up checks (with path.feasibility: refuse, an infeasible path at u_rd is an
+        error)."""
         check_health_period(values, 'path')
         path, target = path_and_target(values)
+        envelope = Envelope.from_parameters(values, 'path')
         warnings = check_feasibility(values, path)
         return (path, MissionTarget(target, mission.MissionEnd.from_parameters(values, 'path')),
-                warnings)
+                warnings, envelope)
 
     def reconfigure(self, configured, changes):
-        """The target's gains from the next instant on (its s and d_x_hat are kept)."""
-        _, target, warnings = configured
+        """The target's gains and the envelope from the next instant on (its s and
+        d_x_hat are kept)."""
+        _, target, warnings, envelope = configured
+        self.envelope.envelope = envelope
         for warning in warnings:
             self.get_logger().warning(f'path.feasibility at the new parameters: {warning}')
         self.target.retune(target.path_target.k1, target.path_target.k2)
         self.health.set_period(self.parameter_values['health_period'])
+        self.inputs.set_max_jump(self.parameter_values['max_stamp_jump'])
 
     def _publisher(self, topic):
         return create_publisher(self, topic)
@@ -149,7 +164,17 @@ class PathNode(GraphNode):
     def _compute(self, stamp_ns, dt, inputs):
         eta, nu = inputs['odometry']
         out = self.target.step(eta, inputs['water_velocity'], dt)
+        if not (self.complete_sent and self.target.mission_end.behaviour == 'stop'):
+            self._watch_envelope(stamp_ns, out.errors, eta[2])
         return self._outputs(ns_to_stamp(stamp_ns), out, eta, nu)
+
+    def _watch_envelope(self, stamp_ns, errors, z):
+        """The envelope at this instant (until the path's end with the stop behaviour:
+        then the vehicle coasts and drifts, as it should); a first breach of each kind is
+        logged and reported (WARN)."""
+        for text in self.envelope.update(stamp_ns * 1e-9, errors[1], errors[2], z):
+            self.get_logger().warning(text)
+            self.health.report(DiagnosticStatus.WARN, text, stamp_ns)
 
     def _outputs(self, stamp, out, eta, nu):
         msg = Odometry()
