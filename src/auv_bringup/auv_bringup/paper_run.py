@@ -1,6 +1,7 @@
 """`make run`: the paper's scenario, both methods, through the whole graph, then the
 comparison. Leaves runs/latest/{method1,method2}/bag, runs/latest/report.md and
-runs/latest/figures/, and prints where."""
+runs/latest/figures/, and prints where. Only runs that happened as configured are
+compared; a failed run exits 1, a degraded one (auv_bringup.verdict) 3."""
 
 import argparse
 import os
@@ -44,8 +45,12 @@ def main(argv=None):
         print(f'report:  {report}')
         print(f'figures: {os.path.join(out, "figures")}')
     for result in failed:
-        print(f'FAILED: {result.name}: {result.status}: {result.message}', file=sys.stderr)
-    return 1 if failed else 0
+        print(f'{"DEGRADED" if result.status == "degraded" else "FAILED"}: {result.name}: '
+              f'{result.status}: {result.message}', file=sys.stderr)
+    # A degraded run (docs/faults.md) is not the paper's: `make run` fails, with the
+    # verdict's code when every failure is a degraded run.
+    codes = {result.exit_code for result in failed}
+    return 0 if not codes else 1 if 1 in codes else codes.pop()
 
 
 if __name__ == '__main__':

@@ -55,7 +55,8 @@ class RunResult:
     """What a run did."""
 
     name: str
-    status: str            # complete | duration | node_died | interrupted | stalled | startup
+    status: str            # complete | duration | degraded | node_died | interrupted | stalled
+    #                        | startup
     message: str
     run_dir: str
     bag_dir: str = ''
@@ -67,10 +68,20 @@ class RunResult:
     vehicle_at_end: object = None   # complete: the vehicle within target.end_band of the end
     died: list = field(default_factory=list)
     cpu_seconds: dict = field(default_factory=dict)  # node -> user + system CPU time, s
+    ended: str = ''        # a degraded run: how it ended (complete | duration)
+    reasons: list = field(default_factory=list)  # a degraded run: why (auv_bringup.verdict)
+    statuses: dict = field(default_factory=dict)  # the nodes' last /diagnostics values
 
     @property
     def ok(self):
         return self.status in ('complete', 'duration')
+
+    @property
+    def exit_code(self):
+        """0 a run that happened as configured, verdict.DEGRADED_EXIT a degraded one,
+        1 a failed one (docs/faults.md)."""
+        from auv_bringup.verdict import DEGRADED_EXIT
+        return 0 if self.ok else DEGRADED_EXIT if self.status == 'degraded' else 1
 
     @property
     def real_time_factor(self):
@@ -107,6 +118,14 @@ class Supervisor:
         self.node.create_subscription(JointState, interfaces.PATH_ERRORS.name,
                                       self._on_errors, qos_for(interfaces.PATH_ERRORS))
         subscribe_completion(self.node, self._on_complete)
+        from diagnostic_msgs.msg import DiagnosticArray
+        self.statuses = {}   # status name -> {key: value} of its last /diagnostics
+        self.node.create_subscription(DiagnosticArray, interfaces.DIAGNOSTICS.name,
+                                      self._on_diagnostics, qos_for(interfaces.DIAGNOSTICS))
+
+    def _on_diagnostics(self, msg):
+        for status in msg.status:
+            self.statuses[status.name] = {kv.key: kv.value for kv in status.values}
 
     def _on_status(self, msg):
         values = dict(zip(msg.name, msg.position))
@@ -207,6 +226,8 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
                 launcher.stop(procs[node_name])
         launcher.stop_all()
         if supervisor is not None:
+            supervisor.spin(0.2)   # the nodes' last statuses, sent as they stopped
+            result.statuses = dict(supervisor.statuses)
             supervisor.close()
         for sig, handler in old_handlers.items():
             signal.signal(sig, handler)
@@ -214,11 +235,34 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
         note = repair_bag(bag_dir, recorder_code)
         if note:
             result.message = f'{result.message}; {note}' if result.message else note
+    judge(result, scenario.node('plant')['control_period'])
     if progress:
         stream.write('\n')
         stream.write(f'{name}: {result.status}: {result.message}\n')
         stream.flush()
     return result
+
+
+def judge(result, control_period):
+    """The verdict on a run that ended as planned (complete, duration): degraded, with
+    the reasons, when the nodes' last statuses or the bag say it did not happen as
+    configured (auv_bringup.verdict)."""
+    from auv_bringup import verdict
+    from auv_common.ros_io import seconds_to_ns
+    if not result.ok:
+        return
+    losses = None
+    if result.bag_dir:
+        instants = verdict.expected_instants(result.statuses, seconds_to_ns(control_period))
+        try:
+            losses = (verdict.recording_losses(result.bag_dir, instants)
+                      if instants else None)
+        except ValueError as error:
+            result.reasons.append(str(error))
+    result.reasons += verdict.reasons(result.statuses, losses)
+    if result.reasons:
+        result.ended, result.status = result.status, 'degraded'
+        result.message = f'{result.message}; degraded: {"; ".join(result.reasons)}'
 
 
 def repair_bag(bag_dir, recorder_code):
@@ -324,7 +368,7 @@ def main(argv=None):
                           record=False if args.no_record else None)
     if result.bag_dir:
         print(f'bag: {result.bag_dir}')
-    return 0 if result.ok else 1
+    return result.exit_code
 
 
 if __name__ == '__main__':

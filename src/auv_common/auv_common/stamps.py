@@ -36,6 +36,6 @@ def refusal_text(kind, stamp_ns, last_ns, reference_ns, max_jump_ns):
     if kind == BACKWARDS:
         return (f'stale: stamped {stamp_ns * 1e-9:.3f} s, older than {last_ns * 1e-9:.3f} s '
                 f'already processed')
-    return (f'stamp ahead: stamped {stamp_ns * 1e-9:.3f} s, '
-            f'{(stamp_ns - reference_ns) * 1e-9:.3f} s after the node\'s time '
-            f'{reference_ns * 1e-9:.3f} s (bound {max_jump_ns * 1e-9:g} s)')
+    return (f'refused: stamp ahead, {(stamp_ns - reference_ns) * 1e-9:.3f} s after the '
+            f'node\'s time {reference_ns * 1e-9:.3f} s (bound max_stamp_jump '
+            f'{max_jump_ns * 1e-9:g} s)')

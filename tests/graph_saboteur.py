@@ -1,0 +1,121 @@
+"""A test helper process that harms a running graph on purpose (docs/faults.md), on the
+domain of ROS_DOMAIN_ID:
+
+    python tests/graph_saboteur.py spoof --after T [--ahead S] [--count N] [--subscribers M]
+        once the graph's odometry has reached T s, publishes N odometry and water
+        velocity messages stamped (newest odometry) + S s (default 1e5), each a copy of
+        the newest genuine one, once M other subscriptions of each have matched
+        (reliable, acknowledged: none is lost); prints the stamp used and exits 0.
+    python tests/graph_saboteur.py pause --after T --seconds S --marker TEXT --node NAME
+        once odometry has reached T s, SIGSTOPs the process whose command line holds
+        TEXT and ends with lib/<pkg>/NAME (a node of one runner's graph: TEXT = its run
+        folder), SIGCONTs it S wall s later, prints its pid and exits 0.
+
+Exit code 1 with a line on stderr when the graph does not get there within --timeout.
+"""
+
+import argparse
+import os
+import signal
+import sys
+import time
+
+import rclpy
+from geometry_msgs.msg import TwistStamped
+from nav_msgs.msg import Odometry
+
+from auv_common import interfaces
+from auv_common.ros_io import ns_to_stamp, qos_for, seconds_to_ns, stamp_to_ns
+
+NS = interfaces.NAMESPACE + '/'
+
+
+def find_process(marker, node):
+    import psutil
+    for proc in psutil.process_iter(['pid', 'cmdline']):
+        cmdline = proc.info['cmdline'] or []
+        if any(marker in part for part in cmdline) and any(
+                part.endswith('/' + node) and '/lib/' in part for part in cmdline):
+            return proc.info['pid']
+    return None
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser()
+    parser.add_argument('mode', choices=('spoof', 'pause'))
+    parser.add_argument('--after', type=float, required=True)
+    parser.add_argument('--ahead', type=float, default=1e5)
+    parser.add_argument('--count', type=int, default=3)
+    parser.add_argument('--subscribers', type=int, default=1)
+    parser.add_argument('--seconds', type=float, default=3.0)
+    parser.add_argument('--marker', default='')
+    parser.add_argument('--node', default='autopilot')
+    parser.add_argument('--timeout', type=float, default=120.0)
+    args = parser.parse_args(argv)
+
+    rclpy.init()
+    node = rclpy.create_node('saboteur')
+    newest = {}
+
+    def on_odometry(msg):
+        newest['odometry'] = msg
+
+    def on_water(msg):
+        newest['water_velocity'] = msg
+    node.create_subscription(Odometry, NS + interfaces.ODOMETRY.name, on_odometry,
+                             qos_for(interfaces.ODOMETRY))
+    node.create_subscription(TwistStamped, NS + interfaces.WATER_VELOCITY.name, on_water,
+                             qos_for(interfaces.WATER_VELOCITY))
+    pubs = {}
+    if args.mode == 'spoof':
+        pubs = {'odometry': node.create_publisher(Odometry, NS + interfaces.ODOMETRY.name,
+                                                  qos_for(interfaces.ODOMETRY)),
+                'water_velocity': node.create_publisher(
+                    TwistStamped, NS + interfaces.WATER_VELOCITY.name,
+                    qos_for(interfaces.WATER_VELOCITY))}
+    deadline = time.monotonic() + args.timeout
+    after_ns = seconds_to_ns(args.after)
+
+    def ready():
+        if 'odometry' not in newest or 'water_velocity' not in newest:
+            return False
+        if stamp_to_ns(newest['odometry'].header.stamp) < after_ns:
+            return False
+        # Our own subscription counts too.
+        return all(p.get_subscription_count() >= args.subscribers + 1 for p in pubs.values())
+
+    while not ready():
+        if time.monotonic() > deadline:
+            print(f'saboteur: the graph did not reach t = {args.after} s within '
+                  f'{args.timeout} s', file=sys.stderr)
+            return 1
+        rclpy.spin_once(node, timeout_sec=0.05)
+    if args.mode == 'spoof':
+        stamp_ns = stamp_to_ns(newest['odometry'].header.stamp) + seconds_to_ns(args.ahead)
+        for _ in range(args.count):
+            for name, publisher in pubs.items():
+                msg = newest[name]
+                msg.header.stamp = ns_to_stamp(stamp_ns)
+                publisher.publish(msg)
+        from rclpy.duration import Duration
+        for publisher in pubs.values():
+            publisher.wait_for_all_acked(Duration(seconds=5.0))
+        print(f'spoofed {args.count} x odometry and water velocity stamped '
+              f'{stamp_ns * 1e-9:.3f} s', flush=True)
+    else:
+        pid = find_process(args.marker, args.node)
+        if pid is None:
+            print(f'saboteur: no process of node {args.node} with {args.marker!r}',
+                  file=sys.stderr)
+            return 1
+        os.kill(pid, signal.SIGSTOP)
+        time.sleep(args.seconds)
+        os.kill(pid, signal.SIGCONT)
+        print(f'paused {args.node} (pid {pid}) for {args.seconds} s', flush=True)
+    node.destroy_node()
+    rclpy.shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
