@@ -29,6 +29,7 @@ from auv_common.ros_io import (fill_odometry, fill_twist, ns_to_stamp, qos_for, 
 from auv_common.stamps import AHEAD, BACKWARDS, NEW, REPEAT, classify_stamp
 from auv_path.envelope import Envelope, EnvelopeWatch
 from domains import domain_for
+from test_faults_nodes import collect
 
 NS = interfaces.NAMESPACE + '/'
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -117,14 +118,6 @@ def finish(proc, timeout=60.0):
         out, _ = proc.communicate()
     assert proc.returncode == 0, f'the saboteur did not act: {out}'
     return out
-
-
-def collect(node, topic, absolute=False):
-    from auv_common.ros_io import msg_class
-    got = []
-    node.create_subscription(msg_class(topic.type), topic.name if absolute else NS + topic.name,
-                             got.append, qos_for(topic))
-    return got
 
 
 def last_values(diagnostics, name):
@@ -255,7 +248,9 @@ def run(scenario, tmp_path, domain_id):
     from auv_bringup.run import run_scenario
     stream = io.StringIO()
     result = run_scenario(scenario, tmp_path / 'out', domain_id, stream=stream)
-    return result, stream.getvalue().strip().splitlines()[-1]
+    line = stream.getvalue().strip().splitlines()[-1]
+    print(line)
+    return result, line
 
 
 def judge_bag(bag_dir):
@@ -287,8 +282,10 @@ def test_spoofed_stamps_make_a_run_degraded_not_complete(tmp_path):
         assert result.statuses[name]['refused_stamps'] == '6', (name, result.statuses[name])
         assert f'{name.split("/")[1]}: 6 inputs refused' in line
     from auv_bag.bag_reader import read_run
-    s = read_run(result.bag_dir).get('path/errors')['s']
-    assert s.max() < 30.0, f'the target jumped to s = {s.max()} m'
+    errors = read_run(result.bag_dir).get('path/errors')
+    assert errors.t.max() <= 25.0 + 1e-9             # no instant computed at t + 1e5 s
+    step = np.diff(errors['s']).max()
+    assert step < 0.5, f'the target jumped by {step} m in one step'  # u_F dt: ~0.15 m
 
 
 def test_an_autopilot_stopped_for_3_s_makes_the_run_degraded(tmp_path):

@@ -74,7 +74,7 @@ def reasons(statuses, recording_losses=None):
     safe = _count(statuses.get(AUTOPILOT, {}), 'safe_commands')
     if safe is None or safe > 0:
         found.append(f'autopilot: {statuses[AUTOPILOT].get("safe_commands")} safe-state '
-                     f'commands ({statuses[AUTOPILOT].get("safe_reason", "?")})')
+                     f'commands')
     path = statuses.get(PATH, {})
     breaches = _count(path, 'envelope_breaches')
     if breaches is None or breaches > 0:
