@@ -175,6 +175,46 @@ def test_path_node_refuses_odometry_stamped_far_ahead(launcher, ros_node, domain
     assert path.poll() is None
 
 
+def test_latest_mode_measures_stamps_against_the_clock(launcher, ros_node):
+    """A path node as on a real vehicle (sync_mode latest, wall clock): odometry stamped
+    5 s in the past, then now (a sensor gap: accepted, the clock moved on too), then
+    now + 1e5 s (refused, counted), then now again (computed: no lock-out)."""
+    import time
+    path = launcher.start('auv_path', 'path', parameters={
+        'sync_mode': 'latest', 'use_sim_time': False, 'health_period': 0.3})
+    node = ros_node
+    pubs = {t.name: node.create_publisher(Odometry if t is interfaces.ODOMETRY else TwistStamped,
+                                          NS + t.name, qos_for(t))
+            for t in (interfaces.ODOMETRY, interfaces.WATER_VELOCITY)}
+    targets = collect(node, interfaces.TARGET)
+    diagnostics = collect(node, interfaces.DIAGNOSTICS, absolute=True)
+    assert node.spin_until(lambda: all(p.get_subscription_count() > 0 for p in pubs.values())
+                           and last_values(diagnostics, 'auv_path/path')[1],
+                           timeout=20.0), path.describe_exit()
+    eta = np.array([0.5, -19.5, 5.5, 0.0, 0.3, 0.1])
+    nu = np.array([1.0, 0.0, 0.05, 0.0, 0.0, 0.0])
+
+    def send(stamp_ns, water=True):
+        stamp = ns_to_stamp(stamp_ns)
+        if water:
+            pubs['water_velocity'].publish(fill_twist(TwistStamped(), stamp, nu))
+        pubs['odometry'].publish(fill_odometry(Odometry(), stamp, eta, nu))
+
+    # Stamps from this process's wall clock, which the node runs on too.
+    send(time.time_ns() - 5 * S)
+    assert node.spin_until(lambda: len(targets) == 1, timeout=10.0)
+    send(time.time_ns())
+    assert node.spin_until(lambda: len(targets) == 2, timeout=10.0)
+    spoofed = time.time_ns() + 10**5 * S
+    send(spoofed, water=False)
+    assert node.spin_until(lambda: last_values(diagnostics, 'auv_path/path')[0].get(
+        'refused_stamps') == '1', timeout=10.0), last_values(diagnostics, 'auv_path/path')[0]
+    send(time.time_ns(), water=False)
+    assert node.spin_until(lambda: len(targets) == 3, timeout=10.0)
+    assert all(stamp_to_ns(t.header.stamp) < spoofed - S for t in targets)
+    assert path.poll() is None
+
+
 def test_plant_refuses_and_counts_bad_commands(launcher, ros_node):
     """A rudder of 10 rad, a JointState with arrays of unequal length and a command
     stamped t + 1e5 s into a plant started by hand: none applied (the plant stays at t_0),
