@@ -1,8 +1,16 @@
 """Start and stop node processes: what `ros2 run` and a launch file do, for machines
 without ros2cli (ROS2_ON_PYPI.md). Each node is its installed executable
 (install/<pkg>/lib/<pkg>/<exe>) in a process group of its own, so that stopping it ends
-everything it started."""
+everything it started.
 
+No orphans: each child gets SIGTERM when the process that started it dies, however it
+dies (SIGKILL included): `child_setup` sets Linux's parent-death signal
+(prctl(PR_SET_PDEATHSIG, SIGTERM)) in the child before exec; it survives the exec of the
+node's executable (and of a launch-prefix such as `nice`). The kernel sends it when the
+*thread* that started the child ends: start nodes from a thread that outlives them (the
+main thread, as the runner and the tests do). A node started by hand has none."""
+
+import ctypes
 import os
 import signal
 import subprocess
@@ -18,6 +26,27 @@ def executable_path(package, executable):
     if not os.access(path, os.X_OK):
         raise FileNotFoundError(f'no executable {executable!r} in package {package!r} ({path})')
     return path
+
+
+PR_SET_PDEATHSIG = 1  # linux/prctl.h
+_LIBC = ctypes.CDLL(None, use_errno=True)  # resolved here, not between fork and exec
+
+
+def child_setup(nice=0, death_signal=signal.SIGTERM):
+    """A preexec_fn for subprocess.Popen: the child gets `death_signal` when its parent
+    (thread) dies, and ends at once if the parent died before that was set; then the
+    niceness increment `nice`."""
+    parent = os.getpid()
+    prctl = _LIBC.prctl
+
+    def setup():
+        if prctl(PR_SET_PDEATHSIG, int(death_signal), 0, 0, 0) != 0:
+            os._exit(127)
+        if os.getppid() != parent:  # the parent died between fork and prctl
+            os._exit(128 + int(death_signal))
+        if nice:
+            os.nice(nice)
+    return setup
 
 
 def ros_environment(domain_id, log_dir=None, base=None):
@@ -79,7 +108,7 @@ class Launcher:
         with open(log_path, 'wb') as log:
             popen = subprocess.Popen(cmd, env=self.env, stdout=log, stderr=subprocess.STDOUT,
                                      stdin=subprocess.DEVNULL, start_new_session=True,
-                                     preexec_fn=(lambda: os.nice(nice)) if nice else None)
+                                     preexec_fn=child_setup(nice))
         proc = NodeProcess(name, popen, log_path)
         self.processes.append(proc)
         return proc
@@ -98,7 +127,8 @@ class Launcher:
         log_path = os.path.join(self.log_dir, f'{name}.log')
         with open(log_path, 'wb') as log:
             popen = subprocess.Popen(cmd, env=self.env, stdout=log, stderr=subprocess.STDOUT,
-                                     stdin=subprocess.DEVNULL, start_new_session=True)
+                                     stdin=subprocess.DEVNULL, start_new_session=True,
+                                     preexec_fn=child_setup())
         proc = NodeProcess(name, popen, log_path)
         self.processes.append(proc)
         return proc

@@ -1,12 +1,18 @@
 """`make run`: the paper's scenario, both methods, through the whole graph, then the
 comparison. Leaves runs/latest/{method1,method2}/bag, runs/latest/report.md and
-runs/latest/figures/, and prints where."""
+runs/latest/figures/, and prints where.
+
+Each run takes a free ROS_DOMAIN_ID (--domain-id auto by default) and the output folder
+is held for the whole of `make run` (auv_bringup.isolation): a second `make run` into
+the same folder is refused (exit code 2) and touches nothing of the first. An
+interrupted run (Ctrl-C, SIGTERM, a closed terminal) ends `make run` there."""
 
 import argparse
 import os
 import sys
 
-from auv_bringup.run import run_scenario
+from auv_bringup import isolation
+from auv_bringup.run import add_domain_arguments, domain_arguments, exit_code, run_scenario
 from auv_bringup.scenario import load_scenario
 from auv_common.params import ConfigError, config_dir
 
@@ -16,11 +22,15 @@ SCENARIOS = ('paper_method1.yaml', 'paper_method2.yaml')
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--out', default=os.path.join('runs', 'latest'))
-    parser.add_argument('--domain-id', type=int,
-                        default=int(os.environ.get('ROS_DOMAIN_ID', '42') or 42))
+    add_domain_arguments(parser)
     args = parser.parse_args(argv)
     out = os.path.abspath(args.out)
-    os.makedirs(out, exist_ok=True)
+    try:
+        domain_id, domain_range = domain_arguments(args)
+        lock = isolation.claim_folder(out)  # held until this process ends
+    except isolation.Refused as error:
+        print(f'error: {error}', file=sys.stderr)
+        return 2
     bags = []
     failed = []
     for name in SCENARIOS:
@@ -30,7 +40,7 @@ def main(argv=None):
         except ConfigError as error:
             print(f'error: {error}', file=sys.stderr)
             return 2
-        result = run_scenario(scenario, out, args.domain_id)
+        result = run_scenario(scenario, out, domain_id, domain_range=domain_range)
         print(f'  {result.name}: {result.sim_time:.1f} s simulated in {result.wall_time:.1f} s '
               f'(x{result.real_time_factor:.1f}), {result.steps} steps, '
               f'{result.missed_deadlines} missed deadlines; bag {result.bag_dir}')
@@ -38,6 +48,8 @@ def main(argv=None):
             bags.append(result.bag_dir)
         else:
             failed.append(result)
+            if result.status in ('interrupted', 'refused'):
+                break
     if bags:
         from auv_eval.compare import compare
         report, _ = compare(bags, out)
@@ -45,7 +57,8 @@ def main(argv=None):
         print(f'figures: {os.path.join(out, "figures")}')
     for result in failed:
         print(f'FAILED: {result.name}: {result.status}: {result.message}', file=sys.stderr)
-    return 1 if failed else 0
+    lock.release()
+    return max((exit_code(r) for r in failed), default=0)
 
 
 if __name__ == '__main__':

@@ -5,8 +5,19 @@ path_following.launch.xml, what ``ros2 launch`` starts; auv_bringup.launch_xml r
 with the resolved scenario: the recorder and the four nodes as separate processes, on sim
 time, in lockstep; prints progress; stops the graph when the path is complete or the
 scenario's time is over; finalizes the bag. Every process it started ends, also on
-Ctrl-C and when a node dies (then it says which node died and how, and still closes the
-bag).
+Ctrl-C, SIGTERM and SIGHUP (a closed terminal), when a node dies (then it says which node
+died and how, and still closes the bag), and when the runner itself is killed (the nodes'
+parent-death signal, auv_bringup.launcher).
+
+One run, one graph (auv_bringup.isolation): before it starts anything the runner holds
+its output folder and makes sure its ROS domain is its own (or, with --domain-id auto,
+picks a free one); while it runs, a second publisher of a topic that must have one fails
+the run.
+
+Exit codes: 0 the run happened as configured (complete, or the scenario's time over);
+1 it did not (a node died, interrupted, stalled, a second publisher, ...); 2 refused
+before anything started (bad configuration, bad --domain-id, the domain or the output
+folder in use).
 """
 
 import argparse
@@ -16,6 +27,7 @@ import sys
 import time
 from dataclasses import dataclass, field
 
+from auv_bringup import isolation
 from auv_bringup.launch_xml import launch_file_path, read_launch_file, write_values_file
 from auv_bringup.launcher import Launcher, ros_environment
 from auv_bringup.scenario import load_scenario
@@ -56,6 +68,7 @@ class RunResult:
 
     name: str
     status: str            # complete | duration | node_died | interrupted | stalled | startup
+    #                        | second_publisher | refused (nothing started)
     message: str
     run_dir: str
     bag_dir: str = ''
@@ -67,6 +80,7 @@ class RunResult:
     vehicle_at_end: object = None   # complete: the vehicle within target.end_band of the end
     died: list = field(default_factory=list)
     cpu_seconds: dict = field(default_factory=dict)  # node -> user + system CPU time, s
+    domain_id: int = -1    # the ROS_DOMAIN_ID of the graph (-1: none was claimed)
 
     @property
     def ok(self):
@@ -134,21 +148,37 @@ class Supervisor:
                 break
             self.executor.spin_once(timeout_sec=remaining)
 
+    def second_publishers(self):
+        """{topic: node names} of the graph's topics with more than one publisher."""
+        from auv_common.single_publisher import graph_topic_names, over_limit, \
+            publishers_by_topic
+        return over_limit(publishers_by_topic(self.node, graph_topic_names(
+            interfaces.NAMESPACE)))
+
     def close(self):
         self.executor.remove_node(self.node)
         self.node.destroy_node()
         self._rclpy.shutdown(context=self.context)
 
 
-def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, stream=None):
+def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, stream=None,
+                 domain_range=None):
     """Run `scenario` (a Scenario); leave <out_dir>/<name>/ with the bag, logs and the
-    resolved scenario. Returns a RunResult."""
+    resolved scenario. domain_id: a ROS_DOMAIN_ID, or None / 'auto' for the first free
+    one of `domain_range` ((base, span), default isolation.DEFAULT_AUTO_RANGE).
+    Returns a RunResult."""
     stream = stream or sys.stdout
     runner = scenario.runner
     name = scenario.name
     record = bool(runner['record']) if record is None else record
     run_dir = os.path.abspath(os.path.join(out_dir, name))
-    os.makedirs(run_dir, exist_ok=True)
+    try:
+        domain_id = isolation.parse_domain_id(domain_id)
+        # Held until this process ends: nothing of another run in this folder is touched.
+        folder_lock = isolation.claim_folder(run_dir)
+    except isolation.Refused as error:
+        return _refused(RunResult(name, 'refused', str(error), run_dir), progress, stream)
+    domain_range = domain_range or isolation.parse_domain_range(isolation.DEFAULT_AUTO_RANGE)
     bag_dir = os.path.join(run_dir, 'bag')
     # Per-node values derived from the run go into the file itself: a node-specific key
     # of a parameter file beats a `-p` given on the command line (rcl applies -p as /**).
@@ -169,32 +199,40 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
     scenario.sections['plant']['start_subscribers'] = len([n for n in nodes
                                                           if n.name != PLANT])
     scenario.write(params_file)
-    if domain_id is None:
-        domain_id = 1 + (os.getpid() % 100)
-    env = ros_environment(domain_id, log_dir=os.path.join(run_dir, 'ros-log'))
-    env[PARAMETER_SERVICES_ENV] = '1' if scenario.runner['parameter_services'] else '0'
     result = RunResult(name, 'startup', '', run_dir, bag_dir if record else '')
     interrupted = []
 
     def on_signal(signum, _frame):
         interrupted.append(signum)
 
-    old_handlers = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
-    launcher = Launcher(env, os.path.join(run_dir, 'logs'))
+    # SIGHUP (the terminal closed) stops the run like SIGTERM.
+    old_handlers = {s: signal.signal(s, on_signal)
+                    for s in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)}
+    launcher = None
     supervisor = None
+    domain_lock = None
     wall0 = time.monotonic()
     procs = {}
     try:
+        supervisor, domain_lock, domain_id = _own_domain(
+            scenario, domain_id, domain_range, run_dir, interrupted, progress, stream)
+        result.domain_id = domain_id
+        # Discovery time is not the graph's start-up time.
+        wall0 = time.monotonic()
+        env = ros_environment(domain_id, log_dir=os.path.join(run_dir, 'ros-log'))
+        env[PARAMETER_SERVICES_ENV] = '1' if scenario.runner['parameter_services'] else '0'
+        launcher = Launcher(env, os.path.join(run_dir, 'logs'))
         if record:
             import shutil
             shutil.rmtree(bag_dir, ignore_errors=True)
-        supervisor = Supervisor(domain_id, scenario.node('path')['target.end_band'])
         values_dir = os.path.join(run_dir, 'launch')
-        for node in nodes:
+        for node in nodes if not interrupted else ():  # a signal while discovering
             procs[node.name] = launcher.start_launched(
                 node, lambda n, values: write_values_file(values_dir, n, values))
         result = _watch(supervisor, launcher, procs, runner, result, interrupted, progress,
                         stream, wall0)
+    except isolation.Refused as error:
+        result = RunResult(name, 'refused', str(error), run_dir)
     finally:
         result.wall_time = time.monotonic() - wall0
         result.cpu_seconds = _cpu_seconds(procs)
@@ -205,11 +243,17 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
                 recorder_code = launcher.stop(procs[RECORDER], timeout=30.0)
             else:
                 launcher.stop(procs[node_name])
-        launcher.stop_all()
+        if launcher is not None:
+            launcher.stop_all()
         if supervisor is not None:
             supervisor.close()
+        for lock in (domain_lock, folder_lock):
+            if lock is not None:
+                lock.release()
         for sig, handler in old_handlers.items():
             signal.signal(sig, handler)
+    if result.status == 'refused':
+        return _refused(result, progress, stream)
     if 'recorder' in procs:
         note = repair_bag(bag_dir, recorder_code)
         if note:
@@ -217,6 +261,30 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
     if progress:
         stream.write('\n')
         stream.write(f'{name}: {result.status}: {result.message}\n')
+        stream.flush()
+    return result
+
+
+def _own_domain(scenario, domain_id, domain_range, run_dir, interrupted, progress, stream):
+    """The runner's Supervisor on a domain that is the run's own, its lock and the
+    domain id (isolation.own_domain); Refused when there is none."""
+    # The runner's participant discovers as the nodes do (ros_environment: localhost).
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = ros_environment(0)[
+        'ROS_AUTOMATIC_DISCOVERY_RANGE']
+    end_band = scenario.node('path')['target.end_band']
+    supervisor, lock, chosen = isolation.own_domain(
+        domain_id, domain_range, float(scenario.runner['discovery_time']), run_dir,
+        lambda d: Supervisor(d, end_band), interrupted=lambda: bool(interrupted))
+    if progress:
+        stream.write(f'{scenario.name}: ROS_DOMAIN_ID {chosen}'
+                     f'{" (auto)" if domain_id == isolation.AUTO else ""}, output {run_dir}\n')
+        stream.flush()
+    return supervisor, lock, chosen
+
+
+def _refused(result, progress, stream):
+    if progress:
+        stream.write(f'{result.name}: refused: {result.message}\n')
         stream.flush()
     return result
 
@@ -254,11 +322,21 @@ def _cpu_seconds(procs):
 
 
 def _watch(sup, launcher, procs, runner, result, interrupted, progress, stream, wall0):
+    from auv_common.single_publisher import CHECK_PERIOD_S, describe
     duration = float(runner['duration'])
     last_print = 0.0
+    last_check = time.monotonic()
     while True:
         sup.spin(0.05)
         now = time.monotonic()
+        if now - last_check >= CHECK_PERIOD_S:
+            last_check = now
+            found = sup.second_publishers()
+            if found:
+                result.status = 'second_publisher'
+                result.message = (f'{describe(found)} (another graph or process on '
+                                  f'ROS_DOMAIN_ID {result.domain_id})')
+                return result
         result.sim_time, result.steps, result.missed_deadlines = sup.sim_time, sup.steps, sup.missed
         result.path_fraction = sup.s / sup.length if sup.length > 0 else 0.0
         dead = [(n, p) for n, p in procs.items() if p.poll() is not None]
@@ -310,21 +388,47 @@ def main(argv=None):
                         'order (default: the paper, method 1)')
     parser.add_argument('--name', help='run name (default: runner.name of the scenario)')
     parser.add_argument('--out', default='runs/latest', help='output folder (default runs/latest)')
-    parser.add_argument('--domain-id', type=int, default=None, help='ROS_DOMAIN_ID of the graph')
+    add_domain_arguments(parser)
     parser.add_argument('--no-record', action='store_true', help='do not record a bag')
     args = parser.parse_args(argv)
     try:
+        domain_id, domain_range = domain_arguments(args)
         scenario = load_scenario(args.scenario or None)
         if args.name:
             scenario = scenario.renamed(args.name)
-    except ConfigError as error:
+    except (ConfigError, isolation.Refused) as error:
         print(f'error: {error}', file=sys.stderr)
         return 2
-    result = run_scenario(scenario, args.out, args.domain_id,
-                          record=False if args.no_record else None)
-    if result.bag_dir:
+    result = run_scenario(scenario, args.out, domain_id,
+                          record=False if args.no_record else None, domain_range=domain_range)
+    if result.bag_dir and result.status != 'refused':
         print(f'bag: {result.bag_dir}')
-    return 0 if result.ok else 1
+    return exit_code(result)
+
+
+def exit_code(result):
+    """0: the run happened as configured; 2: refused before anything started; 1: else."""
+    return 0 if result.ok else 2 if result.status == 'refused' else 1
+
+
+def add_domain_arguments(parser, default=isolation.AUTO):
+    """--domain-id and --domain-range (the runner's and `make run`'s)."""
+    parser.add_argument('--domain-id', default=default,
+                        help=f'ROS_DOMAIN_ID of the graph, 0..{isolation.DOMAIN_MAX}, or '
+                             f'{isolation.AUTO}: the first free one of --domain-range '
+                             f'(default {default})')
+    parser.add_argument('--domain-range', default=isolation.DEFAULT_AUTO_RANGE,
+                        help='BASE:SPAN, the domains BASE..BASE+SPAN-1 that --domain-id '
+                             f'{isolation.AUTO} tries (default {isolation.DEFAULT_AUTO_RANGE})')
+
+
+def domain_arguments(args):
+    """(domain id or AUTO, (base, span)) of the parsed arguments; Refused in one line."""
+    try:
+        domain_range = isolation.parse_domain_range(args.domain_range)
+    except ValueError as error:
+        raise isolation.Refused(str(error)) from None
+    return isolation.parse_domain_id(args.domain_id), domain_range
 
 
 if __name__ == '__main__':

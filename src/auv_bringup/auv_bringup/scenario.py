@@ -245,7 +245,8 @@ def check_run_name(name, where):
 def validate(scenario, source):
     """Check the meaning of the resolved parameters; errors name the source file."""
     runner = scenario.runner
-    for key in ('duration', 'startup_timeout', 'stall_timeout', 'progress_period'):
+    for key in ('duration', 'startup_timeout', 'stall_timeout', 'progress_period',
+                'discovery_time'):
         if not runner[key] > 0.0:
             raise ConfigError(f'{source}: runner.{key}: must be > 0, got {runner[key]}')
     if not 0 <= runner['recorder_nice'] <= 19:

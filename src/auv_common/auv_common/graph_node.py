@@ -19,6 +19,10 @@ Start and stop (`run_node`): SIGINT and SIGTERM, once or twice (a terminal's Ctr
 under ``ros2 launch`` delivers two), end the node's spin; the node's `on_shutdown` runs
 (the autopilot's last safe command, the recorder's bag) and the process exits 0 with no
 traceback. A configuration error exits 2 with one line.
+
+One publisher (`auv_common.single_publisher.SinglePublisherWatch`, created here for every
+node): a second publisher of a topic the node uses that must have one is logged as an
+ERROR naming the topic and the publishers, and reported on /diagnostics.
 """
 
 import array
@@ -33,6 +37,7 @@ from rclpy.parameter import Parameter
 from auv_common import interfaces
 from auv_common.params import ConfigError, node_defaults
 from auv_common.ros_io import node_options
+from auv_common.single_publisher import SinglePublisherWatch
 
 # Parameters every node has (declared by rclpy) that must not change while it runs.
 BUILTIN_READ_ONLY = {
@@ -160,6 +165,7 @@ class GraphNode(Node):
         self.add_pre_set_parameters_callback(self._as_declared_types)
         self.add_on_set_parameters_callback(self._check_change)
         self.add_post_set_parameters_callback(self._apply_change)
+        self.single_publishers = SinglePublisherWatch(self)
 
     # --- What a subclass provides ---
     def configure(self, values):

@@ -26,6 +26,14 @@ class Topic:
     qos: str = 'reliable'  # 'reliable' (depth 100), 'latched' (transient local, depth 1),
     #                        'clock', 'parameter_events' (rclpy's profiles of those topics)
     doc: str = ''
+    # Exactly one publisher on a graph (auv_common.single_publisher checks it): a second
+    # one is a second graph or a stray process on the domain. False: many by design.
+    single: bool = True
+
+
+def single_publisher_topics():
+    """The Topics of this module that must have exactly one publisher."""
+    return [t for t in globals().values() if isinstance(t, Topic) and t.single]
 
 
 # --- Public contract (CONTRACT.md) ---
@@ -93,10 +101,10 @@ MARKERS = Topic('enu/markers', 'visualization_msgs/msg/MarkerArray',
 # --- Run bookkeeping ---
 SCENARIO = Topic('scenario', 'std_msgs/msg/String', qos='latched',
                  doc='the scenario of the run as YAML text (so a bag describes its run)')
-DIAGNOSTICS = Topic('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray',
+DIAGNOSTICS = Topic('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray', single=False,
                     doc='node health (missed deadlines, bad input, safe state)')
 PARAMETER_EVENTS = Topic('/parameter_events', 'rcl_interfaces/msg/ParameterEvent',
-                         qos='parameter_events',
+                         qos='parameter_events', single=False,
                          doc="every node's parameters as declared and as changed at run time "
                              '(rclpy publishes them)')
 

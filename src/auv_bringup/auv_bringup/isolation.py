@@ -1,0 +1,196 @@
+"""One run, one graph: what a run claims before it starts anything, so that two runs
+never mix (docs/faults.md, "One run, one graph").
+
+- **The ROS domain.** ``--domain-id N`` (0..`DOMAIN_MAX`) must be the run's own: after
+  waiting `runner.discovery_time` wall s for discovery, no participant may publish /clock
+  or a single-publisher topic of the graph (auv_common.single_publisher), else the run is
+  refused naming the topics and the nodes found. ``--domain-id auto`` takes the first
+  domain of a range on which discovery shows no node at all. Either way the run then holds
+  a lock on the domain (`domain_lock_path`), so that two runs on this machine that start
+  at the same instant (and so cannot yet see each other's nodes) do not both take it.
+- **The output folder.** A run holds a lock file in its folder (`FOLDER_LOCK`) from
+  before it writes anything there until it ends; a second run into the same folder is
+  refused and touches nothing of the first.
+
+Locks are ``fcntl.flock`` on an open file: the kernel releases them when the process
+ends, however it ends, so a killed run leaves no stale lock (the file stays, unlocked).
+The file holds the holder's pid and folder, for the refusal's message.
+"""
+
+import fcntl
+import os
+import tempfile
+
+from auv_common.single_publisher import describe, graph_topic_names, over_limit, \
+    publishers_by_topic
+
+DOMAIN_MAX = 232          # the largest ROS_DOMAIN_ID on Linux (Fast DDS's port mapping)
+AUTO = 'auto'
+DEFAULT_AUTO_RANGE = '101:132'   # BASE:SPAN of --domain-id auto: 101..232 (tests: 1..100)
+FOLDER_LOCK = 'run.lock'
+
+
+class Refused(Exception):
+    """A run refused before it started anything: one line saying why."""
+
+
+def parse_domain_id(text):
+    """An int in 0..DOMAIN_MAX, or AUTO, from the text of --domain-id (Refused else)."""
+    if text is None or str(text).strip().lower() == AUTO:
+        return AUTO
+    try:
+        value = int(str(text).strip())
+    except ValueError:
+        raise Refused(f'--domain-id: expected an integer in 0..{DOMAIN_MAX} or {AUTO}, '
+                      f'got {text!r}') from None
+    if not 0 <= value <= DOMAIN_MAX:
+        raise Refused(f'--domain-id: ROS_DOMAIN_ID must be in 0..{DOMAIN_MAX} on Linux, '
+                      f'got {value}')
+    return value
+
+
+def parse_domain_range(text, source='--domain-range'):
+    """(base, span) of 'BASE:SPAN': the domains BASE .. BASE+SPAN-1, all in 0..DOMAIN_MAX
+    (ValueError naming `source` else)."""
+    try:
+        base, span = (int(v) for v in str(text).split(':'))
+    except ValueError:
+        raise ValueError(f'{source} must be BASE:SPAN, got {text!r}') from None
+    if not (0 <= base and span >= 1 and base + span - 1 <= DOMAIN_MAX):
+        raise ValueError(f'{source} {text!r}: the domains must lie in 0..{DOMAIN_MAX}')
+    return base, span
+
+
+# --- Locks ---
+class Lock:
+    """An flock held on an open file until `release()` or the end of the process."""
+
+    def __init__(self, path, fd):
+        self.path = path
+        self._fd = fd
+
+    def release(self):
+        if self._fd is not None:
+            os.close(self._fd)  # closing the file releases the lock
+            self._fd = None
+
+
+def try_lock(path, holder):
+    """(Lock, '') when the exclusive lock of file `path` is taken (its text is then
+    `holder`), else (None, the holder's text)."""
+    try:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+    except PermissionError:  # another user's lock file: lockable read-only
+        fd = os.open(path, os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        with open(path, encoding='utf-8', errors='replace') as stream:
+            text = stream.read().strip()
+        os.close(fd)
+        return None, text or 'another process'
+    try:
+        os.ftruncate(fd, 0)
+        os.write(fd, holder.encode())
+    except OSError:
+        pass  # read-only: the lock holds all the same
+    return Lock(path, fd), ''
+
+
+def holder_text(what):
+    return f'pid {os.getpid()}, {what}'
+
+
+def claim_folder(folder):
+    """The lock of output folder `folder` (created if missing); Refused when another run
+    holds it."""
+    os.makedirs(folder, exist_ok=True)
+    lock, holder = try_lock(os.path.join(folder, FOLDER_LOCK), holder_text(f'folder {folder}'))
+    if lock is None:
+        raise Refused(f'output folder {folder} is in use by another run ({holder}): '
+                      'choose another --out or --name, or wait for it to end')
+    return lock
+
+
+def domain_lock_path(domain_id):
+    """The machine-wide lock file of ROS_DOMAIN_ID `domain_id`."""
+    return os.path.join(tempfile.gettempdir(), f'auv-ros-domain-{int(domain_id)}.lock')
+
+
+def claim_domain(domain_id, folder):
+    """(Lock, '') of the domain for a run into `folder`, or (None, the holder's text)."""
+    return try_lock(domain_lock_path(domain_id), holder_text(f'folder {folder}'))
+
+
+# --- What discovery shows on a domain ---
+def foreign_publishers(node, namespace):
+    """{topic: node names} of the graph's single-publisher topics (/clock among them)
+    that a participant publishes, as `node` has discovered them so far (the runner's
+    node publishes none of them)."""
+    return over_limit(publishers_by_topic(node, graph_topic_names(namespace)), limit=0)
+
+
+def other_nodes(node):
+    """The fully qualified names of the ROS nodes on `node`'s domain other than itself."""
+    names = sorted(f'{ns.rstrip("/")}/{n}' for n, ns in node.get_node_names_and_namespaces())
+    own = node.get_fully_qualified_name()
+    if own in names:
+        names.remove(own)  # one entry is this node (another of the same name stays)
+    return names
+
+
+def refusal_for(domain_id, found):
+    """The refusal's line for publishers `found` on `domain_id`."""
+    return (f'ROS_DOMAIN_ID {domain_id} is in use: {describe(found, limit=0)} '
+            f'(another graph or a process left running; pass another --domain-id, or '
+            f'--domain-id {AUTO})')
+
+
+def own_domain(domain_id, domain_range, discovery_time, folder, supervisor_for,
+               interrupted=lambda: False):
+    """Claim a domain for a run into `folder`: (supervisor, lock, domain id).
+
+    `supervisor_for(d)` makes the runner's node on domain d (an object with `.node`,
+    `.spin(seconds)` and `.close()`); it waits `discovery_time` s on it. A given domain
+    is refused (Refused) when a participant publishes the graph's topics there, or when
+    another run holds its lock; AUTO takes the first domain of `domain_range`
+    ((base, span)) whose lock is free and where discovery shows no other node."""
+    if domain_id != AUTO:
+        supervisor = supervisor_for(domain_id)
+        try:
+            supervisor.spin(discovery_time)
+            found = foreign_publishers(supervisor.node, supervisor.node.get_namespace())
+            if found:
+                raise Refused(refusal_for(domain_id, found))
+            lock, holder = claim_domain(domain_id, folder)
+            if lock is None:
+                raise Refused(f'ROS_DOMAIN_ID {domain_id} is in use by another run '
+                              f'({holder}): pass another --domain-id, or --domain-id {AUTO}')
+        except BaseException:
+            supervisor.close()
+            raise
+        return supervisor, lock, domain_id
+    base, span = domain_range
+    busy = []
+    for candidate in range(base, base + span):
+        if interrupted():
+            raise Refused('stopped by a signal while looking for a free ROS_DOMAIN_ID')
+        lock, _ = claim_domain(candidate, folder)
+        if lock is None:
+            busy.append(candidate)
+            continue
+        supervisor = supervisor_for(candidate)
+        try:
+            supervisor.spin(discovery_time)
+            if not other_nodes(supervisor.node) and not foreign_publishers(
+                    supervisor.node, supervisor.node.get_namespace()):
+                return supervisor, lock, candidate
+        except BaseException:
+            supervisor.close()
+            lock.release()
+            raise
+        supervisor.close()
+        lock.release()
+        busy.append(candidate)
+    raise Refused(f'--domain-id {AUTO}: no free ROS_DOMAIN_ID in {base}..{base + span - 1} '
+                  f'({len(busy)} in use)')
