@@ -1,6 +1,7 @@
 """Shared fixtures: a private ROS graph per test (own ROS_DOMAIN_ID, own log folder,
 every process it starts stopped at the end) and an in-test rclpy node on that domain."""
 
+import contextlib
 import os
 import sys
 import time
@@ -32,9 +33,16 @@ def launcher(tmp_path, domain_id):
 @pytest.fixture
 def ros_node(domain_id, tmp_path):
     """An rclpy node in the test process on this test's domain; spin with `spin_until`."""
+    with probe_node(domain_id, tmp_path / 'ros-log') as node:
+        yield node
+
+
+@contextlib.contextmanager
+def probe_node(domain_id, log_dir):
+    """An rclpy node 'test_probe' in the test process on `domain_id` (ros_node's)."""
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
-    os.environ['ROS_LOG_DIR'] = str(tmp_path / 'ros-log')
+    os.environ['ROS_LOG_DIR'] = str(log_dir)
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=domain_id)

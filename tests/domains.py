@@ -20,3 +20,13 @@ def domain_for(name):
     """The domain of the graph called `name` (a test's node id, say)."""
     base, span = domain_range()
     return base + zlib.crc32(name.encode()) % span
+
+
+def domain_block(name, count):
+    """`count` consecutive domains of the range for the graphs called `name` (a test that
+    needs a range of its own, for --domain-id auto)."""
+    base, span = domain_range()
+    if count > span:
+        raise ValueError(f'AUV_TEST_DOMAINS: {count} consecutive domains wanted, the range '
+                         f'has {span}')
+    return base + zlib.crc32(name.encode()) % (span - count + 1)

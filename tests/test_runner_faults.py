@@ -15,17 +15,21 @@ from auv_bringup.launcher import ros_environment
 from domains import domain_for
 
 
-def start_runner(tmp_path, name):
-    scenario = tmp_path / 'long.yaml'
+def start_runner(tmp_path, name, domain=None, out=None, runner_params=None):
+    """The runner on a 350 s run called `name` into <out>/<name> (default
+    <tmp_path>/out) on `domain` (default: the test domain of 'runner-<name>'), with
+    `runner_params` added to the scenario's runner section: (Popen, bag folder)."""
+    scenario = tmp_path / f'{name}.yaml'
     scenario.write_text(yaml.safe_dump({'runner': {'ros__parameters': {
-        'name': name, 'duration': 350.0}}}))
-    domain = domain_for(f'runner-{name}')
+        'name': name, 'duration': 350.0, **(runner_params or {})}}}))
+    domain = domain_for(f'runner-{name}') if domain is None else domain
+    out = tmp_path / 'out' if out is None else out
     env = ros_environment(domain, log_dir=tmp_path / 'ros-log')
     runner = subprocess.Popen(
-        [sys.executable, '-m', 'auv_bringup.run', str(scenario), '--out', str(tmp_path / 'out'),
+        [sys.executable, '-m', 'auv_bringup.run', str(scenario), '--out', str(out),
          '--domain-id', str(domain)], env=env, stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, text=True)
-    return runner, tmp_path / 'out' / name / 'bag'
+    return runner, out / name / 'bag'
 
 
 def node_process(runner, executable, timeout=30.0):

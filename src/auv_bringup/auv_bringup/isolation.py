@@ -21,8 +21,7 @@ import fcntl
 import os
 import tempfile
 
-from auv_common.single_publisher import describe, graph_topic_names, over_limit, \
-    publishers_by_topic
+from auv_common.single_publisher import graph_topic_names, over_limit, publishers_by_topic
 
 DOMAIN_MAX = 232          # the largest ROS_DOMAIN_ID on Linux (Fast DDS's port mapping)
 AUTO = 'auto'
@@ -140,10 +139,16 @@ def other_nodes(node):
 
 
 def refusal_for(domain_id, found):
-    """The refusal's line for publishers `found` on `domain_id`."""
-    return (f'ROS_DOMAIN_ID {domain_id} is in use: {describe(found, limit=0)} '
-            f'(another graph or a process left running; pass another --domain-id, or '
-            f'--domain-id {AUTO})')
+    """The refusal's line for publishers `found` ({topic: node names}) on `domain_id`:
+    each node with the topics it publishes."""
+    by_node = {}
+    for topic, names in sorted(found.items()):
+        for name in dict.fromkeys(names):
+            by_node.setdefault(name, []).append(topic)
+    what = '; '.join(f'{name} publishes {", ".join(topics)}'
+                     for name, topics in sorted(by_node.items()))
+    return (f'ROS_DOMAIN_ID {domain_id} is in use: {what} (another graph or a process left '
+            f'running; pass another --domain-id, or --domain-id {AUTO})')
 
 
 def own_domain(domain_id, domain_range, discovery_time, folder, supervisor_for,

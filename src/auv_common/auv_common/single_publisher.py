@@ -48,13 +48,11 @@ def over_limit(publishers, limit=1):
     return {topic: names for topic, names in publishers.items() if len(names) > limit}
 
 
-def describe(found, limit=1):
-    """One line for the result of over_limit: 'topic /auv/odometry has 2 publishers,
-    must have one: /auv/plant, /intruder; ...'."""
-    must = 'must have one' if limit == 1 else 'must have none on a domain not in use' \
-        if limit == 0 else f'must have at most {limit}'
-    return '; '.join(f'topic {topic} has {len(names)} publisher{"s" if len(names) > 1 else ""}'
-                     f', {must}: {", ".join(names)}' for topic, names in sorted(found.items()))
+def describe(found):
+    """One line for the result of over_limit(..., limit=1): 'topic /auv/odometry has 2
+    publishers, must have one: /auv/intruder, /auv/plant; ...'."""
+    return '; '.join(f'topic {topic} has {len(names)} publishers, must have one: '
+                     f'{", ".join(names)}' for topic, names in sorted(found.items()))
 
 
 def graph_topic_names(namespace=interfaces.NAMESPACE):
