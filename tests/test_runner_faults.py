@@ -75,7 +75,7 @@ def assert_bag_readable(bag_dir):
 
 @pytest.mark.parametrize('victim', ['auv_dynamics/plant', 'auv_path/path',
                                     'auv_guidance/guidance', 'auv_controller/autopilot',
-                                    'auv_bringup/recorder'])
+                                    'auv_bag/recorder'])
 def test_a_dead_node_is_named_and_the_bag_closed(tmp_path, victim):
     runner, bag = start_runner(tmp_path, 'dies')
     try:
