@@ -283,3 +283,82 @@ def test_every_single_publisher_topic_is_checked():
                   '/auv/actuator_cmd', '/auv/path', '/auv/target', '/auv/guidance/reference'):
         assert topic in names
     assert '/diagnostics' not in names and '/parameter_events' not in names
+
+
+class PtyRunner:
+    """The runner on the slave of a pseudo-terminal (its controlling terminal, as in a
+    terminal window); the test holds the master and keeps it drained."""
+
+    def __init__(self, tmp_path, name):
+        import pty
+        import threading
+        domain = domain_for(f'runner-{name}')
+        scenario = tmp_path / f'{name}.yaml'
+        scenario.write_text(yaml.safe_dump({'runner': {'ros__parameters': {
+            'name': name, 'duration': 350.0}}}))
+        env = ros_environment(domain, log_dir=tmp_path / 'ros-log')
+        self.stderr = tmp_path / 'runner.err'
+        err = os.open(self.stderr, os.O_WRONLY | os.O_CREAT | os.O_TRUNC)
+        argv = [sys.executable, '-m', 'auv_bringup.run', str(scenario), '--out',
+                str(tmp_path / 'out'), '--domain-id', str(domain)]
+        self.pid, self.master = pty.fork()
+        if self.pid == 0:  # the child: stderr to the file, then the runner
+            os.dup2(err, 2)
+            os.execve(sys.executable, argv, env)
+        os.close(err)
+        self.code = None
+        self.output = b''
+        self._reading = True
+        self._reader = threading.Thread(target=self._drain, daemon=True)
+        self._reader.start()
+        self.bag = tmp_path / 'out' / name / 'bag'
+
+    def _drain(self):
+        import select
+        while self._reading:
+            if select.select([self.master], [], [], 0.1)[0]:
+                try:
+                    self.output += os.read(self.master, 4096)
+                except OSError:
+                    return
+
+    def poll(self):
+        if self.code is None:
+            pid, status = os.waitpid(self.pid, os.WNOHANG)
+            if pid:
+                self.code = os.waitstatus_to_exitcode(status)
+        return self.code
+
+    def close_terminal(self):
+        """What closing the terminal window does: the master side goes away (the
+        kernel sends SIGHUP to the runner, its writes to the terminal fail)."""
+        self._reading = False
+        self._reader.join()
+        os.close(self.master)
+
+    def wait(self, timeout=60.0):
+        deadline = time.monotonic() + timeout
+        while self.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.1)
+        if self.poll() is None:
+            os.kill(self.pid, signal.SIGKILL)
+            os.waitpid(self.pid, 0)
+            raise AssertionError('the runner did not end after its terminal closed')
+        return self.code
+
+
+def test_closing_the_runners_terminal_stops_the_run(tmp_path):
+    runner = PtyRunner(tmp_path, 'terminal')
+    try:
+        wait_for_steps(runner.bag, runner)
+        children = psutil.Process(runner.pid).children(recursive=True)
+        assert len(children) >= 5
+        assert b'terminal: t =' in runner.output  # it printed its progress there
+    finally:
+        runner.close_terminal()
+        code = runner.wait()
+    assert code == 1  # interrupted
+    assert 'Traceback' not in runner.stderr.read_text(), runner.stderr.read_text()
+    assert not wait_gone(children), 'node processes left running'
+    assert (runner.bag / 'metadata.yaml').exists()
+    assert_bag_readable(runner.bag)

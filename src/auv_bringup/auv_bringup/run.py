@@ -202,8 +202,12 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
     result = RunResult(name, 'startup', '', run_dir, bag_dir if record else '')
     interrupted = []
 
+    terminals = [fd for fd in (1, 2) if os.isatty(fd)]
+
     def on_signal(signum, _frame):
         interrupted.append(signum)
+        if signum == signal.SIGHUP:
+            _leave_terminal(terminals)
 
     # SIGHUP (the terminal closed) stops the run like SIGTERM.
     old_handlers = {s: signal.signal(s, on_signal)
@@ -280,6 +284,18 @@ def _own_domain(scenario, domain_id, domain_range, run_dir, interrupted, progres
                      f'{" (auto)" if domain_id == isolation.AUTO else ""}, output {run_dir}\n')
         stream.flush()
     return supervisor, lock, chosen
+
+
+def _leave_terminal(fds):
+    """After SIGHUP: the file descriptors `fds` that were a terminal (now hung up: a
+    write fails with EIO) go to /dev/null, so that the run's orderly stop is not cut
+    short by printing its progress and verdict to a terminal that is gone."""
+    if not fds:
+        return
+    null = os.open(os.devnull, os.O_WRONLY)
+    for fd in fds:
+        os.dup2(null, fd)
+    os.close(null)
 
 
 def _refused(result, progress, stream):
