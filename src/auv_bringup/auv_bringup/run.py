@@ -342,19 +342,28 @@ def _watch(sup, launcher, procs, runner, result, interrupted, progress, stream, 
     duration = float(runner['duration'])
     last_print = 0.0
     last_check = time.monotonic()
+
+    def second_publisher():
+        """Whether a topic of the graph has a second publisher (then the result says so)."""
+        found = sup.second_publishers()
+        if found:
+            result.status = 'second_publisher'
+            result.message = (f'{describe(found)} (another graph or process on '
+                              f'ROS_DOMAIN_ID {result.domain_id})')
+        return bool(found)
+
     while True:
         sup.spin(0.05)
         now = time.monotonic()
-        if now - last_check >= CHECK_PERIOD_S:
-            last_check = now
-            found = sup.second_publishers()
-            if found:
-                result.status = 'second_publisher'
-                result.message = (f'{describe(found)} (another graph or process on '
-                                  f'ROS_DOMAIN_ID {result.domain_id})')
-                return result
         result.sim_time, result.steps, result.missed_deadlines = sup.sim_time, sup.steps, sup.missed
         result.path_fraction = sup.s / sup.length if sup.length > 0 else 0.0
+        # Every CHECK_PERIOD_S, and once more before a verdict of success.
+        ending = ((sup.complete and runner['stop_at_path_end'])
+                  or sup.sim_time >= duration - 1e-9)
+        if ending or now - last_check >= CHECK_PERIOD_S:
+            last_check = now
+            if second_publisher():
+                return result
         dead = [(n, p) for n, p in procs.items() if p.poll() is not None]
         if dead:
             result.died = [(n, p.describe_exit()) for n, p in dead]
