@@ -223,6 +223,18 @@ def test_domain_ids_out_of_range_are_refused_in_one_line(tmp_path):
     assert not (tmp_path / 'out').exists()
 
 
+def test_a_discovery_time_of_zero_is_refused(tmp_path):
+    from auv_bringup.scenario import load_scenario
+    from auv_common.params import ConfigError
+    path = short_scenario(tmp_path, 'nodiscovery', discovery_time=0.0)
+    try:
+        load_scenario(str(path))
+    except ConfigError as error:
+        assert str(error) == f'{path}: runner.discovery_time: must be > 0, got 0.0'
+    else:
+        raise AssertionError('discovery_time 0 accepted')
+
+
 def test_make_run_refuses_an_output_folder_in_use(tmp_path):
     out = tmp_path / 'latest'
     held = isolation.claim_folder(str(out))
