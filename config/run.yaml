@@ -42,7 +42,8 @@
     # a participant publishing the graph's topics or /clock there that has not shown up
     # by then is not seen before the start (the nodes and the runner still catch it as
     # a second publisher while the run goes). Fast DDS found one on this machine in
-    # 0.12-0.23 s (node names included, loaded); 1 s leaves room. docs/faults.md.
+    # 0.2 s as a rule, up to 1 s loaded; above 3 s (its announcement period) it sees
+    # every participant even after a lost first exchange. docs/faults.md.
     discovery_time: 1.0
     # Whether the nodes the runner starts offer the ROS 2 parameter services (what
     # `ros2 param` uses). They cost ~10 % of a lockstep step (make bench): off for runs,

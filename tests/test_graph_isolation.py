@@ -24,8 +24,9 @@ from test_runner_faults import assert_bag_readable, children_of, start_runner, w
 
 TESTS = os.path.dirname(os.path.abspath(__file__))
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
-# runner.discovery_time of the runs that must see a participant: ample on a loaded machine.
-DISCOVERY = {'discovery_time': 3.0}
+# runner.discovery_time of the runs that must see a participant: two of Fast DDS's 3 s
+# announcement periods, so that a first exchange lost on a loaded machine is made up.
+DISCOVERY = {'discovery_time': 6.0}
 
 
 def short_scenario(tmp_path, name, duration=3.0, file_name=None, **runner):

@@ -174,8 +174,6 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
     run_dir = os.path.abspath(os.path.join(out_dir, name))
     try:
         domain_id = isolation.parse_domain_id(domain_id)
-        # Held until this process ends: nothing of another run in this folder is touched.
-        folder_lock = isolation.claim_folder(run_dir)
     except isolation.Refused as error:
         return _refused(RunResult(name, 'refused', str(error), run_dir), progress, stream)
     domain_range = domain_range or isolation.parse_domain_range(isolation.DEFAULT_AUTO_RANGE)
@@ -198,6 +196,12 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
     # The plant holds t_0 until every other node of the graph listens to odometry.
     scenario.sections['plant']['start_subscribers'] = len([n for n in nodes
                                                           if n.name != PLANT])
+    try:
+        # Held until the run ends (or this process): before anything is written there, so
+        # that nothing of another run in this folder is touched.
+        folder_lock = isolation.claim_folder(run_dir)
+    except isolation.Refused as error:
+        return _refused(RunResult(name, 'refused', str(error), run_dir), progress, stream)
     scenario.write(params_file)
     result = RunResult(name, 'startup', '', run_dir, bag_dir if record else '')
     interrupted = []
