@@ -262,9 +262,11 @@ def test_runner_cli_prints_one_line_and_exits_2(tmp_path):
 
 
 @pytest.mark.parametrize('args,expected', [
-    (['--domain-id', '-1'], 'error: argument --domain-id: must be in 0..232, got -1'),
-    (['--domain-id', '300'], 'error: argument --domain-id: must be in 0..232, got 300'),
-    (['--domain-id', 'x'], "error: argument --domain-id: must be an integer in 0..232, got 'x'"),
+    (['--domain-id', '-1'], 'error: --domain-id: ROS_DOMAIN_ID must be in 0..232 on Linux, '
+                            'got -1'),
+    (['--domain-id', '300'], 'error: --domain-id: ROS_DOMAIN_ID must be in 0..232 on Linux, '
+                             'got 300'),
+    (['--domain-id', 'x'], "error: --domain-id: expected an integer in 0..232 or auto, got 'x'"),
     (['--name', '..'], 'error: run name: must not be . or .., which name the output folder or '
                        'its parent'),
     (['--name', 'x' * 300], 'error: run name: must be at most 255 bytes (a file name), has 300'),
