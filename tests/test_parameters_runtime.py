@@ -11,7 +11,7 @@ import sys
 
 import pytest
 import yaml
-from geometry_msgs.msg import TwistStamped, WrenchStamped
+from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import ParameterEvent
 from rclpy.parameter import Parameter, parameter_value_to_python
@@ -21,7 +21,7 @@ from sensor_msgs.msg import JointState
 from auv_bringup.scenario import load_scenario
 from auv_common import interfaces
 from auv_common.params import config_dir, node_defaults, vehicle_from_parameters
-from auv_common.ros_io import (fill_odometry, fill_twist, ns_to_stamp, qos_for,
+from auv_common.ros_io import (fill_odometry, ns_to_stamp, qos_for,
                                read_named_vector, read_odometry, seconds_to_ns, stamp_to_ns)
 from auv_controller.autopilot import make_autopilot
 from auv_controller.autopilot_node import PARAMETERS as AUTOPILOT_PARAMETERS
