@@ -67,29 +67,36 @@ def main(argv=None):
     node.create_subscription(TwistStamped, NS + interfaces.WATER_VELOCITY.name, on_water,
                              qos_for(interfaces.WATER_VELOCITY))
     pubs = {}
+    deadline = time.monotonic() + args.timeout
+    after_ns = seconds_to_ns(args.after)
+
+    def reached():
+        return ('odometry' in newest and 'water_velocity' in newest
+                and stamp_to_ns(newest['odometry'].header.stamp) >= after_ns)
+
+    def matched():
+        # Our own subscription counts too.
+        return all(p.get_subscription_count() >= args.subscribers + 1 for p in pubs.values())
+
+    def spin_until(condition, what):
+        while not condition():
+            if time.monotonic() > deadline:
+                print(f'saboteur: {what} within {args.timeout} s', file=sys.stderr)
+                return False
+            rclpy.spin_once(node, timeout_sec=0.05)
+        return True
+
+    if not spin_until(reached, f'the graph did not reach t = {args.after} s'):
+        return 1
     if args.mode == 'spoof':
+        # The publishers appear only now: before, the runner would have refused the domain.
         pubs = {'odometry': node.create_publisher(Odometry, NS + interfaces.ODOMETRY.name,
                                                   qos_for(interfaces.ODOMETRY)),
                 'water_velocity': node.create_publisher(
                     TwistStamped, NS + interfaces.WATER_VELOCITY.name,
                     qos_for(interfaces.WATER_VELOCITY))}
-    deadline = time.monotonic() + args.timeout
-    after_ns = seconds_to_ns(args.after)
-
-    def ready():
-        if 'odometry' not in newest or 'water_velocity' not in newest:
-            return False
-        if stamp_to_ns(newest['odometry'].header.stamp) < after_ns:
-            return False
-        # Our own subscription counts too.
-        return all(p.get_subscription_count() >= args.subscribers + 1 for p in pubs.values())
-
-    while not ready():
-        if time.monotonic() > deadline:
-            print(f'saboteur: the graph did not reach t = {args.after} s within '
-                  f'{args.timeout} s', file=sys.stderr)
+        if not spin_until(matched, f'the graph\'s {args.subscribers} subscribers did not match'):
             return 1
-        rclpy.spin_once(node, timeout_sec=0.05)
     if args.mode == 'spoof':
         stamp_ns = stamp_to_ns(newest['odometry'].header.stamp) + seconds_to_ns(args.ahead)
         for _ in range(args.count):

@@ -22,7 +22,8 @@ TABLES = {('autopilot.md', 0): ('autopilot', 'basmc_aware.'),
           ('plant.md', 0): ('plant', ''), ('recording.md', 0): ('recorder', ''),
           ('faults.md', 0): (None, '')}           # its `file` column names the node
 FILE_NODES = {'run.yaml (`/**`)': 'guidance', 'autopilot.yaml': 'autopilot',
-              'plant.yaml': 'plant', 'recording.yaml': 'recorder'}
+              'plant.yaml': 'plant', 'path.yaml': 'path', 'recording.yaml': 'recorder',
+              'run.yaml (`runner`)': 'runner'}
 # Default cells that describe instead of giving a value (checked elsewhere or by pattern).
 DESCRIBED = {'Table 1', 'see file', 'paper', 'above', 'below', 'config/remus100.yaml',
              'remus100.yaml, run.yaml', '[helix, line×5]'}
@@ -106,7 +107,8 @@ def rows_to_check():
                     values = values * len(names)
                 assert len(values) == len(names), f'docs/{page}: {row}: {len(names)} ' \
                     f'names, {len(values)} defaults'
-                resolved = scenario.node(node_of_row)
+                resolved = (scenario.runner if node_of_row == 'runner'
+                            else scenario.node(node_of_row))
                 checks = []
                 for name, text in zip(names, values):
                     key = name if name in resolved else prefix + name

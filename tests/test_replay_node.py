@@ -2,6 +2,7 @@
 test's subscribers: every message, in order, with its contents; /clock from the bag's log
 times; the rate factor; a latched topic; topic selection and remapping; bad options."""
 
+import re
 import sys
 import time
 
@@ -160,7 +161,8 @@ def test_replay_waits_for_the_named_subscribers_or_fails_naming_them(launcher, r
     ros_node.spin_until(lambda: proc.poll() is not None, timeout=30.0)
     log = open(proc.log_path).read()
     assert proc.poll() == 3, log
-    assert '/auv/odometry has 1 of 2' in log and 'nothing was played' in log
+    # 1 of 2, or 0 of 2 when the test's subscription was not discovered in those 3 s.
+    assert re.search(r'/auv/odometry has [01] of 2', log) and 'nothing was played' in log, log
     assert inbox.got['/auv/odometry'] == []
     # The second replay plays once the test's subscription has matched it both ways
     # (the first replay's publisher gone first, then the gate).

@@ -307,20 +307,26 @@ def test_a_normal_run_is_complete(tmp_path):
     assert judge_bag(result.bag_dir) == (0, 'complete')
 
 
-def test_spoofed_stamps_make_a_run_degraded_not_complete(tmp_path):
-    """Odometry and water velocity stamped t + 1e5 s injected into a runner's graph
-    (which made the path jump to its end and the run say "complete" at 15 s): path,
-    guidance and autopilot refuse all 6, the target never jumps, the run is degraded."""
+def test_an_intruder_spoofing_stamps_fails_the_run_and_moves_nothing(tmp_path):
+    """Odometry and water velocity stamped t + 1e5 s injected into a runner's graph by a
+    second publisher (which made the path jump to its end and the run say "complete" at
+    15 s): the runner fails the run naming the second publisher (One run, one graph), and
+    whatever of the spoofed messages arrived before the stop moved nothing: no instant
+    computed past the run, the target never jumps. (The exact refusals, 6 of 6, are
+    tested on a node started by hand above, where nothing stops the node.)"""
     domain = domain_for('v-spoof')
-    spoof = saboteur(domain, 'spoof', '--after', '3.0', '--subscribers', '3')
-    result, line = run(short_run(tmp_path, 'spoofed'), tmp_path, domain)
-    print(finish(spoof))
-    assert result.status == 'degraded' and result.ended == 'duration', line
-    assert result.exit_code == verdict.DEGRADED_EXIT
-    assert line.startswith('spoofed: degraded: scenario time 25.0 s over; degraded: ')
-    for name in (verdict.PATH, verdict.GUIDANCE, verdict.AUTOPILOT):
-        assert result.statuses[name]['refused_stamps'] == '6', (name, result.statuses[name])
-        assert f'{name.split("/")[1]}: 6 inputs refused' in line
+    spoof = saboteur(domain, 'spoof', '--after', '3.0', '--subscribers', '3',
+                     '--timeout', '60')
+    try:
+        result, line = run(short_run(tmp_path, 'spoofed'), tmp_path, domain)
+    finally:
+        try:
+            spoof.communicate(timeout=90)
+        except subprocess.TimeoutExpired:
+            spoof.kill()
+            spoof.communicate()
+    assert result.status == 'second_publisher' and result.exit_code == 1, line
+    assert '/auv/odometry' in line and '/saboteur' in line, line
     from auv_bag.bag_reader import read_run
     errors = read_run(result.bag_dir).get('path/errors')
     assert errors.t.max() <= 25.0 + 1e-9             # no instant computed at t + 1e5 s
