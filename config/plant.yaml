@@ -17,9 +17,10 @@
     integration_step: 0.02          # s, RK4 step; must divide control_period (halving it
                                     # changes the validation figures by < 0.1 %)
     step_timeout: 1.0               # wall s to wait for the command of t_k (lockstep)
-    startup_republish_period: 0.5   # wall s between re-publications of t_0 before the first command
+    startup_republish_period: 0.25  # wall s between re-publications of t_0 before the first command
     start_subscribers: 0            # hold t_0 until odometry has this many subscribers (the runner sets it)
-    start_settle: 0.5               # wall s to wait after that (discovery of the other endpoints)
+    start_settle: 0.2               # wall s to wait after that (discovery of the other endpoints;
+                                    # a t_0 one of them misses is re-published, see above)
     duration: 0.0                   # simulated s after which the plant stops advancing; 0 = unlimited
     stop_at_path_end: false         # lockstep: stay at the instant path/complete turns true (the runner sets it)
     diagnostics_period: 1.0         # simulated s between /diagnostics and plant/status messages

@@ -296,8 +296,7 @@ def _cpu_seconds():
 
 def main(args=None):
     """Spin until SIGINT / SIGTERM, then finalize the bag."""
-    from rclpy.experimental import EventsExecutor
-    run_node(Recorder, 'recorder', args, executor_class=EventsExecutor)
+    run_node(Recorder, 'recorder', args)
 
 
 if __name__ == '__main__':

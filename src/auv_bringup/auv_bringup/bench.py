@@ -1,19 +1,32 @@
 """`make bench`: speed figures, printed (never asserted in tests).
 
-- the DDS round-trip floor between two processes (ping/pong), measured in this run;
-- the paper scenario (350 s) through the four-process graph at the default control
-  rate, with recording and without, alternating, BENCH_REPEATS (3) times each: wall
-  time, real-time factor, CPU per process, and the medians with the recording overhead.
+- the floor: the DDS round trip between two processes (ping/pong), measured before and
+  after the graph runs of this invocation; a lockstep step is four hops (plant -> path ->
+  guidance -> autopilot -> plant), so the four-hop floor is 4 x half a round trip;
+- the recorded paper run (`python -m auv_bringup.run paper_method1.yaml`, what `make run`
+  runs first: recorded, to the path's end), timed around the whole command as a user
+  waits for it (interpreter start-up to exit), BENCH_REPEATS (3) times, alternating with
+  the same run unrecorded (--no-record): per run the command's wall time per step and its
+  ratio to the floor, the phases (start-up to the first instant, stepping, stop and bag
+  finalization, as the runner prints them) and the CPU time of each node; then the
+  medians;
+- BENCH_BASELINE=<another checkout, built> (optional): that checkout's recorded run
+  before each of ours, with its own environment (its scripts/env.sh), so that the two
+  codes are compared on the same machine minutes apart (this one is shared and its
+  speed moves by a factor of 3 from day to day).
+
+The ratio is the number to compare across days; absolute times are printed beside it.
 """
 
 import os
+import re
+import statistics
+import subprocess
 import sys
 import tempfile
 import time
 
 from auv_bringup.launcher import Launcher, ros_environment
-from auv_bringup.run import run_scenario
-from auv_bringup.scenario import load_scenario
 
 
 def dds_round_trip(domain_id, count=2000, log_dir=None):
@@ -54,44 +67,96 @@ def dds_round_trip(domain_id, count=2000, log_dir=None):
     return times[len(times) // 2], sum(times) / len(times)
 
 
-REPEATS = int(os.environ.get('BENCH_REPEATS', '3'))   # graph runs of each kind
+REPEATS = int(os.environ.get('BENCH_REPEATS', '3'))   # runs of each kind
+TIMING = re.compile(r'timing: start-up (?P<startup>[\d.]+) s, stepping (?P<stepping>[\d.]+) s, '
+                    r'stop and bag (?P<stop>[\d.]+) s \((?P<steps>\d+) steps.*?; '
+                    r'CPU: (?P<cpu>.*)$', re.M)
+
+
+def tree_environment(tree):
+    """The environment of a shell that sourced <tree>/scripts/env.sh."""
+    out = subprocess.run(['bash', '-c', f'source {tree}/scripts/env.sh >/dev/null && env -0'],
+                         check=True, capture_output=True).stdout
+    return dict(line.split('=', 1) for line in out.decode().split('\0') if '=' in line)
+
+
+def timed_run(env, scenario, out_dir, domain, record=True):
+    """Run `python -m auv_bringup.run scenario` in `env`, timed around the whole command.
+    Returns {'wall': s, 'ok': bool, 'output': text} and, when the runner prints its
+    timing line, 'startup', 'stepping', 'stop' (s), 'steps' and 'cpu' (text)."""
+    cmd = [env.get('VIRTUAL_ENV', sys.prefix) + '/bin/python', '-m', 'auv_bringup.run',
+           scenario, '--out', out_dir, '--domain-id', str(domain)]
+    if not record:
+        cmd.append('--no-record')
+    start = time.perf_counter()
+    proc = subprocess.run(cmd, env=env, capture_output=True, text=True)
+    run = {'wall': time.perf_counter() - start, 'ok': proc.returncode == 0,
+           'output': proc.stdout + proc.stderr}
+    match = TIMING.search(proc.stdout)
+    if match:
+        run.update({k: float(match[k]) for k in ('startup', 'stepping', 'stop')},
+                   steps=int(match['steps']), cpu=match['cpu'])
+    return run
 
 
 def main():
+    from auv_common.params import config_dir
     domain = int(os.environ.get('BENCH_DOMAIN_ID', '77'))
+    baseline = os.environ.get('BENCH_BASELINE')
     out = tempfile.mkdtemp(prefix='bench-runs-')
-    median, mean = dds_round_trip(domain)
-    print(f'DDS round trip (2 processes, reliable, SingleThreadedExecutor): '
-          f'median {median * 1e3:.3f} ms, mean {mean * 1e3:.3f} ms '
-          f'({1.0 / mean:.0f} round trips/s)')
-    # The whole 350 s, not only until the target reaches the end of the path.
-    scenario = load_scenario(None, overrides={'runner': {'stop_at_path_end': False}})
-    period = scenario.node('plant')['control_period']
-    steps = int(round(scenario.runner['duration'] / period))
-    # Recorded and unrecorded runs alternate, so that both see the same machine (this one
-    # is shared and its speed drifts); each is printed, then the median of each kind.
-    runs = {True: [], False: []}
+    scenario = os.path.join(config_dir(), 'scenarios', 'paper_method1.yaml')
+    own_env = dict(os.environ)
+    base_env = tree_environment(os.path.abspath(baseline)) if baseline else None
+    floors = [dds_round_trip(domain)[0]]
+    print(f'DDS round trip (2 processes, reliable, SingleThreadedExecutor), before the runs: '
+          f'median {floors[0] * 1e3:.3f} ms')
+    runs = {'recorded': [], 'unrecorded': [], 'baseline': []}
     for i in range(REPEATS):
-        for record in (True, False):
-            label = 'with recording' if record else 'without recording'
-            r = run_scenario(scenario, os.path.join(out, f'{"rec" if record else "norec"}{i}'),
-                             domain, record=record, progress=False)
-            runs[record].append(r)
-            cpu = ', '.join(f'{n} {c:.1f} s' for n, c in sorted(r.cpu_seconds.items()))
-            print(f'paper scenario {label}: {r.status}, {r.sim_time:.1f} s simulated in '
-                  f'{r.wall_time:.2f} s wall (x{r.real_time_factor:.1f} real time), '
-                  f'{r.steps} steps at {1.0 / period:.0f} Hz, {r.missed_deadlines} missed '
-                  f'deadlines, {1e3 * r.wall_time / max(r.steps, 1):.2f} ms/step '
-                  f'(floor: 4 hops x half a round trip = {2e3 * median:.2f} ms)')
-            print(f'  CPU per process: {cpu}')
-    per_step = {k: sorted(r.wall_time / max(r.steps, 1) for r in v) for k, v in runs.items()}
-    med = {k: v[len(v) // 2] for k, v in per_step.items()}
-    print(f'median of {REPEATS}: recorded {med[True] * steps:.2f} s for the {steps} steps '
-          f'(x{period / med[True]:.1f} real time), unrecorded {med[False] * steps:.2f} s '
-          f'(x{period / med[False]:.1f}); recording slows the lockstep by '
-          f'{100.0 * (med[True] / med[False] - 1.0):+.1f} % (per step)')
-    print(f'(full-scenario steps: {steps}; runs under {out})')
+        kinds = ((['baseline'] if baseline else []) + ['recorded', 'unrecorded'])
+        for kind in kinds:
+            run = timed_run(base_env if kind == 'baseline' else own_env, scenario,
+                            os.path.join(out, f'{kind}{i}'), domain, kind != 'unrecorded')
+            runs[kind].append(run)
+            if not run['ok']:
+                print(f'{kind} run {i}: FAILED\n{run["output"][-2000:]}')
+                continue
+            phases = (f'start-up {run["startup"]:.2f} s, stepping {run["stepping"]:.2f} s '
+                      f'({1e3 * run["stepping"] / run["steps"]:.2f} ms/step), stop and bag '
+                      f'{run["stop"]:.2f} s' if 'steps' in run else 'no phase timing printed')
+            print(f'{kind} paper run {i}: {run["wall"]:.2f} s for the whole command; '
+                  f'{phases}')
+            if 'cpu' in run:
+                print(f'  CPU per process: {run["cpu"]}')
+    floors.append(dds_round_trip(domain)[0])
+    floor_rtt = min(floors)
+    four_hops = 2.0 * floor_rtt
+    print(f'DDS round trip after the runs: median {floors[1] * 1e3:.3f} ms; the floor used: '
+          f'the lower, {floor_rtt * 1e3:.3f} ms, four hops = {four_hops * 1e3:.3f} ms a step')
+    steps = next((r['steps'] for r in runs['recorded'] if 'steps' in r), None)
+    if steps is None:
+        print('no run of ours printed its timing: no ratios')
+        return 1
+    print(f'summary (medians of {REPEATS}; {steps} steps a run; the four-hop floor of this '
+          f'invocation {four_hops * 1e3:.3f} ms):')
+    for kind in ('recorded', 'unrecorded', 'baseline'):
+        good = [r for r in runs[kind] if r['ok']]
+        if not good:
+            continue
+        per_step = statistics.median(r['wall'] for r in good) / steps
+        line = (f'  {kind + (" (" + baseline + ")" if kind == "baseline" else ""):>11}: '
+                f'whole command {per_step * 1e3:.2f} ms/step = {per_step / four_hops:.2f}x '
+                f'the floor')
+        if all('steps' in r for r in good):
+            med = {k: statistics.median(r[k] for r in good)
+                   for k in ('startup', 'stepping', 'stop')}
+            line += (f'; start-up {med["startup"]:.2f} s, stepping {med["stepping"]:.2f} s '
+                     f'({1e3 * med["stepping"] / steps:.2f} ms/step = '
+                     f'{med["stepping"] / steps / four_hops:.2f}x), stop and bag '
+                     f'{med["stop"]:.2f} s')
+        print(line)
+    print(f'(runs under {out})')
+    return 0
 
 
 if __name__ == '__main__':
-    main()
+    sys.exit(main())

@@ -109,23 +109,31 @@ class Launcher:
 
     def stop(self, proc, timeout=5.0):
         """SIGINT, then SIGTERM, then SIGKILL, to the node's whole process group."""
+        return self.stop_together([proc], timeout)[0]
+
+    def stop_together(self, procs, timeout=5.0):
+        """`stop` for several nodes at once: each signal goes to every one still running,
+        then each gets the same time to end. Returns their exit codes."""
         for sig, wait in ((signal.SIGINT, timeout), (signal.SIGTERM, 2.0), (signal.SIGKILL, 2.0)):
-            if proc.poll() is not None:
-                break
+            running = [p for p in procs if p.poll() is None]
+            for proc in running:
+                try:
+                    os.killpg(proc.popen.pid, sig)
+                except ProcessLookupError:
+                    pass
+            deadline = time.monotonic() + wait
+            for proc in running:
+                try:
+                    proc.popen.wait(max(0.0, deadline - time.monotonic()))
+                except subprocess.TimeoutExpired:
+                    pass
+        # Anything left in the groups (children) goes too.
+        for proc in procs:
             try:
-                os.killpg(proc.popen.pid, sig)
-            except ProcessLookupError:
-                break
-            try:
-                proc.popen.wait(wait)
-            except subprocess.TimeoutExpired:
-                continue
-        # Anything left in the group (children) goes too.
-        try:
-            os.killpg(proc.popen.pid, signal.SIGKILL)
-        except (ProcessLookupError, PermissionError):
-            pass
-        return proc.popen.poll()
+                os.killpg(proc.popen.pid, signal.SIGKILL)
+            except (ProcessLookupError, PermissionError):
+                pass
+        return [proc.popen.poll() for proc in procs]
 
     def stop_all(self, timeout=5.0):
         """Stop every process started, last started first."""

@@ -50,6 +50,16 @@ def stop_order(names):
     return [n for n in (PLANT, *middle, RECORDER) if n in names]
 
 
+def stop_stages(names):
+    """stop_order in stages that are stopped together, each once the one before has
+    ended: the plant (it advances no more), the nodes between (the autopilot's last safe
+    command reaches the recorder before it goes), the recorder (it closes the bag)."""
+    order = stop_order(names)
+    middle = [n for n in order if n not in (PLANT, RECORDER)]
+    return [stage for stage in ([n for n in order if n == PLANT], middle,
+                                [n for n in order if n == RECORDER]) if stage]
+
+
 @dataclass
 class RunResult:
     """What a run did."""
@@ -67,6 +77,23 @@ class RunResult:
     vehicle_at_end: object = None   # complete: the vehicle within target.end_band of the end
     died: list = field(default_factory=list)
     cpu_seconds: dict = field(default_factory=dict)  # node -> user + system CPU time, s
+    # The phases a user waits through (wall s): from `started` (the command's start for
+    # the CLI) to the plant's first step, from there to the end of the stepping, then
+    # stopping the nodes and finalizing the bag (None: not reached).
+    startup_time: float = None
+    stepping_time: float = None
+    stop_time: float = None
+
+    def timing_text(self):
+        """One line: the phases' wall times and the CPU time of each node process."""
+        per_step = (f', {1e3 * self.stepping_time / self.steps:.2f} ms/step'
+                    if self.stepping_time is not None and self.steps else '')
+        phases = ', '.join(f'{label} {"-" if value is None else f"{value:.2f} s"}'
+                           for label, value in (('start-up', self.startup_time),
+                                                ('stepping', self.stepping_time),
+                                                ('stop and bag', self.stop_time)))
+        cpu = ', '.join(f'{n} {c:.2f} s' for n, c in sorted(self.cpu_seconds.items()))
+        return f'timing: {phases} ({self.steps} steps{per_step}); CPU: {cpu}'
 
     @property
     def ok(self):
@@ -90,7 +117,9 @@ class Supervisor:
         rclpy.init(context=self.context, domain_id=domain_id)
         self.node = rclpy.create_node('runner', namespace=interfaces.NAMESPACE,
                                       context=self.context)
-        self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
+        # The C++ executor, as the nodes' (run_node): it takes path/errors at every step.
+        from rclpy.experimental import EventsExecutor
+        self.executor = EventsExecutor(context=self.context)
         self.executor.add_node(self.node)
         self._stamp_to_ns = stamp_to_ns
         self.sim_time = 0.0
@@ -102,6 +131,7 @@ class Supervisor:
         self.end_band = end_band
         self.end_distance = None  # the vehicle's distance to the end when the target got there
         self.last_step_wall = None
+        self.first_step_wall = None  # time.time() of the plant's first step
         self.node.create_subscription(JointState, interfaces.PLANT_STATUS.name,
                                       self._on_status, qos_for(interfaces.PLANT_STATUS))
         self.node.create_subscription(JointState, interfaces.PATH_ERRORS.name,
@@ -116,6 +146,11 @@ class Supervisor:
         self.steps = steps
         self.missed = int(values.get('missed_deadlines', 0))
         self.sim_time = self._stamp_to_ns(msg.header.stamp) * 1e-9
+        rtf = values.get('real_time_factor', 0.0)
+        if self.first_step_wall is None and steps > 0 and rtf > 0.0:
+            # The plant's real-time factor counts from its first step: that step's wall
+            # time, whenever this (latched) status was discovered.
+            self.first_step_wall = time.time() - self.sim_time / rtf
 
     def _on_errors(self, msg):
         values = dict(zip(msg.name, msg.position))
@@ -140,9 +175,12 @@ class Supervisor:
         self._rclpy.shutdown(context=self.context)
 
 
-def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, stream=None):
+def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, stream=None,
+                 started=None):
     """Run `scenario` (a Scenario); leave <out_dir>/<name>/ with the bag, logs and the
-    resolved scenario. Returns a RunResult."""
+    resolved scenario. Returns a RunResult; its start-up phase counts from `started`
+    (time.time(); default: now)."""
+    started = time.time() if started is None else started
     stream = stream or sys.stdout
     runner = scenario.runner
     name = scenario.name
@@ -197,14 +235,18 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
                         stream, wall0)
     finally:
         result.wall_time = time.monotonic() - wall0
+        stepped = time.time()
+        if supervisor is not None and supervisor.first_step_wall is not None:
+            result.startup_time = supervisor.first_step_wall - started
+            result.stepping_time = stepped - supervisor.first_step_wall
         result.cpu_seconds = _cpu_seconds(procs)
         recorder_code = None
-        for node_name in stop_order(list(procs)):
-            if node_name == RECORDER:
+        for stage in stop_stages(list(procs)):
+            if stage == [RECORDER]:
                 # The recorder finalizes the bag on SIGINT; time to write the summary.
                 recorder_code = launcher.stop(procs[RECORDER], timeout=30.0)
             else:
-                launcher.stop(procs[node_name])
+                launcher.stop_together([procs[n] for n in stage])
         launcher.stop_all()
         if supervisor is not None:
             supervisor.close()
@@ -214,9 +256,11 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
         note = repair_bag(bag_dir, recorder_code)
         if note:
             result.message = f'{result.message}; {note}' if result.message else note
+    result.stop_time = time.time() - stepped
     if progress:
         stream.write('\n')
         stream.write(f'{name}: {result.status}: {result.message}\n')
+        stream.write(f'{name}: {result.timing_text()}\n')
         stream.flush()
     return result
 
@@ -304,6 +348,19 @@ def _watch(sup, launcher, procs, runner, result, interrupted, progress, stream, 
             stream.flush()
 
 
+def _process_start():
+    """time.time() at which this process started (what a user's wait counts from): its
+    start in clock ticks since boot (/proc/self/stat; psutil's create_time adds a boot
+    time rounded to the second), else now."""
+    try:
+        with open('/proc/self/stat', encoding='ascii') as stream:
+            ticks = int(stream.read().rsplit(')', 1)[1].split()[19])
+    except (OSError, ValueError, IndexError):
+        return time.time()
+    age = time.clock_gettime(time.CLOCK_BOOTTIME) - ticks / os.sysconf('SC_CLK_TCK')
+    return time.time() - age
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('scenario', nargs='*', help='scenario parameter file(s), applied in '
@@ -321,7 +378,8 @@ def main(argv=None):
         print(f'error: {error}', file=sys.stderr)
         return 2
     result = run_scenario(scenario, args.out, args.domain_id,
-                          record=False if args.no_record else None)
+                          record=False if args.no_record else None,
+                          started=_process_start())
     if result.bag_dir:
         print(f'bag: {result.bag_dir}')
     return 0 if result.ok else 1

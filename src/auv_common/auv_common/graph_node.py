@@ -22,6 +22,7 @@ traceback. A configuration error exits 2 with one line.
 """
 
 import array
+import os
 import signal
 import sys
 
@@ -230,15 +231,39 @@ class GraphNode(Node):
                                'instant')
 
 
+PROFILE_ENV = 'AUV_PROFILE_DIR'
+
+
+def _profiler():
+    """A running cProfile.Profile when the environment variable AUV_PROFILE_DIR names a
+    folder (run_node writes <folder>/<node>.prof of the spin: `python -m pstats`), else
+    None. For make bench's questions (where a step's CPU goes); off by default."""
+    if not os.environ.get(PROFILE_ENV):
+        return None
+    import cProfile
+    import time
+    profile = cProfile.Profile(time.process_time)  # CPU, not wall time (a loaded machine)
+    profile.enable()
+    return profile
+
+
 def run_node(node_class, name, args=None, executor_class=None):
     """The body of a node's main(): init, construct, spin until SIGINT / SIGTERM (once or
-    twice) or shutdown, `on_shutdown`, destroy; exit 0. A configuration error
+    twice) or shutdown, `on_shutdown`, destroy; exit 0.
+
+    The executor is rclpy's EventsExecutor (C++: a callback costs a fraction of what the
+    SingleThreadedExecutor's Python wait-set loop costs, which halves a lockstep step;
+    make bench). Its timers do not follow sim time; the nodes' timers are all on the
+    steady clock (health, watchdog, the plant's timing) and their stamps come from their
+    inputs, so none needs one. A configuration error
     (ConfigError, or ValueError while constructing) is printed as one line
     '<name>: configuration error: ...' and exits with code 2; an error while running
     (the plant's attitude singularity, say) as '<name>: stopped: ...', exit code 1."""
     import rclpy
-    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+    from rclpy.executors import ExternalShutdownException
+    from rclpy.experimental import EventsExecutor
     from rclpy.signals import SignalHandlerOptions
+    from rclpy.task import Future
 
     stop = []
 
@@ -254,11 +279,18 @@ def run_node(node_class, name, args=None, executor_class=None):
     code = 0
     try:
         node = node_class()
-        executor = (executor_class or SingleThreadedExecutor)()
+        executor = (executor_class or EventsExecutor)()
         executor.add_node(node)
-        # A timeout, so that a signal (handled between callbacks) ends the spin at once.
+        profile = _profiler()
+        # The executor runs its callbacks for up to 0.1 s at a time (in C++, not one
+        # callback per Python loop: that loop costs as much as a small callback), then
+        # looks at the signals (noted between callbacks): a stop takes at most 0.1 s.
+        never = Future()
         while not stop and rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
+            executor.spin_until_future_complete(never, timeout_sec=0.1)
+        if profile is not None:
+            profile.disable()
+            profile.dump_stats(os.path.join(os.environ[PROFILE_ENV], f'{name}.prof'))
         if stop:
             node.get_logger().info(f'{signal.Signals(stop[0]).name}: shutting down')
     except ExternalShutdownException:

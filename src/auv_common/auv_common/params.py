@@ -42,12 +42,17 @@ def flatten(tree, prefix=''):
     return flat
 
 
+# libyaml's safe loader where PyYAML has it (the same documents, ~10x faster: every node
+# reads config/ at start); the pure-Python one otherwise.
+SAFE_LOADER = getattr(yaml, 'CSafeLoader', yaml.SafeLoader)
+
+
 def read_yaml(path):
     """The YAML document of a file; ConfigError naming the file if it cannot be read,
     is not UTF-8 text or is not valid YAML."""
     try:
         with open(path, encoding='utf-8') as stream:
-            return yaml.safe_load(stream)
+            return yaml.load(stream, Loader=SAFE_LOADER)
     except OSError as error:
         raise ConfigError(f'{path}: cannot read: {error.strerror}') from None
     except yaml.YAMLError as error:

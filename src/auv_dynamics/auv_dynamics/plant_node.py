@@ -406,9 +406,7 @@ class PlantNode(GraphNode):
 
 
 def main(args=None):
-    """Entry point `plant` of auv_dynamics. (rclpy.experimental.EventsExecutor would be
-    cheaper per callback, but with it the plant stalled in lockstep here: the standard
-    executor.)"""
+    """Entry point `plant` of auv_dynamics."""
     run_node(PlantNode, 'plant', args)
 
 
