@@ -162,6 +162,7 @@ class Recorder(GraphNode):
         self.started_wall = time.monotonic()
         self.cpu0 = _cpu_seconds()
         self._closed = False
+        self._count_at_last_look = None   # still_receiving
         # Subscribe now to every wanted topic whose type we know, so that nothing
         # published after the recorder is up is missed; the others on discovery.
         for name in sorted(self.wanted):
@@ -266,6 +267,15 @@ class Recorder(GraphNode):
             bag.add_topic(name, type_name, offers)
         bag.write_topic(name, data, log_ns)
         bag.maybe_flush()
+
+    def still_receiving(self):
+        """Whether messages came since the last look: after SIGINT the recorder takes
+        what its subscriptions still hold (it runs at a lower priority and may be behind
+        the graph) before it closes the bag."""
+        count = self.bag.message_count + len(self.pending)
+        receiving = count != self._count_at_last_look
+        self._count_at_last_look = count
+        return receiving
 
     def on_shutdown(self):
         self.close()

@@ -25,6 +25,7 @@ import array
 import os
 import signal
 import sys
+import time
 
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import ParameterException
@@ -175,6 +176,12 @@ class GraphNode(Node):
         """The node's last acts before it is destroyed (run_node calls it; the context may
         be shut down already: `self.context.ok()`)."""
 
+    def still_receiving(self):
+        """After a stop signal, run_node goes on spinning (at most DRAIN_LIMIT s) while
+        this says True at each look (every DRAIN_WINDOW s): the recorder, whose
+        subscriptions may still hold messages it has not taken. False by default."""
+        return False
+
     # --- Run-time changes ---
     def set_parameters_atomically(self, parameter_list):
         """rclpy's, with the reason why for a read-only parameter (the parameter
@@ -232,6 +239,8 @@ class GraphNode(Node):
 
 
 PROFILE_ENV = 'AUV_PROFILE_DIR'
+DRAIN_WINDOW = 0.05  # s: after a stop, a node that still_receiving() spins this long more,
+DRAIN_LIMIT = 2.0    # s: until it says no or this long has passed
 
 
 def _profiler():
@@ -241,7 +250,6 @@ def _profiler():
     if not os.environ.get(PROFILE_ENV):
         return None
     import cProfile
-    import time
     profile = cProfile.Profile(time.process_time)  # CPU, not wall time (a loaded machine)
     profile.enable()
     return profile
@@ -293,6 +301,10 @@ def run_node(node_class, name, args=None, executor_class=None):
             profile.dump_stats(os.path.join(os.environ[PROFILE_ENV], f'{name}.prof'))
         if stop:
             node.get_logger().info(f'{signal.Signals(stop[0]).name}: shutting down')
+            deadline = time.monotonic() + DRAIN_LIMIT
+            while (rclpy.ok() and time.monotonic() < deadline
+                   and isinstance(node, GraphNode) and node.still_receiving()):
+                executor.spin_until_future_complete(never, timeout_sec=DRAIN_WINDOW)
     except ExternalShutdownException:
         pass
     except Exception as error:  # noqa: BLE001 - every way out says why, in one line

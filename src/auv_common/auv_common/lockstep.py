@@ -26,7 +26,7 @@ from rclpy.clock import Clock, ClockType
 
 from auv_common import interfaces
 from auv_common.ros_io import (create_publisher, create_subscription, input_qos, ns_to_stamp,
-                               stamp_to_ns)
+                               stamp_to_ns, wire_reader)
 from auv_common.sync import StampSync
 
 LEVEL_NAMES = {DiagnosticStatus.OK: 'OK', DiagnosticStatus.WARN: 'WARN',
@@ -54,10 +54,24 @@ class LockstepInputs:
         self.faults = 0            # messages or instants not acted on, in all
         self.last_fault = ''
         for name, topic, msg_type, reader in inputs:
-            create_subscription(
-                node, topic.name, msg_type,
-                lambda msg, name=name, reader=reader: self.on_message(name, msg, reader),
-                input_qos(topic, mode))
+            # Raw where auv_common.cdr reads the type: rclpy's message objects cost more
+            # than the node's work for the input (make bench).
+            from_wire = wire_reader(msg_type)
+            if from_wire is None:
+                def callback(msg, name=name, reader=reader):
+                    self.on_message(name, msg, reader)
+            else:
+                def callback(data, name=name, reader=reader, from_wire=from_wire,
+                             topic=topic.name):
+                    try:
+                        msg = from_wire(data)
+                    except ValueError as error:
+                        self.node.get_logger().error(f'{topic}: message not readable, '
+                                                     f'ignored: {error}')
+                        return
+                    self.on_message(name, msg, reader)
+            create_subscription(node, topic.name, msg_type, callback,
+                                input_qos(topic, mode), raw=from_wire is not None)
 
     def is_stale(self, name, stamp_ns):
         """(ignore, stale): whether a message stamped `stamp_ns` on input `name` is not

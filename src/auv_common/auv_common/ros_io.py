@@ -90,6 +90,31 @@ def create_subscription(node, name, msg_type, callback, qos, raw=False, qos_even
                                 else None))
 
 
+def wire_reader(msg_type):
+    """For a message class that auv_common.cdr reads (Odometry, TwistStamped,
+    JointState): a function of a raw subscription's bytes that gives the message (as
+    cdr's read-only view; an encapsulation other than plain CDR through rclpy's
+    deserialization), ValueError for bytes that are not such a message. None for other
+    classes (subscribe them as usual)."""
+    from auv_common import cdr
+    read = cdr.READERS.get(_type_name(msg_type))
+    if read is None:
+        return None
+
+    def from_wire(data):
+        if bytes(data[:2]) in cdr.ENCAPSULATIONS:
+            return read(data)
+        from rclpy.serialization import deserialize_message
+        return deserialize_message(data, msg_type)
+    return from_wire
+
+
+def _type_name(msg_type):
+    """'pkg/msg/Type' of a message class."""
+    module = msg_type.__module__.split('.')
+    return f'{module[0]}/msg/{msg_type.__name__}'
+
+
 PARAMETER_SERVICES_ENV = 'AUV_PARAMETER_SERVICES'
 
 
