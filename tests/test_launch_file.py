@@ -7,7 +7,7 @@ import os
 import pytest
 
 from auv_bringup.launch_xml import LaunchFileError, launch_file_path, read_launch_file
-from auv_bringup.run import launch_arguments, stop_order
+from auv_bringup.run import launch_arguments, stop_order, stop_stages
 from auv_bringup.scenario import load_scenario
 from auv_common.params import config_dir
 
@@ -55,6 +55,12 @@ def test_the_runner_gives_the_file_its_run():
     names = [n.name for n in read_launch_file(launch_file_path(), args)]
     assert names == ['recorder', 'autopilot', 'guidance', 'path', 'plant']
     assert stop_order(names) == ['plant', 'path', 'guidance', 'autopilot', 'recorder']
+    # Stopped together by stages: the plant first unless it has stopped advancing, the
+    # recorder last (the autopilot's last safe command goes into the bag).
+    assert stop_stages(names) == [['plant'], ['path', 'guidance', 'autopilot'], ['recorder']]
+    assert stop_stages(names, plant_stopped=True) == [
+        ['plant', 'path', 'guidance', 'autopilot'], ['recorder']]
+    assert stop_stages(['path', 'plant']) == [['plant'], ['path']]
 
 
 def write(tmp_path, body):

@@ -50,14 +50,17 @@ def stop_order(names):
     return [n for n in (PLANT, *middle, RECORDER) if n in names]
 
 
-def stop_stages(names):
+def stop_stages(names, plant_stopped=False):
     """stop_order in stages that are stopped together, each once the one before has
-    ended: the plant (it advances no more), the nodes between (the autopilot's last safe
-    command reaches the recorder before it goes), the recorder (it closes the bag)."""
+    ended: the plant (so that it advances no more; with the nodes between when it has
+    stopped advancing already: at the path's end or the scenario's duration), the nodes
+    between (the autopilot's last safe command reaches the recorder before it goes), the
+    recorder (it closes the bag)."""
     order = stop_order(names)
+    plant = [n for n in order if n == PLANT]
     middle = [n for n in order if n not in (PLANT, RECORDER)]
-    return [stage for stage in ([n for n in order if n == PLANT], middle,
-                                [n for n in order if n == RECORDER]) if stage]
+    stages = [plant + middle] if plant_stopped else [plant, middle]
+    return [stage for stage in (*stages, [n for n in order if n == RECORDER]) if stage]
 
 
 @dataclass
@@ -226,11 +229,12 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
         if record:
             import shutil
             shutil.rmtree(bag_dir, ignore_errors=True)
-        supervisor = Supervisor(domain_id, scenario.node('path')['target.end_band'])
         values_dir = os.path.join(run_dir, 'launch')
         for node in nodes:
             procs[node.name] = launcher.start_launched(
                 node, lambda n, values: write_values_file(values_dir, n, values))
+        # While the nodes start (their status and the path's completion are latched).
+        supervisor = Supervisor(domain_id, scenario.node('path')['target.end_band'])
         result = _watch(supervisor, launcher, procs, runner, result, interrupted, progress,
                         stream, wall0)
     finally:
@@ -241,7 +245,8 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
             result.stepping_time = stepped - supervisor.first_step_wall
         result.cpu_seconds = _cpu_seconds(procs)
         recorder_code = None
-        for stage in stop_stages(list(procs)):
+        # complete / duration: the plant stopped advancing at that instant by itself.
+        for stage in stop_stages(list(procs), plant_stopped=result.ok):
             if stage == [RECORDER]:
                 # The recorder finalizes the bag on SIGINT; time to write the summary.
                 recorder_code = launcher.stop(procs[RECORDER], timeout=30.0)

@@ -257,7 +257,7 @@ def _profiler():
 
 def run_node(node_class, name, args=None, executor_class=None):
     """The body of a node's main(): init, construct, spin until SIGINT / SIGTERM (once or
-    twice) or shutdown, `on_shutdown`, destroy; exit 0.
+    twice) or shutdown, `on_shutdown`, destroy; the process exits 0 (it does not return).
 
     The executor is rclpy's EventsExecutor (C++: a callback costs a fraction of what the
     SingleThreadedExecutor's Python wait-set loop costs, which halves a lockstep step;
@@ -283,7 +283,7 @@ def run_node(node_class, name, args=None, executor_class=None):
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, on_signal)
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    node = None
+    node = executor = None
     code = 0
     try:
         node = node_class()
@@ -322,6 +322,15 @@ def run_node(node_class, name, args=None, executor_class=None):
             node.on_shutdown()
             node.destroy_node()
         rclpy.try_shutdown()
-    if code:
-        raise SystemExit(code)
-    return 0
+    # Everything of the node is closed: its entities destroyed (its subscribers saw it
+    # go), its last acts done (the recorder's bag is written). The middleware's
+    # participant goes with the context (its shared memory too); then the process ends
+    # without the interpreter's teardown, which takes 0.3-0.5 s a process here (a
+    # graph's stop waits for it, stage by stage) and has nothing left to do.
+    executor = node = None
+    import gc
+    gc.collect()
+    rclpy.get_default_context().destroy()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
