@@ -78,6 +78,15 @@ def test_every_field_equals_rclpys(make, read):
         assert_same(read(serialize_message(msg)), msg)
 
 
+def test_header_stamp_of_any_stamped_message():
+    rng = random.Random(9)
+    for make in (random_odometry, random_twist, random_joint_state):
+        msg = make(rng)
+        stamp = msg.header.stamp
+        assert cdr.header_stamp_ns(serialize_message(msg)) == \
+            stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
 def test_the_node_readers_give_the_same_values_from_either():
     rng = random.Random(3)
     odometry, twist, joints = random_odometry(rng), random_twist(rng), JointState()

@@ -81,8 +81,11 @@ def subscription_qos(offers, reliable_volatile=True):
         q.durability == DurabilityPolicy.TRANSIENT_LOCAL for q in offers)
     if not latched and not reliable_volatile:
         reliable = False
+    # A deep history for latched topics too: what a late joiner gets is the publisher's
+    # (depth 1), but a depth-1 reader loses a message that comes before the last is
+    # taken (plant/status every 10 steps, the recorder behind at its lower priority).
     return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST, depth=1 if latched else SUBSCRIPTION_DEPTH,
+        history=HistoryPolicy.KEEP_LAST, depth=SUBSCRIPTION_DEPTH,
         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
 

@@ -27,6 +27,7 @@ from auv_common.ros_io import PARAMETER_SERVICES_ENV
 # last (it holds t_0 until the others listen). The runner stops the plant first, then the
 # others in the reverse of their start, the recorder last (it closes the bag).
 PLANT, RECORDER = 'plant', 'recorder'
+ANSWER_WAIT = 2.0  # wall s the runner waits at the end for the last instant's command
 
 
 def launch_arguments(scenario, params_file, record):
@@ -140,6 +141,13 @@ class Supervisor:
         self.node.create_subscription(JointState, interfaces.PATH_ERRORS.name,
                                       self._on_errors, qos_for(interfaces.PATH_ERRORS))
         subscribe_completion(self.node, self._on_complete)
+        # The newest command's stamp: the runner stops the graph once the last instant
+        # is answered (raw, best effort: only the stamp is read).
+        from auv_common.ros_io import SENSOR
+        self.completion_ns = None
+        self.last_command_ns = None
+        self.node.create_subscription(JointState, interfaces.ACTUATOR_CMD.name,
+                                      self._on_command, SENSOR, raw=True)
 
     def _on_status(self, msg):
         values = dict(zip(msg.name, msg.position))
@@ -160,7 +168,26 @@ class Supervisor:
         self.s = values.get('s', self.s)
         self.length = values.get('path_length', self.length)
 
-    def _on_complete(self, _completion_ns, distance):
+    def _on_command(self, data):
+        from auv_common.cdr import header_stamp_ns
+        try:
+            stamp_ns = header_stamp_ns(data)
+        except ValueError:
+            return
+        if self.last_command_ns is None or stamp_ns > self.last_command_ns:
+            self.last_command_ns = stamp_ns
+
+    def wait_for_answer(self, instant_ns, seconds):
+        """Spin until a command stamped `instant_ns` or later has come (at most `seconds`):
+        the graph's last instant is answered. Returns whether it was."""
+        deadline = time.monotonic() + seconds
+        while (self.last_command_ns is None or self.last_command_ns < instant_ns) \
+                and time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=0.01)
+        return self.last_command_ns is not None and self.last_command_ns >= instant_ns
+
+    def _on_complete(self, completion_ns, distance):
+        self.completion_ns = completion_ns
         self.complete = True
         self.end_distance = distance
 
@@ -245,7 +272,14 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
             result.stepping_time = stepped - supervisor.first_step_wall
         result.cpu_seconds = _cpu_seconds(procs)
         recorder_code = None
-        # complete / duration: the plant stopped advancing at that instant by itself.
+        # complete / duration: the plant stopped advancing at that instant by itself; it
+        # goes with the nodes between once they have answered that instant (else a
+        # node stopped first leaves the instant unanswered, and the autopilot's last
+        # safe command stands for it: the bag would depend on the timing).
+        if result.ok and supervisor is not None:
+            last_ns = (supervisor.completion_ns if result.status == 'complete'
+                       else int(round(supervisor.sim_time * 1e9)))
+            supervisor.wait_for_answer(last_ns, ANSWER_WAIT)
         for stage in stop_stages(list(procs), plant_stopped=result.ok):
             if stage == [RECORDER]:
                 # The recorder finalizes the bag on SIGINT; time to write the summary.

@@ -99,6 +99,12 @@ class _Cursor:
         return names
 
 
+def header_stamp_ns(data):
+    """The header stamp (ns) of any message that begins with a std_msgs/Header."""
+    sec, nanosec = _Cursor(data)._unpack('iI', 4, 2)
+    return sec * 1_000_000_000 + nanosec
+
+
 def odometry(data):
     """nav_msgs/Odometry."""
     c = _Cursor(data)
