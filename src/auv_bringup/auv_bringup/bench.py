@@ -132,7 +132,9 @@ def main():
     four_hops = 2.0 * floor_rtt
     print(f'DDS round trip after the runs: median {floors[1] * 1e3:.3f} ms; the floor used: '
           f'the lower, {floor_rtt * 1e3:.3f} ms, four hops = {four_hops * 1e3:.3f} ms a step')
-    steps = next((r['steps'] for r in runs['recorded'] if 'steps' in r), None)
+    # The runner's count is the last plant/status it saw: the largest of the runs.
+    steps = max((r['steps'] for r in runs['recorded'] + runs['unrecorded'] if 'steps' in r),
+                default=None)
     if steps is None:
         print('no run of ours printed its timing: no ratios')
         return 1
