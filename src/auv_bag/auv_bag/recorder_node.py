@@ -81,8 +81,11 @@ def subscription_qos(offers, reliable_volatile=True):
         q.durability == DurabilityPolicy.TRANSIENT_LOCAL for q in offers)
     if not latched and not reliable_volatile:
         reliable = False
+    # A deep history for latched topics too: what a late joiner gets is the publisher's
+    # (depth 1), but a depth-1 reader loses a message that comes before the last is
+    # taken (plant/status every 10 steps, the recorder behind at its lower priority).
     return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST, depth=1 if latched else SUBSCRIPTION_DEPTH,
+        history=HistoryPolicy.KEEP_LAST, depth=SUBSCRIPTION_DEPTH,
         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
 
@@ -162,6 +165,7 @@ class Recorder(GraphNode):
         self.started_wall = time.monotonic()
         self.cpu0 = _cpu_seconds()
         self._closed = False
+        self._count_at_last_look = None   # still_receiving
         # Subscribe now to every wanted topic whose type we know, so that nothing
         # published after the recorder is up is missed; the others on discovery.
         for name in sorted(self.wanted):
@@ -267,6 +271,15 @@ class Recorder(GraphNode):
         bag.write_topic(name, data, log_ns)
         bag.maybe_flush()
 
+    def still_receiving(self):
+        """Whether messages came since the last look: after SIGINT the recorder takes
+        what its subscriptions still hold (it runs at a lower priority and may be behind
+        the graph) before it closes the bag."""
+        count = self.bag.message_count + len(self.pending)
+        receiving = count != self._count_at_last_look
+        self._count_at_last_look = count
+        return receiving
+
     def on_shutdown(self):
         self.close()
 
@@ -296,8 +309,7 @@ def _cpu_seconds():
 
 def main(args=None):
     """Spin until SIGINT / SIGTERM, then finalize the bag."""
-    from rclpy.experimental import EventsExecutor
-    run_node(Recorder, 'recorder', args, executor_class=EventsExecutor)
+    run_node(Recorder, 'recorder', args)
 
 
 if __name__ == '__main__':

@@ -37,6 +37,7 @@ from auv_common.ros_io import PARAMETER_SERVICES_ENV
 # last (it holds t_0 until the others listen). The runner stops the plant first, then the
 # others in the reverse of their start, the recorder last (it closes the bag).
 PLANT, RECORDER = 'plant', 'recorder'
+ANSWER_WAIT = 2.0  # wall s the runner waits at the end for the last instant's command
 
 
 def launch_arguments(scenario, params_file, record):
@@ -58,6 +59,19 @@ def stop_order(names):
     """The order in which the runner stops the started nodes `names` (start order)."""
     middle = [n for n in reversed(names) if n not in (PLANT, RECORDER)]
     return [n for n in (PLANT, *middle, RECORDER) if n in names]
+
+
+def stop_stages(names, plant_stopped=False):
+    """stop_order in stages that are stopped together, each once the one before has
+    ended: the plant (so that it advances no more; with the nodes between when it has
+    stopped advancing already: at the path's end or the scenario's duration), the nodes
+    between (the autopilot's last safe command reaches the recorder before it goes), the
+    recorder (it closes the bag)."""
+    order = stop_order(names)
+    plant = [n for n in order if n == PLANT]
+    middle = [n for n in order if n not in (PLANT, RECORDER)]
+    stages = [plant + middle] if plant_stopped else [plant, middle]
+    return [stage for stage in (*stages, [n for n in order if n == RECORDER]) if stage]
 
 
 @dataclass
@@ -82,6 +96,23 @@ class RunResult:
     reasons: list = field(default_factory=list)  # a degraded run: why (auv_bringup.verdict)
     statuses: dict = field(default_factory=dict)  # the nodes' last /diagnostics values
     domain_id: int = -1    # the ROS_DOMAIN_ID of the graph (-1: none was claimed)
+    # The phases a user waits through (wall s): from `started` (the command's start for
+    # the CLI) to the plant's first step, from there to the end of the stepping, then
+    # stopping the nodes and finalizing the bag (None: not reached).
+    startup_time: float = None
+    stepping_time: float = None
+    stop_time: float = None
+
+    def timing_text(self):
+        """One line: the phases' wall times and the CPU time of each node process."""
+        per_step = (f', {1e3 * self.stepping_time / self.steps:.2f} ms/step'
+                    if self.stepping_time is not None and self.steps else '')
+        phases = ', '.join(f'{label} {"-" if value is None else f"{value:.2f} s"}'
+                           for label, value in (('start-up', self.startup_time),
+                                                ('stepping', self.stepping_time),
+                                                ('stop and bag', self.stop_time)))
+        cpu = ', '.join(f'{n} {c:.2f} s' for n, c in sorted(self.cpu_seconds.items()))
+        return f'timing: {phases} ({self.steps} steps{per_step}); CPU: {cpu}'
 
     @property
     def ok(self):
@@ -114,7 +145,9 @@ class Supervisor:
         rclpy.init(context=self.context, domain_id=domain_id)
         self.node = rclpy.create_node('runner', namespace=interfaces.NAMESPACE,
                                       context=self.context)
-        self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
+        # The C++ executor, as the nodes' (run_node): it takes path/errors at every step.
+        from rclpy.experimental import EventsExecutor
+        self.executor = EventsExecutor(context=self.context)
         self.executor.add_node(self.node)
         self._stamp_to_ns = stamp_to_ns
         self.sim_time = 0.0
@@ -126,6 +159,7 @@ class Supervisor:
         self.end_band = end_band
         self.end_distance = None  # the vehicle's distance to the end when the target got there
         self.last_step_wall = None
+        self.first_step_wall = None  # time.time() of the plant's first step
         self.node.create_subscription(JointState, interfaces.PLANT_STATUS.name,
                                       self._on_status, qos_for(interfaces.PLANT_STATUS))
         self.node.create_subscription(JointState, interfaces.PATH_ERRORS.name,
@@ -135,6 +169,13 @@ class Supervisor:
         self.statuses = {}   # status name -> {key: value} of its last /diagnostics
         self.node.create_subscription(DiagnosticArray, interfaces.DIAGNOSTICS.name,
                                       self._on_diagnostics, qos_for(interfaces.DIAGNOSTICS))
+        # The newest command's stamp: the runner stops the graph once the last instant
+        # is answered (raw, best effort: only the stamp is read).
+        from auv_common.ros_io import SENSOR
+        self.completion_ns = None
+        self.last_command_ns = None
+        self.node.create_subscription(JointState, interfaces.ACTUATOR_CMD.name,
+                                      self._on_command, SENSOR, raw=True)
 
     def _on_diagnostics(self, msg):
         for status in msg.status:
@@ -148,13 +189,37 @@ class Supervisor:
         self.steps = steps
         self.missed = int(values.get('missed_deadlines', 0))
         self.sim_time = self._stamp_to_ns(msg.header.stamp) * 1e-9
+        rtf = values.get('real_time_factor', 0.0)
+        if self.first_step_wall is None and steps > 0 and rtf > 0.0:
+            # The plant's real-time factor counts from its first step: that step's wall
+            # time, whenever this (latched) status was discovered.
+            self.first_step_wall = time.time() - self.sim_time / rtf
 
     def _on_errors(self, msg):
         values = dict(zip(msg.name, msg.position))
         self.s = values.get('s', self.s)
         self.length = values.get('path_length', self.length)
 
-    def _on_complete(self, _completion_ns, distance):
+    def _on_command(self, data):
+        from auv_common.cdr import header_stamp_ns
+        try:
+            stamp_ns = header_stamp_ns(data)
+        except ValueError:
+            return
+        if self.last_command_ns is None or stamp_ns > self.last_command_ns:
+            self.last_command_ns = stamp_ns
+
+    def wait_for_answer(self, instant_ns, seconds):
+        """Spin until a command stamped `instant_ns` or later has come (at most `seconds`):
+        the graph's last instant is answered. Returns whether it was."""
+        deadline = time.monotonic() + seconds
+        while (self.last_command_ns is None or self.last_command_ns < instant_ns) \
+                and time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=0.01)
+        return self.last_command_ns is not None and self.last_command_ns >= instant_ns
+
+    def _on_complete(self, completion_ns, distance):
+        self.completion_ns = completion_ns
         self.complete = True
         self.end_distance = distance
 
@@ -180,11 +245,13 @@ class Supervisor:
 
 
 def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, stream=None,
-                 domain_range=None):
+                 domain_range=None, started=None):
     """Run `scenario` (a Scenario); leave <out_dir>/<name>/ with the bag, logs and the
     resolved scenario. domain_id: a ROS_DOMAIN_ID, or None / 'auto' for the first free
     one of `domain_range` ((base, span), default isolation.DEFAULT_AUTO_RANGE).
-    Returns a RunResult."""
+    Returns a RunResult; its start-up phase counts from `started` (time.time();
+    default: now)."""
+    started = time.time() if started is None else started
     stream = stream or sys.stdout
     runner = scenario.runner
     name = scenario.name
@@ -261,14 +328,26 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
         result = RunResult(name, 'refused', str(error), run_dir)
     finally:
         result.wall_time = time.monotonic() - wall0
+        stepped = time.time()
+        if supervisor is not None and supervisor.first_step_wall is not None:
+            result.startup_time = supervisor.first_step_wall - started
+            result.stepping_time = stepped - supervisor.first_step_wall
         result.cpu_seconds = _cpu_seconds(procs)
         recorder_code = None
-        for node_name in stop_order(list(procs)):
-            if node_name == RECORDER:
+        # complete / duration: the plant stopped advancing at that instant by itself; it
+        # goes with the nodes between once they have answered that instant (else a
+        # node stopped first leaves the instant unanswered, and the autopilot's last
+        # safe command stands for it: the bag would depend on the timing).
+        if result.ok and supervisor is not None:
+            last_ns = (supervisor.completion_ns if result.status == 'complete'
+                       else int(round(supervisor.sim_time * 1e9)))
+            supervisor.wait_for_answer(last_ns, ANSWER_WAIT)
+        for stage in stop_stages(list(procs), plant_stopped=result.ok):
+            if stage == [RECORDER]:
                 # The recorder finalizes the bag on SIGINT; time to write the summary.
                 recorder_code = launcher.stop(procs[RECORDER], timeout=30.0)
             else:
-                launcher.stop(procs[node_name])
+                launcher.stop_together([procs[n] for n in stage])
         if launcher is not None:
             launcher.stop_all()
         if supervisor is not None:
@@ -287,9 +366,11 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
         if note:
             result.message = f'{result.message}; {note}' if result.message else note
     judge(result, scenario.node('plant')['control_period'])
+    result.stop_time = time.time() - stepped
     if progress:
         stream.write('\n')
         stream.write(f'{name}: {result.status}: {result.message}\n')
+        stream.write(f'{name}: {result.timing_text()}\n')
         stream.flush()
     return result
 
@@ -454,6 +535,19 @@ def _watch(sup, launcher, procs, runner, result, interrupted, progress, stream, 
             stream.flush()
 
 
+def _process_start():
+    """time.time() at which this process started (what a user's wait counts from): its
+    start in clock ticks since boot (/proc/self/stat; psutil's create_time adds a boot
+    time rounded to the second), else now."""
+    try:
+        with open('/proc/self/stat', encoding='ascii') as stream:
+            ticks = int(stream.read().rsplit(')', 1)[1].split()[19])
+    except (OSError, ValueError, IndexError):
+        return time.time()
+    age = time.clock_gettime(time.CLOCK_BOOTTIME) - ticks / os.sysconf('SC_CLK_TCK')
+    return time.time() - age
+
+
 def main(argv=None):
     parser = CommandLineParser(__doc__.splitlines()[0])
     parser.add_argument('--name', help='run name (default: runner.name of the scenario)')
@@ -470,7 +564,8 @@ def main(argv=None):
     if scenario is None:
         return 2
     result = run_scenario(scenario, args.out, domain_id,
-                          record=False if args.no_record else None, domain_range=domain_range)
+                          record=False if args.no_record else None, domain_range=domain_range,
+                          started=_process_start())
     if result.bag_dir and result.status != 'refused':
         print(f'bag: {result.bag_dir}')
     return result.exit_code

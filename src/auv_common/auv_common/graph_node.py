@@ -26,8 +26,10 @@ ERROR naming the topic and the publishers, and reported on /diagnostics.
 """
 
 import array
+import os
 import signal
 import sys
+import time
 
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import ParameterException
@@ -180,6 +182,12 @@ class GraphNode(Node):
         """The node's last acts before it is destroyed (run_node calls it; the context may
         be shut down already: `self.context.ok()`)."""
 
+    def still_receiving(self):
+        """After a stop signal, run_node goes on spinning (at most DRAIN_LIMIT s) while
+        this says True at each look (every DRAIN_WINDOW s): the recorder, whose
+        subscriptions may still hold messages it has not taken. False by default."""
+        return False
+
     # --- Run-time changes ---
     def set_parameters_atomically(self, parameter_list):
         """rclpy's, with the reason why for a read-only parameter (the parameter
@@ -236,16 +244,41 @@ class GraphNode(Node):
                                'instant')
 
 
+PROFILE_ENV = 'AUV_PROFILE_DIR'
+DRAIN_WINDOW = 0.05  # s: after a stop, a node that still_receiving() spins this long more,
+DRAIN_LIMIT = 2.0    # s: until it says no or this long has passed
+
+
+def _profiler():
+    """A running cProfile.Profile when the environment variable AUV_PROFILE_DIR names a
+    folder (run_node writes <folder>/<node>.prof of the spin: `python -m pstats`), else
+    None. For make bench's questions (where a step's CPU goes); off by default."""
+    if not os.environ.get(PROFILE_ENV):
+        return None
+    import cProfile
+    profile = cProfile.Profile(time.process_time)  # CPU, not wall time (a loaded machine)
+    profile.enable()
+    return profile
+
+
 def run_node(node_class, name, args=None, executor_class=None):
     """The body of a node's main(): init, construct, spin until SIGINT / SIGTERM (once or
-    twice) or shutdown, `on_shutdown`, destroy; exit 0. A configuration error
+    twice) or shutdown, `on_shutdown`, destroy; the process exits 0 (it does not return).
+
+    The executor is rclpy's EventsExecutor (C++: a callback costs a fraction of what the
+    SingleThreadedExecutor's Python wait-set loop costs, which halves a lockstep step;
+    make bench). Its timers do not follow sim time; the nodes' timers are all on the
+    steady clock (health, watchdog, the plant's timing) and their stamps come from their
+    inputs, so none needs one. A configuration error
     (ConfigError, or ValueError while constructing) is printed as one line
     '<name>: configuration error: ...' and exits with code 2; an error while running
     (the plant's attitude singularity, say) as '<name>: stopped: ...', exit code 1."""
     import rclpy
-    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
     from rclpy._rclpy_pybind11 import RCLError
+    from rclpy.executors import ExternalShutdownException
+    from rclpy.experimental import EventsExecutor
     from rclpy.signals import SignalHandlerOptions
+    from rclpy.task import Future
 
     stop = []
 
@@ -262,17 +295,28 @@ def run_node(node_class, name, args=None, executor_class=None):
         print(f'{name}: configuration error: {" ".join(str(error).split())}',
               file=sys.stderr, flush=True)
         raise SystemExit(2) from None
-    node = None
+    node = executor = None
     code = 0
     try:
         node = node_class()
-        executor = (executor_class or SingleThreadedExecutor)()
+        executor = (executor_class or EventsExecutor)()
         executor.add_node(node)
-        # A timeout, so that a signal (handled between callbacks) ends the spin at once.
+        profile = _profiler()
+        # The executor runs its callbacks for up to 0.1 s at a time (in C++, not one
+        # callback per Python loop: that loop costs as much as a small callback), then
+        # looks at the signals (noted between callbacks): a stop takes at most 0.1 s.
+        never = Future()
         while not stop and rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
+            executor.spin_until_future_complete(never, timeout_sec=0.1)
+        if profile is not None:
+            profile.disable()
+            profile.dump_stats(os.path.join(os.environ[PROFILE_ENV], f'{name}.prof'))
         if stop:
             node.get_logger().info(f'{signal.Signals(stop[0]).name}: shutting down')
+            deadline = time.monotonic() + DRAIN_LIMIT
+            while (rclpy.ok() and time.monotonic() < deadline
+                   and isinstance(node, GraphNode) and node.still_receiving()):
+                executor.spin_until_future_complete(never, timeout_sec=DRAIN_WINDOW)
     except ExternalShutdownException:
         pass
     except Exception as error:  # noqa: BLE001 - every way out says why, in one line
@@ -290,6 +334,15 @@ def run_node(node_class, name, args=None, executor_class=None):
             node.on_shutdown()
             node.destroy_node()
         rclpy.try_shutdown()
-    if code:
-        raise SystemExit(code)
-    return 0
+    # Everything of the node is closed: its entities destroyed (its subscribers saw it
+    # go), its last acts done (the recorder's bag is written). The middleware's
+    # participant goes with the context (its shared memory too); then the process ends
+    # without the interpreter's teardown, which takes 0.3-0.5 s a process here (a
+    # graph's stop waits for it, stage by stage) and has nothing left to do.
+    executor = node = None
+    import gc
+    gc.collect()
+    rclpy.get_default_context().destroy()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
