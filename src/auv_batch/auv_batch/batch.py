@@ -2,7 +2,7 @@
 called in the same order with the same conversions at the message boundaries, so a
 batch trajectory is the graph's trajectory (a test holds them to 1e-6 m).
 
-    python -m auv_batch.batch [SCENARIO] [--fast]    # prints the run's summary
+    python -m auv_batch.batch [SCENARIO] [--fast]    # the run's end and its metrics table
 
 Per control instant t_k (the lockstep protocol of the graph):
   plant output -> odometry (Euler -> quaternion -> Euler) -> path node (VirtualTarget)
@@ -239,6 +239,7 @@ def run_batch(scenario, fast=False):
 def main(argv=None):
     import time
     from auv_bringup.scenario import load_scenario
+    from auv_eval.compare import run_section
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('scenario', nargs='*', help='scenario parameter file(s), applied in '
                         'order (default: the paper, method 1)')
@@ -256,37 +257,14 @@ def main(argv=None):
     start = time.perf_counter()
     result = run_batch(scenario, fast=args.fast)
     wall = time.perf_counter() - start
-    e = result.errors
-    after = result.t > 100.0
     print(f'{scenario.name}: {result.status} at t = {result.t[-1]:.1f} s, {wall:.2f} s wall '
           f'(x{result.t[-1] / wall:.0f} real time)')
     if result.complete:
         band = scenario.node('path')['target.end_band']
-        print(f'  {end_report(end_distance(e[-1]), band)[2]}')
-    print(f'  RMS y_e, z_e after 100 s: {np.sqrt(np.mean(e[after, 1] ** 2)):.3f} m, '
-          f'{np.sqrt(np.mean(e[after, 2] ** 2)):.3f} m; stern plane TV/s '
-          f'{np.degrees(np.abs(np.diff(result.actuators[:, 1])).sum()) / result.t[-1]:.2f} deg/s')
-    for line in saturation_lines(batch_metrics(result, scenario.name)):
+        print(f'  {end_report(end_distance(result.errors[-1]), band)[2]}')
+    for line in run_section(batch_metrics(result, scenario.name)):
         print(line)
     return 0
-
-
-def saturation_lines(m):
-    """One line per actuator: the saturation metrics of RunMetrics m (docs/compare.md)."""
-    from auv_eval.metrics import ACTUATOR_JOINTS
-
-    def pct(v):
-        return 'n/a' if np.isnan(v) else f'{100.0 * v:.1f} %'
-    lines = []
-    for joint in ACTUATOR_JOINTS:
-        g = {k: getattr(m, f'{joint}_{k}') for k in (
-            'sat_share', 'sat_share_conv', 'sat_burst_max_s', 'rate_limited_share',
-            'limit_returns', 'limit_cycle_share')}
-        lines.append(f'  {joint}: at a limit {pct(g["sat_share"])} (after convergence '
-                     f'{pct(g["sat_share_conv"])}), longest burst {g["sat_burst_max_s"]:.1f} s, '
-                     f'rate-limited {pct(g["rate_limited_share"])}, returns to a limit '
-                     f'{g["limit_returns"]:.0f}, in a limit cycle {pct(g["limit_cycle_share"])}')
-    return lines
 
 
 if __name__ == '__main__':

@@ -101,38 +101,46 @@ def render_report(runs, metrics, figure_files, settings):
         lines.append(f'| {_cell(label)} | {unit} | ' + ' | '.join(cells) + f' | {winner} |')
     lines += saturation_table(metrics, settings)
     for m in metrics:
-        lines += ['', f'## Run {m.name}', '', '| metric | value | unit |', '|---|---|---|']
-        for key, label, unit, scale, _better in METRIC_TABLE:
-            lines.append(f'| {_cell(label)} | {format_value(getattr(m, key), scale)} | {unit} |')
-        if m.switches:
-            lines += ['', f'Segment switches of {m.name}:', '',
-                      '| t (s) | segments | before y (m) | peak y (m) | overshoot y (m) | '
-                      'before z (m) | peak z (m) | overshoot z (m) | settling (s) |',
-                      '|---|---|---|---|---|---|---|---|---|']
-            for s in m.switches:
-                settle = ('not settled' if math.isnan(s['settling_s'])
-                          else format_value(s['settling_s']))
-                lines.append(
-                    f"| {format_value(s['t_s'])} | {s['from_segment']} -> {s['to_segment']} | "
-                    f"{format_value(s['y_before_m'])} | {format_value(s['y_peak_m'])} | "
-                    f"{format_value(s['overshoot_y_m'])} | {format_value(s['z_before_m'])} | "
-                    f"{format_value(s['z_peak_m'])} | {format_value(s['overshoot_z_m'])} | "
-                    f"{settle} |")
-        if m.line_segments:
-            lines += ['', f'Steady errors on the line segments of {m.name}:', '',
-                      '| segment | from t (s) | to t (s) | mean abs y_e (m) | max abs y_e (m) | '
-                      'mean abs z_e (m) | max abs z_e (m) |', '|---|---|---|---|---|---|---|']
-            for d in m.line_segments:
-                lines.append(f"| {d['segment']} | {format_value(d['t_from_s'])} | "
-                             f"{format_value(d['t_to_s'])} | "
-                             f"{format_value(d['y_mean_m'])} | {format_value(d['y_max_m'])} | "
-                             f"{format_value(d['z_mean_m'])} | {format_value(d['z_max_m'])} |")
-        if m.notes:
-            lines += ['', 'Not computed: ' + '; '.join(m.notes) + '.']
+        lines += run_section(m)
     lines += ['', '## Figures', '']
     for name, _path in figure_files:
         lines += [f'![{name}](figures/{name})', '']
     return '\n'.join(lines) + '\n'
+
+
+def run_section(m):
+    """The report's section of one run (RunMetrics m): every metric of METRIC_TABLE,
+    its segment switches, its line segments and what could not be computed (Markdown
+    lines; also what `python -m auv_batch.batch` prints for its run)."""
+    lines = ['', f'## Run {m.name}', '', '| metric | value | unit |', '|---|---|---|']
+    for key, label, unit, scale, _better in METRIC_TABLE:
+        lines.append(f'| {_cell(label)} | {format_value(getattr(m, key), scale)} | {unit} |')
+    if m.switches:
+        lines += ['', f'Segment switches of {m.name}:', '',
+                  '| t (s) | segments | before y (m) | peak y (m) | overshoot y (m) | '
+                  'before z (m) | peak z (m) | overshoot z (m) | settling (s) |',
+                  '|---|---|---|---|---|---|---|---|---|']
+        for s in m.switches:
+            settle = ('not settled' if math.isnan(s['settling_s'])
+                      else format_value(s['settling_s']))
+            lines.append(
+                f"| {format_value(s['t_s'])} | {s['from_segment']} -> {s['to_segment']} | "
+                f"{format_value(s['y_before_m'])} | {format_value(s['y_peak_m'])} | "
+                f"{format_value(s['overshoot_y_m'])} | {format_value(s['z_before_m'])} | "
+                f"{format_value(s['z_peak_m'])} | {format_value(s['overshoot_z_m'])} | "
+                f"{settle} |")
+    if m.line_segments:
+        lines += ['', f'Steady errors on the line segments of {m.name}:', '',
+                  '| segment | from t (s) | to t (s) | mean abs y_e (m) | max abs y_e (m) | '
+                  'mean abs z_e (m) | max abs z_e (m) |', '|---|---|---|---|---|---|---|']
+        for d in m.line_segments:
+            lines.append(f"| {d['segment']} | {format_value(d['t_from_s'])} | "
+                         f"{format_value(d['t_to_s'])} | "
+                         f"{format_value(d['y_mean_m'])} | {format_value(d['y_max_m'])} | "
+                         f"{format_value(d['z_mean_m'])} | {format_value(d['z_max_m'])} |")
+    if m.notes:
+        lines += ['', 'Not computed: ' + '; '.join(m.notes) + '.']
+    return lines
 
 
 def saturation_table(metrics, settings):
