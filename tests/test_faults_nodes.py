@@ -159,14 +159,17 @@ def test_autopilot_safe_state_diagnostics_and_recovery(launcher, ros_node):
     assert_safe(n, 10, 'no new reference')
     assert_law(11, 0.0)
     assert_recovered()
-    # No reference and no newer odometry (a plant stopped at the end of a run): the
-    # safe state is reported, but no command is due for any new instant.
+    # No reference and no newer odometry (a plant stopped at the end of a run, or being
+    # stopped): no instant is due, so no reference is missing: said once at OK, no safe
+    # state, no command.
     n = len(actuators)
     assert node.spin_until(lambda: any(
-        s.level == DiagnosticStatus.ERROR and 'no new reference' in s.message
-        and 'last instant 1.100 s' in s.message
-        for s in statuses(diagnostics, 'auv_controller/autopilot')), timeout=5.0)
-    node.spin_until(lambda: False, timeout=0.4)
+        s.level == DiagnosticStatus.OK and 'the simulated time stopped' in s.message
+        and 'since t = 1.100 s' in s.message
+        for s in statuses(diagnostics, 'auv_controller/autopilot')), timeout=10.0), \
+        [s.message for s in statuses(diagnostics, 'auv_controller/autopilot')][-3:]
+    assert not any(s.level == DiagnosticStatus.ERROR and 'last instant 1.100 s' in s.message
+                   for s in statuses(diagnostics, 'auv_controller/autopilot'))
     assert len(actuators) == n, 'a safe command for no new instant'
     log = open(proc.log_path, encoding='utf-8').read()
     assert 'safe state: odometry stamped 0.400 s rejected' in log
@@ -175,7 +178,7 @@ def test_autopilot_safe_state_diagnostics_and_recovery(launcher, ros_node):
     # The periodic status carries the counters.
     last = statuses(diagnostics, 'auv_controller/autopilot')[-1]
     values = {kv.key: kv.value for kv in last.values}
-    assert values['safe'] == 'true' and int(values['safe_commands']) == 5
+    assert values['safe'] == 'false' and int(values['safe_commands']) == 5
     assert int(values['faults']) >= 3
 
 

@@ -3,6 +3,7 @@ DDS, lockstep on sim time), read back from the bags with the independent `rosbag
 library: contents, the paper's claims for method 1, the batch runner's equivalence,
 determinism, replay, and the control rate doubled."""
 
+import glob
 import math
 import os
 import sys
@@ -150,6 +151,13 @@ def test_two_runs_give_the_same_messages(tmp_path):
                               domain('determinism'), progress=False)
         assert result.ok, result.message
         bags.append(read_run(result.bag_dir))
+        # A normal run logs no ERROR, its stop included (the processes have ended).
+        logs = sorted(glob.glob(os.path.join(result.run_dir, 'logs', '*.log')))
+        assert {os.path.basename(p)[:-4] for p in logs} >= {
+            'plant', 'path', 'guidance', 'autopilot', 'recorder'}
+        errors = [f'{os.path.basename(p)}: {line}' for p in logs
+                  for line in open(p, encoding='utf-8', errors='replace') if '[ERROR]' in line]
+        assert errors == [], errors
     for topic, fields in (('odometry', ('x', 'y', 'z', 'phi', 'theta', 'psi', 'u', 'q', 'r')),
                           ('actuator_cmd', ('propeller', 'stern_plane', 'rudder')),
                           ('guidance/internals', ('alpha_hat', 'beta_hat'))):

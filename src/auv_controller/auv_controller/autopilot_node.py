@@ -9,7 +9,8 @@ plant's discovery re-sends).
 
 Safe state (docs/faults.md): on a rejected input (non-finite, malformed, stale), an
 instant whose command is not finite, or no reference within `safe.reference_timeout`
-wall seconds after the first one, the node commands the configured safe state
+wall seconds after the first one (in lockstep: after an instant became due; a plant that
+stopped advancing leaves none due, and is no fault), the node commands the configured safe state
 (`safe.propeller`, `safe.stern_plane`, `safe.rudder`; `safe.wrench`) on actuator_cmd
 and wrench_cmd, stamped with the offending message's stamp (at least the last instant;
 on a timeout the newest odometry's), reports ERROR on /diagnostics, and steps its law
@@ -219,6 +220,11 @@ class AutopilotNode(GraphNode):
         self.safe_stamp_ns = None     # stamp of the last safe command published
         self.safe_count = 0           # safe commands published
         self.last_instant_wall = None  # monotonic time of the last instant computed
+        # Lockstep: an instant is only due once the plant has published its odometry.
+        self.lockstep = params['sync_mode'] == 'exact'
+        self.due_since = None         # monotonic time an odometry newer than the last
+        #                               instant answered was first seen (lockstep)
+        self.time_stopped = False     # the plant's time stopped (said once, until it steps)
         self.wrench_pub = create_publisher(self, interfaces.WRENCH_CMD, WrenchStamped)
         self.actuator_pub = create_publisher(self, interfaces.ACTUATOR_CMD, JointState)
         self.internals_pub = create_publisher(self, interfaces.AUTOPILOT_INTERNALS, JointState)
@@ -290,6 +296,10 @@ class AutopilotNode(GraphNode):
         self.health.report(DiagnosticStatus.OK, text, stamp_ns)
 
     def _compute(self, stamp_ns, dt, inputs):
+        if self.time_stopped:      # the plant steps again
+            self.time_stopped = False
+            if not self.safe_reason:
+                self.health.message = 'computing'
         if self.end.switch(stamp_ns):
             self._end_mission(stamp_ns)
         if self.end.ended and self.mission_end.behaviour == 'stop':
@@ -325,22 +335,44 @@ class AutopilotNode(GraphNode):
 
     def _on_watchdog(self):
         """No instant within reference_timeout (armed by the first): safe state; while
-        safe for that reason, answer every newer odometry with the safe command."""
+        safe for that reason, answer every newer odometry with the safe command.
+
+        In lockstep the timeout counts from when an instant became due (an odometry newer
+        than the last instant answered: the plant waits for its command). With none, the
+        simulated time has stopped (the plant reached its end, is being stopped, paused
+        or died: the runner names a death): no command is due and no reference missing,
+        so this is said once at INFO, not an error. On `latest` (a vehicle's driver) the
+        timeout counts from the last instant, as before."""
         last = self.inputs.last_ns
         if self.last_instant_wall is None or last is None:
             return
         newest = max(self.inputs.newest_ns.get('odometry', last), last)
-        # A command is only due for an odometry newer than the last instant (the plant
-        # waits for it); with none (the plant stopped at the end of a run, or dead) the
-        # safe state is reported, and commanded once a newer odometry comes.
         answered = max(last, self.safe_stamp_ns or last)
-        waiting = self.safe_reason.startswith(TIMEOUT_REASON)
-        if not waiting and time.monotonic() - self.last_instant_wall > self.reference_timeout:
+        due = newest > answered
+        now = time.monotonic()
+        if self.safe_reason.startswith(TIMEOUT_REASON):
+            if due:
+                self.publish_safe(newest)
+            return
+        since = self.last_instant_wall
+        if self.lockstep:
+            if not due:
+                self.due_since = None
+                if not self.time_stopped and now - since > self.reference_timeout:
+                    self.time_stopped = True
+                    text = (f'no new instant since t = {last * 1e-9:.3f} s and no newer '
+                            'odometry: the simulated time stopped (the plant ended or is not '
+                            'stepping); no command is due')
+                    self.get_logger().info(text)
+                    if not self.safe_reason:   # a fault's ERROR stands until recovered
+                        self.health.report(DiagnosticStatus.OK, text, last)
+                return
+            if self.due_since is None:
+                self.due_since = now
+            since = max(since, self.due_since)
+        if now - since > self.reference_timeout:
             self.go_safe(f'{TIMEOUT_REASON} within {self.reference_timeout} s '
-                         f'(last instant {last * 1e-9:.3f} s)', newest,
-                         publish=newest > answered)
-        elif waiting and newest > answered:
-            self.publish_safe(newest)
+                         f'(last instant {last * 1e-9:.3f} s)', newest, publish=due)
 
     def go_safe(self, reason, stamp_ns, publish=True):
         """Command the safe state stamped `stamp_ns` (unless not `publish`); ERROR on

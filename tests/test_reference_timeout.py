@@ -1,0 +1,94 @@
+"""The autopilot's reference timeout through the four nodes started by hand: a plant that
+stops advancing (the end of a run, a graph being stopped) leaves no instant due, so no
+node logs an ERROR; a guidance lost while the plant steps is still the safe state with
+ERROR (docs/faults.md)."""
+
+import os
+import signal
+
+import yaml
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import JointState
+
+from auv_common import interfaces
+from auv_common.ros_io import qos_for, stamp_to_ns
+
+NS = interfaces.NAMESPACE + '/'
+TIMEOUT = 0.5      # safe.reference_timeout, wall s (the default is 2 s)
+NODES = (('auv_controller', 'autopilot'), ('auv_guidance', 'guidance'), ('auv_path', 'path'))
+
+
+def start_graph(launcher, ros_node, tmp_path, duration):
+    """Autopilot, guidance, path, then the plant (held at t_0 until the three nodes and
+    this test listen to odometry) on a 60 m line; returns (processes, odometry stamps,
+    autopilot statuses, actuator commands)."""
+    params = tmp_path / 'graph.yaml'
+    params.write_text(yaml.safe_dump({
+        '/**/path': {'ros__parameters': {'path.waypoints': [0.0, 0.0, 5.0, 60.0, 0.0, 5.0],
+                                         'path.segment_types': ['line']}},
+        '/**/plant': {'ros__parameters': {'initial.eta': [0.0, 0.0, 5.0, 0.0, 0.0, 0.0],
+                                          'duration': duration, 'start_subscribers': 4}},
+        '/**/autopilot': {'ros__parameters': {'safe.reference_timeout': TIMEOUT}}}))
+    stamps, statuses, commands = [], [], []
+    ros_node.create_subscription(Odometry, NS + interfaces.ODOMETRY.name,
+                                 lambda m: stamps.append(stamp_to_ns(m.header.stamp)),
+                                 qos_for(interfaces.ODOMETRY))
+    ros_node.create_subscription(DiagnosticArray, interfaces.DIAGNOSTICS.name,
+                                 lambda m: statuses.extend(
+                                     s for s in m.status if s.name == 'auv_controller/autopilot'),
+                                 qos_for(interfaces.DIAGNOSTICS))
+    ros_node.create_subscription(JointState, NS + interfaces.ACTUATOR_CMD.name,
+                                 commands.append, qos_for(interfaces.ACTUATOR_CMD))
+    procs = {exe: launcher.start(pkg, exe, params_files=[params]) for pkg, exe in NODES}
+    # Our subscriptions matched (the autopilot publishes diagnostics and commands) before
+    # the plant starts; the plant itself waits for every odometry subscriber.
+    assert ros_node.spin_until(
+        lambda: ros_node.count_publishers(NS + interfaces.ACTUATOR_CMD.name) > 0 and statuses,
+        60.0), procs['autopilot'].describe_exit()
+    procs['plant'] = launcher.start('auv_dynamics', 'plant', params_files=[params])
+    return procs, stamps, statuses, commands
+
+
+def error_lines(path):
+    with open(path, encoding='utf-8', errors='replace') as stream:
+        return [line for line in stream if '[ERROR]' in line]
+
+
+def test_a_plant_that_stops_advancing_is_no_missing_reference(launcher, ros_node, tmp_path):
+    procs, stamps, statuses, _commands = start_graph(launcher, ros_node, tmp_path, 5.0)
+    # The plant stops at 5 s; the autopilot says, once and at OK, that the time stopped.
+    assert ros_node.spin_until(lambda: any(
+        'the simulated time stopped' in s.message for s in statuses), 120.0), \
+        ([s.message for s in statuses[-3:]], procs['plant'].describe_exit())
+    said = next(s for s in statuses if 'the simulated time stopped' in s.message)
+    assert said.level == DiagnosticStatus.OK and 'since t = 5.000 s' in said.message
+    assert max(stamps) == 5_000_000_000
+    # Several timeouts later it still is no error; then the graph is stopped as the runner
+    # stops it (plant first) and no node has logged an ERROR.
+    assert not ros_node.spin_until(lambda: any(s.level == DiagnosticStatus.ERROR
+                                               for s in statuses), 4 * TIMEOUT)
+    for name in ('plant', 'path', 'guidance', 'autopilot'):
+        assert launcher.stop(procs[name]) == 0, name
+    for name, proc in procs.items():
+        assert error_lines(proc.log_path) == [], name
+    with open(procs['autopilot'].log_path, encoding='utf-8') as stream:
+        assert stream.read().count('the simulated time stopped') == 1
+
+
+def test_a_guidance_lost_during_a_run_is_the_safe_state(launcher, ros_node, tmp_path):
+    procs, stamps, statuses, commands = start_graph(launcher, ros_node, tmp_path, 200.0)
+    assert ros_node.spin_until(lambda: stamps and max(stamps) > 2_000_000_000, 120.0), \
+        procs['plant'].describe_exit()
+    os.killpg(procs['guidance'].popen.pid, signal.SIGKILL)
+    assert ros_node.spin_until(lambda: any(
+        s.level == DiagnosticStatus.ERROR and f'no new reference within {TIMEOUT} s'
+        in s.message for s in statuses), 30.0), [s.message for s in statuses[-3:]]
+    # The safe command (default: propeller stopped, fins neutral) for the instant the
+    # plant waits for: the newest odometry.
+    assert ros_node.spin_until(lambda: commands and stamp_to_ns(commands[-1].header.stamp)
+                               == max(stamps) and list(commands[-1].velocity)[0] == 0.0, 30.0)
+    assert procs['autopilot'].poll() is None and procs['plant'].poll() is None
+    assert launcher.stop(procs['autopilot']) == 0
+    assert any('safe state: no new reference' in line
+               for line in error_lines(procs['autopilot'].log_path))
