@@ -51,7 +51,20 @@ def ros_node(domain_id, tmp_path):
             executor.spin_once(timeout_sec=0.02)
         return condition()
 
+    def until_answered(send, answered, timeout=60.0, period=0.5):
+        """send() again every `period` s until answered() (at most `timeout` s), as the
+        plant re-sends t_0 during discovery: a publisher that sees our subscription may
+        not yet be seen by it (matching is per side), so the first answer can be lost;
+        re-sending an instant gives the same outputs again. Returns answered()."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            send()
+            if spin_until(answered, min(period, max(0.0, deadline - time.monotonic()))):
+                return True
+        return answered()
+
     node.spin_until = spin_until
+    node.until_answered = until_answered
     yield node
     executor.remove_node(node)
     node.destroy_node()

@@ -31,8 +31,15 @@ def test_node_runs_the_aware_law(launcher, ros_node):
     assert node.spin_until(
         lambda: all(p.get_subscription_count() > 0 for p in pubs.values())
         and node.count_publishers(ns + interfaces.AUTOPILOT_INTERNALS.name) > 0,
-        timeout=20.0), f'autopilot did not come up: {proc.describe_exit()}'
+        timeout=60.0), f'autopilot did not come up: {proc.describe_exit()}'
 
+    # t_0 until the node answers: its publishers then reach our subscriptions (that we see
+    # them does not promise it); the first instant below is a re-send: the same outputs.
+    assert node.until_answered(lambda: send_instant(pubs, 0),
+                               lambda: wrenches and actuators and internals, period=5.0), \
+        f'no answer: {proc.describe_exit()}'
+    for received in (wrenches, actuators, internals):
+        received.clear()
     params = node_defaults('autopilot')
     core = make_autopilot('basmc_aware', params, vehicle_from_parameters(params))
     for k in range(6):

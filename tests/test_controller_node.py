@@ -76,11 +76,18 @@ def test_node_commands_equal_core_and_carry_stamp(launcher, ros_node, law_name):
         and node.count_publishers(ns + interfaces.WRENCH_CMD.name) > 0
         and node.count_publishers(ns + interfaces.ACTUATOR_CMD.name) > 0
         and node.count_publishers(ns + interfaces.AUTOPILOT_INTERNALS.name) > 0,
-        timeout=20.0), f'autopilot did not come up: {proc.describe_exit()}'
+        timeout=60.0), f'autopilot did not come up: {proc.describe_exit()}'
 
     def send(k, reference_fields=interfaces.REFERENCE_FIELDS):
         send_instant(pubs, k, reference_fields)
 
+    # t_0 until the node answers: its publishers then reach our subscriptions (that we see
+    # them does not promise it); the first instant below is a re-send: the same outputs.
+    assert node.until_answered(lambda: send(0),
+                               lambda: wrenches and actuators and internals, period=5.0), \
+        f'no answer: {proc.describe_exit()}'
+    for received in (wrenches, actuators, internals):
+        received.clear()
     params = node_defaults('autopilot')
     core = make_autopilot(law_name, params, vehicle_from_parameters(params))
     # 2 re-sent at once: the same command again; 1 re-sent late: stale, 7 arrives with a

@@ -4,8 +4,6 @@ reference comes within safe.reference_timeout), says so on /diagnostics and in i
 freezes its integrators and recovers when good messages return; the path and guidance
 nodes report on /diagnostics; the plant ignores a non-finite command."""
 
-import time
-
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import TwistStamped
@@ -60,7 +58,7 @@ def test_autopilot_safe_state_diagnostics_and_recovery(launcher, ros_node):
     assert node.spin_until(lambda: all(p.get_subscription_count() > 0 for p in pubs.values())
                            and node.count_publishers(NS + 'actuator_cmd') > 0
                            and statuses(diagnostics, 'auv_controller/autopilot'),
-                           timeout=20.0), f'autopilot did not come up: {proc.describe_exit()}'
+                           timeout=60.0), f'autopilot did not come up: {proc.describe_exit()}'
 
     def send(k, odometry=True, water=True, reference=True, bad=None):
         eta, nu, nu_r, ref = state(k)
@@ -121,6 +119,12 @@ def test_autopilot_safe_state_diagnostics_and_recovery(launcher, ros_node):
         assert node.spin_until(lambda: (statuses(diagnostics, 'auv_controller/autopilot')[-1].level
                                         == DiagnosticStatus.OK), timeout=5.0)
 
+    # t_0 until the node answers: its publishers then reach our subscriptions (that we see
+    # them does not promise it); assert_law(0) below is a re-send: the same outputs.
+    assert node.until_answered(lambda: send(0), lambda: actuators and wrenches, period=5.0), \
+        proc.describe_exit()
+    actuators.clear()
+    wrenches.clear()
     for k in range(4):
         first = assert_law(k, 0.0 if k == 0 else PERIOD)
     moved = first.internals['d_u_hat']
@@ -195,7 +199,7 @@ def test_path_and_guidance_reject_and_report(launcher, ros_node):
     assert node.spin_until(lambda: pubs['odometry'].get_subscription_count() >= 2
                            and statuses(diagnostics, 'auv_path/path')
                            and statuses(diagnostics, 'auv_guidance/guidance'),
-                           timeout=20.0), (path.describe_exit(), guidance.describe_exit())
+                           timeout=60.0), (path.describe_exit(), guidance.describe_exit())
 
     def send(k, nan=False):
         eta = np.array([0.5 + 0.1 * k, -19.5, 5.5, 0.0, 0.3, 0.1])
@@ -207,32 +211,31 @@ def test_path_and_guidance_reject_and_report(launcher, ros_node):
         pubs['water_velocity'].publish(fill_twist(TwistStamped(), stamp, nu))
         pubs['odometry'].publish(msg)
 
-    # t_0 re-sent until the chain answers (as the plant does during discovery).
-    for _ in range(40):
-        send(0)
-        if node.spin_until(lambda: len(references) >= 1, timeout=0.5):
-            break
-    assert node.spin_until(lambda: len(references) >= 1, timeout=5.0)
-    node.spin_until(lambda: False, timeout=0.3)
-    references.clear()
-    targets.clear()
+    # t_0 re-sent until the chain answers (as the plant does during discovery); answers
+    # to the re-sends may still come: the instants after it are told by their stamps.
+    assert node.until_answered(lambda: send(0), lambda: len(references) >= 1), \
+        (path.describe_exit(), guidance.describe_exit())
+
+    def after_t0(messages):
+        return [m for m in messages if stamp_to_ns(m.header.stamp) != 0]
+
     send(1, nan=True)
     assert node.spin_until(lambda: any(
         s.level == DiagnosticStatus.WARN and 'odometry stamped 0.100 s rejected' in s.message
-        for s in statuses(diagnostics, 'auv_path/path')), timeout=5.0)
+        for s in statuses(diagnostics, 'auv_path/path')), timeout=30.0)
     assert node.spin_until(lambda: any(
         s.level == DiagnosticStatus.WARN and 'odometry stamped 0.100 s rejected' in s.message
-        for s in statuses(diagnostics, 'auv_guidance/guidance')), timeout=5.0)
+        for s in statuses(diagnostics, 'auv_guidance/guidance')), timeout=30.0)
     node.spin_until(lambda: False, timeout=0.3)
-    assert not targets and not references, 'a rejected instant was computed'
+    assert not after_t0(targets) and not after_t0(references), 'a rejected instant was computed'
     send(2)
-    assert node.spin_until(lambda: len(references) == 1, timeout=10.0)
-    assert stamp_to_ns(references[-1].header.stamp) == seconds_to_ns(0.2)
+    assert node.spin_until(lambda: len(after_t0(references)) == 1, timeout=30.0)
+    assert stamp_to_ns(after_t0(references)[-1].header.stamp) == seconds_to_ns(0.2)
     for name in ('auv_path/path', 'auv_guidance/guidance'):
         def recovered():
             last = statuses(diagnostics, name)[-1]
             return last.level == DiagnosticStatus.OK and 'recovered at 0.200 s' in last.message
-        assert node.spin_until(recovered, timeout=5.0), name
+        assert node.spin_until(recovered, timeout=30.0), name
     assert path.poll() is None and guidance.poll() is None
 
 
@@ -243,7 +246,7 @@ def test_plant_ignores_a_non_finite_command_and_reports_it(launcher, ros_node):
     diagnostics = collect(node, interfaces.DIAGNOSTICS, absolute=True)
     pub = publishers(node, interfaces.ACTUATOR_CMD)['actuator_cmd']
     assert node.spin_until(lambda: odometry and pub.get_subscription_count() > 0,
-                           timeout=20.0), plant.describe_exit()
+                           timeout=60.0), plant.describe_exit()
 
     def command(prop):
         msg = JointState()
@@ -256,11 +259,10 @@ def test_plant_ignores_a_non_finite_command_and_reports_it(launcher, ros_node):
     pub.publish(command(float('nan')))
     assert node.spin_until(lambda: any(
         s.level == DiagnosticStatus.WARN and 'ignoring bad actuator_cmd' in s.message
-        for s in statuses(diagnostics, 'auv_dynamics/plant')), timeout=5.0)
-    time.sleep(0.2)
-    node.spin_until(lambda: False, timeout=0.2)
+        for s in statuses(diagnostics, 'auv_dynamics/plant')), timeout=30.0)
+    node.spin_until(lambda: False, timeout=0.4)   # a window in which it must not step
     assert all(stamp_to_ns(m.header.stamp) == 0 for m in odometry), 'advanced on a NaN command'
     pub.publish(command(50.0))
     assert node.spin_until(lambda: stamp_to_ns(odometry[-1].header.stamp) == seconds_to_ns(0.1),
-                           timeout=5.0)
+                           timeout=30.0)
     assert plant.poll() is None

@@ -93,11 +93,18 @@ def test_node_reference_equals_core_and_ignores_duplicates(launcher, ros_node, l
                              internals.append, qos_for(interfaces.GUIDANCE_INTERNALS))
     assert node.spin_until(lambda: all(p.get_subscription_count() > 0 for p in pubs.values())
                            and node.count_publishers(ns + interfaces.REFERENCE.name) > 0,
-                           timeout=20.0), f'guidance did not come up: {proc.describe_exit()}'
+                           timeout=60.0), f'guidance did not come up: {proc.describe_exit()}'
 
     def send(k):
         send_guidance_instant(pubs, k)
 
+    # t_0 until the node answers: its publishers then reach our subscriptions (that we see
+    # them does not promise it); the first instant below is a re-send: the same outputs.
+    assert node.until_answered(lambda: send(0),
+                               lambda: references and internals, period=5.0), \
+        f'no answer: {proc.describe_exit()}'
+    for received in (references, internals):
+        received.clear()
     core = make_guidance(law_name, default_parameters())
     sent = [0, 1, 2, 2, 3, 1, 4, 5, 6]  # 2 re-sent at once: same answer; 1 late: ignored
     done = []

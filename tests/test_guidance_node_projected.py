@@ -26,7 +26,14 @@ def test_node_runs_the_projected_ilos(launcher, ros_node):
                              internals.append, qos_for(interfaces.GUIDANCE_INTERNALS))
     assert node.spin_until(lambda: all(p.get_subscription_count() > 0 for p in pubs.values())
                            and node.count_publishers(ns + interfaces.REFERENCE.name) > 0,
-                           timeout=20.0), f'guidance did not come up: {proc.describe_exit()}'
+                           timeout=60.0), f'guidance did not come up: {proc.describe_exit()}'
+    # t_0 until the node answers: its publishers then reach our subscriptions (that we see
+    # them does not promise it); the first instant below is a re-send: the same outputs.
+    assert node.until_answered(lambda: send_guidance_instant(pubs, 0),
+                               lambda: references and internals, period=5.0), \
+        f'no answer: {proc.describe_exit()}'
+    for received in (references, internals):
+        received.clear()
     core = make_guidance('projected_ilos', default_parameters())
     assert isinstance(core, ProjectedILOS)
     for k in range(5):

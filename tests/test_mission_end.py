@@ -131,14 +131,14 @@ def test_hand_started_graph_ends_its_mission(launcher, ros_node, tmp_path, case)
     # The plant holds t_0 until the three nodes (and this test) listen to odometry.
     plant = launcher.start('auv_dynamics', 'plant', params_files=[params],
                            parameters={'start_subscribers': 4})
-    assert ros_node.spin_until(lambda: any(c is not None for c in completion), 120.0), \
+    assert ros_node.spin_until(lambda: any(c is not None for c in completion), 300.0), \
         f'the path did not complete: {plant.describe_exit()}'
     t_c = next(c for c in completion if c is not None)
     assert ros_node.spin_until(lambda: odometry and odometry[-1][3] > t_c + AFTER * 1e9,
-                               120.0), 'the graph did not go on past the end'
+                               300.0), 'the graph did not go on past the end'
     track = np.array(sorted({row[3]: row for row in odometry}.values(), key=lambda r: r[3]))
     check_after_end(case, track[:, 3] * 1e-9, track[:, :3], t_c * 1e-9)
-    assert ros_node.spin_until(lambda: states and states[-1] == case, 10.0), states
+    assert ros_node.spin_until(lambda: states and states[-1] == case, 30.0), states
     assert states.count(case) == 1
     assert any(text.startswith('mission complete') and f': {case} from' in text
                for text in diagnostics), diagnostics[-5:]

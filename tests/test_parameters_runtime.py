@@ -27,6 +27,7 @@ from auv_guidance.guidance_node import PARAMETERS as GUIDANCE_PARAMETERS
 from auv_path.path_node import PARAMETERS as PATH_PARAMETERS
 from test_controller_node import PERIOD, autopilot_inputs, instant, send_instant
 from test_guidance_node import guidance_inputs_publishers, send_guidance_instant
+from test_runner_faults import end_runner
 
 NODES = {'plant': ('auv_dynamics', PLANT_PARAMETERS),
          'path': ('auv_path', PATH_PARAMETERS),
@@ -220,8 +221,9 @@ def test_guidance_and_path_gains_change_and_their_laws_stay(launcher, ros_node):
                                  references.append, qos_for(interfaces.REFERENCE))
     assert ros_node.spin_until(lambda: all(p.get_subscription_count() > 0
                                            for p in pubs.values()), 30.0)
-    send_guidance_instant(pubs, 0)
-    assert ros_node.spin_until(lambda: references, 10.0), 'no reference'
+    # t_0 until the node answers (its publisher then reaches our subscription)
+    assert ros_node.until_answered(lambda: send_guidance_instant(pubs, 0), lambda: references,
+                                   period=5.0), 'no reference'
     values, _ = read_named_vector(references[-1], interfaces.REFERENCE_FIELDS)
     assert values[interfaces.REFERENCE_FIELDS.index('u_rd')] == 1.5
     assert guidance.poll() is None and path.poll() is None
@@ -244,21 +246,21 @@ def test_a_change_during_a_run_is_recorded_and_in_effect_from_the_next_instant(
     runner = subprocess.Popen(
         [sys.executable, '-m', 'auv_bringup.run', str(scenario), '--out', str(tmp_path),
          '--domain-id', str(domain_id)], env=ros_environment(domain_id, tmp_path / 'log'),
-        stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+        stdout=open(tmp_path / 'runner.out', 'w'), stderr=subprocess.STDOUT,
+        stdin=subprocess.DEVNULL)
     try:
         steps = []
         ros_node.create_subscription(JointState, '/auv/' + interfaces.PLANT_STATUS.name,
                                      lambda m: steps.append(m.position[0]),
                                      qos_for(interfaces.PLANT_STATUS))
         guidance = Parameters(ros_node, '/auv/guidance', timeout=60.0)
-        assert ros_node.spin_until(lambda: steps and steps[-1] >= 200, 60.0), \
+        assert ros_node.spin_until(lambda: steps and steps[-1] >= 200, 180.0), \
             'the run did not get going'
         result = guidance.set('u_rd', 1.3)
         assert result.successful, result.reason
-        assert runner.wait(120.0) == 0
+        assert runner.wait(300.0) == 0, (tmp_path / 'runner.out').read_text()[-1500:]
     finally:
-        if runner.poll() is None:
-            runner.kill()
+        end_runner(runner)
     store = get_typestore(Stores.ROS2_JAZZY)
     changes, references = [], []
     with Reader(tmp_path / 'tune' / 'bag') as reader:

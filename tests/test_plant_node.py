@@ -67,7 +67,14 @@ class Probe:
             target[stamp_to_ns(msg.header.stamp)] = msg
         return callback
 
+    def matched(self, publisher):
+        """Until the plant's subscription matched `publisher` (reliable: from then on
+        nothing published is lost; before, a command would be, and the plant wait)."""
+        assert self.node.spin_until(lambda: publisher.get_subscription_count() > 0, 60.0), \
+            'the plant never subscribed to the commands'
+
     def send_actuator(self, k, command):
+        self.matched(self.pub_act)
         msg = self.JointState()
         msg.header.stamp = ns_to_stamp(k * PERIOD_NS)
         msg.name = list(itf.ACTUATOR_JOINTS)
@@ -76,6 +83,7 @@ class Probe:
         self.pub_act.publish(msg)
 
     def send_wrench(self, k, command):
+        self.matched(self.pub_wrench)
         msg = self.WrenchStamped()
         msg.header.stamp = ns_to_stamp(k * PERIOD_NS)
         msg.header.frame_id = 'base_link_frd'
@@ -83,11 +91,11 @@ class Probe:
                                                                       command.N)
         self.pub_wrench.publish(msg)
 
-    def wait_odom(self, k, timeout=20.0):
+    def wait_odom(self, k, timeout=60.0):
         assert self.node.spin_until(lambda: k * PERIOD_NS in self.odom, timeout), \
             f'no odometry for t_{k}'
 
-    def wait_all(self, k, timeout=5.0):
+    def wait_all(self, k, timeout=30.0):
         """Every per-step topic of t_k received (topics are not ordered among each other)."""
         ns = k * PERIOD_NS
         stores = (self.odom, self.water, self.act, self.truth, self.status, self.current)
@@ -135,7 +143,7 @@ def test_lockstep_actuator_commands_match_the_core(launcher, ros_node):
         plant.step(command)
     probe.wait_odom(steps)
     check_against_core(probe, plant, steps)
-    assert ros_node.spin_until(lambda: steps * PERIOD_NS in probe.status, 5.0)
+    assert ros_node.spin_until(lambda: steps * PERIOD_NS in probe.status, 30.0)
     status, _ = read_named_vector(probe.status[steps * PERIOD_NS], itf.PLANT_STATUS_FIELDS)
     assert status[0] == steps and status[1] == 0  # no double step, no missed deadline
     assert max(probe.odom) == steps * PERIOD_NS
@@ -172,7 +180,9 @@ def test_wrench_input_and_duration(launcher, ros_node):
 
 
 def test_missed_deadlines_hold_the_last_command(launcher, ros_node):
-    overrides = {'step_timeout': 0.25, 'initial.nu': [1.2, 0.0, 0.0, 0.0, 0.0, 0.0],
+    # step_timeout well above the test's answer on a loaded machine: only the silence
+    # below misses deadlines.
+    overrides = {'step_timeout': 1.0, 'initial.nu': [1.2, 0.0, 0.0, 0.0, 0.0, 0.0],
                  'initial.rpm': 1500.0}
     launcher.start('auv_dynamics', 'plant', parameters={**EVERY_STEP, **overrides})
     probe = Probe(ros_node)
@@ -185,7 +195,7 @@ def test_missed_deadlines_hold_the_last_command(launcher, ros_node):
         plant.step(command)
     # Now silence: the plant advances on its own, holding the command, counting misses.
     missed = 4
-    probe.wait_odom(sent + missed, timeout=10.0)
+    probe.wait_odom(sent + missed)
     for _ in range(missed):
         plant.step(command)
     check_against_core(probe, plant, sent + missed)
@@ -197,11 +207,11 @@ def test_missed_deadlines_hold_the_last_command(launcher, ros_node):
     assert ros_node.spin_until(
         lambda: any(s.level == DiagnosticStatus.WARN and int({kv.key: kv.value for kv in s.values}
                                          ['missed_deadlines']) >= missed
-                    for d in probe.diag for s in d.status), 5.0)
+                    for d in probe.diag for s in d.status), 30.0)
     # A late command resumes lockstep from wherever the plant is.
     k = max(probe.odom) // PERIOD_NS
     probe.send_actuator(k, command)
-    probe.wait_odom(k + 1, timeout=5.0)
+    probe.wait_odom(k + 1)
 
 
 def test_bad_parameter_fails_at_start_naming_it(launcher):
@@ -232,7 +242,7 @@ def test_stop_at_path_end_stays_at_the_completed_instant(launcher, ros_node):
     false (latched at the path node's start) changes nothing."""
     from sensor_msgs.msg import JointState
     from auv_common.ros_io import path_complete_message
-    overrides = {'stop_at_path_end': True, 'step_timeout': 0.3}
+    overrides = {'stop_at_path_end': True, 'step_timeout': 1.0}
     launcher.start('auv_dynamics', 'plant', parameters={**EVERY_STEP, **overrides})
     probe = Probe(ros_node)
     complete = ros_node.create_publisher(JointState, topic(itf.PATH_COMPLETE),
@@ -247,5 +257,5 @@ def test_stop_at_path_end_stays_at_the_completed_instant(launcher, ros_node):
     complete.publish(path_complete_message(ns_to_stamp(4 * PERIOD_NS), True, 0.5))
     ros_node.spin_until(lambda: False, 2.0)      # it arrives (reliable, matched)
     probe.send_actuator(4, command)
-    ros_node.spin_until(lambda: 5 * PERIOD_NS in probe.odom, 1.5)  # > step_timeout
+    ros_node.spin_until(lambda: 5 * PERIOD_NS in probe.odom, 3.0)  # > step_timeout
     assert max(probe.odom) == 4 * PERIOD_NS

@@ -1,7 +1,13 @@
 """The recorder as a process (like `ros2 bag record`): messages of several types, a
 latched message published before it started, sim-time log times, clean stop on SIGINT,
 and a SIGKILLed recorder's bag made readable by reindex. Bags are read back with the
-independent `rosbags` library."""
+independent `rosbags` library.
+
+No step waits for time to pass: the recorder's volatile readers are best effort, and a
+best-effort reader drops what comes before it has matched the writer, which the writer's
+side (get_subscription_count) does not show. So step 0 is published again and again
+until the recorder has flushed one of each topic to disk (flush_period 0.2 s), and the
+recorder is stopped once every message of the run is on disk."""
 
 import os
 import signal
@@ -53,9 +59,6 @@ class Publishers:
                                             ros_io.qos_for(interfaces.WRENCH_CMD))
         self.all = (self.scenario, self.clock, self.odometry, self.actuator, self.wrench)
 
-    def matched(self):
-        return all(p.get_subscription_count() > 0 for p in self.all)
-
     def step(self, k):
         """Publish step k: /clock first, then the three stamped messages, all at t_k."""
         Clock, Odometry, JointState, WrenchStamped, _ = self.types
@@ -79,14 +82,63 @@ class Publishers:
 def start_recorder(launcher, bag_dir, **extra):
     return launcher.start('auv_bag', 'recorder', name='recorder',
                           params_files=[os.path.join(CONFIG, 'run.yaml')],
-                          parameters={'output': str(bag_dir), **extra})
+                          parameters={'output': str(bag_dir), 'flush_period': 0.2, **extra})
 
 
-def publish_run(ros_node, pubs, steps):
-    for k in range(steps):
+VOLATILE = ('/clock', full(interfaces.ODOMETRY), full(interfaces.ACTUATOR_CMD),
+            full(interfaces.WRENCH_CMD))
+
+
+def on_disk(bag_dir):
+    """{topic: set of steps} of the messages the recorder has flushed to its MCAP file so
+    far (read with auv_bag.reindex.scan, which stops at a record being written)."""
+    from auv_bag.reindex import scan
+    files = sorted(bag_dir.glob('*.mcap'))
+    if not files:
+        return {}
+    found = scan(str(files[0]))
+    steps = {}
+    for record in found.messages:
+        channel = found.channels.get(record.channel_id)
+        schema = found.schemas.get(channel.schema_id) if channel else None
+        if channel is None or schema is None or channel.topic not in VOLATILE:
+            continue
+        msg = TYPESTORE.deserialize_cdr(record.data, schema.name)
+        stamp = msg.clock if channel.topic == '/clock' else msg.header.stamp
+        steps.setdefault(channel.topic, set()).add(
+            (stamp.sec * 10**9 + stamp.nanosec) // STEP_NS)
+    return steps
+
+
+def warm_up(ros_node, pubs, bag_dir):
+    """Step 0 again and again until the recorder has flushed one of each volatile topic:
+    its readers have matched our writers."""
+    assert ros_node.spin_until(lambda: all(p.get_subscription_count() > 0
+                                           for p in pubs.all[1:]), timeout=60.0), \
+        'recorder never subscribed'
+    assert ros_node.until_answered(
+        lambda: pubs.step(0), lambda: len(on_disk(bag_dir)) == len(VOLATILE), timeout=60.0), \
+        f'the recorder wrote nothing of step 0: {on_disk(bag_dir)}'
+
+
+def publish_run(ros_node, pubs, bag_dir):
+    """Steps 1..N, then until all of them are on disk."""
+    for k in range(1, N + 1):
         pubs.step(k)
         # Let the recorder keep up as a lockstep graph would (one step at a time).
         ros_node.spin_until(lambda: False, timeout=0.002)
+    run = set(range(1, N + 1))
+    assert ros_node.spin_until(lambda: all(run <= on_disk(bag_dir).get(t, set())
+                                           for t in VOLATILE), timeout=60.0), \
+        {t: len(run - s) for t, s in on_disk(bag_dir).items()}
+
+
+def run_part(messages, topic):
+    """The messages of steps 1..N of a topic (step 0 was the warm-up)."""
+    def step(msg):
+        stamp = msg.clock if topic == '/clock' else msg.header.stamp
+        return (stamp.sec * 10**9 + stamp.nanosec) // STEP_NS
+    return [(t, m) for t, m in messages[topic] if step(m) > 0]
 
 
 def test_recorder_records_every_message_and_finalizes_on_sigint(launcher, ros_node, tmp_path):
@@ -95,41 +147,40 @@ def test_recorder_records_every_message_and_finalizes_on_sigint(launcher, ros_no
     pubs.scenario.publish(String(data='name: test_scenario\nvalue: 42\n'))  # before the recorder
     bag_dir = tmp_path / 'bag'
     proc = start_recorder(launcher, bag_dir)
-    assert ros_node.spin_until(pubs.matched, timeout=20.0), 'recorder never subscribed'
-    # Best-effort readers (the default for volatile topics) get messages only once they
-    # have matched the writers too: give discovery the time it takes both ways.
-    ros_node.spin_until(lambda: False, timeout=1.0)
-    publish_run(ros_node, pubs, N)
-    ros_node.spin_until(lambda: False, timeout=0.5)
-    assert launcher.stop(proc, timeout=10.0) == 0, open(proc.log_path).read()
+    warm_up(ros_node, pubs, bag_dir)
+    publish_run(ros_node, pubs, bag_dir)
+    assert launcher.stop(proc, timeout=30.0) == 0, open(proc.log_path).read()
 
     messages, connections, total = read_bag(str(bag_dir))
     odom, joints, wrench = (full(t) for t in (interfaces.ODOMETRY, interfaces.ACTUATOR_CMD,
                                                interfaces.WRENCH_CMD))
     scenario = full(interfaces.SCENARIO)
-    assert {t: len(v) for t, v in messages.items()} == {
-        '/clock': N, odom: N, joints: N, wrench: N, scenario: 1}
-    assert total == 4 * N + 1
+    assert set(messages) == {'/clock', odom, joints, wrench, scenario}
+    assert {t: len(run_part(messages, t)) for t in VOLATILE} == {t: N for t in VOLATILE}
+    assert len(messages[scenario]) == 1
+    assert total == sum(len(v) for v in messages.values())
     # Contents round-trip.
     assert messages[scenario][0][1].data == 'name: test_scenario\nvalue: 42\n'
-    for k, (_, msg) in enumerate(messages[odom]):
+    for k, (_, msg) in enumerate(run_part(messages, odom), start=1):
         assert msg.header.stamp.sec * 10 + msg.header.stamp.nanosec // STEP_NS == k
         assert msg.pose.pose.position.x == 0.5 * k and msg.pose.pose.position.y == -k
         assert msg.header.frame_id == 'world_ned' and msg.child_frame_id == 'base_link_frd'
-    for k, (_, msg) in enumerate(messages[joints]):
+    for k, (_, msg) in enumerate(run_part(messages, joints), start=1):
         assert list(msg.name) == list(interfaces.ACTUATOR_JOINTS)
         assert msg.position[2] == 0.02 * k and msg.velocity[0] == 100.0 + k
-    for k, (_, msg) in enumerate(messages[wrench]):
+    for k, (_, msg) in enumerate(run_part(messages, wrench), start=1):
         assert msg.wrench.force.x == 3.0 * k and msg.wrench.torque.z == -0.25 * k
     # Log times are sim time (from /clock): the clock's own messages at their value, the
     # latched one (before any clock) at the first clock, each stamped message at its step
     # (a different topic may overtake /clock by one step, never more).
-    assert [t for t, _ in messages['/clock']] == [k * STEP_NS for k in range(N)]
+    assert [t for t, _ in run_part(messages, '/clock')] == [k * STEP_NS for k in range(1, N + 1)]
+    assert {t for t, _ in messages['/clock']} - {t for t, _ in run_part(messages, '/clock')} \
+        == {0}
     assert messages[scenario][0][0] == 0
     for topic in (odom, joints, wrench):
         lags = [ros_io.stamp_to_ns(m.header.stamp) - t for t, m in messages[topic]]
         assert all(0 <= lag <= STEP_NS for lag in lags), lags
-        assert sum(lag == 0 for lag in lags) >= 0.8 * N
+        assert sum(lag == 0 for lag in lags) >= 0.8 * len(lags)
     # Types, hashes and recorded QoS (latched stays transient local).
     assert connections[odom].msgtype == 'nav_msgs/msg/Odometry'
     assert connections[odom].digest.startswith('RIHS01_')
@@ -137,35 +188,30 @@ def test_recorder_records_every_message_and_finalizes_on_sigint(launcher, ros_no
     assert len(qos_scenario) == 1 and qos_scenario[0].durability.name == 'TRANSIENT_LOCAL'
     assert connections[odom].ext.offered_qos_profiles[0].durability.name == 'VOLATILE'
     log = open(proc.log_path).read()
-    assert f'{4 * N + 1} messages on 5 topics' in log
+    assert f'{total} messages on 5 topics' in log
 
 
 def test_reindex_makes_a_killed_recorders_bag_readable(launcher, ros_node, tmp_path):
     from auv_bag import reindex
     pubs = Publishers(ros_node)
     bag_dir = tmp_path / 'killed'
-    proc = start_recorder(launcher, bag_dir, flush_period=0.2)
-    assert ros_node.spin_until(lambda: all(p.get_subscription_count() > 0
-                                           for p in pubs.all[1:]), timeout=20.0)
-    ros_node.spin_until(lambda: False, timeout=1.0)
-    publish_run(ros_node, pubs, N)
-    # Wait past the flush period so that everything published is on disk, then kill.
-    ros_node.spin_until(lambda: False, timeout=1.5)
+    proc = start_recorder(launcher, bag_dir)
+    warm_up(ros_node, pubs, bag_dir)
+    publish_run(ros_node, pubs, bag_dir)     # every message on disk, then killed
     os.killpg(proc.popen.pid, signal.SIGKILL)
-    proc.popen.wait(5.0)
+    proc.popen.wait(30.0)
     assert not (bag_dir / 'metadata.yaml').exists()
 
     metadata, rewritten, found = reindex.reindex(str(bag_dir))
     assert rewritten and not found.complete
     messages, connections, total = read_bag(str(bag_dir))
-    assert total == metadata['message_count'] == 4 * N
-    assert {t: len(v) for t, v in messages.items()} == {
-        '/clock': N, full(interfaces.ODOMETRY): N, full(interfaces.ACTUATOR_CMD): N,
-        full(interfaces.WRENCH_CMD): N}
+    assert total == metadata['message_count'] == sum(len(v) for v in messages.values())
+    assert set(messages) == set(VOLATILE)
+    assert {t: len(run_part(messages, t)) for t in VOLATILE} == {t: N for t in VOLATILE}
     last = messages[full(interfaces.WRENCH_CMD)][-1][1]
-    assert last.wrench.force.x == 3.0 * (N - 1)
+    assert last.wrench.force.x == 3.0 * N
     assert os.path.exists(str(bag_dir / 'killed_0.mcap.truncated'))
     # A complete bag is left as it is: only metadata.yaml is rewritten.
     again, rewritten_again, _ = reindex.reindex(str(bag_dir))
-    assert not rewritten_again and again['message_count'] == 4 * N
+    assert not rewritten_again and again['message_count'] == total
 

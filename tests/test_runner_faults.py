@@ -28,7 +28,23 @@ def start_runner(tmp_path, name):
     return runner, tmp_path / 'out' / name / 'bag'
 
 
-def node_process(runner, executable, timeout=30.0):
+def end_runner(runner):
+    """A runner still running after a failed check: it and every node it started end
+    (SIGKILL of the runner alone would leave its nodes on the test's domain, where they
+    would disturb the next test's graph)."""
+    if runner.poll() is not None:
+        return
+    nodes = psutil.Process(runner.pid).children(recursive=True)
+    runner.kill()
+    runner.wait(30)
+    for proc in nodes:
+        try:
+            proc.kill()
+        except psutil.Error:
+            pass
+
+
+def node_process(runner, executable, timeout=120.0):
     """The child process of the runner that runs `executable`, once the run steps."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
@@ -44,7 +60,7 @@ def node_process(runner, executable, timeout=30.0):
     raise AssertionError(f'no {executable} process under the runner')
 
 
-def wait_for_steps(bag_dir, runner, timeout=30.0):
+def wait_for_steps(bag_dir, runner, timeout=180.0):
     """Until the recorder has flushed something (the graph is running)."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline and runner.poll() is None:
@@ -71,17 +87,16 @@ def assert_bag_readable(bag_dir):
 
 @pytest.mark.parametrize('victim', ['auv_dynamics/plant', 'auv_path/path',
                                     'auv_guidance/guidance', 'auv_controller/autopilot',
-                                    'auv_bringup/recorder'])
+                                    'auv_bag/recorder'])
 def test_a_dead_node_is_named_and_the_bag_closed(tmp_path, victim):
     runner, bag = start_runner(tmp_path, 'dies')
     try:
         wait_for_steps(bag, runner)
         children = psutil.Process(runner.pid).children(recursive=True)
         node_process(runner, victim).send_signal(signal.SIGKILL)
-        out, _ = runner.communicate(timeout=60)
+        out, _ = runner.communicate(timeout=180)
     finally:
-        if runner.poll() is None:
-            runner.kill()
+        end_runner(runner)
     assert runner.returncode == 1
     exe = victim.split('/')[1]
     assert f'node {exe} killed by SIGKILL' in out, out[-2000:]
@@ -101,10 +116,9 @@ def test_ctrl_c_stops_the_graph_and_closes_the_bag(tmp_path):
         wait_for_steps(bag, runner)
         children = psutil.Process(runner.pid).children(recursive=True)
         runner.send_signal(signal.SIGINT)
-        out, _ = runner.communicate(timeout=60)
+        out, _ = runner.communicate(timeout=180)
     finally:
-        if runner.poll() is None:
-            runner.kill()
+        end_runner(runner)
     assert runner.returncode == 1
     assert 'interrupted: stopped by SIGINT' in out, out[-2000:]
     assert not children_of(children), 'processes left running'

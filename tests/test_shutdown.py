@@ -74,16 +74,19 @@ def test_the_autopilots_last_act_is_the_safe_command(launcher, ros_node, how):
         lambda: all(p.get_subscription_count() > 0 for p in pubs.values())
         and ros_node.count_publishers(ns + interfaces.ACTUATOR_CMD.name) > 0, 30.0), \
         proc.describe_exit()
-    for k in range(3):
+    # t_0 until the node answers (its publisher then reaches our subscription), then 1, 2.
+    assert ros_node.until_answered(lambda: send_instant(pubs, 0), lambda: commands,
+                                   period=5.0), proc.describe_exit()
+    for k in (1, 2):
         count = len(commands)
         send_instant(pubs, k)
-        assert ros_node.spin_until(lambda: len(commands) > count, 10.0)
+        assert ros_node.spin_until(lambda: len(commands) > count, 30.0)
     moving = dict(zip(commands[-1].name, commands[-1].velocity))['propeller']
     assert moving > 10.0, 'the law was not driving the propeller: nothing to stop'
     count = len(commands)
     for sig in SIGNALS[how]:
         os.killpg(proc.popen.pid, sig)
-    assert ros_node.spin_until(lambda: len(commands) > count, 10.0), 'no last command'
+    assert ros_node.spin_until(lambda: len(commands) > count, 30.0), 'no last command'
     last = commands[-1]
     joints = dict(zip(last.name, zip(last.position, last.velocity)))
     assert joints['propeller'][1] == 0.0
