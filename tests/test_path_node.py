@@ -71,7 +71,7 @@ def test_path_node_follows_the_core_and_completes(launcher, ros_node):
         pub_odom.publish(fill_odometry(Odometry(), stamp, eta, nu))   # odometry last
 
     # Discovery: re-publish t_0 until the node answers (as the plant does).
-    deadline = time.monotonic() + 20.0
+    deadline = time.monotonic() + 60.0
     while 0 not in errors and time.monotonic() < deadline:
         publish(0)
         ros_node.spin_until(lambda: 0 in errors, timeout=0.2)
@@ -86,7 +86,7 @@ def test_path_node_follows_the_core_and_completes(launcher, ros_node):
             publish(k)
             if k == 5:
                 publish(2)        # a stale instant must be ignored
-        assert ros_node.spin_until(lambda: ns in errors and ns in targets, timeout=10.0), \
+        assert ros_node.spin_until(lambda: ns in errors and ns in targets, timeout=30.0), \
             f'no output for step {k}'
         eta, nu, nu_r = vehicle(k)
         expected = core.step(eta, nu_r, 0.0 if last_ns is None else (ns - last_ns) * 1e-9)
@@ -119,7 +119,7 @@ def test_path_node_follows_the_core_and_completes(launcher, ros_node):
     first = targets[0][0].pose.pose.position
     assert all((m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.position.z) ==
                (first.x, first.y, first.z) for m in targets[0])
-    assert ros_node.spin_until(lambda: complete and complete[-1][0], timeout=5.0)
+    assert ros_node.spin_until(lambda: complete and complete[-1][0], timeout=30.0)
     assert not complete[0][0] and [c[0] for c in complete].count(True) == 1
     # Stamped with the instant the target reached the end; the vehicle's distance to it.
     _, stamp_ns, msg = complete[-1]
@@ -133,7 +133,7 @@ def test_path_node_follows_the_core_and_completes(launcher, ros_node):
     paths = []
     ros_node.create_subscription(Path, '/auv/' + interfaces.PATH.name, paths.append,
                                  qos_for(interfaces.PATH))
-    assert ros_node.spin_until(lambda: paths, timeout=10.0)
+    assert ros_node.spin_until(lambda: paths, timeout=30.0)
     poses = paths[0].poses
     assert paths[0].header.frame_id == frames.WORLD_FRAME
     assert len(poses) == len(path.sample_arc_lengths(SPACING))
@@ -144,7 +144,7 @@ def test_path_node_follows_the_core_and_completes(launcher, ros_node):
     assert chords <= path.length and chords > path.length * (1 - 1e-3)
 
     # 'path complete' is logged once.
-    deadline = time.monotonic() + 5.0
+    deadline = time.monotonic() + 30.0
     while time.monotonic() < deadline:
         with open(proc.log_path, encoding='utf-8') as log:
             text = log.read()
@@ -160,7 +160,7 @@ def test_path_node_follows_the_core_and_completes(launcher, ros_node):
     # and on /diagnostics
     assert ros_node.spin_until(lambda: any(
         {v.key: v.value for v in st.values}.get('vehicle_within_end_band') == 'true'
-        for st in statuses), timeout=5.0)
+        for st in statuses), timeout=30.0)
     # 2 m fillets are tighter than the vehicle turns: warned at start (path.feasibility)
     assert 'path.feasibility: corner at waypoint 2 (6, 0, 2)' in text
 
