@@ -79,9 +79,16 @@ def test_recorded_enu_topics_equal_the_ned_ones(tmp_path):
     bag = read_bag(result.bag_dir)
     ned = {ns(m.header.stamp): m for m in bag['/auv/odometry']}
     enu = {ns(m.header.stamp): m for m in bag['/auv/enu/odometry']}
-    assert len(enu) >= 70 and set(enu) <= set(ned)
-    for stamp, m in enu.items():
-        n = ned[stamp]
+    # The view and the recorder are best effort (a viewer may drop): on a loaded machine
+    # either drops samples, and the recorder misses the view's first ones until it has
+    # matched the view's publisher (the 8 s run takes about a second). So: every ENU
+    # message is one of the run's instants, and each recorded with its NED one equals it.
+    instants = {k * 100_000_000 for k in range(81)}
+    assert set(enu) <= instants
+    common = sorted(set(enu) & set(ned))
+    assert len(common) >= 20, (len(enu), len(ned))
+    for stamp in common:
+        m, n = enu[stamp], ned[stamp]
         assert m.header.frame_id == 'world_enu' and m.child_frame_id == 'base_link'
         p, q = n.pose.pose.position, n.pose.pose.orientation
         pe, qe = m.pose.pose.position, m.pose.pose.orientation
@@ -95,10 +102,7 @@ def test_recorded_enu_topics_equal_the_ned_ones(tmp_path):
         assert np.allclose([te.linear.x, te.linear.y, te.linear.z, te.angular.x, te.angular.y,
                             te.angular.z], [t.linear.x, -t.linear.y, -t.linear.z,
                                             t.angular.x, -t.angular.y, -t.angular.z], atol=1e-12)
-    # At rest at the origin, heading north, level: ENU yaw +90 deg.
-    first = enu[min(enu)].pose.pose.orientation
-    assert np.allclose([first.x, first.y, first.z, first.w], [0, 0, 0.70710678, 0.70710678],
-                       atol=1e-6)
+    # (Heading north is ENU yaw +90 deg: test_headings_in_enu.)
     # The path, point by point.
     (path_ned,), (path_enu,) = bag['/auv/path'], bag['/auv/enu/path']
     assert path_enu.header.frame_id == 'world_enu' and len(path_enu.poses) == len(path_ned.poses)
@@ -110,20 +114,22 @@ def test_recorded_enu_topics_equal_the_ned_ones(tmp_path):
     targets = {ns(m.header.stamp): m.pose.pose.position for m in bag['/auv/target']}
     internals = {ns(m.header.stamp): dict(zip(m.name, m.position))
                  for m in bag['/auv/guidance/internals']}
-    seen = set()
+    vehicle = {stamp: m.pose.pose.position for stamp, m in ned.items()}
+    seen, checked = set(), {0: 0, 1: 0, 2: 0}
     for array in bag['/auv/enu/markers']:
         for mk in array.markers:
             stamp, position = ns(mk.header.stamp), mk.pose.position
             got = [position.x, position.y, position.z]
             assert mk.header.frame_id == 'world_enu'
-            if mk.id == 0:
-                pe = enu[stamp].pose.pose.position
-                assert np.allclose(got, [pe.x, pe.y, pe.z], atol=1e-12)
-            elif mk.id == 1:
-                p = targets[stamp]
-                assert np.allclose(got, [p.y, p.x, -p.z], atol=1e-12)
-            elif mk.id == 2:
+            seen.add(mk.id)
+            source = {0: vehicle, 1: targets, 2: internals}.get(mk.id, {})
+            if stamp not in source:     # its NED message not recorded (best effort)
+                continue
+            if mk.id == 2:
                 los = internals[stamp]
                 assert np.allclose(got, [los['los_y'], los['los_x'], -los['los_z']], atol=1e-12)
-            seen.add(mk.id)
-    assert seen == {0, 1, 2, 3}
+            else:
+                p = source[stamp]
+                assert np.allclose(got, [p.y, p.x, -p.z], atol=1e-12)
+            checked[mk.id] += 1
+    assert seen == {0, 1, 2, 3} and min(checked.values()) >= 20, checked
