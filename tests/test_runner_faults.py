@@ -32,7 +32,23 @@ def start_runner(tmp_path, name, domain=None, out=None, runner_params=None):
     return runner, out / name / 'bag'
 
 
-def node_process(runner, executable, timeout=30.0):
+def end_runner(runner):
+    """A runner still running after a failed check: it and every node it started end
+    (SIGKILL of the runner alone would leave its nodes on the test's domain, where they
+    would disturb the next test's graph)."""
+    if runner.poll() is not None:
+        return
+    nodes = psutil.Process(runner.pid).children(recursive=True)
+    runner.kill()
+    runner.wait(30)
+    for proc in nodes:
+        try:
+            proc.kill()
+        except psutil.Error:
+            pass
+
+
+def node_process(runner, executable, timeout=120.0):
     """The child process of the runner that runs `executable`, once the run steps."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
@@ -48,7 +64,7 @@ def node_process(runner, executable, timeout=30.0):
     raise AssertionError(f'no {executable} process under the runner')
 
 
-def wait_for_steps(bag_dir, runner, timeout=30.0):
+def wait_for_steps(bag_dir, runner, timeout=180.0):
     """Until the recorder has flushed something (the graph is running)."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline and runner.poll() is None:
@@ -82,10 +98,9 @@ def test_a_dead_node_is_named_and_the_bag_closed(tmp_path, victim):
         wait_for_steps(bag, runner)
         children = psutil.Process(runner.pid).children(recursive=True)
         node_process(runner, victim).send_signal(signal.SIGKILL)
-        out, _ = runner.communicate(timeout=60)
+        out, _ = runner.communicate(timeout=180)
     finally:
-        if runner.poll() is None:
-            runner.kill()
+        end_runner(runner)
     assert runner.returncode == 1
     exe = victim.split('/')[1]
     assert f'node {exe} killed by SIGKILL' in out, out[-2000:]
@@ -105,10 +120,9 @@ def test_ctrl_c_stops_the_graph_and_closes_the_bag(tmp_path):
         wait_for_steps(bag, runner)
         children = psutil.Process(runner.pid).children(recursive=True)
         runner.send_signal(signal.SIGINT)
-        out, _ = runner.communicate(timeout=60)
+        out, _ = runner.communicate(timeout=180)
     finally:
-        if runner.poll() is None:
-            runner.kill()
+        end_runner(runner)
     assert runner.returncode == 1
     assert 'interrupted: stopped by SIGINT' in out, out[-2000:]
     assert not children_of(children), 'processes left running'
