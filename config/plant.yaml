@@ -19,7 +19,7 @@
                                     # docs/plant.md)
     step_timeout: 1.0               # wall s to wait for the command of t_k (lockstep)
     startup_republish_period: 0.25  # wall s between re-publications of t_0 before the first command
-    start_subscribers: 0            # hold t_0 until odometry has this many subscribers (the runner sets it)
+    start_subscribers: 0            # hold t_0 until odometry has this many subscribers (the runner: at least its graph's)
     start_settle: 0.2               # wall s to wait after that (discovery of the other endpoints;
                                     # a t_0 one of them misses is re-published, see above)
     duration: 0.0                   # simulated s after which the plant stops advancing; 0 = unlimited

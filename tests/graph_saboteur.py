@@ -51,6 +51,8 @@ def main(argv=None):
     parser.add_argument('--marker', default='')
     parser.add_argument('--node', default='autopilot')
     parser.add_argument('--timeout', type=float, default=120.0)
+    parser.add_argument('--linger', action='store_true',
+                        help='spoof: stay (publishers kept) until the timeout or a signal')
     args = parser.parse_args(argv)
 
     rclpy.init()
@@ -109,6 +111,8 @@ def main(argv=None):
             publisher.wait_for_all_acked(Duration(seconds=5.0))
         print(f'spoofed {args.count} x odometry and water velocity stamped '
               f'{stamp_ns * 1e-9:.3f} s', flush=True)
+        while args.linger and time.monotonic() < deadline:   # a publisher that stays
+            rclpy.spin_once(node, timeout_sec=0.1)
     else:
         pid = find_process(args.marker, args.node)
         if pid is None:

@@ -284,6 +284,11 @@ def short_run(tmp_path, name, duration=25.0, plant=None, path=None):
     return load_scenario(file)
 
 
+# The plant holds t_0 until the saboteur listens too (path, guidance, autopilot, recorder
+# and the saboteur): a graph runs ~30x real time, and would be over before it joined.
+WITH_SABOTEUR = {'start_subscribers': 5}
+
+
 def run(scenario, tmp_path, domain_id):
     from auv_bringup.run import run_scenario
     stream = io.StringIO()
@@ -316,27 +321,27 @@ def test_an_intruder_spoofing_stamps_fails_the_run_and_moves_nothing(tmp_path):
     tested on a node started by hand above, where nothing stops the node.)"""
     domain = domain_for('v-spoof')
     spoof = saboteur(domain, 'spoof', '--after', '3.0', '--subscribers', '3',
-                     '--timeout', '60')
+                     '--timeout', '120', '--linger')
     try:
-        result, line = run(short_run(tmp_path, 'spoofed'), tmp_path, domain)
+        result, line = run(short_run(tmp_path, 'spoofed', 300.0, plant=WITH_SABOTEUR),
+                           tmp_path, domain)
     finally:
-        try:
-            spoof.communicate(timeout=90)
-        except subprocess.TimeoutExpired:
-            spoof.kill()
-            spoof.communicate()
+        spoof.kill()
+        print(spoof.communicate()[0])
+    print({name: result.statuses.get(name, {}).get('refused_stamps')
+           for name in (verdict.PATH, verdict.GUIDANCE, verdict.AUTOPILOT)})
     assert result.status == 'second_publisher' and result.exit_code == 1, line
     assert '/auv/odometry' in line and '/saboteur' in line, line
     from auv_bag.bag_reader import read_run
     errors = read_run(result.bag_dir).get('path/errors')
-    assert errors.t.max() <= 25.0 + 1e-9             # no instant computed at t + 1e5 s
+    assert errors.t.max() <= 300.0 + 1e-9            # no instant computed at t + 1e5 s
     step = np.diff(errors['s']).max()
     assert step < 0.5, f'the target jumped by {step} m in one step'  # u_F dt: ~0.15 m
 
 
 def test_an_autopilot_stopped_for_3_s_makes_the_run_degraded(tmp_path):
     domain = domain_for('v-sigstop')
-    scenario = short_run(tmp_path, 'paused')
+    scenario = short_run(tmp_path, 'paused', 60.0, plant=WITH_SABOTEUR)
     run_dir = str(tmp_path / 'out' / 'paused')
     pause = saboteur(domain, 'pause', '--after', '3.0', '--seconds', '3.0',
                      '--marker', run_dir, '--node', 'autopilot')

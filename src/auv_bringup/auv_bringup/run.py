@@ -278,9 +278,11 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
                                  launch_arguments(scenario, params_file, record))
     except ValueError as error:
         return RunResult(name, 'startup', f'launch file: {error}', run_dir)
-    # The plant holds t_0 until every other node of the graph listens to odometry.
-    scenario.sections['plant']['start_subscribers'] = len([n for n in nodes
-                                                          if n.name != PLANT])
+    # The plant holds t_0 until every other node of the graph listens to odometry (and
+    # any more listeners the scenario asks for: a monitor of the user's).
+    graph_listeners = len([n for n in nodes if n.name != PLANT])
+    scenario.sections['plant']['start_subscribers'] = max(
+        graph_listeners, int(scenario.node('plant')['start_subscribers']))
     try:
         # Held until the run ends (or this process): before anything is written there, so
         # that nothing of another run in this folder is touched.
@@ -369,8 +371,8 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
     result.stop_time = time.time() - stepped
     if progress:
         stream.write('\n')
-        stream.write(f'{name}: {result.status}: {result.message}\n')
         stream.write(f'{name}: {result.timing_text()}\n')
+        stream.write(f'{name}: {result.status}: {result.message}\n')   # the verdict, last
         stream.flush()
     return result
 

@@ -153,10 +153,13 @@ class GraphNode(Node):
     and override `configure(values)` (check the full set of parameter values with the
     start-up rules and return what the node needs, raising ConfigError / ValueError) and
     `reconfigure(configured, changes)` (put a checked dynamic change into effect).
-    `self.parameter_values` holds the values in force.
+    `self.parameter_values` holds the values in force. A node with a `health`
+    (auv_common.lockstep.Health) has its last status sent and acknowledged at shutdown,
+    after `on_shutdown` (run_node).
     """
 
     PARAMETERS = {}
+    health = None
     READ_ONLY = {}
 
     def __init__(self, name, namespace=interfaces.NAMESPACE, **kwargs):
@@ -332,6 +335,8 @@ def run_node(node_class, name, args=None, executor_class=None):
     finally:
         if node is not None:
             node.on_shutdown()
+            if isinstance(node, GraphNode) and node.health is not None and node.context.ok():
+                node.health.publish_final()
             node.destroy_node()
         rclpy.try_shutdown()
     # Everything of the node is closed: its entities destroyed (its subscribers saw it

@@ -281,7 +281,7 @@ class AutopilotNode(GraphNode):
             stamp_ns = max(answered) + 1
         else:
             stamp_ns = newest if newest is not None else self.get_clock().now().nanoseconds
-        self.publish_safe(stamp_ns)
+        self.publish_safe(stamp_ns, fault=False)
         for publisher in (self.actuator_pub, self.wrench_pub):
             publisher.wait_for_all_acked(Duration(seconds=1.0))
         self.get_logger().info(f'shutdown: safe command sent, stamped {stamp_ns * 1e-9:.9f} s')
@@ -393,12 +393,14 @@ class AutopilotNode(GraphNode):
             self.publish_safe(stamp_ns)
         self.health.report(DiagnosticStatus.ERROR, f'safe state: {reason}', stamp_ns)
 
-    def publish_safe(self, stamp_ns):
+    def publish_safe(self, stamp_ns, fault=True):
+        """The safe command stamped `stamp_ns`; counted in safe_commands (a run's verdict:
+        a fault) unless not `fault` (the shutdown's last act)."""
         stamp = ns_to_stamp(stamp_ns)
         self.wrench_pub.publish(wrench_message(stamp, self.safe_cmd))
         self.actuator_pub.publish(actuator_message(stamp, self.safe_cmd))
         self.safe_stamp_ns = stamp_ns
-        self.safe_count += 1
+        self.safe_count += bool(fault)
 
     def _health_values(self):
         values = input_counters(self.inputs)
