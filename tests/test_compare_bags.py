@@ -383,3 +383,35 @@ def test_compare_skips_a_joint_state_with_mismatched_arrays(bags, tmp_path):
     assert f'{cmd_topic}: skipped 1 unreadable message (first: message ' in text
     data = json.loads((tmp_path / 'cmp' / 'metrics.json').read_text())
     assert data['runs'][0]['skipped'][cmd_topic]['count'] == 1
+
+
+def test_odometry_stamped_far_ahead_is_not_an_instant_of_the_run(bags, tmp_path):
+    """Three odometry messages stamped t + 1e5 s in the middle of a bag (a second
+    publisher's spoofed stamps, issue 13 item 3; compare took the run for 100015 s long):
+    the reader leaves them out by the nodes' rule (max_stamp_jump), says so, and every
+    metric is that of the bag without them."""
+    odo_topic = interfaces.NAMESPACE + '/' + interfaces.ODOMETRY.name
+    middle_ns = int(round(N // 2 * DT * 1e9))
+    ahead_ns = middle_ns + 100_000 * 1_000_000_000
+    spoofed = TS.serialize_cdr(_odometry(ahead_ns, (1e4, 0.0, 5.0), (0.0, 0.0, 0.0),
+                                         (1.0, 0.0, 0.0), (0.0, 0.0, 0.0),
+                                         frames.WORLD_FRAME, frames.BODY_FRAME),
+                               interfaces.ODOMETRY.type)
+
+    def insert(topic, log_ns):
+        if topic == odo_topic and middle_ns <= log_ns < middle_ns + 50_000_000:
+            return [(odo_topic, spoofed, log_ns)] * 3
+        return []
+
+    clean = _rewrite_with_our_writer(bags['a'][0], tmp_path / 'clean', lambda t, n: [])
+    dirty = _rewrite_with_our_writer(bags['a'][0], tmp_path / 'dirty', insert)
+    ref, run = read_run(clean), read_run(dirty)
+    assert run.messages_read == ref.messages_read + 3
+    np.testing.assert_array_equal(run.get('odometry').stamp_ns, ref.get('odometry').stamp_ns)
+    assert run.problems == [f'{odo_topic}: left out 3 messages stamped more than 1 s '
+                            '(max_stamp_jump) ahead of the run (spoofed or broken stamps)']
+    _report, (m,) = compare([dirty], tmp_path / 'cmp')
+    _report, (m_ref,) = compare([clean], tmp_path / 'cmp_ref')
+    got, want = (_json_safe(asdict(x)) for x in (m, m_ref))
+    assert got.pop('bag_problems') == run.problems and want.pop('bag_problems') == []
+    assert got == want and got['duration_s'] < 100.0

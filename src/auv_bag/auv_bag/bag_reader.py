@@ -266,13 +266,27 @@ class _Collector:
         values, rates = decoder(msg)
         self.rows.setdefault(name, []).append((_stamp_ns(msg.header), self.count, values, rates))
 
-    def series(self):
+    def run_end(self, max_jump_ns):
+        """(the last instant of the run, odometry messages left out): the plant's
+        odometry in the order received, each instant at most `max_jump_ns` after the
+        instants before it (auv_common.stamps.classify_stamp, the nodes' rule: a message
+        stamped further ahead is not an instant of the run but a spoofed or broken one)."""
+        from auv_common.stamps import AHEAD, classify_stamp
+        last, ahead = None, 0
+        for stamp, *_ in sorted(self.rows.get(interfaces.ODOMETRY.name, ()),
+                                key=lambda row: row[1]):
+            if classify_stamp(stamp, None, last, max_jump_ns) == AHEAD:
+                ahead += 1
+            elif last is None or stamp > last:
+                last = stamp
+        return last, ahead
+
+    def series(self, last):
         """{topic: Series}; per stamp the last message received wins (the plant
         re-publishes its first state during discovery). A run's instants are the plant's:
-        messages stamped after the last odometry (the autopilot's last, safe, command when
-        it is stopped after the plant) are left out."""
-        odometry = self.rows.get(interfaces.ODOMETRY.name)
-        last = max(stamp for stamp, *_ in odometry) if odometry else None
+        messages stamped after `last` (run_end: the last odometry of the run; the
+        autopilot's last, safe, command when it is stopped after the plant) are left
+        out."""
         out = {}
         for name, rows in self.rows.items():
             by_stamp = {}
@@ -418,8 +432,27 @@ def read_run(bag_dir, namespace=interfaces.NAMESPACE):
         name = str(runner['name'])
     if not name:
         name = bag_dir.parent.name if bag_dir.name == 'bag' else bag_dir.name
+    # The nodes' bound on a stamp's jump, as the run had it (else config/'s default).
+    from auv_common.params import node_defaults
+    default_jump = float(node_defaults('path')['max_stamp_jump'])
+    jump = next((section['max_stamp_jump'] for section in (
+        scenario_section(scenario, 'path'), scenario_section(scenario, '/**'))
+        if 'max_stamp_jump' in section), default_jump)
+    try:
+        jump = float(jump)
+        if not jump > 0.0:
+            raise ValueError
+    except (TypeError, ValueError):
+        problems.append(f'the scenario\'s max_stamp_jump {jump!r} is not a number > 0: '
+                        f'{default_jump:g} s (config/) used to find the run\'s instants')
+        jump = default_jump
+    last, ahead = collector.run_end(int(round(jump * 1e9)))
+    if ahead:
+        problems.append(f'{collector.prefix}{interfaces.ODOMETRY.name}: left out {ahead} message'
+                        f'{"s" if ahead > 1 else ""} stamped more than {float(jump):g} s '
+                        f'(max_stamp_jump) ahead of the run (spoofed or broken stamps)')
     run = RunData(name=name, bag_dir=str(os.path.abspath(bag_dir)),
-                  series=collector.series(), scenario_text=collector.scenario_text,
+                  series=collector.series(last), scenario_text=collector.scenario_text,
                   scenario=scenario, messages_read=collector.count,
                   messages_expected=expected, problems=problems,
                   skipped={t: tuple(v) for t, v in collector.skipped.items()})
