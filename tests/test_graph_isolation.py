@@ -308,7 +308,8 @@ class PtyRunner:
         domain = domain_for(f'runner-{name}')
         scenario = tmp_path / f'{name}.yaml'
         scenario.write_text(yaml.safe_dump({'runner': {'ros__parameters': {
-            'name': name, 'duration': 350.0}}}))
+            # Outlasts the test (~100 s wall at x30): the test closes the terminal.
+            'name': name, 'duration': 3000.0, 'stop_at_path_end': False}}}))
         env = ros_environment(domain, log_dir=tmp_path / 'ros-log')
         self.stderr = tmp_path / 'runner.err'
         err = os.open(self.stderr, os.O_WRONLY | os.O_CREAT | os.O_TRUNC)

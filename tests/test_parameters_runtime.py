@@ -275,8 +275,9 @@ def test_a_change_during_a_run_is_recorded_and_in_effect_from_the_next_instant(
     from rosbags.typesys import Stores, get_typestore
     from auv_bringup.launcher import ros_environment
     scenario = tmp_path / 'tune.yaml'
+    # To the path's end (~310 s): some 9 s of wall time at x30 after step 200.
     scenario.write_text(yaml.safe_dump({'/**/runner': {'ros__parameters': {
-        'name': 'tune', 'duration': 120.0, 'parameter_services': True}}}))
+        'name': 'tune', 'duration': 350.0, 'parameter_services': True}}}))
     runner = subprocess.Popen(
         [sys.executable, '-m', 'auv_bringup.run', str(scenario), '--out', str(tmp_path),
          '--domain-id', str(domain_id)], env=ros_environment(domain_id, tmp_path / 'log'),

@@ -16,12 +16,15 @@ from domains import domain_for
 
 
 def start_runner(tmp_path, name, domain=None, out=None, runner_params=None):
-    """The runner on a 350 s run called `name` into <out>/<name> (default
-    <tmp_path>/out) on `domain` (default: the test domain of 'runner-<name>'), with
-    `runner_params` added to the scenario's runner section: (Popen, bag folder)."""
+    """The runner on a long run called `name` into <out>/<name> (default <tmp_path>/out)
+    on `domain` (default: the test domain of 'runner-<name>'), with `runner_params` added
+    to the scenario's runner section: (Popen, bag folder). The run goes on past the
+    path's end to 3000 s (~100 s wall at x30): the tests stop or kill it, and a fast
+    machine never ends it before they act."""
     scenario = tmp_path / f'{name}.yaml'
     scenario.write_text(yaml.safe_dump({'runner': {'ros__parameters': {
-        'name': name, 'duration': 350.0, **(runner_params or {})}}}))
+        'name': name, 'duration': 3000.0, 'stop_at_path_end': False,
+        **(runner_params or {})}}}))
     domain = domain_for(f'runner-{name}') if domain is None else domain
     out = tmp_path / 'out' if out is None else out
     env = ros_environment(domain, log_dir=tmp_path / 'ros-log')
