@@ -38,6 +38,7 @@ from auv_common.ros_io import PARAMETER_SERVICES_ENV
 # others in the reverse of their start, the recorder last (it closes the bag).
 PLANT, RECORDER = 'plant', 'recorder'
 ANSWER_WAIT = 2.0  # wall s the runner waits at the end for the last instant's command
+STATUS_WAIT = 5.0  # wall s the runner waits at the end for a status of every node
 
 
 def launch_arguments(scenario, params_file, record):
@@ -218,6 +219,14 @@ class Supervisor:
             self.executor.spin_once(timeout_sec=0.01)
         return self.last_command_ns is not None and self.last_command_ns >= instant_ns
 
+    def wait_for_statuses(self, names, seconds):
+        """Spin until a /diagnostics status of each of `names` has come (at most
+        `seconds`). Returns whether they all did."""
+        deadline = time.monotonic() + seconds
+        while not all(n in self.statuses for n in names) and time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=0.05)
+        return all(n in self.statuses for n in names)
+
     def _on_complete(self, completion_ns, distance):
         self.completion_ns = completion_ns
         self.complete = True
@@ -344,6 +353,11 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
             last_ns = (supervisor.completion_ns if result.status == 'complete'
                        else int(round(supervisor.sim_time * 1e9)))
             supervisor.wait_for_answer(last_ns, ANSWER_WAIT)
+            # Every node's health once at least (the periodic /diagnostics, every
+            # health_period wall s): a run at x30 can be over before the first reached
+            # us; the final ones, sent as the nodes stop, then bring the last counts.
+            from auv_bringup.verdict import GRAPH_STATUSES
+            supervisor.wait_for_statuses(GRAPH_STATUSES, STATUS_WAIT)
         for stage in stop_stages(list(procs), plant_stopped=result.ok):
             if stage == [RECORDER]:
                 # The recorder finalizes the bag on SIGINT; time to write the summary.
