@@ -24,11 +24,12 @@
     # With use_sim_time: wall seconds to wait for the first /clock before logging on
     # wall time instead.
     clock_wait: 10.0
-    # Subscription reliability of volatile topics: best_effort loads a lockstep graph
-    # less (measured: x10.7 real time against x7.4-8.1 reliable, x12-15 unrecorded, with
-    # no message lost); reliable never loses a message while the publisher still holds
-    # it. Latched topics are always subscribed reliable.
-    reliability: best_effort
+    # Subscription reliability of volatile topics: reliable never loses a message while
+    # the publisher still holds it (its history: 100 messages); best_effort loads a
+    # lockstep graph less but loses messages when the recorder falls behind (seen on a
+    # loaded machine at x30: 278 of 2494 instants, and the run's verdict was degraded).
+    # Latched topics are always subscribed reliable.
+    reliability: reliable
     # A scenario file whose text is written into the bag as <namespace>/scenario
     # (std_msgs/String), so that the bag describes its run; empty: none. The launch
     # file gives it its `scenario` argument (the runner: the resolved scenario).

@@ -55,10 +55,10 @@
     # `ros2 param` uses). They cost ~10 % of a lockstep step (make bench): off for runs,
     # on for a graph you want to inspect. Nodes started by hand always offer them.
     parameter_services: false
-    # Niceness increment of the recorder process (0-19). The lockstep chain then gets
-    # the CPU first and the recorder, whose best-effort subscriptions queue up to 1000
-    # messages a topic, catches up in the gaps: recording slows the lockstep less on a
-    # machine with fewer cores than processes (make bench).
-    recorder_nice: 10
+    # Niceness increment of the recorder process (0-19). Above 0 the lockstep chain gets
+    # the CPU first and the recorder catches up in the gaps: recording slows the lockstep
+    # less on a machine with fewer cores than processes (make bench), but a recorder
+    # that falls more than the publishers' history (100 messages) behind loses messages.
+    recorder_nice: 0
     # Also start enu_view (the graph in ENU/FLU for RViz and Foxglove, REP-103), recorded.
     view: false
