@@ -51,7 +51,10 @@ def test_the_runner_gives_the_file_its_run():
     args = launch_arguments(scenario, '/runs/x/scenario.yaml', record=True)
     assert args == {'scenario': '/runs/x/scenario.yaml', 'namespace': 'auv',
                     'use_sim_time': 'true', 'plant': 'true', 'record': 'true',
-                    'recorder_prefix': 'nice -n 10', 'view': 'false'}
+                    'recorder_prefix': '', 'view': 'false'}   # runner.recorder_nice: 0
+    niced = load_scenario(os.path.join(config_dir(), 'scenarios', 'paper_method2.yaml'),
+                          overrides={'runner': {'recorder_nice': 10}})
+    assert launch_arguments(niced, '/x.yaml', record=True)['recorder_prefix'] == 'nice -n 10'
     names = [n.name for n in read_launch_file(launch_file_path(), args)]
     assert names == ['recorder', 'autopilot', 'guidance', 'path', 'plant']
     assert stop_order(names) == ['plant', 'path', 'guidance', 'autopilot', 'recorder']
