@@ -99,7 +99,6 @@ def main(argv=None):
                     qos_for(interfaces.WATER_VELOCITY))}
         if not spin_until(matched, f'the graph\'s {args.subscribers} subscribers did not match'):
             return 1
-    if args.mode == 'spoof':
         stamp_ns = stamp_to_ns(newest['odometry'].header.stamp) + seconds_to_ns(args.ahead)
         for _ in range(args.count):
             for name, publisher in pubs.items():

@@ -210,22 +210,23 @@ class Supervisor:
         if self.last_command_ns is None or stamp_ns > self.last_command_ns:
             self.last_command_ns = stamp_ns
 
+    def spin_until(self, condition, seconds):
+        """Spin until `condition()` holds (at most `seconds`); returns whether it does."""
+        deadline = time.monotonic() + seconds
+        while not condition() and time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=0.01)
+        return condition()
+
     def wait_for_answer(self, instant_ns, seconds):
         """Spin until a command stamped `instant_ns` or later has come (at most `seconds`):
         the graph's last instant is answered. Returns whether it was."""
-        deadline = time.monotonic() + seconds
-        while (self.last_command_ns is None or self.last_command_ns < instant_ns) \
-                and time.monotonic() < deadline:
-            self.executor.spin_once(timeout_sec=0.01)
-        return self.last_command_ns is not None and self.last_command_ns >= instant_ns
+        return self.spin_until(lambda: self.last_command_ns is not None
+                               and self.last_command_ns >= instant_ns, seconds)
 
     def wait_for_statuses(self, names, seconds):
         """Spin until a /diagnostics status of each of `names` has come (at most
         `seconds`). Returns whether they all did."""
-        deadline = time.monotonic() + seconds
-        while not all(n in self.statuses for n in names) and time.monotonic() < deadline:
-            self.executor.spin_once(timeout_sec=0.05)
-        return all(n in self.statuses for n in names)
+        return self.spin_until(lambda: all(n in self.statuses for n in names), seconds)
 
     def _on_complete(self, completion_ns, distance):
         self.completion_ns = completion_ns
