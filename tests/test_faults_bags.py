@@ -10,7 +10,7 @@ from nav_msgs.msg import Odometry
 
 from auv_bag.reindex import scan
 from auv_bag.playback import BagReader
-from auv_common.ros_io import RELIABLE
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from replay_gate import open_gate
 from test_compare_bags import N, synthetic_run, write_bag
@@ -56,16 +56,22 @@ def test_reader_plays_what_a_truncated_file_holds(damaged):
 def test_replay_cli_truncated_plays_and_says_what_was_lost(damaged, launcher, ros_node):
     expected = sum(1 for _ in BagReader(damaged['cut']).messages(['/auv/odometry']))
     got = []
-    sub = ros_node.create_subscription(Odometry, '/auv/odometry', got.append, RELIABLE)
+    # A history deeper than the bag: at rate max the replay only waits for the DDS
+    # acknowledgements, and a keep-last reader drops what the test has not taken yet.
+    every = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=max(1000, 2 * expected),
+                       reliability=ReliabilityPolicy.RELIABLE)
+    sub = ros_node.create_subscription(Odometry, '/auv/odometry', got.append, every)
     # It plays once the subscription has matched both ways (tests/replay_gate.py).
     proc = launcher.start_command('replay', [
         sys.executable, '-m', 'auv_bag.replay', str(damaged['cut']), '--rate', 'max',
         '--topics', '/auv/odometry', '--start-delay', '60', '--wait-for', '/auv/odometry:=2'])
     open_gate(ros_node, [sub], '/auv/odometry', Odometry)
-    assert ros_node.spin_until(lambda: proc.poll() is not None and len(got) >= expected,
+    done = ros_node.spin_until(lambda: proc.poll() is not None and len(got) >= expected,
                                timeout=60.0)
     ros_node.spin_until(lambda: len(got) > expected, timeout=0.5)
     log = open(proc.log_path, encoding='utf-8').read()
+    assert done, (f'replay exit {proc.poll()}, {len(got)} of {expected} odometry '
+                  f'received; its log: {log[-2000:]}')
     assert proc.poll() == 0, log[-2000:]
     assert len(got) == expected
     assert 'replay: warning:' in log and 'whatever followed is lost' in log

@@ -214,6 +214,35 @@ def test_domain_auto_takes_the_first_domain_not_in_use(tmp_path):
     lock.release()
 
 
+def test_domain_auto_refused_names_what_holds_each_domain(tmp_path):
+    from auv_bringup.run import run_scenario
+    from auv_bringup.scenario import load_scenario
+    base = domain_block('isolation-auto-none', 2)
+    held = [isolation.claim_domain(base + i, f'held-{i}')[0] for i in range(2)]
+    try:
+        assert all(held)
+        result = run_scenario(load_scenario(str(short_scenario(
+            tmp_path, 'none', 2.0, **DISCOVERY))), tmp_path / 'out', 'auto',
+            progress=False, domain_range=(base, 2))
+    finally:
+        for lock in held:
+            lock.release()
+    pid = os.getpid()
+    assert result.status == 'refused'
+    assert result.message == (
+        f'--domain-id auto: no free ROS_DOMAIN_ID in {base}..{base + 1} (2 in use: '
+        f'{base} held by another run (pid {pid}, folder held-0); '
+        f'{base + 1} held by another run (pid {pid}, folder held-1))')
+
+
+def test_a_second_publisher_not_yet_named_is_waited_for():
+    from auv_common.single_publisher import UNKNOWN_NODE, describe, names_unknown
+    assert names_unknown({'/auv/odometry': [UNKNOWN_NODE, '/auv/plant']})
+    assert not names_unknown({'/auv/odometry': ['/auv/intruder', '/auv/plant']})
+    assert describe({'/auv/odometry': ['/auv/intruder', '/auv/plant']}) == \
+        'topic /auv/odometry has 2 publishers, must have one: /auv/intruder, /auv/plant'
+
+
 def test_domain_ids_out_of_range_are_refused_in_one_line(tmp_path):
     for text, why in (('-1', 'ROS_DOMAIN_ID must be in 0..232 on Linux, got -1'),
                       ('300', 'ROS_DOMAIN_ID must be in 0..232 on Linux, got 300'),

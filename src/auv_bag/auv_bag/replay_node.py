@@ -149,6 +149,7 @@ class Replay(GraphNode):
         t0 = time.monotonic()
         count = 0
         since_ack = {}
+        behind = set()   # topics whose reliable subscribers fell behind a rate max replay
         for topic, log_ns, data in self.reader.messages(self.selected):
             if self.stopped:
                 self.get_logger().info(f'stopped after {count} messages')
@@ -169,7 +170,8 @@ class Replay(GraphNode):
                 # As fast as possible, but never faster than reliable subscribers take it.
                 since_ack[topic] = since_ack.get(topic, 0) + 1
                 if since_ack[topic] >= publisher.qos_profile.depth // 2 + 1:
-                    publisher.wait_for_all_acked(Duration(seconds=1.0))
+                    if not publisher.wait_for_all_acked(Duration(seconds=1.0)):
+                        behind.add(topic)   # played on: the history may overwrite
                     since_ack[topic] = 0
         deadline = time.monotonic() + self.end_delay
         unacked = [publisher.topic_name for publisher in self._all_publishers()
@@ -183,6 +185,10 @@ class Replay(GraphNode):
                 f'not acknowledged by every reliable subscriber within end_delay '
                 f'{self.end_delay} s: {", ".join(sorted(unacked))}; they may have missed '
                 f'messages')
+        if behind:
+            self.get_logger().warning(
+                f'at rate max, a reliable subscriber of {", ".join(sorted(behind))} did not '
+                f'acknowledge within 1 s; it may have missed messages (play at a rate)')
         if self.reader.lost:
             self.get_logger().warning(f'incomplete bag: {self.reader.lost}')
         if self.reader.damaged:

@@ -27,6 +27,7 @@ DOMAIN_MAX = 232          # the largest ROS_DOMAIN_ID on Linux (Fast DDS's port 
 AUTO = 'auto'
 DEFAULT_AUTO_RANGE = '101:132'   # BASE:SPAN of --domain-id auto: 101..232 (tests: 1..100)
 FOLDER_LOCK = 'run.lock'
+BUSY_SHOWN = 4            # the domains in use that a refusal of auto names
 
 
 class Refused(Exception):
@@ -180,15 +181,16 @@ def own_domain(domain_id, domain_range, discovery_time, folder, supervisor_for,
     for candidate in range(base, base + span):
         if interrupted():
             raise Refused('stopped by a signal while looking for a free ROS_DOMAIN_ID')
-        lock, _ = claim_domain(candidate, folder)
+        lock, holder = claim_domain(candidate, folder)
         if lock is None:
-            busy.append(candidate)
+            busy.append(f'{candidate} held by another run ({holder})')
             continue
         supervisor = supervisor_for(candidate)
         try:
             supervisor.spin(discovery_time)
-            if not other_nodes(supervisor.node) and not foreign_publishers(
-                    supervisor.node, supervisor.node.get_namespace()):
+            nodes = other_nodes(supervisor.node)
+            found = foreign_publishers(supervisor.node, supervisor.node.get_namespace())
+            if not nodes and not found:
                 return supervisor, lock, candidate
         except BaseException:
             supervisor.close()
@@ -196,6 +198,9 @@ def own_domain(domain_id, domain_range, discovery_time, folder, supervisor_for,
             raise
         supervisor.close()
         lock.release()
-        busy.append(candidate)
+        publishers = sorted({n for names in found.values() for n in names} - set(nodes))
+        busy.append(f'{candidate} has {", ".join(nodes + publishers)}')
+    shown = '; '.join(busy[:BUSY_SHOWN]) + (
+        f'; {len(busy) - BUSY_SHOWN} more' if len(busy) > BUSY_SHOWN else '')
     raise Refused(f'--domain-id {AUTO}: no free ROS_DOMAIN_ID in {base}..{base + span - 1} '
-                  f'({len(busy)} in use)')
+                  f'({len(busy)} in use: {shown})')

@@ -483,7 +483,8 @@ def _cpu_seconds(procs):
 
 
 def _watch(sup, launcher, procs, runner, result, interrupted, progress, stream, wall0):
-    from auv_common.single_publisher import CHECK_PERIOD_S, describe
+    from auv_common.single_publisher import CHECK_PERIOD_S, NAME_WAIT_S, describe, \
+        names_unknown
     duration = float(runner['duration'])
     last_print = 0.0
     last_check = time.monotonic()
@@ -491,6 +492,10 @@ def _watch(sup, launcher, procs, runner, result, interrupted, progress, stream, 
     def second_publisher():
         """Whether a topic of the graph has a second publisher (then the result says so)."""
         found = sup.second_publishers()
+        deadline = time.monotonic() + NAME_WAIT_S
+        while found and names_unknown(found) and time.monotonic() < deadline:
+            sup.spin(0.1)   # the run fails either way; wait so that it names the intruder
+            found = sup.second_publishers() or found
         if found:
             result.status = 'second_publisher'
             result.message = (f'{describe(found)} (another graph or process on '

@@ -24,13 +24,17 @@ from auv_common import interfaces
 # Wall seconds between two checks of a node's topics (a graph query; no message is read).
 CHECK_PERIOD_S = 0.5
 UNKNOWN = '_NODE_NAME_UNKNOWN_'  # what rmw reports before a participant's node names are known
+UNKNOWN_NODE = 'unknown node'    # how a publisher of UNKNOWN is named in messages
+# Wall seconds to wait at most for the node names of a second publisher found: discovery
+# delivers a participant's node names (ros_discovery_info) after its endpoints.
+NAME_WAIT_S = 5.0
 
 
 def endpoint_name(info):
     """The fully qualified node name of a rclpy TopicEndpointInfo ('unknown node' for a
     participant whose node names discovery has not delivered, or a non-ROS one)."""
     if info.node_name == UNKNOWN or not info.node_name:
-        return 'unknown node'
+        return UNKNOWN_NODE
     namespace = info.node_namespace.rstrip('/')
     return f'{namespace}/{info.node_name}'
 
@@ -46,6 +50,11 @@ def over_limit(publishers, limit=1):
     """The topics of `publishers` ({topic: [node name, ...]}) with more than `limit`
     publishers: {topic: names}."""
     return {topic: names for topic, names in publishers.items() if len(names) > limit}
+
+
+def names_unknown(found):
+    """Whether a publisher in `found` ({topic: [node name, ...]}) is not named yet."""
+    return any(UNKNOWN_NODE in names for names in found.values())
 
 
 def describe(found):
