@@ -400,14 +400,13 @@ class PlantNode(GraphNode):
 
     def on_shutdown(self):
         """The last status (plant/status and /diagnostics), acknowledged by their
-        subscribers (at most 1 s each): the counts a run's verdict is made of are
-        complete however the plant is stopped."""
-        from rclpy.duration import Duration
+        subscribers before the node goes (run_node waits, graph_node.FINAL_ACK_S at
+        most): the counts a run's verdict is made of are complete however the plant is
+        stopped."""
         if not self.context.ok():
-            return
+            return None
         self.publish_diagnostics()
-        for publisher in (self.pub_status, self.pub_diag):
-            publisher.wait_for_all_acked(Duration(seconds=1.0))
+        return [self.pub_status, self.pub_diag]
 
     def publish_status(self):
         """plant/status (interfaces.PLANT_STATUS_FIELDS: steps, missed deadlines,
