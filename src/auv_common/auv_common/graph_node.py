@@ -183,9 +183,7 @@ class GraphNode(Node):
 
     def on_shutdown(self):
         """The node's last acts before it is destroyed (run_node calls it; the context may
-        be shut down already: `self.context.ok()`). Returns the publishers whose last
-        messages are to be acknowledged before the node goes (run_node waits for them
-        and the final status together, at most FINAL_ACK_S), or None."""
+        be shut down already: `self.context.ok()`)."""
 
     def still_receiving(self):
         """After a stop signal, run_node goes on spinning (at most DRAIN_LIMIT s) while
@@ -250,25 +248,8 @@ class GraphNode(Node):
 
 
 PROFILE_ENV = 'AUV_PROFILE_DIR'
-# Wall s a stopping node waits at most for the acknowledgement of its last messages (the
-# autopilot's safe command, the final statuses), all of them against the one deadline: a
-# Fast DDS reader acknowledges when the writer's heartbeat asks (every 3 s by default),
-# so waiting for each in turn cost up to 1 s a publisher.
-FINAL_ACK_S = 1.0
 DRAIN_WINDOW = 0.05  # s: after a stop, a node that still_receiving() spins this long more,
 DRAIN_LIMIT = 2.0    # s: until it says no or this long has passed
-
-
-def wait_acknowledged(publishers, timeout_s):
-    """Wait until every reliable subscriber of each of `publishers` has acknowledged what
-    it published, at most `timeout_s` wall s for all of them; returns whether all did."""
-    from rclpy.duration import Duration
-    deadline = time.monotonic() + timeout_s
-    done = True
-    for publisher in publishers:
-        left = max(0.0, deadline - time.monotonic())
-        done = publisher.wait_for_all_acked(Duration(seconds=left)) and done
-    return done
 
 
 def _profiler():
@@ -353,10 +334,9 @@ def run_node(node_class, name, args=None, executor_class=None):
             code = 1
     finally:
         if node is not None:
-            last = list(node.on_shutdown() or [])
+            node.on_shutdown()
             if isinstance(node, GraphNode) and node.health is not None and node.context.ok():
-                last.append(node.health.publish_final())
-            wait_acknowledged(last, FINAL_ACK_S)
+                node.health.publish_final()
             node.destroy_node()
         rclpy.try_shutdown()
     # Everything of the node is closed: its entities destroyed (its subscribers saw it

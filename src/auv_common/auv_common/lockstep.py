@@ -235,13 +235,13 @@ class Health:
             self.last_stamp_ns = stamp_ns
         self.publish()
 
-    def publish_final(self):
-        """The last status; returns its publisher, for run_node to wait for its
-        acknowledgements with the node's other last messages (graph_node.wait_acknowledged):
+    def publish_final(self, timeout_s=1.0):
+        """The last status, acknowledged by its subscribers (at most `timeout_s` wall s):
         a run's verdict (auv_bringup.verdict) reads the node's counts however briefly the
         node ran and however it is stopped."""
+        from rclpy.duration import Duration
         self.publish()
-        return self.publisher
+        self.publisher.wait_for_all_acked(Duration(seconds=timeout_s))
 
     def publish(self):
         if (self.level == DiagnosticStatus.OK and self.inputs is not None

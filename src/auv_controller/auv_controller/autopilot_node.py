@@ -268,13 +268,13 @@ class AutopilotNode(GraphNode):
 
     def on_shutdown(self):
         """The node's last act: the safe command (propeller stopped, fins neutral, or
-        safe.*), acknowledged by the subscribers before the node goes (run_node waits
-        for them, graph_node.FINAL_ACK_S at most).
+        safe.*), acknowledged by the subscribers before the node goes (at most 1 s).
         Stamped with the newest odometry if no command answered it yet (a lockstepped
         plant waits for it), else 1 ns after the last instant answered: it never stands
         for an instant that has its command."""
+        from rclpy.duration import Duration
         if not self.context.ok():
-            return None
+            return
         answered = [s for s in (self.inputs.last_ns, self.safe_stamp_ns) if s is not None]
         newest = self.inputs.newest_ns.get('odometry')
         if answered and (newest is None or newest <= max(answered)):
@@ -282,8 +282,9 @@ class AutopilotNode(GraphNode):
         else:
             stamp_ns = newest if newest is not None else self.get_clock().now().nanoseconds
         self.publish_safe(stamp_ns, fault=False)
+        for publisher in (self.actuator_pub, self.wrench_pub):
+            publisher.wait_for_all_acked(Duration(seconds=1.0))
         self.get_logger().info(f'shutdown: safe command sent, stamped {stamp_ns * 1e-9:.9f} s')
-        return [self.actuator_pub, self.wrench_pub]
 
     def _end_mission(self, stamp_ns):
         """Switch to the end behaviour (the first instant after the path's end): say so

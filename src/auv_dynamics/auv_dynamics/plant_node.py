@@ -400,13 +400,14 @@ class PlantNode(GraphNode):
 
     def on_shutdown(self):
         """The last status (plant/status and /diagnostics), acknowledged by their
-        subscribers before the node goes (run_node waits, graph_node.FINAL_ACK_S at
-        most): the counts a run's verdict is made of are complete however the plant is
-        stopped."""
+        subscribers (at most 1 s each): the counts a run's verdict is made of are
+        complete however the plant is stopped."""
+        from rclpy.duration import Duration
         if not self.context.ok():
-            return None
+            return
         self.publish_diagnostics()
-        return [self.pub_status, self.pub_diag]
+        for publisher in (self.pub_status, self.pub_diag):
+            publisher.wait_for_all_acked(Duration(seconds=1.0))
 
     def publish_status(self):
         """plant/status (interfaces.PLANT_STATUS_FIELDS: steps, missed deadlines,
