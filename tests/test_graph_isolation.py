@@ -176,8 +176,11 @@ def test_a_node_started_by_hand_flags_a_second_publisher_of_its_input(launcher, 
 
     def flagged():
         return [s for s in statuses if s.name == '/auv/path: single publishers']
-    assert ros_node.spin_until(lambda: any(s.level == DiagnosticStatus.ERROR and
-                                           '/auv/driver_b' in s.message for s in flagged()))
+    # Discovery may give a publisher before its node's name: the watch flags it as
+    # 'unknown node' at once, then again with the name.
+    assert ros_node.spin_until(lambda: any(
+        s.level == DiagnosticStatus.ERROR and '/auv/driver_a, /auv/driver_b' in s.message
+        for s in flagged())), [s.message for s in flagged()]
     # While only one of them has been seen, it is not flagged: one publisher is right.
     assert all('2 publishers' in s.message for s in flagged()), [s.message for s in flagged()]
     message = flagged()[-1].message
