@@ -12,6 +12,14 @@
     # Also record every other topic that appears on the graph (polled every
     # discovery_period).
     all: false
+    # Full topic names whose publishers the recorder must have matched before it
+    # subscribes to the plant's odometry. A lockstep plant starts once its graph's nodes,
+    # the recorder among them, listen to odometry (plant start_subscribers), so the run
+    # then starts only when the recorder hears the nodes' answers too: one that
+    # discovered a node late (seen under load: over 2 s) missed that node's first
+    # instants. The runner sets the answers of the graph it starts (path target and
+    # errors, guidance reference, autopilot commands); empty: subscribe at once.
+    start_after: []
     # Wall seconds between polls of the graph for publishers and new topics.
     discovery_period: 0.5
     # Uncompressed bytes per MCAP chunk before it is compressed and written.

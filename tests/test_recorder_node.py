@@ -215,3 +215,34 @@ def test_reindex_makes_a_killed_recorders_bag_readable(launcher, ros_node, tmp_p
     again, rewritten_again, _ = reindex.reindex(str(bag_dir))
     assert not rewritten_again and again['message_count'] == total
 
+
+
+def test_recorder_start_gate_holds_odometry_until_its_answers_have_publishers(
+        launcher, ros_node, tmp_path):
+    """start_after: the recorder subscribes to the plant's odometry (and so lets a
+    lockstep plant start) only once the topics listed have a matched publisher."""
+    from nav_msgs.msg import Odometry
+    from sensor_msgs.msg import JointState
+    odom, joints, wrench = (full(t) for t in (interfaces.ODOMETRY, interfaces.ACTUATOR_CMD,
+                                               interfaces.WRENCH_CMD))
+    ros_node.create_publisher(Odometry, odom, ros_io.qos_for(interfaces.ODOMETRY))
+    proc = start_recorder(launcher, tmp_path / 'bag', start_after=[joints])
+    # Its other subscriptions are there, the odometry one is not.
+    assert ros_node.spin_until(lambda: ros_node.count_subscribers(joints) == 1
+                               and ros_node.count_subscribers(wrench) == 1, timeout=60.0), \
+        open(proc.log_path).read()
+    assert ros_node.count_subscribers(odom) == 0
+    ros_node.create_publisher(JointState, joints, ros_io.qos_for(interfaces.ACTUATOR_CMD))
+    assert ros_node.spin_until(lambda: ros_node.count_subscribers(odom) == 1, timeout=60.0), \
+        open(proc.log_path).read()
+    assert launcher.stop(proc, timeout=30.0) == 0
+    assert f'publishers of {joints} matched: recording {odom}' in open(proc.log_path).read()
+
+
+def test_recorder_start_gate_on_a_topic_it_does_not_record_is_refused(launcher, tmp_path):
+    proc = start_recorder(launcher, tmp_path / 'bag', topics=['/auv/odometry'],
+                          start_after=['/auv/target'])
+    assert proc.popen.wait(60.0) == 2
+    log = open(proc.log_path).read()
+    assert "start_after names topics it does not record: ['/auv/target']" in log, log
+    assert not (tmp_path / 'bag').exists()

@@ -310,6 +310,37 @@ def test_a_normal_run_is_complete(tmp_path):
     assert line == 'normal: duration: scenario time 15.0 s over'
     assert result.statuses[verdict.PLANT]['steps'] == '150'
     assert judge_bag(result.bag_dir) == (0, 'complete')
+    # Every instant's answers are counted too, and were all recorded: the recorder
+    # subscribed to odometry (and so let the plant start) once it had matched them.
+    instants = verdict.expected_instants(result.statuses, 100_000_000)
+    losses = verdict.recording_losses(result.bag_dir, instants)
+    assert losses == {t.name: (0, 151) for t in verdict.INSTANT_TOPICS}, losses
+    log = open(os.path.join(os.path.dirname(result.bag_dir), 'logs', 'recorder.log')).read()
+    assert ('publishers of /auv/actuator_cmd, /auv/wrench_cmd, /auv/guidance/reference, '
+            '/auv/target, /auv/path/errors matched: recording /auv/odometry') in log, log
+    # A copy without the first 4 instants of path/errors (a recorder that matched the
+    # path node late) is degraded, by the bag alone.
+    thinned = tmp_path / 'thinned'
+    copy_bag(result.bag_dir, thinned, drop=lambda topic, k: topic == '/auv/path/errors'
+             and k < 4)
+    code, text = judge_bag(thinned)
+    assert (code, text) == (verdict.DEGRADED_EXIT, 'degraded: recording lost messages: '
+                            'path/errors: 4 of 151 instants missing from the bag'), text
+
+
+def copy_bag(source, target, drop):
+    """A copy of bag `source` at `target` (our BagWriter) without the messages for which
+    drop(topic, k) is true (k: the message's index on its topic)."""
+    from rosbags.rosbag2 import Reader
+    from auv_bag.bag_writer import BagWriter
+    with Reader(source) as reader, BagWriter(str(target)) as writer:
+        out = {c.id: writer.add_topic(c.topic, c.msgtype, []) for c in reader.connections}
+        seen = {}
+        for connection, log_ns, raw in reader.messages():
+            k = seen.get(connection.topic, 0)
+            seen[connection.topic] = k + 1
+            if not drop(connection.topic, k):
+                writer.write(out[connection.id], raw, log_ns)
 
 
 def test_an_intruder_spoofing_stamps_fails_the_run_and_moves_nothing(tmp_path):

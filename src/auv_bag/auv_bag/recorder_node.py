@@ -109,9 +109,38 @@ def check_parameters(p, source='recorder'):
     if p['reliability'] not in ('best_effort', 'reliable'):
         raise ConfigError(f'{source}: reliability must be best_effort or reliable, '
                           f'got {p["reliability"]!r}')
-    bad = [t for t in (p['topics'] or []) if not isinstance(t, str) or not t.startswith('/')]
-    if bad:
-        raise ConfigError(f'{source}: topics must be absolute names, got {bad}')
+    for key in ('topics', 'start_after'):
+        bad = [t for t in (p[key] or []) if not isinstance(t, str) or not t.startswith('/')]
+        if bad:
+            raise ConfigError(f'{source}: {key} must be absolute names, got {bad}')
+
+
+GATE_PERIOD_S = 0.02   # wall s between two looks of the start gate
+GATE_REPORT_S = 5.0    # wall s between two log lines of a start gate still closed
+
+
+class StartGate:
+    """The recorder's start gate (parameter start_after): its subscription to `held` (the
+    plant's odometry) waits until each of `topics` has a matched publisher. A lockstep
+    plant holds t_0 until its graph's nodes, the recorder among them, listen to odometry
+    (plant start_subscribers): so the graph starts only once the recorder has matched the
+    nodes' answers too, and a recorder that discovered a node late, on a loaded machine,
+    does not miss the first instants of its outputs."""
+
+    def __init__(self, held, topics):
+        self.topics = list(topics)
+        self.held = held if self.topics else None
+        self.reported = time.monotonic()
+
+    def holds(self, name):
+        return self.held is not None and name == self.held
+
+    def missing(self, counts):
+        """The topics of `counts` ({topic: matched publishers}) without a publisher."""
+        return [t for t in self.topics if counts.get(t, 0) < 1]
+
+    def ready(self, counts):
+        return not self.missing(counts)
 
 
 PARAMETERS = {
@@ -120,6 +149,9 @@ PARAMETERS = {
     'topics': 'full topic names to record; empty: every topic of auv_common.interfaces '
               "(relative ones under the recorder's namespace)",
     'all': 'also record every other topic that appears on the graph',
+    'start_after': "full topic names whose publishers the recorder must have matched "
+                   "before it subscribes to the plant's odometry (a lockstep plant starts "
+                   "once the recorder listens); empty: subscribe at once",
     'discovery_period': 'wall s between polls of the graph for publishers and topics',
     'chunk_size': 'uncompressed bytes per MCAP chunk',
     'flush_period': 'wall s after which a partial chunk is written anyway',
@@ -151,6 +183,14 @@ class Recorder(GraphNode):
         self.record_all = bool(p['all'])
         self.use_sim_time = bool(self.get_parameter('use_sim_time').value)
         self.clock_wait = float(p['clock_wait'])
+        self.gate = StartGate(full_name(interfaces.ODOMETRY.name, self.get_namespace()),
+                              p['start_after'] or [])
+        if self.gate.held is not None and self.gate.held not in self.wanted:
+            self.gate.held = None   # odometry is not recorded: nothing to hold
+        unknown = [t for t in self.gate.topics if t not in self.wanted or t not in known]
+        if self.gate.held is not None and unknown:
+            raise ConfigError(f'recorder: start_after names topics it does not record: '
+                              f'{unknown}')
         output = p['output'] or default_bag_name()
         try:
             self.bag = BagWriter(output, chunk_size=int(p['chunk_size']),
@@ -167,11 +207,15 @@ class Recorder(GraphNode):
         self._closed = False
         self._count_at_last_look = None   # still_receiving
         # Subscribe now to every wanted topic whose type we know, so that nothing
-        # published after the recorder is up is missed; the others on discovery.
+        # published after the recorder is up is missed; the others on discovery. The
+        # odometry waits for start_after (StartGate).
         for name in sorted(self.wanted):
-            if name in known:
+            if name in known and not (self.gate.holds(name)):
                 self._subscribe(name, known[name].type,
                                 known_qos(known[name], self.reliable_volatile))
+        if self.gate.held is not None:
+            self.gate_timer = self.create_timer(GATE_PERIOD_S, self._open_gate, clock=Clock(
+                clock_type=ClockType.STEADY_TIME))
         if self.use_sim_time and CLOCK_TOPIC not in self.subscriptions_by_topic:
             self._subscribe(CLOCK_TOPIC, interfaces.CLOCK.type,
                             known_qos(interfaces.CLOCK, self.reliable_volatile),
@@ -200,6 +244,25 @@ class Recorder(GraphNode):
         self._on_message(name, interfaces.SCENARIO.type, serialize_message(String(data=text)))
 
     # --- Subscriptions ---
+    def _open_gate(self):
+        """Subscribe to the odometry once every start_after topic has a matched publisher
+        (the subscription's own side: what it receives from); say what is awaited every
+        GATE_REPORT_S."""
+        counts = {t: self.subscriptions_by_topic[t][0].get_publisher_count()
+                  for t in self.gate.topics}
+        if self.gate.ready(counts):
+            name = self.gate.held
+            self.gate.held = None
+            self.gate_timer.cancel()
+            self._subscribe(name, interfaces.ODOMETRY.type,
+                            known_qos(self.known[name], self.reliable_volatile))
+            self.get_logger().info(f'publishers of {", ".join(self.gate.topics)} matched: '
+                                   f'recording {name}')
+        elif time.monotonic() - self.gate.reported >= GATE_REPORT_S:
+            self.gate.reported = time.monotonic()
+            self.get_logger().info(f'waiting for publishers of {", ".join(self.gate.missing(counts))} '
+                                   f'before subscribing to {self.gate.held} (start_after)')
+
     def _subscribe(self, name, type_name, qos, record=True):
         cls = ros_io.msg_class(type_name)
         if name == CLOCK_TOPIC and self.use_sim_time:
@@ -216,7 +279,7 @@ class Recorder(GraphNode):
         """Discovery: subscribe to wanted (or, with all, every) topics that appeared; fall
         back to wall time when /clock does not come."""
         for name, types in self.get_topic_names_and_types():
-            if name in self.subscriptions_by_topic or not types:
+            if name in self.subscriptions_by_topic or not types or self.gate.holds(name):
                 continue
             if not (self.record_all or name in self.wanted):
                 continue

@@ -291,6 +291,14 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
     # The plant holds t_0 until every other node of the graph listens to odometry (and
     # any more listeners the scenario asks for: a monitor of the user's).
     graph_listeners = len([n for n in nodes if n.name != PLANT])
+    # The recorder hears the nodes' answers before the plant starts (recorder start_after).
+    recorder = scenario.sections.setdefault('recorder', {})
+    if record and not scenario.node('recorder')['start_after']:
+        recorded = scenario.node('recorder')['topics']
+        recorder['start_after'] = [
+            name for name in (f'{interfaces.NAMESPACE.rstrip("/")}/{topic.name}' for n in nodes
+                              for topic in interfaces.ANSWERS.get(n.name, ()))
+            if not recorded or name in recorded]
     scenario.sections['plant']['start_subscribers'] = max(
         graph_listeners, int(scenario.node('plant')['start_subscribers']))
     try:

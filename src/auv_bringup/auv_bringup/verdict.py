@@ -33,6 +33,11 @@ GRAPH_STATUSES = (PLANT, PATH, GUIDANCE, AUTOPILOT)
 # the recording of a run holds every one of them (relative to the namespace but /clock).
 PLANT_TOPICS = (interfaces.CLOCK, interfaces.ODOMETRY, interfaces.WATER_VELOCITY,
                 interfaces.ACTUATOR_STATE, interfaces.TRUE_CURRENT, interfaces.TRUE_STATE)
+# ... and the nodes that answer each instant, once per instant too: the path's target and
+# errors, the guidance's reference, the autopilot's commands (a recorder that matched a
+# node's publishers late, under load, misses their first instants).
+ANSWER_TOPICS = tuple(t for topics in interfaces.ANSWERS.values() for t in topics)
+INSTANT_TOPICS = PLANT_TOPICS + ANSWER_TOPICS
 
 
 def _count(values, key):
@@ -99,10 +104,10 @@ def expected_instants(statuses, period_ns):
 
 def recording_losses(bag_dir, instants, namespace=interfaces.NAMESPACE):
     """{topic: (missing, expected)}: how many of the plant's `instants` (stamps, ns) each
-    of PLANT_TOPICS lacks in the bag `bag_dir`. ValueError when the bag cannot be read."""
+    of INSTANT_TOPICS lacks in the bag `bag_dir`. ValueError when the bag cannot be read."""
     from rosbags.rosbag2 import Reader
     from auv_bag.recorder_node import clock_ns, full_name   # header stamp of raw CDR
-    names = {full_name(t.name, namespace): t.name for t in PLANT_TOPICS}
+    names = {full_name(t.name, namespace): t.name for t in INSTANT_TOPICS}
     seen = {name: set() for name in names}
     try:
         with Reader(bag_dir) as reader:

@@ -89,6 +89,11 @@ MISSION_STATE = Topic('mission/state', 'std_msgs/msg/String', qos='latched',
                       doc="'following' until the path is complete, then the end behaviour "
                           "('stop' or 'loiter', auv_common.mission), for good")
 
+# --- What each node publishes once per instant it answers (lockstep: one message per
+# plant instant; the recorder's start gate and the verdict's count of a recording) ---
+ANSWERS = {'path': (TARGET, PATH_ERRORS), 'guidance': (REFERENCE,),
+           'autopilot': (ACTUATOR_CMD, WRENCH_CMD)}
+
 # --- The REP-103 view for tools (auv_bringup enu_view; optional) ---
 ENU_ODOMETRY = Topic('enu/odometry', 'nav_msgs/msg/Odometry',
                      doc='the vehicle in world_enu -> base_link (FLU): pose and body twist')
