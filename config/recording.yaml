@@ -33,7 +33,7 @@
     # wall time instead.
     clock_wait: 10.0
     # Subscription reliability of volatile topics: reliable never loses a message while
-    # the publisher still holds it (its history: 100 messages); best_effort loads a
+    # the publisher still holds it (its history: 1000 messages); best_effort loads a
     # lockstep graph less but loses messages when the recorder falls behind (seen on a
     # loaded machine at x30: 278 of 2494 instants, and the run's verdict was degraded).
     # Latched topics are always subscribed reliable.

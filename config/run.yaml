@@ -58,7 +58,7 @@
     # Niceness increment of the recorder process (0-19). Above 0 the lockstep chain gets
     # the CPU first and the recorder catches up in the gaps: recording slows the lockstep
     # less on a machine with fewer cores than processes (make bench), but a recorder
-    # that falls more than the publishers' history (100 messages) behind loses messages.
+    # that falls more than the publishers' history (1000 messages) behind loses messages.
     recorder_nice: 0
     # Also start enu_view (the graph in ENU/FLU for RViz and Foxglove, REP-103), recorded.
     view: false

@@ -36,7 +36,8 @@ PLANT_TOPICS = (interfaces.CLOCK, interfaces.ODOMETRY, interfaces.WATER_VELOCITY
 # ... and the nodes that answer each instant, once per instant too: the path's target and
 # errors, the guidance's reference, the autopilot's commands (a recorder that matched a
 # node's publishers late, under load, misses their first instants).
-ANSWER_TOPICS = tuple(t for topics in interfaces.ANSWERS.values() for t in topics)
+ANSWER_TOPICS = tuple(t for node in ('path', 'guidance', 'autopilot')
+                      for t in interfaces.ANSWERS[node])
 INSTANT_TOPICS = PLANT_TOPICS + ANSWER_TOPICS
 
 

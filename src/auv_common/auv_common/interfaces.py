@@ -89,11 +89,6 @@ MISSION_STATE = Topic('mission/state', 'std_msgs/msg/String', qos='latched',
                       doc="'following' until the path is complete, then the end behaviour "
                           "('stop' or 'loiter', auv_common.mission), for good")
 
-# --- What each node publishes once per instant it answers (lockstep: one message per
-# plant instant; the recorder's start gate and the verdict's count of a recording) ---
-ANSWERS = {'path': (TARGET, PATH_ERRORS), 'guidance': (REFERENCE,),
-           'autopilot': (ACTUATOR_CMD, WRENCH_CMD)}
-
 # --- The REP-103 view for tools (auv_bringup enu_view; optional) ---
 ENU_ODOMETRY = Topic('enu/odometry', 'nav_msgs/msg/Odometry',
                      doc='the vehicle in world_enu -> base_link (FLU): pose and body twist')
@@ -102,6 +97,12 @@ ENU_PATH = Topic('enu/path', 'nav_msgs/msg/Path', qos='latched',
 MARKERS = Topic('enu/markers', 'visualization_msgs/msg/MarkerArray',
                 doc='markers in world_enu: the vehicle, the virtual target, the LOS point '
                     'and the line of sight')
+
+# --- What each node publishes once per instant it answers (lockstep: one message per
+# plant instant; the recorder's start gate, and for path, guidance and autopilot the
+# verdict's count of a recording) ---
+ANSWERS = {'path': (TARGET, PATH_ERRORS), 'guidance': (REFERENCE,),
+           'autopilot': (ACTUATOR_CMD, WRENCH_CMD), 'enu_view': (ENU_ODOMETRY,)}
 
 # --- Run bookkeeping ---
 SCENARIO = Topic('scenario', 'std_msgs/msg/String', qos='latched',

@@ -13,13 +13,19 @@ from sensor_msgs.msg import JointState
 from auv_common import frames
 from auv_common.params import ConfigError
 
-RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+# The history of the graph's reliable topics, messages. A reliable writer re-sends what a
+# reader missed (a full shared-memory queue, a reader starved of CPU) only once its
+# heartbeat asks (Fast DDS: every 3 s), 90 instants later at x30: the history must still
+# hold them then. With 100, a recorder on a loaded machine lost 51 of 2494 instants on
+# every topic at once (CI run 14).
+GRAPH_HISTORY = 1000
+RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=GRAPH_HISTORY,
                       reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.VOLATILE)
 LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                      reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
-CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,  # a recorder may lag
+CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=GRAPH_HISTORY,
                        reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.VOLATILE)
 # Sensor data from a vehicle's driver (most publish best effort, the sensor-data QoS of
