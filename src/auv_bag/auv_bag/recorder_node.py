@@ -210,7 +210,7 @@ class Recorder(GraphNode):
         # published after the recorder is up is missed; the others on discovery. The
         # odometry waits for start_after (StartGate).
         for name in sorted(self.wanted):
-            if name in known and not (self.gate.holds(name)):
+            if name in known and not self.gate.holds(name):
                 self._subscribe(name, known[name].type,
                                 known_qos(known[name], self.reliable_volatile))
         if self.gate.held is not None:

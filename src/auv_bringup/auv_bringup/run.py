@@ -295,8 +295,9 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
     recorder = scenario.sections.setdefault('recorder', {})
     if record and not scenario.node('recorder')['start_after']:
         recorded = scenario.node('recorder')['topics']
+        from auv_bag.recorder_node import full_name
         recorder['start_after'] = [
-            name for name in (f'{interfaces.NAMESPACE.rstrip("/")}/{topic.name}' for n in nodes
+            name for name in (full_name(topic.name) for n in nodes
                               for topic in interfaces.ANSWERS.get(n.name, ()))
             if not recorded or name in recorded]
     scenario.sections['plant']['start_subscribers'] = max(
