@@ -9,6 +9,7 @@ import time
 import pytest
 
 from auv_bringup.launcher import Launcher, ros_environment
+from auv_common.ros_io import use_dds_profile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from domains import domain_for  # noqa: E402
@@ -44,6 +45,7 @@ def probe_node(domain_id, log_dir):
     from rclpy.executors import SingleThreadedExecutor
     os.environ['ROS_LOG_DIR'] = str(log_dir)
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    use_dds_profile()   # the nodes' Fast DDS profile (a short heartbeat) for ours too
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=domain_id)
     node = rclpy.create_node('test_probe', context=context)

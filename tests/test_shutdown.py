@@ -5,6 +5,7 @@ command (propeller stopped, fins neutral); the recorder closes its bag."""
 
 import os
 import signal
+import sys
 
 import pytest
 from sensor_msgs.msg import JointState
@@ -95,3 +96,79 @@ def test_the_autopilots_last_act_is_the_safe_command(launcher, ros_node, how):
     assert stamp_to_ns(last.header.stamp) == seconds_to_ns(2 * PERIOD) + 1
     assert_clean_exit(proc, how)
     assert len(commands) == count + 1
+
+
+# A reliable reader in a process of its own (the test stops it with SIGSTOP: a reader
+# that cannot acknowledge, as a recorder starved of CPU).
+READER = '''
+import sys, rclpy
+from sensor_msgs.msg import JointState
+from auv_common.ros_io import RELIABLE
+rclpy.init()
+node = rclpy.create_node('slow_reader')
+node.create_subscription(JointState, sys.argv[1], lambda msg: None, RELIABLE)
+rclpy.spin(node)
+'''
+
+
+def test_a_stopping_node_waits_for_its_readers_acknowledgement_and_names_what_was_not(
+        launcher, ros_node):
+    """The autopilot's last commands go to a reader that cannot acknowledge them: the
+    node still stops (bounded by graph_node.ANSWER_ACK_LIMIT), exit 0, and its log names
+    the topic a subscriber may have missed; the live reader got the safe command."""
+    namespace = '/ack_wait'
+    topic = f'{namespace}/{interfaces.ACTUATOR_CMD.name}'
+    proc = launcher.start('auv_controller', 'autopilot', name='ack_wait',
+                          remaps={'__ns': namespace})
+    reader = launcher.start_command('slow_reader', [sys.executable, '-c', READER, topic])
+    commands = []
+    ros_node.create_subscription(JointState, topic, commands.append,
+                                 qos_for(interfaces.ACTUATOR_CMD))
+    # Both readers matched: ours and the other process's.
+    assert ros_node.spin_until(lambda: ros_node.count_subscribers(topic) >= 2
+                               and ros_node.count_publishers(topic) > 0, 30.0), \
+        f'{proc.describe_exit()} / {reader.describe_exit()}'
+    os.kill(reader.popen.pid, signal.SIGSTOP)
+    try:
+        os.killpg(proc.popen.pid, signal.SIGINT)
+        assert ros_node.spin_until(lambda: commands, 30.0), 'no safe command'
+        assert_clean_exit(proc, 'sigint with a stopped reader')
+    finally:
+        os.kill(reader.popen.pid, signal.SIGCONT)
+    text = open(proc.log_path, encoding='utf-8').read()
+    assert 'not acknowledged' in text and interfaces.ACTUATOR_CMD.name in text, text[-2000:]
+    joints = dict(zip(commands[-1].name, commands[-1].velocity))
+    assert joints['propeller'] == 0.0
+
+
+def test_the_profile_fast_dds_loads_has_a_short_heartbeat(tmp_path, domain_id):
+    """config/dds/fastdds.xml, the profile every node points Fast DDS at: a reliable
+    writer's heartbeat at most 0.1 s (Fast DDS's default is 3 s), and Fast DDS parses it
+    without an error; a profile the environment names already is kept."""
+    import subprocess
+    import xml.etree.ElementTree as ET
+    from auv_common.ros_io import DDS_PROFILE_ENV, use_dds_profile
+    saved = os.environ.pop(DDS_PROFILE_ENV, None)
+    try:
+        path = use_dds_profile()
+        assert os.path.isfile(path) and path.endswith(os.path.join('dds', 'fastdds.xml'))
+        os.environ[DDS_PROFILE_ENV] = str(tmp_path / 'mine.xml')
+        assert use_dds_profile() == str(tmp_path / 'mine.xml')
+    finally:
+        os.environ.pop(DDS_PROFILE_ENV, None)
+        if saved is not None:
+            os.environ[DDS_PROFILE_ENV] = saved
+    ns = {'f': 'http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles'}
+    writer = ET.parse(path).getroot().find('f:data_writer', ns)
+    assert writer.get('is_default_profile') == 'true'
+    period = writer.find('f:times/f:heartbeatPeriod', ns)
+    seconds = int(period.find('f:sec', ns).text) + int(period.find('f:nanosec', ns).text) * 1e-9
+    assert 0 < seconds <= 0.1
+    probe = subprocess.run(
+        [sys.executable, '-c', 'import rclpy; rclpy.init(); '
+         'n = rclpy.create_node("profile_probe"); '
+         'n.create_publisher(__import__("std_msgs.msg").msg.Empty, "x", 1); print("up")'],
+        env=dict(os.environ, ROS_DOMAIN_ID=str(domain_id), **{DDS_PROFILE_ENV: path}), capture_output=True, text=True,
+        timeout=60)
+    assert probe.returncode == 0 and 'up' in probe.stdout, probe.stderr
+    assert 'XMLPARSER' not in probe.stderr and 'Error' not in probe.stderr, probe.stderr

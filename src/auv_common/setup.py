@@ -24,6 +24,8 @@ setup(
          sorted(glob.glob(os.path.join('..', '..', 'config', 'sweeps', '*.yaml')))),
         ('share/' + package_name + '/config/sensors',
          sorted(glob.glob(os.path.join('..', '..', 'config', 'sensors', '*.yaml')))),
+        ('share/' + package_name + '/config/dds',
+         sorted(glob.glob(os.path.join('..', '..', 'config', 'dds', '*.xml')))),
     ],
     install_requires=['setuptools'],
     zip_safe=True,

@@ -34,6 +34,8 @@ def dds_round_trip(domain_id, count=2000, log_dir=None):
     import rclpy
     from std_msgs.msg import Header
     from auv_common.ros_io import RELIABLE
+    from auv_common.ros_io import use_dds_profile
+    use_dds_profile()   # the graph's profile, for the floor as for the runs
     log_dir = log_dir or tempfile.mkdtemp(prefix='bench-')
     env = ros_environment(domain_id, log_dir=os.path.join(log_dir, 'ros-log'))
     with Launcher(env, os.path.join(log_dir, 'logs')) as launcher:

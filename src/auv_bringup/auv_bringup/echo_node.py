@@ -22,6 +22,8 @@ def main(args=None):
 
     from auv_common.cli import node_help
     node_help('echo', __doc__, 'auv_bringup.echo_node', args)
+    from auv_common.ros_io import use_dds_profile
+    use_dds_profile()
     rclpy.init(args=args)
     node = Echo()
     try:

@@ -149,6 +149,8 @@ class Supervisor:
         from sensor_msgs.msg import JointState
         from auv_common.ros_io import qos_for, stamp_to_ns, subscribe_completion
         self._rclpy = rclpy
+        from auv_common.ros_io import use_dds_profile
+        use_dds_profile()
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=domain_id)
         self.node = rclpy.create_node('runner', namespace=interfaces.NAMESPACE,

@@ -297,6 +297,32 @@ class GraphNode(Node):
 PROFILE_ENV = 'AUV_PROFILE_DIR'
 DRAIN_WINDOW = 0.05  # s: after a stop, a node that still_receiving() spins this long more,
 DRAIN_LIMIT = 2.0    # s: until it says no or this long has passed
+ANSWER_ACK_LIMIT = 5.0  # wall s, at most, a stopping node waits for its answers' acks
+
+
+def flush_answers(node, limit_s=ANSWER_ACK_LIMIT):
+    """Wait (at most `limit_s` wall s in all) until every reliable subscriber has
+    acknowledged every sample of `node`'s reliable publishers; log the topics that were
+    not. A reliable writer that goes takes the samples a busy reader missed with it:
+    Fast DDS repairs them only on the writer's next heartbeat (3 s by default), and
+    CI under load lost the last 77 instants of path/errors that way. Returns the
+    names of the topics not acknowledged in time."""
+    from rclpy.duration import Duration
+    from rclpy.qos import ReliabilityPolicy
+    deadline = time.monotonic() + limit_s
+    late = []
+    for publisher in list(node.publishers):
+        if (publisher.qos_profile.reliability != ReliabilityPolicy.RELIABLE
+                or publisher.get_subscription_count() == 0):
+            continue
+        left = max(0.01, deadline - time.monotonic())
+        if not publisher.wait_for_all_acked(Duration(seconds=left)):
+            late.append(publisher.topic_name)
+    if late:
+        node.get_logger().warning(
+            f'stopping with samples not acknowledged within {limit_s:g} s on '
+            f'{", ".join(late)}: a subscriber may have missed them')
+    return late
 
 
 def _profiler():
@@ -345,6 +371,8 @@ def run_node(node_class, name, args=None, executor_class=None):
 
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, on_signal)
+    from auv_common.ros_io import use_dds_profile
+    use_dds_profile()
     try:
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     except RCLError as error:  # a --params-file rcl cannot parse (one that `extends`, say)
@@ -393,8 +421,10 @@ def run_node(node_class, name, args=None, executor_class=None):
     finally:
         if node is not None:
             node.on_shutdown()
-            if isinstance(node, GraphNode) and node.health is not None and node.context.ok():
-                node.health.publish_final()
+            if isinstance(node, GraphNode) and node.context.ok():
+                flush_answers(node)
+                if node.health is not None:
+                    node.health.publish_final()
             node.destroy_node()
         rclpy.try_shutdown()
     # Everything of the node is closed: its entities destroyed (its subscribers saw it

@@ -140,6 +140,19 @@ def _type_name(msg_type):
 PARAMETER_SERVICES_ENV = 'AUV_PARAMETER_SERVICES'
 
 
+DDS_PROFILE_ENV = 'FASTRTPS_DEFAULT_PROFILES_FILE'   # the variable Fast DDS 2.14 reads
+
+
+def use_dds_profile():
+    """Point Fast DDS at the project's profile (config/dds/fastdds.xml: a reliable
+    writer's heartbeat every 0.1 s, not 3 s) unless the environment names one already;
+    before rclpy.init, in every node's main and the runner. Returns the file in force."""
+    from auv_common.params import config_dir
+    if not os.environ.get(DDS_PROFILE_ENV):
+        os.environ[DDS_PROFILE_ENV] = os.path.join(config_dir(), 'dds', 'fastdds.xml')
+    return os.environ[DDS_PROFILE_ENV]
+
+
 def node_options():
     """Keyword arguments for every node's rclpy Node constructor. Parameter services are
     on unless the environment variable AUV_PARAMETER_SERVICES is '0' (the runner sets it
