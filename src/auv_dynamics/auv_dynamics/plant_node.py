@@ -545,8 +545,12 @@ class PlantNode(GraphNode):
         # Ending by itself: a status reader still being discovered (a run this short
         # can end before the runner's reader is matched) gets the latched last status
         # only while this writer lives; so wait for one, then for its acknowledgement.
+        # /diagnostics is volatile: a reader of the final counts reads both topics (the
+        # runner, a recorder), so wait until it has as many readers as plant/status.
         deadline = time.monotonic() + ACK_WAIT_AT_END
-        while self.pub_status.get_subscription_count() == 0 and time.monotonic() < deadline:
+        while time.monotonic() < deadline and not (
+                0 < self.pub_status.get_subscription_count()
+                <= self.pub_diag.get_subscription_count()):
             time.sleep(0.05)
         self.publish_diagnostics()
         for publisher in (self.pub_status, self.pub_diag):
