@@ -20,6 +20,7 @@ from auv_bringup.launcher import Launcher, ros_environment
 from auv_common.single_publisher import graph_topic_names
 from conftest import probe_node
 from domains import domain_block, domain_for
+from test_launched_graph import without_repeated_start
 from test_runner_faults import assert_bag_readable, children_of, start_runner, wait_for_steps
 
 TESTS = os.path.dirname(os.path.abspath(__file__))
@@ -68,8 +69,11 @@ def odometry_stamps(bag):
 
 
 def assert_one_run_in(bag):
-    """Every odometry of the bag is the graph's: stamps strictly increasing, one per step."""
-    stamps = [s.sec * 1_000_000_000 + s.nanosec for s in odometry_stamps(bag)]
+    """Every odometry of the bag is the graph's: stamps strictly increasing, one per step
+    (but the copies of t_0 the plant re-publishes until its first command, on a busy
+    machine: plant.startup_republish_period)."""
+    stamps = without_repeated_start([s.sec * 1_000_000_000 + s.nanosec
+                                     for s in odometry_stamps(bag)])
     assert len(stamps) > 20
     assert all(b > a for a, b in zip(stamps, stamps[1:])), 'odometry of two graphs'
 
