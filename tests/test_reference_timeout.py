@@ -63,6 +63,9 @@ def test_a_plant_that_stops_advancing_is_no_missing_reference(launcher, ros_node
         ([s.message for s in statuses[-3:]], procs['plant'].describe_exit())
     said = next(s for s in statuses if 'the simulated time stopped' in s.message)
     assert said.level == DiagnosticStatus.OK and 'since t = 5.000 s' in said.message
+    # Our reader may be behind the autopilot's (a busy test process: its reliable
+    # writer repairs what we missed): wait for the last instant, then none beyond it.
+    assert ros_node.spin_until(lambda: max(stamps) >= 5_000_000_000, 30.0), max(stamps)
     assert max(stamps) == 5_000_000_000
     # Several timeouts later it still is no error; then the graph is stopped as the runner
     # stops it (plant first) and no node has logged an ERROR.
