@@ -95,10 +95,13 @@ class Probe:
         assert self.node.spin_until(lambda: k * PERIOD_NS in self.odom, timeout), \
             f'no odometry for t_{k}'
 
-    def wait_all(self, k, timeout=30.0):
-        """Every per-step topic of t_k received (topics are not ordered among each other)."""
+    def wait_all(self, k, timeout=30.0, status=True):
+        """Every per-step topic of t_k received (topics are not ordered among each other).
+        status=False: but plant/status, latched with depth 1: a plant that goes on
+        advancing (real time) may replace t_k's status before a busy reader took it."""
         ns = k * PERIOD_NS
-        stores = (self.odom, self.water, self.act, self.truth, self.status, self.current)
+        stores = (self.odom, self.water, self.act, self.truth, self.current) + (
+            (self.status,) if status else ())
         assert self.node.spin_until(lambda: all(ns in s for s in stores) and ns in self.clock,
                                     timeout), \
             f'not every plant output of t_{k} arrived'
@@ -237,12 +240,18 @@ def test_realtime_mode_advances_on_the_wall_clock(launcher, ros_node):
     probe = Probe(ros_node)
     assert ros_node.spin_until(lambda: max(probe.odom, default=-1) >= 5 * PERIOD_NS, 20.0)
     k = max(probe.odom) // PERIOD_NS
-    probe.wait_all(k)
-    status, _ = read_named_vector(probe.status[k * PERIOD_NS], itf.PLANT_STATUS_FIELDS)
+    probe.wait_all(k, status=False)
+    # The first status at t_k or later (the plant has gone on advancing meanwhile).
+    assert ros_node.spin_until(lambda: max(probe.status, default=-1) >= k * PERIOD_NS, 30.0)
+    j = min(stamp for stamp in probe.status if stamp >= k * PERIOD_NS) // PERIOD_NS
+    status, _ = read_named_vector(probe.status[j * PERIOD_NS], itf.PLANT_STATUS_FIELDS)
     # No command at all: every period after the first counts as missed.
-    assert status[0] == k and status[1] == k - 1
+    assert status[0] == j and status[1] == j - 1
+    # Every period's odometry, none lost, up to the newest received (t_k or later).
+    last = max(probe.odom) // PERIOD_NS
+    assert last >= k
     assert sorted(probe.odom) == [i * PERIOD_NS for i in range(min(probe.odom) // PERIOD_NS,
-                                                                k + 1)]
+                                                                last + 1)]
 
 
 def test_stop_at_path_end_stays_at_the_completed_instant(launcher, ros_node):
