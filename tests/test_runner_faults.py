@@ -9,8 +9,10 @@ import time
 import psutil
 import pytest
 import yaml
+from mcap.records import Channel, Message
 from rosbags.rosbag2 import Reader
 
+from auv_bag import mcap_records
 from auv_bringup.launcher import ros_environment
 from domains import domain_for
 
@@ -67,12 +69,36 @@ def node_process(runner, executable, timeout=120.0):
     raise AssertionError(f'no {executable} process under the runner')
 
 
+# The rebuilt or closed bag holds more odometry than this: the run was going when it
+# was cut.
+MIN_ODOMETRY = 20
+
+
+def flushed_odometry(path):
+    """How many /auv/odometry messages the chunks already on disk in the MCAP at `path`
+    hold (a file the recorder is still writing: the chunk being written is cut short)."""
+    channels, count = set(), 0
+    try:
+        for _, _, record in mcap_records.records(path):
+            if isinstance(record, Channel) and record.topic == '/auv/odometry':
+                channels.add(record.id)
+            elif isinstance(record, Message) and record.channel_id in channels:
+                count += 1
+    except mcap_records.McapDamage as damage:
+        if not damage.cut:
+            raise
+    return count
+
+
 def wait_for_steps(bag_dir, runner, timeout=180.0):
-    """Until the recorder has flushed something (the graph is running)."""
+    """Until the recorder has flushed more than MIN_ODOMETRY odometry messages to disk
+    (the graph is running, and a recorder killed now leaves them in its chunks; a file
+    size is not enough: under load the first chunks are the nodes' start-up
+    /parameter_events)."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline and runner.poll() is None:
         files = list(bag_dir.glob('*.mcap')) if bag_dir.is_dir() else []
-        if files and files[0].stat().st_size > 50_000:
+        if files and flushed_odometry(files[0]) > MIN_ODOMETRY:
             return
         time.sleep(0.2)
     raise AssertionError('the run did not get going')
@@ -86,7 +112,7 @@ def children_of(runner_pid_children):
 def assert_bag_readable(bag_dir):
     with Reader(bag_dir) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}
-        assert counts.get('/auv/odometry', 0) > 20  # the run was going when it was cut
+        assert counts.get('/auv/odometry', 0) > MIN_ODOMETRY
         # Every message can be read back.
         n = sum(1 for _ in reader.messages())
         assert n == sum(counts.values())

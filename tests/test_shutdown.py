@@ -99,14 +99,21 @@ def test_the_autopilots_last_act_is_the_safe_command(launcher, ros_node, how):
 
 
 # A reliable reader in a process of its own (the test stops it with SIGSTOP: a reader
-# that cannot acknowledge, as a recorder starved of CPU).
+# that cannot acknowledge, as a recorder starved of CPU). It says when the first message
+# reached it: the writer has matched it (matching is per side, so the graph's count of
+# subscribers does not show that).
 READER = '''
 import sys, rclpy
 from sensor_msgs.msg import JointState
-from auv_common.ros_io import RELIABLE
+from auv_common.ros_io import RELIABLE, use_dds_profile
+def first(msg, said=[]):
+    if not said:
+        print('received', flush=True)
+        said.append(True)
+use_dds_profile()
 rclpy.init()
 node = rclpy.create_node('slow_reader')
-node.create_subscription(JointState, sys.argv[1], lambda msg: None, RELIABLE)
+node.create_subscription(JointState, sys.argv[1], first, RELIABLE)
 rclpy.spin(node)
 '''
 
@@ -117,21 +124,29 @@ def test_a_stopping_node_waits_for_its_readers_acknowledgement_and_names_what_wa
     node still stops (bounded by graph_node.ANSWER_ACK_LIMIT), exit 0, and its log names
     the topic a subscriber may have missed; the live reader got the safe command."""
     namespace = '/ack_wait'
-    topic = f'{namespace}/{interfaces.ACTUATOR_CMD.name}'
+    ns = namespace + '/'
+    topic = ns + interfaces.ACTUATOR_CMD.name
     proc = launcher.start('auv_controller', 'autopilot', name='ack_wait',
                           remaps={'__ns': namespace})
     reader = launcher.start_command('slow_reader', [sys.executable, '-c', READER, topic])
+    pubs = autopilot_inputs(ros_node, ns)
     commands = []
     ros_node.create_subscription(JointState, topic, commands.append,
                                  qos_for(interfaces.ACTUATOR_CMD))
-    # Both readers matched: ours and the other process's.
-    assert ros_node.spin_until(lambda: ros_node.count_subscribers(topic) >= 2
-                               and ros_node.count_publishers(topic) > 0, 30.0), \
+    assert ros_node.spin_until(
+        lambda: all(p.get_subscription_count() > 0 for p in pubs.values())
+        and ros_node.count_publishers(topic) > 0, 30.0), proc.describe_exit()
+    # The answer to t_0 reached both readers, ours and the other process's: the
+    # autopilot's writer has matched each of them.
+    assert ros_node.until_answered(
+        lambda: send_instant(pubs, 0),
+        lambda: commands and 'received' in open(reader.log_path).read(), period=5.0), \
         f'{proc.describe_exit()} / {reader.describe_exit()}'
+    count = len(commands)
     os.kill(reader.popen.pid, signal.SIGSTOP)
     try:
         os.killpg(proc.popen.pid, signal.SIGINT)
-        assert ros_node.spin_until(lambda: commands, 30.0), 'no safe command'
+        assert ros_node.spin_until(lambda: len(commands) > count, 30.0), 'no safe command'
         assert_clean_exit(proc, 'sigint with a stopped reader')
     finally:
         os.kill(reader.popen.pid, signal.SIGCONT)
