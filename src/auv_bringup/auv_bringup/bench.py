@@ -33,8 +33,7 @@ def dds_round_trip(domain_id, count=2000, log_dir=None):
     """Median and mean round-trip time (s) of a std_msgs/Header to an echo process."""
     import rclpy
     from std_msgs.msg import Header
-    from auv_common.ros_io import RELIABLE
-    from auv_common.ros_io import use_dds_profile
+    from auv_common.ros_io import RELIABLE, use_dds_profile
     use_dds_profile()   # the graph's profile, for the floor as for the runs
     log_dir = log_dir or tempfile.mkdtemp(prefix='bench-')
     env = ros_environment(domain_id, log_dir=os.path.join(log_dir, 'ros-log'))

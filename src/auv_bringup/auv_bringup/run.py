@@ -147,9 +147,8 @@ class Supervisor:
     def __init__(self, domain_id, end_band=None, period_ns=None):
         import rclpy
         from sensor_msgs.msg import JointState
-        from auv_common.ros_io import qos_for, stamp_to_ns, subscribe_completion
+        from auv_common.ros_io import qos_for, stamp_to_ns, subscribe_completion, use_dds_profile
         self._rclpy = rclpy
-        from auv_common.ros_io import use_dds_profile
         use_dds_profile()
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=domain_id)

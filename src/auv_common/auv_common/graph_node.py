@@ -297,10 +297,10 @@ class GraphNode(Node):
 PROFILE_ENV = 'AUV_PROFILE_DIR'
 DRAIN_WINDOW = 0.05  # s: after a stop, a node that still_receiving() spins this long more,
 DRAIN_LIMIT = 2.0    # s: until it says no or this long has passed
-ANSWER_ACK_LIMIT = 5.0  # wall s, at most, a stopping node waits for its answers' acks
+FLUSH_ACK_LIMIT = 5.0  # wall s, at most, a stopping node waits for its samples' acks
 
 
-def flush_answers(node, limit_s=ANSWER_ACK_LIMIT):
+def flush_reliable_publishers(node, limit_s=FLUSH_ACK_LIMIT):
     """Wait (at most `limit_s` wall s in all) until every reliable subscriber has
     acknowledged every sample of `node`'s reliable publishers; log the topics that were
     not. A reliable writer that goes takes the samples a busy reader missed with it:
@@ -422,7 +422,7 @@ def run_node(node_class, name, args=None, executor_class=None):
         if node is not None:
             node.on_shutdown()
             if isinstance(node, GraphNode) and node.context.ok():
-                flush_answers(node)
+                flush_reliable_publishers(node)
                 if node.health is not None:
                     node.health.publish_final()
             node.destroy_node()
