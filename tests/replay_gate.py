@@ -13,16 +13,22 @@ matched the gate, which is after every subscription of the test has matched. No 
 wait anywhere.
 """
 
+import time
 
-def open_gate(ros_node, subscriptions, topic, msg_type, timeout=30.0):
+
+def open_gate(ros_node, subscriptions, topic, msg_type, timeout=60.0):
     """Spin until every subscription in `subscriptions` has matched a publisher, then
     create the gate subscription on `topic` and return it; AssertionError naming the
-    subscriptions still unmatched at `timeout`. The gate is best effort: it matches any
-    publisher and never holds up the replay's wait for acknowledgements at the end."""
+    subscriptions still unmatched at `timeout`. Its `created` is the monotonic time just
+    before it was made. The gate is best effort: it matches any publisher and never holds
+    up the replay's wait for acknowledgements at the end."""
     from rclpy.qos import qos_profile_sensor_data
     matched = ros_node.spin_until(
         lambda: all(s.get_publisher_count() > 0 for s in subscriptions), timeout=timeout)
     assert matched, 'no publisher matched: ' + ', '.join(
         s.topic_name for s in subscriptions if s.get_publisher_count() == 0)
-    return ros_node.create_subscription(msg_type, topic, lambda _msg: None,
+    created = time.monotonic()      # the replay plays after this (it waits for the gate)
+    gate = ros_node.create_subscription(msg_type, topic, lambda _msg: None,
                                         qos_profile_sensor_data)
+    gate.created = created
+    return gate

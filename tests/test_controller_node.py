@@ -182,12 +182,12 @@ def test_parameter_services_follow_the_environment(launcher, ros_node, monkeypat
                               remaps={'__ns': f'/services{value}'})
         name = f'/services{value}/autopilot'
         if value == '1':
-            assert ros_node.spin_until(lambda: services(name) >= parameter_services, 30.0), \
+            assert ros_node.spin_until(lambda: services(name) >= parameter_services, 60.0), \
                 (services(name), proc.describe_exit())
         else:
             # Its one other service (type description) seen, then a moment more.
             assert ros_node.spin_until(lambda: 'get_type_description' in services(name),
-                                       30.0), proc.describe_exit()
+                                       60.0), proc.describe_exit()
             ros_node.spin_until(lambda: False, 1.0)
             assert not services(name) & parameter_services, services(name)
     monkeypatch.setenv(ros_io.PARAMETER_SERVICES_ENV, 'yes')

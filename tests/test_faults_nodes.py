@@ -63,20 +63,22 @@ def test_autopilot_safe_state_diagnostics_and_recovery(launcher, ros_node):
     def send(k, odometry=True, water=True, reference=True, bad=None):
         eta, nu, nu_r, ref = state(k)
         stamp = ns_to_stamp(seconds_to_ns(k * PERIOD))
-        if odometry:
-            msg = fill_odometry(Odometry(), stamp, eta, nu)
-            if bad == 'odometry':
-                msg.pose.pose.position.z = float('nan')
-            pubs['odometry'].publish(msg)
+        if reference:
+            values, rates = ref.to_named()
+            pubs['guidance/reference'].publish(
+                named_vector(stamp, interfaces.REFERENCE_FIELDS, values, rates))
         if water:
             msg = fill_twist(TwistStamped(), stamp, nu_r)
             if bad == 'water':
                 msg.twist.linear.x = float('inf')
             pubs['water_velocity'].publish(msg)
-        if reference:
-            values, rates = ref.to_named()
-            pubs['guidance/reference'].publish(
-                named_vector(stamp, interfaces.REFERENCE_FIELDS, values, rates))
+        # Odometry last: it makes the instant due for the safe state's watchdog, which
+        # would answer it with a safe command if it ran before the reference came.
+        if odometry:
+            msg = fill_odometry(Odometry(), stamp, eta, nu)
+            if bad == 'odometry':
+                msg.pose.pose.position.z = float('nan')
+            pubs['odometry'].publish(msg)
 
     def wait_command(n_before):
         assert node.spin_until(lambda: len(actuators) > n_before and len(wrenches) > n_before,

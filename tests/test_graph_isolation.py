@@ -130,7 +130,7 @@ def test_a_second_run_on_the_domain_or_into_the_folder_is_refused(tmp_path):
 def test_a_stale_clock_publisher_is_refused_before_anything_starts(tmp_path, launcher,
                                                                    ros_node, domain_id):
     start_stray(launcher, '/clock', node='stale_clock')
-    assert ros_node.spin_until(lambda: ros_node.count_publishers('/clock') == 1)
+    assert ros_node.spin_until(lambda: ros_node.count_publishers('/clock') == 1, 60.0)
     code, out = run_cli([short_scenario(tmp_path, 'stale', **DISCOVERY), '--out',
                          tmp_path / 'out', '--domain-id', domain_id], domain_id, tmp_path)
     assert code == 2, out
@@ -173,8 +173,8 @@ def test_a_node_started_by_hand_flags_a_second_publisher_of_its_input(launcher, 
         DiagnosticArray, '/diagnostics', lambda m: statuses.extend(m.status),
         qos_for(interfaces.DIAGNOSTICS))
     path = launcher.start('auv_path', 'path', parameters={'health_period': 0.3})
-    assert ros_node.spin_until(lambda: ros_node.count_subscribers('/auv/odometry') == 1)
-    assert ros_node.spin_until(lambda: any(s.name == 'auv_path/path' for s in statuses))
+    assert ros_node.spin_until(lambda: ros_node.count_subscribers('/auv/odometry') == 1, 60.0)
+    assert ros_node.spin_until(lambda: any(s.name == 'auv_path/path' for s in statuses), 60.0)
     start_stray(launcher, 'odometry', node='driver_a')
     start_stray(launcher, 'odometry', node='driver_b')
 
@@ -184,7 +184,7 @@ def test_a_node_started_by_hand_flags_a_second_publisher_of_its_input(launcher, 
     # 'unknown node' at once, then again with the name.
     assert ros_node.spin_until(lambda: any(
         s.level == DiagnosticStatus.ERROR and '/auv/driver_a, /auv/driver_b' in s.message
-        for s in flagged())), [s.message for s in flagged()]
+        for s in flagged()), 60.0), [s.message for s in flagged()]
     # While only one of them has been seen, it is not flagged: one publisher is right.
     assert all('2 publishers' in s.message for s in flagged()), [s.message for s in flagged()]
     message = flagged()[-1].message
@@ -205,7 +205,7 @@ def test_domain_auto_takes_the_first_domain_not_in_use(tmp_path):
     with Launcher(env, tmp_path / 'logs') as strays, \
             probe_node(base, tmp_path / 'ros-log') as probe:
         start_stray(strays, 'odometry', node='someone_else')
-        assert probe.spin_until(lambda: probe.count_publishers('/auv/odometry') == 1)
+        assert probe.spin_until(lambda: probe.count_publishers('/auv/odometry') == 1, 60.0)
         held, _ = isolation.claim_domain(base + 1, 'a test')
         try:
             result = run_scenario(load_scenario(str(short_scenario(

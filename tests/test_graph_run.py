@@ -182,7 +182,11 @@ def test_replay_drives_guidance_and_autopilot_to_the_recorded_commands(tmp_path,
     recorded = read_run(result.bag_dir).get('wrench_cmd')
     params = [os.path.join(result.run_dir, 'scenario.yaml')]
     launcher.start('auv_guidance', 'guidance', params_files=params)
-    autopilot = launcher.start('auv_controller', 'autopilot', params_files=params)
+    # The replay's /clock runs ahead of the references a busy guidance sends (at rate 3,
+    # 2 s of simulated time is 0.7 s of wall): the reference timeout is taken out of this
+    # comparison of commands (tests/test_faults_nodes.py tests it).
+    autopilot = launcher.start('auv_controller', 'autopilot', params_files=params,
+                               parameters={'safe.reference_timeout': 1000.0})
     replayed = {}
     topic = interfaces.NAMESPACE + '/' + interfaces.WRENCH_CMD.name
     probe = ros_node.create_subscription(
@@ -192,7 +196,7 @@ def test_replay_drives_guidance_and_autopilot_to_the_recorded_commands(tmp_path,
     # This test's subscription matched to the autopilot's publisher, and the replay plays
     # only once guidance and autopilot have matched everything it plays (its wait_for):
     # then every instant reaches both nodes and every command reaches the test.
-    assert ros_node.spin_until(lambda: probe.get_publisher_count() > 0, 30.0), \
+    assert ros_node.spin_until(lambda: probe.get_publisher_count() > 0, 60.0), \
         autopilot.describe_exit()
     ns = interfaces.NAMESPACE + '/'
     wait_for = [f'/clock:=2', f'{ns}{interfaces.ODOMETRY.name}:=2',

@@ -108,7 +108,8 @@ def test_a_node_stopped_beyond_the_bound_fails_the_run_naming_it(tmp_path):
 
 # --- A plant started by hand ---
 def test_a_plant_by_hand_names_a_lost_guidance_and_waits(launcher, ros_node, tmp_path):
-    """Path, guidance, autopilot and the plant by hand (step_timeout 2 s); the guidance
+    """Path, guidance, autopilot and the plant by hand (step_timeout 6 s: longer than an
+    instant takes on a loaded machine, and than the path's status period); the guidance
     killed mid-run: the autopilot does not go safe (simulated time stands still, nothing
     is missing), the plant does not advance, and after step_timeout it reports the instant
     held up, ERROR, naming the guidance."""
@@ -118,7 +119,7 @@ def test_a_plant_by_hand_names_a_lost_guidance_and_waits(launcher, ros_node, tmp
         '/**/path': {'ros__parameters': {'path.waypoints': LINE['path']['waypoints'],
                                          'path.segment_types': ['line']}},
         '/**/plant': {'ros__parameters': {'initial.eta': [0.0, 0.0, 5.0, 0.0, 0.0, 0.0],
-                                          'start_subscribers': 4, 'step_timeout': 2.0}},
+                                          'start_subscribers': 4, 'step_timeout': 6.0}},
         '/**/autopilot': {'ros__parameters': {'safe.reference_timeout': 0.5}}}))
     statuses, stamps = {}, []
     from nav_msgs.msg import Odometry

@@ -162,11 +162,17 @@ def test_autopilot_parameters_change_at_run_time(launcher, ros_node):
         """Send instant k; the node's wrench and the core's command for it."""
         eta, nu, nu_r, ref = instant(k)
         stamp = ns_to_stamp(seconds_to_ns(k * PERIOD))
-        count = len(wrenches)
-        send_instant(pubs, k)
-        assert node.spin_until(lambda: len(wrenches) > count, 10.0), f'no command for {k}'
-        w = wrenches[-1]
-        assert stamp_to_ns(w.header.stamp) == seconds_to_ns(k * PERIOD)
+
+        def answer():
+            return next((w for w in wrenches
+                         if stamp_to_ns(w.header.stamp) == seconds_to_ns(k * PERIOD)), None)
+        if k == 0:  # t_0 until the node answers (its writer then has matched our reader)
+            assert node.until_answered(lambda: send_instant(pubs, 0), answer, period=5.0), \
+                f'no command for 0: {proc.describe_exit()}'
+        else:
+            send_instant(pubs, k)
+            assert node.spin_until(lambda: answer() is not None, 30.0), f'no command for {k}'
+        w = answer()
         eta_read, _ = read_odometry(fill_odometry(Odometry(), stamp, eta, nu))
         want = core.step(ref, eta_read, nu_r, dt)
         return (w.wrench.force.x, w.wrench.torque.y, w.wrench.torque.z), \

@@ -72,10 +72,10 @@ def test_path_node_follows_the_core_and_completes(launcher, ros_node):
 
     # Discovery: re-publish t_0 until the node answers (as the plant does).
     deadline = time.monotonic() + 60.0
-    while 0 not in errors and time.monotonic() < deadline:
+    while not (0 in errors and 0 in targets) and time.monotonic() < deadline:
         publish(0)
-        ros_node.spin_until(lambda: 0 in errors, timeout=0.2)
-    assert 0 in errors, f'no answer from the path node ({proc.describe_exit()})'
+        ros_node.spin_until(lambda: 0 in errors and 0 in targets, timeout=0.2)
+    assert 0 in errors and 0 in targets, f'no answer from the path node ({proc.describe_exit()})'
 
     core = VirtualTarget(path, K1, K2)
     worst = 0.0

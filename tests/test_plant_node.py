@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+from rclpy.duration import Duration
 
 from auv_common import interfaces as itf
 from auv_common.params import (default_files, merge_parameter_files, parameters_for,
@@ -191,7 +192,9 @@ def test_a_silent_graph_holds_the_plant_at_its_instant(launcher, ros_node):
     of the graph runs) and goes on waiting; a late command advances it exactly as the
     core, with no missed deadline."""
     from diagnostic_msgs.msg import DiagnosticStatus
-    overrides = {'step_timeout': 1.0, 'initial.nu': [1.2, 0.0, 0.0, 0.0, 0.0, 0.0],
+    # step_timeout longer than a busy test process takes to answer an instant (an
+    # instant reported before t_4 would count a second hang).
+    overrides = {'step_timeout': 3.0, 'initial.nu': [1.2, 0.0, 0.0, 0.0, 0.0, 0.0],
                  'initial.rpm': 1500.0}
     launcher.start('auv_dynamics', 'plant', parameters={**EVERY_STEP, **overrides})
     probe = Probe(ros_node)
@@ -238,7 +241,7 @@ def test_bad_parameter_fails_at_start_naming_it(launcher):
 def test_realtime_mode_advances_on_the_wall_clock(launcher, ros_node):
     launcher.start('auv_dynamics', 'plant', parameters={**EVERY_STEP, 'mode': 'realtime'})
     probe = Probe(ros_node)
-    assert ros_node.spin_until(lambda: max(probe.odom, default=-1) >= 5 * PERIOD_NS, 20.0)
+    assert ros_node.spin_until(lambda: max(probe.odom, default=-1) >= 5 * PERIOD_NS, 60.0)
     k = max(probe.odom) // PERIOD_NS
     probe.wait_all(k, status=False)
     # The first status at t_k or later (the plant has gone on advancing meanwhile).
@@ -273,7 +276,8 @@ def test_stop_at_path_end_stays_at_the_completed_instant(launcher, ros_node):
     probe.wait_odom(4)
     assert ros_node.spin_until(lambda: complete.get_subscription_count() > 0, 10.0)
     complete.publish(path_complete_message(ns_to_stamp(4 * PERIOD_NS), True, 0.5))
-    ros_node.spin_until(lambda: False, 2.0)      # it arrives (reliable, matched)
+    # It has reached the plant before the command below (reliable, acknowledged).
+    assert complete.wait_for_all_acked(Duration(seconds=30.0))
     probe.send_actuator(4, command)
     ros_node.spin_until(lambda: 5 * PERIOD_NS in probe.odom, 3.0)  # > step_timeout
     assert max(probe.odom) == 4 * PERIOD_NS

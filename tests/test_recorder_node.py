@@ -80,9 +80,12 @@ class Publishers:
 
 
 def start_recorder(launcher, bag_dir, **extra):
+    """The recorder into `bag_dir`; it waits 60 s for our /clock (its default, 10 s, can
+    pass before a busy test has matched and sent one: it would then log on wall time)."""
     return launcher.start('auv_bag', 'recorder', name='recorder',
                           params_files=[os.path.join(CONFIG, 'run.yaml')],
-                          parameters={'output': str(bag_dir), 'flush_period': 0.2, **extra})
+                          parameters={'output': str(bag_dir), 'flush_period': 0.2,
+                                      'clock_wait': 60.0, **extra})
 
 
 VOLATILE = ('/clock', full(interfaces.ODOMETRY), full(interfaces.ACTUATOR_CMD),

@@ -13,7 +13,10 @@ from auv_common import interfaces
 from auv_common.ros_io import qos_for, stamp_to_ns
 
 NS = interfaces.NAMESPACE + '/'
-TIMEOUT = 0.5      # safe.reference_timeout, wall s (the default is 2 s)
+# safe.reference_timeout, wall s (the default is 2 s): longer than a hop from the plant to
+# the autopilot on a loaded machine, which would otherwise read as the time stopping at
+# an earlier instant.
+TIMEOUT = 3.0
 NODES = (('auv_controller', 'autopilot'), ('auv_guidance', 'guidance'), ('auv_path', 'path'))
 
 

@@ -162,7 +162,9 @@ def test_replay_plays_sqlite3_and_split_mcap_bags(bags, kind, launcher, ros_node
                                  '/auv/path:=1'])
     open_gate(ros_node, inbox.subscriptions, '/auv/odometry', Odometry)
     ros_node.spin_until(lambda: proc.poll() is not None and
-                        len(inbox.got['/auv/wrench_cmd']) >= N, timeout=60.0)
+                        len(inbox.got['/auv/wrench_cmd']) >= N and
+                        len(inbox.got['/auv/odometry']) >= N and inbox.got['/auv/path'],
+                        timeout=60.0)
     assert proc.poll() == 0, open(proc.log_path).read()[-2000:]
     assert [m.pose.pose.position.x for _, m in inbox.got['/auv/odometry']] == \
         [float(k) for k in range(N)]

@@ -82,10 +82,13 @@ def test_replay_plays_every_message_in_order_with_clock(launcher, ros_node, tmp_
     proc = run_replay(launcher, [str(tmp_path / 'bag'), '--rate', '5', '--clock',
                                  '--start-delay', '60', '--wait-for', '/clock:=2',
                                  '/auv/odometry:=1', '/auv/wrench_cmd:=1', '/auv/path:=1'])
-    open_gate(ros_node, inbox.subscriptions, '/clock', Clock)
+    gate = open_gate(ros_node, inbox.subscriptions, '/clock', Clock)
     done = ros_node.spin_until(lambda: proc.poll() is not None and
-                               len(inbox.got['/auv/wrench_cmd']) >= N, timeout=30.0)
-    ros_node.spin_until(lambda: False, timeout=0.3)
+                               len(inbox.got['/auv/wrench_cmd']) >= N and
+                               len(inbox.got['/auv/odometry']) >= N and
+                               inbox.got['/auv/path'] and len(inbox.got['/clock']) >= N + 1,
+                               timeout=30.0)
+    ros_node.spin_until(lambda: False, timeout=0.3)   # nothing more comes (counts below)
     assert done and proc.poll() == 0, open(proc.log_path).read()
     got = inbox.got
     assert [len(got[t]) for t in ('/auv/odometry', '/auv/wrench_cmd', '/auv/path')] == [N, N, 1]
@@ -96,9 +99,11 @@ def test_replay_plays_every_message_in_order_with_clock(launcher, ros_node, tmp_
     # /clock follows the bag's log times (each once: the recorded /clock is dropped).
     clocks = [ros_io.stamp_to_ns(m.clock) for _, m in got['/clock']]
     assert clocks == [0] + [(k + 10) * STEP_NS for k in range(N)]
-    # Rate 5: the 1.9 s between the first and last step take at least 1.9 / 5 s of wall.
-    wall = got['/auv/odometry'][-1][0] - got['/auv/odometry'][0][0]
-    assert wall >= 0.9 * (N - 1) * STEP_NS * 1e-9 / 5
+    # Rate 5: the 1.9 s between the first and last step take at least 1.9 / 5 s of wall,
+    # counted from the gate's creation (before the replay's first message: a busy test
+    # process may take the first one late, never the last one early).
+    wall = got['/auv/odometry'][-1][0] - gate.created
+    assert wall >= (N - 1) * STEP_NS * 1e-9 / 5
 
 
 def test_replay_selects_and_remaps_topics(launcher, ros_node, tmp_path):
@@ -113,8 +118,9 @@ def test_replay_selects_and_remaps_topics(launcher, ros_node, tmp_path):
                                  '/auv/odometry', '--remap', '/auv/odometry:=/replayed/odometry',
                                  '--start-delay', '60', '--wait-for', '/replayed/odometry:=2'])
     open_gate(ros_node, inbox.subscriptions[:1], '/replayed/odometry', Odometry)
-    ros_node.spin_until(lambda: proc.poll() is not None, timeout=30.0)
-    ros_node.spin_until(lambda: False, timeout=0.3)
+    ros_node.spin_until(lambda: proc.poll() is not None and
+                        len(inbox.got['/replayed/odometry']) >= N, timeout=30.0)
+    ros_node.spin_until(lambda: False, timeout=0.3)   # nothing more comes (checked below)
     assert proc.poll() == 0, open(proc.log_path).read()
     assert [m.pose.pose.position.x for _, m in inbox.got['/replayed/odometry']] == \
         [float(k) for k in range(N)]

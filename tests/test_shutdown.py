@@ -78,10 +78,10 @@ def test_the_autopilots_last_act_is_the_safe_command(launcher, ros_node, how):
     # t_0 until the node answers (its publisher then reaches our subscription), then 1, 2.
     assert ros_node.until_answered(lambda: send_instant(pubs, 0), lambda: commands,
                                    period=5.0), proc.describe_exit()
-    for k in (1, 2):
-        count = len(commands)
+    for k in (1, 2):   # each answered (by stamp: a late copy of t_0's answer is not it)
         send_instant(pubs, k)
-        assert ros_node.spin_until(lambda: len(commands) > count, 30.0)
+        assert ros_node.spin_until(
+            lambda: stamp_to_ns(commands[-1].header.stamp) == seconds_to_ns(k * PERIOD), 30.0)
     moving = dict(zip(commands[-1].name, commands[-1].velocity))['propeller']
     assert moving > 10.0, 'the law was not driving the propeller: nothing to stop'
     count = len(commands)
@@ -121,7 +121,7 @@ rclpy.spin(node)
 def test_a_stopping_node_waits_for_its_readers_acknowledgement_and_names_what_was_not(
         launcher, ros_node):
     """The autopilot's last commands go to a reader that cannot acknowledge them: the
-    node still stops (bounded by graph_node.ANSWER_ACK_LIMIT), exit 0, and its log names
+    node still stops (bounded by graph_node.FLUSH_ACK_LIMIT), exit 0, and its log names
     the topic a subscriber may have missed; the live reader got the safe command."""
     namespace = '/ack_wait'
     ns = namespace + '/'
@@ -142,11 +142,13 @@ def test_a_stopping_node_waits_for_its_readers_acknowledgement_and_names_what_wa
         lambda: send_instant(pubs, 0),
         lambda: commands and 'received' in open(reader.log_path).read(), period=5.0), \
         f'{proc.describe_exit()} / {reader.describe_exit()}'
-    count = len(commands)
     os.kill(reader.popen.pid, signal.SIGSTOP)
     try:
         os.killpg(proc.popen.pid, signal.SIGINT)
-        assert ros_node.spin_until(lambda: len(commands) > count, 30.0), 'no safe command'
+        # The safe command is stamped 1 ns after t_0, the last instant answered (a copy
+        # of t_0's answer, re-sent above, may still be on its way).
+        assert ros_node.spin_until(lambda: stamp_to_ns(commands[-1].header.stamp) == 1,
+                                   30.0), 'no safe command'
         assert_clean_exit(proc, 'sigint with a stopped reader')
     finally:
         os.kill(reader.popen.pid, signal.SIGCONT)

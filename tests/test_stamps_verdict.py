@@ -230,22 +230,30 @@ def test_latest_mode_measures_stamps_against_the_clock(launcher, ros_node):
             pubs['water_velocity'].publish(fill_twist(TwistStamped(), stamp, nu))
         pubs['odometry'].publish(fill_odometry(Odometry(), stamp, eta, nu))
 
-    # Stamps from this process's wall clock, which the node runs on too.
-    send(time.time_ns() - 5 * S)
-    assert node.spin_until(lambda: len(targets) == 1, timeout=10.0)
-    send(time.time_ns())
-    assert node.spin_until(lambda: len(targets) == 2, timeout=10.0)
+    def answered(stamp_ns):
+        return any(stamp_to_ns(t.header.stamp) == stamp_ns for t in targets)
+
+    # Stamps from this process's wall clock, which the node runs on too. The first one
+    # again until answered: the node's best-effort subscriptions may match our writers
+    # after we see theirs (matching is per side), and drop what comes before.
+    past = []
+    assert node.until_answered(lambda: (past.append(time.time_ns() - 5 * S), send(past[-1])),
+                               lambda: any(answered(p) for p in past), period=2.0)
+    now = time.time_ns()
+    send(now)
+    assert node.spin_until(lambda: answered(now), timeout=30.0)
     spoofed = time.time_ns() + 10**5 * S
     send(spoofed, water=False)
     assert node.spin_until(lambda: last_values(diagnostics, 'auv_path/path')[0].get(
-        'refused_stamps') == '1', timeout=10.0), last_values(diagnostics, 'auv_path/path')[0]
-    send(time.time_ns(), water=False)
-    assert node.spin_until(lambda: len(targets) == 3, timeout=10.0)
+        'refused_stamps') == '1', timeout=30.0), last_values(diagnostics, 'auv_path/path')[0]
+    now = time.time_ns()
+    send(now, water=False)
+    assert node.spin_until(lambda: answered(now), timeout=30.0)
     assert all(stamp_to_ns(t.header.stamp) < spoofed - S for t in targets)
     assert path.poll() is None
 
 
-def plant_by_hand(launcher, node, timeout=30.0):
+def plant_by_hand(launcher, node, timeout=60.0):
     """A plant started by hand (step_timeout 30 s: it never advances on a held command)
     and `node`'s actuator_cmd publisher, once they have matched: (plant process, its
     odometry, /diagnostics, the publisher)."""

@@ -10,6 +10,7 @@ overridden, and is refused (incompatible QoS, logged) without."""
 
 import os
 import sys
+import time
 
 import numpy as np
 import yaml
@@ -111,7 +112,8 @@ def test_qos_overrides_reach_the_lockstep_subscriptions(launcher, ros_node):
             water[name].publish(fill_twist(TwistStamped(), ns_to_stamp(0), nu))
     # Best effort may drop a sample: send t_0 until the overridden node answers it (the
     # nodes answer a re-sent t_0 with the same output).
-    for _ in range(50):
+    deadline = time.monotonic() + 60.0
+    while time.monotonic() < deadline:
         send()
         if ros_node.spin_until(lambda: targets['overridden'], 0.2):
             break
