@@ -9,10 +9,9 @@ import time
 import psutil
 import pytest
 import yaml
-from mcap.records import Channel, Message
 from rosbags.rosbag2 import Reader
 
-from auv_bag import mcap_records
+from auv_bag.reindex import scan
 from auv_bringup.launcher import ros_environment
 from domains import domain_for
 
@@ -76,18 +75,11 @@ MIN_ODOMETRY = 20
 
 def flushed_odometry(path):
     """How many /auv/odometry messages the chunks already on disk in the MCAP at `path`
-    hold (a file the recorder is still writing: the chunk being written is cut short)."""
-    channels, count = set(), 0
-    try:
-        for _, _, record in mcap_records.records(path):
-            if isinstance(record, Channel) and record.topic == '/auv/odometry':
-                channels.add(record.id)
-            elif isinstance(record, Message) and record.channel_id in channels:
-                count += 1
-    except mcap_records.McapDamage as damage:
-        if not damage.cut:
-            raise
-    return count
+    hold (a file the recorder is still writing: auv_bag.reindex.scan stops at the chunk
+    being written)."""
+    found = scan(str(path))
+    odometry = {i for i, c in found.channels.items() if c.topic == '/auv/odometry'}
+    return sum(1 for m in found.messages if m.channel_id in odometry)
 
 
 def wait_for_steps(bag_dir, runner, timeout=180.0):
