@@ -8,7 +8,9 @@ simulated time stands still while it waits, so a slow node (a loaded machine) ch
 nothing of the run. If the command has not come within `step_timeout` wall seconds the
 plant reports the instant held up (ERROR on /diagnostics naming the node that has not
 answered, auv_common.liveness; counted as `hangs`) and goes on waiting. Only a real-time
-plant misses deadlines. Before the first command it re-publishes t_0 every
+plant misses deadlines; it holds t_0, as a lockstep plant does, until its start gate
+opens (odometry has start_subscribers / graph_subscribers), and only then starts its
+wall-clock steps. Before the first command it re-publishes t_0 every
 `startup_republish_period` wall seconds (discovery). Commands stamped before t_k are
 ignored (duplicates); stamped after it, refused and counted (auv_common.stamps); a
 malformed, non-finite or out-of-range command (beyond the actuators' limits) is
@@ -40,6 +42,7 @@ from auv_dynamics.plant import (GM_CHANNELS, GM_FIELDS, ActuatorCommand, Plant, 
                                 WrenchCommand)
 
 MODES = ('lockstep', 'realtime')
+GATE_PERIOD_S = 0.02     # wall s between two looks of a real-time plant's closed start gate
 ACK_WAIT_AT_END = 10.0   # wall s, at most, for the last status when ending by itself
 HELD_STATUS_PERIOD = 1.0  # wall s between status messages of a plant that has stopped advancing
 # The largest actuator_cmd the plant converts (serialized bytes; the autopilot's three
@@ -57,12 +60,13 @@ DESCRIPTIONS = {
     'step_timeout': 'lockstep: wall s without the command of t_k after which the plant reports '
                     'the instant held up, naming the node (it goes on waiting)',
     'startup_republish_period': 'wall s between re-publications of t_0 before the first command',
-    'start_subscribers': 'lockstep: hold t_0 back until odometry has this many subscribers '
-                         '(the graph and the recorder); 0: start at once',
-    'graph_subscribers': 'lockstep: the odometry subscribers of the graph the launch file '
+    'start_subscribers': 'hold t_0 back (lockstep, and a real-time plant its wall-clock '
+                         'steps) until odometry has this many subscribers (the graph and the '
+                         'recorder); 0: start at once',
+    'graph_subscribers': 'the odometry subscribers of the graph the launch file '
                          'starts (it sets them); the plant holds t_0 until odometry has the '
                          'larger of start_subscribers and this',
-    'start_settle': 'lockstep: wall s to wait after start_subscribers is reached (discovery '
+    'start_settle': 'wall s to wait after start_subscribers is reached (discovery '
                     'of the other endpoints)',
     'duration': 'simulated s after which the plant stops advancing; 0 = unlimited',
     'stop_at_path_end': 'lockstep: stop advancing at the instant the path node reports the '
@@ -164,7 +168,7 @@ class PlantNode(GraphNode):
         self.started_wall = None
         self.start_subscribers = max(int(values['start_subscribers']),
                                      int(values['graph_subscribers']))
-        self.gate_open = self.mode != 'lockstep' or self.start_subscribers == 0
+        self.gate_open = self.start_subscribers == 0
         self.gate_reached = None  # monotonic time the subscriber count was reached
         self.last_republish = None
         self.last_command = (ActuatorCommand(self.plant.act[0], self.plant.act[1],
@@ -238,10 +242,12 @@ class PlantNode(GraphNode):
             self.timeout_timer = self.create_timer(values['step_timeout'], self.on_timeout,
                                                    clock=steady)
             self.timeout_timer.cancel()
-        else:
+        elif self.gate_open:
             self.startup_timer = None
-            self.realtime_timer = self.create_timer(config.control_period, self.on_realtime_tick,
-                                                    clock=steady)
+            self.start_realtime()
+        else:   # the wall-clock steps start once the gate opens (on_startup)
+            self.startup_timer = self.create_timer(GATE_PERIOD_S, self.on_startup,
+                                                   clock=steady)
         self.get_logger().info(
             f'plant ready: {config.model} model, {config.command_input} input, {self.mode}, '
             f'period {config.control_period} s, RK4 step {config.integration_step} s')
@@ -399,6 +405,13 @@ class PlantNode(GraphNode):
             self.gate_open = True
             self.get_logger().info(f'{self.pub_odom.get_subscription_count()} subscribers: '
                                    f'starting')
+            if self.mode == 'realtime':
+                self.startup_timer.cancel()
+                self.destroy_timer(self.startup_timer)
+                self.startup_timer = None
+                self.republish_t0()
+                self.start_realtime()
+                return
         if self.plant.k == 0 and (self.last_republish is None
                                   or now - self.last_republish >= self.republish_period):
             self.republish_t0()
@@ -448,11 +461,24 @@ class PlantNode(GraphNode):
         self.get_logger().error(f'{self.last_hang}; still waiting')
         self.publish_diagnostics(self.last_hang, level=DiagnosticStatus.ERROR)
 
+    def start_realtime(self):
+        """The real-time plant's wall-clock steps, one per control period from now (t_0
+        is published): started once the start gate is open, as a lockstep plant's first
+        step waits for it."""
+        self.realtime_timer = self.create_timer(
+            self.config.control_period, self.on_realtime_tick,
+            clock=Clock(clock_type=ClockType.STEADY_TIME))
+
     def on_realtime_tick(self):
         if self.stopped:
             return
         if not self.new_command and self.steps > 0:
             self.missed += 1
+            if self.missed == 1:   # named once; the count is on plant/status, /diagnostics
+                self.get_logger().warning(
+                    f'deadline missed: no command for t = {self.plant.t:.3f} s within one '
+                    f'period; advancing on the last one (further ones are counted, '
+                    f'missed_deadlines)')
         self.new_command = False
         self.advance(self.last_command)
 
