@@ -17,7 +17,8 @@ the run.
 Exit codes: 0 the run happened as configured (complete, or the scenario's time over);
 1 it did not (a node died, interrupted, stalled, a second publisher, ...); 2 refused
 before anything started (bad configuration, bad --domain-id, the domain or the output
-folder in use).
+folder in use); 3 degraded, 4 incomplete: its bag ends before the scenario's end
+(auv_bringup.verdict).
 """
 
 import os
@@ -87,7 +88,7 @@ class RunResult:
     """What a run did."""
 
     name: str
-    status: str            # complete | duration | degraded | node_died | interrupted | stalled
+    status: str            # complete | duration | degraded | incomplete | node_died | interrupted | stalled
     #                        | startup | second_publisher | refused (nothing started)
     message: str
     run_dir: str
@@ -100,7 +101,7 @@ class RunResult:
     vehicle_at_end: object = None   # complete: the vehicle within target.end_band of the end
     died: list = field(default_factory=list)
     cpu_seconds: dict = field(default_factory=dict)  # node -> user + system CPU time, s
-    ended: str = ''        # a degraded run: how it ended (complete | duration)
+    ended: str = ''        # a degraded or incomplete run: how it ended (complete | duration)
     reasons: list = field(default_factory=list)  # a degraded run: why (auv_bringup.verdict)
     statuses: dict = field(default_factory=dict)  # the nodes' last /diagnostics values
     domain_id: int = -1    # the ROS_DOMAIN_ID of the graph (-1: none was claimed)
@@ -129,11 +130,13 @@ class RunResult:
     @property
     def exit_code(self):
         """0 a run that happened as configured, 2 one refused before anything started,
-        verdict.DEGRADED_EXIT a degraded one, 1 a failed one (docs/faults.md)."""
-        from auv_bringup.verdict import DEGRADED_EXIT
+        verdict.DEGRADED_EXIT a degraded one, verdict.INCOMPLETE_EXIT one whose bag ends
+        before the scenario's end, 1 a failed one (docs/faults.md)."""
+        from auv_bringup.verdict import DEGRADED_EXIT, INCOMPLETE_EXIT
         if self.ok:
             return 0
-        return {'refused': 2, 'degraded': DEGRADED_EXIT}.get(self.status, 1)
+        return {'refused': 2, 'degraded': DEGRADED_EXIT,
+                'incomplete': INCOMPLETE_EXIT}.get(self.status, 1)
 
     @property
     def real_time_factor(self):
@@ -432,7 +435,7 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
         note = repair_bag(bag_dir, recorder_code)
         if note:
             result.message = f'{result.message}; {note}' if result.message else note
-    judge(result, scenario.node('plant')['control_period'])
+    judge(result, scenario, stream if progress else None)
     result.stop_time = time.time() - stepped
     if progress:
         stream.write('\n')
@@ -442,29 +445,32 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
     return result
 
 
-def judge(result, control_period):
-    """The verdict on a run that ended as planned (complete, duration): degraded, with
-    the reasons, when the nodes' last statuses or the bag say it did not happen as
-    configured (auv_bringup.verdict)."""
+def judge(result, scenario, progress=None):
+    """The verdict on a run that ended as planned (complete, duration): incomplete when
+    its bag ends before the scenario's end, degraded, with the reasons, when the nodes'
+    last statuses or the bag say it did not happen as configured (auv_bringup.verdict;
+    the bag read in one pass, `progress`: a stream for the lines of a long bag)."""
     from auv_bringup import verdict
-    from auv_common.ros_io import seconds_to_ns
     if not result.ok:
         return
-    losses, problems = None, []
+    period = scenario.node('plant')['control_period']
+    found = verdict.Verdict(reasons=verdict.reasons(result.statuses))
     if result.bag_dir:
-        instants = verdict.expected_instants(result.statuses, seconds_to_ns(control_period))
+        end = (float(scenario.runner['duration']), bool(scenario.runner['stop_at_path_end']))
         try:
-            content = verdict.bag_content(result.bag_dir)   # the MCAP, not metadata.yaml
-            losses = (verdict.recording_losses(result.bag_dir, instants, content=content)
-                      if instants else None)
-            problems = verdict.bag_problems(result.bag_dir, content)
+            content = verdict.bag_content(result.bag_dir, period=period,  # the MCAP
+                                          progress=progress)
+            found = verdict.judge_content(result.bag_dir, content, result.statuses, end,
+                                          period)
         except (ValueError, OSError) as error:
-            result.reasons.append(f'{result.bag_dir}: the recording cannot be checked: '
-                                  f'{error}')
-    result.reasons += verdict.reasons(result.statuses, losses) + problems
-    if result.reasons:
-        result.ended, result.status = result.status, 'degraded'
-        result.message = f'{result.message}; degraded: {"; ".join(result.reasons)}'
+            found.reasons.append(f'{result.bag_dir}: the recording cannot be checked: '
+                                 f'{error}')
+    result.reasons += found.reasons
+    if found.incomplete or result.reasons:
+        result.ended = result.status
+        result.status = 'incomplete' if found.incomplete else 'degraded'
+        said = verdict.Verdict(found.incomplete, result.reasons).line
+        result.message = f'{result.message}; {said}'
 
 
 def _own_domain(scenario, domain_id, domain_range, run_dir, interrupted, progress, stream):
