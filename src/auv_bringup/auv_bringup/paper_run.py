@@ -1,7 +1,8 @@
 """`make run`: the paper's scenario, both methods, through the whole graph, then the
 comparison. Leaves runs/latest/{method1,method2}/bag, runs/latest/report.md and
 runs/latest/figures/, and prints where. Only runs that happened as configured are
-compared; a failed run exits 1, a degraded one (auv_bringup.verdict) 3.
+compared; a failed run exits 1, a degraded one (auv_bringup.verdict) 3, an incomplete
+one (its bag ends before the scenario's end) 4.
 
 Each run takes a free ROS_DOMAIN_ID (--domain-id auto by default) and the output folder
 is held for the whole of `make run` (auv_bringup.isolation): a second `make run` into
@@ -59,11 +60,13 @@ def main(argv=None):
         print(f'report:  {report}')
         print(f'figures: {os.path.join(out, "figures")}')
     for result in failed:
-        print(f'{"DEGRADED" if result.status == "degraded" else "FAILED"}: {result.name}: '
+        label = {'degraded': 'DEGRADED', 'incomplete': 'INCOMPLETE'}.get(result.status,
+                                                                         'FAILED')
+        print(f'{label}: {result.name}: '
               f'{result.status}: {result.message}', file=sys.stderr)
     lock.release()
-    # A degraded run (docs/faults.md) is not the paper's: `make run` fails, with the
-    # verdict's code when every failure is a degraded run.
+    # A degraded or incomplete run (docs/faults.md) is not the paper's: `make run`
+    # fails, with the verdict's code (the worst) when every failure is one of those.
     codes = {result.exit_code for result in failed}
     return 0 if not codes else 1 if 1 in codes else max(codes)
 
