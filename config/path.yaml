@@ -58,9 +58,15 @@
       # (the point of the path nearest to the vehicle at the first odometry).
       start: path_start
       s0: 0.0                 # initial arc length for start = path_start, m
-      # When the target reaches the end, the vehicle counts as at the end if it is within
-      # this distance of the path's end point, m (reported with the completion).
+      # The path is complete when the vehicle is within this distance of the path's end
+      # point, m: a target at the end holds there until it is (auv_path.mission_target).
       end_band: 3.0
+      # s the target holds at the end for a vehicle outside end_band; then the state is
+      # named (`end not reached: 8.4 m from the end`, WARN) and the path is complete
+      # anyway, so that the end behaviour starts. At u_rd = 1 m/s, 30 s lets a vehicle
+      # up to ~30 m behind the end close in (lags of 2-17 m are seen on fitted paths and
+      # after outages), and bounds how far one that misses the end goes on before stop.
+      end_timeout: 30.0
     # Where a run that happened as configured keeps the vehicle (auv_path.envelope): the
     # path node reports a breach on /diagnostics (WARN, counted) and the runner's verdict
     # calls such a run degraded (docs/faults.md). Checked until the path's end (with

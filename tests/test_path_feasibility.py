@@ -210,18 +210,19 @@ def test_end_report():
     assert end_report(0.5, 3.0)[:2] == (pytest.approx(0.5), True)
     distance, within, text = end_report(end_distance((3.0, 4.0, 12.0)), 3.0)
     assert (distance, within) == (pytest.approx(13.0), False)
-    assert 'OUTSIDE the 3 m band' in text and '13.00 m' in text
+    assert text == 'end not reached: 13.0 m from the end, outside the 3 m band (target.end_band)'
 
 
 def test_completion_says_where_the_vehicle_is(capsys):
-    """The 80 deg dive 'completes' (the target reaches the end) with the vehicle ~70 m
-    from it; the batch CLI says both."""
+    """The 80 deg dive: the target reaches the end with the vehicle ~70 m from it, holds
+    there target.end_timeout (30 s) and the path is complete anyway; the batch CLI says
+    the end was not reached, and how far the vehicle was (~100 m)."""
     assert batch_main(['--fast', os.path.join(SCENARIOS, 'dive80.yaml')]) == 0
     out = capsys.readouterr()
     assert 'dive80: complete' in out.out
-    line = next(s for s in out.out.splitlines() if 'the target reached the end' in s)
-    distance = float(line.split('the vehicle is ')[1].split(' m')[0])
-    assert distance > 60.0 and 'OUTSIDE the 3 m band' in line
+    line = next(s for s in out.out.splitlines() if 'end not reached: ' in s)
+    distance = float(line.split('end not reached: ')[1].split(' m')[0])
+    assert distance > 60.0 and 'outside the 3 m band' in line
     assert 'warning: path.feasibility: line from waypoint 2' in out.err
 
 

@@ -121,7 +121,8 @@ def test_path_node_follows_the_core_and_completes(launcher, ros_node):
                (first.x, first.y, first.z) for m in targets[0])
     assert ros_node.spin_until(lambda: complete and complete[-1][0], timeout=30.0)
     assert not complete[0][0] and [c[0] for c in complete].count(True) == 1
-    # Stamped with the instant the target reached the end; the vehicle's distance to it.
+    # The vehicle is within target.end_band when the target reaches the end: complete at
+    # that instant, stamped with it; the vehicle's distance to the end then.
     _, stamp_ns, msg = complete[-1]
     assert stamp_ns == k * PERIOD_NS
     distance = read_named_vector(msg, interfaces.PATH_COMPLETE_FIELDS)[0][1]
@@ -155,8 +156,8 @@ def test_path_node_follows_the_core_and_completes(launcher, ros_node):
     # ... saying both facts: where the vehicle is (about 0.6 m from the end point)
     distance = float(np.linalg.norm(expected.errors[:3]))
     assert 0.5 < distance < 1.0
-    assert (f'the target reached the end; the vehicle is {distance:.2f} m from it, within '
-            'the 3 m band') in text
+    assert (f'the vehicle reached the end: {distance:.2f} m from it, within the 3 m band '
+            '(target.end_band)') in text
     # and on /diagnostics
     assert ros_node.spin_until(lambda: any(
         {v.key: v.value for v in st.values}.get('vehicle_within_end_band') == 'true'

@@ -75,6 +75,7 @@ class BatchResult:
     #   (see METRIC_SERIES), 'internal_fields': the guidance law's internals names and
     #   'actuator_ranges': the actuator limits (auv_eval.metrics.ActuatorRanges)
     error: str = ''                              # the exception that ended the run, if any
+    end: str = ''       # how the path ended (auv_path.mission_target.EndState.text), once complete
 
 
 class BatchRun:
@@ -91,8 +92,7 @@ class BatchRun:
         from auv_dynamics.plant import Plant, PlantConfig
         from auv_dynamics.sensors import make_sensors
         from auv_guidance.laws import make_guidance
-        from auv_path.mission_target import MissionTarget
-        from auv_path.parameters import path_and_target
+        from auv_path.parameters import mission_target
         plant_params = scenario.node('plant')
         if plant_vehicle is None:
             plant_vehicle = vehicle_from_parameters(plant_params, 'plant')
@@ -101,9 +101,10 @@ class BatchRun:
         self.plant = Plant(plant_vehicle, PlantConfig.from_parameters(plant_params))
         # The plant node's sensor model (None: off, the nodes see the truth)
         self.sensors = make_sensors(plant_params, self.plant.config.control_period)
-        self.path, target = path_and_target(scenario.node('path'))
+        # The path node's target: the path's end (target.end_band, end_timeout) and the
+        # longest step (control_period) as the node has them
+        self.path, self.target = mission_target(scenario.node('path'))
         self.mission_end = MissionEnd.from_parameters(scenario.node('autopilot'))
-        self.target = MissionTarget(target, self.mission_end)
         guidance_params = scenario.node('guidance')
         self.guidance = make_guidance(guidance_params['law'], guidance_params)
         autopilot_params = scenario.node('autopilot')
@@ -141,8 +142,9 @@ class BatchRun:
         result_extra = {k: np.array(v[:n], dtype=float) for k, v in extra.items()}
         result_extra['internal_fields'] = tuple(self.guidance.INTERNAL_FIELDS)
         result_extra['actuator_ranges'] = self.actuator_ranges()
+        end = '' if self.target.end is None else self.target.end.text
         return BatchResult(complete=complete, status=status, extra=result_extra, error=error,
-                           **arrays)
+                           end=end, **arrays)
 
     def _loop(self, rows, extra, stop_on_complete):
         """The lockstep loop; appends one row per instant; returns (complete, status)."""
@@ -286,7 +288,6 @@ def main(argv=None):
         print(f'error: {error}', file=sys.stderr)
         return 2
     from auv_path.parameters import check_path_parameters
-    from auv_path.virtual_target import end_distance, end_report
     changes, warnings = check_path_parameters(scenario.node('path'))
     for change in changes:
         print(f'note: path.fit_to_vehicle: {change}', file=sys.stderr)
@@ -297,9 +298,8 @@ def main(argv=None):
     wall = time.perf_counter() - start
     print(f'{scenario.name}: {result.status} at t = {result.t[-1]:.1f} s, {wall:.2f} s wall '
           f'(x{result.t[-1] / wall:.0f} real time)')
-    if result.complete:
-        band = scenario.node('path')['target.end_band']
-        print(f'  {end_report(end_distance(result.errors[-1]), band)[2]}')
+    if result.end:
+        print(f'  {result.end}')
     for line in run_section(batch_metrics(result, scenario.name)):
         print(line)
     return 0

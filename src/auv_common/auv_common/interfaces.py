@@ -75,8 +75,9 @@ PATH_ERRORS = Topic('path/errors', 'sensor_msgs/msg/JointState', qos='answer',
                     doc='named vector PATH_ERROR_FIELDS')
 PATH_COMPLETE = Topic('path/complete', 'sensor_msgs/msg/JointState', qos='latched',
                       doc='named vector PATH_COMPLETE_FIELDS: complete = 0 at start, then 1 '
-                          'once, stamped with the instant t_c the virtual target reached '
-                          'the end of the path')
+                          'once, stamped with the instant t_c the path is complete (the '
+                          'vehicle within target.end_band of the end, or target.end_timeout '
+                          'after the virtual target got there)')
 
 # --- Guidance node ---
 REFERENCE = Topic('guidance/reference', 'sensor_msgs/msg/JointState', qos='answer',
@@ -162,7 +163,7 @@ PATH_ERROR_FIELDS = (
     'path_length',         # total length L, m
 )
 PATH_COMPLETE_FIELDS = (
-    'complete',         # 1 once the virtual target has reached the end of the path, else 0
+    'complete',         # 1 once the path is complete (auv_path.mission_target), else 0
     'distance_to_end',  # the vehicle's distance to the path's end point then, m (-1 before)
 )
 REFERENCE_FIELDS = (

@@ -1,9 +1,10 @@
-"""The end of the mission: what the graph does once the virtual target has reached the end
-of the path (pure Python, no ROS; the path, guidance and autopilot nodes and the batch
-runner share it).
+"""The end of the mission: what the graph does once the path is complete (pure Python, no
+ROS; the path, guidance and autopilot nodes and the batch runner share it).
 
-The path node reports the instant t_c at which the target reached the end (path/complete,
-stamped t_c). From the first instant after t_c on, for good:
+The path node reports the instant t_c at which the path is complete (path/complete,
+stamped t_c): the vehicle within target.end_band of the end, or target.end_timeout after
+the virtual target got there (auv_path.mission_target). From the first instant after t_c
+on, for good:
 
 - ``stop`` (the default): the autopilot commands `STOP` (propeller stopped, fins neutral);
   the vehicle coasts to rest on its drag and then drifts with the current.

@@ -31,6 +31,26 @@ def path_and_target(values):
     return path, target
 
 
+def mission_target(values, source='path'):
+    """(Path3D, auv_path.mission_target.MissionTarget) from the node's parameters: the
+    target of path_and_target with the mission's end (mission.*), the longest step it
+    integrates (control_period) and the path's end (target.end_band,
+    target.end_timeout). The path node and the batch runner build it alike. ConfigError
+    naming a bad key."""
+    from auv_common.mission import MissionEnd
+    from auv_path.mission_target import MissionTarget, check_end_timeout
+    from auv_path.time_step import check_period
+    path, target = path_and_target(values)
+    try:
+        period = check_period(values['control_period'])
+        timeout = check_end_timeout(values['target.end_timeout'])
+    except ValueError as error:
+        raise ConfigError(str(error)) from None
+    return path, MissionTarget(target, MissionEnd.from_parameters(values, source),
+                               period=period, end_band=values['target.end_band'],
+                               end_timeout=timeout)
+
+
 def fitted_path(values):
     """(Path3D, changes): the path of the parameters, fitted to the vehicle
     (vehicle.* at u_rd, auv_path.fitting) with path.fit_to_vehicle: true, else as given
@@ -71,6 +91,6 @@ def check_path_parameters(values):
     """check_parameters, returning (the fit's changes, the feasibility warnings): what
     a command line prints about the path."""
     from auv_path.envelope import Envelope
-    path, _ = path_and_target(values)
+    path, _ = mission_target(values)
     Envelope.from_parameters(values, 'path')
     return path.fit_changes, check_feasibility(values, path)

@@ -5,10 +5,13 @@ matches odometry and water velocity by stamp (trigger: odometry) and publishes, 
 with the instant t_k it computed, the target (nav_msgs/Odometry of {SF}), path/errors
 (named vector PATH_ERROR_FIELDS) and, once, path/complete (stamped t_c, with the
 vehicle's distance to the end). At start it checks the path against the vehicle at u_rd
-(path.feasibility: warn logs, refuse stops); at the end it says whether the vehicle is
-within target.end_band of the end (log and the /diagnostics status: level OK / WARN,
-values vehicle_end_distance_m, vehicle_within_end_band). After t_c the target follows
-the mission's end behaviour (auv_path.mission_target).
+(path.feasibility: warn logs, refuse stops). The target at the path's end holds there
+until the vehicle is within target.end_band of the end, or target.end_timeout has passed
+(auv_path.mission_target); then path/complete, and the log and the /diagnostics status
+say which (level OK / WARN, `end not reached: 8.4 m from the end`, values
+vehicle_end_distance_m, vehicle_within_end_band). After t_c the target follows the
+mission's end behaviour. A step integrates at most one control period
+(auv_path.time_step): an odometry gap is named once in the log.
 """
 
 import dataclasses
@@ -25,9 +28,9 @@ from auv_common.ros_io import (create_publisher, named_vector, ns_to_stamp,
 from auv_common.lockstep import Health, LockstepInputs, check_health_period
 from auv_common.vehicle import VehicleParams
 from auv_path.envelope import Envelope, EnvelopeWatch
-from auv_path.mission_target import MissionTarget
-from auv_path.parameters import check_feasibility, path_and_target
-from auv_path.virtual_target import end_distance, end_report, output_error_rates
+from auv_path.parameters import check_feasibility, mission_target
+from auv_path.time_step import gap_text
+from auv_path.virtual_target import end_distance, output_error_rates
 
 PARAMETERS = {
     'path.waypoints': 'waypoints, NED, m: flat [x1, y1, z1, x2, y2, z2, ...]',
@@ -56,8 +59,13 @@ PARAMETERS = {
     'target.k2': 'along-track gain of (7), 1/s',
     'target.start': 'initial target: path_start (at target.s0) or nearest (to the vehicle)',
     'target.s0': 'initial arc length of the target for start = path_start, m',
-    'target.end_band': 'distance from the path end within which the vehicle counts as at '
-                       'the end when the target reaches it, m',
+    'target.end_band': 'the path is complete when the vehicle is within this distance of '
+                       'the path end (the target holds at the end until then), m',
+    'target.end_timeout': 's the target holds at the end for a vehicle outside '
+                          'target.end_band; then "end not reached" (WARN) and the path is '
+                          'complete anyway',
+    'control_period': 'period of the instants, s: the longest step the target integrates '
+                      '(after a gap it goes on as after one period)',
     'envelope.max_path_distance': 'the vehicle farther than this from the path, hypot(y_e, '
                                   'z_e) m, leaves the envelope (reported, /diagnostics)',
     'envelope.min_depth': 'the vehicle above this depth, world_ned z m (0: the surface), '
@@ -86,6 +94,7 @@ READ_ONLY = {
     'target.start': 'used only at the first instant',
     'target.s0': 'used only at the first instant',
     'sync_mode': 'how the inputs are matched is chosen at start',
+    'control_period': "the graph's period is fixed at start",
     'vehicle.': 'the vehicle model of the feasibility check is fixed at start',
     **mission.READ_ONLY,
     **navigation.READ_ONLY,
@@ -118,6 +127,7 @@ class PathNode(GraphNode):
         self.fit_status = {'fit_to_vehicle': '; '.join(self.path.fit_changes) or (
             'unchanged' if values['path.fit_to_vehicle'] else 'off')}
         self.complete_sent = False
+        self.holding_reported = False   # the target's hold at the end is logged once
         self.pub_path = self._publisher(interfaces.PATH)
         self.pub_target = self._publisher(interfaces.TARGET)
         self.pub_errors = self._publisher(interfaces.PATH_ERRORS)
@@ -130,8 +140,9 @@ class PathNode(GraphNode):
         self.health = Health(self, 'auv_path/path', values['health_period'])
         self.health.watch(self.inputs)
         counters = self.health.values
-        self.health.values = lambda: {**counters(), **self.envelope.values(),
-                                      **self.fit_status, **self.end_status}
+        self.health.values = lambda: {
+            **counters(), **self.envelope.values(), **self.fit_status,
+            'target_steps_capped': str(self.target.steps.capped), **self.end_status}
         self.pub_path.publish(self._path_message(values['path.sample_spacing']))
         self.pub_complete.publish(path_complete_message(self.get_clock().now().to_msg(),
                                                         False, -1.0))
@@ -144,23 +155,23 @@ class PathNode(GraphNode):
         start-up checks (with path.feasibility: refuse, an infeasible path at u_rd is an
         error)."""
         check_health_period(values, 'path')
-        path, target = path_and_target(values)
+        path, target = mission_target(values)
         envelope = Envelope.from_parameters(values, 'path')
         # Running, the path is the one built at start (path.* are read-only; a new u_rd
         # would fit another path with path.fit_to_vehicle): check that one.
         running = getattr(self, 'path', None)
         warnings = check_feasibility(values, path if running is None else running)
-        return (path, MissionTarget(target, mission.MissionEnd.from_parameters(values, 'path')),
-                warnings, envelope)
+        return path, target, warnings, envelope
 
     def reconfigure(self, configured, changes):
-        """The target's gains and the envelope from the next instant on (its s and
-        d_x_hat are kept)."""
+        """The target's gains, its end band and wait and the envelope from the next
+        instant on (its s and d_x_hat are kept)."""
         _, target, warnings, envelope = configured
         self.envelope.envelope = envelope
         for warning in warnings:
             self.get_logger().warning(f'path.feasibility at the new parameters: {warning}')
         self.target.retune(target.path_target.k1, target.path_target.k2)
+        self.target.set_end(target.end_band, target.end_timeout)
         self.health.set_period(self.parameter_values['health_period'])
         self.inputs.set_max_jump(self.parameter_values['max_stamp_jump'])
 
@@ -188,6 +199,12 @@ class PathNode(GraphNode):
         eta, nu, nu_r = navigation.condition(self.navigation,
                                              {**inputs, 'odometry': odometry}, dt)
         out = self.target.step(eta, nu_r, dt)
+        steps = self.target.steps
+        if steps.gap is not None:
+            self.get_logger().warning(gap_text('odometry', steps.gap, 'target', steps.period))
+        if self.target.waiting is not None and not self.holding_reported:
+            self.holding_reported = True
+            self._report_holding(stamp_ns, out)
         if not (self.complete_sent and self.target.mission_end.behaviour == 'stop'):
             self._watch_envelope(stamp_ns, out.errors, eta[2], depth_sigma)
         return self._outputs(ns_to_stamp(stamp_ns), out, eta, nu)
@@ -201,6 +218,16 @@ class PathNode(GraphNode):
                                          depth_sigma):
             self.get_logger().warning(text)
             self.health.report(DiagnosticStatus.WARN, text, stamp_ns)
+
+    def _report_holding(self, stamp_ns, out):
+        """The target reached the end with the vehicle outside the band: it holds there
+        (logged once)."""
+        distance = end_distance(out.errors)
+        self.get_logger().info(
+            f'target at the end (s = {out.s:.3f} m, t = {stamp_ns * 1e-9:.3f} s), the '
+            f'vehicle {distance:.1f} m from it: the target holds there until the vehicle '
+            f'is within {self.target.end_band:g} m (target.end_band), at most '
+            f'{self.target.end_timeout:g} s (target.end_timeout)')
 
     def _outputs(self, stamp, out, eta, nu):
         msg = Odometry()
@@ -227,15 +254,21 @@ class PathNode(GraphNode):
                                                   [rate_of.get(f, 0.0) for f in fields]))]
         if out.complete and not self.complete_sent:
             self.complete_sent = True
-            distance = end_distance(out.errors)
-            self.pub_complete.publish(path_complete_message(stamp, True, distance))
-            band = self.parameter_values['target.end_band']
-            _, within, text = end_report(distance, band)
-            self.end_status = {'vehicle_end_distance_m': f'{distance:.3f}',
+            end = self.target.end
+            self.pub_complete.publish(path_complete_message(stamp, True, end.distance))
+            within = end.within
+            self.end_status = {'vehicle_end_distance_m': f'{end.distance:.3f}',
                                'vehicle_within_end_band': str(within).lower()}
-            message = (f'path complete (s = {out.s:.3f} m, '
-                       f't = {stamp.sec + 1e-9 * stamp.nanosec:.3f} s): {text}; '
-                       f'{self.target.mission_end.behaviour} from the next instant')
+            t = stamp.sec + 1e-9 * stamp.nanosec
+            after = f', {end.waited:.1f} s after the target' if end.waited > 0.0 else ''
+            if within:
+                message = (f'path complete (s = {out.s:.3f} m, t = {t:.3f} s): {end.text}'
+                           f'{after}')
+            else:
+                message = (f'{end.text}, {end.waited:.1f} s after the target got there '
+                           f'(target.end_timeout); path complete (s = {out.s:.3f} m, '
+                           f't = {t:.3f} s)')
+            message += f'; {self.target.mission_end.behaviour} from the next instant'
             (self.get_logger().info if within else self.get_logger().warning)(message)
             self.health.report(DiagnosticStatus.OK if within else DiagnosticStatus.WARN,
                                message, stamp_to_ns(stamp))

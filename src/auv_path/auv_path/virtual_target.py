@@ -14,7 +14,9 @@ Ends of the path: s is kept in [0, L].
   0 and d_x_hat frozen from then on; unless the path is a loop from `loop_from` (the
   loiter circle, auv_path.loiter): then s goes round from loop_from again, never complete.
 The reported u_F (and q_F, r_F) is the target's actual speed ds/dt, the clamped value.
-`end_report` says where the vehicle is when the target completes (target.end_band).
+`complete` here is the target's: it is at the end. Whether the path is complete (the
+vehicle at the end, target.end_band) is auv_path.mission_target's decision; `end_report`
+is its wording.
 """
 
 import math
@@ -149,7 +151,7 @@ def output_error_rates(output, eta, nu):
 
 def end_distance(errors):
     """The vehicle's distance from the path's end (m) for the errors (x_e, y_e, z_e, ...)
-    at the instant the target reached the end: the target is then at the end point and
+    of an instant the target is at the end: the target is then at the end point and
     R1 is a rotation, so it is |(x_e, y_e, z_e)|."""
     return math.sqrt(sum(float(e) ** 2 for e in errors[:3]))
 
@@ -157,9 +159,14 @@ def end_distance(errors):
 def end_report(distance, band):
     """What completion means for the vehicle `distance` m from the path's end (the
     path/complete distance_to_end, `end_distance`): (distance, within `band` m, a
-    sentence). The one wording of the path node's log, the batch CLI and the runner."""
+    sentence). The one wording of the path node's log and /diagnostics, the batch CLI
+    and the runner: `the vehicle reached the end: 0.12 m from it, within the 3 m band
+    (target.end_band)` or `end not reached: 8.4 m from the end, outside the 3 m band
+    (target.end_band)`."""
     distance = float(distance)
     within = distance <= band
-    return distance, within, (f'the target reached the end; the vehicle is {distance:.2f} m '
-                              f'from it, {"within" if within else "OUTSIDE"} the {band:g} m '
-                              'band (target.end_band)')
+    if within:
+        return distance, True, (f'the vehicle reached the end: {distance:.2f} m from it, '
+                                f'within the {band:g} m band (target.end_band)')
+    return distance, False, (f'end not reached: {distance:.1f} m from the end, outside '
+                             f'the {band:g} m band (target.end_band)')
