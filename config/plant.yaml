@@ -30,6 +30,7 @@
     duration: 0.0                   # simulated s after which the plant stops advancing; 0 = unlimited
     stop_at_path_end: false         # lockstep: stay at the instant path/complete turns true (the launch file: end)
     exit_at_end: false              # end the process once stopped advancing (the launch file: true; docs/graph.md)
+    end_readers: 0                  # with exit_at_end: status readers the exit waits for (the runner sets them; 0: one)
     diagnostics_period: 1.0         # simulated s between /diagnostics and plant/status messages
     initial:
       eta: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]   # [x y z] m NED, [phi theta psi] rad

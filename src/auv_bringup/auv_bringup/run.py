@@ -307,7 +307,7 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
     run is refused (status 'refused', one line) before anything starts, and the output
     folder is left as it was."""
     started = time.time() if started is None else started
-    stream = stream or sys.stdout
+    stream = RunOutput(stream or sys.stdout)
     runner = scenario.runner
     name = scenario.name
     record = bool(runner['record']) if record is None else record
@@ -322,6 +322,9 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
     # The rest (the plant stops at the path's end or the duration, at that instant, and
     # exits; the start gates) the launch file says, from launch_arguments.
     scenario.sections.setdefault('recorder', {})['output'] = bag_dir
+    # The plant that ends by itself (exit_at_end) lives until its last status has reached
+    # this runner and the recorder (a run of a few steps can end before either matched).
+    scenario.sections.setdefault('plant', {})['end_readers'] = 1 + int(record)
     params_file = os.path.join(run_dir, 'scenario.yaml')
     launch_file = launch_file or launch_file_path()
     try:
@@ -368,6 +371,7 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
         except OSError as error:
             raise isolation.Refused(f'{params_file}: cannot be written: '
                                     f'{error.strerror}') from None
+        stream.open_log(os.path.join(run_dir, 'logs', RUNNER_LOG))
         # Discovery time is not the graph's start-up time.
         wall0 = time.monotonic()
         env = ros_environment(domain_id, log_dir=os.path.join(run_dir, 'ros-log'))
@@ -442,6 +446,7 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
         stream.write(f'{name}: {result.timing_text()}\n')
         stream.write(f'{name}: {result.status}: {result.message}\n')   # the verdict, last
         stream.flush()
+    stream.close_log()
     return result
 
 
@@ -490,6 +495,120 @@ def _own_domain(scenario, domain_id, domain_range, run_dir, interrupted, progres
                      f'{" (auto)" if domain_id == isolation.AUTO else ""}, output {run_dir}\n')
         stream.flush()
     return supervisor, lock, chosen
+
+
+RUNNER_LOG = 'runner.log'   # the runner's own lines, in <run folder>/logs/ beside the nodes'
+
+
+class RunOutput:
+    """Where the runner's lines go: the console (`console`, stdout as a rule) and, once
+    the run has its folder (`open_log`), the run's log file <run folder>/logs/runner.log,
+    which gets every line but the progress (the status last). A console that is gone (a
+    closed pipe: `... | head -1`, EPIPE; a hung-up terminal, EIO) ends nothing: its file
+    descriptor goes to /dev/null (so that no later write there fails either), the log
+    says so, and the run goes on as configured, its lines in the log."""
+
+    def __init__(self, console):
+        self.console = console
+        self.log = None
+        self.pending = []   # the lines before the log is open (a refused run has none)
+        self.gone = ''      # why the console is gone ('' while it is there)
+        self.log_failed = ''  # why the log cannot be written (a full disk; '' while it can)
+        self.path = ''
+
+    def open_log(self, path):
+        """Open the run's log and write the lines said so far; a log that cannot be
+        written (a full disk, a read-only folder) is said once on the console and the
+        run goes on without it."""
+        try:
+            os.makedirs(os.path.dirname(path), exist_ok=True)
+            self.log = open(path, 'w', encoding='utf-8')
+        except OSError as error:
+            self._log_failed(path, error)
+            return
+        self.path = path
+        for text in self.pending:
+            self._to_log(text)
+        self.pending = []
+        self._flush_log()
+
+    def close_log(self):
+        log = self.log
+        if log is not None:
+            self._flush_log()
+            try:
+                log.close()
+            except OSError:
+                pass   # the failed write is said by _flush_log
+            self.log = None
+
+    def _log_failed(self, path, error):
+        self.log, self.pending = None, []
+        self.log_failed = f'{error.strerror or error} (errno {error.errno})'
+        self.write(f'{path}: cannot be written: {self.log_failed}; the run goes on, its '
+                   f'lines on the console only\n')
+
+    def _to_log(self, text):
+        if self.log is not None:
+            try:
+                self.log.write(text)
+            except OSError as error:
+                self._log_failed(self.path, error)
+        elif not self.log_failed:
+            self.pending.append(text)
+
+    def _flush_log(self):
+        if self.log is not None:
+            try:
+                self.log.flush()
+            except OSError as error:
+                self._log_failed(self.path, error)
+
+    def _console_failed(self, error):
+        self.gone = f'{error.strerror or error} (errno {error.errno})'
+        leave_console(self.console)
+        self._to_log(f'console gone: a write failed: {self.gone}; the run goes on, its '
+                     f'lines are in this log\n')
+
+    def write(self, text):
+        if not self.gone:
+            try:
+                self.console.write(text)
+            except OSError as error:
+                self._console_failed(error)
+        if text.strip() and not text.startswith('\r'):   # not the progress
+            self._to_log(text)
+
+    def flush(self):
+        if not self.gone:
+            try:
+                self.console.flush()
+            except OSError as error:
+                self._console_failed(error)
+        self._flush_log()
+
+
+def leave_console(console):
+    """A console stream whose reader is gone (EPIPE, EIO): its file descriptor goes to
+    /dev/null, so that what is still buffered and every later write (Python's own flush
+    at exit included) succeed without a word; a stream without one (a StringIO) stays."""
+    try:
+        fd = console.fileno()
+    except (AttributeError, OSError, ValueError):
+        return
+    null = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(null, fd)
+    os.close(null)
+
+
+def say(text, console=None):
+    """print() to `console` (default stdout) that a closed console does not end
+    (leave_console)."""
+    console = console or sys.stdout
+    try:
+        print(text, file=console, flush=True)
+    except OSError:
+        leave_console(console)
 
 
 def _leave_terminal(fds):
@@ -705,9 +824,13 @@ def main(argv=None):
     try:
         domain_id, domain_range = domain_arguments(args)
     except isolation.Refused as error:
-        print(f'error: {error}', file=sys.stderr)
+        say(f'error: {error}', sys.stderr)
         return 2
-    scenario = load_from_command_line(args.scenario, args.name)
+    try:
+        scenario = load_from_command_line(args.scenario, args.name)
+    except OSError:   # its one line could not be printed (a closed stderr): still refused
+        leave_console(sys.stderr)
+        return 2
     if scenario is None:
         return 2
     out = args.out or (DEFAULT_NAMED_OUT if args.name else DEFAULT_OUT)
@@ -715,7 +838,7 @@ def main(argv=None):
                           record=False if args.no_record else None, domain_range=domain_range,
                           started=_process_start(), launch_file=args.launch_file)
     if result.bag_dir and result.status != 'refused':
-        print(f'bag: {result.bag_dir}')
+        say(f'bag: {result.bag_dir}')
     return result.exit_code
 
 

@@ -74,6 +74,9 @@ DESCRIPTIONS = {
     'exit_at_end': 'once the plant has stopped advancing (duration, or the path complete '
                    'with stop_at_path_end) its process ends, exit 0, after its last status '
                    'is acknowledged: the launch file ends with it (on_exit="shutdown")',
+    'end_readers': 'with exit_at_end: the readers of plant/status and /diagnostics (the '
+                   'runner, a recorder) the exit waits for, matched and acknowledged (at '
+                   'most ACK_WAIT_AT_END wall s); 0: one reader, whoever it is',
     'diagnostics_period': 'simulated s between /diagnostics and plant/status messages',
     'initial.eta': 'initial pose [x y z] m (world_ned), [phi theta psi] rad',
     'initial.nu': 'initial ABSOLUTE body velocity [u v w] m/s, [p q r] rad/s (base_link_frd)',
@@ -100,7 +103,8 @@ for _name in VehicleParams.__dataclass_fields__:
 
 # What cannot change while the plant runs, and why: the simulated scenario (vehicle, model,
 # current, uncertainty, initial state) and the stepping. Dynamic: step_timeout,
-# startup_republish_period, start_settle, duration, exit_at_end, diagnostics_period.
+# startup_republish_period, start_settle, duration, exit_at_end, end_readers,
+# diagnostics_period.
 _SCENARIO = 'the simulated scenario is fixed at start; restart the plant to change it'
 READ_ONLY = {
     'control_period': "the graph's control period is fixed at start",
@@ -129,6 +133,8 @@ def check_parameters(values, source='plant'):
             and values['start_settle'] >= 0.0):
         raise ConfigError(f'{source}: start_subscribers, graph_subscribers and start_settle '
                           'must be >= 0')
+    if not values['end_readers'] >= 0:
+        raise ConfigError(f'{source}: end_readers must be >= 0, got {values["end_readers"]!r}')
     if not values['duration'] >= 0.0:
         raise ConfigError(f'{source}: duration must be >= 0 s, got {values["duration"]!r}')
     try:
@@ -268,6 +274,7 @@ class PlantNode(GraphNode):
         self.start_settle = float(values['start_settle'])
         self.republish_period = float(values['startup_republish_period'])
         self.exit_at_end = bool(values['exit_at_end'])
+        self.end_readers = int(values['end_readers'])
 
     def reconfigure(self, configured, changes):
         """Timeouts and periods from the next step on (the simulation itself is
@@ -569,14 +576,18 @@ class PlantNode(GraphNode):
                 publisher.wait_for_all_acked(Duration(seconds=1.0))
             return
         # Ending by itself: a status reader still being discovered (a run this short
-        # can end before the runner's reader is matched) gets the latched last status
-        # only while this writer lives; so wait for one, then for its acknowledgement.
-        # /diagnostics is volatile: a reader of the final counts reads both topics (the
-        # runner, a recorder), so wait until it has as many readers as plant/status.
+        # can end before the runner's reader is matched: on a loaded machine a
+        # participant's discovery takes seconds) gets the latched last status only
+        # while this writer lives; so wait for end_readers of them (the runner and the
+        # recorder say how many they are; 0: one), then for their acknowledgement.
+        # /diagnostics is volatile: a reader of the final counts reads both topics, so
+        # wait until it has as many readers too (besides the plant's own, lockstep).
+        wanted = max(1, self.end_readers)
+        own = 1 if self.mode == 'lockstep' else 0   # sub_diag: a reader of pub_diag
         deadline = time.monotonic() + ACK_WAIT_AT_END
         while time.monotonic() < deadline and not (
-                0 < self.pub_status.get_subscription_count()
-                <= self.pub_diag.get_subscription_count()):
+                self.pub_status.get_subscription_count() >= wanted
+                and self.pub_diag.get_subscription_count() >= wanted + own):
             time.sleep(0.05)
         self.publish_diagnostics()
         for publisher in (self.pub_status, self.pub_diag):
