@@ -21,6 +21,20 @@
     # going backwards is always refused. 10 control periods: far above a lockstep's one
     # step and a real vehicle's clock offsets, far below a spoofed or broken stamp.
     max_stamp_jump: 1.0
+    # The life of each input on a vehicle's driver (sync_mode latest; docs/faults.md "The
+    # driver's graph"): an input with no fresh message (a newer stamp) for its timeout,
+    # wall s, is named stale (missing if none ever came) on /diagnostics and in the log,
+    # once per episode, and the autopilot commands its safe state; so is an input whose
+    # value stays bitwise the same for frozen_time wall s (a driver re-stamping a held
+    # sample; 0: never). 2 s: safe.reference_timeout's, 20 periods of 10 Hz odometry, 10
+    # of 5 Hz water velocity. Lockstep (exact) does not use them.
+    inputs:
+      timeout:
+        odometry: 2.0
+        water_velocity: 2.0
+        target: 2.0
+        reference: 2.0
+      frozen_time: 2.0
     # What the graph does once the virtual target has reached the end of the path, from
     # the next instant on and for good (auv_common.mission; the autopilot says so on
     # mission/state and /diagnostics). stop: propeller stopped, fins neutral (the vehicle

@@ -207,8 +207,9 @@ def test_path_node_refuses_odometry_stamped_far_ahead(launcher, ros_node, domain
 
 def test_latest_mode_measures_stamps_against_the_clock(launcher, ros_node):
     """A path node as on a real vehicle (sync_mode latest, wall clock): odometry stamped
-    5 s in the past, then now (a sensor gap: accepted, the clock moved on too), then
-    now + 1e5 s (refused, counted), then now again (computed: no lock-out)."""
+    5 s in the past (beyond max_stamp_jump behind the clock: refused, counted), then 0.5 s
+    in the past (a latency within the bound: computed), then now, then now + 1e5 s
+    (refused, counted), then now again (computed: no lock-out)."""
     import time
     path = launcher.start('auv_path', 'path', parameters={
         'sync_mode': 'latest', 'use_sim_time': False, 'health_period': 0.3})
@@ -236,16 +237,25 @@ def test_latest_mode_measures_stamps_against_the_clock(launcher, ros_node):
     # Stamps from this process's wall clock, which the node runs on too. The first one
     # again until answered: the node's best-effort subscriptions may match our writers
     # after we see theirs (matching is per side), and drop what comes before.
+    behind = []
+    assert node.until_answered(
+        lambda: (behind.append(time.time_ns() - 5 * S), send(behind[-1])),
+        lambda: last_values(diagnostics, 'auv_path/path')[0].get('refused_stamps', '0') != '0',
+        period=2.0)
+    assert not any(answered(p) for p in behind)
+    assert 'stamp behind, 5.' in open(path.log_path, encoding='utf-8').read()
+    refused = int(last_values(diagnostics, 'auv_path/path')[0]['refused_stamps'])
     past = []
-    assert node.until_answered(lambda: (past.append(time.time_ns() - 5 * S), send(past[-1])),
+    assert node.until_answered(lambda: (past.append(time.time_ns() - S // 2), send(past[-1])),
                                lambda: any(answered(p) for p in past), period=2.0)
     now = time.time_ns()
     send(now)
     assert node.spin_until(lambda: answered(now), timeout=30.0)
     spoofed = time.time_ns() + 10**5 * S
     send(spoofed, water=False)
-    assert node.spin_until(lambda: last_values(diagnostics, 'auv_path/path')[0].get(
-        'refused_stamps') == '1', timeout=30.0), last_values(diagnostics, 'auv_path/path')[0]
+    assert node.spin_until(lambda: int(last_values(diagnostics, 'auv_path/path')[0].get(
+        'refused_stamps', '0')) > refused, timeout=30.0), \
+        last_values(diagnostics, 'auv_path/path')[0]
     now = time.time_ns()
     send(now, water=False)
     assert node.spin_until(lambda: answered(now), timeout=30.0)

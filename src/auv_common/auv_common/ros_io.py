@@ -78,11 +78,27 @@ def msg_class(type_name):
 # (incompatible QoS, incompatible type) that the executor adds to its wait set on every
 # wake-up; in the lockstep that is ~10 % of a step (make bench). Publishers here get none
 # (the subscribing side reports a mismatch) and subscriptions one: incompatible QoS.
-def create_publisher(node, topic, msg_type=None):
-    """`node`'s publisher of the interfaces.Topic `topic` with its QoS and no QoS-event
-    handlers; msg_type defaults to the topic's type."""
+def watched_qos(topic, period_s):
+    """offered_qos(topic) with a deadline and an automatic liveliness lease of
+    `period_s`: a publisher that promises a message at least every `period_s` s (the
+    autopilot's commands on a vehicle's driver), so that the driver's middleware tells
+    it when the graph died or hung (a requested-deadline-missed or liveliness-lost event
+    on a subscription asking for a deadline or lease of `period_s` or more)."""
+    from rclpy.duration import Duration
+    from rclpy.qos import LivelinessPolicy
+    base = offered_qos(topic)
+    return QoSProfile(history=base.history, depth=base.depth, reliability=base.reliability,
+                      durability=base.durability, deadline=Duration(seconds=period_s),
+                      liveliness=LivelinessPolicy.AUTOMATIC,
+                      liveliness_lease_duration=Duration(seconds=period_s))
+
+
+def create_publisher(node, topic, msg_type=None, qos=None):
+    """`node`'s publisher of the interfaces.Topic `topic` with its QoS (or `qos`) and no
+    QoS-event handlers; msg_type defaults to the topic's type."""
     from rclpy.event_handler import PublisherEventCallbacks
-    return node.create_publisher(msg_type or msg_class(topic.type), topic.name, offered_qos(topic),
+    return node.create_publisher(msg_type or msg_class(topic.type), topic.name,
+                                 qos or offered_qos(topic),
                                  event_callbacks=PublisherEventCallbacks(
                                      use_default_callbacks=False))
 

@@ -18,6 +18,15 @@ and wrench_cmd, stamped with the offending message's stamp (at least the last in
 on a timeout the newest odometry's), reports ERROR on /diagnostics, and steps its law
 again, with dt = 0 (the integrated states frozen over the spell), at the next complete
 instant of good inputs.
+
+On a vehicle's driver (`sync_mode: latest`, the wall clock; docs/faults.md, "The driver's
+graph") the safe state is a stream of commands, not a report: within
+`safe.reference_timeout` plus one control period of the last fresh instant, or as soon as
+an input is named missing, stale or frozen (`inputs.*`), the node publishes the safe
+command stamped with its own clock, and again every control period while the state
+lasts; it leaves it only once every input has brought fresh data. The commands are offered
+with a deadline and a liveliness lease (`safe.reference_timeout` + 2 control periods), so a
+driver's middleware tells it when the graph itself died or hung.
 """
 
 import dataclasses
@@ -34,9 +43,11 @@ from std_msgs.msg import String
 from auv_common import frames, interfaces, mission, navigation
 from auv_common.params import ConfigError, vehicle_from_parameters
 from auv_common.graph_node import GraphNode, run_node
+from auv_common.input_watch import ALIVE
 from auv_common.ros_io import (create_publisher, named_vector, ns_to_stamp, read_named_vector,
-                               read_odometry, read_twist, subscribe_completion)
-from auv_common.lockstep import Health, LockstepInputs, check_health_period, input_counters
+                               read_odometry, read_twist, subscribe_completion, watched_qos)
+from auv_common.lockstep import (Health, LockstepInputs, check_health_period, input_counters,
+                                 input_parameters)
 from auv_common.vehicle import VehicleParams
 from auv_controller.autopilot import make_autopilot
 from auv_controller.command import STOP, Command
@@ -131,6 +142,9 @@ for _field in dataclasses.fields(VehicleParams):
         f'nominal REMUS-100 coefficient {_field.name} (SI, config/remus100.yaml)')
 PARAMETERS.update(mission.PARAMETER_DESCRIPTIONS)
 PARAMETERS.update(navigation.PARAMETER_DESCRIPTIONS)
+PARAMETERS.update(input_parameters(('reference', 'odometry', 'water_velocity')))
+PARAMETERS['control_period'] = ('control period of the graph, s (checked against the '
+                                'differentiators; latest mode: the rate of the safe commands)')
 
 # The parameters that cannot change while the node runs, and why; every other one
 # (gains, actuator settings, the safe state, timeouts) is dynamic.
@@ -138,6 +152,8 @@ READ_ONLY = {
     'law': 'the control law is chosen at start (the states of one law mean nothing to '
            'another); restart the node with -p law:=...',
     'sync_mode': 'how the inputs are matched is chosen at start',
+    'safe.reference_timeout': "the commands' offered deadline is fixed at start (a QoS "
+                              'cannot change); restart the node to change it',
     'control_period': "the graph's control period is fixed at start (the plant steps with "
                       'it)',
     'vehicle.': 'the nominal vehicle model is fixed at start',
@@ -244,7 +260,12 @@ class AutopilotNode(GraphNode):
         self.safe_reason = ''         # why the safe state is commanded ('' = not safe)
         self.safe_stamp_ns = None     # stamp of the last safe command published
         self.safe_count = 0           # safe commands published
+        self.safe_since = None        # monotonic time of the last reason to be safe
+        self.command_ns = None        # stamp of the last command published
         self.last_instant_wall = None  # monotonic time of the last instant computed
+        # A vehicle's driver: the safe state is commanded on the node's own clock.
+        self.latest = params['sync_mode'] == 'latest'
+        self.control_period = float(params['control_period'])
         # Lockstep: an instant is only due once the plant has published its odometry.
         self.lockstep = params['sync_mode'] == 'exact'
         # ... and on sim time the timeout counts simulated seconds (a lockstep plant waits
@@ -253,8 +274,17 @@ class AutopilotNode(GraphNode):
         self.due_since = None         # monotonic time an odometry newer than the last
         #                               instant answered was first seen (lockstep)
         self.time_stopped = False     # the plant's time stopped (said once, until it steps)
-        self.wrench_pub = create_publisher(self, interfaces.WRENCH_CMD, WrenchStamped)
-        self.actuator_pub = create_publisher(self, interfaces.ACTUATOR_CMD, JointState)
+        # The commands' deadline: the longest a driver can go without one while the node
+        # lives (the reference timeout, then the safe stream at the control rate).
+        self.command_deadline = self.reference_timeout + 2.0 * self.control_period
+        qos = {}
+        if self.latest:
+            qos = {topic: watched_qos(topic, self.command_deadline)
+                   for topic in (interfaces.WRENCH_CMD, interfaces.ACTUATOR_CMD)}
+        self.wrench_pub = create_publisher(self, interfaces.WRENCH_CMD, WrenchStamped,
+                                           qos.get(interfaces.WRENCH_CMD))
+        self.actuator_pub = create_publisher(self, interfaces.ACTUATOR_CMD, JointState,
+                                             qos.get(interfaces.ACTUATOR_CMD))
         self.internals_pub = create_publisher(self, interfaces.AUTOPILOT_INTERNALS, JointState)
         self.mission_end = mission.MissionEnd.from_parameters(params, 'autopilot')
         self.end = mission.EndSwitch()
@@ -273,7 +303,8 @@ class AutopilotNode(GraphNode):
                              values=self._health_values)
         self.health.inputs = self.inputs
         self.health.message = 'waiting for the first instant'
-        self.watchdog = self.create_timer(self.reference_timeout / 4.0, self._on_watchdog,
+        self.inputs.on_inputs = self._on_inputs
+        self.watchdog = self.create_timer(self._watchdog_period(), self._on_watchdog,
                                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         capped = getattr(getattr(self.law, 'gains', None), 'capped', ())
         self.get_logger().info(f'autopilot law {params["law"]}' + (
@@ -291,9 +322,20 @@ class AutopilotNode(GraphNode):
         law, self.safe_cmd = configured
         self.law.retune(law.gains, law.mapping)
         self.reference_timeout = float(self.parameter_values['safe.reference_timeout'])
-        self.watchdog.timer_period_ns = int(self.reference_timeout / 4.0 * 1e9)
+        self.watchdog.timer_period_ns = int(self._watchdog_period() * 1e9)
         self.health.set_period(self.parameter_values['health_period'])
         self.inputs.set_max_jump(self.parameter_values['max_stamp_jump'])
+
+    def _watchdog_period(self):
+        """Wall s between the watchdog's looks: the control period on a vehicle's driver
+        (the rate of the safe commands), a quarter of the reference timeout in lockstep."""
+        return self.control_period if self.latest else self.reference_timeout / 4.0
+
+    def own_stamp_ns(self):
+        """A safe command's stamp on a vehicle's driver: the node's clock, and after
+        every command published before (a driver may refuse stamps going backwards)."""
+        now = self.get_clock().now().nanoseconds
+        return now if self.command_ns is None else max(now, self.command_ns + 1)
 
     def on_shutdown(self):
         """The node's last act: the safe command (propeller stopped, fins neutral, or
@@ -306,7 +348,9 @@ class AutopilotNode(GraphNode):
             return
         answered = [s for s in (self.inputs.last_ns, self.safe_stamp_ns) if s is not None]
         newest = self.inputs.newest_ns.get('odometry')
-        if answered and (newest is None or newest <= max(answered)):
+        if self.latest:
+            stamp_ns = self.own_stamp_ns()
+        elif answered and (newest is None or newest <= max(answered)):
             stamp_ns = max(answered) + 1
         else:
             stamp_ns = newest if newest is not None else self.get_clock().now().nanoseconds
@@ -335,9 +379,12 @@ class AutopilotNode(GraphNode):
                 self.health.message = 'computing'
         if self.end.switch(stamp_ns):
             self._end_mission(stamp_ns)
+        if self.latest and self.safe_reason and not self.inputs.inputs_alive(self.safe_since):
+            return None   # the safe stream goes on until every input is fresh again
         if self.end.ended and self.mission_end.behaviour == 'stop':
             stamp = ns_to_stamp(stamp_ns)
             self.last_instant_wall = time.monotonic()
+            self.command_ns = stamp_ns
             return [(self.wrench_pub, wrench_message(stamp, STOP)),
                     (self.actuator_pub, actuator_message(stamp, STOP))]
         eta, _, nu_r = navigation.condition(self.navigation, inputs, dt)
@@ -346,6 +393,7 @@ class AutopilotNode(GraphNode):
             raise ValueError(f'the {self.law.__class__.__name__} command is not finite: '
                              f'X {command.X_tau}, M {command.M_tau}, N {command.N_tau}')
         self.last_instant_wall = time.monotonic()
+        self.command_ns = stamp_ns
         stamp = ns_to_stamp(stamp_ns)
         fields = self.law.INTERNAL_FIELDS
         return [
@@ -356,8 +404,22 @@ class AutopilotNode(GraphNode):
 
     # --- Safe state ---
     def _on_fault(self, name, stamp_ns, text):
+        if self.latest:
+            self.go_safe(text, self.own_stamp_ns())
+            return
         done = self.inputs.last_ns
         self.go_safe(text, stamp_ns if done is None else max(stamp_ns, done))
+
+    def _on_inputs(self, changes):
+        """Latest mode: an input named missing, stale or frozen is the safe state once the
+        driver is there (something has come); before, the status says what is awaited."""
+        dead = [c.text for c in changes if c.state != ALIVE]
+        if not dead:
+            return
+        if self.inputs.newest_ns:
+            self.go_safe('; '.join(dead), self.own_stamp_ns())
+        elif not self.safe_reason:
+            self.health.report(DiagnosticStatus.WARN, '; '.join(dead))
 
     def _on_recover(self, stamp_ns):
         self.get_logger().info(f'safe state left at t = {stamp_ns * 1e-9:.3f} s: '
@@ -379,6 +441,9 @@ class AutopilotNode(GraphNode):
         or died: the runner names a death): no command is due and no reference missing,
         so this is said once at INFO, not an error. On `latest` (a vehicle's driver) the
         timeout counts from the last instant, as before."""
+        if self.latest:
+            self._watch_driver()
+            return
         last = self.inputs.last_ns
         if self.last_instant_wall is None or last is None:
             return
@@ -417,13 +482,29 @@ class AutopilotNode(GraphNode):
             self.go_safe(f'{TIMEOUT_REASON} within {self.reference_timeout} s '
                          f'(last instant {last * 1e-9:.3f} s)', newest, publish=due)
 
+    def _watch_driver(self):
+        """Latest mode, every control period: the safe state while it lasts is a command
+        every period, stamped with the node's clock; no fresh instant within the
+        reference timeout (after the first) enters it."""
+        if self.safe_reason:
+            self.publish_safe(self.own_stamp_ns())
+            return
+        if self.last_instant_wall is None:
+            return
+        quiet = time.monotonic() - self.last_instant_wall
+        if quiet > self.reference_timeout:
+            self.go_safe(f'{TIMEOUT_REASON} within {self.reference_timeout} s (last instant '
+                         f'{self.inputs.last_ns * 1e-9:.3f} s, {quiet:.2f} s ago)',
+                         self.own_stamp_ns())
+
     def go_safe(self, reason, stamp_ns, publish=True):
         """Command the safe state stamped `stamp_ns` (unless not `publish`); ERROR on
         /diagnostics."""
         entering = not self.safe_reason
-        if entering or reason.startswith(TIMEOUT_REASON):
+        if entering or (reason.startswith(TIMEOUT_REASON) and not self.latest):
             self.get_logger().error(f'safe state: {reason}')
         self.safe_reason = reason
+        self.safe_since = time.monotonic()
         # Frozen integrators: the next instant computed steps with dt = 0.
         self.inputs.faulted = True
         # One safe command per instant: on entering, and for every newer stamp.
@@ -439,6 +520,7 @@ class AutopilotNode(GraphNode):
         self.wrench_pub.publish(wrench_message(stamp, self.safe_cmd))
         self.actuator_pub.publish(actuator_message(stamp, self.safe_cmd))
         self.safe_stamp_ns = stamp_ns
+        self.command_ns = stamp_ns if self.command_ns is None else max(self.command_ns, stamp_ns)
         self.safe_count += bool(fault)
 
     def _health_values(self):

@@ -4,7 +4,9 @@ A thin shell around auv_guidance.ilos (docs/guidance.md). At each instant t_k it
 the target (trigger), the odometry and the water velocity stamped t_k (StampSync),
 computes the tracking errors and their measured rates
 (auv_guidance.error_rates.guidance_inputs), steps the law with dt = t_k - t_{k-1} (0 on
-the first), and publishes guidance/reference and guidance/internals stamped t_k. A
+the first; at most one control_period, auv_path.time_step: after a gap in the target the
+law's integrals go on as after one period, and the gap is named once in the log), and
+publishes guidance/reference and guidance/internals stamped t_k. A
 message whose stamp is not newer than the last instant processed is ignored (the
 plant's discovery re-sends).
 """
@@ -20,10 +22,11 @@ from auv_common import frames, interfaces, mission, navigation
 from auv_common.graph_node import GraphNode, run_node
 from auv_common.ros_io import (create_publisher, named_vector, ns_to_stamp, read_odometry,
                                read_twist, subscribe_completion)
-from auv_common.lockstep import Health, LockstepInputs, check_health_period
+from auv_common.lockstep import Health, LockstepInputs, check_health_period, input_parameters
 from auv_guidance.error_rates import guidance_inputs
 from auv_guidance.ilos import los_point, with_speed
 from auv_guidance.laws import make_guidance
+from auv_path.time_step import StepLimit, gap_text
 
 PARAMETERS = {
     'law': "guidance law: 'improved_ilos' ((8), method 1), 'classic_ilos' "
@@ -54,8 +57,11 @@ PARAMETERS = {
     'sync_mode': "input matching: 'exact' (same stamp, simulation) or 'latest' (real vehicle)",
     'max_stamp_jump': "s an input's stamp may be ahead of the node's time (its last instant, "
                       'its clock) before the input is refused',
+    'control_period': "period of the instants, s: the longest step the law's integrals "
+                      'take (after a gap they go on as after one period)',
     **mission.PARAMETER_DESCRIPTIONS,
     **navigation.PARAMETER_DESCRIPTIONS,
+    **input_parameters(('target', 'odometry', 'water_velocity')),
 }
 
 # The parameters that cannot change while the node runs, and why; every other one
@@ -64,6 +70,7 @@ READ_ONLY = {
     'law': 'the guidance law is chosen at start (the states of one law mean nothing to '
            'another); restart the node with -p law:=...',
     'sync_mode': 'how the inputs are matched is chosen at start',
+    'control_period': "the graph's period is fixed at start",
     **mission.READ_ONLY,
     **navigation.READ_ONLY,
 }
@@ -94,6 +101,7 @@ class GuidanceNode(GraphNode):
         params = self.parameter_values
         self.navigation = navigation.make_navigation(params, 'guidance node parameters')
         self.law = self.configure(params)
+        self.steps = StepLimit(params['control_period'])
         self.mission_end = mission.MissionEnd.from_parameters(params, 'guidance')
         self.end = mission.EndSwitch()
         self.completion_sub = subscribe_completion(
@@ -114,6 +122,7 @@ class GuidanceNode(GraphNode):
     def configure(self, values):
         """The guidance law of `values`, by the start-up checks."""
         check_health_period(values, 'guidance')
+        StepLimit(values['control_period'])
         return make_guidance(values['law'], values, source='guidance node parameters')
 
     def reconfigure(self, law, changes):
@@ -137,7 +146,11 @@ class GuidanceNode(GraphNode):
         eta, nu, _ = navigation.condition(self.navigation, inputs, dt)
         target = inputs['target']
         errors, frame = guidance_inputs(eta, nu, *target)
-        out = self.law.step(errors, frame, dt)
+        step_dt = self.steps(dt)
+        if self.steps.gap is not None:
+            self.get_logger().warning(gap_text('target', self.steps.gap, 'guidance law',
+                                               self.steps.period))
+        out = self.law.step(errors, frame, step_dt)
         los = los_point(errors, frame, out.reference, target[0], self.law.look_ahead)
         stamp = ns_to_stamp(stamp_ns)
         return [

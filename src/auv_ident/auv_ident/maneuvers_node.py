@@ -23,7 +23,7 @@ from sensor_msgs.msg import JointState
 
 from auv_common import frames, interfaces
 from auv_common.graph_node import GraphNode, run_node
-from auv_common.lockstep import Health, LockstepInputs, check_health_period
+from auv_common.lockstep import Health, LockstepInputs, check_health_period, input_parameters
 from auv_common.params import ConfigError, vehicle_from_parameters
 from auv_common.ros_io import (create_publisher, create_subscription, input_qos, ns_to_stamp,
                                offered_qos, qos_for, read_odometry, read_twist)
@@ -40,6 +40,7 @@ PARAMETERS = {
                       'refused',
     'health_period': 'wall s between periodic /diagnostics',
     **PARAMETER_DESCRIPTIONS,
+    **input_parameters(('odometry', 'water_velocity')),
 }
 for _field in dataclasses.fields(VehicleParams):
     PARAMETERS[f'vehicle.{_field.name}'] = (
