@@ -25,7 +25,7 @@ from auv_common.graph_node import GraphNode, run_node
 from auv_common.ros_io import (create_publisher, named_vector, ns_to_stamp,
                                path_complete_message, read_depth_sigma, read_odometry,
                                read_twist, stamp_to_ns)
-from auv_common.lockstep import Health, LockstepInputs, check_health_period
+from auv_common.lockstep import Health, LockstepInputs, check_health_period, input_parameters
 from auv_common.vehicle import VehicleParams
 from auv_path.envelope import Envelope, EnvelopeWatch
 from auv_path.parameters import check_feasibility, mission_target
@@ -77,6 +77,7 @@ PARAMETERS = {
                       'its clock) before the input is refused',
     **mission.PARAMETER_DESCRIPTIONS,
     **navigation.PARAMETER_DESCRIPTIONS,
+    **input_parameters(('odometry', 'water_velocity')),
 }
 
 # The parameters that cannot change while the node runs, and why; the others (the
