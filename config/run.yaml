@@ -35,8 +35,8 @@
         target: 2.0
         reference: 2.0
       frozen_time: 2.0
-    # What the graph does once the virtual target has reached the end of the path, from
-    # the next instant on and for good (auv_common.mission; the autopilot says so on
+    # What the graph does once the path is complete (the vehicle at its end: path node
+    # target.end_band, target.end_timeout), from the next instant on and for good (auv_common.mission; the autopilot says so on
     # mission/state and /diagnostics). stop: propeller stopped, fins neutral (the vehicle
     # coasts to rest on its drag, about 17 m from 1 m/s, then drifts with the current).
     # loiter: circle the path's end at its depth, clockwise, on a circle of loiter.radius
