@@ -11,7 +11,9 @@ import yaml
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import TwistStamped
 from nav_msgs.msg import Odometry
-from rclpy.qos import qos_profile_sensor_data
+from rclpy.duration import Duration
+from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from sensor_msgs.msg import JointState
 
 from auv_common import interfaces
@@ -51,6 +53,10 @@ class Driver:
         self.commands = []            # (received wall s, stamp ns, propeller, stern, rudder)
         node.create_subscription(JointState, NS + 'actuator_cmd', self.on_command,
                                  qos_for(interfaces.ACTUATOR_CMD))
+        self.internals = set()        # stamps of autopilot/internals (law commands only)
+        node.create_subscription(JointState, NS + 'autopilot/internals',
+                                 lambda msg: self.internals.add(stamp_to_ns(msg.header.stamp)),
+                                 qos_for(interfaces.AUTOPILOT_INTERNALS))
         self.statuses = {}
         node.create_subscription(DiagnosticArray, '/diagnostics', self.on_status, 1000)
         node.create_timer(0.05, self.tick)
@@ -83,6 +89,10 @@ class Driver:
             eta, nu = self.held[1], self.held[2]
         elif self.mode == 'behind':          # a driver clock 30 s behind
             now -= 30 * S
+        elif self.mode == 'late':            # samples 0.4 s old when they come
+            now -= 4 * S // 10
+        elif self.mode == 'nan':             # a navigation outage sent as NaN
+            eta = np.full(6, np.nan)
         elif self.mode == 'live':
             self.held = (now, eta, nu)
         if self.mode != 'no_water' and water:
@@ -141,6 +151,8 @@ def expect_safe_stream(ros_node, driver, nodes, t, what, count=10):
     assert stamps == sorted(set(stamps)), what          # one command a stamp, increasing
     late_law = driver.law_commands_after(first + 1e-9)
     assert not late_law, (what, late_law[:3])
+    # A driver tells them apart: a law command has its autopilot/internals, a safe one none.
+    assert not [c for c in safe if c[1] in driver.internals], what
     return safe
 
 
@@ -194,10 +206,48 @@ def test_the_safe_state_is_commanded_when_the_driver_misbehaves(launcher, ros_no
     assert 'stamp behind, 30.' in log_of(nodes['path'])
     fly_until_law(ros_node, driver, nodes, 'after the clock was right again')
 
+    # 6. A navigation outage sent as NaN for 3 s: the safe state, and a few lines, not one
+    #    ERROR per message (60 odometry messages).
+    driver.mode = 'nan'
+    t = time.monotonic()
+    expect_safe_stream(ros_node, driver, nodes, t, 'NaN odometry', count=25)
+    ros_node.spin_until(lambda: time.monotonic() - t > 3.0, 10.0)   # the outage's length
+    assert not driver.law_commands_after(t), 'a law command during the NaN outage'
+    fly_until_law(ros_node, driver, nodes, 'after the NaN outage')
+
+    # 7. Samples 0.4 s old when they come (within max_stamp_jump): the lag is named.
+    driver.mode = 'late'
+    assert ros_node.spin_until(lambda: 'overload: instant' in log_of(nodes['path']), 30.0), \
+        log_of(nodes['path'])[-2000:]
+    fly_until_law(ros_node, driver, nodes, 'after the late samples')
+
     for name, node in nodes.items():
         assert node.poll() is None, node.describe_exit()
         log = log_of(node)
         # Refusals in runs are told once per run and summarised, not a line each.
         assert log.count('stamp behind') <= 3, (name, log[-2000:])
+        assert log.count('rejected') <= 4, (name, log[-3000:])
+        assert log.count('overload: instant') <= 3, (name, log[-3000:])
     log = log_of(nodes['autopilot'])
     assert log.count('safe state left') >= 5, log[-3000:]
+
+
+def test_a_dead_graph_is_told_by_the_commands_deadline(launcher, ros_node, tmp_path):
+    """The driver asks actuator_cmd for the deadline the autopilot offers (reference
+    timeout + 2 control periods): never missed while the graph lives, whatever its state;
+    missed once the autopilot is killed (SIGKILL: no last command)."""
+    nodes, driver = start_graph(launcher, ros_node, tmp_path)
+    missed, received = [], []
+    qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                     deadline=Duration(seconds=TIMEOUT + 2 * PERIOD + 0.3))
+    ros_node.create_subscription(
+        JointState, NS + 'actuator_cmd', received.append, qos,
+        event_callbacks=SubscriptionEventCallbacks(
+            deadline=lambda event: missed.append(event.total_count)))
+    fly_until_law(ros_node, driver, nodes, 'at the start')
+    driver.mode = 'off'                                   # the safe stream keeps it alive
+    t = time.monotonic()
+    expect_safe_stream(ros_node, driver, nodes, t, 'driver silent', count=30)
+    assert not missed and len(received) >= 30, (missed, len(received))   # matched, on time
+    nodes['autopilot'].popen.kill()
+    assert ros_node.spin_until(lambda: bool(missed), 30.0), 'no deadline missed'
