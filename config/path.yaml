@@ -75,3 +75,7 @@
     envelope:
       max_path_distance: 50.0 # m, hypot(y_e, z_e): the distance from the path
       min_depth: 0.0          # m, world_ned z: the vehicle above it (z < 0: out of the water) leaves the envelope
+      # m: a declared depth sigma (odometry pose covariance (z, z)) beyond this is no depth
+      # sensor's (a pressure sensor's is centimetres): named, and the surface check uses
+      # this instead of switching itself off
+      max_depth_sigma: 1.0

@@ -54,7 +54,8 @@ def test_classify_stamp():
 
 def test_envelope_breaches_and_watch():
     envelope = Envelope.from_parameters({'envelope.max_path_distance': 50.0,
-                                         'envelope.min_depth': 0.0})
+                                         'envelope.min_depth': 0.0,
+                                         'envelope.max_depth_sigma': 1.0})
     assert envelope.breaches(30.0, 39.0, 5.0) == {}           # hypot 49.2 m: inside
     assert set(envelope.breaches(30.0, 41.0, 5.0)) == {'path'}  # 50.8 m
     assert set(envelope.breaches(0.0, 0.0, -0.01)) == {'surface'}
@@ -67,10 +68,12 @@ def test_envelope_breaches_and_watch():
     values = watch.values()
     assert values['envelope_breaches'] == 2 and values['max_path_distance_m'] == '240.000'
     assert values['min_z_m'] == '-1.500'
-    for bad in ({'envelope.max_path_distance': 0.0, 'envelope.min_depth': 0.0},
-                {'envelope.max_path_distance': 50.0, 'envelope.min_depth': math.nan}):
+    good = {'envelope.max_path_distance': 50.0, 'envelope.min_depth': 0.0,
+            'envelope.max_depth_sigma': 1.0}
+    for bad in ({'envelope.max_path_distance': 0.0}, {'envelope.min_depth': math.nan},
+                {'envelope.max_depth_sigma': 0.0}, {'envelope.max_depth_sigma': math.inf}):
         with pytest.raises(ConfigError, match='envelope'):
-            Envelope.from_parameters(bad)
+            Envelope.from_parameters({**good, **bad})
 
 
 def test_the_surface_bound_allows_the_declared_depth_sigma():
@@ -81,7 +84,8 @@ def test_the_surface_bound_allows_the_declared_depth_sigma():
     from auv_common.ros_io import Z_VARIANCE, read_depth_sigma
     from auv_path.envelope import DEPTH_SIGMAS
     envelope = Envelope.from_parameters({'envelope.max_path_distance': 50.0,
-                                         'envelope.min_depth': 0.0})
+                                         'envelope.min_depth': 0.0,
+                                         'envelope.max_depth_sigma': 1.0})
     assert DEPTH_SIGMAS == 5.0
     assert envelope.breaches(0.0, 0.0, -0.24, depth_sigma=0.05) == {}   # 5 x 0.05 = 0.25
     text = envelope.breaches(0.0, 0.0, -0.26, depth_sigma=0.05)['surface']
@@ -89,6 +93,17 @@ def test_the_surface_bound_allows_the_declared_depth_sigma():
     assert set(envelope.breaches(0.0, 0.0, -0.01, depth_sigma=0.0)) == {'surface'}
     watch = EnvelopeWatch(envelope)
     assert watch.update(0.1, 0.0, 0.0, -0.3, 0.1) == [] and watch.values()['min_z_m'] == '-0.300'
+    # An absurd declaration (variance 1e12 m²) is named once a spell and does not switch
+    # the check off: the bound (1 m) is used, 5 m of tolerance.
+    named = watch.update(0.2, 0.0, 0.0, -4.0, 1e6)
+    assert len(named) == 1 and 'declared depth sigma 1e+06 m at t = 0.200 s is beyond ' \
+        'envelope.max_depth_sigma 1 m' in named[0]
+    assert watch.update(0.3, 0.0, 0.0, -4.0, 1e6) == []               # once a spell
+    breach = watch.update(0.4, 0.0, 0.0, -5.5, 1e6)                  # 5.5 m > 5 x 1 m
+    assert len(breach) == 1 and 'above the surface: z = -5.50 m' in breach[0]
+    assert watch.update(0.5, 0.0, 0.0, -0.1, 0.05) == []
+    assert len(watch.update(0.6, 0.0, 0.0, -0.1, 1e6)) == 1           # a new spell
+    assert watch.values()['depth_sigmas_beyond_bound'] == 4
 
     def odometry(variance):
         covariance = [0.0] * 36

@@ -14,6 +14,12 @@ would read the vehicle above it. The surface bound is therefore widened by
 DEPTH_SIGMAS times the depth's declared standard deviation (the odometry's pose
 covariance (z, z); 0 without a declaration, e.g. with the sensor model off: then the
 check is exactly z < min_depth). docs/sensors.md, "The envelope on measured depth".
+
+A declared standard deviation beyond `max_depth_sigma` (a variance of 1e12 m², say) is
+no depth sensor's: it would widen the bound past any depth and so switch the check off.
+It is named once per spell (`declared depth sigma 1e+06 m is beyond
+envelope.max_depth_sigma 1 m ...`) and the check uses max_depth_sigma meanwhile, never
+nothing.
 """
 
 import math
@@ -31,19 +37,23 @@ DEPTH_SIGMAS = 5.0
 class Envelope:
     max_path_distance: float   # m
     min_depth: float           # m, world_ned z
+    max_depth_sigma: float     # m, the largest declared depth sigma taken as declared
 
     @classmethod
     def from_parameters(cls, values, source='path'):
-        """From envelope.max_path_distance (> 0) and envelope.min_depth (finite)."""
+        """From envelope.max_path_distance (> 0), envelope.min_depth (finite) and
+        envelope.max_depth_sigma (> 0)."""
         distance = values['envelope.max_path_distance']
         depth = values['envelope.min_depth']
-        if not (math.isfinite(distance) and distance > 0.0):
-            raise ConfigError(f'{source}: envelope.max_path_distance: must be a finite number '
-                              f'> 0 m, got {distance!r}')
+        sigma = values['envelope.max_depth_sigma']
+        for name, value in (('max_path_distance', distance), ('max_depth_sigma', sigma)):
+            if not (math.isfinite(value) and value > 0.0):
+                raise ConfigError(f'{source}: envelope.{name}: must be a finite number '
+                                  f'> 0 m, got {value!r}')
         if not math.isfinite(depth):
             raise ConfigError(f'{source}: envelope.min_depth: must be a finite number, got '
                               f'{depth!r}')
-        return cls(float(distance), float(depth))
+        return cls(float(distance), float(depth), float(sigma))
 
     def breaches(self, y_e, z_e, z, depth_sigma=0.0):
         """The bounds the vehicle is outside of, as {kind: text} ('path', 'surface'); z is
@@ -73,17 +83,31 @@ class EnvelopeWatch:
         self.max_path_distance = 0.0
         self.min_z = math.inf
         self.first = {}   # kind -> text, with the instant
+        self.sigma_beyond = False   # in a spell of declared depth sigmas beyond the bound
+        self.sigmas_beyond = 0      # instants with one
 
     def update(self, t, y_e, z_e, z, depth_sigma=0.0):
         """Take the instant t (s); returns the texts of the kinds breached for the first
-        time now (empty almost always). depth_sigma: as Envelope.breaches."""
+        time now (empty almost always), and the first of a spell of declared depth sigmas
+        beyond envelope.max_depth_sigma. depth_sigma: as Envelope.breaches."""
         self.max_path_distance = max(self.max_path_distance, math.hypot(y_e, z_e))
         self.min_z = min(self.min_z, z)
+        new = []
+        bound = self.envelope.max_depth_sigma
+        if depth_sigma > bound:
+            self.sigmas_beyond += 1
+            if not self.sigma_beyond:
+                new.append(f'declared depth sigma {depth_sigma:.3g} m at t = {t:.3f} s is '
+                           f'beyond envelope.max_depth_sigma {bound:g} m: not a depth '
+                           f'sensor\'s; the surface check uses {bound:g} m')
+            self.sigma_beyond = True
+            depth_sigma = bound
+        else:
+            self.sigma_beyond = False
         found = self.envelope.breaches(y_e, z_e, z, depth_sigma)
         if not found:
-            return []
+            return new
         self.instants_outside += 1
-        new = []
         for kind, text in found.items():
             if kind not in self.first:
                 self.first[kind] = f'envelope left at t = {t:.3f} s: {text}'
@@ -95,4 +119,5 @@ class EnvelopeWatch:
         return {'envelope_breaches': self.instants_outside,
                 'max_path_distance_m': f'{self.max_path_distance:.3f}',
                 'min_z_m': 'none' if self.min_z == math.inf else f'{self.min_z:.3f}',
+                'depth_sigmas_beyond_bound': self.sigmas_beyond,
                 'envelope': '; '.join(self.first.values()) or 'inside'}

@@ -68,6 +68,8 @@ PARAMETERS = {
                       '(after a gap it goes on as after one period)',
     'envelope.max_path_distance': 'the vehicle farther than this from the path, hypot(y_e, '
                                   'z_e) m, leaves the envelope (reported, /diagnostics)',
+    'envelope.max_depth_sigma': 'a declared depth sigma (odometry pose covariance (z, z)) '
+                                'beyond this, m, is named and the surface check uses this',
     'envelope.min_depth': 'the vehicle above this depth, world_ned z m (0: the surface), '
                           'leaves the envelope (reported, /diagnostics)',
     'u_rd': 'desired relative surge speed u_rd, m/s (the feasibility check)',
