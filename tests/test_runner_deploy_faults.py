@@ -137,3 +137,185 @@ def test_short_runs_are_complete_beside_busy_processes(tmp_path):
         for process in busy:
             process.kill()
             process.wait()
+
+
+def limited_launch_file(tmp_path, prefix):
+    """The project's launch file with the recorder started under `prefix` (a command
+    that makes the fault as root meets it: `prlimit --fsize=N`)."""
+    from auv_bringup.launch_xml import launch_file_path
+    text = open(launch_file_path(), encoding='utf-8').read()
+    marked = 'launch-prefix="$(var recorder_prefix)"'
+    assert marked in text
+    path = tmp_path / 'limited.launch.xml'
+    path.write_text(text.replace(marked, f'launch-prefix="{prefix}"'))
+    return path
+
+
+def test_a_recorder_under_a_file_size_limit(tmp_path):
+    """The recorder's bag meets RLIMIT_FSIZE (EFBIG; what a full disk gives as ENOSPC):
+    one ERROR line naming it, no traceback, the recorder ends (WRITE_FAILED_EXIT); the
+    runner's status names the error and the command that repairs the bag elsewhere, and
+    writes nothing into the bag's folder; that command recovers what was flushed."""
+    from auv_bag import reindex
+    from auv_bag.recorder_node import WRITE_FAILED_EXIT
+    name = 'fsize'
+    # Small chunks: many are on disk when the limit is met (a lockstep run at x30 fills
+    # a flush_period's chunk with seconds of its time).
+    scenario = write_scenario(tmp_path, name, {'duration': 30.0},
+                              {'recorder': {'chunk_size': 8192}})
+    domain = domain_for(f'deploy-{name}')
+    limit = 150_000
+    done = subprocess.run(
+        runner_command(scenario, tmp_path / 'out', domain)
+        + ['--launch-file', str(limited_launch_file(tmp_path, f'prlimit --fsize={limit}'))],
+        env=ros_environment(domain, log_dir=tmp_path / 'ros-log'), stdin=subprocess.DEVNULL,
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=240)
+    run_dir = tmp_path / 'out' / name
+    bag = run_dir / 'bag'
+    status = [line for line in done.stdout.splitlines() if line.startswith(f'{name}: ')][-1]
+    assert status.startswith(
+        f'{name}: node_died: node recorder exited with code {WRITE_FAILED_EXIT}'), status
+    assert 'the bag could not be written (a write failed: File too large (errno 27))' \
+        in status, status
+    assert f'python -m auv_bag.reindex {bag} --out NEW_FOLDER' in status, status
+    assert done.returncode == 1
+    assert not tracebacks(run_dir), tracebacks(run_dir)
+    recorder_log = (run_dir / 'logs' / 'recorder.log').read_text(encoding='utf-8')
+    errors = [line for line in recorder_log.splitlines() if '[ERROR]' in line]
+    assert len(errors) == 1 and 'bag not written: ' in errors[0], errors
+    assert 'FATAL' not in recorder_log
+    # Nothing was written there after the fault: the one file, at the limit.
+    assert sorted(p.name for p in bag.iterdir()) == ['bag_0.mcap']
+    assert (bag / 'bag_0.mcap').stat().st_size == limit
+    repaired = tmp_path / 'elsewhere'
+    assert reindex.main([str(bag), '--out', str(repaired)]) == 0
+    assert sorted(p.name for p in bag.iterdir()) == ['bag_0.mcap']   # still untouched
+    content = verdict.bag_content(repaired)
+    assert content.counts['/auv/odometry'] >= 10
+    assert verdict.judge_bag(repaired).incomplete   # it ends before the scenario's end
+
+
+def immutable(path, on=True):
+    """chattr +i (or -i) on `path`: a folder root cannot write into (EPERM), whose
+    files already open for writing stay writable."""
+    subprocess.run(['chattr', '+i' if on else '-i', str(path)], check=True)
+
+
+def test_an_immutable_run_folder_is_refused_in_one_line(tmp_path):
+    run_dir = tmp_path / 'out' / 'frozen'
+    run_dir.mkdir(parents=True)
+    scenario = write_scenario(tmp_path, 'frozen', {'duration': 3.0})
+    domain = domain_for('deploy-frozen')
+    immutable(run_dir)
+    try:
+        done = subprocess.run(runner_command(scenario, tmp_path / 'out', domain),
+                              env=ros_environment(domain, log_dir=tmp_path / 'ros-log'),
+                              stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                              stderr=subprocess.STDOUT, text=True, timeout=120)
+    finally:
+        immutable(run_dir, on=False)
+    assert done.stdout.splitlines() == [
+        f'frozen: refused: lock file {run_dir}/run.lock: cannot be opened: Operation not '
+        f'permitted'], done.stdout
+    assert done.returncode == 2
+    assert list(run_dir.iterdir()) == []
+
+
+def test_a_bag_folder_made_immutable_while_recording(tmp_path):
+    """The bag's folder made immutable mid-run: the MCAP (open) is finished, its
+    metadata.yaml cannot be created: one ERROR line, the recorder exits
+    WRITE_FAILED_EXIT, the runner names it and the command that repairs the bag into
+    another folder (it tries nothing there), no traceback; the MCAP holds the whole run."""
+    import time
+
+    from auv_bag import reindex
+    name = 'frozen_bag'
+    scenario = write_scenario(tmp_path, name, {'duration': 200.0, 'stop_at_path_end': False})
+    domain = domain_for(f'deploy-{name}')
+    run_dir = tmp_path / 'out' / name
+    bag = run_dir / 'bag'
+    runner = subprocess.Popen(runner_command(scenario, tmp_path / 'out', domain),
+                              env=ros_environment(domain, log_dir=tmp_path / 'ros-log'),
+                              stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                              stderr=subprocess.STDOUT, text=True)
+    frozen = False
+    try:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and runner.poll() is None and not (
+                (bag / 'bag_0.mcap').is_file() and (bag / 'bag_0.mcap').stat().st_size > 0):
+            time.sleep(0.05)
+        immutable(bag)
+        frozen = True
+        out, _ = runner.communicate(timeout=240)
+    finally:
+        if runner.poll() is None:
+            runner.kill()
+            runner.wait(30)
+        if frozen:
+            immutable(bag, on=False)
+    status = [line for line in out.splitlines() if line.startswith(f'{name}: ')][-1]
+    assert status.startswith(f'{name}: degraded: scenario time 200.0 s over; the bag could '
+                             f'not be written (metadata.yaml cannot be written: Operation '
+                             f'not permitted (errno 1))'), status
+    assert f'python -m auv_bag.reindex {bag} --out NEW_FOLDER' in status
+    assert runner.returncode == verdict.DEGRADED_EXIT
+    assert not tracebacks(run_dir), tracebacks(run_dir)
+    assert sorted(p.name for p in bag.iterdir()) == ['bag_0.mcap']
+    repaired = tmp_path / 'elsewhere'
+    assert reindex.main([str(bag), '--out', str(repaired)]) == 0
+    found = verdict.judge_bag(repaired)
+    assert found.line == 'complete', found.line   # every instant of the 200 s
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    """A 2 MB tmpfs mounted for the test (a disk that fills; root in a container that
+    may mount), unmounted afterwards."""
+    mount = tmp_path / 'disk'
+    mount.mkdir()
+    made = subprocess.run(['mount', '-t', 'tmpfs', '-o', 'size=2m', 'tmpfs', str(mount)],
+                          capture_output=True, text=True)
+    if made.returncode != 0:
+        pytest.skip(f'cannot mount a tmpfs here: {made.stderr.strip()}')
+    try:
+        yield mount
+    finally:
+        subprocess.run(['umount', str(mount)], check=True)
+
+
+def test_a_killed_recorders_bag_on_a_full_disk_is_not_rewritten_there(small_disk, tmp_path):
+    """A recorder killed on a full disk: the runner does not reindex the bag in place
+    (the rewrite needs the bag's size again), it names the command that repairs it
+    elsewhere; a rewrite in place that fails removes its partial file."""
+    import os
+
+    from rclpy.serialization import serialize_message
+    from std_msgs.msg import String
+
+    from auv_bag import reindex
+    from auv_bag.bag_schema import QosProfile
+    from auv_bag.bag_writer import BagWriter
+    from auv_bringup.run import repair_bag
+    bag_dir = small_disk / 'bag'
+    writer = BagWriter(str(bag_dir), chunk_size=4096, compression='none')
+    channel = writer.add_topic('/auv/note', 'std_msgs/msg/String', [QosProfile(depth=10)])
+    for k in range(400):   # 400 kB of messages that do not compress, never closed
+        writer.write(channel, serialize_message(String(data=os.urandom(500).hex())),
+                     k * 1000)
+    writer.flush()
+    writer.abandon()   # what a SIGKILL leaves: no summary, no metadata.yaml
+    size = (bag_dir / 'bag_0.mcap').stat().st_size
+    filler = small_disk / 'filler'
+    with open(filler, 'wb') as stream:   # the disk fills, but for 100 kB
+        stream.write(b'\0' * (os.statvfs(small_disk).f_bavail * 4096 - 100_000))
+    note = repair_bag(str(bag_dir), -9)
+    assert note.startswith('the bag was not reindexed in place ('), note
+    assert note.endswith(f'python -m auv_bag.reindex {bag_dir} --out NEW_FOLDER'), note
+    assert sorted(p.name for p in bag_dir.iterdir()) == ['bag_0.mcap']
+    # By hand, in place all the same: ENOSPC, one line, nothing left behind.
+    assert reindex.main([str(bag_dir)]) == 1
+    assert sorted(p.name for p in bag_dir.iterdir()) == ['bag_0.mcap']
+    assert (bag_dir / 'bag_0.mcap').stat().st_size == size
+    # Into another folder (another disk): every message.
+    metadata, rewritten, _ = reindex.reindex(str(bag_dir), str(tmp_path / 'elsewhere'))
+    assert rewritten and metadata['message_count'] == 400

@@ -88,6 +88,7 @@ class BagWriter:
         self._last_flush = time.monotonic()
         self._unflushed = 0
         self.closed = False
+        self.mcap_finished = False   # summary and footer written, the file closed
 
     def add_topic(self, name, type_name, qos_profiles, definition=None, type_hash=None):
         """Declare a topic (once); qos_profiles: the publishers' `bag_schema.QosProfile`s.
@@ -163,17 +164,31 @@ class BagWriter:
 
     def close(self, custom_data=None):
         """Finalize: the 'rosbag2' metadata record, the MCAP summary and index, then
-        metadata.yaml. Returns the metadata mapping."""
+        metadata.yaml. Returns the metadata mapping. OSError when a write fails (a full
+        disk, a file-size limit, a folder made immutable); `mcap_finished` then says
+        whether the MCAP file itself was complete (only metadata.yaml missing)."""
         if self.closed:
             return self.metadata(custom_data)
         metadata = self.metadata(custom_data)
-        self._writer.add_metadata('rosbag2', {
-            'serialized_metadata': bag_schema.serialized_metadata(metadata)})
-        self._writer.finish()
-        self._stream.close()
+        if not self.mcap_finished:
+            self._writer.add_metadata('rosbag2', {
+                'serialized_metadata': bag_schema.serialized_metadata(metadata)})
+            self._writer.finish()
+            self._stream.close()
+            self.mcap_finished = True
         bag_schema.write_metadata_file(self.bag_dir, metadata)
         self.closed = True
         return metadata
+
+    def abandon(self):
+        """After a failed write: close the file without writing anything more (what is
+        buffered and not yet written is lost; what reached the file stays, readable up to
+        the first incomplete record: auv_bag.reindex)."""
+        self.closed = True
+        try:
+            self._stream.close()   # its buffer's flush fails again; the file is closed
+        except OSError:
+            pass
 
     def __enter__(self):
         return self

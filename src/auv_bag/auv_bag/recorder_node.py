@@ -22,6 +22,16 @@ from auv_common.params import ConfigError
 CLOCK_TOPIC = interfaces.CLOCK.name
 # Subscriptions keep this many messages while the recorder is busy writing a chunk.
 SUBSCRIPTION_DEPTH = 1000
+# The recorder's exit code when its bag could not be written (a full disk, a file-size
+# limit, a folder made immutable or read-only): the runner then repairs nothing there.
+WRITE_FAILED_EXIT = 3
+NOT_WRITTEN = 'bag not written: '   # how the recorder's one ERROR line of it starts
+
+
+def repair_command(bag_dir):
+    """The command that repairs a bag the recorder could not finish into another folder
+    (on a disk with room), leaving the bag as it is."""
+    return f'python -m auv_bag.reindex {bag_dir} --out NEW_FOLDER'
 
 
 def interface_topics(namespace=interfaces.NAMESPACE):
@@ -210,6 +220,10 @@ class Recorder(GraphNode):
                                  flush_period=float(p['flush_period']))
         except FileExistsError as error:
             raise ConfigError(f'recorder: output: {error}') from None
+        except OSError as error:   # a read-only or immutable folder, a full disk
+            raise ConfigError(f'recorder: output: the bag folder {output} cannot be '
+                              f'created: {error.strerror or error}') from None
+        self.write_error = ''   # the failed write that stopped the recording ('' none)
         self.sim_ns = None                  # last /clock, ns
         self.wall_mode = not self.use_sim_time
         self.pending = []                   # (topic, type, data, wall ns) before the first /clock
@@ -317,7 +331,11 @@ class Recorder(GraphNode):
             for name, type_name, data, wall_ns in self.pending:
                 self._write(name, type_name, data, wall_ns)
             self.pending = []
-        self.bag.maybe_flush()
+        if not self.write_error:
+            try:
+                self.bag.maybe_flush()
+            except OSError as error:
+                self._write_failed(error)
 
     # --- Messages ---
     def _on_clock(self, data, record):
@@ -341,15 +359,33 @@ class Recorder(GraphNode):
             self._write(name, type_name, data, self.sim_ns)
 
     def _write(self, name, type_name, data, log_ns):
+        if self.write_error:
+            return   # the recording stopped at its failed write
         bag = self.bag
-        if name not in bag.topics:
-            offers = [offered_profile(i.qos_profile)
-                      for i in self.get_publishers_info_by_topic(name)]
-            if not offers and name in self.known:
-                offers = [declared_profile(ros_io.offered_qos(self.known[name]))]
-            bag.add_topic(name, type_name, offers)
-        bag.write_topic(name, data, log_ns)
-        bag.maybe_flush()
+        try:
+            if name not in bag.topics:
+                offers = [offered_profile(i.qos_profile)
+                          for i in self.get_publishers_info_by_topic(name)]
+                if not offers and name in self.known:
+                    offers = [declared_profile(ros_io.offered_qos(self.known[name]))]
+                bag.add_topic(name, type_name, offers)
+            bag.write_topic(name, data, log_ns)
+            bag.maybe_flush()
+        except OSError as error:
+            self._write_failed(error)
+
+    def _write_failed(self, error, what='a write failed'):
+        """A write of the bag failed (ENOSPC, EFBIG under a file-size limit, EPERM, EROFS):
+        one ERROR line naming it, no more writes, the process ends with
+        WRITE_FAILED_EXIT. What was flushed before (every chunk older than flush_period)
+        stays readable; nothing more is written into the bag's folder."""
+        self.write_error = f'{what}: {error.strerror or error} (errno {error.errno})'
+        self.bag.abandon()
+        self.get_logger().error(
+            f'{NOT_WRITTEN}{self.bag.bag_dir}: {self.write_error}; recording stopped after '
+            f'{self.bag.message_count} messages, those flushed before (flush_period) '
+            f'readable; to repair it into another folder: {repair_command(self.bag.bag_dir)}')
+        self.finish(WRITE_FAILED_EXIT)
 
     def still_receiving(self):
         """Whether messages came since the last look: after SIGINT the recorder takes
@@ -376,7 +412,22 @@ class Recorder(GraphNode):
         for name, type_name, data, wall_ns in self.pending:
             self._write(name, type_name, data, wall_ns)
         self.pending = []
-        metadata = self.bag.close()
+        if self.write_error:
+            return None
+        try:
+            metadata = self.bag.close()
+        except OSError as error:
+            if not self.bag.mcap_finished:
+                self._write_failed(error, 'closing it failed')
+            else:   # the MCAP is whole: reindex writes metadata.yaml from it alone
+                self.write_error = (f'metadata.yaml cannot be written: '
+                                    f'{error.strerror or error} (errno {error.errno})')
+                self.get_logger().error(
+                    f'{NOT_WRITTEN}{self.bag.bag_dir}: {self.write_error}; its MCAP is '
+                    f'complete ({self.bag.message_count} messages); metadata.yaml: '
+                    f'{repair_command(self.bag.bag_dir)}')
+                self.finish(WRITE_FAILED_EXIT)
+            return None
         cpu = _cpu_seconds() - self.cpu0
         count = self.bag.message_count
         per = 1e6 * cpu / count if count else 0.0

@@ -6,10 +6,16 @@ ends properly (summary and footer), only metadata.yaml is written. Otherwise the
 rewritten with every message that could be read (schemas, channels and their metadata
 kept; summary, index and the 'rosbag2' metadata record added) and the damaged original
 is kept beside it as ``<name>.mcap.truncated``.
+
+``--out NEW_FOLDER`` leaves BAG_DIR as it is and writes the repaired bag (a complete
+MCAP and metadata.yaml) into NEW_FOLDER, created for it: for a bag on a full disk, a
+read-only mount or in an immutable folder. A rewrite in place that fails (the disk
+filled meanwhile) removes its partial file and leaves the bag as it was.
 """
 
 import argparse
 import os
+import shutil
 import sys
 
 from mcap.records import Channel, DataEnd, Footer, Message, Schema
@@ -85,9 +91,42 @@ def metadata_of(file_name, found):
                                    len(found.messages))
 
 
-def rewrite(path, found, metadata, compression=CompressionType.ZSTD):
-    """Write the Scan's schemas, channels and messages as a complete MCAP at `path`."""
-    tmp = path + '.reindex'
+ROOM_MARGIN = 1 << 20   # bytes beyond the bag's own size a rewrite in place wants free
+
+
+def room_for(bag_dir):
+    """Why a rewrite in place of `bag_dir` should not be tried ('' if it may): the
+    rewrite takes about the size of its .mcap again, and metadata.yaml some more, on a
+    disk that may be the one that filled."""
+    try:
+        path = bag_schema.mcap_path(bag_dir)
+        size = os.path.getsize(path)
+        disk = os.statvfs(os.path.dirname(os.path.abspath(path)))
+    except (OSError, ValueError):
+        return ''   # reindex says what is wrong with the folder itself
+    free = disk.f_bavail * disk.f_frsize
+    if free < size + ROOM_MARGIN:
+        return (f'{free} bytes free on its disk, {size + ROOM_MARGIN} wanted for a '
+                f'rewrite of its {size} bytes')
+    return ''
+
+
+def rewrite(path, found, metadata, compression=CompressionType.ZSTD, target=None):
+    """Write the Scan's schemas, channels and messages as a complete MCAP at `target`
+    (default `path` + '.reindex'); a write that fails removes the partial file."""
+    tmp = target or path + '.reindex'
+    try:
+        _write_mcap(tmp, found, metadata, compression)
+    except OSError:
+        try:
+            os.remove(tmp)
+        except OSError:
+            pass
+        raise
+    return tmp
+
+
+def _write_mcap(tmp, found, metadata, compression):
     with open(tmp, 'wb') as stream:
         writer = Writer(stream, compression=compression, enable_data_crcs=True)
         writer.start(profile='ros2', library=LIBRARY)
@@ -108,23 +147,36 @@ def rewrite(path, found, metadata, compression=CompressionType.ZSTD):
         writer.add_metadata('rosbag2',
                             {'serialized_metadata': bag_schema.serialized_metadata(metadata)})
         writer.finish()
-    return tmp
 
 
-def reindex(bag_dir):
-    """Rebuild <bag_dir>/metadata.yaml (and a readable .mcap if it was truncated).
+def reindex(bag_dir, out_dir=None):
+    """Rebuild <bag_dir>/metadata.yaml (and a readable .mcap if it was truncated); with
+    `out_dir`, a new folder (it must not exist), write the repaired bag there (its MCAP
+    always rewritten) and leave `bag_dir` untouched.
 
     Returns (metadata, rewritten: bool, scan)."""
     path = bag_schema.mcap_path(bag_dir)
     bag_dir = os.path.dirname(os.path.abspath(path))
     metadata_path = os.path.join(bag_dir, 'metadata.yaml')
-    if os.path.lexists(metadata_path):
+    if out_dir is None and os.path.lexists(metadata_path):
         check_regular(metadata_path)   # a FIFO or a device there is not ours to replace
+    if out_dir is not None and os.path.lexists(out_dir):
+        raise ValueError(f'--out {out_dir}: exists already (a new folder is made for the '
+                         f'repaired bag)')
     found = scan(path)
     if not found.channels and not found.messages and found.error:
         raise ValueError(f'{path}: nothing readable ({found.error})')
     file_name = os.path.basename(path)
     metadata = metadata_of(file_name, found)
+    if out_dir is not None:
+        os.makedirs(out_dir)
+        try:
+            rewrite(path, found, metadata, target=os.path.join(out_dir, file_name))
+            bag_schema.write_metadata_file(out_dir, metadata)
+        except OSError:
+            shutil.rmtree(out_dir, ignore_errors=True)   # the folder was made for it
+            raise
+        return metadata, True, found
     rewritten = not found.complete
     if rewritten:
         tmp = rewrite(path, found, metadata)
@@ -139,9 +191,13 @@ def main(argv=None):
         prog='python -m auv_bag.reindex',
         description='Rebuild metadata.yaml (and a readable MCAP if truncated) of a bag.')
     parser.add_argument('bag_dir', help='the bag folder (holding one .mcap file)')
+    parser.add_argument('--out', metavar='NEW_FOLDER',
+                        help='write the repaired bag into this new folder and leave BAG_DIR '
+                             'as it is (a bag on a full disk, a read-only mount, an '
+                             'immutable folder)')
     args = parser.parse_args(argv)
     try:
-        metadata, rewritten, found = reindex(args.bag_dir)
+        metadata, rewritten, found = reindex(args.bag_dir, args.out)
     except ValueError as error:   # not a bag it can read (nothing written)
         print(f'reindex: {error}', file=sys.stderr)
         return 2
@@ -149,8 +205,10 @@ def main(argv=None):
         print(f'reindex: {error}', file=sys.stderr)
         return 1
     topics = len(metadata['topics_with_message_count'])
+    where = f' into {args.out}' if args.out else ''
     print(f'{args.bag_dir}: {metadata["message_count"]} messages on {topics} topics'
-          + (f'; MCAP rewritten (original ended with {found.error or "no summary"})'
+          + (f'; MCAP rewritten{where} (original ended with '
+             f'{found.error or ("a summary" if found.complete else "no summary")})'
              if rewritten else ''))
     return 0
 

@@ -85,6 +85,8 @@ def try_lock(path, holder):
         try:
             fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o666)
         except PermissionError:  # another user's lock file: lockable read-only
+            if created:   # none there: the folder refuses it (immutable, read-only)
+                raise
             fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW)
     except OSError as error:
         what = ('a symbolic link' if os.path.islink(path)

@@ -436,7 +436,7 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
     if result.status == 'refused':
         return _refused(result, progress, stream)
     if 'recorder' in procs:
-        note = repair_bag(bag_dir, recorder_code)
+        note = repair_bag(bag_dir, recorder_code, procs[RECORDER].log_path)
         if note:
             result.message = f'{result.message}; {note}' if result.message else note
     judge(result, scenario, stream if progress else None)
@@ -635,23 +635,52 @@ def _refused(result, progress, stream):
     return result
 
 
-def repair_bag(bag_dir, recorder_code):
+def repair_bag(bag_dir, recorder_code, recorder_log=''):
     """After a recorder that did not finish its bag (killed, crashed): rebuild the bag's
     metadata (and a complete MCAP from what was flushed) with auv_bag.reindex, so the
-    folder reads as a rosbag2 bag. Returns what was done ('' when the bag was closed)."""
-    from auv_bag.reindex import reindex
+    folder reads as a rosbag2 bag. Returns what was done ('' when the bag was closed).
+    Nothing is written into a bag the recorder could not write (WRITE_FAILED_EXIT: a
+    full disk, a file-size limit, an immutable folder; its log's line says why) nor
+    into a folder whose disk has not room for the rewrite: the note names the command
+    that repairs it into another folder."""
+    from auv_bag.reindex import reindex, room_for
+    from auv_bag.recorder_node import WRITE_FAILED_EXIT, repair_command
     finished = os.path.exists(os.path.join(bag_dir, 'metadata.yaml'))
     if recorder_code == 0 and finished:
         return ''
     if not os.path.isdir(bag_dir):
         return f'no bag at {bag_dir} (the recorder ended before creating it)'
+    if recorder_code == WRITE_FAILED_EXIT:
+        why = recorder_not_written(recorder_log) or 'a write failed'
+        return (f'the bag could not be written ({why}); nothing more was written into its '
+                f'folder: repair it into another one: {repair_command(bag_dir)}')
+    short = room_for(bag_dir)
+    if short:
+        return (f'the bag was not reindexed in place ({short}): repair it into a folder '
+                f'on a disk with room: {repair_command(bag_dir)}')
     try:
         metadata, rewritten, found = reindex(bag_dir)
     except (ValueError, OSError) as error:
-        return f'the bag could not be reindexed: {error}'
+        return (f'the bag could not be reindexed: {one_line(error)}; repair it elsewhere: '
+                f'{repair_command(bag_dir)}')
     return (f'bag reindexed: {metadata["message_count"]} messages kept'
             + (f' (MCAP rewritten; the original ended with {found.error or "no summary"})'
                if rewritten else ''))
+
+
+def recorder_not_written(log_path):
+    """What the recorder's log says stopped its bag (its NOT_WRITTEN line: the failed
+    write, after 'bag not written: <folder>: '), '' if it says nothing of it."""
+    from auv_bag.recorder_node import NOT_WRITTEN
+    try:
+        with open(log_path, encoding='utf-8', errors='replace') as stream:
+            lines = [line for line in stream if NOT_WRITTEN in line]
+    except OSError:
+        return ''
+    if not lines:
+        return ''
+    text = lines[-1].split(NOT_WRITTEN, 1)[1].strip()
+    return text.split(': ', 1)[1].split(';', 1)[0] if ': ' in text else text
 
 
 def _cpu_seconds(procs):

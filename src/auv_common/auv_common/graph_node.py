@@ -421,6 +421,8 @@ def run_node(node_class, name, args=None, executor_class=None):
     finally:
         if node is not None:
             node.on_shutdown()
+            if code == 0 and getattr(node, 'exit_code', None):
+                code = node.exit_code   # its last acts failed (a bag that cannot be closed)
             if isinstance(node, GraphNode) and node.context.ok():
                 flush_reliable_publishers(node)
                 if node.health is not None:
