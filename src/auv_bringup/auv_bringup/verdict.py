@@ -164,9 +164,10 @@ def incompleteness(end, run_end_ns, completion_ns):
             return ''
         if duration > 0.0 and run_end_ns >= int(round(duration * 1e9)) - END_TOLERANCE_NS:
             return ''
-    where = ('the bag holds no instant of the run (no odometry)' if run_end_ns is None
-             else f'the bag ends at t = {run_end_ns * 1e-9:.1f} s')
-    return (where + (f' of {duration:g} s' if duration > 0.0 else '')
+    if run_end_ns is None:
+        return 'the bag holds no instant of the run (no odometry)'
+    return (f'the bag ends at t = {run_end_ns * 1e-9:.1f} s'
+            + (f' of {duration:g} s' if duration > 0.0 else '')
             + (', before the path end' if at_path_end else ''))
 
 
