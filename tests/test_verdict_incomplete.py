@@ -241,6 +241,10 @@ def test_the_uncut_run_is_complete(tmp_path):
     assert 'uncut: duration: scenario time 40.0 s over' in text, text[-2000:]
     assert judge_cli(run_dir / 'bag')[:2] == (0, 'complete')
     assert last_odometry_s(run_dir / 'bag') == pytest.approx(DURATION)
+    # The plant says on /diagnostics the end it ran to: what the verdict reads first (a
+    # graph started by the launch file gets its duration from a launch argument).
+    plant = verdict.bag_content(run_dir / 'bag').statuses[verdict.PLANT]
+    assert (plant['duration'], plant['stop_at_path_end']) == ('40.0', 'false')
 
 
 def test_a_run_interrupted_by_sigterm_is_incomplete(tmp_path):

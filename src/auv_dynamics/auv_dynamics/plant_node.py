@@ -205,7 +205,8 @@ class PlantNode(GraphNode):
             topic, callback = itf.WRENCH_CMD, self.on_wrench_cmd
         # path/complete before the command: of the two arriving together, it is taken first.
         self.path_complete = False
-        if values['stop_at_path_end']:
+        self.stop_at_path_end = bool(values['stop_at_path_end'])
+        if self.stop_at_path_end:
             self.sub_complete = subscribe_completion(self, self.on_path_complete)
         if config.command_input == 'actuator':   # raw: its size is checked first
             self.read_command = wire_reader(CmdType)
@@ -628,7 +629,12 @@ class PlantNode(GraphNode):
                          KeyValue(key='rejected_commands', value=str(self.rejected)),
                          KeyValue(key='refused_stamps', value=str(self.refused_stamps)),
                          KeyValue(key='sim_time', value=f'{self.plant.t:.3f}'),
-                         KeyValue(key='real_time_factor', value=f'{self.real_time_factor():.2f}')]
+                         KeyValue(key='real_time_factor', value=f'{self.real_time_factor():.2f}'),
+                         # The end this plant runs to: what a verdict on its bag judges
+                         # the run against (auv_bringup.verdict.scenario_end).
+                         KeyValue(key='duration', value=repr(self.duration)),
+                         KeyValue(key='stop_at_path_end',
+                                  value='true' if self.stop_at_path_end else 'false')]
         msg.status = [status]
         self.pub_diag.publish(msg)
 
