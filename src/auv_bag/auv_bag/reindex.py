@@ -14,6 +14,7 @@ filled meanwhile) removes its partial file and leaves the bag as it was.
 """
 
 import argparse
+import itertools
 import os
 import shutil
 import sys
@@ -29,22 +30,29 @@ from auv_common.files import check_regular
 
 
 class Scan:
-    """What a pass over an MCAP file found: schemas, channels, messages (in file order),
-    whether the file ended properly, and what stopped the pass (`error`, '' if nothing;
-    `damage`: the McapDamage, None if nothing)."""
+    """What a pass over an MCAP file found: schemas, channels, messages (in file order;
+    only with keep, else none), each channel's message count, the first and last log
+    time, whether the file ended properly, and what stopped the pass (`error`, '' if
+    nothing; `damage`: the McapDamage, None if nothing)."""
 
     def __init__(self):
         self.schemas = {}
         self.channels = {}
         self.messages = []
+        self.counts = {}      # channel id -> messages
+        self.message_count = 0
+        self.start_ns = None
+        self.end_ns = None
         self.complete = False
         self.error = ''
         self.damage = None
 
 
-def scan(path):
+def scan(path, keep=True):
     """Read every intact record of an MCAP file, every CRC checked (auv_bag.mcap_records);
-    a damaged or truncated file stops at the first damaged record."""
+    a damaged or truncated file stops at the first damaged record. keep false: the
+    messages are counted, not kept (memory that does not grow with the file: reindex
+    writes them in a second pass, `intact_messages`)."""
     result = Scan()
     saw_data_end = False
     try:
@@ -54,7 +62,14 @@ def scan(path):
             elif isinstance(record, Channel):
                 result.channels.setdefault(record.id, record)
             elif isinstance(record, Message):
-                result.messages.append(record)
+                if keep:
+                    result.messages.append(record)
+                result.counts[record.channel_id] = result.counts.get(record.channel_id, 0) + 1
+                result.message_count += 1
+                if result.start_ns is None or record.log_time < result.start_ns:
+                    result.start_ns = record.log_time
+                if result.end_ns is None or record.log_time > result.end_ns:
+                    result.end_ns = record.log_time
             elif isinstance(record, DataEnd):
                 saw_data_end = True
             elif isinstance(record, Footer):
@@ -65,11 +80,20 @@ def scan(path):
     return result
 
 
+def intact_messages(path):
+    """The messages of an MCAP file in file order, up to its first damaged record (the
+    point where scan stops), read as they come."""
+    try:
+        for _offset, _chunk, record in records(path):
+            if isinstance(record, Message):
+                yield record
+    except McapDamage:
+        return
+
+
 def topic_records(found):
     """TopicRecords (with message counts) of the channels of a Scan."""
-    counts = {}
-    for message in found.messages:
-        counts[message.channel_id] = counts.get(message.channel_id, 0) + 1
+    counts = found.counts
     records = []
     for channel_id, channel in sorted(found.channels.items()):
         schema = found.schemas.get(channel.schema_id)
@@ -85,10 +109,8 @@ def topic_records(found):
 
 def metadata_of(file_name, found):
     """The BagMetadata mapping of a Scan."""
-    times = [m.log_time for m in found.messages]
-    return bag_schema.bag_metadata(file_name, topic_records(found),
-                                   min(times) if times else 0, max(times) if times else 0,
-                                   len(found.messages))
+    return bag_schema.bag_metadata(file_name, topic_records(found), found.start_ns or 0,
+                                   found.end_ns or 0, found.message_count)
 
 
 ROOM_MARGIN = 1 << 20   # bytes beyond the bag's own size a rewrite in place wants free
@@ -112,11 +134,12 @@ def room_for(bag_dir):
 
 
 def rewrite(path, found, metadata, compression=CompressionType.ZSTD, target=None):
-    """Write the Scan's schemas, channels and messages as a complete MCAP at `target`
-    (default `path` + '.reindex'); a write that fails removes the partial file."""
+    """Write the Scan's schemas and channels and the intact messages of `path` (read
+    again, as they come: the memory does not grow with the bag) as a complete MCAP at
+    `target` (default `path` + '.reindex'); a write that fails removes the partial file."""
     tmp = target or path + '.reindex'
     try:
-        _write_mcap(tmp, found, metadata, compression)
+        _write_mcap(tmp, path, found, metadata, compression)
     except OSError:
         try:
             os.remove(tmp)
@@ -126,7 +149,7 @@ def rewrite(path, found, metadata, compression=CompressionType.ZSTD, target=None
     return tmp
 
 
-def _write_mcap(tmp, found, metadata, compression):
+def _write_mcap(tmp, path, found, metadata, compression):
     with open(tmp, 'wb') as stream:
         writer = Writer(stream, compression=compression, enable_data_crcs=True)
         writer.start(profile='ros2', library=LIBRARY)
@@ -140,7 +163,8 @@ def _write_mcap(tmp, found, metadata, compression):
             channel_ids[old_id] = writer.register_channel(
                 channel.topic, channel.message_encoding, schema_ids[channel.schema_id],
                 dict(channel.metadata))
-        for message in found.messages:
+        # No more than the first pass counted (the file may have grown since).
+        for message in itertools.islice(intact_messages(path), found.message_count):
             if message.channel_id in channel_ids:
                 writer.add_message(channel_ids[message.channel_id], message.log_time,
                                    message.data, message.publish_time, message.sequence)
@@ -163,8 +187,8 @@ def reindex(bag_dir, out_dir=None):
     if out_dir is not None and os.path.lexists(out_dir):
         raise ValueError(f'--out {out_dir}: exists already (a new folder is made for the '
                          f'repaired bag)')
-    found = scan(path)
-    if not found.channels and not found.messages and found.error:
+    found = scan(path, keep=False)
+    if not found.channels and not found.message_count and found.error:
         raise ValueError(f'{path}: nothing readable ({found.error})')
     file_name = os.path.basename(path)
     metadata = metadata_of(file_name, found)
