@@ -383,6 +383,7 @@ def run_node(node_class, name, args=None, executor_class=None):
     code = 0
     try:
         node = node_class()
+        node.stop_signals = stop   # its last acts can tell a stop signal (the runner's)
         executor = (executor_class or EventsExecutor)()
         executor.add_node(node)
         profile = _profiler()

@@ -585,8 +585,10 @@ class PlantNode(GraphNode):
         # wait until it has as many readers too (besides the plant's own, lockstep).
         wanted = max(1, self.end_readers)
         own = 1 if self.mode == 'lockstep' else 0   # sub_diag: a reader of pub_diag
+        # A stop signal meanwhile (the runner stopping a failed run: its recorder died)
+        # ends the wait: the readers there are get the status, as on a signal.
         deadline = time.monotonic() + ACK_WAIT_AT_END
-        while time.monotonic() < deadline and not (
+        while time.monotonic() < deadline and not getattr(self, 'stop_signals', None) and not (
                 self.pub_status.get_subscription_count() >= wanted
                 and self.pub_diag.get_subscription_count() >= wanted + own):
             time.sleep(0.05)
