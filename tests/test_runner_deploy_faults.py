@@ -2,6 +2,7 @@
 pipe closed early), a recorder that cannot write its bag (a file-size limit, an
 immutable folder), a short run whose plant ends by itself on a loaded machine."""
 
+import contextlib
 import subprocess
 import sys
 
@@ -267,13 +268,12 @@ def test_a_bag_folder_made_immutable_while_recording(tmp_path):
     assert found.line == 'complete', found.line   # every instant of the 200 s
 
 
-@pytest.fixture
-def small_disk(tmp_path):
-    """A 2 MB tmpfs mounted for the test (a disk that fills; root in a container that
-    may mount), unmounted afterwards."""
-    mount = tmp_path / 'disk'
+@contextlib.contextmanager
+def tmpfs(mount, size):
+    """A tmpfs of `size` (mount's -o size=) mounted at `mount` (a disk that fills; root in
+    a container that may mount; the test is skipped where it may not), unmounted after."""
     mount.mkdir()
-    made = subprocess.run(['mount', '-t', 'tmpfs', '-o', 'size=2m', 'tmpfs', str(mount)],
+    made = subprocess.run(['mount', '-t', 'tmpfs', '-o', f'size={size}', 'tmpfs', str(mount)],
                           capture_output=True, text=True)
     if made.returncode != 0:
         pytest.skip(f'cannot mount a tmpfs here: {made.stderr.strip()}')
@@ -281,6 +281,44 @@ def small_disk(tmp_path):
         yield mount
     finally:
         subprocess.run(['umount', str(mount)], check=True)
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    """A 2 MB tmpfs for the test."""
+    with tmpfs(tmp_path / 'disk', '2m') as mount:
+        yield mount
+
+
+def test_a_run_whose_disk_fills(tmp_path):
+    """A run into a 400 kB disk: the bag fills it (ENOSPC). One ERROR line of the
+    recorder, no traceback in any log, the runner's status names the error and the
+    command that repairs the bag into another folder; the bag as the fault left it."""
+    name = 'full'
+    scenario = write_scenario(tmp_path, name, {'duration': 30.0},
+                              {'recorder': {'chunk_size': 8192}})
+    domain = domain_for(f'deploy-{name}')
+    with tmpfs(tmp_path / 'disk', '400k') as disk:
+        done = subprocess.run(runner_command(scenario, disk, domain),
+                              env=ros_environment(domain, log_dir=tmp_path / 'ros-log'),
+                              stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                              stderr=subprocess.STDOUT, text=True, timeout=240)
+        run_dir = disk / name
+        bag = run_dir / 'bag'
+        status = [line for line in done.stdout.splitlines()
+                  if line.startswith(f'{name}: ')][-1]
+        assert 'No space left on device (errno 28)' in status, status
+        assert f'python -m auv_bag.reindex {bag} --out NEW_FOLDER' in status, status
+        assert done.returncode in (1, verdict.DEGRADED_EXIT), done.stdout[-2000:]
+        assert not tracebacks(run_dir), tracebacks(run_dir)
+        log = (run_dir / 'logs' / 'recorder.log').read_text(encoding='utf-8')
+        errors = [line for line in log.splitlines() if '[ERROR]' in line]
+        assert len(errors) == 1 and 'bag not written: ' in errors[0], errors
+        assert sorted(p.name for p in bag.iterdir()) == ['bag_0.mcap']
+        repaired = tmp_path / 'elsewhere'
+        from auv_bag import reindex
+        assert reindex.main([str(bag), '--out', str(repaired)]) == 0
+    assert verdict.bag_content(repaired).counts['/auv/odometry'] >= 10
 
 
 def test_a_killed_recorders_bag_on_a_full_disk_is_not_rewritten_there(small_disk, tmp_path):
