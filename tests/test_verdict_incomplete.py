@@ -3,7 +3,8 @@ verdict"): the end it was to reach (the duration, or the path's end when the sce
 stops there) against the bag's last instant, in numbers (auv_bringup.verdict
 scenario_end, incompleteness); then real runs through the runner, cut part-way by
 SIGTERM, by SIGKILL of the runner, by SIGKILL of every process (the bag reindexed),
-judged by `python -m auv_bringup.verdict BAG`, and the same run uncut."""
+judged by `python -m auv_bringup.verdict BAG`, and the same runs uncut: a 40 s run, and
+one that stops at its path's end (SIGTERM and uncut)."""
 
 import os
 import re
@@ -129,6 +130,13 @@ def test_incomplete_wins_over_degraded():
 
 DURATION = 40.0   # simulated s: ~3 s of lockstep stepping on this machine
 CUT_AT = 10.0     # simulated s the progress shows when the run is cut
+# The path-end scenario: a 40 m line from the start, its end reached at ~41 s (the run
+# stops there, far before its 350 s).
+PATH_END = {'runner': {'duration': 350.0, 'stop_at_path_end': True},
+            '/**/path': {'path.waypoints': [0.0, 0.0, 5.0, 40.0, 0.0, 5.0],
+                         'path.segment_types': ['line']},
+            '/**/plant': {'initial.eta': [0.0, 0.0, 5.0, 0.0, 0.0, 0.0]}}
+ENDS = {'duration': ' of 40 s', 'path_end': ' of 350 s, before the path end'}
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 PROGRESS = re.compile(rb't = +([0-9.]+) / ')
 # The recorder's partial chunks written every 0.2 wall s (a few simulated s here): a
@@ -136,14 +144,17 @@ PROGRESS = re.compile(rb't = +([0-9.]+) / ')
 FLUSH_PERIOD = 0.2
 
 
-def start_run(tmp_path, name):
-    """The runner on a recorded DURATION s run `name` (progress every 0.05 wall s), in
-    a session of its own, on the test domain of 'verdict-<name>': (Popen, run folder)."""
+def start_run(tmp_path, name, end='duration'):
+    """The runner on a recorded run `name` (progress every 0.05 wall s) of DURATION s
+    (`end` 'duration') or to the end of PATH_END's line ('path_end'), in a session of
+    its own, on the test domain of 'verdict-<name>': (Popen, run folder)."""
+    sections = {'runner': {'duration': DURATION, 'stop_at_path_end': False},
+                **(PATH_END if end == 'path_end' else {})}
+    sections['runner'] = {**sections['runner'], 'name': name, 'progress_period': 0.05}
+    sections['recorder'] = {'flush_period': FLUSH_PERIOD}
     scenario = tmp_path / f'{name}.yaml'
-    scenario.write_text(yaml.safe_dump({
-        'runner': {'ros__parameters': {'name': name, 'duration': DURATION,
-                                       'stop_at_path_end': False, 'progress_period': 0.05}},
-        'recorder': {'ros__parameters': {'flush_period': FLUSH_PERIOD}}}))
+    scenario.write_text(yaml.safe_dump({k: {'ros__parameters': v}
+                                        for k, v in sections.items()}))
     domain = domain_for(f'verdict-{name}')
     runner = subprocess.Popen(
         [sys.executable, '-m', 'auv_bringup.run', str(scenario), '--out',
@@ -217,19 +228,24 @@ def last_odometry_s(bag):
     return last / S
 
 
-def assert_incomplete(bag):
+def assert_incomplete(bag, end='duration', degraded=False):
+    """The verdict CLI on `bag` says `incomplete: the bag ends at t = X s` of the end
+    `end` asked for, exit 4, X the bag's last odometry (s, returned); `degraded`: it may
+    say why it is degraded too (`; degraded: ...`)."""
     code, line, err = judge_cli(bag)
-    found = re.fullmatch(r'incomplete: the bag ends at t = ([0-9.]+) s of 40 s', line)
+    found = re.fullmatch(r'incomplete: the bag ends at t = ([0-9.]+) s' + re.escape(ENDS[end])
+                         + (r'(; degraded: .+)?' if degraded else ''), line)
     assert found, (line, err)
     assert code == verdict.INCOMPLETE_EXIT, (code, line, err)
     ended = float(found.group(1))
-    assert 0.0 < ended < DURATION - 5.0, line
+    assert 0.0 < ended < 35.0, line   # cut at CUT_AT: far before either end
     assert ended == pytest.approx(last_odometry_s(bag), abs=0.051), line
     return ended
 
 
-def test_the_uncut_run_is_complete(tmp_path):
-    runner, run_dir = start_run(tmp_path, 'uncut')
+@pytest.mark.parametrize('end', ['duration', 'path_end'])
+def test_the_uncut_run_is_complete(tmp_path, end):
+    runner, run_dir = start_run(tmp_path, f'uncut_{end}', end)
     try:
         out, _ = runner.communicate(timeout=240)
     finally:
@@ -238,19 +254,29 @@ def test_the_uncut_run_is_complete(tmp_path):
             runner.wait(30)
     text = out.decode(errors='replace')
     assert runner.returncode == 0, text[-2000:]
-    assert 'uncut: duration: scenario time 40.0 s over' in text, text[-2000:]
     assert judge_cli(run_dir / 'bag')[:2] == (0, 'complete')
-    assert last_odometry_s(run_dir / 'bag') == pytest.approx(DURATION)
+    content = verdict.bag_content(run_dir / 'bag')
     # The plant says on /diagnostics the end it ran to: what the verdict reads first (a
     # graph started by the launch file gets its duration from a launch argument).
-    plant = verdict.bag_content(run_dir / 'bag').statuses[verdict.PLANT]
-    assert (plant['duration'], plant['stop_at_path_end']) == ('40.0', 'false')
+    plant = content.statuses[verdict.PLANT]
+    if end == 'duration':
+        assert 'uncut_duration: duration: scenario time 40.0 s over' in text, text[-2000:]
+        assert last_odometry_s(run_dir / 'bag') == pytest.approx(DURATION)
+        assert (plant['duration'], plant['stop_at_path_end']) == ('40.0', 'false')
+    else:
+        ended = re.search(r'uncut_path_end: complete: path complete at t = ([0-9.]+) s', text)
+        assert ended, text[-2000:]
+        # The bag ends at the instant the path completed, well before the 350 s.
+        assert last_odometry_s(run_dir / 'bag') == pytest.approx(float(ended.group(1)))
+        assert content.completion_ns == content.run_end_ns < 100 * S
+        assert (plant['duration'], plant['stop_at_path_end']) == ('350.0', 'true')
 
 
-def test_a_run_interrupted_by_sigterm_is_incomplete(tmp_path):
+@pytest.mark.parametrize('end', ['duration', 'path_end'])
+def test_a_run_interrupted_by_sigterm_is_incomplete(tmp_path, end):
     """The runner says `interrupted` (exit 1) and closes the bag; the verdict on that
-    bag says how far it got."""
-    runner, run_dir = start_run(tmp_path, 'sigterm')
+    bag says how far it got, and of which end."""
+    runner, run_dir = start_run(tmp_path, f'sigterm_{end}', end)
     nodes = []
     try:
         seen = read_until_progress(runner, CUT_AT)
@@ -264,9 +290,9 @@ def test_a_run_interrupted_by_sigterm_is_incomplete(tmp_path):
         end_all(nodes)
     text = (seen + out).decode(errors='replace')
     assert runner.returncode == 1, text[-2000:]
-    assert 'sigterm: interrupted: stopped by SIGTERM' in text, text[-2000:]
+    assert f'sigterm_{end}: interrupted: stopped by SIGTERM' in text, text[-2000:]
     assert (run_dir / 'bag' / 'metadata.yaml').is_file()
-    assert assert_incomplete(run_dir / 'bag') >= CUT_AT - 1.0
+    assert assert_incomplete(run_dir / 'bag', end) >= CUT_AT - 1.0
 
 
 @pytest.mark.parametrize('victims', ['runner', 'everything'])
@@ -308,4 +334,6 @@ def test_a_run_killed_is_incomplete(tmp_path, victims):
         assert done.returncode == 0, done.stderr
     else:
         assert (bag / 'metadata.yaml').is_file()
-    assert_incomplete(bag)
+    # Every process killed at once: the bag may lack a node's status (the nodes send
+    # theirs every health_period, 1 wall s, and as they stop), a degraded reason too.
+    assert_incomplete(bag, degraded=victims == 'everything')
