@@ -159,11 +159,21 @@ def expect_safe_stream(ros_node, driver, nodes, t, what, count=10):
 def test_the_safe_state_is_commanded_when_the_driver_misbehaves(launcher, ros_node, tmp_path):
     nodes, driver = start_graph(launcher, ros_node, tmp_path)
 
-    # 1. Water velocity never sent: named, and the safe state commanded.
+    # 0. Before the driver sends anything: safe commands at the control rate already.
+    expect_safe_stream(ros_node, driver, nodes, 0.0, 'before any input')
+    assert driver.statuses.get('auv_controller/autopilot', ('', {}))[1].get(
+        'safe_commands', '0') == '0'                    # waiting is not a fault
+
+    # 1. Water velocity never sent: named in the log and on /diagnostics, and the safe
+    #    command goes on (the first instant cannot be computed).
     driver.mode = 'no_water'
     t = time.monotonic()
+    named = '/auv/water_velocity: none received in 2 s'
+    assert ros_node.spin_until(lambda: named in log_of(nodes['autopilot']), 30.0), \
+        log_of(nodes['autopilot'])
+    assert ros_node.spin_until(lambda: named in driver.statuses.get(
+        'auv_controller/autopilot', ('',))[0], 30.0), driver.statuses
     expect_safe_stream(ros_node, driver, nodes, t, 'no water velocity ever')
-    assert '/auv/water_velocity: none received in 2 s' in log_of(nodes['autopilot'])
     assert ros_node.spin_until(lambda: '/auv/water_velocity: none received' in
                                driver.statuses.get('auv_path/path', ('',))[0], 30.0), \
         driver.statuses

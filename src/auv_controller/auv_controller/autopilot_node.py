@@ -411,15 +411,18 @@ class AutopilotNode(GraphNode):
         self.go_safe(text, stamp_ns if done is None else max(stamp_ns, done))
 
     def _on_inputs(self, changes):
-        """Latest mode: an input named missing, stale or frozen is the safe state once the
-        driver is there (something has come); before, the status says what is awaited."""
+        """Latest mode: an input named missing, stale or frozen is the safe state once an
+        instant has been computed; before the first (the graph starting, a new driver's
+        discovery) the safe command is already streaming (_watch_driver) and the status
+        says, at WARN, what is awaited."""
         dead = [c.text for c in changes if c.state != ALIVE]
         if not dead:
             return
-        if self.inputs.newest_ns:
+        if self.last_instant_wall is not None:
             self.go_safe('; '.join(dead), self.own_stamp_ns())
         elif not self.safe_reason:
-            self.health.report(DiagnosticStatus.WARN, '; '.join(dead))
+            self.health.report(DiagnosticStatus.WARN, 'waiting for the first instant: '
+                               + '; '.join(dead))
 
     def _on_recover(self, stamp_ns):
         self.get_logger().info(f'safe state left at t = {stamp_ns * 1e-9:.3f} s: '
@@ -485,11 +488,14 @@ class AutopilotNode(GraphNode):
     def _watch_driver(self):
         """Latest mode, every control period: the safe state while it lasts is a command
         every period, stamped with the node's clock; no fresh instant within the
-        reference timeout (after the first) enters it."""
+        reference timeout (after the first) enters it. Before the first instant (waiting
+        for the driver) the safe command goes out every period too, not as a fault: a
+        driver sees commands at the control rate from the node's start."""
         if self.safe_reason:
             self.publish_safe(self.own_stamp_ns())
             return
         if self.last_instant_wall is None:
+            self.publish_safe(self.own_stamp_ns(), fault=False)
             return
         quiet = time.monotonic() - self.last_instant_wall
         if quiet > self.reference_timeout:
