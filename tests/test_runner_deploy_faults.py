@@ -69,6 +69,31 @@ def test_a_closed_console_ends_nothing(tmp_path, closed):
     assert content.counts['/auv/odometry'] >= 301   # t_0 .. t_300, nothing cut
 
 
+def test_a_closed_stderr_ends_nothing(tmp_path):
+    """stderr a pipe whose reader is gone from the start (`2>&1 | ...` cut, a log
+    collector that died): the run goes on and says its status on stdout as usual."""
+    name = 'console_stderr'
+    scenario = write_scenario(tmp_path, name, {'duration': 5.0})
+    domain = domain_for(f'deploy-{name}')
+    runner = subprocess.Popen(
+        runner_command(scenario, tmp_path / 'out', domain),
+        env=ros_environment(domain, log_dir=tmp_path / 'ros-log'), stdin=subprocess.DEVNULL,
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    runner.stderr.close()
+    try:
+        out, _ = runner.communicate(timeout=240)
+    finally:
+        if runner.poll() is None:
+            runner.kill()
+            runner.wait(30)
+    lines = [line for line in out.splitlines() if line.startswith(f'{name}: ')]
+    assert lines[-1] == f'{name}: duration: scenario time 5.0 s over', out
+    assert runner.returncode == 0
+    run_dir = tmp_path / 'out' / name
+    assert not tracebacks(run_dir)
+    assert verdict.judge_bag(run_dir / 'bag').line == 'complete'
+
+
 def test_a_plant_ending_by_itself_waits_for_its_end_readers(launcher, ros_node):
     """exit_at_end: the plant's process lives until `end_readers` readers of plant/status
     and /diagnostics have matched it and have its last status (a runner matched late, on
