@@ -315,6 +315,29 @@ def small_disk(tmp_path):
         yield mount
 
 
+def test_a_disk_full_before_the_graph_starts(tmp_path):
+    """Room for the run's scenario.yaml and little more: the nodes' files cannot be
+    written; status `startup` naming it, exit 1, no traceback, nothing left running."""
+    from auv_bringup.scenario import load_scenario
+    name = 'no_room'
+    scenario = write_scenario(tmp_path, name, {'duration': 3.0})
+    resolved = tmp_path / 'resolved.yaml'
+    load_scenario(str(scenario)).write(str(resolved))
+    page = 4096   # tmpfs gives whole pages: run.lock, scenario.yaml, one more
+    size = (1 + -(-resolved.stat().st_size // page) + 1) * page
+    domain = domain_for(f'deploy-{name}')
+    with tmpfs(tmp_path / 'disk', str(size)) as disk:
+        done = subprocess.run(runner_command(scenario, disk, domain),
+                              env=ros_environment(domain, log_dir=tmp_path / 'ros-log'),
+                              stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                              stderr=subprocess.STDOUT, text=True, timeout=240)
+    assert 'Traceback' not in done.stdout, done.stdout
+    status = [line for line in done.stdout.splitlines() if line.startswith(f'{name}: ')][-1]
+    assert status == (f'{name}: startup: the graph could not be started: No space left on '
+                      f'device'), done.stdout
+    assert done.returncode == 1
+
+
 def test_a_run_whose_disk_fills(tmp_path):
     """A run into a 400 kB disk: the bag fills it (ENOSPC). One ERROR line of the
     recorder, no traceback in any log, the runner's status names the error and the

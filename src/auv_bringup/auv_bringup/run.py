@@ -376,16 +376,21 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
         wall0 = time.monotonic()
         env = ros_environment(domain_id, log_dir=os.path.join(run_dir, 'ros-log'))
         env[PARAMETER_SERVICES_ENV] = '1' if scenario.runner['parameter_services'] else '0'
-        launcher = Launcher(env, os.path.join(run_dir, 'logs'))
         if record:
             import shutil
             shutil.rmtree(bag_dir, ignore_errors=True)
         values_dir = os.path.join(run_dir, 'launch')
-        for node in nodes if not interrupted else ():  # a signal while discovering
-            procs[node.name] = launcher.start_launched(
-                node, lambda n, values: write_values_file(values_dir, n, values))
-        result = _watch(supervisor, launcher, procs, runner, result, interrupted, progress,
-                        stream, wall0, cpu_at_exit)
+        try:   # a node's log or values file that cannot be written: a full disk, say
+            launcher = Launcher(env, os.path.join(run_dir, 'logs'))
+            for node in nodes if not interrupted else ():  # a signal while discovering
+                procs[node.name] = launcher.start_launched(
+                    node, lambda n, values: write_values_file(values_dir, n, values))
+        except OSError as error:
+            result.status = 'startup'
+            result.message = f'the graph could not be started: {os_error_text(error)}'
+        else:
+            result = _watch(supervisor, launcher, procs, runner, result, interrupted,
+                            progress, stream, wall0, cpu_at_exit)
     except isolation.Refused as error:
         result = RunResult(name, 'refused', str(error), run_dir)
     finally:
@@ -621,6 +626,12 @@ def _leave_terminal(fds):
     for fd in fds:
         os.dup2(null, fd)
     os.close(null)
+
+
+def os_error_text(error):
+    """An OSError in one line: '<file>: <what>' (No space left on device, ...)."""
+    what = error.strerror or str(error)
+    return one_line(f'{error.filename}: {what}' if error.filename else what)
 
 
 def one_line(text):
