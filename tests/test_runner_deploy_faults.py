@@ -296,12 +296,12 @@ def test_a_bag_folder_made_immutable_while_recording(tmp_path):
 @contextlib.contextmanager
 def tmpfs(mount, size):
     """A tmpfs of `size` (mount's -o size=) mounted at `mount` (a disk that fills; root in
-    a container that may mount; the test is skipped where it may not), unmounted after."""
+    a container that may mount, as CI's does: a machine where it may not fails the test,
+    naming why), unmounted after."""
     mount.mkdir()
     made = subprocess.run(['mount', '-t', 'tmpfs', '-o', f'size={size}', 'tmpfs', str(mount)],
                           capture_output=True, text=True)
-    if made.returncode != 0:
-        pytest.skip(f'cannot mount a tmpfs here: {made.stderr.strip()}')
+    assert made.returncode == 0, f'cannot mount a tmpfs here: {made.stderr.strip()}'
     try:
         yield mount
     finally:

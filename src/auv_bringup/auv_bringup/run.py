@@ -169,7 +169,7 @@ class Supervisor:
         self.length = 0.0
         self.complete = False
         self.end_band = end_band
-        self.end_distance = None  # the vehicle's distance to the end when the target got there
+        self.end_distance = None  # the vehicle's distance to the end at path/complete
         self.last_step_wall = None
         self.first_step_wall = None  # time.time() of the plant's first step
         self.node.create_subscription(JointState, interfaces.PLANT_STATUS.name,
@@ -790,8 +790,10 @@ def _watch(sup, launcher, procs, runner, result, interrupted, progress, stream, 
                 from auv_path.virtual_target import end_report
                 _, result.vehicle_at_end, text = end_report(sup.end_distance, sup.end_band)
                 result.status = 'complete'
-                result.message = (f'path complete at t = {sup.completion_ns * 1e-9:.1f} s: '
-                                  f'{text}')
+                # path/complete: the vehicle in the end band, or target.end_timeout over
+                ended = ('path complete' if result.vehicle_at_end
+                         else 'path ended (target.end_timeout)')
+                result.message = f'{ended} at t = {sup.completion_ns * 1e-9:.1f} s: {text}'
                 return result
         if sup.sim_time >= duration - 1e-9:
             result.status = 'duration'
