@@ -95,7 +95,7 @@ class Driver:
             eta = np.full(6, np.nan)
         elif self.mode == 'live':
             self.held = (now, eta, nu)
-        if self.mode != 'no_water' and water:
+        if self.mode not in ('no_water', 'water_stops') and water:
             self.water.publish(fill_twist(TwistStamped(), ns_to_stamp(now), nu))
         self.odometry.publish(fill_odometry(Odometry(), ns_to_stamp(now), eta, nu))
 
@@ -192,6 +192,13 @@ def test_the_safe_state_is_commanded_when_the_driver_misbehaves(launcher, ros_no
     assert ros_node.spin_until(lambda: driver.statuses.get('auv_controller/autopilot', (
         '', {}))[1].get('safe') == 'true', 30.0)
     fly_until_law(ros_node, driver, nodes, 'after the driver came back')
+
+    # 2b. The water velocity alone stops (the odometry goes on): named, and safe.
+    driver.mode = 'water_stops'
+    t = time.monotonic()
+    expect_safe_stream(ros_node, driver, nodes, t, 'water velocity stopped')
+    assert '/auv/water_velocity: none received for ' in log_of(nodes['autopilot'])
+    fly_until_law(ros_node, driver, nodes, 'after the water velocity came back')
 
     # 3. A hung driver re-sending its last message: no law command is sent again.
     driver.mode = 'repeat'
