@@ -188,6 +188,7 @@ def test_the_safe_state_is_commanded_when_the_driver_misbehaves(launcher, ros_no
     # Each input has its bound: the water velocity (every 4th tick, 0.2 s) may be named
     # missing first, up to 0.15 s before the odometry's; the upper bound has 1 s for a
     # busy machine beside the promised control period.
+    print(f'driver silent: first safe command {waited:.3f} s after the last odometry')
     assert TIMEOUT - 0.2 < waited < TIMEOUT + PERIOD + 1.0, waited
     assert ros_node.spin_until(lambda: driver.statuses.get('auv_controller/autopilot', (
         '', {}))[1].get('safe') == 'true', 30.0)
