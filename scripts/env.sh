@@ -1,7 +1,14 @@
+#!/usr/bin/env bash
 # The venv, the ROS 2 wheels and the built workspace in one shell. Two ways:
 #   source scripts/env.sh                         # this shell, from now on
 #   scripts/env.sh python -m auv_bringup.run ...  # one command (the script runs it)
 # Works from any folder; says in one line what is missing (`make build` makes both).
+if [ "${BASH_SOURCE[0]}" = "$0" ] && { [ "${1:-}" = --help ] || [ "${1:-}" = -h ]; }; then
+  printf '%s\n' 'usage: scripts/env.sh [COMMAND ...]   (or: source scripts/env.sh)' '' \
+    'The venv, the ROS 2 wheels and the built workspace (install/) in one shell: sourced, in this shell from now on; run with a command, that command in this environment (`make build` makes both).' '' \
+    'It sets ROS_LOG_DIR (default build/ros-log) and ROS_AUTOMATIC_DISCOVERY_RANGE (default LOCALHOST) when they are unset; ROS_DOMAIN_ID is left as it is.'
+  exit 0
+fi
 _root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 if [ ! -x "$_root/.venv/bin/python" ] || [ ! -f "$_root/install/setup.bash" ]; then
   echo "scripts/env.sh: no $([ -x "$_root/.venv/bin/python" ] && echo "install/ (built workspace)" || echo ".venv") in $_root: run \`make build\` there first" >&2

@@ -1,12 +1,13 @@
 """Draw the node graph and its data flow for the README: docs/images/graph.png.
 
-    python scripts/graph_figure.py [OUT.png]
+    python scripts/graph_figure.py [--out OUT.png]
 
 The picture is made here (matplotlib, no graphviz) and committed; run this again when the
 graph changes. The topics are those of auv_common.interfaces (namespace /auv): each node
 computes on the message of the previous one with the stamp of the plant's instant t_k.
 """
 
+import argparse
 import os
 import sys
 
@@ -82,5 +83,15 @@ def draw(out=OUT):
     return out
 
 
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog='python scripts/graph_figure.py',
+                                     description=' '.join(__doc__.split('\n\n')[0].split()))
+    parser.add_argument('--out', default=OUT, help='the PNG to write (default '
+                        'docs/images/graph.png)')
+    args = parser.parse_args(argv)
+    print(draw(args.out))
+    return 0
+
+
 if __name__ == '__main__':
-    print(draw(*sys.argv[1:2]))
+    sys.exit(main())

@@ -1,5 +1,5 @@
 """Write a long synthetic bag from a short recorded one, to measure the bag checks
-(python -m auv_bringup.verdict, the runner's) on a mission of hours:
+(python -m auv_bringup.verdict, the runner's) on a mission of hours.
 
     python scripts/long_bag.py SOURCE_BAG OUT_BAG --hours 24
 
@@ -75,7 +75,7 @@ def final_statuses(found, topics, end_ns, steps):
 
 def main(argv=None):
     parser = argparse.ArgumentParser(prog='python scripts/long_bag.py',
-                                     description=__doc__.split('\n\n')[0])
+                                     description=' '.join(__doc__.split('\n\n')[0].split()))
     parser.add_argument('source', help='a short recorded bag folder')
     parser.add_argument('out', help='the bag folder to write (must not exist)')
     parser.add_argument('--hours', type=float, required=True, help='its duration, h')
