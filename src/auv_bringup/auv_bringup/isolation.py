@@ -19,6 +19,7 @@ The file holds the holder's pid and folder, for the refusal's message.
 
 import fcntl
 import os
+import shutil
 import tempfile
 
 from auv_common.single_publisher import graph_topic_names, over_limit, publishers_by_topic
@@ -200,6 +201,46 @@ def claim_folder(folder):
         raise Refused(f'output folder {folder} is in use by another run ({holder}): '
                       'choose another --out or --name, or wait for it to end')
     return FolderClaim(lock, missing)
+
+
+def previous_folder(folder):
+    """Where `keep_previous` moves `folder`: runs/latest -> runs/previous, X -> X.previous."""
+    folder = os.path.abspath(folder)
+    if os.path.basename(folder) == 'latest':
+        return os.path.join(os.path.dirname(folder), 'previous')
+    return folder + '.previous'
+
+
+def keep_previous(claim, folder):
+    """Before a run replaces what output folder `folder` holds (its claim `claim`, a
+    FolderClaim, is held): when it holds more than its lock file, move it whole to
+    `previous_folder(folder)` (deleting the one kept there before) and claim a new,
+    empty `folder`. Returns (the claim to hold from now on, the line that says so, or
+    '' when nothing was there). Refused when the previous folder is in use by a run."""
+    if not set(os.listdir(folder)) - {FOLDER_LOCK}:
+        return claim, ''
+    previous = previous_folder(folder)
+    try:
+        if os.path.lexists(previous):
+            old = claim_folder(previous)   # Refused while a run writes there
+            shutil.rmtree(previous)
+            old.release()
+        os.rename(folder, previous)
+    except OSError as error:
+        raise Refused(f'{folder}: the previous results cannot be moved to {previous}: '
+                      f'{error.strerror}') from None
+    new = claim_folder(folder)
+    claim.release()
+    return new, (f'{folder}: the previous results there were moved to {previous} '
+                 '(replacing the ones kept before)')
+
+
+def replacing_note(run_dir):
+    """The line that says a run into `run_dir` replaces the run there ('' if none)."""
+    if not os.path.isfile(os.path.join(run_dir, RUN_FILES[0])):
+        return ''
+    return (f'{run_dir}: replacing the previous run there (with --name NAME a run goes to '
+            'runs/NAME/ instead)')
 
 
 def domain_lock_path(domain_id):

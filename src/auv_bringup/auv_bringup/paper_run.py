@@ -6,7 +6,8 @@ one (its bag ends before the scenario's end) 4.
 
 Each run takes a free ROS_DOMAIN_ID (--domain-id auto by default) and the output folder
 is held for the whole of `make run` (auv_bringup.isolation): a second `make run` into
-the same folder is refused (exit code 2) and touches nothing of the first. An
+the same folder is refused (exit code 2) and touches nothing of the first. What the
+folder held before (the last `make run`) is moved to runs/previous, and the run says so. An
 interrupted run (Ctrl-C, SIGTERM, a closed terminal) ends `make run` there."""
 
 import argparse
@@ -25,16 +26,21 @@ SCENARIOS = ('paper_method1.yaml', 'paper_method2.yaml')
 def main(argv=None):
     parser = argparse.ArgumentParser(prog='python -m auv_bringup.paper_run',
                                      description=description(__doc__))
-    parser.add_argument('--out', default=os.path.join('runs', 'latest'))
+    parser.add_argument('--out', default=os.path.join('runs', 'latest'),
+                        help='output folder (default runs/latest); what it held before '
+                             'is moved to runs/previous (OUT.previous for another OUT)')
     add_domain_arguments(parser)
     args = parser.parse_args(argv)
     out = os.path.abspath(args.out)
     try:
         domain_id, domain_range = domain_arguments(args)
         lock = isolation.claim_folder(out)  # held until this process ends
+        lock, moved = isolation.keep_previous(lock, out)
     except isolation.Refused as error:
         print(f'error: {error}', file=sys.stderr)
         return 2
+    if moved:
+        print(moved)
     bags = []
     failed = []
     for name in SCENARIOS:

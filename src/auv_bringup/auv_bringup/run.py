@@ -876,6 +876,10 @@ def main(argv=None):
     if scenario is None:
         return 2
     out = args.out or (DEFAULT_NAMED_OUT if args.name else DEFAULT_OUT)
+    if not args.out and not args.name:   # runs/latest/NAME: said when a run is replaced
+        note = isolation.replacing_note(os.path.abspath(os.path.join(out, scenario.name)))
+        if note:
+            say(note)
     result = run_scenario(scenario, out, domain_id,
                           record=False if args.no_record else None, domain_range=domain_range,
                           started=_process_start(), launch_file=args.launch_file)
