@@ -1,135 +1,37 @@
 """path_following.launch.py agrees with path_following.launch.xml (the file the runner
 reads): the same arguments with the same defaults and descriptions, and for each set of
-arguments the same nodes, names, namespace, parameters, prefix and end.
+arguments the same nodes, names, namespace, parameters, prefix and end; and every
+combination of its arguments gives every node parameters launch_ros accepts, of the
+types the node declares.
 
 The launch and launch_ros packages are not wheels here (ROS2_ON_PYPI.md): the test gives
-the Python file small stand-ins of the classes it uses, each performing its substitution
-as launch does, and compares what they start with what auv_bringup.launch_xml reads."""
+the Python file stand-ins of the classes it uses (tests/launch_stand_ins.py), which follow
+Jazzy's launch and launch_ros source (their keywords, substitutions and parameter
+normalization and evaluation) and call none of the project's code. The last tests hold
+the stand-ins to the points of that source that a launch file can get wrong."""
 
 import importlib.util
-import os
+import functools
+import itertools
 import shlex
 import sys
 import types
 
 import pytest
-import yaml
 
-from auv_bringup.launch_xml import _equal, launch_file_path, read_launch_file
+from auv_bringup.launch_xml import launch_file_path, read_launch_file
+from auv_common.params import node_defaults
 
-
-def _text(context, value):
-    if isinstance(value, (list, tuple)):
-        return ''.join(_text(context, v) for v in value)
-    return value.perform(context) if hasattr(value, 'perform') else str(value)
-
-
-def _truth(text):
-    assert text.lower() in ('true', 'false', '1', '0'), text
-    return text.lower() in ('true', '1')
-
-
-class LaunchConfiguration:
-    def __init__(self, name):
-        self.name = name
-
-    def perform(self, context):
-        return context.arguments[self.name]
-
-
-class EqualsSubstitution:
-    def __init__(self, left, right):
-        self.left, self.right = left, right
-
-    def perform(self, context):
-        return str(_equal(_text(context, self.left), _text(context, self.right))).lower()
-
-
-class IfElseSubstitution:
-    def __init__(self, condition, if_value='', else_value=''):
-        self.condition, self.if_value, self.else_value = condition, if_value, else_value
-
-    def perform(self, context):
-        chosen = self.if_value if _truth(_text(context, self.condition)) else self.else_value
-        return _text(context, chosen)
-
-
-class PathJoinSubstitution:
-    def __init__(self, parts):
-        self.parts = parts
-
-    def perform(self, context):
-        return os.path.join(*(_text(context, p) for p in self.parts))
-
-
-class FindPackageShare:
-    def __init__(self, package):
-        self.package = package
-
-    def perform(self, context):
-        from ament_index_python.packages import get_package_share_directory
-        return get_package_share_directory(self.package)
-
-
-class IfCondition:
-    def __init__(self, predicate):
-        self.predicate = predicate
-
-    def evaluate(self, context):
-        return _truth(_text(context, self.predicate))
-
-
-class Entity:
-    def __init__(self, *args, **kwargs):
-        self.args, self.kwargs = args, kwargs
-
-
-class DeclareLaunchArgument(Entity):
-    pass
-
-
-class Shutdown(Entity):
-    pass
-
-
-class GroupAction(Entity):
-    pass
-
-
-class PushRosNamespace(Entity):
-    pass
-
-
-class Node(Entity):
-    pass
-
-
-class LaunchDescription(Entity):
-    pass
-
-
-STAND_INS = {
-    'launch': {'LaunchDescription': LaunchDescription},
-    'launch.actions': {'DeclareLaunchArgument': DeclareLaunchArgument,
-                       'GroupAction': GroupAction, 'Shutdown': Shutdown},
-    'launch.conditions': {'IfCondition': IfCondition},
-    'launch.substitutions': {'EqualsSubstitution': EqualsSubstitution,
-                             'IfElseSubstitution': IfElseSubstitution,
-                             'LaunchConfiguration': LaunchConfiguration,
-                             'PathJoinSubstitution': PathJoinSubstitution},
-    'launch_ros.actions': {'Node': Node, 'PushRosNamespace': PushRosNamespace},
-    'launch_ros.substitutions': {'FindPackageShare': FindPackageShare},
-}
+import launch_stand_ins as stand_ins
 
 
 @pytest.fixture
 def description(monkeypatch):
     """generate_launch_description() of the installed launch.py, on the stand-ins."""
-    for name, members in STAND_INS.items():
+    for name, members in stand_ins.MODULES.items():
         module = types.ModuleType(name)
         module.__dict__.update(members)
         monkeypatch.setitem(sys.modules, name, module)
-    monkeypatch.setitem(sys.modules, 'launch_ros', types.ModuleType('launch_ros'))
     path = launch_file_path('path_following.launch.py')
     spec = importlib.util.spec_from_file_location('path_following_launch', path)
     module = importlib.util.module_from_spec(spec)
@@ -137,51 +39,33 @@ def description(monkeypatch):
     return module.generate_launch_description()
 
 
-class Context:
-    def __init__(self, arguments):
-        self.arguments = arguments
+def as_plain(value):
+    """An evaluated parameter value as YAML reads it back (a sequence as a list)."""
+    return list(value) if isinstance(value, tuple) else value
 
 
 def started(description, given):
-    """What the description starts with the arguments `given`: the argument values and
-    [(package, executable, full name, parameters, prefix, on_exit)] as launch_xml has
-    them (a parameter dict's values substituted and read as YAML, as launch_ros does)."""
-    context = Context({})
-    declared, group = description.args[0][:-1], description.args[0][-1]
-    for argument in declared:
-        name = argument.args[0]
-        context.arguments[name] = (given[name] if name in given
-                                   else _text(context, argument.kwargs['default_value']))
-    push, *nodes = group.args[0]
-    namespace = '/' + _text(context, push.args[0]).strip('/')
+    """What the description starts with the arguments `given`, on the stand-ins
+    (tests/launch_stand_ins.py: launch_ros's parameter semantics): the launch
+    configurations and [(package, executable, full name, parameters, prefix, on_exit)]
+    in launch_xml's form."""
+    configurations, nodes = stand_ins.visit(description, given)
     out = []
-    for node in nodes:
-        condition = node.kwargs.get('condition')
-        if condition is not None and not condition.evaluate(context):
-            continue
-        parameters = []
-        for item in node.kwargs['parameters']:
-            if isinstance(item, dict):
-                parameters.append(('values', {k: value(context, v) for k, v in item.items()}))
-            else:
-                parameters.append(('file', _text(context, item)))
-        prefix = shlex.split(_text(context, node.kwargs.get('prefix', '')))
-        on_exit = 'shutdown' if isinstance(node.kwargs.get('on_exit'), Shutdown) else ''
-        out.append((node.kwargs['package'], node.kwargs['executable'],
-                    f'{namespace}/{node.kwargs["name"]}', parameters, prefix, on_exit))
-    return context.arguments, out
+    for node, full_name, parameters in nodes:
+        parameters = [(kind, {k: as_plain(v) for k, v in content.items()})
+                      if kind == 'values' else (kind, content)
+                      for kind, content in parameters]
+        prefix = [] if node.prefix is None else shlex.split(
+            _text(configurations, node.prefix))
+        on_exit = 'shutdown' if isinstance(node.on_exit, stand_ins.Shutdown) else ''
+        out.append((node.package, node.executable, full_name, parameters, prefix, on_exit))
+    return configurations, out
 
 
-def value(context, given):
-    """A parameter's value as launch_ros makes it: a list of lists, each item's text
-    (the recorder takes '' as no topic: left out here); a substitution's text read as
-    YAML; a bool as it is."""
-    if isinstance(given, bool):
-        return given
-    if isinstance(given, list):
-        assert all(isinstance(item, list) for item in given), given
-        return [text for text in (_text(context, item) for item in given) if text]
-    return yaml.safe_load(_text(context, given))
+def _text(configurations, substitutions):
+    context = stand_ins.Context()
+    context.launch_configurations.update(configurations)
+    return stand_ins.text_of(context, substitutions)
 
 
 def as_xml_reads(arguments):
@@ -193,7 +77,7 @@ def test_the_same_arguments_with_the_same_defaults_and_meaning(description):
     import xml.etree.ElementTree as ET
     xml_arguments = [(a.get('name'), a.get('description'))
                      for a in ET.parse(launch_file_path()).getroot().iter('arg')]
-    py_arguments = [(a.args[0], a.kwargs['description']) for a in description.args[0][:-1]]
+    py_arguments = [(a.name, a.description) for a in description.entities[:-1]]
     assert py_arguments == xml_arguments
 
 
@@ -215,3 +99,143 @@ def read_stop_at_end(arguments):
     plant = [n for n in read_launch_file(launch_file_path(), {**arguments, 'plant': 'true'})
              if n.name == 'plant'][0]
     return str(plant.parameters[-1][1]['stop_at_path_end']).lower()
+
+
+ANSWERS = ['target', 'path/errors', 'guidance/reference', 'actuator_cmd', 'wrench_cmd']
+SWITCHES = {'record': ('true', 'false'), 'view': ('true', 'false'),
+            'plant': ('true', 'false'), 'end': ('stop', 'loiter'),
+            'use_sim_time': ('true', 'false'), 'stop_at_end': (None, 'true', 'false')}
+EVERY_COMBINATION = [{k: v for k, v in zip(SWITCHES, values) if v is not None}
+                     for values in itertools.product(*SWITCHES.values())]
+
+
+@functools.lru_cache(maxsize=None)
+def defaults_of(executable):
+    return node_defaults(executable)
+
+
+def declared_type_holds(value, default):
+    """`value` (evaluated by launch_ros) is a value of the type of the node's default
+    (config/): an integer for a double as the nodes take it (graph_node.as_declared_type),
+    a sequence of one type for a list (of the default's item type when it has items)."""
+    if isinstance(default, list):
+        return (isinstance(value, tuple) and len(value) > 0
+                and (not default or all(type(v) is type(default[0]) for v in value)))
+    if isinstance(default, float):
+        return type(value) in (int, float)
+    return type(value) is type(default)
+
+
+@pytest.mark.parametrize('arguments', EVERY_COMBINATION,
+                         ids=lambda a: ','.join(f'{k}={v}' for k, v in a.items()))
+def test_every_combination_gives_parameters_of_the_declared_types(description, arguments):
+    _, nodes = stand_ins.visit(description, arguments)
+    names = sorted(node.executable for node, _, _ in nodes)
+    expected = sorted(['autopilot', 'guidance', 'path']
+                      + ['recorder'] * (arguments['record'] == 'true')
+                      + ['enu_view'] * (arguments['view'] == 'true')
+                      + ['plant'] * (arguments['plant'] == 'true'))
+    assert names == expected
+    for node, full_name, parameters in nodes:
+        defaults = defaults_of(node.executable)
+        for kind, content in parameters:
+            if kind == 'file':
+                assert content.endswith('.yaml'), (full_name, content)
+                continue
+            for name, value in content.items():
+                assert name in defaults, (full_name, name)
+                assert declared_type_holds(value, defaults[name]), \
+                    (full_name, name, value, defaults[name])
+        values = {k: v for kind, c in parameters if kind == 'values' for k, v in c.items()}
+        if node.executable == 'recorder':
+            assert values['graph_answers'] == tuple(
+                ANSWERS + ['enu/odometry'] * (arguments['view'] == 'true'))
+        if node.executable == 'plant':
+            assert values['graph_subscribers'] == 3 + (arguments['record'] == 'true') + (
+                arguments['view'] == 'true')
+            assert values['stop_at_path_end'] is (
+                arguments.get('stop_at_end', 'true' if arguments['end'] == 'stop'
+                              else 'false') == 'true')
+    assert started(description, arguments)[1] == as_xml_reads(arguments)
+
+
+# The stand-ins hold to Jazzy's launch / launch_ros where a launch file can go wrong.
+
+def test_a_list_of_lists_with_an_empty_item_is_refused_as_launch_ros_refuses_it():
+    view = stand_ins.LaunchConfiguration('view')
+    node = stand_ins.Node(package='p', executable='e', name='n', parameters=[{
+        'graph_answers': [['target'], [stand_ins.IfElseSubstitution(view, 'x', '')]]}])
+    context = stand_ins.Context()
+    context.launch_configurations['view'] = 'false'
+    with pytest.raises(TypeError, match='Got inconsistent input for "graph_answers"'):
+        stand_ins.evaluate_parameters(context, node.parameters)
+    context.launch_configurations['view'] = 'true'
+    assert stand_ins.evaluate_parameters(context, node.parameters) == [
+        ('values', {'graph_answers': ('target', 'x')})]
+
+
+@pytest.mark.parametrize('value, evaluated', [
+    ('', ''),                       # an empty text is the empty string, not null
+    ('true', True), ('3', 3), ('0.5', 0.5), ('a/b', 'a/b'),
+    ('[a, b, ]', ('a', 'b')),
+])
+def test_a_substitution_is_read_with_yaml_and_empty_stays_a_string(value, evaluated):
+    node = stand_ins.Node(package='p', executable='e', parameters=[
+        {'v': stand_ins.LaunchConfiguration('v')}])
+    context = stand_ins.Context()
+    context.launch_configurations['v'] = value
+    assert stand_ins.evaluate_parameters(context, node.parameters) == [
+        ('values', {'v': evaluated})]
+
+
+@pytest.mark.parametrize('value', ['null', '[]', '[a, 1]', '{a: 1}'])
+def test_a_text_that_is_no_parameter_value_is_refused(value):
+    node = stand_ins.Node(package='p', executable='e', parameters=[
+        {'v': stand_ins.LaunchConfiguration('v')}])
+    context = stand_ins.Context()
+    context.launch_configurations['v'] = value
+    with pytest.raises(TypeError):
+        stand_ins.evaluate_parameters(context, node.parameters)
+
+
+def test_a_plain_string_stays_a_string_and_an_empty_list_is_refused():
+    context = stand_ins.Context()
+    assert stand_ins.evaluate_parameters(context, stand_ins.normalize_parameters(
+        [{'a': 'true', 'b': {'c': '1'}}])) == [('values', {'a': 'true', 'b.c': '1'})]
+    with pytest.raises(TypeError):
+        stand_ins.evaluate_parameters(context, stand_ins.normalize_parameters([{'a': []}]))
+
+
+@pytest.mark.parametrize('make', [
+    lambda: stand_ins.Node(package='p', executable='e', colour='red'),
+    lambda: stand_ins.Shutdown(when='now'),
+    lambda: stand_ins.DeclareLaunchArgument('a', default='x'),
+    lambda: stand_ins.GroupAction([], namespace='x'),
+    lambda: stand_ins.PushRosNamespace('x', scoped=True),
+    lambda: stand_ins.Node(package='p', executable='e', parameters=({'a': 1},)),
+])
+def test_an_unknown_keyword_is_refused(make):
+    with pytest.raises(TypeError):
+        make()
+
+
+def test_the_substitutions_read_their_conditions_as_launch_does():
+    context = stand_ins.Context()
+    context.launch_configurations.update({'t': ' TRUE ', 'one': '1', 'yes': 'yes',
+                                          'empty': ''})
+    var = stand_ins.LaunchConfiguration
+    assert stand_ins.IfCondition(var('t')).evaluate(context) is True
+    with pytest.raises(stand_ins.InvalidConditionExpressionError):
+        stand_ins.IfCondition(var('yes')).evaluate(context)
+    assert stand_ins.IfElseSubstitution(var('one'), 'a', 'b').perform(context) == 'a'
+    assert stand_ins.IfElseSubstitution(var('yes'), 'a', 'b').perform(context) == 'a'
+    with pytest.raises(stand_ins.SubstitutionFailure):
+        stand_ins.IfElseSubstitution(var('empty'), 'a', 'b').perform(context)
+    with pytest.raises(RuntimeError):
+        stand_ins.IfElseSubstitution(var('one'))
+    equals = stand_ins.EqualsSubstitution
+    assert equals(var('one'), 'true').perform(context) == 'true'
+    assert equals('1.0', '1').perform(context) == 'true'
+    assert equals('stop', 'loiter').perform(context) == 'false'
+    with pytest.raises(stand_ins.SubstitutionFailure):
+        var('missing').perform(context)

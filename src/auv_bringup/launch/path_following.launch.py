@@ -56,10 +56,12 @@ def generate_launch_description():
         PushRosNamespace(arg('namespace')),
         node('auv_bag', 'recorder', [{
             **clock, 'scenario_file': scenario,
-            # A list of strings from substitutions: each item a list (launch_ros); ''
-            # is no topic for the recorder.
-            'graph_answers': [[name] for name in ANSWERS] + [
-                [IfElseSubstitution(arg('view'), 'enu/odometry', '')]]}],
+            # One text, read with YAML as the .xml's value is: a flow list that is never
+            # empty and has no empty item ('[..., wrench_cmd, ]' without the view).
+            # Not a list of lists: launch_ros reads each item with YAML on its own, and
+            # an empty item is null, which no parameter can hold.
+            'graph_answers': [f'[{", ".join(ANSWERS)}, ',
+                              IfElseSubstitution(arg('view'), 'enu/odometry', ''), ']']}],
             condition=IfCondition(arg('record')), prefix=arg('recorder_prefix')),
         node('auv_controller', 'autopilot', [{**clock, **end}]),
         node('auv_guidance', 'guidance', [{**clock, **end}]),
