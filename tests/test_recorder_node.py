@@ -251,3 +251,15 @@ def test_recorder_start_gate_on_a_topic_it_does_not_record_is_refused(launcher, 
     log = open(proc.log_path).read()
     assert "start_after names topics it does not record: ['/auv/target']" in log, log
     assert not (tmp_path / 'bag').exists()
+
+
+def test_recorder_graph_answers_with_an_empty_name_is_refused(launcher, tmp_path):
+    given = tmp_path / 'answers.yaml'     # a file: `-p name:=[target,]` loses the ''
+    given.write_text("/**:\n  ros__parameters:\n    graph_answers: [target, '']\n")
+    proc = launcher.start('auv_bag', 'recorder', name='recorder',
+                          params_files=[os.path.join(CONFIG, 'run.yaml'), str(given)],
+                          parameters={'output': str(tmp_path / 'bag'), 'clock_wait': 60.0})
+    assert proc.popen.wait(60.0) == 2
+    log = open(proc.log_path).read()
+    assert "graph_answers has an empty topic name: ['target', '']" in log, log
+    assert not (tmp_path / 'bag').exists()

@@ -200,9 +200,12 @@ class Recorder(GraphNode):
         self.record_all = bool(p['all'])
         self.use_sim_time = bool(self.get_parameter('use_sim_time').value)
         self.clock_wait = float(p['clock_wait'])
-        # The graph's answers that are recorded join start_after (the launch file's).
-        # (An empty name is none: the launch file's for a node it does not start.)
-        answers = [full_name(t, self.get_namespace()) for t in p['graph_answers'] or [] if t]
+        # The graph's answers that are recorded join start_after (the launch file's; it
+        # lists only the nodes it starts, so an empty name is a mistake, not "none").
+        if any(not t for t in p['graph_answers'] or []):
+            raise ConfigError(f"recorder: graph_answers has an empty topic name: "
+                              f"{list(p['graph_answers'])}")
+        answers = [full_name(t, self.get_namespace()) for t in p['graph_answers'] or []]
         self.gate = StartGate(full_name(interfaces.ODOMETRY.name, self.get_namespace()),
                               list(p['start_after'] or []) + [
                                   t for t in answers if t in self.wanted and t in known
