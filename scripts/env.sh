@@ -6,7 +6,7 @@
 if [ "${BASH_SOURCE[0]}" = "$0" ] && { [ "${1:-}" = --help ] || [ "${1:-}" = -h ]; }; then
   printf '%s\n' 'usage: scripts/env.sh [COMMAND ...]   (or: source scripts/env.sh)' '' \
     'The venv, the ROS 2 wheels and the built workspace (install/) in one shell: sourced, in this shell from now on; run with a command, that command in this environment (`make build` makes both).' '' \
-    'It sets ROS_LOG_DIR (default build/ros-log) and ROS_AUTOMATIC_DISCOVERY_RANGE (default LOCALHOST) when they are unset; ROS_DOMAIN_ID is left as it is.'
+    'It sets ROS_LOG_DIR (default build/ros-log) and ROS_AUTOMATIC_DISCOVERY_RANGE (default LOCALHOST) when they are unset; ROS_DOMAIN_ID is left as it is. A run uses both when set (auv_bringup.isolation).'
   exit 0
 fi
 _root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -22,7 +22,13 @@ export AMENT_PREFIX_PATH="$VIRTUAL_ENV${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}"
 # shellcheck disable=SC1091
 source "$_root/install/setup.bash"
 export ROS_LOG_DIR="${ROS_LOG_DIR:-$_root/build/ros-log}"
-export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
+# Unset, discovery stays on this machine (as the runner's graphs and the tests' do), so
+# that `ros2 topic echo` here meets a run's graph; the marker tells the runner the range
+# is this default, not the user's choice (auv_bringup.isolation.discovery_choice). An
+# exported ROS_AUTOMATIC_DISCOVERY_RANGE (SUBNET, say) is kept, and the runner uses it.
+if [ -z "${ROS_AUTOMATIC_DISCOVERY_RANGE:-}" ]; then
+  export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST AUV_DISCOVERY_RANGE_DEFAULTED=LOCALHOST
+fi
 unset _root
 # Run as a command (not sourced) with arguments: run them in this environment.
 if [ "${BASH_SOURCE[0]}" = "$0" ] && [ $# -gt 0 ]; then

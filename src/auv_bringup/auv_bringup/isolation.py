@@ -8,6 +8,10 @@ never mix (docs/faults.md, "One run, one graph").
   domain of a range on which discovery shows no node at all. Either way the run then holds
   a lock on the domain (`domain_lock_path`), so that two runs on this machine that start
   at the same instant (and so cannot yet see each other's nodes) do not both take it.
+- **Where the domain and the discovery range come from.** Without --domain-id, the
+  user's ``ROS_DOMAIN_ID`` when it is set, else auto (`domain_choice`); the user's
+  ``ROS_AUTOMATIC_DISCOVERY_RANGE`` when set, else LOCALHOST (`discovery_choice`). The
+  run says which in its first line, e.g. ``ROS_DOMAIN_ID 101 (auto)``.
 - **The output folder.** A run holds a lock file in its folder (`FOLDER_LOCK`) from
   before it writes anything there until it ends; a second run into the same folder is
   refused and touches nothing of the first.
@@ -31,6 +35,13 @@ FOLDER_LOCK = 'run.lock'
 BUSY_SHOWN = 4            # the domains in use that a refusal of auto names
 
 
+DISCOVERY_RANGES = ('OFF', 'LOCALHOST', 'SUBNET', 'SYSTEM_DEFAULT')  # rmw's values
+DEFAULT_DISCOVERY = 'LOCALHOST'   # a run's graph stays on this machine unless asked
+# scripts/env.sh sets ROS_AUTOMATIC_DISCOVERY_RANGE to LOCALHOST when it is unset, and
+# this variable to the same value, so that a run knows the range was not the user's.
+DISCOVERY_DEFAULTED_ENV = 'AUV_DISCOVERY_RANGE_DEFAULTED'
+
+
 class Refused(Exception):
     """A run refused before it started anything: one line saying why."""
 
@@ -48,6 +59,43 @@ def parse_domain_id(text):
         raise Refused(f'--domain-id: ROS_DOMAIN_ID must be in 0..{DOMAIN_MAX} on Linux, '
                       f'got {value}')
     return value
+
+
+def domain_choice(text, environ):
+    """(an int or AUTO, where it comes from) of --domain-id `text`: the option when given
+    ('--domain-id', or 'auto'), else the environment's ROS_DOMAIN_ID when set and not
+    empty ('from ROS_DOMAIN_ID'), else AUTO ('auto'). Refused in one line naming the
+    source when the value is not a valid domain."""
+    if text is not None:
+        value = parse_domain_id(text)
+        return value, (AUTO if value == AUTO else '--domain-id')
+    given = environ.get('ROS_DOMAIN_ID', '').strip()
+    if not given:
+        return AUTO, AUTO
+    try:
+        value = int(given)
+    except ValueError:
+        value = None
+    if value is None or not 0 <= value <= DOMAIN_MAX:
+        raise Refused(f'ROS_DOMAIN_ID (environment): expected an integer in 0..{DOMAIN_MAX} '
+                      f'on Linux, got {given!r}; unset it, or pass --domain-id')
+    return value, 'from ROS_DOMAIN_ID'
+
+
+def discovery_choice(environ):
+    """(ROS_AUTOMATIC_DISCOVERY_RANGE of the run's graph, where it comes from): the
+    environment's when set ('from ROS_AUTOMATIC_DISCOVERY_RANGE'; 'default' when it is
+    scripts/env.sh's default, DISCOVERY_DEFAULTED_ENV), else DEFAULT_DISCOVERY
+    ('default'). Refused in one line for a value rmw does not know."""
+    given = environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE', '').strip()
+    if not given:
+        return DEFAULT_DISCOVERY, 'default'
+    if given.upper() not in DISCOVERY_RANGES:
+        raise Refused(f'ROS_AUTOMATIC_DISCOVERY_RANGE (environment): expected one of '
+                      f'{", ".join(DISCOVERY_RANGES)}, got {given!r}')
+    if environ.get(DISCOVERY_DEFAULTED_ENV, '') == given:
+        return given.upper(), 'default'
+    return given.upper(), 'from ROS_AUTOMATIC_DISCOVERY_RANGE'
 
 
 def parse_domain_range(text, source='--domain-range'):

@@ -76,11 +76,13 @@ def child_setup(nice=0, death_signal=signal.SIGTERM):
     return setup
 
 
-def ros_environment(domain_id, log_dir=None, base=None):
-    """A copy of the environment for a graph on its own ROS_DOMAIN_ID, localhost only."""
+def ros_environment(domain_id, log_dir=None, base=None, discovery='LOCALHOST'):
+    """A copy of the environment for a graph on its own ROS_DOMAIN_ID, discovering
+    `discovery` (ROS_AUTOMATIC_DISCOVERY_RANGE; localhost by default: the tests' private
+    graphs, and a run unless its user set another, isolation.discovery_choice)."""
     env = dict(os.environ if base is None else base)
     env['ROS_DOMAIN_ID'] = str(int(domain_id))
-    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = discovery
     env['PYTHONUNBUFFERED'] = '1'
     if log_dir is not None:
         env['ROS_LOG_DIR'] = str(log_dir)

@@ -4,7 +4,8 @@ runs/latest/figures/, and prints where. Only runs that happened as configured ar
 compared; a failed run exits 1, a degraded one (auv_bringup.verdict) 3, an incomplete
 one (its bag ends before the scenario's end) 4.
 
-Each run takes a free ROS_DOMAIN_ID (--domain-id auto by default) and the output folder
+Each run takes the environment's ROS_DOMAIN_ID when it is set, else a free one
+(--domain-id auto; `make run ROS_DOMAIN_ID=7` passes one), and the output folder
 is held for the whole of `make run` (auv_bringup.isolation): a second `make run` into
 the same folder is refused (exit code 2) and touches nothing of the first. What the
 folder held before (the last `make run`) is moved to runs/previous, and the run says so. An
@@ -33,7 +34,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     out = os.path.abspath(args.out)
     try:
-        domain_id, domain_range = domain_arguments(args)
+        domain_id, domain_range, domain_source = domain_arguments(args)
         lock = isolation.claim_folder(out)  # held until this process ends
         lock, moved = isolation.keep_previous(lock, out)
     except isolation.Refused as error:
@@ -50,7 +51,8 @@ def main(argv=None):
         except ConfigError as error:
             print(f'error: {error}', file=sys.stderr)
             return 2
-        result = run_scenario(scenario, out, domain_id, domain_range=domain_range)
+        result = run_scenario(scenario, out, domain_id, domain_range=domain_range,
+                              domain_source=domain_source)
         print(f'  {result.name}: {result.sim_time:.1f} s simulated in {result.wall_time:.1f} s '
               f'(x{result.real_time_factor:.1f}), {result.steps} steps, '
               f'{result.missed_deadlines} missed deadlines; bag {result.bag_dir}')

@@ -296,10 +296,13 @@ class Supervisor:
 
 
 def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, stream=None,
-                 domain_range=None, started=None, launch_file=None):
+                 domain_range=None, started=None, launch_file=None, domain_source=None):
     """Run `scenario` (a Scenario); leave <out_dir>/<name>/ with the bag, logs and the
     resolved scenario. domain_id: a ROS_DOMAIN_ID, or None / 'auto' for the first free
-    one of `domain_range` ((base, span), default isolation.DEFAULT_AUTO_RANGE).
+    one of `domain_range` ((base, span), default isolation.DEFAULT_AUTO_RANGE);
+    domain_source: where it came from, for the run's first line (isolation.domain_choice;
+    default '--domain-id' or 'auto'). The graph discovers the environment's
+    ROS_AUTOMATIC_DISCOVERY_RANGE, or LOCALHOST when unset (isolation.discovery_choice).
     launch_file: the launch file that starts the graph (default: auv_bringup's).
     Returns a RunResult; its start-up phase counts from `started` (time.time();
     default: now). A launch file that cannot be used, an executable it names that is
@@ -314,6 +317,7 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
     run_dir = os.path.abspath(os.path.join(out_dir, name))
     try:
         domain_id = isolation.parse_domain_id(domain_id)
+        discovery = isolation.discovery_choice(os.environ)
     except isolation.Refused as error:
         return _refused(RunResult(name, 'refused', str(error), run_dir), progress, stream)
     domain_range = domain_range or isolation.parse_domain_range(isolation.DEFAULT_AUTO_RANGE)
@@ -364,7 +368,8 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
     cpu_at_exit = {}   # CPU s of the nodes that ended by themselves (the plant at the end)
     try:
         supervisor, domain_lock, domain_id = _own_domain(
-            scenario, domain_id, domain_range, run_dir, interrupted, progress, stream)
+            scenario, domain_id, domain_range, run_dir, interrupted, progress, stream,
+            domain_source, discovery)
         result.domain_id = domain_id
         try:   # the run's first file, once nothing can refuse it any more
             scenario.write(params_file)
@@ -374,7 +379,8 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
         stream.open_log(os.path.join(run_dir, 'logs', RUNNER_LOG))
         # Discovery time is not the graph's start-up time.
         wall0 = time.monotonic()
-        env = ros_environment(domain_id, log_dir=os.path.join(run_dir, 'ros-log'))
+        env = ros_environment(domain_id, log_dir=os.path.join(run_dir, 'ros-log'),
+                              discovery=discovery[0])
         env[PARAMETER_SERVICES_ENV] = '1' if scenario.runner['parameter_services'] else '0'
         if record:
             import shutil
@@ -483,12 +489,13 @@ def judge(result, scenario, progress=None):
         result.message = f'{result.message}; {said}'
 
 
-def _own_domain(scenario, domain_id, domain_range, run_dir, interrupted, progress, stream):
+def _own_domain(scenario, domain_id, domain_range, run_dir, interrupted, progress, stream,
+                domain_source, discovery):
     """The runner's Supervisor on a domain that is the run's own, its lock and the
-    domain id (isolation.own_domain); Refused when there is none."""
-    # The runner's participant discovers as the nodes do (ros_environment: localhost).
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = ros_environment(0)[
-        'ROS_AUTOMATIC_DISCOVERY_RANGE']
+    domain id (isolation.own_domain); Refused when there is none. `discovery`: (the
+    discovery range, where it came from)."""
+    # The runner's participant discovers as the nodes do (ros_environment).
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = discovery[0]
     end_band = scenario.node('path')['target.end_band']
     from auv_common.ros_io import seconds_to_ns
     period_ns = seconds_to_ns(scenario.node('plant')['control_period'])
@@ -496,8 +503,11 @@ def _own_domain(scenario, domain_id, domain_range, run_dir, interrupted, progres
         domain_id, domain_range, float(scenario.runner['discovery_time']), run_dir,
         lambda d: Supervisor(d, end_band, period_ns), interrupted=lambda: bool(interrupted))
     if progress:
-        stream.write(f'{scenario.name}: ROS_DOMAIN_ID {chosen}'
-                     f'{" (auto)" if domain_id == isolation.AUTO else ""}, output {run_dir}\n')
+        source = domain_source or (isolation.AUTO if domain_id == isolation.AUTO
+                                   else '--domain-id')
+        stream.write(f'{scenario.name}: ROS_DOMAIN_ID {chosen} ({source}), '
+                     f'ROS_AUTOMATIC_DISCOVERY_RANGE {discovery[0]} ({discovery[1]}), '
+                     f'output {run_dir}\n')
         stream.flush()
     return supervisor, lock, chosen
 
@@ -864,7 +874,7 @@ def main(argv=None):
                         "(default: auv_bringup's launch/path_following.launch.xml)")
     args = parser.parse_args(argv)
     try:
-        domain_id, domain_range = domain_arguments(args)
+        domain_id, domain_range, domain_source = domain_arguments(args)
     except isolation.Refused as error:
         say(f'error: {error}', sys.stderr)
         return 2
@@ -882,30 +892,36 @@ def main(argv=None):
             say(note)
     result = run_scenario(scenario, out, domain_id,
                           record=False if args.no_record else None, domain_range=domain_range,
-                          started=_process_start(), launch_file=args.launch_file)
+                          started=_process_start(), launch_file=args.launch_file,
+                          domain_source=domain_source)
     if result.bag_dir and result.status != 'refused':
         say(f'bag: {result.bag_dir}')
     return result.exit_code
 
 
-def add_domain_arguments(parser, default=isolation.AUTO):
+def add_domain_arguments(parser):
     """--domain-id and --domain-range (the runner's and `make run`'s)."""
-    parser.add_argument('--domain-id', default=default,
+    parser.add_argument('--domain-id',
                         help=f'ROS_DOMAIN_ID of the graph, 0..{isolation.DOMAIN_MAX}, or '
                              f'{isolation.AUTO}: the first free one of --domain-range '
-                             f'(default {default})')
+                             '(default: the environment\'s ROS_DOMAIN_ID when set, else '
+                             f'{isolation.AUTO}). The graph discovers the environment\'s '
+                             'ROS_AUTOMATIC_DISCOVERY_RANGE, LOCALHOST when unset')
     parser.add_argument('--domain-range', default=isolation.DEFAULT_AUTO_RANGE,
                         help='BASE:SPAN, the domains BASE..BASE+SPAN-1 that --domain-id '
                              f'{isolation.AUTO} tries (default {isolation.DEFAULT_AUTO_RANGE})')
 
 
 def domain_arguments(args):
-    """(domain id or AUTO, (base, span)) of the parsed arguments; Refused in one line."""
+    """(domain id or AUTO, (base, span), where the domain came from) of the parsed
+    arguments and the environment (isolation.domain_choice); Refused in one line."""
     try:
         domain_range = isolation.parse_domain_range(args.domain_range)
     except ValueError as error:
         raise isolation.Refused(str(error)) from None
-    return isolation.parse_domain_id(args.domain_id), domain_range
+    domain_id, source = isolation.domain_choice(args.domain_id, os.environ)
+    isolation.discovery_choice(os.environ)   # refused here, before anything, when wrong
+    return domain_id, domain_range, source
 
 
 if __name__ == '__main__':
