@@ -24,6 +24,8 @@ launch file can get wrong, and so the points kept here:
   must be a bool/int/float/str or a non-empty sequence of one such type; a list holding
   lists is a list of texts, each read with YAML on its own (so '' is null) and then held
   to the same rule; an empty list is refused. Nested dicts are flattened with '.'.
+- An XML launch file's <param value> (launch_ros Node.parse -> ParameterValue, no type):
+  the text read with YAML ('' kept), a scalar or a list of one type.
 
 Nothing here imports the project's code (the code under test).
 """
@@ -396,6 +398,17 @@ def evaluate_parameters(context, parameters):
     """[('file', path) | ('values', {name: value})] in order."""
     return [('file', text_of(context, p.path)) if isinstance(p, ParameterFile)
             else ('values', evaluate_parameter_dict(context, p)) for p in parameters]
+
+
+def frontend_value_accepted(value):
+    """Whether a <param value="..."> of an XML launch file, read with YAML, is a value
+    launch_ros takes (ParameterValue with no type: launch's coerce_to_type rule, '' kept
+    as ''): a bool/int/float/str, or a list (empty allowed) whose every item is an
+    instance of the type of its first item that is not a str (str if there is none)."""
+    if isinstance(value, list):
+        first = next((type(v) for v in value if type(v) is not str), str)
+        return first in (bool, int, float, str) and all(isinstance(v, first) for v in value)
+    return isinstance(value, (bool, int, float, str))
 
 
 # --- running a description -----------------------------------------------------------

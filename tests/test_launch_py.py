@@ -156,7 +156,12 @@ def test_every_combination_gives_parameters_of_the_declared_types(description, a
             assert values['stop_at_path_end'] is (
                 arguments.get('stop_at_end', 'true' if arguments['end'] == 'stop'
                               else 'false') == 'true')
-    assert started(description, arguments)[1] == as_xml_reads(arguments)
+    xml_nodes = as_xml_reads(arguments)
+    assert started(description, arguments)[1] == xml_nodes
+    for _, _, full_name, parameters, _, _ in xml_nodes:
+        for name, value in (kv for kind, c in parameters if kind == 'values'
+                            for kv in c.items()):
+            assert stand_ins.frontend_value_accepted(value), (full_name, name, value)
 
 
 # The stand-ins hold to Jazzy's launch / launch_ros where a launch file can go wrong.
@@ -239,3 +244,11 @@ def test_the_substitutions_read_their_conditions_as_launch_does():
     assert equals('stop', 'loiter').perform(context) == 'false'
     with pytest.raises(stand_ins.SubstitutionFailure):
         var('missing').perform(context)
+
+
+@pytest.mark.parametrize('value, accepted', [
+    ('', True), ([], True), (['a', 'b'], True), ([1, 2], True), ([1.0, 2.5], True),
+    (['a', 1], False), ([None], False), (None, False), ({'a': 1}, False),
+])
+def test_an_xml_value_is_held_to_the_frontends_rule(value, accepted):
+    assert stand_ins.frontend_value_accepted(value) is accepted
