@@ -104,7 +104,7 @@ def read_stop_at_end(arguments):
 ANSWERS = ['target', 'path/errors', 'guidance/reference', 'actuator_cmd', 'wrench_cmd']
 SWITCHES = {'record': ('true', 'false'), 'view': ('true', 'false'),
             'plant': ('true', 'false'), 'end': ('stop', 'loiter'),
-            'use_sim_time': ('true', 'false'), 'stop_at_end': (None, 'true', 'false')}
+            'use_sim_time': ('true', 'false', '1'), 'stop_at_end': (None, 'true', 'false', '0')}
 EVERY_COMBINATION = [{k: v for k, v in zip(SWITCHES, values) if v is not None}
                      for values in itertools.product(*SWITCHES.values())]
 
@@ -155,7 +155,9 @@ def test_every_combination_gives_parameters_of_the_declared_types(description, a
                 arguments['view'] == 'true')
             assert values['stop_at_path_end'] is (
                 arguments.get('stop_at_end', 'true' if arguments['end'] == 'stop'
-                              else 'false') == 'true')
+                              else 'false') in ('true', '1'))
+        if 'use_sim_time' in values:
+            assert values['use_sim_time'] is (arguments['use_sim_time'] in ('true', '1'))
     xml_nodes = as_xml_reads(arguments)
     assert started(description, arguments)[1] == xml_nodes
     for _, _, full_name, parameters, _, _ in xml_nodes:

@@ -44,7 +44,12 @@ def generate_launch_description():
                           '(exit 0); 0: no limit'),
     )]
     scenario = arg('scenario')
-    clock = {'use_sim_time': arg('use_sim_time')}
+    # A switch given to nodes as a bool whether the argument is true/false or 1/0 (launch
+    # reads a value with YAML: '1' would be an integer), as the .xml's $(if X true false).
+    def switch(name):
+        return IfElseSubstitution(arg(name), 'true', 'false')
+
+    clock = {'use_sim_time': switch('use_sim_time')}
     end = {'mission.end_behaviour': arg('end')}
 
     def node(package, executable, parameters, condition=None, **more):
@@ -71,7 +76,7 @@ def generate_launch_description():
             'graph_subscribers': IfElseSubstitution(
                 arg('record'), IfElseSubstitution(arg('view'), '5', '4'),
                 IfElseSubstitution(arg('view'), '4', '3')),
-            'stop_at_path_end': arg('stop_at_end'), 'duration': arg('duration'),
+            'stop_at_path_end': switch('stop_at_end'), 'duration': arg('duration'),
             'exit_at_end': True}], condition=IfCondition(arg('plant'))),
     ])
     return LaunchDescription([*arguments, graph])

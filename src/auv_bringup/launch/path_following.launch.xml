@@ -13,7 +13,9 @@
   the mission's end (end, stop_at_end, duration), the plant's start gate (the graph's
   odometry listeners) and the recorder's (the graph's answers). With stop_at_end the
   plant holds the path's last instant and exits; every node has on_exit="shutdown", so
-  the launch ends with it (and with any node that dies). docs/graph.md.
+  the launch ends with it (and with any node that dies). The switches given to nodes go
+  through $(if X true false): a boolean argument given as 1 or 0 is still a bool to the
+  node, not an integer (launch reads a value with YAML). docs/graph.md.
 -->
 <launch>
   <arg name="scenario" default="$(find-pkg-share auv_bringup)/scenarios/paper_method1.yaml"
@@ -42,30 +44,30 @@
     <node pkg="auv_bag" exec="recorder" name="recorder" if="$(var record)"
           launch-prefix="$(var recorder_prefix)" output="screen" on_exit="shutdown">
       <param from="$(var scenario)"/>
-      <param name="use_sim_time" value="$(var use_sim_time)"/>
+      <param name="use_sim_time" value="$(if $(var use_sim_time) true false)"/>
       <param name="scenario_file" value="$(var scenario)"/>
       <param name="graph_answers"
              value="[target, path/errors, guidance/reference, actuator_cmd, wrench_cmd, $(if $(var view) enu/odometry)]"/>
     </node>
     <node pkg="auv_controller" exec="autopilot" name="autopilot" output="screen" on_exit="shutdown">
       <param from="$(var scenario)"/>
-      <param name="use_sim_time" value="$(var use_sim_time)"/>
+      <param name="use_sim_time" value="$(if $(var use_sim_time) true false)"/>
       <param name="mission.end_behaviour" value="$(var end)"/>
     </node>
     <node pkg="auv_guidance" exec="guidance" name="guidance" output="screen" on_exit="shutdown">
       <param from="$(var scenario)"/>
-      <param name="use_sim_time" value="$(var use_sim_time)"/>
+      <param name="use_sim_time" value="$(if $(var use_sim_time) true false)"/>
       <param name="mission.end_behaviour" value="$(var end)"/>
     </node>
     <node pkg="auv_path" exec="path" name="path" output="screen" on_exit="shutdown">
       <param from="$(var scenario)"/>
-      <param name="use_sim_time" value="$(var use_sim_time)"/>
+      <param name="use_sim_time" value="$(if $(var use_sim_time) true false)"/>
       <param name="mission.end_behaviour" value="$(var end)"/>
     </node>
     <node pkg="auv_bringup" exec="enu_view" name="enu_view" if="$(var view)" output="screen"
           on_exit="shutdown">
       <param from="$(var scenario)"/>
-      <param name="use_sim_time" value="$(var use_sim_time)"/>
+      <param name="use_sim_time" value="$(if $(var use_sim_time) true false)"/>
     </node>
     <!-- The plant owns /clock and runs on the wall clock (use_sim_time false, its own).
          It holds t_0 until the graph's other nodes listen to odometry: path, guidance,
@@ -75,7 +77,7 @@
       <param from="$(var scenario)"/>
       <param name="graph_subscribers"
              value="$(if $(var record) $(if $(var view) 5 4) $(if $(var view) 4 3))"/>
-      <param name="stop_at_path_end" value="$(var stop_at_end)"/>
+      <param name="stop_at_path_end" value="$(if $(var stop_at_end) true false)"/>
       <param name="duration" value="$(var duration)"/>
       <param name="exit_at_end" value="true"/>
     </node>
