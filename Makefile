@@ -1,6 +1,8 @@
 # The two commands of the README: `make run` and `make test` (and `make bench`). Each
-# creates the environment when it is missing, builds the workspace, then runs or tests,
-# and says what it is doing, step by step.
+# creates the environment when it is missing, builds the workspace (only when src/ or
+# config/ changed since the last build; FORCE=1 builds anyway), then runs or tests, and
+# says what it is doing, step by step. Variables on the command line reach the commands:
+# `make run ROS_DOMAIN_ID=7`, `make test AUV_TEST_DOMAINS=150:50`.
 SHELL := /bin/bash
 .SHELLFLAGS := -o pipefail -c
 VENV := .venv
@@ -25,13 +27,8 @@ $(STAMP): requirements.txt
 env: $(STAMP)
 
 build: $(STAMP)
-	$(STEP)"[2/2] the workspace: colcon build of the packages of src/ into install/ (log: build/colcon.out; tf2_msgs, a generated C/C++/Python interface, takes about a minute the first time)"
-	@mkdir -p build
-	@source $(VENV)/bin/activate && env AMENT_PREFIX_PATH="$$VIRTUAL_ENV" colcon --log-base build/colcon-log build \
-	    --symlink-install --event-handlers console_cohesion- --base-paths src \
-	    2>&1 | tee build/colcon.out | { grep --line-buffered -E '^(Starting|Finished|Failed|Summary)' || true; } \
-	    | sed -u 's/^/   /' || { cat build/colcon.out; exit 1; }
-	@echo "   built: $$(ls -d install/*/ | wc -l) packages in install/; use them in a shell with: source scripts/env.sh"
+	$(STEP)"[2/2] the workspace: colcon build of the packages of src/ into install/, skipped when nothing changed since the last build (scripts/build.sh; log: build/colcon.out; tf2_msgs, a generated C/C++/Python interface, takes a minute or two the first time)"
+	@scripts/build.sh $(if $(filter 1,$(FORCE)),--force)
 
 run: build
 	$(STEP)"the paper's scenario, method 1 then method 2, through the whole graph; then the comparison (runs/latest/)"
@@ -46,4 +43,4 @@ bench: build
 	@$(ENVSH) && python -m auv_bringup.bench && python -m auv_batch.bench_batch
 
 clean:
-	rm -rf build install log runs/latest
+	rm -rf build install log runs/latest runs/previous
