@@ -44,6 +44,14 @@ def test_the_last_results_move_to_previous_and_the_ones_before_go(tmp_path):
         claim.release()
 
 
+def test_the_first_move_replaces_nothing(tmp_path):
+    latest = tmp_path / 'latest'
+    write(str(latest / 'report.md'), 'the last run')
+    claim, line = isolation.keep_previous(isolation.claim_folder(str(latest)), str(latest))
+    claim.release()
+    assert line == f'{latest}: the previous results there were moved to {tmp_path / "previous"}'
+
+
 def test_a_previous_folder_in_use_is_refused_and_nothing_moves(tmp_path):
     latest, previous = tmp_path / 'latest', tmp_path / 'previous'
     write(str(latest / 'report.md'), 'the last run')

@@ -268,8 +268,9 @@ def keep_previous(claim, folder):
     if not set(os.listdir(folder)) - {FOLDER_LOCK}:
         return claim, ''
     previous = previous_folder(folder)
+    replaced = os.path.lexists(previous)
     try:
-        if os.path.lexists(previous):
+        if replaced:
             old = claim_folder(previous)   # Refused while a run writes there
             shutil.rmtree(previous)
             old.release()
@@ -279,8 +280,8 @@ def keep_previous(claim, folder):
                       f'{error.strerror}') from None
     new = claim_folder(folder)
     claim.release()
-    return new, (f'{folder}: the previous results there were moved to {previous} '
-                 '(replacing the ones kept before)')
+    return new, (f'{folder}: the previous results there were moved to {previous}'
+                 + (' (replacing the ones kept before)' if replaced else ''))
 
 
 def replacing_note(run_dir):
