@@ -1,7 +1,9 @@
 """The figures show what the text says about them (auv_eval.figures, the Monte Carlo box
 plots): the errors' second column starts at the runs' convergence and is scaled to it,
 Fig. 6 is scaled past the start from rest, Fig. 7 has the actuators' limits, the box
-plots carry the metrics' units in deg/s. Synthetic runs: no ROS, no bag."""
+plots carry the metrics' units in deg/s; the runs are named by their method, each run's
+convergence line stands where the report's metrics put it, Fig. 8 zooms u_r - u_rd
+after the convergence. Synthetic runs: no ROS, no bag."""
 
 import math
 
@@ -90,3 +92,85 @@ def test_box_plots_label_every_panel(tmp_path, monkeypatch):
     assert first.get_ylabel() == 'deg/s' and second.get_ylabel() == 'm'
     assert first.get_ylim()[1] > 0.05 * 180 / math.pi * 0.9   # drawn in deg/s, not rad/s
     assert all(label.get_rotation() == 30 for label in first.get_xticklabels())
+
+
+def described(name, description, t, y, extra=None):
+    run = run_with_errors(name, t, 0 * t, y, 0 * t, extra)
+    run.scenario = {'/**/runner': {'ros__parameters': {'name': name,
+                                                       'description': description}},
+                    '/**/guidance': {'ros__parameters': {'law': 'classic_ilos'}},
+                    '/**/autopilot': {'ros__parameters': {'law': 'pid'}}}
+    return run
+
+
+def speeds(t, u_r):
+    stamps = (t * 1e9).astype(np.int64)
+    return {'water_velocity': Series(stamps, {'u_r': u_r}),
+            'guidance/reference': Series(stamps, {'u_rd': 1.0 + 0 * t})}
+
+
+def two_methods():
+    """Method 1 converges at 20 ln 20 = 59.9 s, method 2 at 40 ln 20 = 119.8 s; their
+    speed errors after the start differ by millimetres per second."""
+    t = np.arange(0.0, 300.0, 0.1)
+    start = np.where(t < 20.0, -1.0, 0.0)          # u_r - u_rd: -1 m/s at the start
+    one = described('method1', 'Yao et al. 2019, method 1: improved ILOS + BASMC, '
+                    'REMUS-100, current [0.2, 0.2, 0] m/s', t, decaying(t, 20.0, 20.0),
+                    speeds(t, 1.0 + start + 0.002 * np.sin(t / 7.0)))
+    two = described('method2', 'Yao et al. 2019, method 2: classic ILOS (Caharija 2016) '
+                    '+ PID, REMUS-100', t, decaying(t, 20.0, 40.0),
+                    speeds(t, 1.0 + start + 0.005 * np.sin(t / 7.0)))
+    return [one, two]
+
+
+def drawn_figure(monkeypatch, draw, runs, tmp_path):
+    made = []
+    monkeypatch.setattr(figures, '_save', lambda fig, path: made.append(fig) or path)
+    draw(runs, str(tmp_path / 'f.png'))
+    return made[0]
+
+
+def convergence_lines(ax):
+    return {line.get_gid().split()[-1]: line.get_xdata()[0] for line in ax.get_lines()
+            if (line.get_gid() or '').startswith('convergence ')}
+
+
+def test_runs_are_named_by_their_method():
+    one, two = two_methods()
+    assert figures.run_label(one) == 'method 1: improved ILOS + BASMC'
+    assert figures.run_label(two) == 'method 2: classic ILOS (Caharija 2016) + PID'
+    other = described('lawnmower', 'Lawnmower survey, 5 legs of 80 m', np.arange(3.0),
+                      np.zeros(3))
+    assert figures.run_label(other) == 'lawnmower (classic_ilos + pid)'
+
+
+@pytest.mark.parametrize('draw', [figures.figure_errors, figures.figure_speeds])
+def test_convergence_marked_where_the_report_has_it(draw, tmp_path, monkeypatch):
+    from auv_eval.compare import format_value
+    from auv_eval.metrics import compute_metrics
+    runs = two_methods()
+    report = {r.name: compute_metrics(r).t_converge_s for r in runs}
+    assert report['method1'] == pytest.approx(20.0 * math.log(20.0), abs=0.11)
+    assert report['method2'] == pytest.approx(40.0 * math.log(20.0), abs=0.11)
+    fig = drawn_figure(monkeypatch, draw, runs, tmp_path)
+    first = fig.axes[0]
+    assert convergence_lines(first) == pytest.approx(report)
+    texts = [t.get_text() for t in first.texts]
+    for t_c in report.values():
+        assert f' t_c = {format_value(t_c)} s' in texts
+    legend = [t.get_text() for ax in fig.axes if ax.get_legend() for t in
+              ax.get_legend().get_texts()]
+    assert any(text.startswith('method 1: improved ILOS + BASMC') for text in legend)
+    assert not any(text.startswith('method1') for text in legend)
+
+
+def test_speed_error_panel_is_zoomed_after_convergence(tmp_path, monkeypatch):
+    fig = drawn_figure(monkeypatch, figures.figure_speeds, two_methods(), tmp_path)
+    zoom = fig.axes[1]
+    assert zoom.get_ylabel() == 'u_r - u_rd (m/s)'
+    low, high = zoom.get_ylim()
+    # The two methods' 2 and 5 mm/s, not the -1 m/s of the start.
+    assert -0.007 < low < -0.004 and 0.004 < high < 0.007
+    labels = [t.get_text() for t in zoom.get_legend().get_texts()]
+    assert labels == ['method 1: improved ILOS + BASMC u_r - u_rd',
+                      'method 2: classic ILOS (Caharija 2016) + PID u_r - u_rd']

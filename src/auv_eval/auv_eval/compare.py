@@ -180,7 +180,7 @@ def compare(bag_dirs, out_dir, settings=MetricSettings()):
     from auv_eval.figures import draw_all  # matplotlib: not for --help
     # the figures show what the metrics judge: the truth of a run with the sensor model
     figure_files = draw_all([truth_view(run) for run in runs],
-                            os.path.join(out_dir, 'figures'))
+                            os.path.join(out_dir, 'figures'), settings)
     report_path = os.path.join(out_dir, 'report.md')
     with open(report_path, 'w', encoding='utf-8') as stream:
         stream.write(render_report(runs, metrics, figure_files, settings))

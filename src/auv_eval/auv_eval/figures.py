@@ -10,6 +10,13 @@ second column after the vehicles have settled on the path (the 20 m start offset
 hide the sub-metre differences); the angles of attack and sideslip (Fig. 6) are scaled
 to the run after the start (at rest they are undefined and spike); the commands of
 Fig. 7 are drawn over the actual actuator state, with the actuators' limits.
+
+A run is named in the legends by what it is (`run_label`: the "method N: ..." part of
+its runner.description, else its name and laws), and every time axis marks each run's
+convergence time t_c with a dotted line and its value: the report's computation
+(auv_eval.metrics.convergence_time, |P_e1| <= converge_band_m held converge_hold_s).
+Fig. 8 has a panel of u_r - u_rd after the convergence, scaled to it: at full scale the
+speed errors of the methods are hidden under the start.
 """
 
 import math
@@ -24,9 +31,6 @@ import numpy as np  # noqa: E402
 
 DPI = 120
 DEG = 180.0 / math.pi
-SETTLED_BAND = 1.0    # m: Fig. 5's right column starts when |P_e1| first stays below
-SETTLED_HOLD = 10.0   # s: this band for this long (the convergence of docs/compare.md),
-#                        the latest of the runs
 START_SKIP = 10.0     # s: Fig. 6's scale ignores the first seconds (the start from rest)
 RPM = 60.0 / (2.0 * math.pi)
 FIGURES = (('fig4_path.png', 'path'), ('fig5_errors.png', 'errors'),
@@ -37,6 +41,55 @@ FIGURES = (('fig4_path.png', 'path'), ('fig5_errors.png', 'errors'),
 def _colours(runs):
     cycle = plt.rcParams['axes.prop_cycle'].by_key()['color']
     return [cycle[i % len(cycle)] for i in range(len(runs))]
+
+
+def run_label(run):
+    """What a run is, for a legend: the part of its scenario's runner.description that
+    names the method ("method 1: improved ILOS + BASMC" of "Yao et al. 2019, method 1:
+    improved ILOS + BASMC, REMUS-100, ..."), else its name with its guidance and
+    autopilot laws ("lawnmower (classic_ilos + pid)"), else its name."""
+    description = run.parameter('runner', 'description', '') or ''
+    for part in str(description).split(', '):
+        if part.lower().startswith('method') and ':' in part:
+            return part.strip()
+    laws = [run.parameter(node, 'law') for node in ('guidance', 'autopilot')]
+    if all(laws):
+        return f'{run.name} ({laws[0]} + {laws[1]})'
+    return run.name
+
+
+def convergence_times(runs, settings=None):
+    """Each run's convergence time t_c (s), as the report computes it
+    (auv_eval.metrics.convergence_time of |P_e1| = sqrt(x_e^2 + y_e^2 + z_e^2) with the
+    settings' band and hold); NaN for a run that never converges or has no errors."""
+    from auv_eval.metrics import MetricSettings, convergence_time
+    settings = settings or MetricSettings()
+    times = []
+    for run in runs:
+        if not run.has('path/errors', 'x_e'):
+            times.append(math.nan)
+            continue
+        s = run.series['path/errors']
+        norm = np.sqrt(np.asarray(s['x_e']) ** 2 + np.asarray(s['y_e']) ** 2
+                       + np.asarray(s['z_e']) ** 2)
+        times.append(convergence_time(s.t, norm, settings.converge_band_m,
+                                      settings.converge_hold_s))
+    return times
+
+
+def _mark_convergence(axes, runs, colours, times, labelled):
+    """A dotted vertical line at each run's t_c on every axis of `axes`; the values are
+    written (as the report formats them) at the top of the axes in `labelled`."""
+    from auv_eval.compare import format_value
+    for ax in axes:
+        for run, colour, t_c in zip(runs, colours, times):
+            if math.isnan(t_c):
+                continue
+            ax.axvline(t_c, color=colour, ls=':', lw=1.2, gid=f'convergence {run.name}')
+            if ax in labelled:
+                ax.text(t_c, 0.98, f' t_c = {format_value(t_c)} s', color=colour,
+                        fontsize=7, va='top', ha='left', rotation=90,
+                        transform=ax.get_xaxis_transform())
 
 
 def _save(fig, path):
@@ -59,7 +112,7 @@ def _plot_field(ax, runs, colours, topic, name, scale=1.0, style='-', label_suff
         if run.has(topic, name):
             s = run.series[topic]
             ax.plot(s.t, s[name] * scale, style, color=colour, lw=lw,
-                    label=f'{run.name}{label_suffix}')
+                    label=f'{run_label(run)}{label_suffix}')
             drawn += 1
     return drawn
 
@@ -91,10 +144,10 @@ def figure_path(runs, path):
         if not run.has('odometry', 'x'):
             continue
         o = run.series['odometry']
-        ax3.plot(o['x'], o['y'], o['z'], color=colour, lw=1.2, label=run.name)
-        ax_xy.plot(o['y'], o['x'], color=colour, lw=1.2, label=run.name)
-        ax_xz.plot(o['x'], o['z'], color=colour, lw=1.2, label=run.name)
-        ax_yz.plot(o['y'], o['z'], color=colour, lw=1.2, label=run.name)
+        ax3.plot(o['x'], o['y'], o['z'], color=colour, lw=1.2, label=run_label(run))
+        ax_xy.plot(o['y'], o['x'], color=colour, lw=1.2, label=run_label(run))
+        ax_xz.plot(o['x'], o['z'], color=colour, lw=1.2, label=run_label(run))
+        ax_yz.plot(o['y'], o['z'], color=colour, lw=1.2, label=run_label(run))
     ax3.set_xlabel('xi north (m)')
     ax3.set_ylabel('eta east (m)')
     ax3.set_zlabel('zeta depth (m)')
@@ -135,42 +188,33 @@ def _scale_to(ax, runs, topic, name, scale, t_from, margin=0.1):
         ax.set_ylim(low - pad, high + pad)
 
 
-def settled_time(runs, band=SETTLED_BAND, hold=SETTLED_HOLD):
-    """The latest over the runs of the first time from which |P_e1| stays within `band`
-    for `hold` s (each run's convergence), at most half of the longest run (also for a
-    run that never converges); 0 without errors."""
+def settled_time(runs, settings=None):
+    """The latest over the runs of their convergence times (`convergence_times`), at most
+    half of the longest run (a run that never converges counts as half of its length);
+    0 without errors."""
     latest, end = 0.0, 0.0
-    for run in runs:
+    for run, t_c in zip(runs, convergence_times(runs, settings)):
         if not run.has('path/errors', 'x_e'):
             continue
-        s = run.series['path/errors']
-        t = np.asarray(s.t, dtype=float)
-        inside = np.sqrt(np.asarray(s['x_e']) ** 2 + np.asarray(s['y_e']) ** 2
-                         + np.asarray(s['z_e']) ** 2) <= band
-        end = max(end, float(t[-1]))
-        converged = 0.5 * float(t[-1])
-        start = None
-        for i in range(len(t)):
-            if not inside[i]:
-                start = None
-            elif start is None:
-                start = i
-            if start is not None and t[i] - t[start] >= hold:
-                converged = float(t[start])
-                break
-        latest = max(latest, converged)
+        t_end = float(run.series['path/errors'].t[-1])
+        end = max(end, t_end)
+        latest = max(latest, 0.5 * t_end if math.isnan(t_c) else t_c)
     return min(latest, 0.5 * end)
 
 
-def figure_errors(runs, path):
+def figure_errors(runs, path, settings=None):
     """Fig. 5: position errors x_e, y_e, z_e (m) and attitude errors theta_e, psi_e (deg):
-    the whole run on the left, on the right from `settled_time` on, scaled to it."""
+    the whole run on the left, on the right from `settled_time` on, scaled to it; each
+    run's convergence time marked on the left."""
+    from auv_eval.metrics import MetricSettings
+    settings = settings or MetricSettings()
     colours = _colours(runs)
+    times = convergence_times(runs, settings)
     fig, axes = plt.subplots(5, 2, figsize=(13, 11), sharex='col',
                              gridspec_kw={'width_ratios': [1, 1.4]})
     rows = (('x_e', 'x_e (m)', 1.0), ('y_e', 'y_e (m)', 1.0), ('z_e', 'z_e (m)', 1.0),
             ('theta_e', 'theta_e^B (deg)', DEG), ('psi_e', 'psi_e^B (deg)', DEG))
-    t_settled = settled_time(runs)
+    t_settled = settled_time(runs, settings)
     t_end = max((float(r.series['path/errors'].t[-1]) for r in runs
                  if r.has('path/errors', 'x_e')), default=1.0)
     for i, ((ax, zoom), (name, label, scale)) in enumerate(zip(axes, rows)):
@@ -189,9 +233,11 @@ def figure_errors(runs, path):
                     a.get_legend().remove()
         elif ax.get_legend() is not None:
             ax.get_legend().remove()
-    axes[0, 0].set_title('whole run (shaded: the right column)', fontsize=9)
-    axes[0, 1].set_title(f'after convergence (|P_e1| <= {SETTLED_BAND:g} m held '
-                         f'{SETTLED_HOLD:g} s, every run: t >= {t_settled:.0f} s), '
+    _mark_convergence(axes[:, 0], runs, colours, times, labelled=(axes[0, 0],))
+    axes[0, 0].set_title('whole run (dotted: each run\'s convergence time t_c; '
+                         'shaded: the right column)', fontsize=9)
+    axes[0, 1].set_title(f'after convergence (|P_e1| <= {settings.converge_band_m:g} m held '
+                         f'{settings.converge_hold_s:g} s, every run: t >= {t_settled:.0f} s), '
                          'scaled to it', fontsize=9)
     axes[-1, 0].set_xlabel('t (s)')
     axes[-1, 1].set_xlabel('t (s)')
@@ -246,13 +292,13 @@ def figure_inputs(runs, path):
             if run.has('actuator_state', name):
                 s = run.series['actuator_state']
                 ax.plot(s.t, s[name] * scale, '-', color=colour, lw=3.0, alpha=0.3,
-                        label=f'{run.name} actual')
+                        label=f'{run_label(run)} actual')
                 drawn += 1
         for run, colour in zip(runs, colours):
             if run.has('actuator_cmd', name):
                 s = run.series['actuator_cmd']
                 ax.plot(s.t, s[name] * scale, '-', color=colour, lw=0.7,
-                        label=f'{run.name} commanded')
+                        label=f'{run_label(run)} commanded')
                 drawn += 1
         if name in limits:
             for value in limits[name]:
@@ -275,29 +321,65 @@ def _sog(run):
     return o.t, np.sqrt(o['u'] ** 2 + o['v'] ** 2 + o['w'] ** 2)
 
 
-def figure_speeds(runs, path):
-    """Fig. 8: u_r vs u_rd, u_F vs speed over ground (m/s); q vs q_d, r vs r_d (deg/s)."""
+def _speed_error(run):
+    """(t, u_r - u_rd) on the instants water_velocity and guidance/reference share; None
+    without both."""
+    if not (run.has('water_velocity', 'u_r') and run.has('guidance/reference', 'u_rd')):
+        return None
+    from auv_eval.metrics import align
+    w, ref = run.series['water_velocity'], run.series['guidance/reference']
+    iw, ir = align(w, ref)
+    return np.asarray(w.t)[iw], np.asarray(w['u_r'])[iw] - np.asarray(ref['u_rd'])[ir]
+
+
+def figure_speeds(runs, path, settings=None):
+    """Fig. 8: u_r vs u_rd, u_r - u_rd after the convergence (scaled to it), u_F vs speed
+    over ground (m/s); q vs q_d, r vs r_d (deg/s); each run's convergence time marked."""
     colours = _colours(runs)
-    fig, axes = plt.subplots(4, 1, figsize=(10, 10.5), sharex=True)
+    times = convergence_times(runs, settings)
+    t_settled = settled_time(runs, settings)
+    fig, axes = plt.subplots(5, 1, figsize=(10, 12.5), sharex=True)
     ax = axes[0]
     drawn = _plot_field(ax, runs, colours, 'water_velocity', 'u_r', 1.0, '-', ' u_r')
     drawn += _plot_field(ax, runs, colours, 'guidance/reference', 'u_rd', 1.0, '--', ' u_rd')
     _finish(ax, 'u_r, u_rd (m/s)', drawn, 'u_r / u_rd')
     ax = axes[1]
+    drawn, after = 0, []
+    for run, colour in zip(runs, colours):
+        speed_error = _speed_error(run)
+        if speed_error is None:
+            continue
+        t, e = speed_error
+        ax.plot(t, e, '-', color=colour, lw=1.0, label=f'{run_label(run)} u_r - u_rd')
+        after.append(e[(t >= t_settled) & np.isfinite(e)])
+        drawn += 1
+    _finish(ax, 'u_r - u_rd (m/s)', drawn, 'u_r - u_rd')
+    after = np.concatenate(after) if after else np.zeros(0)
+    if after.size:  # scaled to the run after the convergence, not to the start
+        low, high = float(after.min()), float(after.max())
+        pad = max(0.1 * (high - low), 1e-3)
+        ax.set_ylim(low - pad, high + pad)
+    ax.axhline(0.0, color='k', lw=0.6)
+    ax.set_title(f'u_r - u_rd scaled to t >= {t_settled:.0f} s (every run converged)',
+                 fontsize=9)
+    ax = axes[2]
     drawn = _plot_field(ax, runs, colours, 'path/errors', 'u_F', 1.0, '-', ' u_F')
     for run, colour in zip(runs, colours):
         if run.has('odometry', 'u'):
             t, sog = _sog(run)
-            ax.plot(t, sog, '--', color=colour, lw=1.2, label=f'{run.name} speed over ground')
+            ax.plot(t, sog, '--', color=colour, lw=1.2,
+                    label=f'{run_label(run)} speed over ground')
             drawn += 1
     _finish(ax, 'u_F, |v| (m/s)', drawn, 'u_F / speed over ground')
-    for ax, (rate, ref) in zip(axes[2:], (('q', 'q_d'), ('r', 'r_d'))):
+    for ax, (rate, ref) in zip(axes[3:], (('q', 'q_d'), ('r', 'r_d'))):
         drawn = _plot_field(ax, runs, colours, 'odometry', rate, DEG, '-', f' {rate}')
         drawn += _plot_field(ax, runs, colours, 'autopilot/internals', ref, DEG, '--',
                              f' {ref}')
         _finish(ax, f'{rate}, {ref} (deg/s)', drawn, f'{rate} / {ref}')
+    _mark_convergence(axes, runs, colours, times, labelled=(axes[0],))
     axes[-1].set_xlabel('t (s)')
-    fig.suptitle('Fig. 8: speeds and angular rates with their references')
+    fig.suptitle('Fig. 8: speeds and angular rates with their references '
+                 '(dotted: convergence times)')
     fig.tight_layout()
     return _save(fig, path)
 
@@ -306,9 +388,12 @@ DRAW = {'path': figure_path, 'errors': figure_errors, 'estimates': figure_estima
         'inputs': figure_inputs, 'speeds': figure_speeds}
 
 
-def draw_all(runs, out_dir):
-    """Every figure into out_dir; returns [(file name, path)]."""
+def draw_all(runs, out_dir, settings=None):
+    """Every figure into out_dir; returns [(file name, path)]. `settings`: the report's
+    MetricSettings (the convergence band and hold), None for the defaults."""
     if not runs:
         raise ValueError('draw_all: no runs to draw')
     os.makedirs(out_dir, exist_ok=True)
-    return [(name, DRAW[kind](runs, os.path.join(out_dir, name))) for name, kind in FIGURES]
+    timed = ('errors', 'speeds')  # the figures that mark the convergence
+    return [(name, DRAW[kind](runs, os.path.join(out_dir, name), settings) if kind in timed
+             else DRAW[kind](runs, os.path.join(out_dir, name))) for name, kind in FIGURES]
