@@ -57,6 +57,18 @@ def _row(job):
     return job, field_figures(files + [sensors])
 
 
+def _status(jobs, futures):
+    """The progress line's text: runs done of all, and the first one not yet done."""
+    done = sum(f.done() for f in futures)
+    left = [f'{os.path.basename(m)} with {os.path.basename(s)}'
+            for (_, m, s), f in zip(jobs, futures) if not f.done()]
+    text = f'{done} of {len(jobs)} batch runs done'
+    if left:
+        text += f'; not yet done: {left[0]}' + (f' and {len(left) - 1} more'
+                                                 if len(left) > 1 else '')
+    return text
+
+
 def _config(name):
     """A file as given, else under the repository's config/ (cwd), else the installed one."""
     for path in (name, os.path.join('config', name), os.path.join(config_dir(), name)):
@@ -83,13 +95,18 @@ def main(argv=None):
     print('| sensors | method | fin travel stern / rudder, deg/s | propeller steps >= 500 rpm '
           '| mean distance to the path after 150 s | path |')
     print('|---|---|---|---|---|---|')
+    from auv_common.heartbeat import Heartbeat
     try:
         with ProcessPoolExecutor(max(1, args.workers)) as pool:
-            for (_, method, sensors), f in pool.map(_row, jobs):
-                print(f'| {os.path.basename(sensors)} | {os.path.basename(method)} | '
-                      f'{f["stern_deg_s"]:.2f} / {f["rudder_deg_s"]:.2f} | {f["prop_steps"]} | '
-                      f'{f["distance_m"]:.3f} m | '
-                      f'{"complete" if f["complete"] else "NOT complete"} at {f["t_end"]:.1f} s |')
+            futures = [pool.submit(_row, job) for job in jobs]
+            with Heartbeat('field_table', lambda: _status(jobs, futures)):
+                for future in futures:
+                    (_, method, sensors), f = future.result()
+                    print(f'| {os.path.basename(sensors)} | {os.path.basename(method)} | '
+                          f'{f["stern_deg_s"]:.2f} / {f["rudder_deg_s"]:.2f} | '
+                          f'{f["prop_steps"]} | {f["distance_m"]:.3f} m | '
+                          f'{"complete" if f["complete"] else "NOT complete"} at '
+                          f'{f["t_end"]:.1f} s |', flush=True)
     except ConfigError as error:
         print(f'error: {error}', file=sys.stderr)
         return 2

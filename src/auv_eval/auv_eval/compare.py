@@ -167,20 +167,42 @@ def saturation_table(metrics, settings):
     return lines
 
 
-def compare(bag_dirs, out_dir, settings=MetricSettings()):
+def compare(bag_dirs, out_dir, settings=MetricSettings(), progress=False):
     """Read every bag, compute the metrics, draw the figures, write report.md and
     metrics.json into out_dir. Returns (report path, [RunMetrics]). Raises BagError for
-    a bag that cannot be read at all, ValueError for no bags."""
+    a bag that cannot be read at all, ValueError for no bags. `progress`: a line on
+    stderr at each step and every 10 s (auv_common.heartbeat)."""
     if not bag_dirs:
         raise ValueError('compare: no bag folders given')
-    runs = [read_run(b) for b in bag_dirs]
+    if not progress:
+        return _compare(bag_dirs, out_dir, settings, lambda _text: None)
+    from auv_common.heartbeat import Heartbeat
+    doing = ['starting']
+    with Heartbeat('compare', lambda: doing[0], announce=False) as beat:
+        def step(text):
+            doing[0] = text
+            beat.say()
+        return _compare(bag_dirs, out_dir, settings, step)
+
+
+def _compare(bag_dirs, out_dir, settings, step):
+    n = len(bag_dirs)
+    runs = []
+    for i, bag in enumerate(bag_dirs, 1):
+        step(f'reading bag {i} of {n}: {bag}')
+        runs.append(read_run(bag))
     _unique_names(runs)
-    metrics = [compute_metrics(run, settings) for run in runs]
+    metrics = []
+    for i, run in enumerate(runs, 1):
+        step(f'computing the metrics of run {i} of {n}: {run.name}')
+        metrics.append(compute_metrics(run, settings))
+    step(f'drawing the figures of {n} runs')
     os.makedirs(out_dir, exist_ok=True)
     from auv_eval.figures import draw_all  # matplotlib: not for --help
     # the figures show what the metrics judge: the truth of a run with the sensor model
     figure_files = draw_all([truth_view(run) for run in runs],
                             os.path.join(out_dir, 'figures'), settings)
+    step('writing report.md and metrics.json')
     report_path = os.path.join(out_dir, 'report.md')
     with open(report_path, 'w', encoding='utf-8') as stream:
         stream.write(render_report(runs, metrics, figure_files, settings))
@@ -209,7 +231,7 @@ def main(argv=None):
     parser.add_argument('--out', required=True, metavar='DIR', help='output folder')
     args = parser.parse_args(argv)
     try:
-        report, metrics = compare(args.bags, args.out)
+        report, metrics = compare(args.bags, args.out, progress=True)
     except (BagError, ValueError) as error:
         print(f'compare: error: {error}', file=sys.stderr)
         return 2
