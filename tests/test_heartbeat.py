@@ -5,6 +5,7 @@ A fake clock and stream for the helper; compare on synthetic runs (no bag, no RO
 import io
 import subprocess
 import sys
+import threading
 from concurrent.futures import Future
 
 import numpy as np
@@ -39,6 +40,30 @@ def test_a_line_every_period_with_the_current_status():
     assert stream.getvalue().splitlines() == ['compare: reading bag 1 of 3 (0 s)',
                                               'compare: reading bag 2 of 3 (10 s)',
                                               'compare: reading bag 2 of 3 (13 s)']
+
+
+class Lines(io.StringIO):
+    """A stream that tells a waiting test how many lines it got."""
+
+    def __init__(self):
+        super().__init__()
+        self.got = threading.Condition()
+
+    def flush(self):
+        with self.got:
+            self.got.notify_all()
+
+    def count(self):
+        return self.getvalue().count('\n')
+
+
+def test_the_thread_beats_while_a_step_runs():
+    stream, doing = Lines(), ['one long step']
+    with Heartbeat('field_table', lambda: doing[0], period=0.05, stream=stream):
+        with stream.got:  # a line at the start, then two from the thread
+            assert stream.got.wait_for(lambda: stream.count() >= 3, timeout=30)
+    lines = stream.getvalue().splitlines()
+    assert all(line.startswith('field_table: one long step (') for line in lines)
 
 
 def synthetic_run(name):
