@@ -1,5 +1,5 @@
-"""Long commands say what they do (auv_common.heartbeat): a line at the start of each
-step and every period while a step runs; compare and field_table use it, --help does not.
+"""Long commands say what they do (auv_common.heartbeat): a line naming the current step
+every period while they run; compare and field_table use it, --help does not.
 A fake clock and stream for the helper; compare on synthetic runs (no bag, no ROS)."""
 
 import io
@@ -75,19 +75,35 @@ def synthetic_run(name):
     return RunData(name=name, bag_dir=f'/bags/{name}', series={'path/errors': errors})
 
 
-def test_compare_names_each_step_on_stderr(tmp_path, monkeypatch, capsys):
+def test_compare_names_each_step(tmp_path, monkeypatch, capsys):
+    from auv_common import heartbeat
+    seen = []
+
+    class Recording(heartbeat.Heartbeat):
+        def tick(self):   # what a line would say at each step (the thread's ticks too)
+            if not seen or seen[-1] != self.status():
+                seen.append(self.status())
+            return False
+
+    monkeypatch.setattr(heartbeat, 'Heartbeat', Recording)
     monkeypatch.setattr(compare, 'read_run', lambda bag: synthetic_run(bag.split('/')[-1]))
     compare.compare(['/bags/a', '/bags/b'], str(tmp_path / 'out'), progress=True)
-    lines = capsys.readouterr().err.splitlines()
-    steps = [line.rsplit(' (', 1)[0] for line in lines]
-    assert steps[:5] == ['compare: reading bag 1 of 2: /bags/a',
-                         'compare: reading bag 2 of 2: /bags/b',
-                         'compare: computing the metrics of run 1 of 2: a',
-                         'compare: computing the metrics of run 2 of 2: b',
-                         'compare: drawing the figures of 2 runs']
-    assert steps[-1] == 'compare: writing report.md and metrics.json'
+    assert seen == ['reading bag 1 of 2: /bags/a', 'reading bag 2 of 2: /bags/b',
+                    'computing the metrics of run 1 of 2: a',
+                    'computing the metrics of run 2 of 2: b',
+                    'drawing the figures of 2 runs', 'writing report.md and metrics.json']
+    seen.clear()
     compare.compare(['/bags/a'], str(tmp_path / 'quiet'))
-    assert capsys.readouterr().err == ''     # the library call is silent unless asked
+    assert seen == [] and capsys.readouterr().err == ''   # silent unless asked
+
+
+def test_no_line_before_the_period_without_announce():
+    clock, stream = Clock(), io.StringIO()
+    beat = Heartbeat('compare', lambda: 'reading', period=10.0, stream=stream, clock=clock,
+                     announce=False)
+    assert not beat.tick()
+    clock.now += 10.0
+    assert beat.tick() and stream.getvalue() == 'compare: reading (10 s)\n'
 
 
 def test_field_table_status_counts_the_runs():

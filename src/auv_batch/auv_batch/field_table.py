@@ -99,7 +99,7 @@ def main(argv=None):
     try:
         with ProcessPoolExecutor(max(1, args.workers)) as pool:
             futures = [pool.submit(_row, job) for job in jobs]
-            with Heartbeat('field_table', lambda: _status(jobs, futures)):
+            with Heartbeat('field_table', lambda: _status(jobs, futures), announce=False):
                 for future in futures:
                     (_, method, sensors), f = future.result()
                     print(f'| {os.path.basename(sensors)} | {os.path.basename(method)} | '

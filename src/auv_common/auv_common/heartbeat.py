@@ -2,8 +2,10 @@
 
 ``with Heartbeat('compare', status) as beat:`` writes ``compare: <status()> (<elapsed> s)``
 on the stream (stderr by default) when it starts, then from a background thread every
-`period` s of the clock (`announce=False`: no line at the start), and once more when `beat.say()` is called after a step; a
-command whose one step runs longer than `period` still says it is alive. The line is a
+`period` s of the clock; `beat.say()` writes it at once, `beat.tick()` when `period` s
+have passed since the last line. With `announce=False` the first line comes after
+`period` s: a command that ends sooner (or fails at once with its one error line) prints
+none. A command whose one step runs longer than `period` still says it is alive. The line is a
 whole line (no carriage return), so a log or a pipe keeps every one. No ROS, no
 dependency; the clock and the stream are arguments so a test can drive `tick` by hand.
 """
@@ -25,7 +27,7 @@ class Heartbeat:
         self.stream = stream if stream is not None else sys.stderr
         self.clock = clock
         self.start = clock()
-        self.last = None
+        self.last = None if announce else self.start  # no line before `period` s
         self._lock = threading.Lock()
         self._stop = threading.Event()
         self._thread = None

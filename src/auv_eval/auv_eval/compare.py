@@ -170,8 +170,8 @@ def saturation_table(metrics, settings):
 def compare(bag_dirs, out_dir, settings=MetricSettings(), progress=False):
     """Read every bag, compute the metrics, draw the figures, write report.md and
     metrics.json into out_dir. Returns (report path, [RunMetrics]). Raises BagError for
-    a bag that cannot be read at all, ValueError for no bags. `progress`: a line on
-    stderr at each step and every 10 s (auv_common.heartbeat)."""
+    a bag that cannot be read at all, ValueError for no bags. `progress`: every 10 s a
+    line on stderr naming the step (auv_common.heartbeat; none for a shorter compare)."""
     if not bag_dirs:
         raise ValueError('compare: no bag folders given')
     if not progress:
@@ -181,7 +181,7 @@ def compare(bag_dirs, out_dir, settings=MetricSettings(), progress=False):
     with Heartbeat('compare', lambda: doing[0], announce=False) as beat:
         def step(text):
             doing[0] = text
-            beat.say()
+            beat.tick()
         return _compare(bag_dirs, out_dir, settings, step)
 
 
