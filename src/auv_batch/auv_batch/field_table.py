@@ -1,4 +1,5 @@
-"""The figures of issue 18 for method files on measured data, in batch (docs/field.md).
+"""Fin travel, propeller steps and tracking of method files on measured data, in batch
+(docs/field.md).
 
     python -m auv_batch.field_table [--scenario FILE] [--methods FILE ...] [--sensors FILE ...]
 
@@ -48,6 +49,13 @@ def field_figures(files, fast=True):
             'prop_steps': int(m.propeller_steps_after),
             'distance_m': mean_distance_after(truth_view(run_data(result, scenario.name))),
             'complete': bool(result.complete), 't_end': float(result.t[-1])}
+
+
+def figure_cells(f):
+    """The table's cells of one run's field_figures `f`: fin travel 'stern / rudder'
+    (deg/s, 2 decimals), propeller steps, mean distance ('0.277 m')."""
+    return (f'{f["stern_deg_s"]:.2f} / {f["rudder_deg_s"]:.2f}', f'{f["prop_steps"]}',
+            f'{f["distance_m"]:.3f} m')
 
 
 def _row(job):
@@ -103,8 +111,7 @@ def main(argv=None):
                 for future in futures:
                     (_, method, sensors), f = future.result()
                     print(f'| {os.path.basename(sensors)} | {os.path.basename(method)} | '
-                          f'{f["stern_deg_s"]:.2f} / {f["rudder_deg_s"]:.2f} | '
-                          f'{f["prop_steps"]} | {f["distance_m"]:.3f} m | '
+                          + ' | '.join(figure_cells(f)) + ' | '
                           f'{"complete" if f["complete"] else "NOT complete"} at '
                           f'{f["t_end"]:.1f} s |', flush=True)
     except ConfigError as error:
