@@ -90,3 +90,20 @@
     recorder_nice: 0
     # Also start enu_view (the graph in ENU/FLU for RViz and Foxglove, REP-103), recorded.
     view: false
+    # Also start live_view: the graph's topics on a Foxglove WebSocket (docs/graph.md,
+    # "The view for RViz and Foxglove"); the enu/* topics and /tf carry data when view is
+    # true too.
+    live: false
+
+# The live view (auv_bringup live_view; launch argument live:=true, runner.live): the
+# graph's topics on a Foxglove WebSocket, ws://<host>:<port>.
+/**/live_view:
+  ros__parameters:
+    # Address the server listens on: 127.0.0.1 is this machine only; 0.0.0.0 opens the
+    # view to the network (no authentication: a network you trust).
+    host: 127.0.0.1
+    # TCP port (Foxglove's default 8765; 0: any free port, the node logs which).
+    port: 8765
+    # Full topic names to serve; empty: every topic of auv_common.interfaces (under the
+    # namespace /auv, with /clock, /tf, /tf_static and /diagnostics).
+    topics: []

@@ -40,10 +40,11 @@ def test_arguments_choose_the_nodes_their_namespace_and_clock(tmp_path):
     nodes = read_launch_file(launch_file_path(), {
         'scenario': str(tmp_path / 'vehicle.yaml'), 'namespace': 'fleet/auv2',
         'use_sim_time': 'false', 'plant': 'false', 'record': 'true', 'view': 'true',
-        'recorder_prefix': 'nice -n 5'})
+        'live': 'true', 'recorder_prefix': 'nice -n 5'})
     assert [n.full_name for n in nodes] == ['/fleet/auv2/recorder', '/fleet/auv2/autopilot',
                                            '/fleet/auv2/guidance', '/fleet/auv2/path',
-                                           '/fleet/auv2/enu_view']
+                                           '/fleet/auv2/enu_view', '/fleet/auv2/live_view']
+    assert nodes[-1].parameters[1:] == [('values', {'use_sim_time': False})]
     recorder = nodes[0]
     assert recorder.prefix == ['nice', '-n', '5']
     assert recorder.parameters == [('file', str(tmp_path / 'vehicle.yaml')),
@@ -64,7 +65,8 @@ def test_the_runner_gives_the_file_its_run():
     args = launch_arguments(scenario, '/runs/x/scenario.yaml', record=True)
     assert args == {'scenario': '/runs/x/scenario.yaml', 'namespace': 'auv',
                     'use_sim_time': 'true', 'plant': 'true', 'record': 'true',
-                    'recorder_prefix': '', 'view': 'false',   # runner.recorder_nice: 0
+                    'recorder_prefix': '', 'view': 'false', 'live': 'false',
+                    # runner.recorder_nice: 0
                     'end': 'stop', 'stop_at_end': 'true', 'duration': '350.0'}
     niced = load_scenario(os.path.join(config_dir(), 'scenarios', 'paper_method2.yaml'),
                           overrides={'runner': {'recorder_nice': 10}})

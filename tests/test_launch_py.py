@@ -85,6 +85,7 @@ def test_the_same_arguments_with_the_same_defaults_and_meaning(description):
     {},
     {'record': 'true'},
     {'record': 'true', 'view': 'true', 'recorder_prefix': 'nice -n 10'},
+    {'record': 'true', 'live': 'true'},
     {'plant': 'false', 'use_sim_time': 'false', 'namespace': 'fleet/auv2'},
     {'end': 'loiter', 'duration': '600.0'},
     {'end': 'stop', 'stop_at_end': 'false', 'duration': '3000.0', 'scenario': '/x/run.yaml'},
@@ -102,7 +103,7 @@ def read_stop_at_end(arguments):
 
 
 ANSWERS = ['target', 'path/errors', 'guidance/reference', 'actuator_cmd', 'wrench_cmd']
-SWITCHES = {'record': ('true', 'false'), 'view': ('true', 'false'),
+SWITCHES = {'record': ('true', 'false'), 'view': ('true', 'false'), 'live': ('true', 'false'),
             'plant': ('true', 'false'), 'end': ('stop', 'loiter'),
             'use_sim_time': ('true', 'false', '1'), 'stop_at_end': (None, 'true', 'false', '0')}
 EVERY_COMBINATION = [{k: v for k, v in zip(SWITCHES, values) if v is not None}
@@ -134,6 +135,7 @@ def test_every_combination_gives_parameters_of_the_declared_types(description, a
     expected = sorted(['autopilot', 'guidance', 'path']
                       + ['recorder'] * (arguments['record'] == 'true')
                       + ['enu_view'] * (arguments['view'] == 'true')
+                      + ['live_view'] * (arguments['live'] == 'true')
                       + ['plant'] * (arguments['plant'] == 'true'))
     assert names == expected
     for node, full_name, parameters in nodes:
@@ -152,7 +154,7 @@ def test_every_combination_gives_parameters_of_the_declared_types(description, a
                 ANSWERS + ['enu/odometry'] * (arguments['view'] == 'true'))
         if node.executable == 'plant':
             assert values['graph_subscribers'] == 3 + (arguments['record'] == 'true') + (
-                arguments['view'] == 'true')
+                arguments['view'] == 'true') + (arguments['live'] == 'true')
             assert values['stop_at_path_end'] is (
                 arguments.get('stop_at_end', 'true' if arguments['end'] == 'stop'
                               else 'false') in ('true', '1'))

@@ -17,7 +17,7 @@ from auv_common.entry_script import script_text
 
 NODES = [('auv_dynamics', 'plant'), ('auv_path', 'path'), ('auv_guidance', 'guidance'),
          ('auv_controller', 'autopilot'), ('auv_bag', 'recorder'), ('auv_bag', 'replay'),
-         ('auv_bringup', 'enu_view'), ('auv_ident', 'maneuvers')]
+         ('auv_bringup', 'enu_view'), ('auv_bringup', 'live_view'), ('auv_ident', 'maneuvers')]
 TRACEBACK = ('Traceback', 'KeyboardInterrupt', 'Error:', 'process has died')
 
 
@@ -55,6 +55,8 @@ def test_sigint_at_any_moment_exits_0_without_a_traceback(launcher, tmp_path, de
                       if executable in ('recorder', 'maneuvers') else {})
         if executable == 'replay':
             parameters = {'bag': str(bag), 'start_delay': 0.5}
+        if executable == 'live_view':
+            parameters = {'port': 0}   # any free port: 8765 may be taken on this machine
         procs.append(launcher.start(package, executable, parameters=parameters))
     for proc in procs:
         # Each from its own start (they were started one after the other).

@@ -16,7 +16,7 @@ EXECUTABLES = {
     'auv_guidance': ['guidance'],
     'auv_controller': ['autopilot'],
     'auv_bag': ['recorder', 'replay'],
-    'auv_bringup': ['enu_view'],
+    'auv_bringup': ['enu_view', 'live_view'],
 }
 PACKAGES = ['auv_common', 'auv_dynamics', 'auv_path', 'auv_guidance', 'auv_controller',
             'auv_bag', 'auv_eval', 'auv_batch', 'auv_bringup']

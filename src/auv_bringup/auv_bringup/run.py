@@ -58,7 +58,7 @@ def launch_arguments(scenario, params_file, record):
             'use_sim_time': flag(scenario.node('guidance')['use_sim_time']),
             'plant': 'true', 'record': flag(record),
             'recorder_prefix': f'nice -n {nice}' if nice else '',
-            'view': flag(runner['view']),
+            'view': flag(runner['view']), 'live': flag(runner['live']),
             'end': scenario.node('autopilot')['mission.end_behaviour'],
             'stop_at_end': flag(runner['stop_at_path_end']),
             'duration': repr(float(runner['duration']))}

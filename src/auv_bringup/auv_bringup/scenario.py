@@ -22,7 +22,8 @@ from auv_common.params import (EXTENDS, INT64, QOS_OVERRIDE_PREFIX, ConfigError,
                                check_qos_override, default_files, merge_parameter_files,
                                read_scenario_file, similar_file)
 
-NODES = ('plant', 'path', 'guidance', 'autopilot', 'recorder', 'replay', 'runner', 'maneuvers')
+NODES = ('plant', 'path', 'guidance', 'autopilot', 'recorder', 'replay', 'runner', 'maneuvers',
+         'live_view')
 # Facts of the whole mission that several nodes read: one value, in /** only (a node
 # section that sets one is refused, whatever the value: the nodes would disagree).
 SHARED_ONLY = {'u_rd': "the mission's speed (the guidance tracks it, the path node checks "
@@ -336,6 +337,11 @@ def _check_maneuvers(values):
     check_parameters(values, source='maneuvers')
 
 
+def _check_live_view(values):
+    from auv_bringup.live_view_node import check_parameters
+    check_parameters(values)
+
+
 def _check_mission(values):
     from auv_common.mission import MissionEnd
     MissionEnd.from_parameters(values, 'mission')
@@ -358,7 +364,7 @@ VALIDATORS = [(ALL_NODES, _check_sync_mode), (ALL_NODES, _check_mission),
               ('plant', _check_plant), ('path', _check_path),
               ('guidance', _check_guidance), ('autopilot', _check_autopilot),
               ('recorder', _check_recorder), ('replay', _check_replay),
-              ('maneuvers', _check_maneuvers)]
+              ('maneuvers', _check_maneuvers), ('live_view', _check_live_view)]
 
 
 # The longest file name of the file systems a run's folder lives on (NAME_MAX, bytes).

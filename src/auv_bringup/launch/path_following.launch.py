@@ -35,6 +35,8 @@ def generate_launch_description():
         ('recorder_prefix', '', "command prefix of the recorder, e.g. 'nice -n 10'"),
         ('view', 'false', 'start enu_view: odometry, path and markers in ENU/FLU (REP-103) '
                           'for RViz and Foxglove'),
+        ('live', 'false', "start live_view: the graph's topics on a Foxglove WebSocket, "
+                          'ws://127.0.0.1:8765 (live_view.host, live_view.port)'),
         ('end', 'stop', "the mission's end (mission.end_behaviour of every node): stop "
                         "(propeller stopped, fins neutral) or loiter (circle the path's end)"),
         ('stop_at_end', EqualsSubstitution(arg('end'), 'stop'),
@@ -72,10 +74,14 @@ def generate_launch_description():
         node('auv_guidance', 'guidance', [{**clock, **end}]),
         node('auv_path', 'path', [{**clock, **end}]),
         node('auv_bringup', 'enu_view', [clock], condition=IfCondition(arg('view'))),
+        node('auv_bringup', 'live_view', [clock], condition=IfCondition(arg('live'))),
         node('auv_dynamics', 'plant', [{
             'graph_subscribers': IfElseSubstitution(
-                arg('record'), IfElseSubstitution(arg('view'), '5', '4'),
-                IfElseSubstitution(arg('view'), '4', '3')),
+                arg('record'),
+                IfElseSubstitution(arg('view'), IfElseSubstitution(arg('live'), '6', '5'),
+                                   IfElseSubstitution(arg('live'), '5', '4')),
+                IfElseSubstitution(arg('view'), IfElseSubstitution(arg('live'), '5', '4'),
+                                   IfElseSubstitution(arg('live'), '4', '3'))),
             'stop_at_path_end': switch('stop_at_end'), 'duration': arg('duration'),
             'exit_at_end': True}], condition=IfCondition(arg('plant'))),
     ])

@@ -1,8 +1,9 @@
 <?xml version="1.0"?>
 <!--
   The path-following graph: recorder (optional), autopilot, guidance, path, the simulated
-  plant (optional: a vehicle's driver takes its place) and the REP-103 view for RViz /
-  Foxglove (optional). One description for both ways of starting it:
+  plant (optional: a vehicle's driver takes its place), the REP-103 view for RViz /
+  Foxglove (optional) and the live view, the graph's topics on a Foxglove WebSocket
+  (optional). One description for both ways of starting it:
 
     ros2 launch auv_bringup path_following.launch.xml scenario:=my_run.yaml
     python -m auv_bringup.run my_run.yaml      (the runner reads this very file)
@@ -29,6 +30,8 @@
   <arg name="recorder_prefix" default="" description="command prefix of the recorder, e.g. 'nice -n 10'"/>
   <arg name="view" default="false"
        description="start enu_view: odometry, path and markers in ENU/FLU (REP-103) for RViz and Foxglove"/>
+  <arg name="live" default="false"
+       description="start live_view: the graph's topics on a Foxglove WebSocket, ws://127.0.0.1:8765 (live_view.host, live_view.port)"/>
   <arg name="end" default="stop"
        description="the mission's end (mission.end_behaviour of every node): stop (propeller stopped, fins neutral) or loiter (circle the path's end)"/>
   <arg name="stop_at_end" default="$(equals $(var end) stop)"
@@ -69,14 +72,22 @@
       <param from="$(var scenario)"/>
       <param name="use_sim_time" value="$(if $(var use_sim_time) true false)"/>
     </node>
+    <!-- The live view takes what comes (best effort). It listens to odometry too, so the
+         plant counts it among the graph's listeners (else the plant could start before
+         the recorder listens, and the bag would miss the first instants). -->
+    <node pkg="auv_bringup" exec="live_view" name="live_view" if="$(var live)" output="screen"
+          on_exit="shutdown">
+      <param from="$(var scenario)"/>
+      <param name="use_sim_time" value="$(if $(var use_sim_time) true false)"/>
+    </node>
     <!-- The plant owns /clock and runs on the wall clock (use_sim_time false, its own).
          It holds t_0 until the graph's other nodes listen to odometry: path, guidance,
-         autopilot, the recorder and enu_view when they run. -->
+         autopilot, the recorder, enu_view and live_view when they run. -->
     <node pkg="auv_dynamics" exec="plant" name="plant" if="$(var plant)" output="screen"
           on_exit="shutdown">
       <param from="$(var scenario)"/>
       <param name="graph_subscribers"
-             value="$(if $(var record) $(if $(var view) 5 4) $(if $(var view) 4 3))"/>
+             value="$(if $(var record) $(if $(var view) $(if $(var live) 6 5) $(if $(var live) 5 4)) $(if $(var view) $(if $(var live) 5 4) $(if $(var live) 4 3)))"/>
       <param name="stop_at_path_end" value="$(if $(var stop_at_end) true false)"/>
       <param name="duration" value="$(var duration)"/>
       <param name="exit_at_end" value="true"/>
