@@ -24,7 +24,8 @@ TABLES = {('autopilot.md', 0): ('autopilot', ''),        # the adaptive thrust m
           ('sensors.md', 0): ('plant', ''),
           ('ident.md', 0): ('maneuvers', ''),
           ('faults.md', 0): (None, ''),           # its `file` column names the node
-          ('field.md', 0): (None, '')}
+          ('field.md', 0): (None, ''),
+          ('graph.md', 0): ('live_view', '')}
 FILE_NODES = {'run.yaml (`/**`)': 'guidance', 'autopilot.yaml': 'autopilot',
               'plant.yaml': 'plant', 'path.yaml': 'path', 'recording.yaml': 'recorder',
               'run.yaml (`runner`)': 'runner'}

@@ -219,3 +219,13 @@ def test_a_port_in_use_is_one_line_and_exit_2(launcher, tmp_path):
     assert f'live_view: configuration error: live_view: cannot serve on 127.0.0.1:{port}' \
         in text, text
     assert 'Traceback' not in text, text
+
+
+def test_every_topic_of_the_shipped_layout_is_served():
+    """docs/foxglove_layout.json works on the live view unchanged: each topic it shows is
+    one the view serves by default (under /auv)."""
+    layout = open(os.path.join(os.path.dirname(__file__), '..', 'docs', 'foxglove_layout.json'),
+                  encoding='utf-8').read()
+    used = set(re.findall(r'"(/[a-z_/]+)[".\[]', layout))
+    assert {'/auv/enu/odometry', '/auv/path/errors', '/diagnostics'} <= used
+    assert used <= set(dict(served_topics([], interfaces.NAMESPACE)))
