@@ -229,3 +229,75 @@ def test_every_topic_of_the_shipped_layout_is_served():
     used = set(re.findall(r'"(/[a-z_/]+)[".\[]', layout))
     assert {'/auv/enu/odometry', '/auv/path/errors', '/diagnostics'} <= used
     assert used <= set(dict(served_topics([], interfaces.NAMESPACE)))
+
+
+def test_the_runner_starts_it_with_runner_live(tmp_path):
+    """runner.live: true: the runner starts live_view from the launch file; a client that
+    connects during the run gets the vehicle's odometry at the run's instants and the
+    latched path, and the run stays complete (the bag loses nothing: the plant counts the
+    view among its odometry listeners)."""
+    import yaml
+    from auv_bringup.run import run_scenario
+    from auv_bringup.scenario import load_scenario
+    from domains import domain_for
+    path = tmp_path / 'live.yaml'
+    path.write_text(yaml.safe_dump({
+        '/**/runner': {'ros__parameters': {'name': 'live', 'duration': 20.0, 'live': True}},
+        '/**/live_view': {'ros__parameters': {'port': 0}}}))
+    log = tmp_path / 'live' / 'logs' / 'live_view.log'
+    got = {'odometry': [], 'path': []}
+    done = threading.Event()
+    failure = []
+
+    def watch():
+        try:
+            deadline = time.monotonic() + 120.0
+            url = None
+            while url is None and not done.is_set() and time.monotonic() < deadline:
+                text = log.read_text() if log.exists() else ''
+                match = re.search(r'on (ws://[\d.]+:\d+)', text)
+                url = match.group(1) if match else None
+                time.sleep(0.05)   # polls the log for the line: ends on the event
+            if url is None:
+                failure.append('no server line')
+                return
+            client = Client(url)
+            channels = {c['topic']: c['id'] for c in client.next_json('advertise')['channels']}
+            client.send({'op': 'subscribe', 'subscriptions': [
+                {'id': 1, 'channelId': channels['/auv/odometry']},
+                {'id': 2, 'channelId': channels['/auv/path']}]})
+            while True:
+                try:
+                    frame = client.frames.get(timeout=1.0)
+                except queue.Empty:
+                    if done.is_set():
+                        break
+                    continue
+                if frame is None:
+                    break
+                if isinstance(frame, bytes) and frame[0] == MESSAGE_DATA:
+                    sub_id, _ = struct.unpack_from('<IQ', frame, 1)
+                    got['odometry' if sub_id == 1 else 'path'].append(frame[13:])
+        except Exception as error:   # reported by the test thread
+            failure.append(repr(error))
+
+    watcher = threading.Thread(target=watch, daemon=True)
+    watcher.start()
+    try:
+        result = run_scenario(load_scenario(path), tmp_path, domain_for('live-runner'),
+                              progress=False)
+    finally:
+        done.set()
+        watcher.join(30.0)
+    assert result.ok, result.message
+    assert not failure, failure
+    assert 'live_view' in result.cpu_seconds
+    assert got['path'], 'no path for a client that subscribed after it was published'
+    poses = deserialize_message(got['path'][0], Path).poses
+    assert len(poses) >= 2
+    assert got['odometry'], 'no odometry during the run'
+    stamps = [deserialize_message(m, Odometry).header.stamp for m in got['odometry']]
+    # Each is one of the run's instants (control period 0.1 s), in order.
+    ns = [s.sec * 1_000_000_000 + s.nanosec for s in stamps]
+    assert all(n % 100_000_000 == 0 and 0 <= n <= 20_000_000_000 for n in ns), ns[:5]
+    assert ns == sorted(ns)
