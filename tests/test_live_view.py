@@ -301,3 +301,23 @@ def test_the_runner_starts_it_with_runner_live(tmp_path):
     ns = [s.sec * 1_000_000_000 + s.nanosec for s in stamps]
     assert all(n % 100_000_000 == 0 and 0 <= n <= 20_000_000_000 for n in ns), ns[:5]
     assert ns == sorted(ns)
+
+
+def test_sigterm_stops_it_with_exit_0_and_help_lists_its_parameters(launcher):
+    import subprocess
+    from auv_bringup.launcher import executable_path
+    proc = launcher.start('auv_bringup', 'live_view', parameters={'port': 0},
+                          remaps={'__ns': '/live_term'})
+    url = server_url(proc)
+    os.killpg(proc.popen.pid, signal.SIGTERM)
+    code = proc.popen.wait(30.0)
+    text = open(proc.log_path, encoding='utf-8').read()
+    assert code == 0 and 'Traceback' not in text, text[-2000:]
+    with pytest.raises(OSError):   # the server is gone with the node
+        import socket
+        host, port = url[len('ws://'):].rsplit(':', 1)
+        socket.create_connection((host, int(port)), timeout=5.0).close()
+    shown = subprocess.run([executable_path('auv_bringup', 'live_view'), '--help'],
+                           capture_output=True, text=True, timeout=60)
+    assert shown.returncode == 0
+    assert "host = '127.0.0.1'" in shown.stdout and 'port = 8765' in shown.stdout

@@ -12,7 +12,8 @@ import sys
 # The docs page of each node executable.
 NODE_DOCS = {'plant': 'docs/plant.md', 'path': 'docs/path.md', 'guidance': 'docs/guidance.md',
              'autopilot': 'docs/autopilot.md', 'recorder': 'docs/recording.md',
-             'replay': 'docs/recording.md', 'enu_view': 'docs/graph.md'}
+             'replay': 'docs/recording.md', 'enu_view': 'docs/graph.md',
+             'live_view': 'docs/graph.md'}
 HELP_FLAGS = ('-h', '--help')
 
 
