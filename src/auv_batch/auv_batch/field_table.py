@@ -1,5 +1,4 @@
-"""Fin travel, propeller steps and tracking of method files on measured data, in batch
-(docs/field.md).
+"""Fin travel, propeller steps and tracking of method files on noisy data (docs/field.md).
 
     python -m auv_batch.field_table [--scenario FILE] [--methods FILE ...] [--sensors FILE ...]
 
