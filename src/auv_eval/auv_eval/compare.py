@@ -17,22 +17,7 @@ from dataclasses import asdict
 
 from auv_bag.bag_reader import BagError, read_run
 from auv_eval.metrics import (ACTUATOR_JOINTS, METRIC_TABLE, MetricSettings, compute_metrics,
-                              truth_view)
-
-
-def format_value(value, scale=1.0):
-    """A metric value as shown in the report (n/a for NaN, 3-4 significant digits)."""
-    if value is None or (isinstance(value, float) and math.isnan(value)):
-        return 'n/a'
-    v = value * scale
-    if float(v).is_integer() and abs(v) < 1e9:
-        return f'{int(v)}'
-    a = abs(v)
-    if a >= 100:
-        return f'{v:.1f}'
-    if a >= 1:
-        return f'{v:.3f}'
-    return f'{v:.4f}'
+                              format_value, truth_view)
 
 
 def _cell(text):

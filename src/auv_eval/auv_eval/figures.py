@@ -80,7 +80,7 @@ def convergence_times(runs, settings=None):
 def _mark_convergence(axes, runs, colours, times, labelled):
     """A dotted vertical line at each run's t_c on every axis of `axes`; the values are
     written (as the report formats them) at the top of the axes in `labelled`."""
-    from auv_eval.compare import format_value
+    from auv_eval.metrics import format_value
     for ax in axes:
         for run, colour, t_c in zip(runs, colours, times):
             if math.isnan(t_c):

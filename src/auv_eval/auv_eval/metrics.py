@@ -860,3 +860,18 @@ def compute_metrics(run, settings=MetricSettings(), ranges=None):
     else:
         m.notes.append('no plant/status: missed deadlines unknown')
     return m
+
+
+def format_value(value, scale=1.0):
+    """A metric value as shown in the report (n/a for NaN, 3-4 significant digits)."""
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return 'n/a'
+    v = value * scale
+    if float(v).is_integer() and abs(v) < 1e9:
+        return f'{int(v)}'
+    a = abs(v)
+    if a >= 100:
+        return f'{v:.1f}'
+    if a >= 1:
+        return f'{v:.3f}'
+    return f'{v:.4f}'
