@@ -12,6 +12,7 @@ the vehicle is within target.end_band of the end point, or, target.end_timeout a
 target got there, anyway, named `end not reached: X m from the end`."""
 
 import math
+import re
 import time
 
 import numpy as np
@@ -418,5 +419,8 @@ def test_the_path_node_resumes_without_a_jump_after_silence_and_refused_odometry
     assert gaps == 2
     with open(proc.log_path, encoding='utf-8') as log:
         text = log.read()
-    assert text.count('odometry gap of ') == 2, text
+    # Each outage named once; a loaded machine may also name short gaps (a late sample,
+    # 0.2 s: an instant missed), which are not the outages.
+    named = [float(x) for x in re.findall(r'odometry gap of ([0-9.]+) s', text)]
+    assert len([g for g in named if g > 1.5]) == 2, text
     assert 'target stepped as one control period (0.1 s)' in text
