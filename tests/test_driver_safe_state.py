@@ -156,6 +156,17 @@ def expect_safe_stream(ros_node, driver, nodes, t, what, count=10):
     return safe
 
 
+def misbehave(ros_node, driver, nodes, mode, what, named, node='autopilot'):
+    """The driver in `mode`: the safe stream, `named` in `node`'s log from now on (not a
+    line of an earlier case), then live data until law commands come again."""
+    start = len(log_of(nodes[node]))
+    driver.mode = mode
+    expect_safe_stream(ros_node, driver, nodes, time.monotonic(), what)
+    assert ros_node.spin_until(lambda: named in log_of(nodes[node])[start:], 30.0), (
+        what, log_of(nodes[node])[start:][-3000:])
+    fly_until_law(ros_node, driver, nodes, f'after: {what}')
+
+
 def test_the_safe_state_is_commanded_when_the_driver_misbehaves(launcher, ros_node, tmp_path):
     nodes, driver = start_graph(launcher, ros_node, tmp_path)
 
@@ -195,11 +206,8 @@ def test_the_safe_state_is_commanded_when_the_driver_misbehaves(launcher, ros_no
     fly_until_law(ros_node, driver, nodes, 'after the driver came back')
 
     # 2b. The water velocity alone stops (the odometry goes on): named, and safe.
-    driver.mode = 'water_stops'
-    t = time.monotonic()
-    expect_safe_stream(ros_node, driver, nodes, t, 'water velocity stopped')
-    assert '/auv/water_velocity: none received for ' in log_of(nodes['autopilot'])
-    fly_until_law(ros_node, driver, nodes, 'after the water velocity came back')
+    misbehave(ros_node, driver, nodes, 'water_stops', 'water velocity stopped',
+              '/auv/water_velocity: none received for ')
 
     # 3. A hung driver re-sending its last message: no law command is sent again.
     driver.mode = 'repeat'
@@ -211,18 +219,12 @@ def test_the_safe_state_is_commanded_when_the_driver_misbehaves(launcher, ros_no
     fly_until_law(ros_node, driver, nodes, 'after the repeats')
 
     # 4. Frozen navigation: fresh stamps, bitwise the same pose and twist.
-    driver.mode = 'frozen'
-    t = time.monotonic()
-    expect_safe_stream(ros_node, driver, nodes, t, 'frozen odometry')
-    assert '/auv/odometry: frozen, the same value for' in log_of(nodes['autopilot'])
-    fly_until_law(ros_node, driver, nodes, 'after the frozen spell')
+    misbehave(ros_node, driver, nodes, 'frozen', 'frozen odometry',
+              '/auv/odometry: frozen, the same value for')
 
     # 5. A driver clock 30 s behind: refused like a stamp ahead, and the safe state.
-    driver.mode = 'behind'
-    t = time.monotonic()
-    expect_safe_stream(ros_node, driver, nodes, t, 'stamps behind')
-    assert 'stamp behind, 30.' in log_of(nodes['path'])
-    fly_until_law(ros_node, driver, nodes, 'after the clock was right again')
+    misbehave(ros_node, driver, nodes, 'behind', 'stamps behind', 'stamp behind, 30.',
+              node='path')
 
     # 6. A navigation outage sent as NaN for 3 s: the safe state, and a few lines, not one
     #    ERROR per message (60 odometry messages).
