@@ -64,7 +64,7 @@ def main(argv=None):
                 break
     if bags:
         from auv_eval.compare import compare
-        report, _ = compare(bags, out)
+        report, _ = compare(bags, out, progress=True)
         print(f'report:  {report}')
         print(f'figures: {os.path.join(out, "figures")}')
     for result in failed:
