@@ -64,7 +64,8 @@ def test_batch_cli_prints_the_compare_table_without_warnings(
     assert len(labels) > 50 and all(_table_row(out, label) for label in labels)
     rms_conv = _table_row(out, 'RMS y_e after convergence')
     if converges:
-        assert 0.0 < float(rms_conv) < 1.0
+        # method 1 (the scenario's) tracks the line at 0.37 m; method 2 at 0.43 m
+        assert 0.3 < float(rms_conv) < 0.4
         assert float(_table_row(out, 'path completed')) == 100
     else:
         assert rms_conv == 'n/a' and _table_row(out, 'convergence time (|P_e1| <= band)') \

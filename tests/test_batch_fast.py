@@ -61,8 +61,10 @@ def test_metrics_of_a_batch_run(paper_runs):
     _reference, fast = paper_runs
     m = batch_metrics(fast, 'method1')
     assert m.path_fraction == pytest.approx(1.0)
-    assert 20.0 < m.t_converge_s < 150.0
-    assert m.rms_y_e_conv_m < 0.5 and m.rms_z_e_conv_m < 0.5
+    # method 1 converges at 55.1 s with 0.34 m RMS y_e; the baseline (method 2) takes
+    # 129 s and tracks at 0.94 m: both bounds refuse it
+    assert 40.0 < m.t_converge_s < 70.0
+    assert m.rms_y_e_conv_m < 0.45 and m.rms_z_e_conv_m < 0.3
     assert m.switches_count >= 4 and not math.isnan(m.alpha_hat_error_rms_rad)
     e = fast.errors[fast.t >= m.t_converge_s]
     assert m.rms_y_e_conv_m == pytest.approx(np.sqrt(np.mean(e[:, 1] ** 2)))

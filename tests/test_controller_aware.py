@@ -299,4 +299,5 @@ def test_defaults_follow_the_paper_path_at_other_control_periods(period):
     assert m.propeller_limit_cycle_share == 0.0
     assert m.stern_plane_limit_cycle_share == 0.0
     assert m.rudder_limit_cycle_share == 0.0
-    assert m.rms_y_e_conv_m < 1.0 and m.rms_z_e_conv_m < 0.5
+    # 0.51 m at 20 Hz, 0.81 m at 2 Hz; method 2 (ILOS + PID) gives 0.94 m at either
+    assert m.rms_y_e_conv_m < {0.05: 0.6, 0.5: 0.88}[period] and m.rms_z_e_conv_m < 0.35

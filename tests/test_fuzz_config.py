@@ -97,8 +97,13 @@ def test_real_keys_with_random_numbers(tmp_path, section, picks):
         flat[key] = ([number] * len(default) if isinstance(default, list) else number)
     path = tmp_path / 'numbers.yaml'
     path.write_text(yaml.safe_dump({section: {'ros__parameters': nested(flat)}}))
-    load(path)
-    assert all(math.isfinite(n) for _, n in picks)
+    try:
+        loaded = load_scenario(path).sections[section]
+    except ConfigError as error:   # refused: the line names the file and a key written
+        assert str(path) in str(error) and any(key in str(error) for key in flat), error
+        return
+    for key, value in flat.items():   # accepted: as written (a float stays that float)
+        assert loaded[key] == value, (key, loaded[key], value)
 
 
 # --- Issue 13, item 5: names, nesting and aliases, numbers as rcl reads them ---

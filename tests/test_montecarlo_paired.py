@@ -115,10 +115,14 @@ def test_bootstrap_interval_is_reproducible_and_has_its_level():
     # three values: a resample's median is 1 with probability 7/27 (> 2.5 %), so the
     # 95 % interval is the whole range
     assert mc.bootstrap_median_ci([1.0, 2.0, 3.0], 4000, 0.95, seed=0) == (1.0, 3.0)
-    # one block or many: the same draws for a size that needs several blocks
+    # one block or many: 30,000 values need two blocks of at most 2e6 draws (66 + 34
+    # resamples); the interval is the one of all 100 resamples drawn at once, here
     big = np.random.default_rng(1).random(30_000)
-    assert mc.bootstrap_median_ci(big, 100, 0.9, seed=2) == \
-        mc.bootstrap_median_ci(big, 100, 0.9, seed=2)
+    rng = np.random.default_rng(2)
+    medians = np.median(big[rng.integers(0, big.size, size=(100, big.size))], axis=1)
+    at_once = tuple(float(q) for q in np.quantile(medians, [0.05, 0.95]))
+    assert 2_000_000 // big.size < 100
+    assert mc.bootstrap_median_ci(big, 100, 0.9, seed=2) == at_once
 
 
 def test_failure_rates_at_other_thresholds():

@@ -209,32 +209,25 @@ def test_resolve_command_writes_the_file_a_hand_started_node_takes(tmp_path):
     assert failed.stderr == f'error: {bad}: extends: cycle: bad.yaml -> bad.yaml\n'
 
 
-# The commit before the shipped variants were rewritten to say only what differs
-# (`extends`). Their resolution must stay what it was then: each file's resolved
-# parameters, over today's config/ defaults, equal those of its text at that commit.
-# (A file changed on purpose since: compare it against the commit that changed it.)
-BEFORE_EXTENDS = '0aa9d81'
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+# The shipped variants say only what differs from another file (`extends`). Before they
+# did, each was written out whole; those whole texts are kept in tests/data/before_extends
+# (comments dropped; a file added since has none). Each file's resolution must stay what
+# the whole text gives: its resolved parameters, over today's config/ defaults, equal.
+BEFORE_EXTENDS = os.path.join(os.path.dirname(os.path.abspath(__file__)), 'data',
+                              'before_extends')
 SHIPPED = sorted(glob.glob(os.path.join(config_dir(), 'scenarios', '*.yaml'))
                  + glob.glob(os.path.join(config_dir(), 'methods', '*.yaml')))
 
 
-def test_shipped_files_that_extend_resolve_as_before_they_did(tmp_path):
-    import subprocess
+def test_shipped_files_that_extend_resolve_as_their_whole_texts_did():
     extending = compared = 0
     for path in SHIPPED:
         relative = os.path.relpath(path, config_dir())
-        shown = subprocess.run(['git', '-C', REPO, 'show',
-                                f'{BEFORE_EXTENDS}:config/{relative}'],
-                               capture_output=True, text=True)
-        if shown.returncode != 0 and 'exists on disk, but not in' in shown.stderr:
+        whole = os.path.join(BEFORE_EXTENDS, relative.replace('/', '_'))
+        if not os.path.exists(whole):
             continue      # a file added since: nothing to compare it with
-        shown.check_returncode()
-        old = shown.stdout
         compared += 1
-        assert 'extends' not in yaml.safe_load(old)
-        old_path = tmp_path / relative.replace('/', '_')
-        old_path.write_text(old)
-        assert load_scenario(path).sections == load_scenario(old_path).sections, relative
+        assert 'extends' not in yaml.safe_load(open(whole, encoding='utf-8'))
+        assert load_scenario(path).sections == load_scenario(whole).sections, relative
         extending += 'extends' in yaml.safe_load(open(path, encoding='utf-8'))
     assert compared == 21 and extending == 13

@@ -246,7 +246,9 @@ def test_the_same_values_with_good_numbers_load(tmp_path):
             ('replay', {'rate': 0.0, 'remap': ['/auv/odometry:=/x/odometry']})]
     for section, values in good:
         overrides = {'plant': {'integration_step': 0.01}} if section == '/**' else None
-        load_scenario(scenario_file(tmp_path, section, values), overrides=overrides)
+        loaded = load_scenario(scenario_file(tmp_path, section, values), overrides=overrides)
+        for key, value in values.items():   # loaded as written, not replaced by a default
+            assert loaded.sections[section][key] == value, (section, key)
 
 
 def test_runner_cli_prints_one_line_and_exits_2(tmp_path):

@@ -1,0 +1,4 @@
+/**/path:
+  ros__parameters:
+    path:
+      transition: clothoid

@@ -1,0 +1,3 @@
+/**/runner:
+  ros__parameters:
+    name: method1
