@@ -2,7 +2,6 @@
 QoS, type-hash, compression and metadata.yaml layout of rosbag2 Jazzy; the rules of the
 message definitions; bad input; and the write rate of a whole run (printed)."""
 
-import time
 
 import pytest
 import yaml
@@ -154,18 +153,22 @@ def test_definitions_and_bad_input(tmp_path):
     assert bag_schema.parse_qos_profiles(bag_schema.qos_profiles_yaml([profile])) == [profile]
 
 
-def test_write_rate_of_a_whole_run(tmp_path):
-    """~3500 steps x 15 topics (a 350 s run): the writer's share of the recording cost."""
+def test_a_whole_run_reads_back_complete_and_in_order(tmp_path):
+    """~3500 steps x 15 topics (a 350 s run, several chunks): every message comes back,
+    each topic's 3500 in time order (the writer's speed is make bench's, not a test's)."""
     from nav_msgs.msg import Odometry
     odom = serialize(Odometry())
     with BagWriter(str(tmp_path / 'big')) as bag:
         channels = [bag.add_topic(f'/auv/t{i}', 'nav_msgs/msg/Odometry', [RELIABLE])
                     for i in range(15)]
-        t0 = time.perf_counter()
         for k in range(3500):
             for channel in channels:
                 bag.write(channel, odom, k * 100_000_000)
-        wall = time.perf_counter() - t0
     with Reader(tmp_path / 'big') as reader:
         assert reader.message_count == 52500
-    print(f'\nbag writer: 52500 messages in {wall:.2f} s = {52500 / wall:.0f} messages/s')
+        times = {}
+        for connection, t, raw in reader.messages():
+            assert raw == odom
+            times.setdefault(connection.topic, []).append(t)
+    assert sorted(times) == sorted(f'/auv/t{i}' for i in range(15))
+    assert all(v == [k * 100_000_000 for k in range(3500)] for v in times.values())

@@ -19,7 +19,7 @@ from nav_msgs.msg import Odometry
 from rclpy.qos import qos_profile_sensor_data
 
 from auv_common import interfaces
-from auv_common.ros_io import fill_odometry, fill_twist, ns_to_stamp, read_odometry
+from auv_common.ros_io import fill_odometry, fill_twist, ns_to_stamp, read_odometry, stamp_to_ns
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 LINE_Y, LINE_Z = 8.0, 5.0      # the path: a line north at y = 8 m, z = 5 m
@@ -44,7 +44,8 @@ def test_the_graph_follows_the_path_with_a_real_time_best_effort_driver(launcher
               ('auv_controller', 'autopilot'))]
     track = []
     ros_node.create_subscription(Odometry, interfaces.NAMESPACE + '/odometry',
-                                 lambda m: track.append(read_odometry(m)[0][:3]),
+                                 lambda m: track.append([stamp_to_ns(m.header.stamp) * 1e-9,
+                                                         *read_odometry(m)[0][:3]]),
                                  qos_profile_sensor_data)
     # The three nodes listen to odometry before the driver starts.
     assert ros_node.spin_until(lambda: ros_node.count_subscribers(
@@ -58,12 +59,14 @@ def test_the_graph_follows_the_path_with_a_real_time_best_effort_driver(launcher
     print(summary)
     assert summary.startswith('gaps: '), summary
     gaps = int(summary.split()[1].rstrip(','))
-    track = np.array(track)
-    # 20 Hz for DURATION s; best effort to a test process on a loaded machine: most of them
-    assert len(track) > 10 * (DURATION - 5), f'{len(track)} odometry samples in {DURATION} s'
+    stamp, track = np.array(track)[:, 0], np.array(track)[:, 1:]
+    # The driver's stamps (its clock), not a count of what a loaded machine delivered:
+    # the samples received span its run, and its last 5 s hold a good share of its 100
+    assert stamp[-1] - stamp[0] > DURATION - 5, f'odometry over {stamp[-1] - stamp[0]:.1f} s'
     cross = np.hypot(track[:, 1] - LINE_Y, track[:, 2] - LINE_Z)
     assert cross[0] > 3.5                                 # it started well off the path
-    last = cross[-100:]                                   # the last 5 s
+    last = cross[stamp >= stamp[-1] - 5.0]                # the driver's last 5 s
+    assert len(last) >= 20, f'{len(last)} odometry samples in the last 5 s'
     assert last.max() < 1.0, f'cross-track error over the last 5 s: {last.max():.2f} m'
     assert track[-1, 0] > 15.0                            # and it went along the path
     for node in nodes:
