@@ -26,6 +26,19 @@ launch file can get wrong, and so the points kept here:
   to the same rule; an empty list is refused. Nested dicts are flattened with '.'.
 - An XML launch file's <param value> (launch_ros Node.parse -> ParameterValue, no type):
   the text read with YAML ('' kept), a scalar or a list of one type.
+- Events and their handlers (launch_service.py run_async / __process_event,
+  actions/execute_local.py execute / __execute_process / __on_shutdown,
+  event_handlers/on_action_event_base.py, shutdown_action.py): a queue of events, each
+  given to every registered handler that matches it, in the order they were registered;
+  a node's handlers are registered when it executes (its OnShutdown, then its
+  OnProcessExit with its `on_exit`: a list of actions, or a callable(event, context)
+  whose result is the actions); a process's ProcessStarted, then its output
+  (ProcessIO), then "process has died [...]" for a code other than 0 and its
+  ProcessExited. An exception escaping a handler is logged as "Caught exception in
+  launch (see debug for traceback): <text>", shuts the launch down and makes the return
+  code 1; otherwise it is 0. A Shutdown (the action, or a Ctrl-C) makes every running
+  process's OnShutdown send it SIGINT, except for a Ctrl-C of an interactive launch (the
+  terminal sent it to the process group: launch sends none).
 
 Nothing here imports the project's code (the code under test).
 """
@@ -251,6 +264,16 @@ class ExecuteLocal(Action):
         super().__init__(**kwargs)
         self.output = output
         self.on_exit = on_exit
+        # The handler that execute() registers (execute_local.py: OnProcessExit with
+        # on_exit; on_action_event_base.py checks the entities at construction).
+        self.exit_handler = OnProcessExit(target_action=self, on_exit=on_exit) \
+            if on_exit is not None else None
+
+
+class RegisterEventHandler(Action):
+    def __init__(self, event_handler, **kwargs):
+        super().__init__(**kwargs)
+        self.event_handler = event_handler
 
 
 class ExecuteProcess(ExecuteLocal):
@@ -271,6 +294,117 @@ class Node(ExecuteProcess):
         self.package, self.executable = package, executable
         self.node_name, self.namespace = name, namespace
         self.parameters = [] if parameters is None else normalize_parameters(parameters)
+
+
+# --- events and event handlers -------------------------------------------------------
+
+class Event:
+    pass
+
+
+class ShutdownEvent(Event):
+    def __init__(self, *, reason='reason not given', due_to_sigint=False):
+        self.reason, self.due_to_sigint = reason, due_to_sigint
+
+
+class RunningProcessEvent(Event):
+    def __init__(self, *, action, name, cmd, cwd, env, pid):
+        self.action, self.process_name, self.cmd = action, name, cmd
+        self.cwd, self.env, self.pid = cwd, env, pid
+
+    @property
+    def execute_process_action(self):
+        return self.action
+
+
+class ProcessStarted(RunningProcessEvent):
+    pass
+
+
+class ProcessExited(RunningProcessEvent):
+    def __init__(self, *, returncode, **kwargs):
+        super().__init__(**kwargs)
+        self.returncode = returncode
+
+
+class ProcessIO(RunningProcessEvent):
+    def __init__(self, *, text, fd, **kwargs):
+        super().__init__(**kwargs)
+        self.text, self.fd = text, fd
+
+    from_stdin = property(lambda self: self.fd == 0)
+    from_stdout = property(lambda self: self.fd == 1)
+    from_stderr = property(lambda self: self.fd == 2)
+
+
+class BaseEventHandler:
+    def __init__(self, *, matcher, handle_once=False):
+        self.matcher, self.handle_once = matcher, handle_once
+
+    def matches(self, event):
+        return self.matcher(event)
+
+
+class OnActionEventBase(BaseEventHandler):
+    def __init__(self, *, action_matcher, on_event, target_event_cls, target_action_cls,
+                 **kwargs):
+        if not (action_matcher is None or isinstance(action_matcher, target_action_cls)
+                or callable(action_matcher)):
+            raise TypeError(f"action_matcher must be an '{target_action_cls.__name__}' "
+                            'instance or a callable')
+
+        def matcher(event):
+            if not isinstance(event, target_event_cls):
+                return False
+            if isinstance(action_matcher, target_action_cls):
+                return event.action is action_matcher
+            if callable(action_matcher):
+                return action_matcher(event.action)
+            return True
+        super().__init__(matcher=matcher, **kwargs)
+        if callable(on_event):
+            self.on_event, self.actions = on_event, []
+        else:
+            if isinstance(on_event, collections.abc.Iterable):
+                items = list(on_event)
+                if not all(isinstance(a, Action) for a in items):
+                    raise TypeError("expected all items in 'on_event' iterable to be of "
+                                    "type 'LaunchDescriptionEntity'")
+            else:
+                items = [on_event]
+            self.on_event, self.actions = None, items
+
+    def handle(self, event, context):
+        return self.actions if self.actions else self.on_event(event, context)
+
+
+class OnProcessExit(OnActionEventBase):
+    def __init__(self, *, target_action=None, on_exit, **kwargs):
+        super().__init__(action_matcher=target_action, on_event=on_exit,
+                         target_event_cls=ProcessExited, target_action_cls=ExecuteLocal,
+                         **kwargs)
+
+
+class OnProcessStart(OnActionEventBase):
+    def __init__(self, *, target_action=None, on_start, **kwargs):
+        super().__init__(action_matcher=target_action, on_event=on_start,
+                         target_event_cls=ProcessStarted, target_action_cls=ExecuteProcess,
+                         **kwargs)
+
+
+class OnProcessIO(OnActionEventBase):
+    def __init__(self, *, target_action=None, on_stdin=None, on_stdout=None,
+                 on_stderr=None, **kwargs):
+        def handle(event, _context):
+            for wanted, function in ((event.from_stdout, on_stdout),
+                                     (event.from_stderr, on_stderr),
+                                     (event.from_stdin, on_stdin)):
+                if wanted and function is not None:
+                    return function(event)
+            return None
+        super().__init__(action_matcher=target_action, on_event=handle,
+                         target_event_cls=ProcessIO, target_action_cls=ExecuteLocal,
+                         **kwargs)
 
 
 # --- parameters (launch_ros normalize_parameters / evaluate_parameters) --------------
@@ -416,6 +550,7 @@ def frontend_value_accepted(value):
 class Context:
     def __init__(self):
         self.launch_configurations = {}
+        self.event_handlers = []     # registered by RegisterEventHandler, in order
 
 
 def _absolute(namespace):
@@ -426,12 +561,12 @@ def _join(base, name):
     return base.rstrip('/') + '/' + name.lstrip('/')
 
 
-def visit(description, arguments):
+def visit(description, arguments, context=None):
     """What `description` starts with the launch arguments `arguments` ({name: str}):
-    (configurations, [(node, full name, evaluated parameters)]). Arguments are declared
-    and nodes made in order as launch visits them; a scoped group keeps its
-    configurations (the pushed namespace) to itself."""
-    context = Context()
+    (configurations, [(node, full name, evaluated parameters)]). Arguments are declared,
+    event handlers registered (in `context`) and nodes made in order as launch visits
+    them; a scoped group keeps its configurations (the pushed namespace) to itself."""
+    context = context or Context()
     context.launch_configurations.update(arguments)
     started = []
 
@@ -470,6 +605,8 @@ def visit(description, arguments):
                 name = text_of(context, as_substitutions(entity.node_name))
                 started.append((entity, _join(namespace, name),
                                 evaluate_parameters(context, entity.parameters)))
+            elif isinstance(entity, RegisterEventHandler):
+                context.event_handlers.append(entity.event_handler)
             elif isinstance(entity, Action):
                 pass
             else:
@@ -479,12 +616,142 @@ def visit(description, arguments):
     return context.launch_configurations, started
 
 
+class Script:
+    """What a stand-in process does (there is no process): write `stderr` (text), then
+    exit with `exits` by itself (None: it runs until a signal), or with `on_sigint` when
+    it gets SIGINT (from launch or from the terminal)."""
+
+    def __init__(self, stderr='', exits=None, on_sigint=0):
+        self.stderr, self.exits, self.on_sigint = stderr, exits, on_sigint
+
+
+class LaunchService:
+    """launch_service.py's LaunchService.run for processes that are `Script`s: the
+    description visited, every node executed (its handlers registered, as
+    ExecuteLocal.execute does), then the events processed one at a time in order.
+    `run(arguments, scripts, ctrl_c=False)`: scripts {executable: Script} (missing: one
+    that runs until SIGINT and then exits 0); ctrl_c: the terminal's Ctrl-C once every
+    process has started and before any ends by itself (SIGINT to the process group: each
+    process gets it, and launch shuts down due_to_sigint). Returns the return code;
+    `log` holds launch's lines as it prints them."""
+
+    def __init__(self, *, argv=None, noninteractive=False, debug=False):
+        self.noninteractive = noninteractive
+        self.descriptions = []
+        self.log = []
+
+    def include_launch_description(self, description):
+        self.descriptions.append(description)
+
+    def run(self, arguments, scripts, ctrl_c=False):
+        context = Context()
+        nodes = []
+        for description in self.descriptions:
+            nodes += visit(description, arguments, context)[1]
+        queue, running, shutting_down, return_code = [], {}, False, 0
+        for k, (node, _, _) in enumerate(nodes, start=1):
+            name = f'{node.executable}-{k}'
+            details = {'action': node, 'name': name, 'cmd': [node.executable],
+                       'cwd': None, 'env': None, 'pid': 1000 + k}
+            running[id(node)] = (node, details, scripts.get(node.executable, Script()))
+            if node.exit_handler is not None:
+                context.event_handlers.append(node.exit_handler)
+        for node, details, _ in running.values():
+            self.log.append(f"[INFO] [{details['name']}]: process started with pid "
+                            f"[{details['pid']}]")
+            queue.append(ProcessStarted(**details))
+
+        ending = set()   # processes that have been given their exit code
+
+        def end(key, code):
+            if key in ending:
+                return
+            ending.add(key)
+            _, details, script = running[key]
+            if script.stderr:
+                queue.append(ProcessIO(text=script.stderr.encode(), fd=2, **details))
+            queue.append(('exit', key, code))
+
+        def shut_down(event):
+            nonlocal shutting_down
+            if shutting_down:
+                return
+            shutting_down = True
+            send = not event.due_to_sigint or self.noninteractive
+            for key, (node, details, script) in list(running.items()):
+                if send:
+                    self.log.append(f"[INFO] [{details['name']}]: sending signal 'SIGINT' "
+                                    f"to process[{details['name']}]")
+                    end(key, script.on_sigint)
+
+        def process(event):
+            for handler in tuple(context.event_handlers):
+                if not handler.matches(event):
+                    continue
+                entities = handler.handle(event, context)
+                entities = entities if isinstance(entities, collections.abc.Iterable) \
+                    else (entities,)
+                for entity in [e for e in entities if e is not None]:
+                    if not isinstance(entity, Action):
+                        raise RuntimeError('expected a LaunchDescriptionEntity from '
+                                           f"event_handler, got '{entity}'")
+                    if isinstance(entity, EmitEvent):
+                        if isinstance(event, ProcessExited) and isinstance(entity, Shutdown):
+                            self.log.append(f'[INFO] [launch]: process[{event.process_name}]'
+                                            ' was required: shutting down launched system')
+                        queue.append(ShutdownEvent(reason=entity.event[1]))
+
+        if ctrl_c:
+            self.log.append('[WARNING] [launch]: user interrupted with ctrl-c (SIGINT)')
+            queue.append(ShutdownEvent(reason='ctrl-c (SIGINT)', due_to_sigint=True))
+            for key, (_, _, script) in list(running.items()):
+                end(key, script.on_sigint)
+        while queue or running:
+            if not queue:   # the next process that ends by itself, else SIGTERM (5 s on)
+                waiting = [k for k in running if k not in ending]
+                key = next((k for k in waiting if running[k][2].exits is not None), None)
+                if key is not None:
+                    end(key, running[key][2].exits)
+                else:
+                    for key in waiting:
+                        end(key, -15)
+                continue
+            event = queue.pop(0)
+            if isinstance(event, tuple):    # __execute_process: the process has ended
+                _, key, code = event
+                _, details, _ = running.pop(key)
+                if code == 0:
+                    self.log.append(f"[INFO] [{details['name']}]: process has finished "
+                                    f"cleanly [pid {details['pid']}]")
+                else:
+                    self.log.append(f"[ERROR] [{details['name']}]: process has died [pid "
+                                    f"{details['pid']}, exit code {code}, cmd "
+                                    f"'{details['cmd'][0]}'].")
+                event = ProcessExited(returncode=code, **details)
+            if isinstance(event, ProcessIO):
+                self.log += [f"[{event.process_name}] {line}"
+                             for line in event.text.decode().splitlines()]
+            try:
+                process(event)
+                if isinstance(event, ShutdownEvent):
+                    shut_down(event)
+            except Exception as error:  # noqa: BLE001 - as run_async
+                self.log.append('[ERROR] [launch]: Caught exception in launch (see debug '
+                                f'for traceback): {error}')
+                shut_down(ShutdownEvent(reason=str(error)))
+                return_code = 1
+        return return_code
+
+
 MODULES = {
     'launch': {'LaunchDescription': LaunchDescription},
     'launch.actions': {'DeclareLaunchArgument': DeclareLaunchArgument,
                        'GroupAction': GroupAction, 'Shutdown': Shutdown,
-                       'EmitEvent': EmitEvent, 'ExecuteProcess': ExecuteProcess},
+                       'EmitEvent': EmitEvent, 'ExecuteProcess': ExecuteProcess,
+                       'RegisterEventHandler': RegisterEventHandler},
     'launch.conditions': {'IfCondition': IfCondition},
+    'launch.event_handlers': {'OnProcessExit': OnProcessExit, 'OnProcessIO': OnProcessIO,
+                              'OnProcessStart': OnProcessStart},
     'launch.substitutions': {'EqualsSubstitution': EqualsSubstitution,
                              'IfElseSubstitution': IfElseSubstitution,
                              'LaunchConfiguration': LaunchConfiguration,

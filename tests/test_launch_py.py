@@ -57,9 +57,22 @@ def started(description, given):
                       for kind, content in parameters]
         prefix = [] if node.prefix is None else shlex.split(
             _text(configurations, node.prefix))
-        on_exit = 'shutdown' if isinstance(node.on_exit, stand_ins.Shutdown) else ''
+        on_exit = 'shutdown' if ends_the_launch(node) else ''
         out.append((node.package, node.executable, full_name, parameters, prefix, on_exit))
     return configurations, out
+
+
+def ends_the_launch(node):
+    """Whether the node's on_exit, for an exit 0, is a Shutdown (as the .xml's
+    on_exit="shutdown"): the action itself, or what the callable returns."""
+    if isinstance(node.on_exit, stand_ins.Shutdown):
+        return True
+    if not callable(node.on_exit):
+        return False
+    event = stand_ins.ProcessExited(returncode=0, action=node, name=f'{node.executable}-1',
+                                    cmd=[node.executable], cwd=None, env=None, pid=1)
+    actions = node.on_exit(event, stand_ins.Context())
+    return [type(a) for a in actions] == [stand_ins.Shutdown]
 
 
 def _text(configurations, substitutions):
@@ -77,7 +90,8 @@ def test_the_same_arguments_with_the_same_defaults_and_meaning(description):
     import xml.etree.ElementTree as ET
     xml_arguments = [(a.get('name'), a.get('description'))
                      for a in ET.parse(launch_file_path()).getroot().iter('arg')]
-    py_arguments = [(a.name, a.description) for a in description.entities[:-1]]
+    py_arguments = [(a.name, a.description) for a in description.entities
+                    if isinstance(a, stand_ins.DeclareLaunchArgument)]
     assert py_arguments == xml_arguments
 
 
@@ -256,3 +270,121 @@ def test_the_substitutions_read_their_conditions_as_launch_does():
 ])
 def test_an_xml_value_is_held_to_the_frontends_rule(value, accepted):
     assert stand_ins.frontend_value_accepted(value) is accepted
+
+
+# How the launch ends (the on_exit of every node), on the stand-in LaunchService.
+
+CAUGHT = '[ERROR] [launch]: Caught exception in launch (see debug for traceback): '
+REFUSAL = 'plant: configuration error: plant: duration must be >= 0 s, got -5.0'
+LOG_LINE = '[INFO] [1798197944.214411782] [auv.plant]: plant of the paper\n'
+
+
+def launched(description, arguments, scripts, ctrl_c=False, noninteractive=False):
+    service = stand_ins.LaunchService(noninteractive=noninteractive)
+    service.include_launch_description(description)
+    return service.run(arguments, scripts, ctrl_c=ctrl_c), service.log
+
+
+def names_started(log):
+    return [line.split('[')[2].split(']')[0] for line in log if 'process started' in line]
+
+
+@pytest.mark.parametrize('arguments', [{}, {'record': 'true', 'view': 'true'}])
+@pytest.mark.parametrize('refuses', ['plant', 'autopilot'])
+def test_a_refused_start_ends_the_launch_with_exit_1_and_the_nodes_line_last(
+        description, arguments, refuses):
+    # Its log lines on stderr first (rclpy's), then its one line, partly in a second
+    # chunk (a pipe splits as it likes), then exit 2.
+    line = REFUSAL.replace('plant', refuses)
+    scripts = {refuses: stand_ins.Script(stderr=LOG_LINE + line[:20], exits=2)}
+    scripts[refuses].stderr += line[20:] + '\n'
+    code, log = launched(description, arguments, scripts)
+    name = next(n for n in names_started(log) if n.startswith(refuses + '-'))
+    assert code == 1
+    assert log[-1] == f'{CAUGHT}{name} exited with code 2: {line}'
+    # Every other node was stopped (SIGINT) and ended before that last line.
+    others = [n for n in names_started(log) if n != name]
+    assert len(others) == len(names_started(log)) - 1 >= 3
+    for other in others:
+        assert log.index(f"[INFO] [{other}]: sending signal 'SIGINT' to process[{other}]") \
+            < log.index(next(x for x in log if x.startswith(f'[INFO] [{other}]: process has '
+                                                            'finished cleanly')))
+    assert sum(CAUGHT in x for x in log) == 1
+
+
+def test_a_node_that_ends_with_no_line_of_its_own_is_named_with_its_code(description):
+    code, log = launched(description, {}, {'guidance': stand_ins.Script(
+        stderr=LOG_LINE, exits=1)})
+    assert code == 1
+    assert log[-1] == f'{CAUGHT}guidance-2 exited with code 1'
+
+
+@pytest.mark.parametrize('arguments', [{}, {'record': 'true', 'live': 'true'}])
+def test_the_plants_end_ends_the_launch_with_exit_0(description, arguments):
+    code, log = launched(description, arguments, {'plant': stand_ins.Script(exits=0)})
+    assert code == 0
+    started = names_started(log)
+    plant = next(n for n in started if n.startswith('plant-'))
+    assert log.index(f'[INFO] [launch]: process[{plant}] was required: shutting down '
+                     'launched system') < min(i for i, x in enumerate(log) if 'sending' in x)
+    assert sum("sending signal 'SIGINT'" in x for x in log) == len(started) - 1
+    assert not [x for x in log if 'has died' in x or CAUGHT in x]
+
+
+@pytest.mark.parametrize('noninteractive', [False, True])
+def test_ctrl_c_ends_the_launch_with_exit_0(description, noninteractive):
+    code, log = launched(description, {'record': 'true'}, {}, ctrl_c=True,
+                         noninteractive=noninteractive)
+    assert code == 0
+    assert not [x for x in log if 'has died' in x or CAUGHT in x]
+    # Interactive: the terminal sent SIGINT to the group, launch sends none of its own.
+    sent = sum("sending signal 'SIGINT'" in x for x in log)
+    assert sent == (len(names_started(log)) if noninteractive else 0)
+
+
+def test_a_node_that_fails_its_ctrl_c_makes_the_launch_exit_1(description):
+    code, log = launched(description, {'record': 'true'},
+                         {'recorder': stand_ins.Script(on_sigint=255)}, ctrl_c=True)
+    assert code == 1
+    assert log[-1] == f'{CAUGHT}recorder-1 exited with code 255'
+
+
+# The stand-in LaunchService holds to launch_service.py / execute_local.py.
+
+def plain_node(**more):
+    return stand_ins.Node(package='p', executable='e', name='e', **more)
+
+
+def test_an_exception_from_an_on_exit_callable_is_exit_1_with_its_text():
+    def on_exit(event, context):
+        assert (event.returncode, event.process_name) == (3, 'e-1')
+        raise ValueError('no good')
+    service = stand_ins.LaunchService()
+    service.include_launch_description(stand_ins.LaunchDescription([
+        plain_node(on_exit=on_exit)]))
+    assert service.run({}, {'e': stand_ins.Script(exits=3)}) == 1
+    assert service.log[-2:] == ["[ERROR] [e-1]: process has died [pid 1001, exit code 3, "
+                                "cmd 'e'].", CAUGHT + 'no good']
+
+
+def test_on_exit_actions_are_run_and_a_list_holds_only_actions():
+    service = stand_ins.LaunchService()
+    service.include_launch_description(stand_ins.LaunchDescription([
+        plain_node(on_exit=[stand_ins.Shutdown(reason='done')]), plain_node()]))
+    assert service.run({}, {'e': stand_ins.Script(exits=0)}) == 0
+    assert "[INFO] [e-2]: sending signal 'SIGINT' to process[e-2]" in service.log
+    with pytest.raises(TypeError):
+        plain_node(on_exit=['not an action'])
+
+
+@pytest.mark.parametrize('make', [
+    lambda: stand_ins.RegisterEventHandler(stand_ins.OnProcessStart(on_start=print),
+                                           once=True),
+    lambda: stand_ins.OnProcessStart(on_start=print, target=None),
+    lambda: stand_ins.OnProcessIO(on_output=print),
+    lambda: stand_ins.OnProcessExit(on_exit=[], matcher=None),
+    lambda: stand_ins.OnProcessExit(target_action='e', on_exit=[]),
+])
+def test_the_event_handlers_refuse_what_launch_refuses(make):
+    with pytest.raises(TypeError):
+        make()
