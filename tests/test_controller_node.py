@@ -96,8 +96,13 @@ def test_node_commands_equal_core_and_carry_stamp(launcher, ros_node, law_name):
     sent = [0, 1, 2, 2, 3, 1, 4, 5, 6, 7, 8]
     done = []
     frozen = []
+    # The commands expected so far: each step looks at the one it expects at its index, so
+    # a command that should not have come (a second safe command, an answer to an instant
+    # already done) shows as the wrong command there, at the next step, however late it
+    # came: no window of silence is waited for.
+    expected = 0
     for k in sent:
-        count = len(wrenches)
+        count = expected
         if k == 7:
             send(k, interfaces.REFERENCE_FIELDS[:-1])
         else:
@@ -107,7 +112,8 @@ def test_node_commands_equal_core_and_carry_stamp(launcher, ros_node, law_name):
             count_a, count_i = len(actuators), len(internals)
             assert node.spin_until(lambda: len(wrenches) > count and len(actuators) > count_a
                                    and len(internals) > count_i, timeout=10.0)
-            assert wrenches[-1] == wrenches[-2] and actuators[-1] == actuators[-2]
+            assert wrenches[count] == wrenches[count - 1] and actuators[-1] == actuators[-2]
+            expected += 1
             continue
         if k == 7 or (done and k < done[-1]):
             # Rejected (a field missing) or stale (issue 8, docs/faults.md): no step of the
@@ -115,17 +121,14 @@ def test_node_commands_equal_core_and_carry_stamp(launcher, ros_node, law_name):
             # newer of the message's stamp and the last instant; the next instant steps
             # with dt = 0 (integrators frozen over the fault).
             assert node.spin_until(lambda: len(wrenches) > count, timeout=10.0)
-            node.spin_until(lambda: len(wrenches) > count + 1, timeout=0.3)
-            assert len(wrenches) == count + 1, f'instant {k}: not one safe command'
-            w = wrenches[-1]
+            w = wrenches[count]
             assert stamp_to_ns(w.header.stamp) == seconds_to_ns(max(k, done[-1]) * PERIOD)
             assert (w.wrench.force.x, w.wrench.torque.y, w.wrench.torque.z) == (0.0, 0.0, 0.0)
             frozen.append(k)
+            expected += 1
             continue
         if k in done:
-            node.spin_until(lambda: len(wrenches) > count, timeout=0.5)
-            assert len(wrenches) == count, f'instant {k} gave a command'
-            continue
+            continue      # no command: the next step finds its own at this index
         count_a, count_i = len(actuators), len(internals)
         assert node.spin_until(lambda: len(wrenches) > count and len(actuators) > count_a
                                and len(internals) > count_i, timeout=10.0), \
@@ -136,8 +139,9 @@ def test_node_commands_equal_core_and_carry_stamp(launcher, ros_node, law_name):
         frozen.clear()
         want = core.step(ref, eta_read, nu_r, dt)
         stamp = seconds_to_ns(k * PERIOD)
-        w, a, i = wrenches[-1], actuators[-1], internals[-1]
-        assert [stamp_to_ns(m.header.stamp) for m in (w, a, i)] == [stamp] * 3
+        w, a, i = wrenches[count], actuators[-1], internals[-1]
+        assert [stamp_to_ns(m.header.stamp) for m in (w, a, i)] == [stamp] * 3, \
+            f'instant {k}: command {count} is not its answer (one more came before it)'
         assert w.header.frame_id == 'base_link_frd'
         np.testing.assert_allclose(
             [w.wrench.force.x, w.wrench.force.y, w.wrench.force.z, w.wrench.torque.x,
@@ -152,7 +156,13 @@ def test_node_commands_equal_core_and_carry_stamp(launcher, ros_node, law_name):
         np.testing.assert_allclose(values, [want.internals[f] for f in core.INTERNAL_FIELDS],
                                    rtol=0, atol=1e-9)
         done.append(k)
-    assert len(wrenches) == 8 + 1 + 2  # eight instants, the re-sent answer, two safe commands
+        expected += 1
+    # A last instant proves the pipe live: its answer comes next, nothing before it.
+    send(9)
+    assert node.spin_until(lambda: len(wrenches) > expected, timeout=10.0)
+    assert stamp_to_ns(wrenches[expected].header.stamp) == seconds_to_ns(9 * PERIOD)
+    # eight instants and the probe, the re-sent answer, two safe commands
+    assert len(wrenches) == 9 + 1 + 2
     # Fins inside their limits (and the BASMC's propeller; the PID's surge integrator
     # starts at 0, so its thrust is below 0 and clipped): the comparison covered the laws.
     inside = ('sat_X', 'sat_M', 'sat_N') if law_name == 'basmc' else ('sat_M', 'sat_N')
@@ -185,10 +195,14 @@ def test_parameter_services_follow_the_environment(launcher, ros_node, monkeypat
             assert ros_node.spin_until(lambda: services(name) >= parameter_services, 60.0), \
                 (services(name), proc.describe_exit())
         else:
-            # Its one other service (type description) seen, then a moment more.
-            assert ros_node.spin_until(lambda: 'get_type_description' in services(name),
-                                       60.0), proc.describe_exit()
-            ros_node.spin_until(lambda: False, 1.0)
+            # Its one other service (type description) seen, and its command publisher,
+            # made after any parameter service would have been: the middleware announces
+            # a participant's writers in the order they were made (the services' reply
+            # writers among them), so every service it has is known by then.
+            assert ros_node.spin_until(
+                lambda: 'get_type_description' in services(name) and ros_node.count_publishers(
+                    f'/services{value}/{interfaces.WRENCH_CMD.name}') > 0, 60.0), \
+                proc.describe_exit()
             assert not services(name) & parameter_services, services(name)
     monkeypatch.setenv(ros_io.PARAMETER_SERVICES_ENV, 'yes')
     with pytest.raises(ros_io.ConfigError, match='AUV_PARAMETER_SERVICES must be 0 or 1'):
