@@ -68,7 +68,9 @@ def test_replay_cli_truncated_plays_and_says_what_was_lost(damaged, launcher, ro
     open_gate(ros_node, [sub], '/auv/odometry', Odometry)
     done = ros_node.spin_until(lambda: proc.poll() is not None and len(got) >= expected,
                                timeout=60.0)
-    ros_node.spin_until(lambda: len(got) > expected, timeout=0.5)
+    # No window of silence: the replay has exited, and it exits once every reader has
+    # acknowledged what it sent, so anything more would be here already, and its own
+    # count (below) says what it sent.
     log = open(proc.log_path, encoding='utf-8').read()
     assert done, (f'replay exit {proc.poll()}, {len(got)} of {expected} odometry '
                   f'received; its log: {log[-2000:]}')

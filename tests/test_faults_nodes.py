@@ -80,11 +80,17 @@ def test_autopilot_safe_state_diagnostics_and_recovery(launcher, ros_node):
                 msg.pose.pose.position.z = float('nan')
             pubs['odometry'].publish(msg)
 
+    answered = [0]   # the commands taken so far (after t_0's)
+
     def wait_command(n_before):
+        # The command at the index the test expects next, not the newest: one that should
+        # not have come (a second command for an instant) is then the wrong one here or
+        # at the next look, however late it came; no window of silence is waited for.
+        assert n_before == answered[0], f'{n_before} commands counted, {answered[0]} expected'
         assert node.spin_until(lambda: len(actuators) > n_before and len(wrenches) > n_before,
                                timeout=10.0), f'no command: {proc.describe_exit()}'
-        node.spin_until(lambda: False, timeout=0.15)   # nothing more should come
-        return actuators[-1], wrenches[-1]
+        answered[0] += 1
+        return actuators[n_before], wrenches[n_before]
 
     params = node_defaults('autopilot')
     core = make_autopilot('basmc', params, vehicle_from_parameters(params))
@@ -236,11 +242,12 @@ def test_path_and_guidance_reject_and_report(launcher, ros_node):
     assert node.spin_until(lambda: any(
         s.level == DiagnosticStatus.WARN and 'odometry stamped 0.100 s rejected' in s.message
         for s in statuses(diagnostics, 'auv_guidance/guidance')), timeout=30.0)
-    node.spin_until(lambda: False, timeout=0.3)
-    assert not after_t0(targets) and not after_t0(references), 'a rejected instant was computed'
+    # The next good instant proves the pipe live: the first answers after t_0 are its own
+    # (each node's writer delivers in order: an answer to 0.1 would come before them).
     send(2)
-    assert node.spin_until(lambda: len(after_t0(references)) == 1, timeout=30.0)
-    assert stamp_to_ns(after_t0(references)[-1].header.stamp) == seconds_to_ns(0.2)
+    assert node.spin_until(lambda: after_t0(references) and after_t0(targets), timeout=30.0)
+    assert [stamp_to_ns(after_t0(m)[0].header.stamp) for m in (references, targets)] == \
+        [seconds_to_ns(0.2)] * 2, 'a rejected instant was computed'
     for name in ('auv_path/path', 'auv_guidance/guidance'):
         def recovered():
             last = statuses(diagnostics, name)[-1]
@@ -270,9 +277,13 @@ def test_plant_ignores_a_non_finite_command_and_reports_it(launcher, ros_node):
     assert node.spin_until(lambda: any(
         s.level == DiagnosticStatus.WARN and 'ignoring bad actuator_cmd' in s.message
         for s in statuses(diagnostics, 'auv_dynamics/plant')), timeout=30.0)
-    node.spin_until(lambda: False, timeout=0.4)   # a window in which it must not step
-    assert all(stamp_to_ns(m.header.stamp) == 0 for m in odometry), 'advanced on a NaN command'
+    # The good command proves the pipe live: the plant steps on it to 0.1 with a finite
+    # state; had it stepped on the NaN, 0.1 would have come before (not finite), and the
+    # good command (stamped 0, then behind t_k) would have been ignored.
     pub.publish(command(50.0))
     assert node.spin_until(lambda: stamp_to_ns(odometry[-1].header.stamp) == seconds_to_ns(0.1),
                            timeout=30.0)
+    first = next(m for m in odometry if stamp_to_ns(m.header.stamp) != 0)
+    eta, nu = read_odometry(first)
+    assert np.isfinite(eta).all() and np.isfinite(nu).all(), 'advanced on a NaN command'
     assert plant.poll() is None
