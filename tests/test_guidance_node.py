@@ -109,25 +109,30 @@ def test_node_reference_equals_core_and_ignores_duplicates(launcher, ros_node, l
     sent = [0, 1, 2, 2, 3, 1, 4, 5, 6]  # 2 re-sent at once: same answer; 1 late: ignored
     done = []
     resent = 0
+    # The references expected so far: each step looks at its own at its index, so one
+    # that should not have come (an answer to a late instant) is the wrong one there at
+    # the next step, however late it came; no window of silence is waited for.
+    expected = 0
     for k in sent:
-        count = len(references)
+        count = expected
         send(k)
         if done and k == done[-1]:
             assert node.spin_until(lambda: len(references) > count, timeout=10.0)
-            assert references[-1] == references[-2], f'instant {k} re-sent was computed again'
+            assert references[count] == references[count - 1], \
+                f'instant {k} re-sent was computed again'
             resent += 1
+            expected += 1
             continue
         if done and k < done[-1]:
-            node.spin_until(lambda: len(references) > count, timeout=0.5)
-            assert len(references) == count, f'late instant {k} was answered'
-            continue
+            continue      # ignored: the next step finds its own answer at this index
         assert node.spin_until(lambda: len(references) > count and len(internals) > count,
                                timeout=10.0), f'no reference for instant {k}'
         eta, nu, _, target = instant(k)
         dt = 0.0 if not done else (k - done[-1]) * PERIOD
         want = expected_step(core, k, eta, nu, target, dt)
-        msg = references[-1]
-        assert stamp_to_ns(msg.header.stamp) == seconds_to_ns(k * PERIOD)
+        msg = references[count]
+        assert stamp_to_ns(msg.header.stamp) == seconds_to_ns(k * PERIOD), \
+            f'instant {k}: reference {count} is not its answer (one more came before it)'
         values, rates = read_named_vector(msg, interfaces.REFERENCE_FIELDS)
         np.testing.assert_allclose(values, want.reference.values(), rtol=0, atol=1e-9)
         np.testing.assert_allclose(rates, want.reference.rates(), rtol=0, atol=1e-9)
@@ -135,7 +140,12 @@ def test_node_reference_equals_core_and_ignores_duplicates(launcher, ros_node, l
         np.testing.assert_allclose(values, want.internals, rtol=0, atol=1e-9)
         np.testing.assert_allclose(rates, want.internal_rates, rtol=0, atol=1e-9)
         done.append(k)
-    assert len(references) == 7 + resent and resent == 1
+        expected += 1
+    # A last instant proves the pipe live: its answer comes next, nothing before it.
+    send(7)
+    assert node.spin_until(lambda: len(references) > expected, timeout=10.0)
+    assert stamp_to_ns(references[expected].header.stamp) == seconds_to_ns(7 * PERIOD)
+    assert len(references) == 7 + 1 + resent and resent == 1
     # The integrated states moved: the comparison covered the Euler advance too.
     assert abs(want.internals[0]) > 1e-6 or abs(want.internals[1]) > 1e-6
     assert proc.poll() is None
