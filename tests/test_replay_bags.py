@@ -295,7 +295,8 @@ def test_replay_publishes_nothing_of_a_damaged_bag_and_says_why(damaged, launche
     mcap = next(damaged['in_chunk'].glob('*.mcap'))
     assert bad.poll() == 2, log[-2000:]
     assert f'{mcap}: chunk {damaged["chunk"][0]} ' in log and 'fails its CRC check' in log
-    ros_node.spin_until(lambda: False, timeout=0.5)
+    # It refused before its first message (its own word), and nothing came.
+    assert 'nothing was played' in log, log[-2000:]
     assert inbox.got['/auv/odometry'] == []
     cli = subprocess.run([sys.executable, '-m', 'auv_bag.replay', str(damaged['in_chunk'])],
                          capture_output=True, text=True, timeout=120)

@@ -88,9 +88,12 @@ def test_replay_plays_every_message_in_order_with_clock(launcher, ros_node, tmp_
                                len(inbox.got['/auv/odometry']) >= N and
                                inbox.got['/auv/path'] and len(inbox.got['/clock']) >= N + 1,
                                timeout=30.0)
-    ros_node.spin_until(lambda: False, timeout=0.3)   # nothing more comes (counts below)
-    assert done and proc.poll() == 0, open(proc.log_path).read()
+    log = open(proc.log_path, encoding='utf-8').read()
+    assert done and proc.poll() == 0, log
     got = inbox.got
+    # Nothing more than these: the replay's own count of what it sent (not a window of
+    # silence), and what came.
+    assert f'replayed {2 * N + 1} messages' in log, log
     assert [len(got[t]) for t in ('/auv/odometry', '/auv/wrench_cmd', '/auv/path')] == [N, N, 1]
     # Order and contents.
     assert [m.pose.pose.position.y for _, m in got['/auv/odometry']] == [2.0 * k for k in range(N)]
@@ -120,8 +123,9 @@ def test_replay_selects_and_remaps_topics(launcher, ros_node, tmp_path):
     open_gate(ros_node, inbox.subscriptions[:1], '/replayed/odometry', Odometry)
     ros_node.spin_until(lambda: proc.poll() is not None and
                         len(inbox.got['/replayed/odometry']) >= N, timeout=30.0)
-    ros_node.spin_until(lambda: False, timeout=0.3)   # nothing more comes (checked below)
-    assert proc.poll() == 0, open(proc.log_path).read()
+    log = open(proc.log_path, encoding='utf-8').read()
+    assert proc.poll() == 0, log
+    assert f'replayed {N} messages' in log, log   # what it sent: the selected topic only
     assert [m.pose.pose.position.x for _, m in inbox.got['/replayed/odometry']] == \
         [float(k) for k in range(N)]
     assert inbox.got['/auv/odometry'] == [] and inbox.got['/auv/wrench_cmd'] == []
