@@ -21,6 +21,15 @@
     # going backwards is always refused. 10 control periods: far above a lockstep's one
     # step and a real vehicle's clock offsets, far below a spoofed or broken stamp.
     max_stamp_jump: 1.0
+    # The recorder whose subscriptions a node's answers (path: target, path/errors;
+    # guidance: guidance/reference; autopilot: actuator_cmd, wrench_cmd; enu_view:
+    # enu/odometry) wait for before the node subscribes to odometry, and so before a
+    # lockstep plant starts: the answers are offered volatile (a late `ros2 topic echo`
+    # gets the current instant), so the recorder has t_0 only if every answer's
+    # publisher matched it first (auv_common.answer_gate). A node name, relative ones
+    # under the node's namespace; the launch files set it to recorder when they record.
+    # Empty: no recorder, odometry at once. Read-only.
+    recorded_by: ''
     # The life of each input on a vehicle's driver (sync_mode latest; docs/faults.md "The
     # driver's graph"): an input with no fresh message (a newer stamp) for its timeout,
     # wall s, is named stale (missing if none ever came) on /diagnostics and in the log,

@@ -32,7 +32,8 @@ def test_defaults_start_the_simulated_graph_on_sim_time():
         # t_0 for the three other nodes, stops at the path's end and exits.
         extra = ([('values', {'graph_subscribers': 3, 'stop_at_path_end': True,
                               'duration': 0, 'exit_at_end': True})] if node.name == 'plant'
-                 else [('values', {'use_sim_time': True, 'mission.end_behaviour': 'stop'})])
+                 else [('values', {'use_sim_time': True, 'mission.end_behaviour': 'stop',
+                                   'recorded_by': ''})])   # no recorder: no answer gate
         assert node.parameters[1:] == extra, node.name
 
 
@@ -86,7 +87,9 @@ def test_the_runner_gives_the_file_its_run():
 @pytest.mark.parametrize('view', ['true', 'false'])
 def test_the_file_gives_the_start_gates_its_own_graph(record, view):
     """The plant waits for every other node the file starts (each listens to odometry);
-    the recorder for the answers (interfaces.ANSWERS) of each node the file starts."""
+    the recorder for the answers (interfaces.ANSWERS) of each node the file starts; each
+    node with answers, when the file records, for the recorder's subscriptions to them
+    (recorded_by, auv_common.answer_gate) before it listens to odometry."""
     nodes = {n.name: n for n in read_launch_file(launch_file_path(),
                                                  {'record': record, 'view': view})}
     values = {name: {k: v for kind, group in n.parameters if kind == 'values'
@@ -95,6 +98,10 @@ def test_the_file_gives_the_start_gates_its_own_graph(record, view):
     if record == 'true':
         assert sorted(values['recorder']['graph_answers']) == sorted(
             t.name for name in nodes for t in interfaces.ANSWERS.get(name, ()))
+    gated = {name for name in nodes if 'recorded_by' in values[name]}
+    assert gated == set(interfaces.ANSWERS) & set(nodes), gated
+    for name in gated:
+        assert values[name]['recorded_by'] == ('recorder' if record == 'true' else ''), name
 
 
 @pytest.mark.parametrize('arguments,end,stops,duration', [

@@ -135,7 +135,10 @@ class StartGate:
     plant holds t_0 until its graph's nodes, the recorder among them, listen to odometry
     (plant start_subscribers): so the graph starts only once the recorder has matched the
     nodes' answers too, and a recorder that discovered a node late, on a loaded machine,
-    does not miss the first instants of its outputs."""
+    does not miss the first instants of its outputs. This is the reader's side of the
+    match; the writer's side (a node's publisher matching this recorder's subscription,
+    in the node's process, seconds later under load) is the nodes' own gate
+    (auv_common.answer_gate: with recorded_by set they subscribe to odometry after it)."""
 
     def __init__(self, held, topics):
         self.topics = list(topics)
@@ -239,9 +242,10 @@ class Recorder(GraphNode):
         # Subscribe now to every wanted topic whose type we know, so that nothing
         # published after the recorder is up is missed; the others on discovery. The
         # odometry waits for start_after (StartGate). The graph's answers wait for their
-        # publishers, to ask for what they offer (ours: transient local, so that the
-        # instants a node sent before it had matched this reader still come; a driver's
-        # volatile publisher would not match a transient-local reader).
+        # publishers, to ask for what they offer (ours: reliable volatile; a publisher
+        # of another make offering transient local gets a transient-local reader). That
+        # the answers' publishers have matched this reader on their side too is their
+        # nodes' start gate (auv_common.answer_gate, parameter recorded_by).
         for name in sorted(self.wanted):
             if name in known and not self.gate.holds(name) and known[name].qos != 'answer':
                 self._subscribe(name, known[name].type,

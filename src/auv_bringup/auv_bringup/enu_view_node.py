@@ -20,7 +20,10 @@ frame conventions, and publishes under the graph's namespace:
   tools can place the graph's NED/FRD messages too.
 
 Set RViz's fixed frame to world_enu. It takes its inputs as they come (best effort
-odometry: a vehicle's driver), never holds the graph back.
+odometry: a vehicle's driver), never holds the graph back once it runs; with
+`recorded_by` set (the launch files set it when they record) it subscribes to odometry
+only once the recorder's subscription has matched enu/odometry's publisher
+(auv_common.answer_gate), so that the bag has enu/odometry from t_0.
 """
 
 from geometry_msgs.msg import Point, PoseStamped, TransformStamped
@@ -29,7 +32,7 @@ from sensor_msgs.msg import JointState
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import Marker, MarkerArray
 
-from auv_common import frames, interfaces
+from auv_common import answer_gate, frames, interfaces
 from auv_common.graph_node import GraphNode, run_node
 from auv_common.ros_io import (SENSOR, create_publisher, create_subscription, qos_for,
                                read_named_vector, read_odometry)
@@ -99,7 +102,9 @@ VEHICLE, TARGET, LOS_POINT, LINE_OF_SIGHT = 0, 1, 2, 3
 class EnuView(GraphNode):
     """Publishes the graph in ENU/FLU for tools."""
 
-    PARAMETERS = {}   # none of its own (use_sim_time, qos_overrides: GraphNode)
+    # Of its own only the answers' start gate (use_sim_time, qos_overrides: GraphNode).
+    PARAMETERS = answer_gate.PARAMETERS
+    READ_ONLY = answer_gate.READ_ONLY
 
     def __init__(self):
         super().__init__('enu_view')
@@ -112,7 +117,11 @@ class EnuView(GraphNode):
         self.pub_tf_static = create_publisher(self, interfaces.TF_STATIC, TFMessage)
         # Latched: published once, every later subscriber gets it.
         self.pub_tf_static.publish(static_transforms(self.get_clock().now().to_msg()))
-        create_subscription(self, interfaces.ODOMETRY.name, Odometry, self.on_odometry, SENSOR)
+        # Odometry once the recorder's subscription has matched enu/odometry's publisher.
+        self.gate = answer_gate.AnswerGate(self, (self.pub_odometry,),
+                                           self.parameter_values['recorded_by'])
+        self.gate.when_open(lambda: create_subscription(
+            self, interfaces.ODOMETRY.name, Odometry, self.on_odometry, SENSOR))
         create_subscription(self, interfaces.TARGET.name, Odometry, self.on_target,
                             qos_for(interfaces.TARGET))
         create_subscription(self, interfaces.GUIDANCE_INTERNALS.name, JointState,

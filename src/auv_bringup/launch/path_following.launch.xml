@@ -43,7 +43,10 @@
     <push-ros-namespace namespace="$(var namespace)"/>
     <!-- The graph's answers (auv_common.interfaces.ANSWERS of the nodes started here):
          the recorder subscribes to odometry, and so lets the plant start, once it hears
-         them, and it stops once their publishers have gone (the last safe command). -->
+         them, and it stops once their publishers have gone (the last safe command). The
+         nodes' side of it is recorded_by (below): each of them subscribes to odometry
+         only once its answers' publishers have matched the recorder's subscriptions (the
+         answers are volatile: a late ros2 topic echo gets the current instant). -->
     <node pkg="auv_bag" exec="recorder" name="recorder" if="$(var record)"
           launch-prefix="$(var recorder_prefix)" output="screen" on_exit="shutdown">
       <param from="$(var scenario)"/>
@@ -56,21 +59,25 @@
       <param from="$(var scenario)"/>
       <param name="use_sim_time" value="$(if $(var use_sim_time) true false)"/>
       <param name="mission.end_behaviour" value="$(var end)"/>
+      <param name="recorded_by" value="$(if $(var record) recorder)"/>
     </node>
     <node pkg="auv_guidance" exec="guidance" name="guidance" output="screen" on_exit="shutdown">
       <param from="$(var scenario)"/>
       <param name="use_sim_time" value="$(if $(var use_sim_time) true false)"/>
       <param name="mission.end_behaviour" value="$(var end)"/>
+      <param name="recorded_by" value="$(if $(var record) recorder)"/>
     </node>
     <node pkg="auv_path" exec="path" name="path" output="screen" on_exit="shutdown">
       <param from="$(var scenario)"/>
       <param name="use_sim_time" value="$(if $(var use_sim_time) true false)"/>
       <param name="mission.end_behaviour" value="$(var end)"/>
+      <param name="recorded_by" value="$(if $(var record) recorder)"/>
     </node>
     <node pkg="auv_bringup" exec="enu_view" name="enu_view" if="$(var view)" output="screen"
           on_exit="shutdown">
       <param from="$(var scenario)"/>
       <param name="use_sim_time" value="$(if $(var use_sim_time) true false)"/>
+      <param name="recorded_by" value="$(if $(var record) recorder)"/>
     </node>
     <!-- The live view takes what comes (best effort). It listens to odometry too, so the
          plant counts it among the graph's listeners (else the plant could start before

@@ -24,8 +24,10 @@ class Topic:
     type: str
     sensor: bool = False    # a measurement a vehicle's driver publishes (ros_io.input_qos)
     qos: str = 'reliable'  # 'reliable' (depth 1000), 'latched' (transient local, depth 1),
-    #                        'answer' (a node's lockstep output: offered transient local,
-    #                        depth 1000, subscribed reliable; ros_io.offered_qos),
+    #                        'answer' (a node's lockstep output: reliable volatile,
+    #                        depth 1000, held back by the answers' start gate until the
+    #                        recorder's subscription matched; ros_io.ANSWER,
+    #                        auv_common.answer_gate),
     #                        'clock', 'parameter_events' (rclpy's profiles of those topics)
     doc: str = ''
     # Exactly one publisher on a graph (auv_common.single_publisher checks it): a second
@@ -114,8 +116,8 @@ TF_STATIC = Topic('/tf_static', 'tf2_msgs/msg/TFMessage', qos='latched', single=
                   doc='the fixed frames: world_enu -> world_ned, base_link -> base_link_frd')
 
 # --- What each node publishes once per instant it answers (lockstep: one message per
-# plant instant; the recorder's start gate, and for path, guidance and autopilot the
-# verdict's count of a recording) ---
+# plant instant; the recorder's start gate and the nodes' (auv_common.answer_gate), and
+# for path, guidance and autopilot the verdict's count of a recording) ---
 ANSWERS = {'path': (TARGET, PATH_ERRORS), 'guidance': (REFERENCE,),
            'autopilot': (ACTUATOR_CMD, WRENCH_CMD), 'enu_view': (ENU_ODOMETRY,)}
 

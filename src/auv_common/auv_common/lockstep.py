@@ -108,12 +108,13 @@ class LockstepInputs:
     """Subscribes a node's inputs and runs its computation once per instant."""
 
     def __init__(self, node, inputs, trigger, mode, compute, max_jump, on_fault=None,
-                 on_recover=None, freeze_after_fault=False):
+                 on_recover=None, freeze_after_fault=False, gate=None):
         """`inputs`: sequence of (name, topic, message class, reader) with `topic` an
         auv_common.interfaces.Topic; `compute(stamp_ns, dt, values)` returns a list of
         (publisher, message), or None when the instant could not be computed;
         `max_jump`: how far (s) a stamp may be ahead of the node's time (the parameter
-        max_stamp_jump)."""
+        max_stamp_jump); `gate`: an auv_common.answer_gate.AnswerGate that holds the
+        odometry subscription until the recorder's subscriptions have matched."""
         self.node = node
         self.set_max_jump(max_jump)
         self.sim_clock = bool(node.get_parameter('use_sim_time').value)
@@ -164,8 +165,14 @@ class LockstepInputs:
                                                      f'ignored: {error}')
                         return
                     self.on_message(name, msg, reader)
-            create_subscription(node, topic.name, msg_type, callback,
-                                input_qos(topic, mode), raw=from_wire is not None)
+            def subscribe(topic=topic, msg_type=msg_type, callback=callback,
+                          raw=from_wire is not None):
+                create_subscription(node, topic.name, msg_type, callback,
+                                    input_qos(topic, mode), raw=raw)
+            if gate is not None and topic == interfaces.ODOMETRY:
+                gate.when_open(subscribe)
+            else:
+                subscribe()
 
     def set_max_jump(self, seconds):
         """A new bound (s, max_stamp_jump) from the next message on."""

@@ -26,14 +26,18 @@ LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                      reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 # The graph's answers (interfaces.Topic qos 'answer': target, path errors, reference,
-# commands, the ENU view) are offered transient local with the same history: a reader that
-# asks for it (the recorder) gets what was published before its writer had matched it. On
-# a loaded machine a node can match the recorder's reader seconds after the recorder saw
-# the node's writer (CI: the first 32 instants of the path's answers missing from a bag).
-# Nodes subscribe volatile (qos_for): a node that joins late takes no backlog.
+# commands, the ENU view) are offered volatile with the same history (kept for the
+# reliable re-sends): a reader that joins a running graph (`ros2 topic echo`, which asks
+# for transient local only when every publisher offers it) gets the current instant, not
+# a backlog of up to 1000 old ones. That the recorder has every instant is the answers'
+# start gate's work (auv_common.answer_gate): a node whose answers are recorded
+# subscribes to odometry, and so lets the lockstep plant start, only once each of its
+# answer publishers has matched the recorder's subscription (on a loaded machine a node
+# matched the recorder's reader seconds after the recorder saw the node's writer; CI:
+# the first 32 instants of the path's answers missing from a bag).
 ANSWER = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=GRAPH_HISTORY,
                     reliability=ReliabilityPolicy.RELIABLE,
-                    durability=DurabilityPolicy.TRANSIENT_LOCAL)
+                    durability=DurabilityPolicy.VOLATILE)
 CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=GRAPH_HISTORY,
                        reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.VOLATILE)
@@ -53,8 +57,8 @@ def qos_for(topic):
 
 
 def offered_qos(topic):
-    """The QoS profile a `auv_common.interfaces.Topic` is published with: qos_for's, but
-    transient local for the graph's answers (ANSWER)."""
+    """The QoS profile a `auv_common.interfaces.Topic` is published with: qos_for's
+    (ANSWER for the graph's answers: the same reliable volatile depth-1000 profile)."""
     return ANSWER if topic.qos == 'answer' else qos_for(topic)
 
 

@@ -40,7 +40,7 @@ from rclpy.clock import Clock, ClockType
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
-from auv_common import frames, interfaces, mission, navigation
+from auv_common import answer_gate, frames, interfaces, mission, navigation
 from auv_common.params import ConfigError, vehicle_from_parameters
 from auv_common.graph_node import GraphNode, run_node
 from auv_common.input_watch import ALIVE
@@ -143,6 +143,7 @@ for _field in dataclasses.fields(VehicleParams):
 PARAMETERS.update(mission.PARAMETER_DESCRIPTIONS)
 PARAMETERS.update(navigation.PARAMETER_DESCRIPTIONS)
 PARAMETERS.update(input_parameters(('reference', 'odometry', 'water_velocity')))
+PARAMETERS.update(answer_gate.PARAMETERS)
 PARAMETERS['control_period'] = ('control period of the graph, s (checked against the '
                                 'differentiators; latest mode: the rate of the safe commands)')
 
@@ -157,6 +158,7 @@ READ_ONLY = {
     'control_period': "the graph's control period is fixed at start (the plant steps with "
                       'it)',
     'vehicle.': 'the nominal vehicle model is fixed at start',
+    **answer_gate.READ_ONLY,
     **mission.READ_ONLY,
     **navigation.READ_ONLY,
 }
@@ -292,13 +294,16 @@ class AutopilotNode(GraphNode):
         self.mission_pub.publish(String(data=mission.FOLLOWING))
         self.completion_sub = subscribe_completion(
             self, lambda instant_ns, _distance: self.end.complete_at(instant_ns))
+        # Odometry once the recorder's subscriptions have matched the commands' publishers.
+        self.gate = answer_gate.AnswerGate(self, (self.actuator_pub, self.wrench_pub),
+                                           params['recorded_by'])
         self.inputs = LockstepInputs(self, (
             ('reference', interfaces.REFERENCE, JointState, read_reference),
             ('odometry', interfaces.ODOMETRY, Odometry, read_odometry),
             ('water_velocity', interfaces.WATER_VELOCITY, TwistStamped, read_twist),
         ), trigger='reference', mode=params['sync_mode'], compute=self._compute,
             max_jump=params['max_stamp_jump'], on_fault=self._on_fault,
-            on_recover=self._on_recover, freeze_after_fault=True)
+            on_recover=self._on_recover, freeze_after_fault=True, gate=self.gate)
         self.health = Health(self, 'auv_controller/autopilot', params['health_period'],
                              values=self._health_values)
         self.health.inputs = self.inputs

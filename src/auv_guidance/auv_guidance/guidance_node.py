@@ -18,7 +18,7 @@ from nav_msgs.msg import Odometry
 from geometry_msgs.msg import TwistStamped
 from sensor_msgs.msg import JointState
 
-from auv_common import frames, interfaces, mission, navigation
+from auv_common import answer_gate, frames, interfaces, mission, navigation
 from auv_common.graph_node import GraphNode, run_node
 from auv_common.ros_io import (create_publisher, named_vector, ns_to_stamp, read_odometry,
                                read_twist, subscribe_completion)
@@ -62,6 +62,7 @@ PARAMETERS = {
     **mission.PARAMETER_DESCRIPTIONS,
     **navigation.PARAMETER_DESCRIPTIONS,
     **input_parameters(('target', 'odometry', 'water_velocity')),
+    **answer_gate.PARAMETERS,
 }
 
 # The parameters that cannot change while the node runs, and why; every other one
@@ -71,6 +72,7 @@ READ_ONLY = {
            'another); restart the node with -p law:=...',
     'sync_mode': 'how the inputs are matched is chosen at start',
     'control_period': "the graph's period is fixed at start",
+    **answer_gate.READ_ONLY,
     **mission.READ_ONLY,
     **navigation.READ_ONLY,
 }
@@ -108,12 +110,14 @@ class GuidanceNode(GraphNode):
             self, lambda instant_ns, _distance: self.end.complete_at(instant_ns))
         self.reference_pub = create_publisher(self, interfaces.REFERENCE, JointState)
         self.internals_pub = create_publisher(self, interfaces.GUIDANCE_INTERNALS, JointState)
+        # Odometry once the recorder's subscription has matched the reference's publisher.
+        self.gate = answer_gate.AnswerGate(self, (self.reference_pub,), params['recorded_by'])
         self.inputs = LockstepInputs(self, (
             ('target', interfaces.TARGET, Odometry, read_target),
             ('odometry', interfaces.ODOMETRY, Odometry, read_odometry),
             ('water_velocity', interfaces.WATER_VELOCITY, TwistStamped, read_twist),
         ), trigger='target', mode=params['sync_mode'], compute=self._compute,
-            max_jump=params['max_stamp_jump'])
+            max_jump=params['max_stamp_jump'], gate=self.gate)
         self.health = Health(self, 'auv_guidance/guidance', params['health_period'])
         self.health.watch(self.inputs)
         self.get_logger().info(f'guidance law {params["law"]}')

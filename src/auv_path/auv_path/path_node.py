@@ -20,7 +20,7 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from nav_msgs.msg import Odometry, Path
 
-from auv_common import frames, interfaces, mission, navigation
+from auv_common import answer_gate, frames, interfaces, mission, navigation
 from auv_common.graph_node import GraphNode, run_node
 from auv_common.ros_io import (create_publisher, named_vector, ns_to_stamp,
                                path_complete_message, read_depth_sigma, read_odometry,
@@ -80,6 +80,7 @@ PARAMETERS = {
     **mission.PARAMETER_DESCRIPTIONS,
     **navigation.PARAMETER_DESCRIPTIONS,
     **input_parameters(('odometry', 'water_velocity')),
+    **answer_gate.PARAMETERS,
 }
 
 # The parameters that cannot change while the node runs, and why; the others (the
@@ -98,6 +99,7 @@ READ_ONLY = {
     'target.s0': 'used only at the first instant',
     'sync_mode': 'how the inputs are matched is chosen at start',
     'control_period': "the graph's period is fixed at start",
+    **answer_gate.READ_ONLY,
     'vehicle.': 'the vehicle model of the feasibility check is fixed at start',
     **mission.READ_ONLY,
     **navigation.READ_ONLY,
@@ -135,11 +137,14 @@ class PathNode(GraphNode):
         self.pub_target = self._publisher(interfaces.TARGET)
         self.pub_errors = self._publisher(interfaces.PATH_ERRORS)
         self.pub_complete = self._publisher(interfaces.PATH_COMPLETE)
+        # Odometry once the recorder's subscriptions have matched the answers' publishers.
+        self.gate = answer_gate.AnswerGate(self, (self.pub_target, self.pub_errors),
+                                           values['recorded_by'])
         self.inputs = LockstepInputs(self, (
             ('odometry', interfaces.ODOMETRY, Odometry, _read_odometry),
             ('water_velocity', interfaces.WATER_VELOCITY, TwistStamped, read_twist),
         ), trigger='odometry', mode=values['sync_mode'], compute=self._compute,
-            max_jump=values['max_stamp_jump'])
+            max_jump=values['max_stamp_jump'], gate=self.gate)
         self.health = Health(self, 'auv_path/path', values['health_period'])
         self.health.watch(self.inputs)
         counters = self.health.values
