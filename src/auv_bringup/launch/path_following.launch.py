@@ -4,17 +4,64 @@ The same arguments (names, defaults, meaning), nodes, names, namespace, paramete
 ends as path_following.launch.xml beside it, which is the one the runner reads and which
 says why each is there (tests/test_launch_py.py checks that the two agree, argument set
 by argument set). Needs the launch and launch_ros packages of a ROS 2 Jazzy install.
+
+Its end says more than the .xml's on_exit="shutdown" can (`Ends`): a node that exits 0
+(the plant at the mission's end, each node after a Ctrl-C) ends the launch, exit 0; a
+node that exits otherwise (a refused parameter: exit 2) ends it too, and once every
+node has gone launch's last line names that node, its exit code and its own one-line
+error, and ``ros2 launch`` exits 1 (launch's return code when an event handler raises:
+launch_service.py, "Caught exception in launch").
 """
 
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, GroupAction, Shutdown
+from launch.actions import DeclareLaunchArgument, GroupAction, RegisterEventHandler, Shutdown
 from launch.conditions import IfCondition
+from launch.event_handlers import OnProcessIO, OnProcessStart
 from launch.substitutions import (EqualsSubstitution, IfElseSubstitution,
                                   LaunchConfiguration, PathJoinSubstitution)
 from launch_ros.actions import Node, PushRosNamespace
 from launch_ros.substitutions import FindPackageShare
 
 ANSWERS = ['target', 'path/errors', 'guidance/reference', 'actuator_cmd', 'wrench_cmd']
+
+
+class NodeFailed(RuntimeError):
+    """A node of the graph exited with a code other than 0 (launch logs this error's text
+    and returns 1)."""
+
+
+class Ends:
+    """How the launch ends. Every node's on_exit is `exited`: exit 0 -> Shutdown; any
+    other code -> Shutdown too, remembered, and raised as NodeFailed when the last node
+    started has exited (so it is launch's last line). A node's one-line error is the last
+    line it wrote on stderr that begins '<executable>: ' (auv_common.graph_node.run_node's
+    form); its log lines begin with '['."""
+
+    def __init__(self):
+        self.running = set()    # the nodes started (id of their action) not yet ended
+        self.partial = {}       # executable -> stderr text after its last newline
+        self.said = {}          # executable -> its last line '<executable>: ...'
+        self.failure = None
+
+    def started(self, event, context):
+        self.running.add(id(event.action))
+
+    def heard(self, executable, event):
+        text = self.partial.get(executable, '') + event.text.decode('utf-8', 'replace')
+        *lines, self.partial[executable] = text.split('\n')
+        for line in lines:
+            if line.startswith(f'{executable}: '):
+                self.said[executable] = line.strip()
+
+    def exited(self, executable, event, context):
+        self.running.discard(id(event.action))
+        if event.returncode != 0 and self.failure is None:
+            said = self.said.get(executable)
+            self.failure = (f'{event.process_name} exited with code {event.returncode}'
+                            + (f': {said}' if said else ''))
+        if self.failure is not None and not self.running:
+            raise NodeFailed(self.failure)
+        return [Shutdown(reason=self.failure or f'{event.process_name} ended')]
 
 
 def generate_launch_description():
@@ -57,10 +104,19 @@ def generate_launch_description():
     # matched them (auv_common.answer_gate); '' without a recorder.
     gate = {'recorded_by': IfElseSubstitution(arg('record'), 'recorder', '')}
 
+    ends = Ends()
+    listeners = []
+
     def node(package, executable, parameters, condition=None, **more):
-        return Node(package=package, executable=executable, name=executable, output='screen',
+        made = Node(package=package, executable=executable, name=executable, output='screen',
                     parameters=[scenario, *parameters], condition=condition,
-                    on_exit=Shutdown(), **more)
+                    on_exit=lambda event, context: ends.exited(executable, event, context),
+                    **more)
+        listeners.extend([
+            RegisterEventHandler(OnProcessStart(target_action=made, on_start=ends.started)),
+            RegisterEventHandler(OnProcessIO(
+                target_action=made, on_stderr=lambda event: ends.heard(executable, event)))])
+        return made
 
     graph = GroupAction([
         PushRosNamespace(arg('namespace')),
@@ -89,4 +145,4 @@ def generate_launch_description():
             'stop_at_path_end': switch('stop_at_end'), 'duration': arg('duration'),
             'exit_at_end': True}], condition=IfCondition(arg('plant'))),
     ])
-    return LaunchDescription([*arguments, graph])
+    return LaunchDescription([*arguments, *listeners, graph])
