@@ -104,7 +104,7 @@ class BASMCGains:
                    diff_time_constant=diff_time_constant, diff_limit=diff_limit)
 
 
-def _check_inputs(eta, nu_r, dt):
+def check_inputs(eta, nu_r, dt):
     """(eta, nu_r) as tuples of 6 floats; ValueError naming what is not usable."""
     eta = tuple(float(v) for v in eta)
     nu_r = tuple(float(v) for v in nu_r)
@@ -205,7 +205,7 @@ class BASMC:
         rad); nu_r = [u_r v_r w_r p q r] relative to the water (m/s, rad/s).
         """
         g = self.gains
-        eta, nu_r = _check_inputs(eta, nu_r, dt)
+        eta, nu_r = check_inputs(eta, nu_r, dt)
         ref = reference
         # 1. Advance the states with the rates of the previous instant.
         if self._started:

@@ -59,7 +59,7 @@ import math
 from dataclasses import dataclass, fields
 
 from auv_common.decoupled_model import decoupled_terms, restoring_pitch_moment
-from auv_controller.basmc import _check_inputs, pitch_virtual_control, yaw_virtual_control
+from auv_controller.basmc import check_inputs, pitch_virtual_control, yaw_virtual_control
 from auv_controller.command import Command
 from auv_controller.command_filter import CommandFilter, clip
 
@@ -261,7 +261,7 @@ class AwareBASMC:
         """The command of this instant, dt s after the previous one (0 on the first);
         the arguments as for BASMC.step."""
         g = self.gains
-        eta, nu_r = _check_inputs(eta, nu_r, dt)
+        eta, nu_r = check_inputs(eta, nu_r, dt)
         # 1. Advance the states with the rates of the previous instant.
         if self._rates is not None:
             d_rate, xi_rate, rho_rate = self._rates

@@ -19,7 +19,7 @@ import math
 from dataclasses import dataclass, fields
 
 from auv_common.angles import wrap_to_pi
-from auv_controller.basmc import _check_inputs
+from auv_controller.basmc import check_inputs
 from auv_controller.command import Command
 from auv_controller.differentiator import FilteredDifferentiator
 
@@ -101,7 +101,7 @@ class PIDAutopilot:
 
     def step(self, reference, eta, nu_r, dt):
         """The command of this instant (see BASMC.step for the arguments)."""
-        eta, nu_r = _check_inputs(eta, nu_r, dt)
+        eta, nu_r = check_inputs(eta, nu_r, dt)
         ref, gs = reference, self.gains
         if self._started:
             self.integrators = tuple(min(max(i + dt * rate, -i_max), i_max) for i, rate, i_max

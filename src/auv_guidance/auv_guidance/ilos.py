@@ -131,7 +131,7 @@ def _require(source, name, value, positive=False):
     return value
 
 
-def _gains(params, spec, source):
+def gains_from_parameters(params, spec, source):
     """{field: value} for `spec` = {dotted key: must be > 0 (else >= 0)}, the field being
     the last part of the key; ConfigError names a missing or bad key."""
     values = {}
@@ -166,7 +166,7 @@ class ImprovedILOSGains:
         spec = {'u_rd': True, 'improved.k3': False, 'improved.k4': False,
                 'improved.delta_theta': True, 'improved.delta_psi': True,
                 'improved.delta_z': True, 'improved.delta_y': True}
-        return cls(**_gains(params, spec, source))
+        return cls(**gains_from_parameters(params, spec, source))
 
 
 @dataclass(frozen=True)
@@ -188,7 +188,7 @@ class ClassicILOSGains:
         """From flat parameters u_rd and classic.* (ConfigError on a missing/bad key)."""
         spec = {'u_rd': True, 'classic.delta_y': True, 'classic.delta_z': True,
                 'classic.sigma_y': False, 'classic.sigma_z': False}
-        return cls(**_gains(params, spec, source))
+        return cls(**gains_from_parameters(params, spec, source))
 
 
 # --- The improved ILOS (8) ---

@@ -42,8 +42,8 @@ Angles in rad, lengths in m, speeds in m/s, rates in rad/s.
 import math
 from dataclasses import dataclass
 
-from auv_guidance.ilos import (_gains, adaptive_los_output, check_inputs, los_pitch_error,
-                               los_yaw_error)
+from auv_guidance.ilos import (adaptive_los_output, check_inputs, gains_from_parameters,
+                               los_pitch_error, los_yaw_error)
 
 LAW = 'projected_ilos'
 
@@ -82,7 +82,7 @@ class ProjectedILOSGains:
         keys = ('k3', 'k4', 'delta_theta', 'delta_psi', 'width_z', 'width_y', 'lag_theta',
                 'lag_psi', 'alpha_bound', 'beta_bound', 'margin')
         spec = {'u_rd': True, **{f'projected.{k}': True for k in keys}}
-        return cls(**_gains(params, spec, source))
+        return cls(**gains_from_parameters(params, spec, source))
 
 
 def adaptation_schedule(error, width):

@@ -46,9 +46,9 @@ import math
 import numpy as np
 
 from auv_common.params import ConfigError
-from auv_path.geometry import (_REFS, LENGTH_EPS, MIN_COS_ELEVATION, TWO_PI, _unit, _wrap,
+from auv_path.geometry import (AZIMUTH_REFERENCES, LENGTH_EPS, MIN_COS_ELEVATION, TWO_PI,
                                azimuth_references, check_not_vertical, corner_angle,
-                               tangent_vector)
+                               tangent_vector, unit_vector, unwrapped_azimuth)
 
 GAUSS_NODES = 24
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(GAUSS_NODES)
@@ -72,9 +72,9 @@ class Clothoid:
 
     def __init__(self, start, tangent0, normal, kappa0, kappa1, length):
         self.start = np.asarray(start, dtype=float)
-        self.t0 = _unit(tangent0)
+        self.t0 = unit_vector(tangent0)
         normal = np.asarray(normal, dtype=float)
-        self.n0 = _unit(normal - np.dot(normal, self.t0) * self.t0)
+        self.n0 = unit_vector(normal - np.dot(normal, self.t0) * self.t0)
         self.kappa0, self.kappa1 = float(kappa0), float(kappa1)
         if self.kappa0 < 0.0 or self.kappa1 < 0.0:
             raise ValueError('clothoid curvatures must be >= 0 (the normal gives the side)')
@@ -122,8 +122,7 @@ class Clothoid:
         horizontal = math.hypot(tx, ty)          # = cos(theta)
         theta = math.atan2(-tz, horizontal)
         raw_psi = math.atan2(ty, tx)
-        ref = self._psi_refs[min(max(int(round(_REFS * u / self.length)), 0), _REFS)]
-        psi = ref + _wrap(raw_psi - ref)
+        psi = unwrapped_azimuth(self._psi_refs, u, self.length, raw_psi)
         x, y, z = self.point(u)
         return (x, y, z, theta, psi + self.psi_offset,
                 -kz / horizontal, (tx * ky - ty * kx) / horizontal)
@@ -348,7 +347,7 @@ def corner_groups(corners, directions, angles, fillet_setbacks, leg_lengths):
             gap = leg_lengths[j - 1] - fillet_setbacks[j - 1] - fillet_setbacks[j]
             if (abs(gap) <= 1e-9 * max(1.0, leg_lengths[j - 1])
                     and np.linalg.norm(normal_a) > 1e-12 and np.linalg.norm(normal_b) > 1e-12
-                    and float(_unit(normal_a) @ _unit(normal_b)) > 1.0 - 1e-9
+                    and float(unit_vector(normal_a) @ unit_vector(normal_b)) > 1.0 - 1e-9
                     and turn <= math.pi + 1e-9):
                 last.append(j)
                 continue
@@ -426,7 +425,7 @@ class AngleBlend:
         self.shape = (float(length), float(a0), float(b0), float(f1), float(d), float(c))
         self.length = float(length)
         self.psi_offset = 0.0
-        tz = self._tangents(np.linspace(0.0, 1.0, 8 * _REFS + 1))[:, 2]
+        tz = self._tangents(np.linspace(0.0, 1.0, 8 * AZIMUTH_REFERENCES + 1))[:, 2]
         if math.sqrt(max(0.0, 1.0 - float(np.max(tz * tz)))) < MIN_COS_ELEVATION:
             raise ValueError('transition passes through a vertical tangent (azimuth undefined)')
         self._psi_refs = azimuth_references(self.tangent, self.length)
@@ -456,8 +455,7 @@ class AngleBlend:
         """(x, y, z, theta, psi, dtheta_ds, cos_theta_dpsi_ds) at local arc length u."""
         (tx, ty, tz), (kx, ky, kz) = self._angles(u)
         horizontal = math.hypot(tx, ty)
-        ref = self._psi_refs[min(max(int(round(_REFS * u / self.length)), 0), _REFS)]
-        psi = ref + _wrap(math.atan2(ty, tx) - ref)
+        psi = unwrapped_azimuth(self._psi_refs, u, self.length, math.atan2(ty, tx))
         x, y, z = self.point(u)
         return (x, y, z, math.atan2(-tz, horizontal), psi + self.psi_offset,
                 -kz / horizontal, (tx * ky - ty * kx) / horizontal)
@@ -511,7 +509,7 @@ def helix_junction(helix, at_end, direction, radius, spiral_length, label):
         across = line - float(line @ e1) * e1
         if np.linalg.norm(across) < 1e-9:       # the line continues the tangent's direction
             across = curvature if np.linalg.norm(curvature) > 1e-12 else np.cross(e1, [0, 0, 1])
-        e2 = _unit(across)
+        e2 = unit_vector(across)
         e3 = np.cross(e1, e2)
         f1 = math.atan2(float(line @ e2), float(line @ e1))
         new_length = max(2.0 * spiral_length, 1.5 * radius * abs(f1))

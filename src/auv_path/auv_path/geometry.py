@@ -18,15 +18,15 @@ from collections import namedtuple
 
 import numpy as np
 
+from auv_common.angles import TWO_PI, wrap_to_pi
 from auv_common.params import ConfigError
 
-TWO_PI = 2.0 * math.pi
 # A tangent this close to vertical has no azimuth: such paths are refused.
 MIN_COS_ELEVATION = 1e-6
 # Lengths below this (m) count as zero (e.g. the straight part between two fillets
 # that use the whole of a leg).
 LENGTH_EPS = 1e-9
-_REFS = 16  # azimuth references per arc
+AZIMUTH_REFERENCES = 16  # azimuth references per arc
 
 PathPoint = namedtuple('PathPoint', 'position theta psi dtheta_ds cos_theta_dpsi_ds segment')
 PathPoint.__doc__ = """The frame {SF} of the path at one arc length.
@@ -36,7 +36,7 @@ continuous along the path, not wrapped); dtheta_ds: rad/m; cos_theta_dpsi_ds:
 cos(theta) dpsi/ds, rad/m; segment: index of the segment in Path3D.segments."""
 
 
-def _unit(vector):
+def unit_vector(vector):
     vector = np.asarray(vector, dtype=float)
     return vector / np.linalg.norm(vector)
 
@@ -60,7 +60,7 @@ class Line:
 
     def __init__(self, start, direction, length):
         self.start = np.asarray(start, dtype=float)
-        self.direction = _unit(direction)
+        self.direction = unit_vector(direction)
         self.length = float(length)
         self.theta, self.psi = tangent_angles(self.direction)
         self.psi_offset = 0.0  # set by Path3D so that psi is continuous
@@ -79,12 +79,21 @@ class Line:
 
 
 def azimuth_references(tangent, length):
-    """Unwrapped azimuths of tangent(u) (rad) at _REFS + 1 points evenly over [0, length]:
-    the references that keep psi continuous within a curve where atan2 would wrap."""
-    refs = [tangent_angles(tangent(k * length / _REFS))[1] for k in range(_REFS + 1)]
-    for i in range(1, _REFS + 1):
-        refs[i] = refs[i - 1] + _wrap(refs[i] - refs[i - 1])
+    """Unwrapped azimuths of tangent(u) (rad) at AZIMUTH_REFERENCES + 1 points evenly over
+    [0, length]: the references that keep psi continuous within a curve where atan2 would
+    wrap."""
+    n = AZIMUTH_REFERENCES
+    refs = [tangent_angles(tangent(k * length / n))[1] for k in range(n + 1)]
+    for i in range(1, n + 1):
+        refs[i] = refs[i - 1] + wrap_to_pi(refs[i] - refs[i - 1])
     return refs
+
+
+def unwrapped_azimuth(refs, u, length, raw_psi):
+    """raw_psi (rad, from atan2) made continuous at u in [0, length] of a curve: within pi
+    of the nearest of its azimuth_references `refs`."""
+    ref = refs[min(max(int(round(AZIMUTH_REFERENCES * u / length)), 0), AZIMUTH_REFERENCES)]
+    return ref + wrap_to_pi(raw_psi - ref)
 
 
 def check_not_vertical(t0, n0, angle, what):
@@ -116,8 +125,8 @@ class Arc:
 
     def __init__(self, start, tangent0, normal, radius, angle):
         self.start = np.asarray(start, dtype=float)
-        self.t0 = _unit(tangent0)
-        self.n0 = _unit(np.asarray(normal, dtype=float) - np.dot(normal, self.t0) * self.t0)
+        self.t0 = unit_vector(tangent0)
+        self.n0 = unit_vector(np.asarray(normal, dtype=float) - np.dot(normal, self.t0) * self.t0)
         self.radius = float(radius)
         self.angle = float(angle)
         self.length = self.radius * self.angle
@@ -151,8 +160,7 @@ class Arc:
         horizontal = math.hypot(tx, ty)          # = cos(theta)
         theta = math.atan2(-tz, horizontal)
         raw_psi = math.atan2(ty, tx)
-        ref = self._psi_refs[min(max(int(round(_REFS * u / self.length)), 0), _REFS)]
-        psi = ref + _wrap(raw_psi - ref)
+        psi = unwrapped_azimuth(self._psi_refs, u, self.length, raw_psi)
         # -sin(theta) = t_z  =>  dtheta/ds = -(dt_z/ds) / cos(theta)
         dtheta_ds = -kz / horizontal
         # cos(theta) dpsi/ds = (t_x dt_y/ds - t_y dt_x/ds) / cos(theta)
@@ -211,10 +219,6 @@ class Helix:
 
     def point(self, u):
         return np.array(self.frame(u)[:3])
-
-
-def _wrap(angle):
-    return (angle + math.pi) % TWO_PI - math.pi
 
 
 class Path3D:
@@ -313,7 +317,7 @@ class Path3D:
 
 # --- Construction from waypoints -------------------------------------------------------
 
-def _fmt(point):
+def format_point(point):
     return '(' + ', '.join(f'{v:g}' for v in point) + ')'
 
 

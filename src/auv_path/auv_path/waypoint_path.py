@@ -11,8 +11,8 @@ import numpy as np
 
 from auv_common.params import ConfigError
 from auv_path import clothoid
-from auv_path.geometry import (LENGTH_EPS, TWO_PI, Arc, Helix, Line, Path3D, _fmt, _unit,
-                               corner_angle)
+from auv_path.geometry import (LENGTH_EPS, TWO_PI, Arc, Helix, Line, Path3D, corner_angle,
+                               format_point, unit_vector)
 
 SEGMENT_TYPES = ('line', 'helix')
 TRANSITIONS = ('arc', 'clothoid')   # path.transition: how corners and junctions are rounded
@@ -115,7 +115,7 @@ def build_path(waypoints, segment_types, fillet_radius, helix_radius=20.0, helix
         raise ConfigError(f'{key}: a path needs at least two waypoints, got {n}')
     for i, p in enumerate(points):
         if not np.all(np.isfinite(p)):
-            raise ConfigError(f'{key}: waypoint {i + 1} {_fmt(p)} is not finite')
+            raise ConfigError(f'{key}: waypoint {i + 1} {format_point(p)} is not finite')
     types = [str(t) for t in segment_types]
     if len(types) != n - 1:
         raise ConfigError(f'path.segment_types: {len(types)} types for {n - 1} legs '
@@ -149,7 +149,7 @@ def build_path(waypoints, segment_types, fillet_radius, helix_radius=20.0, helix
         if types[i] == 'line':
             if np.linalg.norm(b - a) < LENGTH_EPS:
                 raise ConfigError(f'{key}: waypoints {i + 1} and {i + 2} are the same point '
-                                  f'{_fmt(a)}: a line leg needs distinct ends')
+                                  f'{format_point(a)}: a line leg needs distinct ends')
             legs.append(['line', a.copy(), b.copy()])
         else:
             if i == 0:
@@ -163,13 +163,13 @@ def build_path(waypoints, segment_types, fillet_radius, helix_radius=20.0, helix
             end = helix.point(helix.length)
             if np.linalg.norm(end - b) > 1e-6 * max(1.0, helix.length):
                 raise ConfigError(
-                    f'{key}: the helix from waypoint {i + 1} {_fmt(a)} (radius '
+                    f'{key}: the helix from waypoint {i + 1} {format_point(a)} (radius '
                     f'{helix_radius:g} m, pitch {helix_pitch:g} m, {helix_turns:g} turns, '
                     f'{helix_sense}, start heading {math.degrees(heading):g} deg) ends at '
-                    f'{_fmt(np.round(end, 6))}, not at waypoint {i + 2} {_fmt(b)}')
+                    f'{format_point(np.round(end, 6))}, not at waypoint {i + 2} {format_point(b)}')
             legs.append(helix)
     for i, leg in enumerate(legs):
-        if not isinstance(leg, Helix) and abs(_unit(leg[2] - leg[1])[2]) > 1.0 - 1e-12:
+        if not isinstance(leg, Helix) and abs(unit_vector(leg[2] - leg[1])[2]) > 1.0 - 1e-12:
             raise ConfigError(f'{key}: leg from waypoint {i + 1} to {i + 2} is vertical: '
                               'its azimuth is undefined')
         if (not isinstance(leg, Helix) and 0 < i < len(legs) - 1
@@ -182,18 +182,19 @@ def build_path(waypoints, segment_types, fillet_radius, helix_radius=20.0, helix
     helix_cuts = {i: [0.0, 0.0] for i, leg in enumerate(legs) if isinstance(leg, Helix)}
     for j in range(1, n - 1):
         before, after = legs[j - 1], legs[j]
-        label = f'{key}: waypoint {j + 1} {_fmt(points[j])}'
+        label = f'{key}: waypoint {j + 1} {format_point(points[j])}'
         if isinstance(before, Helix) and isinstance(after, Helix):
             if np.linalg.norm(before.tangent(before.length) - after.tangent(0.0)) > 1e-9:
                 raise ConfigError(f'{label}: two helices meet with a tangent jump: not '
                                   'supported')
         elif transition == 'clothoid' and isinstance(before, Helix):
             junction_arcs[j], cut, after[1] = clothoid.helix_junction(
-                before, True, _unit(after[2] - after[1]), fillet_radius, spiral_length, label)
+                before, True, unit_vector(after[2] - after[1]), fillet_radius, spiral_length,
+                label)
             helix_cuts[j - 1][1] = cut
         elif transition == 'clothoid' and isinstance(after, Helix):
             junction_arcs[j], cut, before[2] = clothoid.helix_junction(
-                after, False, _unit(before[2] - before[1]), fillet_radius, spiral_length,
+                after, False, unit_vector(before[2] - before[1]), fillet_radius, spiral_length,
                 label)
             helix_cuts[j][0] = cut
         elif isinstance(before, Helix):
@@ -212,13 +213,14 @@ def build_path(waypoints, segment_types, fillet_radius, helix_radius=20.0, helix
 
     for i, (cut_start, cut_end) in helix_cuts.items():
         if cut_start or cut_end:     # clothoid junctions leave the helix before its waypoint
-            legs[i] = _helix_part(legs[i], cut_start, cut_end,
-                                  f'{key}: the helix from waypoint {i + 1} {_fmt(points[i])}')
+            legs[i] = _helix_part(
+                legs[i], cut_start, cut_end,
+                f'{key}: the helix from waypoint {i + 1} {format_point(points[i])}')
 
     # Fillets between lines, and the straight parts that remain.
     corners = [j for j in range(1, n - 1)
                if not (isinstance(legs[j - 1], Helix) or isinstance(legs[j], Helix))]
-    directions = {i: _unit(leg[2] - leg[1]) for i, leg in enumerate(legs)
+    directions = {i: unit_vector(leg[2] - leg[1]) for i, leg in enumerate(legs)
                   if not isinstance(leg, Helix)}
     angles = {j: math.acos(max(-1.0, min(1.0, float(directions[j - 1] @ directions[j]))))
               for j in corners}          # turn at each corner, rad
@@ -241,8 +243,8 @@ def build_path(waypoints, segment_types, fillet_radius, helix_radius=20.0, helix
         for group in clothoid.corner_groups(corners, directions, angles, fillet_setbacks,
                                             lengths):
             first, last = group[0], group[-1]
-            label = f'{key}: waypoint {first + 1} {_fmt(points[first])}' + (
-                f' to {last + 1} {_fmt(points[last])}' if last != first else '')
+            label = f'{key}: waypoint {first + 1} {format_point(points[first])}' + (
+                f' to {last + 1} {format_point(points[last])}' if last != first else '')
             arc, cut_in[first], cut_out[last] = clothoid.group_transition(
                 [points[j] for j in group], directions[first - 1], directions[last],
                 sum(angles[j] for j in group),
@@ -258,20 +260,20 @@ def build_path(waypoints, segment_types, fillet_radius, helix_radius=20.0, helix
             skipped.update(range(first, last))
     else:
         for j in corners:
-            label = f'{key}: waypoint {j + 1} {_fmt(points[j])}'
+            label = f'{key}: waypoint {j + 1} {format_point(points[j])}'
             fillets[j], setback = _fillet(points[j], directions[j - 1], directions[j],
                                           fillet_radius, label)
             cut_in[j] = cut_out[j] = setback
     segments = []
     for i, leg in enumerate(legs):
         if i in junction_arcs:
-            junction_arcs[i].label = f'junction at waypoint {i + 1} {_fmt(points[i])}'
+            junction_arcs[i].label = f'junction at waypoint {i + 1} {format_point(points[i])}'
             segments.append(junction_arcs[i])
         if i in fillets and fillets[i] is not None:
-            fillets[i].label = f'corner at waypoint {i + 1} {_fmt(points[i])}'
+            fillets[i].label = f'corner at waypoint {i + 1} {format_point(points[i])}'
             segments.append(fillets[i])
-        leg_label = (f'waypoint {i + 1} {_fmt(points[i])} to waypoint {i + 2} '
-                     f'{_fmt(points[i + 1])}')
+        leg_label = (f'waypoint {i + 1} {format_point(points[i])} to waypoint {i + 2} '
+                     f'{format_point(points[i + 1])}')
         if isinstance(leg, Helix):
             leg.label = f'helix from {leg_label}'
             segments.append(leg)
@@ -279,13 +281,13 @@ def build_path(waypoints, segment_types, fillet_radius, helix_radius=20.0, helix
         if i in skipped:
             continue     # no straight part between the corners of a group
         a, b = leg[1], leg[2]
-        direction = _unit(b - a)
+        direction = unit_vector(b - a)
         total = float(np.linalg.norm(b - a))
         cut_start, cut_end = cut_out.get(i, 0.0), cut_in.get(i + 1, 0.0)
         if cut_start + cut_end > total + 1e-9:
             worst = i + 1 if cut_end >= cut_start else i
             raise ConfigError(
-                f'{key}: waypoint {worst + 1} {_fmt(points[worst])}: corner too sharp for '
+                f'{key}: waypoint {worst + 1} {format_point(points[worst])}: corner too sharp for '
                 f'path.fillet_radius {fillet_radius:g} m: the fillets need '
                 f'{cut_start + cut_end:.3f} m of the leg from waypoint {i + 1} to {i + 2}, '
                 f'which is {total:.3f} m long')
