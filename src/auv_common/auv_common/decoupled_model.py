@@ -48,11 +48,6 @@ def restoring_pitch_moment(vehicle, theta):
     return -vehicle.z_g * vehicle.weight * math.sin(theta)
 
 
-def restoring_roll_moment(vehicle, phi, theta):
-    """K_HS = -z_g G cos(theta) sin(phi) of g(eta), N m."""
-    return -vehicle.z_g * vehicle.weight * math.cos(theta) * math.sin(phi)
-
-
 def decoupled_acceleration(vehicle, nu_r, phi, theta, X_tau, M_tau, N_tau, d=None):
     """nu_r' of (3) for the inputs X_tau (N), M_tau, N_tau (N m) and disturbance d (6,)."""
     f = decoupled_terms(vehicle, nu_r)

@@ -665,13 +665,6 @@ def _path_error_metrics(run, m, settings):
         m.notes.append('no line segment with samples after convergence: no steady errors')
 
 
-def _after(series, t_conv, idx):
-    """The aligned indices idx of `series` whose time is >= t_conv."""
-    if math.isnan(t_conv):
-        return idx[:0]
-    return idx[series.t[idx] >= t_conv]
-
-
 def _difference_stats(run, m, a_topic, a_field, b_topic, b_field, what):
     """(mean, rms) of a - b after convergence, aligned by stamp; NaN with a note."""
     if not (run.has(a_topic, a_field) and run.has(b_topic, b_field)):
