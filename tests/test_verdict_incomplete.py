@@ -105,8 +105,17 @@ def test_a_path_end_does_not_end_a_run_that_does_not_stop_there():
         == 'the bag ends at t = 200.0 s of 350 s'
 
 
-def test_an_unlimited_run_is_never_incomplete():
-    assert verdict.incompleteness((0.0, False), 5 * S, None) == ''
+def test_a_run_with_no_end_was_stopped_and_says_where():
+    # duration 0 and stop_at_path_end false (ros2 launch ... end:=loiter): it ran until
+    # a Ctrl-C, which is where its bag ends.
+    assert verdict.incompleteness((0.0, False), 208_500_000_000, None) == (
+        'the bag ends at t = 208.5 s: the run was stopped (it had no end: duration 0, '
+        'stop_at_path_end false)')
+    assert verdict.incompleteness((0.0, False), 5 * S, 3 * S) == (
+        'the bag ends at t = 5.0 s: the run was stopped (it had no end: duration 0, '
+        'stop_at_path_end false)')
+    assert verdict.incompleteness((0.0, False), None, None) \
+        == 'the bag holds no instant of the run (no odometry)'
 
 
 def test_a_bag_without_odometry():

@@ -7,7 +7,8 @@ and autopilot, the autopilot's safe commands, the path node's envelope and end) 
 recorded run, the bag's own record of the plant's instants and of how far the run got.
 `reasons` is pure: a list of one-line reasons why the run is degraded, empty for a run
 that happened as configured; `incompleteness` is pure too: why the bag ends before the
-end its scenario asked for (the duration, the path's end), '' when it does not.
+end its scenario asked for (the duration, the path's end), or where a run that asked
+for no end was stopped; '' when it reached its end.
 
     python -m auv_bringup.verdict BAG_DIR
 
@@ -153,12 +154,17 @@ def incompleteness(end, run_end_ns, completion_ns):
     """Why a recorded run did not reach `end` ((duration s, stop_at_path_end) of
     scenario_end; None: not known), its bag's last instant being `run_end_ns` (None: no
     odometry) and the path complete at `completion_ns` (None: not in the bag): '' when
-    it reached the duration, or the path's end when the scenario ends there."""
+    it reached the duration, or the path's end when the scenario ends there. A run
+    with no end (duration 0, stop_at_path_end false: ``ros2 launch ... end:=loiter``)
+    reaches none: it ran until it was stopped (Ctrl-C), and its verdict says where."""
     if end is None:
         return ''
     duration, at_path_end = end
     if duration <= 0.0 and not at_path_end:
-        return ''        # no end was asked for: it runs until stopped
+        if run_end_ns is None:
+            return 'the bag holds no instant of the run (no odometry)'
+        return (f'the bag ends at t = {run_end_ns * 1e-9:.1f} s: the run was stopped '
+                '(it had no end: duration 0, stop_at_path_end false)')
     if run_end_ns is not None:
         if at_path_end and completion_ns is not None and run_end_ns >= completion_ns:
             return ''
