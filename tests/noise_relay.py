@@ -1,5 +1,5 @@
-"""A stand-in for a vehicle's navigation between an unmodified plant and the other nodes
-(issue 18): takes the plant's exact odometry and water velocity from raw/odometry and
+"""A stand-in for a vehicle's navigation between an unmodified plant and the other nodes:
+takes the plant's exact odometry and water velocity from raw/odometry and
 raw/water_velocity (the plant started with those remaps) and publishes them on odometry
 and water_velocity with white noise and a delay, stamped as they arrive (the plant's
 instant), as a driver hands them on. Written apart from the project's sensor model

@@ -1,4 +1,4 @@
-"""Errors suggest the fix (issue 20): a mistyped parameter, section or file gets a "did
+"""Errors suggest the fix: a mistyped parameter, section or file gets a "did
 you mean", a run folder given where a bag is wanted points at its bag/, `run --name`
 without `--out` does not write beside `make run`'s runs/latest, and Ctrl-C of a Monte
 Carlo ends with a report of what finished, no traceback."""

@@ -387,7 +387,7 @@ def test_compare_skips_a_joint_state_with_mismatched_arrays(bags, tmp_path):
 
 def test_odometry_stamped_far_ahead_is_not_an_instant_of_the_run(bags, tmp_path):
     """Three odometry messages stamped t + 1e5 s in the middle of a bag (a second
-    publisher's spoofed stamps, issue 13 item 3; compare took the run for 100015 s long):
+    publisher's spoofed stamps; compare took the run for 100015 s long):
     the reader leaves them out by the nodes' rule (max_stamp_jump), says so, and every
     metric is that of the bag without them."""
     odo_topic = interfaces.NAMESPACE + '/' + interfaces.ODOMETRY.name

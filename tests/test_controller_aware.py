@@ -265,7 +265,7 @@ def test_the_paper_basmc_limit_cycles_where_the_aware_law_does_not():
     assert a.rms_y_e_conv_m < 0.5 * m.rms_y_e_conv_m
 
 
-# --- The control period: the defaults run at 2-20 Hz (issue 19) ---
+# --- The control period: the defaults run at 2-20 Hz ---
 
 @pytest.mark.parametrize('period, gain, frequency', [
     (0.05, None, None), (0.1, None, None), (0.2, 0.9, None), (0.5, 0.36, 1.0)])

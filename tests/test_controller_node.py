@@ -116,7 +116,7 @@ def test_node_commands_equal_core_and_carry_stamp(launcher, ros_node, law_name):
             expected += 1
             continue
         if k == 7 or (done and k < done[-1]):
-            # Rejected (a field missing) or stale (issue 8, docs/faults.md): no step of the
+            # Rejected (a field missing) or stale (docs/faults.md): no step of the
             # law, the safe command (propeller stopped, fins neutral) stamped with the
             # newer of the message's stamp and the last instant; the next instant steps
             # with dt = 0 (integrators frozen over the fault).

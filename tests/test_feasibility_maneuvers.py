@@ -1,6 +1,6 @@
 """The feasibility limits (auv_path.feasibility.maneuver_limits) against the manoeuvres of
 the coupled plant, for the nominal REMUS-100 and for plants whose thrust, fin lift, yaw
-damping or drag differ, each described by its own vehicle.* (issue 19, item 3): the turn
+damping or drag differ, each described by its own vehicle.*: the turn
 radius at full rudder (a turning circle at the rpm of 1 m/s straight, the speed falling
 in the turn) and the steepest climb with the stern plane at its limit (speed held at
 u_rd by the propeller, heading held by the rudder: Prestero's straight run is unstable

@@ -1,4 +1,4 @@
-"""Control on measured data (issue 18 part B, docs/field.md): the navigation filter, the
+"""Control on measured data (docs/field.md): the navigation filter, the
 BASMC's options for noise, and config/methods/field.yaml's targets in batch on the
 project's sensor presets."""
 
@@ -116,7 +116,7 @@ def test_smoothed_differentiator():
     assert np.std(out_smooth[late]) < 0.3 * np.std(out_plain[late])
 
 
-# Targets of issue 18 (paper's scenario, project plant and current), in batch.
+# The field configuration's targets (paper's scenario, project plant and current), in batch.
 @pytest.mark.parametrize('case, fin_max, distance_max', [('0.1m', 3.0, 0.35), ('0.5m', 5.0, 0.5)])
 def test_field_meets_the_targets_on_measured_data(case, fin_max, distance_max):
     f = field_figures([PAPER1, FIELD, SENSORS[case]])

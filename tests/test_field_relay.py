@@ -1,5 +1,5 @@
 """config/methods/field.yaml through the graph when the noise comes from outside the
-project (issue 18): an unmodified plant whose odometry and water velocity go to
+project: an unmodified plant whose odometry and water velocity go to
 tests/noise_relay.py (white noise, one instant of delay, its own random stream), which
 hands them on to path, guidance and autopilot as a driver would. The targets of both
 cases (0.1 m / 0.1 s, 0.5 m / 0.2 s) on the commands the autopilot published and the

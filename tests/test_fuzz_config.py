@@ -106,7 +106,7 @@ def test_real_keys_with_random_numbers(tmp_path, section, picks):
         assert loaded[key] == value, (key, loaded[key], value)
 
 
-# --- Issue 13, item 5: names, nesting and aliases, numbers as rcl reads them ---
+# --- names, nesting and aliases, numbers as rcl reads them ---
 
 @FUZZ
 @given(name=st.one_of(st.text(max_size=300), st.sampled_from(['.', '..', '...', '../x', 'a/..',

@@ -1,5 +1,5 @@
 """auv_ident without ROS: the manoeuvre schedule, and manoeuvres then identification on
-the project's plant with hidden coefficients (issue 19's targets: the turn radius at
+the project's plant with hidden coefficients (the targets: the turn radius at
 full rudder and the steady speed at 1500 rpm within 10 %)."""
 
 import dataclasses

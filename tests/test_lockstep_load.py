@@ -1,4 +1,4 @@
-"""Lockstep does not depend on the load (issue 21, docs/lockstep.md): a node descheduled
+"""Lockstep does not depend on the load (docs/lockstep.md): a node descheduled
 for 2.5 s of wall time mid-run changes nothing (the run is complete, no deadline missed,
 no instant held up, and it ends where the batch runner ends, on the same trajectory); a
 node stopped for longer than the bound (runner.stall_timeout, the plant's step_timeout)

@@ -1,7 +1,7 @@
 """The path fitted to the vehicle (path.fit_to_vehicle, auv_path.fitting): the paper's
 path unchanged, tight fillets and a steep dive made flyable and then followed in batch,
 a path whose legs have no room said so, a bad margin refused, and the command lines
-printing what changed and what the check finds (issue 19)."""
+printing what changed and what the check finds."""
 
 import math
 import os
@@ -123,7 +123,7 @@ def test_legs_too_short_for_the_fillets_are_lengthened_and_say_so():
 
 
 def test_a_vehicle_the_laws_were_not_tuned_on_flies_the_fitted_paper_path(tmp_path):
-    """Issue 19's target, on the project's plant: fins with 0.4x the lift and 3x the yaw
+    """The fitted path's target, on the project's plant: fins with 0.4x the lift and 3x the yaw
     damping (full rudder: 16.6 m, not 6.04 m; climb 10.9 deg, below the helix's 17.7
     deg), described to every node. The paper's path as given is refused by the check;
     fitted (fitted_path.yaml: helix, fillets and the U-turn legs grown), method 1 in

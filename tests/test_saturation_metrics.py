@@ -1,7 +1,6 @@
 """The saturation metrics (auv_eval.metrics, docs/compare.md): the definitions on
 made-up signals with answers known by hand, where the limits come from, the report's
-table, and the indicator on the limit cycles that method 1 really has on mismatched plants
-(issue 12, items 2 and 3)."""
+table, and the indicator on the limit cycles that method 1 really has on mismatched plants."""
 
 import math
 import os
@@ -165,7 +164,7 @@ def test_batch_run_carries_the_plants_limits():
 @pytest.mark.parametrize('plant_file, joint', [('plant_thrust_6x.yaml', 'propeller'),
                                                ('plant_finlift_3x.yaml', 'stern_plane')])
 def test_method1_limit_cycles_on_mismatched_plants(plant_file, joint):
-    """Issue 12, items 2-3, reproduced: the paper's BASMC chatters the propeller between
+    """Reproduced: the paper's BASMC chatters the propeller between
     0 and mid-range when the plant's thrust is 6x the model's, and bangs the stern plane
     between its limits when the fin lift is 3x; the PID holds both."""
     path = os.path.join(SCENARIOS, plant_file)

@@ -92,7 +92,7 @@ def test_several_files_apply_in_order_and_name_the_bad_one(tmp_path):
         load_scenario([conditions, bad])
 
 
-# --- extends: scenario files that build on one another (issue 14) ---
+# --- extends: scenario files that build on one another ---
 
 def scenario_text(name, body, extends=None):
     """A scenario file's text: `extends` (a name or a list), then runner.name and `body`

@@ -84,7 +84,7 @@ BAD = [
     ('runner', {'name': ''}, 'runner.name: must not be empty (a run name is one folder name)'),
     ('runner', {'stall_timeout': 0.0}, 'runner.stall_timeout: must be > 0'),
     ('runner', {'recorder_nice': 25}, 'runner.recorder_nice: must be in 0..19, got 25'),
-    # Issue 13, item 5: a run name is one folder under --out, nothing else.
+    # A run name is one folder under --out, nothing else.
     ('runner', {'name': '..'}, "runner.name: must not be . or .., which name the output folder "
                                "or its parent (a run name is one folder name), got '..'"),
     ('runner', {'name': '.'}, "runner.name: must not be . or .., which name the output folder "
@@ -120,7 +120,7 @@ BAD = [
     ('plant', {'initial.eta': [0.0, 0.0, 0.0, 0.0, -1.5, 0.0]}, 'initial.eta[4] (pitch)'),
 ]
 
-# Files that are not a parameter file at all (issue 13, item 5): (name, text, message).
+# Files that are not a parameter file at all: (name, text, message).
 DEEP = 3000
 BOMB = 'a0: &a0 [x, x, x, x, x, x, x, x, x]\n' + ''.join(
     f'a{i}: &a{i} [{", ".join([f"*a{i - 1}"] * 9)}]\n' for i in range(1, 12))
@@ -275,7 +275,7 @@ def test_runner_cli_prints_one_line_and_exits_2(tmp_path):
 ])
 def test_runner_cli_refuses_bad_arguments_before_anything_starts(tmp_path, args, expected):
     """Nothing is created, nothing is deleted: a `..` name would have made the run folder
-    the parent of --out and removed its bag/ (issue 13, item 5)."""
+    the parent of --out and removed its bag/."""
     keep = tmp_path / 'bag' / 'precious.mcap'
     keep.parent.mkdir()
     keep.write_bytes(b'user data')

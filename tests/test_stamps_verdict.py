@@ -1,4 +1,4 @@
-"""Stamps are checked and the verdict tells the truth (issue 13, docs/faults.md):
+"""Stamps are checked and the verdict tells the truth (docs/faults.md):
 an input stamped far ahead is refused, counted and never used (a node started by hand,
 and a runner's graph, spoofed by tests/graph_saboteur.py); the plant refuses and counts
 an out-of-range, malformed or future command; a run that was fed spoofed stamps, or whose

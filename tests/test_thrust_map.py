@@ -2,7 +2,7 @@
 estimator recovers a thrust gain on the decoupled surge model, the option is off by
 default (the paper's map), bad settings are refused, and in batch on the paper's
 scenario a plant with 2x, 0.5x and 6x the model's thrust (the autopilot not told) does
-not cycle the propeller and tracks as well as with the nominal map (issue 19)."""
+not cycle the propeller and tracks as well as with the nominal map."""
 
 import math
 import os

@@ -1,4 +1,4 @@
-# The configuration the project recommends for a vehicle at sea (issue 18; docs/field.md):
+# The configuration the project recommends for a vehicle at sea (docs/field.md):
 # the paper's method 1 (improved ILOS (8) + BASMC (10)-(12)) on measured navigation data.
 # Every node conditions its odometry and water velocity alike (navigation.*: attitude on
 # the gyros corrected towards the AHRS, position dead-reckoned on the DVL velocity and

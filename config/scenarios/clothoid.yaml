@@ -1,4 +1,4 @@
-# The path option of curvature-continuous transitions (issue 12, docs/path.md): corners
+# The path option of curvature-continuous transitions (docs/path.md): corners
 # and helix-line junctions rounded by Euler spirals instead of circular arcs, so that the
 # frame rates q_F and r_F that the autopilots feed forward no longer step at the ends of
 # every fillet. A layer to put after any scenario (and a method file):

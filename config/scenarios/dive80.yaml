@@ -1,4 +1,4 @@
-# An infeasible path (beyond the paper; issue 12): a level leg, then a straight dive at
+# An infeasible path (beyond the paper): a level leg, then a straight dive at
 # 80 deg from 5 m to 65 m. At u_rd = 1 m/s the REMUS-100 holds at most a 26.8 deg dive
 # with the stern plane at its limit (auv_path.feasibility, docs/path.md), so the vehicle
 # falls behind in depth; the target still reaches the end. The path node warns at start

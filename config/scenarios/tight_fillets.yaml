@@ -1,4 +1,4 @@
-# The paper's path and conditions with 3 m fillets (beyond the paper; issue 12): every
+# The paper's path and conditions with 3 m fillets (beyond the paper): every
 # corner and the junction at waypoint 2 ask for a radius of 3 m, half the 6.04 m turn
 # radius (6.59 m in the vertical plane) that the REMUS-100 holds at u_rd = 1 m/s with a
 # fin at its limit (auv_path.feasibility). The path node warns at start

@@ -1,4 +1,4 @@
-# Sensor preset (docs/sensors.md): the first measured case of issue 18. White noise only:
+# Sensor preset (docs/sensors.md): the first white-noise case of the field table. White noise only:
 # position 0.1 m north/east, depth 0.05 m, heading 0.5 deg, roll and pitch 0.1 deg, body
 # rates 0.2 deg/s, velocity over ground and relative to the water 0.02 m/s; every sensor at
 # 10 Hz with 0.1 s of delay. Layer it after a scenario:

@@ -1,4 +1,4 @@
-# Sensor preset (docs/sensors.md): the second measured case of issue 18: as white_0.1m.yaml
+# Sensor preset (docs/sensors.md): the second white-noise case of the field table: as white_0.1m.yaml
 # but position 0.5 m north/east and 0.2 s of delay on every sensor.
 /**/plant:
   ros__parameters:

@@ -1,4 +1,4 @@
-# Paired Monte Carlo on measured data (issue 18; docs/field.md): the paper's two methods
+# Paired Monte Carlo on measured data (docs/field.md): the paper's two methods
 # and config/methods/field.yaml, each seed with its own draw of the 0.1 m white noise of
 # config/sensors/white_0.1m.yaml (the run seed is the sensor seed), the current, the
 # plant's coefficients (+-20 %) and the start, as the robustness sweep draws them.

@@ -1,4 +1,4 @@
-"""What the BASMC does on measured data (issue 18; docs/field.md): the switching terms'
+"""What the BASMC does on measured data (docs/field.md): the switching terms'
 boundary layers and the smoothing of the reference signals it differentiates.
 
 Both are options of the paper's law (`basmc.layer_*`, `basmc.reference_time_constant`),
