@@ -150,7 +150,9 @@ def paper_tables():
 
 def test_the_paper_tables_are_there():
     pages = [page for page, _ in paper_tables()]
-    assert 'README.md' in pages and len(pages) >= 2, pages
+    assert 'README.md' in pages, pages
+    rows = [r[0] for _, rows in paper_tables() for r in rows]
+    assert set(rows) == set(PAPER_ROWS), set(PAPER_ROWS) - set(rows)
 
 
 @pytest.mark.parametrize('page,rows', paper_tables(), ids=lambda x: x if isinstance(x, str)
@@ -428,7 +430,7 @@ EXAMPLES = {('reason', 'from')}
 MONTH = ('January|February|March|April|May|June|July|August|September|October|November|'
          'December')
 # The command that rebuilds a table, or where and when it was measured (a date).
-SOURCE = re.compile(r'`python -m [\w.]+|`make [a-z]+`|^ {4}python -m |python - <<|'
+SOURCE = re.compile(r'`python\s+-m\s+[\w.]+|`make [a-z]+`|^ {4}python -m |python - <<|'
                     r'[Ss]ource:|(?:' + MONTH + r') \d{1,2},? 20\d\d|20\d\d-\d\d-\d\d',
                     re.MULTILINE)
 
@@ -445,7 +447,7 @@ def has_source(lines, line):
     end = line
     while end < len(lines) and lines[end].startswith('|'):
         end += 1
-    return bool(SOURCE.search('\n'.join(before + lines[end:end + 6])))
+    return bool(SOURCE.search('\n'.join(before[::-1] + lines[end:end + 6])))
 
 
 def test_every_figure_table_is_checked_or_says_where_it_came_from():
