@@ -132,3 +132,26 @@ def test_every_docs_page_is_in_the_index_and_the_readme_is_short():
     for target in ('docs/README.md', 'docs/real_vehicle.md', 'docs/images/graph.png',
                    'docs/method.md', 'docs/vehicle.md'):
         assert f']({target})' in readme, target
+
+
+WORK_ITEM = re.compile(r"\b(?:issues?|CI runs?|work items?)\s*#?\d+|\bthe issues?'s?\b",
+                       re.IGNORECASE)
+
+
+def work_item_citations(text):
+    """The places of a page that cite an internal work item ('issue 18', 'CI run 14',
+    'the issue's table'): a reader of the repository has no list of them."""
+    return [m.group(0) for m in WORK_ITEM.finditer(text)]
+
+
+def test_no_page_cites_an_internal_work_item():
+    pages = [os.path.join(REPO, 'README.md')] + glob.glob(os.path.join(REPO, 'docs', '*.md'))
+    wrong = [f'{os.path.relpath(p, REPO)}: {hit}' for p in sorted(pages)
+             for hit in work_item_citations(open(p, encoding='utf-8').read())]
+    assert not wrong, wrong
+
+
+def test_the_work_item_check_can_fail():
+    assert work_item_citations('Targets (issue 18): 3 deg/s; the issue\'s table; CI run 14') \
+        == ['issue 18', "the issue's", 'CI run 14']
+    assert work_item_citations('a known issue with the DDS heartbeat') == []
