@@ -6,6 +6,7 @@ the corners.
 """
 
 import math
+from collections import namedtuple
 
 import numpy as np
 
@@ -17,6 +18,7 @@ from auv_path.geometry import (LENGTH_EPS, TWO_PI, Arc, Helix, Line, Path3D, cor
 SEGMENT_TYPES = ('line', 'helix')
 TRANSITIONS = ('arc', 'clothoid')   # path.transition: how corners and junctions are rounded
 SENSES = {'clockwise': 1, 'counterclockwise': -1}
+KEY = 'path.waypoints'
 
 
 def _fillet(corner, t1, t2, radius, label):
@@ -105,7 +107,26 @@ def build_path(waypoints, segment_types, fillet_radius, helix_radius=20.0, helix
 
     Raises ConfigError naming the waypoint (1-based) and the problem.
     """
-    key = 'path.waypoints'
+    points, types = _checked_waypoints(waypoints, segment_types)
+    spiral_length = _checked_shape(fillet_radius, helix_radius, helix_pitch, helix_turns,
+                                   helix_sense, helix_start_heading, transition,
+                                   spiral_length)
+    helix = HelixShape(helix_radius, helix_pitch, helix_turns, helix_sense,
+                       helix_start_heading)
+    legs = _legs(points, types, helix)
+    junction_arcs = _helix_junctions(points, legs, transition, fillet_radius, spiral_length)
+    corners = _corner_transitions(points, legs, transition, fillet_radius, spiral_length)
+    return Path3D(_segments(points, legs, junction_arcs, corners, fillet_radius))
+
+
+HelixShape = namedtuple('HelixShape', 'radius pitch turns sense start_heading')
+CornerTransitions = namedtuple('CornerTransitions', 'fillets cut_in cut_out skipped')
+
+
+def _checked_waypoints(waypoints, segment_types):
+    """(points (n, 3), leg types) of path.waypoints and path.segment_types; ConfigError
+    names the waypoint or leg (1-based) and the problem."""
+    key = KEY
     flat = np.asarray(waypoints, dtype=float).reshape(-1)
     if flat.size % 3 != 0:
         raise ConfigError(f'{key}: {flat.size} numbers is not a list of (x, y, z) triples')
@@ -124,6 +145,13 @@ def build_path(waypoints, segment_types, fillet_radius, helix_radius=20.0, helix
         if t not in SEGMENT_TYPES:
             raise ConfigError(f'path.segment_types: leg {i + 1} (waypoint {i + 1} to '
                               f'{i + 2}) has type {t!r}, expected one of {SEGMENT_TYPES}')
+    return points, types
+
+
+def _checked_shape(fillet_radius, helix_radius, helix_pitch, helix_turns, helix_sense,
+                   helix_start_heading, transition, spiral_length):
+    """The spiral length in force (clothoid transitions) after checking the corners' and
+    the helices' shape parameters; ConfigError names the key."""
     for name, value in (('path.fillet_radius', fillet_radius),
                         ('path.helix.radius', helix_radius),
                         ('path.helix.turns', helix_turns)):
@@ -140,9 +168,16 @@ def build_path(waypoints, segment_types, fillet_radius, helix_radius=20.0, helix
     if helix_sense not in SENSES:
         raise ConfigError(f'path.helix.sense: {helix_sense!r}, expected one of '
                           f'{tuple(SENSES)}')
-    sense = SENSES[helix_sense]
+    return spiral_length
 
-    # Legs: ('line', anchor_a, anchor_b) with the line through both anchors, or a Helix.
+
+def _legs(points, types, helix):
+    """Each leg: ['line', anchor_a, anchor_b] (the line through both anchors, which the
+    junctions below may move) or a Helix of `helix` (HelixShape) that ends on its second
+    waypoint."""
+    key = KEY
+    n = len(points)
+    sense = SENSES[helix.sense]
     legs = []
     for i in range(n - 1):
         a, b = points[i], points[i + 1]
@@ -153,21 +188,22 @@ def build_path(waypoints, segment_types, fillet_radius, helix_radius=20.0, helix
             legs.append(['line', a.copy(), b.copy()])
         else:
             if i == 0:
-                heading = helix_start_heading
+                heading = helix.start_heading
             elif types[i - 1] == 'line':
                 d = points[i] - points[i - 1]
                 heading = math.atan2(d[1], d[0])
             else:
                 heading = legs[i - 1].frame(legs[i - 1].length)[4]
-            helix = Helix(a, heading, helix_radius, helix_pitch, helix_turns, sense)
-            end = helix.point(helix.length)
-            if np.linalg.norm(end - b) > 1e-6 * max(1.0, helix.length):
+            leg = Helix(a, heading, helix.radius, helix.pitch, helix.turns, sense)
+            end = leg.point(leg.length)
+            if np.linalg.norm(end - b) > 1e-6 * max(1.0, leg.length):
                 raise ConfigError(
                     f'{key}: the helix from waypoint {i + 1} {format_point(a)} (radius '
-                    f'{helix_radius:g} m, pitch {helix_pitch:g} m, {helix_turns:g} turns, '
-                    f'{helix_sense}, start heading {math.degrees(heading):g} deg) ends at '
-                    f'{format_point(np.round(end, 6))}, not at waypoint {i + 2} {format_point(b)}')
-            legs.append(helix)
+                    f'{helix.radius:g} m, pitch {helix.pitch:g} m, {helix.turns:g} turns, '
+                    f'{helix.sense}, start heading {math.degrees(heading):g} deg) ends at '
+                    f'{format_point(np.round(end, 6))}, not at waypoint {i + 2} '
+                    f'{format_point(b)}')
+            legs.append(leg)
     for i, leg in enumerate(legs):
         if not isinstance(leg, Helix) and abs(unit_vector(leg[2] - leg[1])[2]) > 1.0 - 1e-12:
             raise ConfigError(f'{key}: leg from waypoint {i + 1} to {i + 2} is vertical: '
@@ -176,8 +212,15 @@ def build_path(waypoints, segment_types, fillet_radius, helix_radius=20.0, helix
                 and isinstance(legs[i - 1], Helix) and isinstance(legs[i + 1], Helix)):
             raise ConfigError(f'{key}: the line from waypoint {i + 1} to {i + 2} is between '
                               'two helices: not supported (put a line waypoint between)')
+    return legs
 
-    # Junctions with helices: arcs that replace a line's anchor at the helix side.
+
+def _helix_junctions(points, legs, transition, fillet_radius, spiral_length):
+    """{waypoint index (0-based): the arc (or clothoid transition) joining a helix and a
+    line there}; the line's anchor at that side moves to the arc's end, and a helix that
+    a clothoid junction leaves early is cut (legs changed in place)."""
+    key = KEY
+    n = len(points)
     junction_arcs = {}  # waypoint index (0-based) -> Arc
     helix_cuts = {i: [0.0, 0.0] for i, leg in enumerate(legs) if isinstance(leg, Helix)}
     for j in range(1, n - 1):
@@ -216,8 +259,15 @@ def build_path(waypoints, segment_types, fillet_radius, helix_radius=20.0, helix
             legs[i] = _helix_part(
                 legs[i], cut_start, cut_end,
                 f'{key}: the helix from waypoint {i + 1} {format_point(points[i])}')
+    return junction_arcs
 
-    # Fillets between lines, and the straight parts that remain.
+
+def _corner_transitions(points, legs, transition, fillet_radius, spiral_length):
+    """The fillets (or clothoid transitions) between line legs: CornerTransitions of
+    {waypoint index: segment}, the lengths cut from the legs arriving at and leaving each
+    corner, and the line legs inside a corner group (no straight part)."""
+    key = KEY
+    n = len(points)
     corners = [j for j in range(1, n - 1)
                if not (isinstance(legs[j - 1], Helix) or isinstance(legs[j], Helix))]
     directions = {i: unit_vector(leg[2] - leg[1]) for i, leg in enumerate(legs)
@@ -264,6 +314,14 @@ def build_path(waypoints, segment_types, fillet_radius, helix_radius=20.0, helix
             fillets[j], setback = _fillet(points[j], directions[j - 1], directions[j],
                                           fillet_radius, label)
             cut_in[j] = cut_out[j] = setback
+    return CornerTransitions(fillets, cut_in, cut_out, skipped)
+
+
+def _segments(points, legs, junction_arcs, corners, fillet_radius):
+    """The path's segments in order, each labelled by its waypoints: junction arcs,
+    corner transitions, helices and what remains of each line leg."""
+    key = KEY
+    fillets, cut_in, cut_out, skipped = corners
     segments = []
     for i, leg in enumerate(legs):
         if i in junction_arcs:
@@ -287,14 +345,14 @@ def build_path(waypoints, segment_types, fillet_radius, helix_radius=20.0, helix
         if cut_start + cut_end > total + 1e-9:
             worst = i + 1 if cut_end >= cut_start else i
             raise ConfigError(
-                f'{key}: waypoint {worst + 1} {format_point(points[worst])}: corner too sharp for '
-                f'path.fillet_radius {fillet_radius:g} m: the fillets need '
+                f'{key}: waypoint {worst + 1} {format_point(points[worst])}: corner too '
+                f'sharp for path.fillet_radius {fillet_radius:g} m: the fillets need '
                 f'{cut_start + cut_end:.3f} m of the leg from waypoint {i + 1} to {i + 2}, '
                 f'which is {total:.3f} m long')
         segments.append(Line(a + cut_start * direction, direction,
                              max(0.0, total - cut_start - cut_end)))
         segments[-1].label = f'line from {leg_label}'
-    return Path3D(segments)
+    return segments
 
 
 def path_from_parameters(values):
