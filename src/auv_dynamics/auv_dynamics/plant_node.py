@@ -65,7 +65,9 @@ DESCRIPTIONS = {
                          'recorder); 0: start at once',
     'graph_subscribers': 'the odometry subscribers of the graph the launch file '
                          'starts (it sets them); the plant holds t_0 until odometry has the '
-                         'larger of start_subscribers and this',
+                         'larger of start_subscribers and this (a node recording its '
+                         "answers, recorded_by, listens once the recorder's subscriptions "
+                         'to them have matched)',
     'start_settle': 'wall s to wait after start_subscribers is reached (discovery '
                     'of the other endpoints)',
     'duration': 'simulated s after which the plant stops advancing; 0 = unlimited',
