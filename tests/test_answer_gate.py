@@ -70,6 +70,19 @@ def test_a_node_holds_odometry_until_the_recorders_subscriptions_matched(launche
     assert launcher.stop(proc, timeout=30.0) == 0, log_of(proc)
 
 
+def test_a_recorder_told_of_answers_it_does_not_record_is_refused(launcher, tmp_path):
+    # Their nodes would wait for its subscriptions for good: refused at start, one line.
+    proc = launcher.start('auv_bag', 'recorder', parameters={
+        'output': str(tmp_path / 'bag'), 'topics': [ODOMETRY],
+        'graph_answers': ['target', 'guidance/reference']})
+    assert proc.popen.wait(60.0) == 2, log_of(proc)
+    assert ("recorder: topics leaves out the graph's answers ['/auv/target', "
+            "'/auv/guidance/reference']: their nodes wait for the recorder's subscriptions "
+            'to them before the graph starts; add them to topics or leave topics empty'
+            in log_of(proc)), log_of(proc)
+    assert not (tmp_path / 'bag').exists()
+
+
 def echo_qos(node, topic):
     """The QoS `ros2 topic echo TOPIC` subscribes with (ros2cli jazzy,
     ros2topic/verb/echo.py EchoVerb.choose_qos, no --qos-* option): the sensor_data

@@ -209,6 +209,15 @@ class Recorder(GraphNode):
             raise ConfigError(f"recorder: graph_answers has an empty topic name: "
                               f"{list(p['graph_answers'])}")
         answers = [full_name(t, self.get_namespace()) for t in p['graph_answers'] or []]
+        # Their nodes wait for this recorder's subscriptions to them before they listen to
+        # odometry (recorded_by, auv_common.answer_gate): one left out would hold the
+        # graph at t_0 for good.
+        left_out = [t for t in answers if t not in self.wanted]
+        if left_out:
+            raise ConfigError(f"recorder: topics leaves out the graph's answers {left_out}: "
+                              "their nodes wait for the recorder's subscriptions to them "
+                              'before the graph starts; add them to topics or leave topics '
+                              'empty')
         self.gate = StartGate(full_name(interfaces.ODOMETRY.name, self.get_namespace()),
                               list(p['start_after'] or []) + [
                                   t for t in answers if t in self.wanted and t in known
