@@ -174,36 +174,69 @@ def _steady_states(vehicle, u):
     states at u_r = u with a fin at its limit (the module docstring), the thrust each
     needs (the larger of both fin directions' for the radii); pitch_level: the level
     steady radius alone (pitch may be the reversal's)."""
-    from auv_dynamics.model import THETA_LIMIT, coupled_coefficients, coupled_rhs, mass_matrix
-    coefficients = coupled_coefficients(vehicle)
-    mass = mass_matrix(vehicle)
+    flight = _SteadyFlight(vehicle, u)
     delta = vehicle.fin_angle_max
-    trims = {}          # stern plane -> (theta, w, X) of its steepest steady climb or dive
+    turn = [flight.radius(_newton(
+        lambda z: flight.forces(0.0, (u, z[1], 0, 0, 0, z[2]), z[0], 0.0, d)[[0, 1, 5]],
+        [1.0, 0.0, -0.1 * math.copysign(1.0, d)])) for d in (delta, -delta)]
+    pitch = [flight.radius(_newton(
+        lambda z: flight.forces(0.0, (u, 0, z[1], 0, z[2], 0), z[0], d, 0.0)[[0, 2, 4]],
+        [1.0, 0.0, -0.1 * math.copysign(1.0, d)])) for d in (delta, -delta)]
+    climb, dive = flight.elevation(-delta), flight.elevation(delta)
+    # The level steady pitch rate is the tightest bend; a vehicle that holds little
+    # pitch does not reach it between its dive and its climb: the reversal's radius
+    # where it is more than 1 % larger (within that the two agree: the REMUS-100's
+    # 6.593 m level, 6.595 m reversing).
+    level = max(r for r, _ in pitch)
+    reversing = (max(flight.reversal(delta), flight.reversal(-delta))
+                 if math.isfinite(level) else 0.0)
+    return {'turn': (max(r for r, _ in turn), max(x for _, x in turn)),
+            'pitch': (reversing if reversing > 1.01 * level else level,
+                      max(x for _, x in pitch)),
+            'pitch_level': (level, max(x for _, x in pitch)),
+            'climb': climb, 'dive': dive}
 
-    def forces(theta, nu_r, X, delta_s, delta_r):
+
+class _SteadyFlight:
+    """The coupled model of `vehicle` at u_r = u: the forces left over in a trim, and the
+    steady climbs, dives and pitch reversals found from them."""
+
+    def __init__(self, vehicle, u):
+        from auv_dynamics.model import coupled_coefficients, mass_matrix
+        self.vehicle, self.u = vehicle, u
+        self.coefficients = coupled_coefficients(vehicle)
+        self.mass = mass_matrix(vehicle)
+        self.trims = {}   # stern plane -> (theta, w, X) of its steepest steady climb or dive
+
+    def forces(self, theta, nu_r, X, delta_s, delta_r):
         """Generalized force left over (M nu_r'), N and N m: zero in a steady state."""
+        from auv_dynamics.model import coupled_rhs
         state = (0.0, 0.0, 0.0, 0.0, theta, 0.0) + tuple(nu_r)
-        acc = coupled_rhs(state, coefficients, X, 0.0, 0.0, 0.0, delta_s, delta_r,
+        acc = coupled_rhs(state, self.coefficients, X, 0.0, 0.0, 0.0, delta_s, delta_r,
                           0.0, 0.0, 0.0, 0.0, 0.0, 0.0)[6:]
-        return mass @ np.array(acc)
+        return self.mass @ np.array(acc)
 
-    def radius(x):
-        return (math.hypot(u, x[1]) / abs(x[2]), x[0]) if x is not None else (math.inf, 0.0)
+    def radius(self, x):
+        """(radius, thrust) of a steady turn or pitch solution x = (X, v or w, r or q)."""
+        if x is None:
+            return math.inf, 0.0
+        return math.hypot(self.u, x[1]) / abs(x[2]), x[0]
 
-    def elevation(delta_s):
+    def elevation(self, delta_s):
         """The steepest steady flight-path elevation theta - atan(w/u) with the stern
         plane at delta_s (rad): the first pitch, from level towards where the fin
         pushes, at which the pitch moment balances once surge and heave do; and X."""
-        guess = np.array([1.0, 0.0])
+        from auv_dynamics.model import THETA_LIMIT
+        u = self.u
+        guess = [np.array([1.0, 0.0])]
 
         def moment(theta):
-            nonlocal guess
-            x = _newton(lambda z: forces(theta, (u, 0, z[1], 0, 0, 0), z[0], delta_s, 0.0)
-                        [[0, 2]], guess)
+            x = _newton(lambda z: self.forces(theta, (u, 0, z[1], 0, 0, 0), z[0], delta_s,
+                                              0.0)[[0, 2]], guess[0])
             if x is None:
                 return math.nan, None
-            guess = x
-            return float(forces(theta, (u, 0, x[1], 0, 0, 0), x[0], delta_s, 0.0)[4]), x
+            guess[0] = x
+            return float(self.forces(theta, (u, 0, x[1], 0, 0, 0), x[0], delta_s, 0.0)[4]), x
 
         direction = -math.copysign(1.0, delta_s)      # M_uuds < 0: + stern plane dives
         previous = moment(0.0)[0]
@@ -222,27 +255,28 @@ def _steady_states(vehicle, u):
                         hi = mid
                 root = 0.5 * (lo + hi)
                 x = moment(root)[1]
-                trims[delta_s] = (root, float(x[1]), float(x[0]))
+                self.trims[delta_s] = (root, float(x[1]), float(x[0]))
                 return abs(root - math.atan2(x[1], u)), float(x[0])
             previous = current
-        return THETA_LIMIT, float(guess[0])
+        return THETA_LIMIT, float(guess[0][0])
 
-    def reversal(delta_s):
+    def reversal(self, delta_s):
         """The radius sqrt(u^2 + w^2) / |q| at the level instant of a reversal: from the
         steady climb or dive of the stern plane at -delta_s (its trim), the stern plane
         moved to delta_s at its rate limit, thrust held (the coupled model, RK4 at
         0.02 s, at most 120 s). 0 where that trim is not found (the fins overpower the
         restoring moment) or the pitch does not pass level."""
-        if -delta_s not in trims:
+        from auv_dynamics.model import coupled_rhs
+        if -delta_s not in self.trims:
             return 0.0
-        theta, w, thrust = trims[-delta_s]
-        x = np.array([0.0, 0.0, 0.0, 0.0, theta, 0.0, u, 0.0, w, 0.0, 0.0, 0.0])
+        theta, w, thrust = self.trims[-delta_s]
+        x = np.array([0.0, 0.0, 0.0, 0.0, theta, 0.0, self.u, 0.0, w, 0.0, 0.0, 0.0])
         fin, step = -delta_s, 0.02
-        rate = vehicle.fin_rate_max * step
+        rate = self.vehicle.fin_rate_max * step
 
         def rhs(state, fin):
-            return np.array(coupled_rhs(tuple(state), coefficients, thrust, 0.0, 0.0, 0.0,
-                                        fin, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
+            return np.array(coupled_rhs(tuple(state), self.coefficients, thrust, 0.0, 0.0,
+                                        0.0, fin, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
         for _ in range(int(120.0 / step)):
             fin = fin + max(-rate, min(rate, delta_s - fin))
             k1 = rhs(x, fin)
@@ -257,25 +291,6 @@ def _steady_states(vehicle, u):
                 return math.hypot(level[6], level[8]) / max(abs(level[10]), 1e-12)
             x = after
         return 0.0
-
-    turn = [radius(_newton(lambda z: forces(0.0, (u, z[1], 0, 0, 0, z[2]), z[0], 0.0, d)
-                           [[0, 1, 5]], [1.0, 0.0, -0.1 * math.copysign(1.0, d)]))
-            for d in (delta, -delta)]
-    pitch = [radius(_newton(lambda z: forces(0.0, (u, 0, z[1], 0, z[2], 0), z[0], d, 0.0)
-                            [[0, 2, 4]], [1.0, 0.0, -0.1 * math.copysign(1.0, d)]))
-             for d in (delta, -delta)]
-    climb, dive = elevation(-delta), elevation(delta)
-    # The level steady pitch rate is the tightest bend; a vehicle that holds little
-    # pitch does not reach it between its dive and its climb: the reversal's radius
-    # where it is more than 1 % larger (within that the two agree: the REMUS-100's
-    # 6.593 m level, 6.595 m reversing).
-    level = max(r for r, _ in pitch)
-    reversing = max(reversal(delta), reversal(-delta)) if math.isfinite(level) else 0.0
-    return {'turn': (max(r for r, _ in turn), max(x for _, x in turn)),
-            'pitch': (reversing if reversing > 1.01 * level else level,
-                      max(x for _, x in pitch)),
-            'pitch_level': (level, max(x for _, x in pitch)),
-            'climb': climb, 'dive': dive}
 
 
 def over_ground(limits, current=0.0):
