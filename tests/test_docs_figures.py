@@ -91,7 +91,9 @@ def check_cell(where, cell, values):
 # ---------------------------------------------------------------- the runs
 
 def files_of(scenario='paper_method1', method=None, sensors=None):
-    files = [os.path.join(CONFIG, 'scenarios', f'{scenario}.yaml')]
+    """The files of a run: config/scenarios/<scenario>.yaml (None: none, the defaults),
+    then config/methods/<method>.yaml and config/sensors/<sensors>.yaml if given."""
+    files = [os.path.join(CONFIG, 'scenarios', f'{scenario}.yaml')] if scenario else []
     if method:
         files.append(os.path.join(CONFIG, 'methods', f'{method}.yaml'))
     if sensors:
@@ -109,12 +111,13 @@ def batch(files):
         scenario = load_scenario(list(files))
         result = run_batch(scenario, fast=True)
         m = batch_metrics(result, scenario.name)
+        data = run_data(result, scenario.name)
         figures = {'stern_deg_s': math.degrees(m.stern_plane_cmd_tv_after_radps),
                    'rudder_deg_s': math.degrees(m.rudder_cmd_tv_after_radps),
                    'prop_steps': int(m.propeller_steps_after),
-                   'distance_m': mean_distance_after(truth_view(run_data(result,
-                                                                         scenario.name))),
-                   'complete': bool(result.complete), 't_end': float(result.t[-1])}
+                   'distance_m': mean_distance_after(truth_view(data)),
+                   'complete': bool(result.complete), 't_end': float(result.t[-1]),
+                   'path_m': float(data.get('path/errors')['path_length'][-1])}
         _runs[files] = (m, figures)
     return _runs[files]
 
@@ -243,6 +246,74 @@ def test_vehicle_presets_field_table_is_what_field_table_computes():
         f = batch(files_of(method=SENSOR_LAWS[row[1].strip('*')], sensors=row[0]))[1]
         assert tuple(c.strip('*') for c in row[2:5]) == field_cells(f), row
         assert row[5] == ('complete' if f['complete'] else 'NOT complete'), row
+
+
+# ---------------------------------------------------------------- every scenario by every method
+
+def matrix_check(page, header_start, methods, columns):
+    """A scenario-matrix table of `page` (rows: scenarios, `paper` = the defaults; each
+    cell the methods' values in order, ` / `-separated): every number recomputed.
+    `methods` are method file names (None: the paper's method 1), `columns` per table
+    column after the first (and after `completed`, if any) the metrics of each method's
+    value, in order."""
+    rows = [r for _, rows in tables_with(header_start, [page]) for r in rows]
+    assert rows, f'{page}: no table {header_start}'
+    wrong = []
+    for row in rows:
+        scenario = None if row[0] == 'paper' else row[0]
+        runs = [batch(files_of(scenario, method))[0] for method in methods]
+        cells = row[2:] if header_start[1] == 'completed' else row[1:]
+        if header_start[1] == 'completed':
+            assert row[1] == ' / '.join('yes' for _ in methods), row
+        assert len(cells) == len(columns), row
+        for cell, metrics in zip(cells, columns):
+            values = [scale(getattr(m, key)) if callable(scale) else getattr(m, key)
+                      for m in runs for key, scale in metrics]
+            wrong += check_cell(f'{page}: {row[0]}', cell, values)
+    return wrong
+
+
+def test_batch_scenario_matrix_is_what_batch_runs_give():
+    """docs/batch.md's table of `python -m auv_batch.scenario_matrix` (methods 1 / 2)."""
+    one = lambda key, scale=1: [(key, scale)]
+    assert not matrix_check('docs/batch.md', ('scenario', 'completed'), [None, 'method2'],
+                            [one('rms_y_e_conv_m'), one('rms_z_e_conv_m'),
+                             one('steady_y_max_m'), one('max_overshoot_y_m'),
+                             one('max_overshoot_z_m'), one('stern_plane_tv_radps', DEG),
+                             one('rudder_tv_radps', DEG)])
+
+
+def test_results_scenario_matrix_is_what_batch_runs_give():
+    """docs/results.md's table: methods 1 / 2 / projected_ilos / projected_clothoid."""
+    one = lambda key, scale=1: [(key, scale)]
+    wrong = matrix_check('docs/results.md', ('scenario', 'RMS y_e after convergence, m'),
+                         [None, 'method2', 'projected_ilos', 'projected_clothoid'],
+                         [one('rms_y_e_conv_m'), one('steady_y_max_m'), one('steady_y_mean_m'),
+                          one('max_overshoot_y_m'),
+                          [('stern_plane_tv_radps', DEG), ('rudder_tv_radps', DEG)]])
+    assert not wrong, '\n'.join(wrong)
+
+
+def test_path_transition_table_is_what_batch_runs_give():
+    """docs/path.md's table of both methods with arcs and with clothoids."""
+    rows = [r for _, rows in tables_with(('scenario', 'method', 'transition'), ['docs/path.md'])
+            for r in rows]
+    assert len(rows) == 12, rows
+    wrong = []
+    for row in rows:
+        files = (files_of(None if row[0] == 'paper' else row[0],
+                          {'1': None, '2': 'method2'}[row[1]])
+                 + ((os.path.join(CONFIG, 'scenarios', 'clothoid.yaml'),)
+                    if row[2] == 'clothoid' else ()))
+        m, f = batch(files)
+        where = f'docs/path.md: {" ".join(row[:3])}'
+        for cell, values in zip(row[3:8], (
+                [m.max_overshoot_y_m, m.max_overshoot_z_m],
+                [DEG(m.stern_plane_tv_radps), DEG(m.rudder_tv_radps)],
+                [m.rms_y_e_conv_m, m.rms_z_e_conv_m], [m.rms_y_e_m, m.rms_z_e_m],
+                [f['path_m']])):
+            wrong += check_cell(where, cell, values)
+    assert not wrong, '\n'.join(wrong)
 
 
 # ---------------------------------------------------------------- the plant and the vehicle
@@ -424,7 +495,8 @@ CHECKED_ELSEWHERE = {
 CHECKED_HERE = {PAPER_HEADER[:2], ('sensors', 'law'), ('law', 'fin travel stern / rudder'),
                 ('figure', 'value'), ('coefficient', 'value'), ('symbol', 'value'),
                 ('case', 'y_e end'), ('setting', 'default'), ('key', 'section'),
-                ('limit', 'steady state')}
+                ('limit', 'steady state'), ('scenario', 'completed'),
+                ('scenario', 'RMS y_e after convergence, m'), ('scenario', 'method')}
 # Tables of examples (the messages a verdict prints), not of figures.
 EXAMPLES = {('reason', 'from')}
 MONTH = ('January|February|March|April|May|June|July|August|September|October|November|'
