@@ -155,3 +155,41 @@ def test_the_work_item_check_can_fail():
     assert work_item_citations('Targets (issue 18): 3 deg/s; the issue\'s table; CI run 14') \
         == ['issue 18', "the issue's", 'CI run 14']
     assert work_item_citations('a known issue with the DDS heartbeat') == []
+
+
+def heading_anchors(text):
+    """The anchors GitHub gives the headings of a page: the heading's text as shown (a
+    link's text, not its target), lower case, punctuation but '-' and '_' dropped, spaces
+    made '-'."""
+    found = []
+    for line in text.splitlines():
+        if line.startswith('#'):
+            shown = re.sub(r'\[([^\]]*)\]\([^)]*\)', r'\1', line.lstrip('#').strip())
+            found.append(re.sub(r'[^\w\- ]', '', shown.lower()).replace(' ', '-'))
+    return found
+
+
+def broken_anchors(rel, text, pages):
+    """The `[text](page#anchor)` links of one page whose anchor is no heading there."""
+    wrong = []
+    for target, anchor in re.findall(r'\]\(([^)\s#]*)#([^)\s]+)\)', text):
+        page = os.path.normpath(os.path.join(os.path.dirname(rel), target)) if target else rel
+        if page in pages and anchor not in heading_anchors(pages[page]):
+            wrong.append(f'{target}#{anchor}')
+    return wrong
+
+
+def test_every_anchor_of_a_link_is_a_heading():
+    pages = {os.path.relpath(p, REPO): open(p, encoding='utf-8').read()
+             for p in [os.path.join(REPO, 'README.md')] +
+             glob.glob(os.path.join(REPO, 'docs', '*.md'))}
+    wrong = [f'{rel}: {a}' for rel, text in sorted(pages.items())
+             for a in broken_anchors(rel, text, pages)]
+    assert not wrong, wrong
+
+
+def test_the_anchor_check_can_fail():
+    pages = {'docs/a.md': '# The view for RViz (REP-103)\n## [method.md](method.md) §5\n'}
+    assert heading_anchors(pages['docs/a.md']) == ['the-view-for-rviz-rep-103', 'methodmd-5']
+    assert broken_anchors('docs/b.md', '[v](a.md#the-view-for-rviz-rep-103) [w](a.md#gone)',
+                          pages) == ['a.md#gone']
