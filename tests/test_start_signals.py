@@ -38,7 +38,7 @@ def test_the_executables_are_the_short_scripts():
             text = stream.read()
         assert 'auv_common.entry_script' in text, executable
         # The stop handling comes before any import of the node (or of rclpy).
-        assert text.index('signal.signal(signal.SIGINT') < text.index(f'from {package}.')
+        assert text.index('_signal.signal(_signal.SIGINT') < text.index(f'from {package}.')
 
 
 def test_a_bad_target_is_refused():

@@ -11,8 +11,20 @@ in that time printed a KeyboardInterrupt traceback and exited 1: ``ros2 launch``
 ``python -S``: it installs its handling, then imports `site` itself (``site.main()``,
 as Python would have), then the node, directly. Until the node's ``main`` installs its
 own handling (auv_common.graph_node.run_node; the replay's main) a stop signal exits 0
-at once: nothing is open before that (no participant, no file). Left: the interpreter's
-own start before the first line (tens of ms).
+at once: nothing is open before that (no participant, no file). The handling is the
+script's first statement and imports nothing (the built-in _signal, posix and time).
+Left: the interpreter's own start before it (about 40 ms here: a SIGINT then ends the
+process by the signal, or with a KeyboardInterrupt once Python has installed its
+handler).
+
+One exception to "at once": under a noninteractive ``ros2 launch`` (its standard input
+no terminal: a script, CI, an IDE), a Ctrl-C to the process group is followed by
+launch's own SIGINT to each process, and launch's Popen.poll() before that signal
+reaps a process that has already ended, so asyncio reports it as "exit code 255"
+("Unknown child process pid N, will report returncode 255") and launch says "process
+has died" (7 of 40 such Ctrl-Cs during start-up, with Jazzy's launch). A process in its
+parent's process group whose parent's standard input is no terminal therefore waits
+for that second signal (at most LAUNCH_SIGNAL_HOLD s) before it exits 0.
 
 Used by the node packages' setup.py (``cmdclass=node_scripts('plant')``): after
 setuptools has written the console scripts (``develop``: colcon --symlink-install;
@@ -25,18 +37,45 @@ import sys
 
 TEMPLATE = '''#!{python} -S
 # Executable {name} of {package} ({target}), written by auv_common.entry_script:
-# a stop signal before the node runs exits 0 at once (nothing is open yet). -S: the
+# a stop signal before the node runs exits 0 (nothing is open yet). -S: the
 # site-packages and their .pth files (0.3-1 s on a loaded machine) come after that.
-import os
-import signal
+# _signal, posix and time are built in (loaded with the interpreter): `import signal`
+# would first import enum (25 ms) with Python's KeyboardInterrupt in force.
+import _signal
+import posix
+import time
+
+_stops = []
 
 
-def _stop_before_start(_signum, _frame):
-    os._exit(0)
+def _launch_signals_too():
+    # A noninteractive ros2 launch (its standard input no terminal) sends each process
+    # a SIGINT of its own after the terminal's; a process that has ended by then is
+    # reaped by launch's poll and reported as 'exit code 255'. Its processes share its
+    # process group (the runner's and the tests' nodes have sessions of their own).
+    try:
+        parent = posix.getppid()
+        if posix.getpgid(0) != posix.getpgid(parent):
+            return False
+        return not posix.readlink(f'/proc/{{parent}}/fd/0').startswith(('/dev/pts/',
+                                                                      '/dev/tty'))
+    except OSError:
+        return False
 
 
-signal.signal(signal.SIGINT, _stop_before_start)
-signal.signal(signal.SIGTERM, _stop_before_start)
+def _stop_before_start(signum, _frame):
+    _stops.append(signum)
+    if len(_stops) > 1:
+        return   # the first one's wait (below) ends with it
+    if _launch_signals_too():   # ... so wait for launch's (at most {hold} s), then go
+        deadline = time.monotonic() + {hold}
+        while len(_stops) < 2 and time.monotonic() < deadline:
+            time.sleep(0.01)
+    posix._exit(0)
+
+
+_signal.signal(_signal.SIGINT, _stop_before_start)
+_signal.signal(_signal.SIGTERM, _stop_before_start)
 
 import site  # noqa: E402
 import sys  # noqa: E402
@@ -48,6 +87,11 @@ from {module} import {function}  # noqa: E402
 sys.exit({function}())
 '''
 
+# s: how long a process started by a noninteractive ros2 launch waits, after a stop
+# signal before its node runs, for launch's own signal (launch sends it within ms; its
+# SIGTERM would come after sigterm_timeout, 5 s).
+LAUNCH_SIGNAL_HOLD = 2.0
+
 
 def script_text(package, name, target, python=None):
     """The executable `name` of `package` for the console-script target 'module:function'."""
@@ -56,7 +100,8 @@ def script_text(package, name, target, python=None):
         raise ValueError(f'{package}: console script {name}: target {target!r} is not '
                          "'module:function'")
     return TEMPLATE.format(python=python or sys.executable, name=name, package=package,
-                           target=target, module=module, function=function)
+                           target=target, module=module, function=function,
+                           hold=LAUNCH_SIGNAL_HOLD)
 
 
 def console_scripts(distribution):

@@ -1,0 +1,175 @@
+"""Ctrl-C under ``ros2 launch ... record:=true`` (no runner), as a terminal gives it:
+SIGINT to every process of the launch at the same moment (the terminal's foreground
+process group; an interactive launch sends none of its own, launch_service.py
+_on_sigint with due_to_sigint). Every node of the launch file is started as launch
+starts it (tests/test_launched_graph.py) and the Ctrl-C comes during start-up, while
+the graph steps, or as the plant reaches its end: every node exits 0 with no traceback
+(so launch says no "process has died" and exits 0). The bag of a run cut while
+stepping is `incomplete` where it was cut, with no recording loss (the instant the
+plant stepped to as the graph stopped has no answers, and is no loss).
+
+Under a noninteractive launch (standard input no terminal) launch sends each process a
+SIGINT of its own after the terminal's, and reports a process that ended before it as
+"exit code 255" (its poll reaps it first): a node stopped before it runs waits for that
+second signal (auv_common.entry_script), which the last tests check with a stand-in
+parent in the place of launch."""
+
+import re
+import subprocess
+import sys
+
+import pytest
+import yaml
+from rosgraph_msgs.msg import Clock
+
+from auv_bringup.launch_xml import launch_file_path, read_launch_file, write_values_file
+from auv_bringup.scenario import load_scenario
+from auv_common import interfaces
+from auv_common.ros_io import qos_for, stamp_to_ns
+
+LINE = {'path.waypoints': [0.0, 0.0, 5.0, 40.0, 0.0, 5.0], 'path.segment_types': ['line']}
+TRACEBACK = ('Traceback', 'KeyboardInterrupt', 'Error:')
+
+
+def start_graph(launcher, tmp_path, arguments):
+    """Every node of the launch file with `arguments` and record:=true on a 40 m line:
+    ({name: NodeProcess}, bag folder)."""
+    bag = tmp_path / 'bag'
+    source = tmp_path / 'line.yaml'
+    source.write_text(yaml.safe_dump({
+        '/**/path': {'ros__parameters': LINE},
+        '/**/plant': {'ros__parameters': {'initial.eta': [0.0, 0.0, 5.0, 0.0, 0.0, 0.0]}},
+        '/**/recorder': {'ros__parameters': {'output': str(bag)}}}))
+    scenario = tmp_path / 'scenario.yaml'
+    load_scenario(source).write(scenario)
+    nodes = read_launch_file(launch_file_path(), {'scenario': str(scenario), 'record': 'true',
+                                                  **arguments})
+    return {n.name: launcher.start_launched(
+        n, lambda node, values: write_values_file(tmp_path / 'launch', node, values))
+        for n in nodes}, bag
+
+
+def ctrl_c(procs):
+    """The terminal's SIGINT to every process at once (here each node has a process group
+    of its own: one killpg each, back to back)."""
+    import os
+    import signal
+    for proc in procs.values():
+        try:
+            os.killpg(proc.popen.pid, signal.SIGINT)
+        except ProcessLookupError:
+            pass
+
+
+def stop_handling_installed(procs, timeout=30.0):
+    """Until every process catches SIGTERM (/proc/PID/status SigCgt): the entry script's
+    first statement installs its stop handling for SIGINT, then SIGTERM (Python catches
+    SIGINT itself from its start; SIGTERM only this script). From then on a Ctrl-C is
+    one the node handles; before that is the interpreter's own start (tens of ms)."""
+    import time
+    deadline = time.monotonic() + timeout
+    waiting = dict(procs)
+    while waiting and time.monotonic() < deadline:
+        for name, proc in list(waiting.items()):
+            with open(f'/proc/{proc.popen.pid}/status', encoding='ascii') as status:
+                caught = next(int(line.split()[1], 16) for line in status
+                              if line.startswith('SigCgt:'))
+            if caught & (1 << (15 - 1)):
+                del waiting[name]
+        time.sleep(0.002)
+    assert not waiting, f'no stop handling after {timeout} s: {sorted(waiting)}'
+
+
+def clock_reaches(ros_node, at_s, timeout=120.0):
+    """Spin until /clock (the plant's instants) shows t >= at_s."""
+    seen = []
+    ros_node.create_subscription(Clock, '/clock', lambda m: seen.append(stamp_to_ns(m.clock)),
+                                 qos_for(interfaces.CLOCK))
+    assert ros_node.spin_until(lambda: seen and seen[-1] >= at_s * 1e9, timeout), \
+        f'/clock did not reach {at_s} s (last {seen[-1:]})'
+
+
+def assert_all_exit_0(procs, moment):
+    for proc in procs.values():
+        code = proc.popen.wait(60.0)
+        text = open(proc.log_path, encoding='utf-8', errors='replace').read()
+        assert code == 0, f'{proc.name} (Ctrl-C {moment}): exit {code}\n{text[-3000:]}'
+        shown = [word for word in TRACEBACK if word in text]
+        assert not shown, f'{proc.name} (Ctrl-C {moment}): {shown}\n{text[-3000:]}'
+
+
+@pytest.mark.parametrize('moment', ['start-up', 'stepping', 'the end'])
+def test_ctrl_c_at_any_time_ends_every_node_with_exit_0(launcher, ros_node, tmp_path,
+                                                        moment):
+    arguments = {'end': 'loiter'}          # no end: it steps until the Ctrl-C
+    if moment == 'the end':
+        arguments['duration'] = '3.0'      # the plant stops at t = 3 s and exits
+    procs, bag = start_graph(launcher, tmp_path, arguments)
+    if moment == 'start-up':
+        stop_handling_installed(procs)     # each in its imports (site, rclpy, numpy)
+    elif moment == 'stepping':
+        clock_reaches(ros_node, 3.0)
+    elif moment == 'the end':
+        clock_reaches(ros_node, 2.9)       # the instant before the plant's last
+    ctrl_c(procs)
+    assert_all_exit_0(procs, moment)
+    if moment != 'stepping':
+        return
+    done = subprocess.run([sys.executable, '-m', 'auv_bringup.verdict', str(bag)],
+                          capture_output=True, text=True, timeout=120)
+    line = done.stdout.strip()
+    # Cut where the bag ends, and nothing lost (no '; degraded: recording lost ...').
+    assert re.fullmatch(r'incomplete: the bag ends at t = [0-9.]+ s: the run was stopped '
+                        r'\(it had no end: duration 0, stop_at_path_end false\)', line), \
+        (line, done.stderr)
+    assert done.returncode == 4
+    ended = float(re.search(r't = ([0-9.]+) s', line).group(1))
+    assert ended >= 3.0
+
+
+# A noninteractive launch's second SIGINT (auv_common.entry_script._launch_signals_too).
+
+PARENT = r"""
+import os, signal, subprocess, sys, time
+signal.signal(signal.SIGINT, signal.SIG_IGN)    # the group's SIGINT is for the child
+child = subprocess.Popen(sys.argv[1:2] + ['--ros-args'], stdout=subprocess.DEVNULL,
+                         stderr=subprocess.DEVNULL)
+deadline = time.monotonic() + 30
+def caught():
+    with open(f'/proc/{child.pid}/status') as status:
+        mask = next(int(l.split()[1], 16) for l in status if l.startswith('SigCgt:'))
+    return mask & (1 << 14)
+while not caught() and time.monotonic() < deadline:
+    time.sleep(0.002)
+start = time.monotonic()
+os.killpg(0, signal.SIGINT)                     # the terminal's Ctrl-C
+second = float(sys.argv[2])
+alive = None
+if second >= 0:
+    time.sleep(second)
+    alive = child.poll() is None                # still there for launch's own signal
+    child.send_signal(signal.SIGINT)
+code = child.wait(30)
+print(code, alive, round(time.monotonic() - start, 3))
+"""
+
+
+@pytest.mark.parametrize('second', [0.3, -1.0])
+def test_a_node_stopped_before_it_runs_waits_for_a_noninteractive_launchs_signal(second):
+    from auv_bringup.launcher import executable_path
+    from auv_common.entry_script import LAUNCH_SIGNAL_HOLD
+    # The parent as ros2 launch has it: the child in its process group, its standard
+    # input no terminal (a new session: the group is the parent's alone).
+    done = subprocess.run([sys.executable, '-c', PARENT, executable_path('auv_path', 'path'),
+                           str(second)], stdin=subprocess.DEVNULL, capture_output=True,
+                          text=True, timeout=60, start_new_session=True)
+    code, alive, took = done.stdout.split()
+    assert code == '0', done
+    if second >= 0:
+        # Alive when launch's SIGINT comes 0.3 s later, and gone at once after it.
+        assert alive == 'True'
+        assert second <= float(took) < second + 0.5
+    else:
+        # One signal only (as when launch stops on a node's end: its own SIGINT alone):
+        # it goes after the hold.
+        assert LAUNCH_SIGNAL_HOLD <= float(took) < LAUNCH_SIGNAL_HOLD + 0.5
