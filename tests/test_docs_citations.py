@@ -193,3 +193,31 @@ def test_the_anchor_check_can_fail():
     assert heading_anchors(pages['docs/a.md']) == ['the-view-for-rviz-rep-103', 'methodmd-5']
     assert broken_anchors('docs/b.md', '[v](a.md#the-view-for-rviz-rep-103) [w](a.md#gone)',
                           pages) == ['a.md#gone']
+
+
+SECTION = re.compile(r'(?<![\w/])(?:docs/)?([a-z_]+\.md)\)?[,;]?\s*\(?["“]([A-Z][^"”\n]{2,80})["”]')
+
+
+def missing_sections(text, headings):
+    """The `page.md, "Section"` citations of a text whose page has no heading that holds
+    that section name (a comment's line breaks and `#` marks are read as spaces);
+    `headings` maps a page of docs/ to its headings."""
+    flat = re.sub(r'\s*\n\s*(?:#\s*)?', ' ', text)
+    return [f'{page}, "{name}"' for page, name in SECTION.findall(flat)
+            if page in headings and not any(name in h for h in headings[page])]
+
+
+def test_every_cited_section_is_a_heading():
+    headings = {os.path.basename(p): [line.lstrip('#').strip()
+                                      for line in open(p, encoding='utf-8')
+                                      if line.startswith('#')]
+                for p in glob.glob(os.path.join(REPO, 'docs', '*.md'))}
+    wrong = [f'{rel}: {hit}' for rel, text in texts() for hit in missing_sections(text, headings)]
+    assert not wrong, wrong
+
+
+def test_the_section_check_can_fail():
+    headings = {'faults.md': ['One run, one graph', 'Stamps']}
+    text = '"""See docs/faults.md, "One run,\n    one graph" and docs/faults.md, "Gone".\n' \
+           '# docs/faults.md "Stamps"; [f](faults.md), "Stamps"'
+    assert missing_sections(text, headings) == ['faults.md, "Gone"']
