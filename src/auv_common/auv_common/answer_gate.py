@@ -16,10 +16,10 @@ plant starts when every node of the graph listens to odometry (plant graph_subsc
 hence only once every answer's writer has matched the recorder, and t_0 is in the bag.
 
 The rule, per answer topic: the ROS graph shows the recorder's subscription on it (node
-`recorded_by`, QoS compatible with the publisher's), and the publisher has matched at
-least as many readers as the graph shows compatible subscriptions (the writer side may
-lag the graph; counting all of them keeps a reader of another node from standing in for
-the recorder's). Empty `recorded_by`: no gate, odometry at once (a graph without a
+`recorded_by`, of the publisher's type, asking for a QoS it offers), and the publisher
+has matched at least as many readers as the graph shows such subscriptions (the writer
+side may lag the graph; counting all of them keeps a reader of another node from
+standing in for the recorder's). Empty `recorded_by`: no gate, odometry at once (a graph without a
 recorder, nodes started by hand).
 
 Without lockstep (sync_mode latest, a vehicle's driver) the gate holds the nodes'
@@ -104,7 +104,8 @@ class AnswerGate:
             self.callbacks.append(callback)
 
     def state(self):
-        """[(topic, matched, [(full node name, compatible)])] of the answer publishers.
+        """[(topic, matched, [(full node name, compatible)])] of the answer publishers:
+        compatible, a subscription of the publisher's type asking for a QoS it offers.
         The offered QoS is the publisher's as the graph shows it (the profile rclpy keeps
         says 0 for a default deadline the graph shows as infinite, which
         qos_check_compatible would take for a mismatch)."""
@@ -112,13 +113,12 @@ class AnswerGate:
         topics = []
         for publisher in self.publishers:
             topic = publisher.topic_name
-            offered = next((info.qos_profile
-                            for info in self.node.get_publishers_info_by_topic(topic)
-                            if full_node_name(info.node_name, info.node_namespace) == me),
-                           None)
+            own = next((info for info in self.node.get_publishers_info_by_topic(topic)
+                        if full_node_name(info.node_name, info.node_namespace) == me), None)
             subscriptions = [
                 (full_node_name(info.node_name, info.node_namespace),
-                 offered is not None and _compatible(offered, info.qos_profile))
+                 own is not None and info.topic_type == own.topic_type
+                 and _compatible(own.qos_profile, info.qos_profile))
                 for info in self.node.get_subscriptions_info_by_topic(topic)]
             topics.append((topic, publisher.get_subscription_count(), subscriptions))
         return topics
