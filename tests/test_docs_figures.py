@@ -384,6 +384,42 @@ def test_vehicle_coefficient_tables_are_config_remus100():
     assert checked >= 50, checked
 
 
+# ---------------------------------------------------------------- the paper's simulation
+
+PAPER_KEYS = {**{f'k{i}': ('path', f'target.k{i}') for i in (1, 2)},
+              **{f'k{i}': ('guidance', f'improved.k{i}') for i in (3, 4)},
+              **{f'k{i}': ('autopilot', f'basmc.k{i}') for i in range(5, 14)},
+              **{f'ε{i}': ('autopilot', f'basmc.eps{i}') for i in (1, 2, 3)},
+              'Δ_θ': ('guidance', 'improved.delta_theta'), 'Δ_ψ': ('guidance', 'improved.delta_psi'),
+              'Δ_z': ('guidance', 'improved.delta_z'), 'Δ_y': ('guidance', 'improved.delta_y'),
+              'u_rd': ('guidance', 'u_rd')}
+
+
+def test_paper_simulation_table_is_config_with_the_papers_k13():
+    """docs/method.md §6 (the paper's values) is what config/ runs, with the paper's
+    k13 = 1 (config/scenarios/paper_method1_exact_gains.yaml; the project's k13 = 2 is a
+    decision of section 8), and Table 1 is config/path.yaml's waypoints."""
+    from auv_bringup.scenario import load_scenario
+    scenario = load_scenario([os.path.join(CONFIG, 'scenarios',
+                                           'paper_method1_exact_gains.yaml')])
+    rows = {r[0]: r[1] for _, rows in tables_with(('item', 'value'), ['docs/method.md'])
+            for r in rows}
+    checked, wrong = 0, []
+    for item in ('desired relative surge speed', 'gains', 'guidance', 'sliding terms'):
+        for name, text in re.findall(r'([\wΔεθψ_]+) = ([\d.]+)', rows[item]):
+            node, key = PAPER_KEYS[name]
+            checked += 1
+            if not shown(scenario.node(node)[key], text):
+                wrong.append(f'{name} = {text}: config/ {node}.{key} = {scenario.node(node)[key]}')
+    wrong += check_cell('current', rows['current'], scenario.node('plant')['current.velocity'])
+    table1 = [r for _, rows in tables_with(('waypoint', '1'), ['docs/method.md']) for r in rows]
+    waypoints = scenario.node('path')['path.waypoints']
+    for axis, row in enumerate(table1):
+        wrong += check_cell(f'Table 1 {row[0]}', ' '.join(row[1:]), waypoints[axis::3])
+    assert not wrong, '\n'.join(wrong)
+    assert checked == 21 and len(table1) == 3, (checked, table1)
+
+
 # ---------------------------------------------------------------- the kinematic loop
 
 LOOP_CASES = {'plain LOS (k3 = k4 = 0)': 'plain LOS',
@@ -496,7 +532,8 @@ CHECKED_HERE = {PAPER_HEADER[:2], ('sensors', 'law'), ('law', 'fin travel stern 
                 ('figure', 'value'), ('coefficient', 'value'), ('symbol', 'value'),
                 ('case', 'y_e end'), ('setting', 'default'), ('key', 'section'),
                 ('limit', 'steady state'), ('scenario', 'completed'),
-                ('scenario', 'RMS y_e after convergence, m'), ('scenario', 'method')}
+                ('scenario', 'RMS y_e after convergence, m'), ('scenario', 'method'), ('item', 'value'),
+                ('waypoint', '1')}
 # Tables of examples (the messages a verdict prints), not of figures.
 EXAMPLES = {('reason', 'from')}
 MONTH = ('January|February|March|April|May|June|July|August|September|October|November|'
