@@ -420,6 +420,33 @@ def test_paper_simulation_table_is_config_with_the_papers_k13():
     assert checked == 21 and len(table1) == 3, (checked, table1)
 
 
+def test_plant_files_table_is_the_scenario_files():
+    """autopilot.md's table of the plant files: the plant's values and the autopilot's
+    model, from the resolved scenarios."""
+    from auv_bringup.scenario import load_scenario
+    rows = [r for _, rows in tables_with(('file', "the plant's"), ['docs/autopilot.md'])
+            for r in rows]
+    assert len(rows) == 2, rows
+    wrong = []
+    for row in rows:
+        files = re.findall(r'(plant_\w+?(?:\.\d)?x)\.yaml', row[0])
+        keys = re.findall(r'[YZMN]_uud[rs]|prop_thrust_nominal', row[1])
+        loaded = [load_scenario([os.path.join(CONFIG, 'scenarios', f'{f}.yaml')]) for f in files]
+        model = loaded[0].node('autopilot')
+        if keys == ['prop_thrust_nominal']:
+            wrong += check_cell(row[0], row[1], [s.node('plant')['vehicle.prop_thrust_nominal']
+                                                 for s in loaded])
+        else:
+            factors = [float(x) for x in re.findall(r'x([\d.]+)', row[1])]
+            for s, factor in zip(loaded, factors):
+                for key in keys:
+                    if not math.isclose(s.node('plant')[f'vehicle.{key}'],
+                                        factor * model[f'vehicle.{key}'], rel_tol=1e-9):
+                        wrong.append(f'{row[0]}: {key} not x{factor}')
+        wrong += check_cell(row[0], row[2], [model[f'vehicle.{key}'] for key in keys])
+    assert not wrong, '\n'.join(wrong)
+
+
 # ---------------------------------------------------------------- the kinematic loop
 
 LOOP_CASES = {'plain LOS (k3 = k4 = 0)': 'plain LOS',
@@ -533,7 +560,7 @@ CHECKED_HERE = {PAPER_HEADER[:2], ('sensors', 'law'), ('law', 'fin travel stern 
                 ('case', 'y_e end'), ('setting', 'default'), ('key', 'section'),
                 ('limit', 'steady state'), ('scenario', 'completed'),
                 ('scenario', 'RMS y_e after convergence, m'), ('scenario', 'method'), ('item', 'value'),
-                ('waypoint', '1')}
+                ('waypoint', '1'), ('file', "the plant's")}
 # Tables of examples (the messages a verdict prints), not of figures.
 EXAMPLES = {('reason', 'from')}
 MONTH = ('January|February|March|April|May|June|July|August|September|October|November|'
