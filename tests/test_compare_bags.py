@@ -17,8 +17,10 @@ from rosbags.typesys import Stores, get_typestore
 
 from auv_bag.bag_reader import BagError, read_run
 from auv_eval.compare import _json_safe, compare, format_value
+from auv_eval.figures import FIGURES
 from auv_eval.metrics import compute_metrics
 from auv_common import frames, interfaces
+from figure_checks import assert_run_figures
 
 TS = get_typestore(Stores.ROS2_JAZZY)
 DT = 0.1
@@ -245,10 +247,9 @@ def test_compare_end_to_end(bags, tmp_path):
     assert a.rms_y_e_m < b.rms_y_e_m
     row = next(line for line in text.splitlines() if line.startswith('| RMS y_e, whole run'))
     assert row.endswith('| method1 |') and f'**{format_value(a.rms_y_e_m)}**' in row
-    for name in ('fig4_path.png', 'fig5_errors.png', 'fig6_estimates.png', 'fig7_inputs.png',
-                 'fig8_speeds.png'):
-        path = out / 'figures' / name
-        assert path.stat().st_size > 20_000, name
+    # The files are the figures drawn from these bags, and the report shows them.
+    assert_run_figures(out / 'figures', [bags['a'][0], bags['b'][0]])
+    for name, _kind in FIGURES:
         assert f'figures/{name}' in text
     data = json.loads((out / 'metrics.json').read_text())
     assert [r['name'] for r in data['runs']] == ['method1', 'method2']

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from auv_bag.bag_reader import RunData, Series
-from auv_batch import montecarlo
+from auv_batch.sweep_report import box_plots, metric_axis
 from auv_eval import figures
 
 matplotlib.use('Agg')
@@ -46,14 +46,12 @@ def test_settled_time_is_the_latest_convergence():
     assert figures.settled_time([never]) == pytest.approx(149.95, abs=0.1)
 
 
-def test_errors_right_column_is_scaled_after_convergence(tmp_path, monkeypatch):
+def test_errors_right_column_is_scaled_after_convergence():
     t = np.arange(0.0, 300.0, 0.1)
     y = decaying(t, 20.0, 10.0) + 0.2 * np.sin(t / 5.0)
     run = run_with_errors('m', t, 0 * t, y, 0 * t)
-    made = []
-    monkeypatch.setattr(figures, '_save', lambda fig, path: made.append(fig) or path)
-    figures.figure_errors([run], str(tmp_path / 'fig5.png'))
-    y_whole, y_zoom = made[0].axes[2], made[0].axes[3]
+    fig = figures.errors_figure([run])
+    y_whole, y_zoom = fig.axes[2], fig.axes[3]
     assert y_whole.get_ylim()[1] > 19.0
     low, high = y_zoom.get_ylim()
     # From the convergence on: the 1 m band's edge and the 0.2 m wiggle, not the 20 m start.
@@ -61,21 +59,19 @@ def test_errors_right_column_is_scaled_after_convergence(tmp_path, monkeypatch):
     assert y_zoom.get_xlim()[0] == pytest.approx(figures.settled_time([run]))
 
 
-def test_estimates_scaled_past_the_start(tmp_path, monkeypatch):
+def test_estimates_scaled_past_the_start():
     t = np.arange(0.0, 100.0, 0.1)
     alpha = np.where(t < 1.0, 1.5, 0.02)        # the spike of a start from rest (rad)
     truth = Series((t * 1e9).astype(np.int64), {'alpha': alpha, 'beta': 2 * alpha})
     run = run_with_errors('m', t, 0 * t, 0 * t, 0 * t, {'truth/state': truth})
-    made = []
-    monkeypatch.setattr(figures, '_save', lambda fig, path: made.append(fig) or path)
-    figures.figure_estimates([run], str(tmp_path / 'fig6.png'))
-    assert made[0].axes[0].get_ylim()[1] < 2.0   # deg: 1.15 deg, not the 86 deg spike
+    fig = figures.estimates_figure([run])
+    assert fig.axes[0].get_ylim()[1] < 2.0   # deg: 1.15 deg, not the 86 deg spike
 
 
 def test_box_plot_axes_have_words_and_deg_per_s():
-    assert montecarlo.metric_axis('rudder_tv_radps')[1:] == ('deg/s', 180.0 / math.pi)
-    assert montecarlo.metric_axis('rms_cross_track_conv_m')[1] == 'm'
-    title, unit, scale = montecarlo.metric_axis('path_fraction')
+    assert metric_axis('rudder_tv_radps')[1:] == ('deg/s', 180.0 / math.pi)
+    assert metric_axis('rms_cross_track_conv_m')[1] == 'm'
+    title, unit, scale = metric_axis('path_fraction')
     assert (unit, scale) == ('%', 100.0) and title == 'path completed'
 
 
@@ -86,8 +82,8 @@ def test_box_plots_label_every_panel(tmp_path, monkeypatch):
     import matplotlib.figure
     monkeypatch.setattr(matplotlib.figure.Figure, 'savefig',
                         lambda fig, path, **_: made.append(fig))
-    montecarlo.box_plots(rows, ['method1', 'projected_clothoid'], str(tmp_path / 'b.png'),
-                         metrics=('rudder_tv_radps', 'rms_y_e_conv_m'))
+    box_plots(rows, ['method1', 'projected_clothoid'], str(tmp_path / 'b.png'),
+              metrics=('rudder_tv_radps', 'rms_y_e_conv_m'))
     first, second = made[0].axes[:2]
     assert first.get_ylabel() == 'deg/s' and second.get_ylabel() == 'm'
     assert first.get_ylim()[1] > 0.05 * 180 / math.pi * 0.9   # drawn in deg/s, not rad/s
@@ -123,11 +119,6 @@ def two_methods():
     return [one, two]
 
 
-def drawn_figure(monkeypatch, draw, runs, tmp_path):
-    made = []
-    monkeypatch.setattr(figures, '_save', lambda fig, path: made.append(fig) or path)
-    draw(runs, str(tmp_path / 'f.png'))
-    return made[0]
 
 
 def convergence_lines(ax):
@@ -144,15 +135,15 @@ def test_runs_are_named_by_their_method():
     assert figures.run_label(other) == 'lawnmower (classic_ilos + pid)'
 
 
-@pytest.mark.parametrize('draw', [figures.figure_errors, figures.figure_speeds])
-def test_convergence_marked_where_the_report_has_it(draw, tmp_path, monkeypatch):
+@pytest.mark.parametrize('kind', figures.TIMED)
+def test_convergence_marked_where_the_report_has_it(kind):
     from auv_eval.compare import format_value
     from auv_eval.metrics import compute_metrics
     runs = two_methods()
     report = {r.name: compute_metrics(r).t_converge_s for r in runs}
     assert report['method1'] == pytest.approx(20.0 * math.log(20.0), abs=0.11)
     assert report['method2'] == pytest.approx(40.0 * math.log(20.0), abs=0.11)
-    fig = drawn_figure(monkeypatch, draw, runs, tmp_path)
+    fig = figures.build(kind, runs)
     first = fig.axes[0]
     assert convergence_lines(first) == pytest.approx(report)
     texts = [t.get_text() for t in first.texts]
@@ -164,8 +155,8 @@ def test_convergence_marked_where_the_report_has_it(draw, tmp_path, monkeypatch)
     assert not any(text.startswith('method1') for text in legend)
 
 
-def test_speed_error_panel_is_zoomed_after_convergence(tmp_path, monkeypatch):
-    fig = drawn_figure(monkeypatch, figures.figure_speeds, two_methods(), tmp_path)
+def test_speed_error_panel_is_zoomed_after_convergence():
+    fig = figures.speeds_figure(two_methods())
     zoom = fig.axes[1]
     assert zoom.get_ylabel() == 'u_r - u_rd (m/s)'
     low, high = zoom.get_ylim()

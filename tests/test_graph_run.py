@@ -21,11 +21,10 @@ from auv_bringup.run import run_scenario
 from auv_bringup.scenario import load_scenario
 from auv_common import interfaces
 from auv_common.params import config_dir
+from domains import domain_for as domain
+from figure_checks import assert_run_figures
 
 SCENARIOS = os.path.join(config_dir(), 'scenarios')
-
-
-from domains import domain_for as domain
 
 
 @pytest.fixture(scope='module')
@@ -132,10 +131,8 @@ def test_compare_writes_report_and_figures(paper, tmp_path):
     report, runs = compare([paper['method1'].bag_dir, paper['method2'].bag_dir], tmp_path)
     text = open(report, encoding='utf-8').read()
     assert 'method1' in text and 'method2' in text
-    for fig in ('fig4_path.png', 'fig5_errors.png', 'fig6_estimates.png', 'fig7_inputs.png',
-                'fig8_speeds.png'):
-        path = tmp_path / 'figures' / fig
-        assert path.is_file() and path.stat().st_size > 20_000, fig
+    assert_run_figures(tmp_path / 'figures', [paper['method1'].bag_dir,
+                                              paper['method2'].bag_dir])
 
 
 def short_scenario(tmp_path, name, duration=25.0):

@@ -6,10 +6,12 @@ aborts with the safe command, one line and exit code 1."""
 import time
 
 import yaml
+from matplotlib.image import imread
 
 from auv_bag.bag_reader import read_run
 from auv_common import interfaces
 from auv_ident.identify import main as identify
+from figure_checks import assert_not_blank
 
 # A short plan: one of each manoeuvre.
 SHORT = {'dive.duration': 10.0, 'rpm_ladder.rpm': [800.0, 1500.0], 'rpm_ladder.hold': 12.0,
@@ -47,8 +49,10 @@ def test_maneuvers_in_lockstep_give_a_bag_that_identify_reads(launcher, tmp_path
     assert odom.t[-1] > 100.0
     out = tmp_path / 'vehicle.yaml'
     assert identify([str(bag), '-o', str(out), '--plots', str(tmp_path / 'plots')]) == 0
-    for figure in ('forces.png', 'predictions_0.png'):
-        assert (tmp_path / 'plots' / figure).stat().st_size > 10_000, figure
+    # identify's figures (11 in wide at 110 dpi; the predictions 8 in high), not blank
+    for figure, height in (('forces.png', None), ('predictions_0.png', 8 * 110)):
+        path = tmp_path / 'plots' / figure
+        assert_not_blank(path, 11 * 110, height or imread(path).shape[0])
     fitted = yaml.safe_load(out.read_text())['/**']['ros__parameters']['vehicle']
     assert abs(fitted['prop_thrust_nominal'] / 7.72 - 1.0) < 0.05
     assert abs(fitted['N_uudr'] / -9.225 - 1.0) < 0.05

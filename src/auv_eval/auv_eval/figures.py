@@ -1,8 +1,8 @@
 """The paper's figures (Yao et al. 2019, Fig. 4-8) from recorded runs, methods overlaid.
 
-Each function takes a list of RunData (auv_bag.bag_reader) and a PNG path, draws
-one line per run labelled with the run's name (the same colour for a run in every
-figure) and returns the path. Angles are drawn in degrees, rates in deg/s, the
+Each `*_figure` function takes a list of RunData (auv_bag.bag_reader), draws one line per
+run labelled with what the run is (the same colour for a run in every figure) and returns
+the matplotlib Figure; `draw_all` saves them as PNG. Angles are drawn in degrees, rates in deg/s, the
 propeller in rpm. Matplotlib with the Agg backend (no display).
 
 Each figure is scaled to show what the text says about it: the errors (Fig. 5) have a
@@ -126,7 +126,7 @@ def _finish(ax, ylabel, drawn, what):
         _no_data(ax, what)
 
 
-def figure_path(runs, path):
+def path_figure(runs):
     """Fig. 4: the desired path and each track in 3-D and in three projections."""
     colours = _colours(runs)
     fig = plt.figure(figsize=(11, 8.5))
@@ -169,7 +169,7 @@ def figure_path(runs, path):
         ax.grid(True, alpha=0.3)
     fig.suptitle('Fig. 4: desired path and vehicle tracks')
     fig.tight_layout()
-    return _save(fig, path)
+    return fig
 
 
 def _scale_to(ax, runs, topic, name, scale, t_from, margin=0.1):
@@ -202,7 +202,7 @@ def settled_time(runs, settings=None):
     return min(latest, 0.5 * end)
 
 
-def figure_errors(runs, path, settings=None):
+def errors_figure(runs, settings=None):
     """Fig. 5: position errors x_e, y_e, z_e (m) and attitude errors theta_e, psi_e (deg):
     the whole run on the left, on the right from `settled_time` on, scaled to it; each
     run's convergence time marked on the left."""
@@ -243,10 +243,10 @@ def figure_errors(runs, path, settings=None):
     axes[-1, 1].set_xlabel('t (s)')
     fig.suptitle('Fig. 5: position and attitude errors in {SF}')
     fig.tight_layout()
-    return _save(fig, path)
+    return fig
 
 
-def figure_estimates(runs, path):
+def estimates_figure(runs):
     """Fig. 6: true alpha, beta (solid) and the estimates alpha_hat, beta_hat (dashed), deg."""
     colours = _colours(runs)
     fig, axes = plt.subplots(2, 1, figsize=(10, 6.5), sharex=True)
@@ -264,7 +264,7 @@ def figure_estimates(runs, path):
     fig.suptitle('Fig. 6: angle of attack and sideslip, true and estimated '
                  f'(scaled to t >= {START_SKIP:g} s: at rest the angles are undefined)')
     fig.tight_layout()
-    return _save(fig, path)
+    return fig
 
 
 def _limits(runs):
@@ -278,7 +278,7 @@ def _limits(runs):
     return {}
 
 
-def figure_inputs(runs, path):
+def inputs_figure(runs):
     """Fig. 7: propeller speed (rpm), stern plane and rudder (deg): the actual state
     (broad, pale) under the command (thin, dark, drawn on top), and the limits."""
     colours = _colours(runs)
@@ -313,7 +313,7 @@ def figure_inputs(runs, path):
     fig.suptitle('Fig. 7: control inputs: command (thin) over the actual state (broad); '
                  'dashed: limits')
     fig.tight_layout()
-    return _save(fig, path)
+    return fig
 
 
 def _sog(run):
@@ -332,7 +332,7 @@ def _speed_error(run):
     return np.asarray(w.t)[iw], np.asarray(w['u_r'])[iw] - np.asarray(ref['u_rd'])[ir]
 
 
-def figure_speeds(runs, path, settings=None):
+def speeds_figure(runs, settings=None):
     """Fig. 8: u_r vs u_rd, u_r - u_rd after the convergence (scaled to it), u_F vs speed
     over ground (m/s); q vs q_d, r vs r_d (deg/s); each run's convergence time marked."""
     colours = _colours(runs)
@@ -381,19 +381,24 @@ def figure_speeds(runs, path, settings=None):
     fig.suptitle('Fig. 8: speeds and angular rates with their references '
                  '(dotted: convergence times)')
     fig.tight_layout()
-    return _save(fig, path)
+    return fig
 
 
-DRAW = {'path': figure_path, 'errors': figure_errors, 'estimates': figure_estimates,
-        'inputs': figure_inputs, 'speeds': figure_speeds}
+BUILD = {'path': path_figure, 'errors': errors_figure, 'estimates': estimates_figure,
+         'inputs': inputs_figure, 'speeds': speeds_figure}
+TIMED = ('errors', 'speeds')  # the figures that mark the convergence (take the settings)
+
+
+def build(kind, runs, settings=None):
+    """The matplotlib Figure of `kind` (a key of BUILD) for `runs`."""
+    return BUILD[kind](runs, settings) if kind in TIMED else BUILD[kind](runs)
 
 
 def draw_all(runs, out_dir, settings=None):
-    """Every figure into out_dir; returns [(file name, path)]. `settings`: the report's
-    MetricSettings (the convergence band and hold), None for the defaults."""
+    """Every figure into out_dir as PNG (DPI); returns [(file name, path)]. `settings`:
+    the report's MetricSettings (the convergence band and hold), None for the defaults."""
     if not runs:
         raise ValueError('draw_all: no runs to draw')
     os.makedirs(out_dir, exist_ok=True)
-    timed = ('errors', 'speeds')  # the figures that mark the convergence
-    return [(name, DRAW[kind](runs, os.path.join(out_dir, name), settings) if kind in timed
-             else DRAW[kind](runs, os.path.join(out_dir, name))) for name, kind in FIGURES]
+    return [(name, _save(build(kind, runs, settings), os.path.join(out_dir, name)))
+            for name, kind in FIGURES]
