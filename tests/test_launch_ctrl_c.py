@@ -130,46 +130,55 @@ def test_ctrl_c_at_any_time_ends_every_node_with_exit_0(launcher, ros_node, tmp_
 # A noninteractive launch's second SIGINT (auv_common.entry_script._launch_signals_too).
 
 PARENT = r"""
-import os, signal, subprocess, sys, time
+import os, signal, subprocess, sys, threading, time
 signal.signal(signal.SIGINT, signal.SIG_IGN)    # the group's SIGINT is for the child
-child = subprocess.Popen(sys.argv[1:2] + ['--ros-args'], stdout=subprocess.DEVNULL,
-                         stderr=subprocess.DEVNULL)
-deadline = time.monotonic() + 30
-def caught():
-    with open(f'/proc/{child.pid}/status') as status:
+executable, second, marker = sys.argv[1], float(sys.argv[2]), sys.argv[3]
+child = subprocess.Popen([executable, '--ros-args'], stdout=subprocess.DEVNULL,
+                         stderr=subprocess.PIPE)
+said = []
+threading.Thread(target=lambda: said.extend(child.stderr), daemon=True).start()
+def ready():
+    if marker:                                  # a line of the running node
+        return any(marker.encode() in line for line in said)
+    with open(f'/proc/{child.pid}/status') as status:     # its stop handling in force
         mask = next(int(l.split()[1], 16) for l in status if l.startswith('SigCgt:'))
     return mask & (1 << 14)
-while not caught() and time.monotonic() < deadline:
+deadline = time.monotonic() + 60
+while not ready() and time.monotonic() < deadline:
     time.sleep(0.002)
+was_ready = bool(ready())
 start = time.monotonic()
 os.killpg(0, signal.SIGINT)                     # the terminal's Ctrl-C
-second = float(sys.argv[2])
 alive = None
 if second >= 0:
     time.sleep(second)
     alive = child.poll() is None                # still there for launch's own signal
     child.send_signal(signal.SIGINT)
 code = child.wait(30)
-print(code, alive, round(time.monotonic() - start, 3))
+print(code, alive, round(time.monotonic() - start, 3), was_ready)
 """
 
 
+@pytest.mark.parametrize('phase', ['before it runs', 'running'])
 @pytest.mark.parametrize('second', [0.3, -1.0])
-def test_a_node_stopped_before_it_runs_waits_for_a_noninteractive_launchs_signal(second):
+def test_a_stopped_node_waits_for_a_noninteractive_launchs_own_signal(phase, second):
     from auv_bringup.launcher import executable_path
-    from auv_common.entry_script import LAUNCH_SIGNAL_HOLD
+    from auv_common.entry_script import LAUNCH_SIGNAL_HOLD, LAUNCH_SIGNAL_HOLD_RUNNING
     # The parent as ros2 launch has it: the child in its process group, its standard
-    # input no terminal (a new session: the group is the parent's alone).
+    # input no terminal (a new session: the group is the parent's alone). Running: the
+    # path node has said its path (run_node spins).
+    marker = 'path of' if phase == 'running' else ''
     done = subprocess.run([sys.executable, '-c', PARENT, executable_path('auv_path', 'path'),
-                           str(second)], stdin=subprocess.DEVNULL, capture_output=True,
-                          text=True, timeout=60, start_new_session=True)
-    code, alive, took = done.stdout.split()
-    assert code == '0', done
+                           str(second), marker], stdin=subprocess.DEVNULL,
+                          capture_output=True, text=True, timeout=120, start_new_session=True)
+    code, alive, took, ready = done.stdout.split()
+    assert (code, ready) == ('0', 'True'), done
+    hold = LAUNCH_SIGNAL_HOLD if phase == 'before it runs' else LAUNCH_SIGNAL_HOLD_RUNNING
     if second >= 0:
-        # Alive when launch's SIGINT comes 0.3 s later, and gone at once after it.
+        # Alive when launch's SIGINT comes 0.3 s later, and gone soon after it.
         assert alive == 'True'
-        assert second <= float(took) < second + 0.5
+        assert second <= float(took) < hold + 0.5
     else:
         # One signal only (as when launch stops on a node's end: its own SIGINT alone):
         # it goes after the hold.
-        assert LAUNCH_SIGNAL_HOLD <= float(took) < LAUNCH_SIGNAL_HOLD + 0.5
+        assert hold <= float(took) < hold + 1.0

@@ -32,7 +32,9 @@ setuptools has written the console scripts (``develop``: colcon --symlink-instal
 only: it runs at build time.
 """
 
+import inspect
 import os
+import posix
 import sys
 
 TEMPLATE = '''#!{python} -S
@@ -48,26 +50,14 @@ import time
 _stops = []
 
 
-def _launch_signals_too():
-    # A noninteractive ros2 launch (its standard input no terminal) sends each process
-    # a SIGINT of its own after the terminal's; a process that has ended by then is
-    # reaped by launch's poll and reported as 'exit code 255'. Its processes share its
-    # process group (the runner's and the tests' nodes have sessions of their own).
-    try:
-        parent = posix.getppid()
-        if posix.getpgid(0) != posix.getpgid(parent):
-            return False
-        return not posix.readlink(f'/proc/{{parent}}/fd/0').startswith(('/dev/pts/',
-                                                                      '/dev/tty'))
-    except OSError:
-        return False
+{launch_signals_too}
 
 
 def _stop_before_start(signum, _frame):
     _stops.append(signum)
     if len(_stops) > 1:
         return   # the first one's wait (below) ends with it
-    if _launch_signals_too():   # ... so wait for launch's (at most {hold} s), then go
+    if launch_signals_too():   # then wait for launch's (at most {hold} s)
         deadline = time.monotonic() + {hold}
         while len(_stops) < 2 and time.monotonic() < deadline:
             time.sleep(0.01)
@@ -89,8 +79,29 @@ sys.exit({function}())
 
 # s: how long a process started by a noninteractive ros2 launch waits, after a stop
 # signal before its node runs, for launch's own signal (launch sends it within ms; its
-# SIGTERM would come after sigterm_timeout, 5 s).
+# SIGTERM would come after sigterm_timeout, 5 s). A running node (graph_node.run_node)
+# holds its exit until LAUNCH_SIGNAL_HOLD_RUNNING s after the first signal: its stop
+# takes about that long anyway.
 LAUNCH_SIGNAL_HOLD = 2.0
+LAUNCH_SIGNAL_HOLD_RUNNING = 1.0
+
+
+def launch_signals_too():
+    """Whether a stop signal from the terminal is followed by one from this process's
+    parent: a noninteractive ros2 launch (its standard input no terminal: ros2 launch's
+    --noninteractive default) sends each process a SIGINT of its own after a Ctrl-C,
+    and a process that has ended by then is reaped by launch's Popen.poll() and
+    reported as 'exit code 255'. Launch's processes share its process group (the
+    runner's and the tests' nodes have sessions of their own: False). Built-ins only:
+    the executables run this before any import (its source is in the TEMPLATE)."""
+    try:
+        parent = posix.getppid()
+        if posix.getpgid(0) != posix.getpgid(parent):
+            return False
+        return not posix.readlink(f'/proc/{parent}/fd/0').startswith(('/dev/pts/',
+                                                                      '/dev/tty'))
+    except OSError:
+        return False
 
 
 def script_text(package, name, target, python=None):
@@ -101,7 +112,8 @@ def script_text(package, name, target, python=None):
                          "'module:function'")
     return TEMPLATE.format(python=python or sys.executable, name=name, package=package,
                            target=target, module=module, function=function,
-                           hold=LAUNCH_SIGNAL_HOLD)
+                           hold=LAUNCH_SIGNAL_HOLD,
+                           launch_signals_too=inspect.getsource(launch_signals_too).strip())
 
 
 def console_scripts(distribution):

@@ -22,9 +22,10 @@ Parameters (`GraphNode`):
   them (docs/lockstep.md).
 
 Start and stop (`run_node`): SIGINT and SIGTERM, once or twice (a terminal's Ctrl-C
-under ``ros2 launch`` delivers two), end the node's spin; the node's `on_shutdown` runs
-(the autopilot's last safe command, the recorder's bag) and the process exits 0 with no
-traceback. A configuration error exits 2 with one line.
+under a noninteractive ``ros2 launch`` delivers two: the terminal's and launch's, for
+which the process waits before it exits), end the node's spin; the node's
+`on_shutdown` runs (the autopilot's last safe command, the recorder's bag) and the
+process exits 0 with no traceback. A configuration error exits 2 with one line.
 
 One publisher (`auv_common.single_publisher.SinglePublisherWatch`, created here for every
 node): a second publisher of a topic the node uses that must have one is logged as an
@@ -363,11 +364,13 @@ def run_node(node_class, name, args=None, executor_class=None):
     from rclpy.task import Future
 
     stop = []
+    first_stop = []   # monotonic time of the first stop signal
 
     def on_signal(signum, _frame):
-        # The first signal ends the spin; later ones (Ctrl-C under ros2 launch delivers
-        # two) are noted and change nothing: the stop is under way.
+        # The first signal ends the spin; later ones (Ctrl-C under a noninteractive
+        # ros2 launch delivers two) are noted and change nothing: the stop is under way.
         stop.append(signum)
+        first_stop[:] = first_stop or [time.monotonic()]
 
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, on_signal)
@@ -441,4 +444,19 @@ def run_node(node_class, name, args=None, executor_class=None):
     rclpy.get_default_context().destroy()
     sys.stdout.flush()
     sys.stderr.flush()
+    _await_launch_signal(stop, first_stop)
     os._exit(code)
+
+
+def _await_launch_signal(stop, first_stop):
+    """After a stop signal, under a noninteractive ros2 launch (entry_script
+    .launch_signals_too), wait until launch's own signal has come (a second one) or
+    LAUNCH_SIGNAL_HOLD_RUNNING s have passed since the first: a process that ends
+    before launch signals it is reaped by launch's poll and reported as 'exit code
+    255'. Nothing to wait for otherwise (the runner, the tests, a terminal's launch)."""
+    from auv_common.entry_script import LAUNCH_SIGNAL_HOLD_RUNNING, launch_signals_too
+    if len(stop) != 1 or not launch_signals_too():
+        return
+    deadline = first_stop[0] + LAUNCH_SIGNAL_HOLD_RUNNING
+    while len(stop) < 2 and time.monotonic() < deadline:
+        time.sleep(0.01)
