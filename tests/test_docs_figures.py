@@ -107,7 +107,7 @@ def batch(files):
         from auv_batch.batch import batch_metrics, run_batch, run_data
         from auv_batch.field_table import mean_distance_after
         from auv_bringup.scenario import load_scenario
-        from auv_eval.metrics import truth_view
+        from auv_eval.compute import truth_view
         scenario = load_scenario(list(files))
         result = run_batch(scenario, fast=True)
         m = batch_metrics(result, scenario.name)
@@ -313,6 +313,26 @@ def test_path_transition_table_is_what_batch_runs_give():
                 [m.rms_y_e_conv_m, m.rms_z_e_conv_m], [m.rms_y_e_m, m.rms_z_e_m],
                 [f['path_m']])):
             wrong += check_cell(where, cell, values)
+    assert not wrong, '\n'.join(wrong)
+
+
+WHITE_KEYS = ('position.noise', 'depth.noise', 'heading.noise_deg', 'attitude.noise_deg',
+              'gyro.noise_deg_s', 'dvl.noise', 'position.rate', 'position.latency')
+
+
+def test_white_noise_preset_words_are_the_preset():
+    """The README's and docs/sensors.md's words for `white_0.1m` are its file's values."""
+    plant = read_parameter_file(os.path.join(CONFIG, 'sensors', 'white_0.1m.yaml'))['plant']
+    preset = {k[len('sensors.'):]: v for k, v in plant.items()}
+    text = page_text('README.md')
+    words = re.search(r'With the noise of `white_0.1m` \(([^)]*)\)', text.replace('\n', ' '))
+    wrong = check_cell('README', words.group(1), [preset[k] for k in
+                                                  ('position.noise', 'heading.noise_deg',
+                                                   'dvl.noise', 'position.latency')])
+    row = [r for _, rows in tables_with(('file', 'what'), ['docs/sensors.md']) for r in rows
+           if r[0] == '`config/sensors/white_0.1m.yaml`']
+    wrong += check_cell('docs/sensors.md', row[0][1], [preset[k] for k in WHITE_KEYS])
+    assert len(numbers(row[0][1])) == len(WHITE_KEYS), row
     assert not wrong, '\n'.join(wrong)
 
 
