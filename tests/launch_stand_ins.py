@@ -25,7 +25,13 @@ launch file can get wrong, and so the points kept here:
   lists is a list of texts, each read with YAML on its own (so '' is null) and then held
   to the same rule; an empty list is refused. Nested dicts are flattened with '.'.
 - An XML launch file's <param value> (launch_ros Node.parse -> ParameterValue, no type):
-  the text read with YAML ('' kept), a scalar or a list of one type.
+  the text read with YAML ('' kept), a scalar or a list of one type. `frontend_param`
+  reads it in launch_xml's order (entity.py get_attr, type_utils.coerce_to_type, then
+  frontend parse_if_substitutions; launch_ros evaluate_parameters at run time): the
+  attribute's raw text is read with YAML *before* any substitution; a list's items are
+  then substituted and read with YAML one by one ('' kept as ''), a text as a whole.
+  So '[a, $(if $(var x) b)]' is ['a', ''] when x is false (checked with Jazzy's
+  launch_xml and launch_ros run from their sources).
 - Events and their handlers (launch_service.py run_async / __process_event,
   actions/execute_local.py execute / __execute_process / __on_shutdown,
   event_handlers/on_action_event_base.py, shutdown_action.py): a queue of events, each
@@ -543,6 +549,82 @@ def frontend_value_accepted(value):
         first = next((type(v) for v in value if type(v) is not str), str)
         return first in (bool, int, float, str) and all(isinstance(v, first) for v in value)
     return isinstance(value, (bool, int, float, str))
+
+
+def _frontend_yaml(text):
+    """type_utils.coerce_to_type with no type and can_be_str: '' stays '', text that is
+    no YAML (or no allowed value) stays the text."""
+    if not text:
+        return text
+    try:
+        value = yaml.safe_load(text)
+    except yaml.YAMLError:
+        return text
+    return value if frontend_value_accepted(value) else text
+
+
+def _substitute(text, configurations):
+    """The frontend's substitutions $(var NAME) and $(if COND A [B]) (grammar.lark:
+    arguments split on single spaces, 'quoted' or bare, nested) of `text`."""
+    out, i = [], 0
+    while i < len(text):
+        if text.startswith('$(', i):
+            value, i = _substitution(text, i, configurations)
+            out.append(value)
+        else:
+            j = text.find('$(', i)
+            j = len(text) if j < 0 else j
+            out.append(text[i:j])
+            i = j
+    return ''.join(out)
+
+
+def _substitution(text, i, configurations):
+    """(value, index after the ')') of the substitution at text[i:]."""
+    i += 2
+    name_end = i
+    while name_end < len(text) and text[name_end] not in ' )':
+        name_end += 1
+    name, i, arguments = text[i:name_end], name_end, []
+    while text[i] == ' ':
+        i += 1
+        if text[i] == "'":
+            end = text.index("'", i + 1)
+            arguments.append(_substitute(text[i + 1:end], configurations))
+            i = end + 1
+            continue
+        parts = []
+        while text[i] not in ' )':
+            if text.startswith('$(', i):
+                value, i = _substitution(text, i, configurations)
+                parts.append(value)
+            else:
+                parts.append(text[i])
+                i += 1
+        arguments.append(''.join(parts))
+    if text[i] != ')':
+        raise SubstitutionFailure(f'unterminated substitution in {text!r}')
+    if name == 'var':
+        value = configurations[arguments[0]]
+    elif name == 'if':
+        condition, *values = arguments
+        values += [''] * (2 - len(values))
+        value = values[0] if _yaml_bool(condition) else values[1]
+    else:
+        raise SubstitutionFailure(f'substitution {name!r}: not in the stand-ins')
+    return value, i + 1
+
+
+def frontend_param(text, configurations):
+    """The value a <param value="text"> of an XML launch file gives the node (no type),
+    with the launch `configurations` ({name: text}): see the module's docstring."""
+    raw = _frontend_yaml(text)
+    if isinstance(raw, list):
+        return [_frontend_yaml(_substitute(str(item), configurations))
+                if isinstance(item, str) and '$(' in item else item for item in raw]
+    if isinstance(raw, str) and '$(' in raw:
+        return _frontend_yaml(_substitute(raw, configurations))
+    return raw
 
 
 # --- running a description -----------------------------------------------------------
