@@ -364,6 +364,26 @@ def test_plant_validation_table_is_what_validation_prints():
     assert not wrong, '\n'.join(wrong)
 
 
+def test_plant_step_halving_words_are_what_validation_prints():
+    """docs/plant.md: halving the step changes each figure by less than the bound it
+    states (the fin trim by the share it states), and the loose figures' ratio range."""
+    from auv_dynamics import validation
+    vehicle, step = validation.load_vehicle(), validation.default_step()
+    full, half = validation.figures(vehicle, step), validation.figures(vehicle, step / 2)
+    change = {k: abs(half[k] - full[k]) / abs(full[k]) * 100 for k in full}
+    text = page_text('docs/plant.md').replace('\n', ' ')
+    bound, trim, trim_change = re.search(
+        r'less than ([\d.]+) % \(the straight run\'s fin trim, ([\d.]+) deg, by ([\d.]+) %\)',
+        text).groups()
+    assert max(v for k, v in change.items() if k != 'straight_fins_deg') < float(bound)
+    assert shown(full['straight_fins_deg'], trim) and shown(change['straight_fins_deg'],
+                                                            trim_change)
+    low, high = re.search(r'the pitch steps x([\d.]+)-x([\d.]+)', text).groups()
+    ratios = [float(validation.against_prestero(k, full[k])[1][1:]) for k in full
+              if k.startswith('pitch_')]
+    assert (min(ratios), max(ratios)) == (float(low), float(high)), ratios
+
+
 def symbol_key(symbol):
     """config/remus100.yaml's key of a coefficient as docs/vehicle.md writes it:
     X_u̇ -> X_udot, Y_v|v| -> Y_vv."""
@@ -402,6 +422,35 @@ def test_vehicle_coefficient_tables_are_config_remus100():
                                     [vehicle[k] for k in hull[row[0]]])
     assert not wrong, '\n'.join(wrong)
     assert checked >= 50, checked
+
+
+# The fin and propeller figures of docs/vehicle.md's prose: (the words before the number,
+# the key of config/remus100.yaml or a VehicleParams property).
+VEHICLE_WORDS = (('Y_uuδr ', 'Y_uudr'), ('Z_uuδs ', 'Z_uuds'), ('M_uuδs ', 'M_uuds'),
+                 ('N_uuδr ', 'N_uudr'), ('moment arm x_fin ', 'x_fin'),
+                 ('Fin angle limit: ±', 'fin_angle_max_deg'), ('the project takes ', 'fin_rate_max_deg_s'),
+                 ('thrust X_prop = ', 'prop_thrust_nominal'), ('torque K_prop = ', 'prop_torque_nominal'),
+                 ('D_p = ', 'prop_diameter'), ('K_T ≈ ', 'K_T'),
+                 ('The project takes ', 'prop_rpm_max'), ('rpm and ', 'prop_rpm_rate_max'))
+
+
+def test_vehicle_fin_and_propeller_words_are_config():
+    """The fin lift, fin limits and propeller figures in docs/vehicle.md's prose are
+    config/remus100.yaml's (K_T: the one VehicleParams derives from them)."""
+    from auv_dynamics.validation import load_vehicle
+    text = page_text('docs/vehicle.md').replace('\n  ', ' ')
+    section = text.split('## Fins', 1)[1].split('## Values to check against', 1)[0]
+    vehicle = load_vehicle()
+    wrong = []
+    for words, key in VEHICLE_WORDS:
+        found = re.search(re.escape(words) + r'([-−+]?\d+(?:\.\d+)?)', section)
+        if not found:
+            wrong.append(f'docs/vehicle.md: no figure after {words!r}')
+            continue
+        value = getattr(vehicle, key)
+        if not shown(value, found.group(1)):
+            wrong.append(f'docs/vehicle.md: {words}{found.group(1)} is not {value!r}')
+    assert not wrong, '\n'.join(wrong)
 
 
 # ---------------------------------------------------------------- the paper's simulation
