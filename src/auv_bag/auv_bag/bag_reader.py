@@ -42,8 +42,11 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from auv_bag.bag_schema import listed_files, read_metadata
 from auv_common import frames, interfaces
 from auv_common.cli import bag_hint
+from auv_common.params import node_defaults
+from auv_common.stamps import AHEAD, classify_stamp
 
 
 class BagError(Exception):
@@ -276,7 +279,6 @@ class _Collector:
         odometry in the order received, each instant at most `max_jump_ns` after the
         instants before it (auv_common.stamps.classify_stamp, the nodes' rule: a message
         stamped further ahead is not an instant of the run but a spoofed or broken one)."""
-        from auv_common.stamps import AHEAD, classify_stamp
         last, ahead = None, 0
         for stamp, *_ in sorted(self.rows.get(interfaces.ODOMETRY.name, ()),
                                 key=lambda row: row[1]):
@@ -317,7 +319,6 @@ class _Collector:
 
 
 def _storage_files(bag_dir, metadata):
-    from auv_bag.bag_schema import listed_files
     try:
         _storage, files = listed_files(bag_dir, metadata)
     except ValueError as error:
@@ -330,7 +331,7 @@ def _salvage_mcap(path, collector, typestore):
     """Read an MCAP file that rosbags cannot open (no summary or footer, cut short)
     record by record with rosbags' own MCAP scanner; stop at the first unreadable
     record. Returns (messages read, what stopped the scan or '')."""
-    from rosbags.rosbag2.storage_mcap import McapReader, read_sized, read_string
+    from rosbags.rosbag2.storage_mcap import McapReader, read_sized, read_string  # (_collect)
 
     reader = McapReader(path)
     reader.bio = path.open('rb')
@@ -372,16 +373,44 @@ def read_run(bag_dir, namespace=interfaces.NAMESPACE):
     Raises BagError for a missing folder, a folder that is not a bag (no metadata.yaml,
     no MCAP file), and a bag of which not a single message can be read.
     """
-    from rosbags.rosbag2 import Reader
-    from rosbags.typesys import Stores, get_typestore
-
     bag_dir = Path(bag_dir)
+    files, expected = _bag_files(bag_dir)
+    collector = _Collector(namespace)
+    problems = _collect(bag_dir, files, collector)
+    problems += collector.skipped_problems()
+    if collector.count == 0:
+        raise BagError(f'{bag_dir}: no message could be read' +
+                       (f' ({"; ".join(problems)})' if problems else ' (empty bag)'))
+    if expected and collector.count < expected:
+        problems.append(f'read {collector.count} of the {expected} messages that '
+                        f'metadata.yaml announces')
+    scenario = _scenario_of(collector.scenario_text, problems)
+    name = str(scenario_section(scenario, 'runner').get('name') or '') or (
+        bag_dir.parent.name if bag_dir.name == 'bag' else bag_dir.name)
+    jump = _stamp_jump(scenario, problems)
+    last, ahead = collector.run_end(int(round(jump * 1e9)))
+    if ahead:
+        problems.append(f'{collector.prefix}{interfaces.ODOMETRY.name}: left out {ahead} message'
+                        f'{"s" if ahead > 1 else ""} stamped more than {float(jump):g} s '
+                        f'(max_stamp_jump) ahead of the run (spoofed or broken stamps)')
+    run = RunData(name=name, bag_dir=str(os.path.abspath(bag_dir)),
+                  series=collector.series(last), scenario_text=collector.scenario_text,
+                  scenario=scenario, messages_read=collector.count,
+                  messages_expected=expected, problems=problems,
+                  skipped={t: tuple(v) for t, v in collector.skipped.items()})
+    if collector.path_points is not None:
+        run.path_points = collector.path_points
+    return run
+
+
+def _bag_files(bag_dir):
+    """(storage files, messages metadata.yaml announces) of the bag folder; BagError for
+    a folder that is missing or not a bag."""
     if not bag_dir.exists():
         raise BagError(f'{bag_dir}: no such folder')
     if not bag_dir.is_dir():
         raise BagError(f'{bag_dir}: not a folder (a rosbag2 bag is a folder with '
                        f'metadata.yaml and .mcap files)')
-    from auv_bag.bag_schema import read_metadata
     try:
         metadata = read_metadata(bag_dir)
     except ValueError as error:
@@ -389,10 +418,16 @@ def read_run(bag_dir, namespace=interfaces.NAMESPACE):
     if metadata is None:
         raise BagError(f'{bag_dir}: no metadata.yaml (not a rosbag2 folder, or the '
                        f'recording did not finish){bag_hint(bag_dir)}')
-    files, expected = _storage_files(bag_dir, metadata)
+    return _storage_files(bag_dir, metadata)
 
+
+def _collect(bag_dir, files, collector):
+    """Every readable message of the bag into `collector`: with rosbags' reader, or record
+    by record where it cannot open the bag. Returns the problems met."""
+    # rosbags takes half a second to import: here, not for a command's --help
+    from rosbags.rosbag2 import Reader
+    from rosbags.typesys import Stores, get_typestore
     typestore = get_typestore(Stores.ROS2_JAZZY)
-    collector = _Collector(namespace)
     problems = []
     try:
         reader = Reader(bag_dir)
@@ -407,38 +442,34 @@ def read_run(bag_dir, namespace=interfaces.NAMESPACE):
             if stop:
                 problems.append(f'{path.name}: stopped at the first unreadable record after '
                                 f'{n} messages ({stop})')
-    else:
-        try:
-            for conn, _ts, raw in reader.messages():
-                collector.add(conn.topic, raw, conn.msgtype, typestore)
-        except Exception as error:  # noqa: BLE001
-            problems.append(f'stopped at the first unreadable record after '
-                            f'{collector.count} messages ({type(error).__name__}: {error})')
-        finally:
-            reader.close()
-    problems += collector.skipped_problems()
-    if collector.count == 0:
-        raise BagError(f'{bag_dir}: no message could be read' +
-                       (f' ({"; ".join(problems)})' if problems else ' (empty bag)'))
-    if expected and collector.count < expected:
-        problems.append(f'read {collector.count} of the {expected} messages that '
-                        f'metadata.yaml announces')
+        return problems
+    try:
+        for conn, _ts, raw in reader.messages():
+            collector.add(conn.topic, raw, conn.msgtype, typestore)
+    except Exception as error:  # noqa: BLE001
+        problems.append(f'stopped at the first unreadable record after '
+                        f'{collector.count} messages ({type(error).__name__}: {error})')
+    finally:
+        reader.close()
+    return problems
 
-    scenario = {}
-    if collector.scenario_text:
-        try:
-            parsed = yaml.safe_load(collector.scenario_text)
-            scenario = parsed if isinstance(parsed, dict) else {}
-        except yaml.YAMLError as error:
-            problems.append(f'the scenario text is not valid YAML ({error})')
-    name = ''
-    runner = scenario_section(scenario, 'runner')
-    if runner.get('name'):
-        name = str(runner['name'])
-    if not name:
-        name = bag_dir.parent.name if bag_dir.name == 'bag' else bag_dir.name
-    # The nodes' bound on a stamp's jump, as the run had it (else config/'s default).
-    from auv_common.params import node_defaults
+
+def _scenario_of(text, problems):
+    """The scenario the bag carries, as a dict ({} for none or a text that is no YAML
+    mapping; the latter is a problem)."""
+    if not text:
+        return {}
+    try:
+        parsed = yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        problems.append(f'the scenario text is not valid YAML ({error})')
+        return {}
+    return parsed if isinstance(parsed, dict) else {}
+
+
+def _stamp_jump(scenario, problems):
+    """The nodes' bound on a stamp's jump (s), as the run had it, else config/'s default
+    (a value that is no number > 0 is a problem)."""
     default_jump = float(node_defaults('path')['max_stamp_jump'])
     jump = next((section['max_stamp_jump'] for section in (
         scenario_section(scenario, 'path'), scenario_section(scenario, '/**'))
@@ -451,16 +482,4 @@ def read_run(bag_dir, namespace=interfaces.NAMESPACE):
         problems.append(f'the scenario\'s max_stamp_jump {jump!r} is not a number > 0: '
                         f'{default_jump:g} s (config/) used to find the run\'s instants')
         jump = default_jump
-    last, ahead = collector.run_end(int(round(jump * 1e9)))
-    if ahead:
-        problems.append(f'{collector.prefix}{interfaces.ODOMETRY.name}: left out {ahead} message'
-                        f'{"s" if ahead > 1 else ""} stamped more than {float(jump):g} s '
-                        f'(max_stamp_jump) ahead of the run (spoofed or broken stamps)')
-    run = RunData(name=name, bag_dir=str(os.path.abspath(bag_dir)),
-                  series=collector.series(last), scenario_text=collector.scenario_text,
-                  scenario=scenario, messages_read=collector.count,
-                  messages_expected=expected, problems=problems,
-                  skipped={t: tuple(v) for t, v in collector.skipped.items()})
-    if collector.path_points is not None:
-        run.path_points = collector.path_points
-    return run
+    return jump
