@@ -11,7 +11,13 @@ import numpy as np
 import pytest
 import yaml
 
-from auv_batch import montecarlo as mc
+from auv_batch.montecarlo import main
+from auv_batch.paired import (better_of, bootstrap_median_ci, failure_overlap,
+                              paired_comparison, paired_stats)
+from auv_batch.runs_csv import read_rows
+from auv_batch.sweep import (BOOTSTRAP_CONFIDENCE, BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED,
+                             REPORT_METRICS, Sweep, load_sweep)
+from auv_batch.sweep_report import failure_rates_at
 from auv_common.params import ConfigError
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -33,14 +39,14 @@ def test_a_method_better_on_every_seed_wins_them_all():
     reference = 0.5 + 0.3 * rng.random(40)
     better = reference - 0.1 - 0.05 * rng.random(40)    # 0.10 .. 0.15 m lower on each seed
     rows = rows_of('new', better) + rows_of('old', reference)
-    p = mc.paired_stats(rows, METRIC, 'new', 'old')
+    p = paired_stats(rows, METRIC, 'new', 'old')
     assert (p.n, p.method_better, p.reference_better, p.ties) == (40, 40, 0, 0)
     assert (p.missing_method, p.missing_reference, p.missing_both) == (0, 0, 0)
     assert p.median == pytest.approx(np.median(better - reference))
     assert -0.15 <= p.ci_low <= p.median <= p.ci_high < 0.0     # the interval excludes 0
     assert p.verdict() == 'new'
     # seen from the other side: the reference loses every seed, the interval is above 0
-    q = mc.paired_stats(rows, METRIC, 'old', 'new')
+    q = paired_stats(rows, METRIC, 'old', 'new')
     assert (q.method_better, q.reference_better) == (0, 40)
     assert q.ci_low > 0.0 and q.verdict() == 'new'
 
@@ -48,36 +54,36 @@ def test_a_method_better_on_every_seed_wins_them_all():
 def test_identical_methods_tie_on_every_seed():
     values = np.linspace(0.2, 1.4, 25)
     rows = rows_of('a', values) + rows_of('b', values)
-    p = mc.paired_stats(rows, METRIC, 'a', 'b')
+    p = paired_stats(rows, METRIC, 'a', 'b')
     assert (p.n, p.method_better, p.reference_better, p.ties) == (25, 0, 0, 25)
     assert p.median == 0.0 and p.ci_low <= 0.0 <= p.ci_high
     assert p.verdict() == ''
     # a difference below the tie tolerance is a tie, one above it is not
     nudged = rows_of('a', values * (1 + 1e-12)) + rows_of('b', values)
-    assert mc.paired_stats(nudged, METRIC, 'a', 'b').ties == 25
+    assert paired_stats(nudged, METRIC, 'a', 'b').ties == 25
     shifted = rows_of('a', values + 1e-6) + rows_of('b', values)
-    assert mc.paired_stats(shifted, METRIC, 'a', 'b').reference_better == 25
+    assert paired_stats(shifted, METRIC, 'a', 'b').reference_better == 25
 
 
 def test_the_direction_of_each_metric_decides_the_winner():
-    assert mc.better_of('rms_cross_track_conv_m') == 'lower'
-    assert mc.better_of('path_fraction') == 'higher'
-    assert mc.better_of('speed_error_mean_mps') == 'abs'
-    assert mc.better_of('duration_s') is None and mc.better_of('no_such_metric') is None
+    assert better_of('rms_cross_track_conv_m') == 'lower'
+    assert better_of('path_fraction') == 'higher'
+    assert better_of('speed_error_mean_mps') == 'abs'
+    assert better_of('duration_s') is None and better_of('no_such_metric') is None
     up = rows_of('a', [1.0, 1.0, 0.9], 'path_fraction') + \
         rows_of('b', [0.8, 0.7, 0.95], 'path_fraction')
-    p = mc.paired_stats(up, 'path_fraction', 'a', 'b')
+    p = paired_stats(up, 'path_fraction', 'a', 'b')
     assert (p.method_better, p.reference_better) == (2, 1)
     # 'abs': the smaller magnitude wins, d = |a| - |b|
     signed = rows_of('a', [-0.1, 0.05, -0.3], 'speed_error_mean_mps') + \
         rows_of('b', [0.3, -0.2, 0.1], 'speed_error_mean_mps')
-    p = mc.paired_stats(signed, 'speed_error_mean_mps', 'a', 'b')
+    p = paired_stats(signed, 'speed_error_mean_mps', 'a', 'b')
     assert (p.method_better, p.reference_better) == (2, 1)
     assert p.median == pytest.approx(-0.15)       # median of -0.2, -0.15, +0.2
     # a metric that is not ranked gets differences but no wins
     flat = rows_of('a', [300.0, 310.0], 'duration_s') + rows_of('b', [300.0, 300.0],
                                                                    'duration_s')
-    p = mc.paired_stats(flat, 'duration_s', 'a', 'b')
+    p = paired_stats(flat, 'duration_s', 'a', 'b')
     assert p.method_better is None and p.ties is None and p.median == pytest.approx(5.0)
 
 
@@ -87,34 +93,34 @@ def test_nan_and_broken_runs_are_missing_failed_thresholds_are_not():
     a[4]['failure'] = 'cross_track'        # fails a threshold: its value still counts
     b[5].update(status='error', failure='AttitudeSingularityError')  # stopped: no value
     a.append(rows_of('a', [0.1], seed0=200)[0])          # a seed that only `a` ran
-    p = mc.paired_stats(a + b, METRIC, 'a', 'b')
+    p = paired_stats(a + b, METRIC, 'a', 'b')
     assert p.n == 2                                        # seeds 100 and 104
     assert (p.method_better, p.reference_better, p.ties) == (1, 1, 0)
     assert (p.missing_method, p.missing_reference, p.missing_both) == (1, 3, 1)
     assert p.n + p.missing_method + p.missing_reference + p.missing_both == 7
     assert p.median == pytest.approx(0.05)                # (-0.2 + 0.3) / 2
-    overlap = mc.failure_overlap(a + b, 'a', 'b')
+    overlap = failure_overlap(a + b, 'a', 'b')
     assert overlap == {'both': 0, 'method_only': 1, 'reference_only': 1, 'neither': 4,
                        'unpaired': 1}
-    nothing = mc.paired_stats(rows_of('a', [math.nan]) + rows_of('b', [1.0]), METRIC,
-                              'a', 'b')
+    nothing = paired_stats(rows_of('a', [math.nan]) + rows_of('b', [1.0]), METRIC,
+                           'a', 'b')
     assert nothing.n == 0 and math.isnan(nothing.median) and math.isnan(nothing.ci_low)
     with pytest.raises(ValueError, match='two rows'):
-        mc.paired_stats(rows_of('a', [1.0]) * 2 + rows_of('b', [1.0]), METRIC, 'a', 'b')
+        paired_stats(rows_of('a', [1.0]) * 2 + rows_of('b', [1.0]), METRIC, 'a', 'b')
 
 
 def test_bootstrap_interval_is_reproducible_and_has_its_level():
     d = np.random.default_rng(5).normal(0.2, 1.0, 60)
-    first = mc.bootstrap_median_ci(d, 2000, 0.95, seed=11)
-    assert mc.bootstrap_median_ci(d, 2000, 0.95, seed=11) == first
-    assert mc.bootstrap_median_ci(d, 2000, 0.95, seed=12) != first
+    first = bootstrap_median_ci(d, 2000, 0.95, seed=11)
+    assert bootstrap_median_ci(d, 2000, 0.95, seed=11) == first
+    assert bootstrap_median_ci(d, 2000, 0.95, seed=12) != first
     low, high = first
     assert low < np.median(d) < high
-    narrow = mc.bootstrap_median_ci(d, 2000, 0.5, seed=11)
+    narrow = bootstrap_median_ci(d, 2000, 0.5, seed=11)
     assert low < narrow[0] < narrow[1] < high
     # three values: a resample's median is 1 with probability 7/27 (> 2.5 %), so the
     # 95 % interval is the whole range
-    assert mc.bootstrap_median_ci([1.0, 2.0, 3.0], 4000, 0.95, seed=0) == (1.0, 3.0)
+    assert bootstrap_median_ci([1.0, 2.0, 3.0], 4000, 0.95, seed=0) == (1.0, 3.0)
     # one block or many: 30,000 values need two blocks of at most 2e6 draws (66 + 34
     # resamples); the interval is the one of all 100 resamples drawn at once, here
     big = np.random.default_rng(1).random(30_000)
@@ -122,16 +128,16 @@ def test_bootstrap_interval_is_reproducible_and_has_its_level():
     medians = np.median(big[rng.integers(0, big.size, size=(100, big.size))], axis=1)
     at_once = tuple(float(q) for q in np.quantile(medians, [0.05, 0.95]))
     assert 2_000_000 // big.size < 100
-    assert mc.bootstrap_median_ci(big, 100, 0.9, seed=2) == at_once
+    assert bootstrap_median_ci(big, 100, 0.9, seed=2) == at_once
 
 
 def test_failure_rates_at_other_thresholds():
-    sweep = mc.Sweep(name='x', methods={'a': 'a.yaml'}, runs=4, seed=0, overrides={},
-                     current={}, coefficients={}, max_rms_cross_track_m=1.0,
-                     require_complete=True)
+    sweep = Sweep(name='x', methods={'a': 'a.yaml'}, runs=4, seed=0, overrides={},
+                  current={}, coefficients={}, max_rms_cross_track_m=1.0,
+                  require_complete=True)
     rows = rows_of('a', [0.3, 0.8, 1.5, 0.2])
     rows[3]['status'] = 'duration'                  # incomplete whatever the threshold
-    assert mc.failure_rates_at(rows, sweep, 'a', [0.1, 0.5, 1.0, 2.0]) == \
+    assert failure_rates_at(rows, sweep, 'a', [0.1, 0.5, 1.0, 2.0]) == \
         [1.0, 0.75, 0.5, 0.25]
 
 
@@ -139,7 +145,7 @@ def test_sweep_compare_keys(tmp_path):
     sweep = write_sweep(tmp_path)
     assert sweep.comparisons() == [('m2', 'm1')]              # against the first method
     assert (sweep.resamples, sweep.confidence, sweep.bootstrap_seed) == \
-        (mc.BOOTSTRAP_RESAMPLES, mc.BOOTSTRAP_CONFIDENCE, mc.BOOTSTRAP_SEED)
+        (BOOTSTRAP_RESAMPLES, BOOTSTRAP_CONFIDENCE, BOOTSTRAP_SEED)
     path = tmp_path / 'sweep.yaml'
     tree = yaml.safe_load(path.read_text())
     tree['sweep']['methods']['m3'] = 'm1.yaml'
@@ -147,7 +153,7 @@ def test_sweep_compare_keys(tmp_path):
     def with_compare(compare):
         tree['sweep']['compare'] = compare
         path.write_text(yaml.safe_dump(tree))
-        return mc.load_sweep(path)
+        return load_sweep(path)
     chosen = with_compare({'reference': 'm2', 'resamples': 500, 'confidence': 0.9,
                            'seed': 4})
     assert chosen.comparisons() == [('m1', 'm2'), ('m3', 'm2')]
@@ -164,17 +170,17 @@ def test_sweep_compare_keys(tmp_path):
 def test_report_of_a_small_sweep_has_the_paired_table_and_the_thresholds(tmp_path):
     sweep = write_sweep(tmp_path, runs=3, duration=100.0, threshold=0.3)
     out = tmp_path / 'out'
-    assert mc.main([sweep.source, '--out', str(out), '--workers', '1', '--quiet']) == 0
+    assert main([sweep.source, '--out', str(out), '--workers', '1', '--quiet']) == 0
     report = (out / 'report.md').read_text()
     assert '### m2 vs m1' in report
     assert '| metric | better | n | m2 better | m1 better | ties |' in report
-    assert '95 % CI' in report and f'{mc.BOOTSTRAP_RESAMPLES} resamples' in report
+    assert '95 % CI' in report and f'{BOOTSTRAP_RESAMPLES} resamples' in report
     assert '| sweep.failure.require_complete | false |' in report
     assert '| sweep.failure.max_rms_cross_track_m | 0.3 m |' in report
     assert '| 0.075 m | 0.15 m | 0.3 m | 0.6 m | 1.2 m |' in report
     # the report's numbers are those of a function of runs.csv's rows
-    rows = mc.read_rows(out / 'runs.csv')
-    stats = {p.metric: p for p in mc.paired_comparison(rows, 'm2', 'm1')}
+    rows = read_rows(out / 'runs.csv')
+    stats = {p.metric: p for p in paired_comparison(rows, 'm2', 'm1')}
     p = stats['rms_y_e_conv_m']
     assert p.n + p.missing_method + p.missing_reference + p.missing_both == 3
     assert p.n >= 1 and p.better == 'lower'
@@ -183,12 +189,12 @@ def test_report_of_a_small_sweep_has_the_paired_table_and_the_thresholds(tmp_pat
         f'{p.median:.4g} |' in report
     paired = (out / 'paired.csv').read_text().splitlines()
     assert paired[0].startswith('method,reference,metric,better,n,')
-    assert len(paired) == 1 + len(mc.REPORT_METRICS)
+    assert len(paired) == 1 + len(REPORT_METRICS)
     # the failure rate per method matches the rows, at the sweep's threshold
     for method in ('m1', 'm2'):
         failed = sum(bool(r['failure']) for r in rows if r['method'] == method)
-        assert mc.failure_rates_at(rows, sweep, method, [0.3]) == [failed / 3]
+        assert failure_rates_at(rows, sweep, method, [0.3]) == [failed / 3]
     # offline: the report again from runs.csv alone is the same page
     (out / 'report.md').unlink()
-    assert mc.main([sweep.source, '--report', str(out)]) == 0
+    assert main([sweep.source, '--report', str(out)]) == 0
     assert (out / 'report.md').read_text() == report

@@ -8,7 +8,8 @@ import math
 import pytest
 import yaml
 
-from auv_batch import montecarlo as mc
+from auv_batch.sweep import Sweep, classify, load_sweep, plant_vehicle, sample
+from auv_batch.sweep_run import run_one, run_sweep
 from auv_common.params import ConfigError
 from auv_common.vehicle import HYDRODYNAMIC_COEFFICIENTS
 
@@ -37,7 +38,7 @@ def write_sweep(tmp_path, runs=2, duration=30.0, threshold=5.0, **sample):
         'name': 'test', 'methods': {'m1': 'm1.yaml', 'm2': 'm2.yaml'}, 'runs': runs,
         'seed': 7, 'sample': default_sample,
         'failure': {'require_complete': False, 'max_rms_cross_track_m': threshold}}}))
-    return mc.load_sweep(path)
+    return load_sweep(path)
 
 
 def same(a, b):
@@ -49,7 +50,7 @@ def same(a, b):
 
 def test_sample_is_a_function_of_its_seed(tmp_path):
     sweep = write_sweep(tmp_path)
-    a, b, c = mc.sample(sweep, 11), mc.sample(sweep, 11), mc.sample(sweep, 12)
+    a, b, c = sample(sweep, 11), sample(sweep, 11), sample(sweep, 12)
     assert a == b
     assert a.values != c.values
     # every hydrodynamic coefficient has its own factor, X_uu from its own distribution
@@ -64,25 +65,25 @@ def test_sample_is_a_function_of_its_seed(tmp_path):
 
 def test_rerunning_a_seed_gives_the_same_row(tmp_path):
     sweep = write_sweep(tmp_path)
-    first = mc.run_one(sweep, 'm1', 8)
-    again = mc.run_one(sweep.to_dict(), 'm1', 8)
+    first = run_one(sweep, 'm1', 8)
+    again = run_one(sweep.to_dict(), 'm1', 8)
     first.pop('wall_s'), again.pop('wall_s')
     assert same(first, again)
-    other = mc.run_one(sweep, 'm1', 9)
+    other = run_one(sweep, 'm1', 9)
     assert other['rms_y_e_m'] != first['rms_y_e_m']
     assert first['status'] == 'duration' and first['sim_s'] == pytest.approx(30.0)
     # the plant saw the sampled coefficients: nominal coefficients give another trajectory
     (tmp_path / 'nominal').mkdir()
     nominal = write_sweep(tmp_path / 'nominal', coefficients={})
-    same_env = mc.run_one(nominal, 'm1', 8)
+    same_env = run_one(nominal, 'm1', 8)
     assert abs(same_env['rms_y_e_m'] - first['rms_y_e_m']) > 1e-6
 
 
 def test_plant_vehicle_scales_each_coefficient(tmp_path):
     from auv_bringup.scenario import load_scenario
     scenario = load_scenario()
-    nominal = mc.plant_vehicle(scenario, {})
-    scaled = mc.plant_vehicle(scenario, {'X_uu': 2.0, 'N_ur': 0.5})
+    nominal = plant_vehicle(scenario, {})
+    scaled = plant_vehicle(scenario, {'X_uu': 2.0, 'N_ur': 0.5})
     assert scaled.X_uu == pytest.approx(2.0 * nominal.X_uu)
     assert scaled.N_ur == pytest.approx(0.5 * nominal.N_ur)
     assert scaled.M_uq == nominal.M_uq and scaled.mass == nominal.mass
@@ -91,10 +92,10 @@ def test_plant_vehicle_scales_each_coefficient(tmp_path):
 def test_local_sweep_and_dask_cluster_give_the_same_rows(tmp_path):
     from distributed import Client, LocalCluster
     sweep = write_sweep(tmp_path, runs=2, threshold=0.05)
-    local = mc.run_sweep(sweep, tmp_path / 'local', workers=2, progress=False)
+    local = run_sweep(sweep, tmp_path / 'local', workers=2, progress=False)
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                       dashboard_address=None) as cluster, Client(cluster) as client:
-        dask = mc.run_sweep(sweep, tmp_path / 'dask', scheduler=client, progress=False)
+        dask = run_sweep(sweep, tmp_path / 'dask', scheduler=client, progress=False)
 
     def rows(path):
         with open(path, newline='') as stream:
@@ -106,7 +107,7 @@ def test_local_sweep_and_dask_cluster_give_the_same_rows(tmp_path):
     assert sorted(a) == [('m1', '7'), ('m1', '8'), ('m2', '7'), ('m2', '8')]
     assert a == b
     # a row of the sweep is the rerun of its seed
-    rerun = mc.run_one(sweep, 'm2', 8)
+    rerun = run_one(sweep, 'm2', 8)
     assert float(a[('m2', '8')]['rms_y_e_m']) == rerun['rms_y_e_m']
     # 30 s runs never converge to 0.05 m: every run is a failure, listed with its seed
     report = (tmp_path / 'local' / 'report.md').read_text()
@@ -118,16 +119,16 @@ def test_local_sweep_and_dask_cluster_give_the_same_rows(tmp_path):
 
 
 def test_failure_classification():
-    sweep = mc.Sweep(name='x', methods={}, runs=1, seed=0, overrides={}, current={},
-                     coefficients={}, max_rms_cross_track_m=1.0, require_complete=True)
+    sweep = Sweep(name='x', methods={}, runs=1, seed=0, overrides={}, current={},
+                  coefficients={}, max_rms_cross_track_m=1.0, require_complete=True)
     good = {'t_converge_s': 50.0, 'rms_cross_track_conv_m': 0.3}
-    assert mc.classify(good, sweep, 'complete', '') == ''
-    assert mc.classify(good, sweep, 'duration', '') == 'incomplete'
-    assert mc.classify({**good, 'rms_cross_track_conv_m': 1.5}, sweep, 'complete', '') == \
+    assert classify(good, sweep, 'complete', '') == ''
+    assert classify(good, sweep, 'duration', '') == 'incomplete'
+    assert classify({**good, 'rms_cross_track_conv_m': 1.5}, sweep, 'complete', '') == \
         'cross_track'
-    assert mc.classify({**good, 't_converge_s': math.nan}, sweep, 'complete', '') == \
+    assert classify({**good, 't_converge_s': math.nan}, sweep, 'complete', '') == \
         'not_converged'
-    assert mc.classify(good, sweep, 'error', 'AttitudeSingularityError: pitch') == \
+    assert classify(good, sweep, 'error', 'AttitudeSingularityError: pitch') == \
         'AttitudeSingularityError'
 
 
@@ -137,7 +138,7 @@ def test_a_diverging_run_is_a_failure_not_a_crash(tmp_path):
     sweep = write_sweep(tmp_path, runs=1, overrides={'plant': {
         'initial.eta': [0.0, 0.0, 0.0, 0.0, 1.45, {'uniform': [-0.1, 0.1]}],
         'initial.nu': [0.0, 0.0, 0.0, 0.0, 3.0, 0.0]}})
-    row = mc.run_one(sweep, 'm1', 3)
+    row = run_one(sweep, 'm1', 3)
     assert row['status'] == 'error' and row['failure'] == 'AttitudeSingularityError'
     assert row['sim_s'] == 0.0 and 'theta' in row['error']
 
@@ -156,6 +157,6 @@ def test_bad_sweep_file_is_named(tmp_path, change, message):
 
 def test_unknown_scenario_key_is_a_config_error_row(tmp_path):
     sweep = write_sweep(tmp_path, overrides={'plant': {'no.such.key': 1.0}})
-    row = mc.run_one(sweep, 'm1', 1)
+    row = run_one(sweep, 'm1', 1)
     assert row['status'] == 'config_error' and 'no.such.key' in row['error']
     assert row['failure'] == 'config_error'

@@ -89,7 +89,8 @@ class PeakRSS:
 
 
 def sweep_rate(path, runs, fast, out):
-    from auv_batch.montecarlo import load_sweep, run_sweep
+    from auv_batch.sweep import load_sweep
+    from auv_batch.sweep_run import run_sweep
     sweep = load_sweep(path)
     sweep.runs, sweep.fast = runs, fast
     with PeakRSS() as peak:

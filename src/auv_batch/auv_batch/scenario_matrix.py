@@ -8,13 +8,13 @@ one table with a row per scenario and the methods side by side, and a CSV of eve
         --metrics rms_y_e_conv_m,steady_y_max_m
 
 A cell is load_scenario([conditions file, method file]) run to the path's end (or
-runner.duration) by montecarlo.batch_row, the one batch run + metrics of the Monte Carlo
+runner.duration) by sweep_run.batch_row, the one batch run + metrics of the Monte Carlo
 (auv_eval.metrics: the one definition of every metric). `defaults` stands for no file:
 as a scenario the paper's conditions (config/ as it is, named `paper`), as a method the
 paper's method 1 (named `method1`). Default scenarios: `defaults` and every
 config/scenarios/*.yaml but the paper_* files (the paper's method files: their conditions
 are `defaults`); default methods: `defaults` and every config/methods/*.yaml. The runs go
-to montecarlo's worker pool (local processes, or a Dask cluster). docs/batch.md.
+to sweep_run's worker pool (local processes, or a Dask cluster). docs/batch.md.
 """
 
 import argparse
@@ -25,14 +25,19 @@ import sys
 import time
 from dataclasses import dataclass
 
-from auv_batch import montecarlo as mc
+from auv_batch.paired import BETTER_TEXT, better_of
+from auv_batch.runs_csv import read_rows, write_rows
+from auv_batch.sweep import DERIVED_METRICS
+from auv_batch.sweep_run import Progress, batch_row, iter_results_dask, iter_results_local
+from auv_bringup.scenario import load_scenario
 from auv_common.cli import description, did_you_mean
 from auv_common.params import ConfigError, config_dir
+from auv_eval.metrics import METRIC_TABLE, RunMetrics
 
 DEFAULTS = 'defaults'
 DEFAULT_SCENARIO_NAME = 'paper'      # the paper's conditions: config/ as it is
 DEFAULT_METHOD_NAME = 'method1'      # the paper's method 1: config/ as it is
-# The table's metrics (RunMetrics names; any scalar of RunMetrics or montecarlo's derived
+# The table's metrics (RunMetrics names; any scalar of RunMetrics or the sweep's derived
 # ones can be chosen with --metrics). Completion is always shown.
 MATRIX_METRICS = ('rms_y_e_conv_m', 'rms_z_e_conv_m', 'steady_y_max_m', 'max_overshoot_y_m',
                   'max_overshoot_z_m', 'stern_plane_tv_radps', 'rudder_tv_radps')
@@ -87,7 +92,6 @@ def cell_files(scenario, method):
 def check_cells(scenarios, methods):
     """load_scenario of every cell before anything runs: ConfigError naming the file and
     the key of the first one that is wrong."""
-    from auv_bringup.scenario import load_scenario
     _check_names(scenarios, 'scenarios')
     _check_names(methods, 'methods')
     for s in scenarios:
@@ -96,11 +100,9 @@ def check_cells(scenarios, methods):
 
 
 def run_cell(payload, scenario, method, files):
-    """The CSV row of one cell: scenario, method, files and montecarlo.batch_row's fields
+    """The CSV row of one cell: scenario, method, files and sweep_run.batch_row's fields
     (status, error, sim_s, wall_s, every scalar metric); failure is the exception's name
     (or config_error) when the run did not run to its end, else empty."""
-    from auv_eval.metrics import RunMetrics
-    from auv_bringup.scenario import load_scenario
     row = {'scenario': scenario, 'method': method, 'files': ' + '.join(files)}
     try:
         loaded = load_scenario(files or None)
@@ -109,8 +111,8 @@ def run_cell(payload, scenario, method, files):
         row.update(status='config_error', error=f'{type(error).__name__}: {error}',
                    sim_s=0.0, wall_s=0.0, rms_cross_track_conv_m=math.nan)
     else:
-        row.update(mc.batch_row(loaded, f'{scenario}/{method}', None, payload['fast'],
-                                payload.get('settings')))
+        row.update(batch_row(loaded, f'{scenario}/{method}', None, payload['fast'],
+                             payload.get('settings')))
     row['failure'] = 'config_error' if row['status'] == 'config_error' else \
         row['error'].split(':', 1)[0]
     return row
@@ -118,10 +120,9 @@ def run_cell(payload, scenario, method, files):
 
 def columns():
     """The CSV header: the fixed columns, then every scalar metric (RunMetrics' and
-    montecarlo's derived ones), so a metric added to metrics.py appears by itself."""
-    from auv_eval.metrics import RunMetrics
+    the sweep's derived ones), so a metric added to metrics.py appears by itself."""
     return list(FIXED_COLUMNS) + list(RunMetrics(name='').scalars()) + \
-        list(mc.DERIVED_BETTER)
+        list(DERIVED_METRICS)
 
 
 def known_metrics():
@@ -131,12 +132,11 @@ def known_metrics():
 # --- The table ---
 def _display(metric):
     """(label, unit, factor SI -> shown, better) from metrics.METRIC_TABLE; a metric not
-    in it is shown by its name, in SI, not ranked (montecarlo.better_of)."""
-    from auv_eval.metrics import METRIC_TABLE
+    in it is shown by its name, in SI, not ranked (paired.better_of)."""
     for key, label, unit, factor, better in METRIC_TABLE:
         if key == metric:
             return label, unit, factor, better
-    return metric, '', 1.0, mc.better_of(metric)
+    return metric, '', 1.0, better_of(metric)
 
 
 def _best(values, better):
@@ -170,7 +170,7 @@ def matrix_table(rows, scenarios, methods, metrics=MATRIX_METRICS):
     head = ['scenario', 'completed']
     for metric in metrics:
         label, unit, _factor, better = _display(metric)
-        notes = [n for n in (unit, f'{mc.BETTER_TEXT[better]} is better' if better else '')
+        notes = [n for n in (unit, f'{BETTER_TEXT[better]} is better' if better else '')
                  if n]
         head.append(label.replace('|', '\\|') + (f' ({", ".join(notes)})' if notes else ''))
     lines = ['| ' + ' | '.join(head) + ' |', '|' + '---|' * len(head)]
@@ -241,22 +241,22 @@ def run_matrix(scenarios, methods, out_dir, workers=None, scheduler=None,
     tasks = tasks_of(scenarios, methods)
     payload = {'fast': fast, 'settings': dict(settings or {})}
     if scheduler is not None:
-        results = mc.iter_results_dask(cell, payload, tasks, scheduler, chunk=1)
+        results = iter_results_dask(cell, payload, tasks, scheduler, chunk=1)
     else:
-        results = mc.iter_results_local(cell, payload, tasks, workers or os.cpu_count() or 1,
-                                        chunk=1)
+        results = iter_results_local(cell, payload, tasks, workers or os.cpu_count() or 1,
+                                     chunk=1)
     header = columns()
-    bar = mc.Progress(len(tasks), enabled=progress)
+    bar = Progress(len(tasks), enabled=progress)
     start = time.perf_counter()
-    rows = list(mc.write_rows(csv_path, header, results, bar))
+    rows = list(write_rows(csv_path, header, results, bar))
     write_markdown(rows, scenarios, methods, md_path, metrics, time.perf_counter() - start)
     return md_path, csv_path
 
 
 def read_matrix_rows(csv_path):
     """The rows of matrix.csv (names and texts as strings, numbers as floats)."""
-    return mc.read_rows(csv_path, text=('scenario', 'method', 'files', 'status', 'failure',
-                                        'error'))
+    return read_rows(csv_path, text=('scenario', 'method', 'files', 'status', 'failure',
+                                     'error'))
 
 
 def main(argv=None):
