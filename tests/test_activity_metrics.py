@@ -7,7 +7,9 @@ import numpy as np
 import pytest
 
 from auv_bag.bag_reader import RunData, Series
-from auv_eval.metrics import MetricSettings, compute_metrics, step_count, truth_view
+from auv_eval.compute import compute_metrics, truth_view
+from auv_eval.metrics import MetricSettings
+from auv_eval.signal_stats import step_count
 from auv_path.error_model import tracking_errors
 
 DT = 0.1

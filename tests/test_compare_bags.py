@@ -18,7 +18,7 @@ from rosbags.typesys import Stores, get_typestore
 from auv_bag.bag_reader import BagError, read_run
 from auv_eval.compare import _json_safe, compare, format_value
 from auv_eval.figures import FIGURES
-from auv_eval.metrics import compute_metrics
+from auv_eval.compute import compute_metrics
 from auv_common import frames, interfaces
 from figure_checks import assert_run_figures
 

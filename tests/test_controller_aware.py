@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from auv_batch.batch import BatchRun, batch_metrics
-from auv_eval.metrics import ACTUATOR_JOINTS
+from auv_eval.saturation import ACTUATOR_JOINTS
 from auv_bringup.scenario import load_scenario
 from auv_common.params import ConfigError, config_dir, merge_parameter_files, \
     parameters_for, vehicle_from_parameters

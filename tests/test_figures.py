@@ -138,7 +138,7 @@ def test_runs_are_named_by_their_method():
 @pytest.mark.parametrize('kind', figures.TIMED)
 def test_convergence_marked_where_the_report_has_it(kind):
     from auv_eval.compare import format_value
-    from auv_eval.metrics import compute_metrics
+    from auv_eval.compute import compute_metrics
     runs = two_methods()
     report = {r.name: compute_metrics(r).t_converge_s for r in runs}
     assert report['method1'] == pytest.approx(20.0 * math.log(20.0), abs=0.11)

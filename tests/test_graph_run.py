@@ -16,7 +16,7 @@ from rosbags.rosbag2 import Reader
 from auv_bag.bag_reader import read_run
 from auv_batch.batch import run_batch
 from auv_eval.compare import compare
-from auv_eval.metrics import compute_metrics
+from auv_eval.compute import compute_metrics
 from auv_bringup.run import run_scenario
 from auv_bringup.scenario import load_scenario
 from auv_common import interfaces

@@ -6,9 +6,11 @@ import numpy as np
 import pytest
 
 from auv_bag.bag_reader import RunData, Series
-from auv_eval.metrics import (MetricSettings, compute_metrics, convergence_time,
-                                 max_abs, overshoot_after_switch, rms, settling_time,
-                                 switch_indices, total_variation_rate, zoh_integral)
+from auv_eval.compute import compute_metrics
+from auv_eval.metrics import MetricSettings
+from auv_eval.signal_stats import (convergence_time, max_abs, overshoot_after_switch, rms,
+                                   settling_time, switch_indices, total_variation_rate,
+                                   zoh_integral)
 
 
 def test_rms_and_max():

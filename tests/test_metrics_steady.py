@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from auv_eval.metrics import steady_tracking_mask, total_variation_rate_on
+from auv_eval.signal_stats import steady_tracking_mask, total_variation_rate_on
 
 
 def test_steady_mask_drops_before_convergence_and_switch_transients():

@@ -11,10 +11,10 @@ import pytest
 from auv_bag.bag_reader import RunData, Series
 from auv_batch.batch import BatchRun, batch_metrics, run_data
 from auv_eval.compare import format_value, saturation_table
-from auv_eval.metrics import (ActuatorRanges, MetricSettings, actuator_ranges,
-                                 burst_durations, compute_metrics, limit_bursts,
-                                 limit_cycle_time, limit_flags, limit_returns,
-                                 rate_limited_share)
+from auv_eval.compute import compute_metrics
+from auv_eval.metrics import MetricSettings
+from auv_eval.saturation import (ActuatorRanges, actuator_ranges, burst_durations, limit_bursts,
+                                 limit_cycle_time, limit_flags, limit_returns, rate_limited_share)
 from auv_bringup.scenario import load_scenario
 from auv_common.params import config_dir
 

@@ -13,7 +13,7 @@ from auv_batch.batch import BatchRun
 from auv_bringup.run import run_scenario
 from auv_bringup.scenario import load_scenario
 from auv_common.params import config_dir
-from auv_eval.metrics import compute_metrics
+from auv_eval.compute import compute_metrics
 
 from domains import domain_for as domain
 

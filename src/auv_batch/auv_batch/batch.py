@@ -119,7 +119,7 @@ class BatchRun:
     def actuator_ranges(self):
         """The metrics' ActuatorRanges of this run: the plant's limits, the propeller's
         lower one 0 unless the autopilot reverses thrust."""
-        from auv_eval.metrics import ActuatorRanges
+        from auv_eval.saturation import ActuatorRanges
         return ActuatorRanges.of_vehicle(self.plant.vehicle, self.autopilot.mapping.reverse_thrust)
 
     def run(self, stop_on_complete=True, catch=()):
@@ -260,7 +260,8 @@ def run_data(result, name='batch'):
 def batch_metrics(result, name='batch', settings=None):
     """auv_eval.metrics.compute_metrics of a BatchResult (via run_data; the actuator
     limits from the result, as a bag has them in its scenario)."""
-    from auv_eval.metrics import MetricSettings, compute_metrics
+    from auv_eval.compute import compute_metrics
+    from auv_eval.metrics import MetricSettings
     return compute_metrics(run_data(result, name), settings or MetricSettings(),
                            ranges=result.extra.get('actuator_ranges'))
 

@@ -39,7 +39,7 @@ def field_figures(files, fast=True):
     run of the scenario files (applied in order)."""
     from auv_batch.batch import batch_metrics, run_batch, run_data
     from auv_bringup.scenario import load_scenario
-    from auv_eval.metrics import truth_view
+    from auv_eval.compute import truth_view
     scenario = load_scenario(list(files))
     result = run_batch(scenario, fast=fast)
     m = batch_metrics(result, scenario.name)

@@ -16,8 +16,9 @@ import sys
 from dataclasses import asdict
 
 from auv_bag.bag_reader import BagError, read_run
-from auv_eval.metrics import (ACTUATOR_JOINTS, METRIC_TABLE, MetricSettings, compute_metrics,
-                              format_value, truth_view)
+from auv_eval.compute import compute_metrics, truth_view
+from auv_eval.metrics import METRIC_TABLE, MetricSettings, format_value
+from auv_eval.saturation import ACTUATOR_JOINTS
 
 
 def _cell(text):

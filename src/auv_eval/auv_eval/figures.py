@@ -62,7 +62,8 @@ def convergence_times(runs, settings=None):
     """Each run's convergence time t_c (s), as the report computes it
     (auv_eval.metrics.convergence_time of |P_e1| = sqrt(x_e^2 + y_e^2 + z_e^2) with the
     settings' band and hold); NaN for a run that never converges or has no errors."""
-    from auv_eval.metrics import MetricSettings, convergence_time
+    from auv_eval.metrics import MetricSettings
+    from auv_eval.signal_stats import convergence_time
     settings = settings or MetricSettings()
     times = []
     for run in runs:
@@ -270,7 +271,7 @@ def estimates_figure(runs):
 def _limits(runs):
     """{joint: (lower, upper)} of the actuators' ranges the runs recorded (the first run
     whose scenario has them; auv_eval.metrics.actuator_ranges), {} without one."""
-    from auv_eval.metrics import ACTUATOR_JOINTS, actuator_ranges
+    from auv_eval.saturation import ACTUATOR_JOINTS, actuator_ranges
     for run in runs:
         ranges = actuator_ranges(run)
         if ranges is not None:
@@ -326,7 +327,7 @@ def _speed_error(run):
     without both."""
     if not (run.has('water_velocity', 'u_r') and run.has('guidance/reference', 'u_rd')):
         return None
-    from auv_eval.metrics import align
+    from auv_eval.signal_stats import align
     w, ref = run.series['water_velocity'], run.series['guidance/reference']
     iw, ir = align(w, ref)
     return np.asarray(w.t)[iw], np.asarray(w['u_r'])[iw] - np.asarray(ref['u_rd'])[ir]
