@@ -3,14 +3,17 @@ offered volatile, so `ros2 topic echo` joining a running graph shows the current
 and a recorded graph's bag is still complete, on a loaded machine too.
 
 - A node started by hand with recorded_by holds its odometry subscription (the plant's
-  start) until the recorder's subscriptions on its answers have matched, and says what it
-  waits for once.
+  start) until the recorder's subscriptions on its answers have matched on its side, and
+  says what it waits for once; stopped (SIGSTOP) while the recorder subscribes, it still
+  gives the recorder every instant from t_0.
 - The graph as the launch file records it, on a machine loaded beyond its cores (two
   busy processes, the recorder at nice 19): a reader that joins mid-run with the QoS
   ros2cli's echo picks gets as its first message an instant no older than two control
   periods before the /clock it had seen, and the bag holds every instant of every
   answer from t_0."""
 
+import os
+import signal
 import subprocess
 import sys
 
@@ -37,35 +40,75 @@ def log_of(proc):
 
 def test_a_node_holds_odometry_until_the_recorders_subscriptions_matched(launcher,
                                                                            ros_node):
+    """The window a loaded machine opens, made on purpose: the node's process does not
+    run while the recorder subscribes, so the recorder's side matches the node's writers
+    (which it knew already) and the node's writers have not matched the recorder's
+    readers. The node listens to odometry only once they have, and the recorder gets
+    every instant from t_0, though each is sent only until the test's own reader (matched
+    long before) has it. (Without the gate a node resumed here has, so far, always
+    matched the recorder before its next odometry: the loss CI saw needs a later
+    discovery than a stop makes; this test holds the gate's order, by which the loss
+    cannot happen.)"""
+    from geometry_msgs.msg import TwistStamped
+    from rclpy.executors import SingleThreadedExecutor
     from sensor_msgs.msg import JointState
     proc = launcher.start('auv_path', 'path', parameters={**LINE, 'recorded_by': 'recorder'})
     target, errors = f'{NS}/target', f'{NS}/path/errors'
+    qos = ros_io.qos_for(interfaces.TARGET)
+    answered = set()
+    ros_node.create_subscription(Odometry, target, lambda m: answered.add(
+        ros_io.stamp_to_ns(m.header.stamp)), qos)
+    pub_odom = ros_node.create_publisher(Odometry, ODOMETRY, ros_io.qos_for(interfaces.ODOMETRY))
+    pub_water = ros_node.create_publisher(TwistStamped, f'{NS}/water_velocity',
+                                          ros_io.qos_for(interfaces.WATER_VELOCITY))
     # Its answers' publishers are there; its odometry subscription is not.
     assert ros_node.spin_until(lambda: ros_node.count_publishers(target) == 1
                                and ros_node.count_publishers(errors) == 1, 60.0), log_of(proc)
-    assert ros_node.count_subscribers(ODOMETRY) == 0
     assert ros_node.spin_until(lambda: "waiting for the recorder's subscription on "
                                f'{target} ({NS}/recorder)' in log_of(proc), 30.0)
-    # A stand-in for the recorder (a node of that name) subscribes to one answer: the
-    # path node's writer matches it, and the gate stays shut for the other.
+    assert ros_node.count_subscribers(ODOMETRY) == 0
     recorder = rclpy.create_node('recorder', namespace=NS, context=ros_node.context)
+    spin_recorder = SingleThreadedExecutor(context=ros_node.context)
+    spin_recorder.add_node(recorder)
+    recorded = {target: [], errors: []}
+
+    def recorder_has(condition):
+        spin_recorder.spin_once(timeout_sec=0.0)
+        return condition()
+    os.killpg(proc.popen.pid, signal.SIGSTOP)
     try:
-        qos = ros_io.qos_for(interfaces.TARGET)
-        got = []
-        recorder.create_subscription(Odometry, target, got.append, qos)
-        assert ros_node.spin_until(
-            lambda: recorder.count_publishers(target) == 1, 60.0), log_of(proc)
+        subscriptions = [recorder.create_subscription(
+            msg_type, topic, lambda m, t=topic: recorded[t].append(
+                ros_io.stamp_to_ns(m.header.stamp)), qos)
+            for topic, msg_type in ((target, Odometry), (errors, JointState))]
+        # The recorder's own start gate would open now (auv_bag recorder: its readers
+        # have matched a publisher each).
+        assert ros_node.spin_until(lambda: all(s.get_publisher_count() == 1
+                                               for s in subscriptions), 60.0)
         assert ros_node.count_subscribers(ODOMETRY) == 0
-        assert "waiting for the recorder's subscription on " f'{errors}' in log_of(proc)
-        recorder.create_subscription(JointState, errors, got.append, qos)
+    finally:
+        os.killpg(proc.popen.pid, signal.SIGCONT)
+    try:
         assert ros_node.spin_until(lambda: ros_node.count_subscribers(ODOMETRY) == 1,
                                    60.0), log_of(proc)
+        eta = [0.0, 0.3, 5.0, 0.0, 0.0, 0.0]
+
+        def send(k):
+            stamp = ros_io.ns_to_stamp(k * PERIOD_NS)
+            pub_water.publish(ros_io.fill_twist(TwistStamped(), stamp, [1.0] + [0.0] * 5))
+            pub_odom.publish(ros_io.fill_odometry(Odometry(), stamp, eta, [1.0] + [0.0] * 5))
+        for k in range(10):
+            assert ros_node.until_answered(lambda: send(k), lambda: k * PERIOD_NS in answered)
+        every = [k * PERIOD_NS for k in range(10)]
+        assert ros_node.spin_until(lambda: recorder_has(
+            lambda: all(sorted(set(v)) == every for v in recorded.values())), 30.0), recorded
         text = log_of(proc)
         assert (f"the recorder's subscriptions matched on {target}, {errors} after "
                 in text and ': subscribing to odometry' in text), text
         # Each wait said once.
         assert text.count(f"waiting for the recorder's subscription on {target}") == 1
     finally:
+        spin_recorder.remove_node(recorder)
         recorder.destroy_node()
     assert launcher.stop(proc, timeout=30.0) == 0, log_of(proc)
 
