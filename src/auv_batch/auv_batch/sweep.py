@@ -90,11 +90,11 @@ def metric_settings(values):
 
 
 # --- The sweep file ---
-def check_distribution(where, spec):
+def _check_distribution(where, spec):
     """Raise ConfigError unless `spec` is a value, a list of specs or {kind: args}."""
     if isinstance(spec, list):
         for i, item in enumerate(spec):
-            check_distribution(f'{where}[{i}]', item)
+            _check_distribution(f'{where}[{i}]', item)
         return
     if not isinstance(spec, dict):
         if not isinstance(spec, (int, float, str, bool)):
@@ -184,7 +184,7 @@ def _load_sample(path, sample):
         if not isinstance(values, dict):
             raise ConfigError(f'{where}.overrides.{section}: expected a mapping')
         for key, spec in values.items():
-            check_distribution(f'{where}.overrides.{section}.{key}', spec)
+            _check_distribution(f'{where}.overrides.{section}.{key}', spec)
     current = sample.get('current') or {}
     if set(current) - CURRENT_KEYS:
         raise ConfigError(f'{where}.current: keys are speed (m/s), direction '
@@ -197,9 +197,9 @@ def _load_sample(path, sample):
         if name != 'all' and name not in HYDRODYNAMIC_COEFFICIENTS:
             raise ConfigError(f'{where}.coefficients.{name}: not a hydrodynamic '
                               f'coefficient of auv_common.vehicle (nor "all")')
-        check_distribution(f'{where}.coefficients.{name}', spec)
+        _check_distribution(f'{where}.coefficients.{name}', spec)
     for name, spec in current.items():
-        check_distribution(f'{where}.current.{name}', spec)
+        _check_distribution(f'{where}.current.{name}', spec)
     return overrides, current, coefficients
 
 
