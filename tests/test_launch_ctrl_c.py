@@ -89,6 +89,17 @@ def clock_reaches(ros_node, at_s, timeout=120.0):
         f'/clock did not reach {at_s} s (last {seen[-1:]})'
 
 
+def log_says(proc, text, timeout=120.0):
+    """Until the node's log holds `text` (its own words as it reaches a moment)."""
+    import time
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if text in open(proc.log_path, encoding='utf-8', errors='replace').read():
+            return
+        time.sleep(0.005)
+    raise AssertionError(f'{proc.name} did not say {text!r}: {proc.describe_exit()}')
+
+
 def assert_all_exit_0(procs, moment):
     for proc in procs.values():
         code = proc.popen.wait(60.0)
@@ -110,7 +121,7 @@ def test_ctrl_c_at_any_time_ends_every_node_with_exit_0(launcher, ros_node, tmp_
     elif moment == 'stepping':
         clock_reaches(ros_node, 3.0)
     elif moment == 'the end':
-        clock_reaches(ros_node, 2.9)       # the instant before the plant's last
+        log_says(procs['plant'], 'duration 3.0 s reached')   # as it stops and exits
     ctrl_c(procs)
     assert_all_exit_0(procs, moment)
     if moment != 'stepping':
