@@ -221,3 +221,43 @@ def test_the_section_check_can_fail():
     text = '"""See docs/faults.md, "One run,\n    one graph" and docs/faults.md, "Gone".\n' \
            '# docs/faults.md "Stamps"; [f](faults.md), "Stamps"'
     assert missing_sections(text, headings) == ['faults.md, "Gone"']
+
+
+PYTHON_NAME = re.compile(r'(?<![\w/.-])(auv_[a-z_]+(?:\.[A-Za-z_]\w*)+)')
+
+
+def resolves(name):
+    """Is the dotted name a module of the workspace, or an attribute of one?"""
+    import importlib
+    parts = name.split('.')
+    for i in range(len(parts), 0, -1):
+        try:
+            obj = importlib.import_module('.'.join(parts[:i]))
+        except ImportError:
+            continue
+        for attribute in parts[i:]:
+            if not hasattr(obj, attribute):
+                return False
+            obj = getattr(obj, attribute)
+        return True
+    return False
+
+
+def test_every_python_name_the_docs_give_exists():
+    """`auv_eval.compute.compute_metrics`, `auv_path.feasibility.maneuver_limits`, ...: a
+    module or function the README or docs/ name is there (a module split or a rename
+    fails here until the page follows)."""
+    names = {}
+    for path in [os.path.join(REPO, 'README.md')] + glob.glob(os.path.join(REPO, 'docs', '*.md')):
+        for name in PYTHON_NAME.findall(open(path, encoding='utf-8').read()):
+            if not name.endswith(('.py', '.yaml', '.md', '.json')):
+                names.setdefault(name.rstrip('.'), os.path.relpath(path, REPO))
+    wrong = [f'{page}: {name}' for name, page in sorted(names.items()) if not resolves(name)]
+    assert not wrong, wrong
+    assert len(names) > 100, len(names)
+
+
+def test_the_name_check_can_fail():
+    assert resolves('auv_path.feasibility.maneuver_limits')
+    assert not resolves('auv_path.feasibility.no_such_function')
+    assert not resolves('auv_nope.module')
