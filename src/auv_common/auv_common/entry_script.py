@@ -81,9 +81,10 @@ sys.exit({function}())
 # signal before its node runs, for launch's own signal (launch sends it within ms; its
 # SIGTERM would come after sigterm_timeout, 5 s). A running node (graph_node.run_node)
 # holds its exit until LAUNCH_SIGNAL_HOLD_RUNNING s after the first signal: its stop
-# takes about that long anyway.
+# takes 0.2-1 s anyway, and when launch's SIGINT was the only one (a noninteractive
+# launch ending with the plant) that is what the hold costs.
 LAUNCH_SIGNAL_HOLD = 2.0
-LAUNCH_SIGNAL_HOLD_RUNNING = 1.0
+LAUNCH_SIGNAL_HOLD_RUNNING = 0.5
 
 
 def launch_signals_too():
