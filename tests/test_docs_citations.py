@@ -261,3 +261,52 @@ def test_the_name_check_can_fail():
     assert resolves('auv_path.feasibility.maneuver_limits')
     assert not resolves('auv_path.feasibility.no_such_function')
     assert not resolves('auv_nope.module')
+
+
+def doc_commands(text):
+    """{module: {flags}} of the `python -m auv_...` commands of a page: in backquotes (a
+    span may break across lines) and in indented code lines (`\\` continuations joined)."""
+    text = text.replace('\\\n', ' ')
+    pieces = [span.replace('\n', ' ') for span in re.findall(r'`([^`]+)`', text)]
+    pieces += [line for line in text.splitlines() if line.startswith('    ')]
+    found = {}
+    for piece in pieces:
+        for module, rest in re.findall(r'python -m (auv_[\w.]+)([^#|;]*)', piece):
+            flags = re.findall(r'(?<![\w-])(--[a-z][\w-]*)', rest.split('python -m')[0])
+            found.setdefault(module, set()).update(flags)
+    return found
+
+
+def command_help(module):
+    """The --help text of a command, from its main() in this process."""
+    import contextlib
+    import importlib
+    import io
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(io.StringIO()):
+        try:
+            importlib.import_module(module).main(['--help'])
+        except SystemExit:
+            pass
+    return out.getvalue()
+
+
+def test_every_option_the_docs_give_a_command_has():
+    commands = {}
+    for path in [os.path.join(REPO, 'README.md')] + glob.glob(os.path.join(REPO, 'docs', '*.md')):
+        for module, flags in doc_commands(open(path, encoding='utf-8').read()).items():
+            commands.setdefault(module, set()).update(flags)
+    wrong = []
+    for module, flags in sorted(commands.items()):
+        text = command_help(module)
+        assert 'usage' in text, f'{module}: no --help'
+        wrong += [f'python -m {module} {flag}' for flag in sorted(flags)
+                  if not re.search(re.escape(flag) + r'(?![\w-])', text)]
+    assert not wrong, 'options the docs give that the command does not know: ' + str(wrong)
+    assert len(commands) >= 12, sorted(commands)
+
+
+def test_the_option_check_can_fail():
+    text = 'run `python -m auv_batch.batch\n--fast x.yaml` and\n\n    python -m auv_bag.reindex B \\\n        --out C\n'
+    assert doc_commands(text) == {'auv_batch.batch': {'--fast'}, 'auv_bag.reindex': {'--out'}}
+    assert '--fast' in command_help('auv_batch.batch')
