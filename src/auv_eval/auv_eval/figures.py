@@ -14,7 +14,7 @@ Fig. 7 are drawn over the actual actuator state, with the actuators' limits.
 A run is named in the legends by what it is (`run_label`: the "method N: ..." part of
 its runner.description, else its name and laws), and every time axis marks each run's
 convergence time t_c with a dotted line and its value: the report's computation
-(auv_eval.metrics.convergence_time, |P_e1| <= converge_band_m held converge_hold_s).
+(auv_eval.signal_stats.convergence_time, |P_e1| <= converge_band_m held converge_hold_s).
 Fig. 8 has a panel of u_r - u_rd after the convergence, scaled to it: at full scale the
 speed errors of the methods are hidden under the start.
 """
@@ -28,6 +28,10 @@ matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 
 import numpy as np  # noqa: E402
+
+from auv_eval.metrics import MetricSettings, format_value  # noqa: E402
+from auv_eval.saturation import ACTUATOR_JOINTS, actuator_ranges  # noqa: E402
+from auv_eval.signal_stats import align, convergence_time  # noqa: E402
 
 DPI = 120
 DEG = 180.0 / math.pi
@@ -60,10 +64,8 @@ def run_label(run):
 
 def convergence_times(runs, settings=None):
     """Each run's convergence time t_c (s), as the report computes it
-    (auv_eval.metrics.convergence_time of |P_e1| = sqrt(x_e^2 + y_e^2 + z_e^2) with the
+    (auv_eval.signal_stats.convergence_time of |P_e1| = sqrt(x_e^2 + y_e^2 + z_e^2) with the
     settings' band and hold); NaN for a run that never converges or has no errors."""
-    from auv_eval.metrics import MetricSettings
-    from auv_eval.signal_stats import convergence_time
     settings = settings or MetricSettings()
     times = []
     for run in runs:
@@ -81,7 +83,6 @@ def convergence_times(runs, settings=None):
 def _mark_convergence(axes, runs, colours, times, labelled):
     """A dotted vertical line at each run's t_c on every axis of `axes`; the values are
     written (as the report formats them) at the top of the axes in `labelled`."""
-    from auv_eval.metrics import format_value
     for ax in axes:
         for run, colour, t_c in zip(runs, colours, times):
             if math.isnan(t_c):
@@ -207,7 +208,6 @@ def errors_figure(runs, settings=None):
     """Fig. 5: position errors x_e, y_e, z_e (m) and attitude errors theta_e, psi_e (deg):
     the whole run on the left, on the right from `settled_time` on, scaled to it; each
     run's convergence time marked on the left."""
-    from auv_eval.metrics import MetricSettings
     settings = settings or MetricSettings()
     colours = _colours(runs)
     times = convergence_times(runs, settings)
@@ -270,8 +270,7 @@ def estimates_figure(runs):
 
 def _limits(runs):
     """{joint: (lower, upper)} of the actuators' ranges the runs recorded (the first run
-    whose scenario has them; auv_eval.metrics.actuator_ranges), {} without one."""
-    from auv_eval.saturation import ACTUATOR_JOINTS, actuator_ranges
+    whose scenario has them; auv_eval.saturation.actuator_ranges), {} without one."""
     for run in runs:
         ranges = actuator_ranges(run)
         if ranges is not None:
@@ -327,7 +326,6 @@ def _speed_error(run):
     without both."""
     if not (run.has('water_velocity', 'u_r') and run.has('guidance/reference', 'u_rd')):
         return None
-    from auv_eval.signal_stats import align
     w, ref = run.series['water_velocity'], run.series['guidance/reference']
     iw, ir = align(w, ref)
     return np.asarray(w.t)[iw], np.asarray(w['u_r'])[iw] - np.asarray(ref['u_rd'])[ir]
