@@ -102,22 +102,17 @@ def files_of(scenario='paper_method1', method=None, sensors=None):
 
 
 def batch(files):
-    """(metrics, field_figures-style dict) of one batch run of `files` (once a session)."""
+    """(metrics, field_table's figures plus `path_m`, the path's length) of one batch run
+    of `files` (once a session)."""
     if files not in _runs:
         from auv_batch.batch import batch_metrics, run_batch, run_data
-        from auv_batch.field_table import mean_distance_after
+        from auv_batch.field_table import figures_of
         from auv_bringup.scenario import load_scenario
-        from auv_eval.compute import truth_view
         scenario = load_scenario(list(files))
         result = run_batch(scenario, fast=True)
         m = batch_metrics(result, scenario.name)
-        data = run_data(result, scenario.name)
-        figures = {'stern_deg_s': math.degrees(m.stern_plane_cmd_tv_after_radps),
-                   'rudder_deg_s': math.degrees(m.rudder_cmd_tv_after_radps),
-                   'prop_steps': int(m.propeller_steps_after),
-                   'distance_m': mean_distance_after(truth_view(data)),
-                   'complete': bool(result.complete), 't_end': float(result.t[-1]),
-                   'path_m': float(data.get('path/errors')['path_length'][-1])}
+        figures = dict(figures_of(result, scenario.name, m), path_m=float(
+            run_data(result, scenario.name).get('path/errors')['path_length'][-1]))
         _runs[files] = (m, figures)
     return _runs[files]
 

@@ -37,16 +37,21 @@ def mean_distance_after(run, after_s=DISTANCE_AFTER_S):
 def field_figures(files, fast=True):
     """{stern_deg_s, rudder_deg_s, prop_steps, distance_m, complete, t_end} of one batch
     run of the scenario files (applied in order)."""
-    from auv_batch.batch import batch_metrics, run_batch, run_data
+    from auv_batch.batch import batch_metrics, run_batch
     from auv_bringup.scenario import load_scenario
-    from auv_eval.compute import truth_view
     scenario = load_scenario(list(files))
     result = run_batch(scenario, fast=fast)
-    m = batch_metrics(result, scenario.name)
+    return figures_of(result, scenario.name, batch_metrics(result, scenario.name))
+
+
+def figures_of(result, name, m):
+    """field_figures of a BatchResult `result` (run `name`) and its metrics `m`."""
+    from auv_batch.batch import run_data
+    from auv_eval.compute import truth_view
     return {'stern_deg_s': math.degrees(m.stern_plane_cmd_tv_after_radps),
             'rudder_deg_s': math.degrees(m.rudder_cmd_tv_after_radps),
             'prop_steps': int(m.propeller_steps_after),
-            'distance_m': mean_distance_after(truth_view(run_data(result, scenario.name))),
+            'distance_m': mean_distance_after(truth_view(run_data(result, name))),
             'complete': bool(result.complete), 't_end': float(result.t[-1])}
 
 
