@@ -42,7 +42,8 @@
     # the publisher still holds it (its history: 1000 messages); best_effort loads a
     # lockstep graph less but loses messages when the recorder falls behind (seen on a
     # loaded machine at x30: 278 of 2494 instants, and the run's verdict was degraded).
-    # Latched topics are always subscribed reliable.
+    # Latched topics and the graph's answers (auv_common.interfaces.ANSWERS: the
+    # verdict counts every instant of them) are always subscribed reliable.
     reliability: reliable
     # A scenario file whose text is written into the bag as <namespace>/scenario
     # (std_msgs/String), so that the bag describes its run; empty: none. The launch

@@ -10,7 +10,9 @@ and a recorded graph's bag is still complete, on a loaded machine too.
   busy processes, the recorder at nice 19): a reader that joins mid-run with the QoS
   ros2cli's echo picks gets as its first message an instant no older than two control
   periods before the /clock it had seen, and the bag holds every instant of every
-  answer from t_0."""
+  answer from t_0.
+- The recorder: answers it does not record are refused (their nodes would wait for
+  good); with reliability best_effort it still asks the answers reliable."""
 
 import os
 import signal
@@ -124,6 +126,26 @@ def test_a_recorder_told_of_answers_it_does_not_record_is_refused(launcher, tmp_
             'to them before the graph starts; add them to topics or leave topics empty'
             in log_of(proc)), log_of(proc)
     assert not (tmp_path / 'bag').exists()
+
+
+def test_a_best_effort_recorder_still_asks_the_answers_reliable(launcher, ros_node, tmp_path):
+    from sensor_msgs.msg import JointState
+    from rclpy.qos import ReliabilityPolicy as R
+    ros_node.create_publisher(JointState, f'{NS}/actuator_cmd',
+                              ros_io.offered_qos(interfaces.ACTUATOR_CMD))
+    ros_node.create_publisher(JointState, f'{NS}/actuator_state',
+                              ros_io.qos_for(interfaces.ACTUATOR_STATE))
+    proc = launcher.start('auv_bag', 'recorder', parameters={
+        'output': str(tmp_path / 'bag'), 'reliability': 'best_effort'})
+
+    def asked(topic):
+        return [i.qos_profile.reliability for i in ros_node.get_subscriptions_info_by_topic(
+            f'{NS}/{topic}') if i.node_name == 'recorder']
+    assert ros_node.spin_until(lambda: asked('actuator_cmd') and asked('actuator_state'),
+                               60.0), log_of(proc)
+    assert (asked('actuator_cmd'), asked('actuator_state')) == ([R.RELIABLE],
+                                                                [R.BEST_EFFORT])
+    assert launcher.stop(proc, timeout=30.0) == 0, log_of(proc)
 
 
 def echo_qos(node, topic):

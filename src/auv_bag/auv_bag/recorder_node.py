@@ -175,7 +175,8 @@ PARAMETERS = {
     'compression': 'chunk compression: zstd, lz4 or none',
     'clock_wait': 'with use_sim_time: wall s to wait for /clock before logging on wall time',
     'reliability': 'subscription reliability of volatile topics: best_effort (less load on '
-                   'a lockstep graph) or reliable (latched topics are always reliable)',
+                   "a lockstep graph) or reliable (latched topics and the graph's answers "
+                   'are always reliable)',
     'scenario_file': 'a scenario file whose text goes into the bag as <namespace>/scenario; '
                      'empty: none',
 }
@@ -336,7 +337,11 @@ class Recorder(GraphNode):
             offers = [i.qos_profile for i in self.get_publishers_info_by_topic(name)]
             if not offers:
                 continue
-            self._subscribe(name, types[0], subscription_qos(offers, self.reliable_volatile))
+            # The graph's answers reliable whatever `reliability` says: the verdict counts
+            # every instant of them.
+            answer = name in self.known and self.known[name].qos == 'answer'
+            self._subscribe(name, types[0],
+                            subscription_qos(offers, self.reliable_volatile or answer))
             self.get_logger().info(f'recording {name} ({types[0]})')
         if (not self.wall_mode and self.sim_ns is None
                 and time.monotonic() - self.started_wall > self.clock_wait):
