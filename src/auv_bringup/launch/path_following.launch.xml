@@ -12,7 +12,9 @@
   parameter it does not set has its default in share/auv_common/config. What makes the
   run a whole is set here, after the scenario file (so these arguments win over it):
   the mission's end (end, stop_at_end, duration), the plant's start gate (the graph's
-  odometry listeners) and the recorder's (the graph's answers). With stop_at_end the
+  odometry listeners), the recorder's (the graph's answers) and, when it records, the
+  nodes' (recorded_by: each listens to odometry once the recorder's subscriptions to its
+  answers have matched). With stop_at_end the
   plant holds the path's last instant and exits; every node has on_exit="shutdown", so
   the launch ends with it (and with any node that dies). The switches given to nodes go
   through $(if X true false): a boolean argument given as 1 or 0 is still a bool to the
