@@ -43,11 +43,13 @@ def test_a_late_reader_gets_no_backlog_of_an_answer(ros_node):
                                  lambda m: late.append(m.header.stamp.sec),
                                  known_qos(interfaces.ACTUATOR_CMD))
     assert ros_node.spin_until(lambda: publisher.get_subscription_count() == 1, 60.0)
-    msg = JointState()
-    msg.header.stamp.sec = 5
-    publisher.publish(msg)
-    assert ros_node.spin_until(lambda: late == [5], 60.0), late
-    assert not ros_node.spin_until(lambda: late != [5], 0.5), late
+    for k in (5, 6):
+        msg = JointState()
+        msg.header.stamp.sec = k
+        publisher.publish(msg)
+    # The last one sent has come: nothing of the five before the match came with it.
+    assert ros_node.spin_until(lambda: late[-1:] == [6], 60.0), late
+    assert late == [5, 6]
 
 
 REC = '/auv/recorder'
