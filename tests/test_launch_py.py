@@ -406,20 +406,8 @@ def xml_params_as_launch_xml_reads_them(configurations, started_names):
     return out
 
 
-# Known: the .xml's graph_answers, '[target, ..., wrench_cmd, $(if $(var view)
-# enu/odometry)]', is read by launch_xml as a list whose last item is substituted on its
-# own: '' without the view, which the recorder refuses (exit 2). Jazzy's real launch
-# gave that with record:=true; the fix is one substitution for the whole value,
-# "$(if $(var view) '[..., enu/odometry]' '[...]')". Strict: these cases fail the suite
-# once the .xml is fixed, until this mark goes.
-GRAPH_ANSWERS_XML = pytest.mark.xfail(strict=True, reason="the .xml's graph_answers gives "
-                                      "launch_xml an empty item without the view")
-
-
-@pytest.mark.parametrize('arguments', [
-    pytest.param(a, marks=GRAPH_ANSWERS_XML) if a['record'] == 'true' and a['view'] == 'false'
-    else a for a in EVERY_COMBINATION],
-    ids=lambda a: ','.join(f'{k}={v}' for k, v in a.items()))
+@pytest.mark.parametrize('arguments', EVERY_COMBINATION,
+                         ids=lambda a: ','.join(f'{k}={v}' for k, v in a.items()))
 def test_the_xml_params_are_what_launch_xml_gives(description, arguments):
     # The runner's reader (auv_bringup.launch_xml) substitutes a value and then reads it
     # with YAML; launch_xml reads the raw text with YAML first. They must agree.

@@ -54,8 +54,11 @@
       <param from="$(var scenario)"/>
       <param name="use_sim_time" value="$(if $(var use_sim_time) true false)"/>
       <param name="scenario_file" value="$(var scenario)"/>
+      <!-- One substitution for the whole list: launch_xml reads the raw text with YAML
+           first and then substitutes each item, so an item that is empty without the
+           view would be an empty topic name. -->
       <param name="graph_answers"
-             value="[target, path/errors, guidance/reference, actuator_cmd, wrench_cmd, $(if $(var view) enu/odometry)]"/>
+             value="$(if $(var view) '[target, path/errors, guidance/reference, actuator_cmd, wrench_cmd, enu/odometry]' '[target, path/errors, guidance/reference, actuator_cmd, wrench_cmd]')"/>
     </node>
     <node pkg="auv_controller" exec="autopilot" name="autopilot" output="screen" on_exit="shutdown">
       <param from="$(var scenario)"/>
