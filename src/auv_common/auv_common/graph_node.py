@@ -34,19 +34,30 @@ ERROR naming the topic and the publishers, and reported on /diagnostics.
 
 import array
 import collections
+import gc
 import os
 import signal
 import sys
 import time
 
+import rclpy
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rclpy._rclpy_pybind11 import RCLError
+from rclpy.duration import Duration
 from rclpy.exceptions import ParameterException
+from rclpy.executors import ExternalShutdownException
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.qos import ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
 
 from auv_common import interfaces
+from auv_common.cli import node_help
+from auv_common.entry_script import LAUNCH_SIGNAL_HOLD_RUNNING, launch_signals_too
 from auv_common.params import ConfigError, node_defaults
-from auv_common.ros_io import node_options
+from auv_common.ros_io import node_options, use_dds_profile
 from auv_common.single_publisher import SinglePublisherWatch
 
 # Parameters every node has (declared by rclpy) that must not change while it runs.
@@ -308,8 +319,6 @@ def flush_reliable_publishers(node, limit_s=FLUSH_ACK_LIMIT):
     Fast DDS repairs them only on the writer's next heartbeat (3 s by default), and
     CI under load lost the last 77 instants of path/errors that way. Returns the
     names of the topics not acknowledged in time."""
-    from rclpy.duration import Duration
-    from rclpy.qos import ReliabilityPolicy
     deadline = time.monotonic() + limit_s
     late = []
     for publisher in list(node.publishers):
@@ -332,7 +341,7 @@ def _profiler():
     None. For make bench's questions (where a step's CPU goes); off by default."""
     if not os.environ.get(PROFILE_ENV):
         return None
-    import cProfile
+    import cProfile  # only when profiling (AUV_PROFILE_DIR)
     profile = cProfile.Profile(time.process_time)  # CPU, not wall time (a loaded machine)
     profile.enable()
     return profile
@@ -352,29 +361,10 @@ def run_node(node_class, name, args=None, executor_class=None):
     '<name>: configuration error: ...' and exits with code 2; an error while running
     (the plant's attitude singularity, say) as '<name>: stopped: ...', exit code 1.
     `-h` / `--help` before `--ros-args` prints the node's help and exits 0 (auv_common.cli)."""
-    from auv_common.cli import node_help
     module = sys.modules[node_class.__module__]
     node_help(name, module.__doc__, getattr(module.__spec__, 'name', node_class.__module__), args,
               node_defaults)
-    import rclpy
-    from rclpy._rclpy_pybind11 import RCLError
-    from rclpy.executors import ExternalShutdownException
-    from rclpy.experimental import EventsExecutor
-    from rclpy.signals import SignalHandlerOptions
-    from rclpy.task import Future
-
-    stop = []
-    first_stop = []   # monotonic time of the first stop signal
-
-    def on_signal(signum, _frame):
-        # The first signal ends the spin; later ones (Ctrl-C under a noninteractive
-        # ros2 launch delivers two) are noted and change nothing: the stop is under way.
-        stop.append(signum)
-        first_stop[:] = first_stop or [time.monotonic()]
-
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, on_signal)
-    from auv_common.ros_io import use_dds_profile
+    stop, first_stop = _note_stop_signals()
     use_dds_profile()
     try:
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
@@ -382,34 +372,12 @@ def run_node(node_class, name, args=None, executor_class=None):
         print(f'{name}: configuration error: {" ".join(str(error).split())}',
               file=sys.stderr, flush=True)
         raise SystemExit(2) from None
-    node = executor = None
+    node = None
     code = 0
     try:
         node = node_class()
         node.stop_signals = stop   # its last acts can tell a stop signal (the runner's)
-        executor = (executor_class or EventsExecutor)()
-        executor.add_node(node)
-        profile = _profiler()
-        # The executor runs its callbacks for up to 0.1 s at a time (in C++, not one
-        # callback per Python loop: that loop costs as much as a small callback), then
-        # looks at the signals (noted between callbacks): a stop takes at most 0.1 s.
-        never = Future()
-        while not stop and rclpy.ok() and getattr(node, 'exit_code', None) is None:
-            executor.spin_until_future_complete(never, timeout_sec=0.1)
-        if getattr(node, 'exit_code', None) is not None:
-            code = node.exit_code
-            if node.exit_message:
-                print(f'{name}: {node.exit_message}', file=sys.stderr if code else sys.stdout,
-                      flush=True)
-        if profile is not None:
-            profile.disable()
-            profile.dump_stats(os.path.join(os.environ[PROFILE_ENV], f'{name}.prof'))
-        if stop:
-            node.get_logger().info(f'{signal.Signals(stop[0]).name}: shutting down')
-            deadline = time.monotonic() + getattr(node, 'drain_limit', DRAIN_LIMIT)
-            while (rclpy.ok() and time.monotonic() < deadline
-                   and isinstance(node, GraphNode) and node.still_receiving()):
-                executor.spin_until_future_complete(never, timeout_sec=DRAIN_WINDOW)
+        code = _spin(node, name, stop, executor_class or EventsExecutor)
     except ExternalShutdownException:
         pass
     except Exception as error:  # noqa: BLE001 - every way out says why, in one line
@@ -423,23 +391,80 @@ def run_node(node_class, name, args=None, executor_class=None):
                   flush=True)
             code = 1
     finally:
-        if node is not None:
-            node.on_shutdown()
-            if code == 0 and getattr(node, 'exit_code', None):
-                code = node.exit_code   # its last acts failed (a bag that cannot be closed)
-            if isinstance(node, GraphNode) and node.context.ok():
-                flush_reliable_publishers(node)
-                if node.health is not None:
-                    node.health.publish_final()
-            node.destroy_node()
-        rclpy.try_shutdown()
-    # Everything of the node is closed: its entities destroyed (its subscribers saw it
-    # go), its last acts done (the recorder's bag is written). The middleware's
-    # participant goes with the context (its shared memory too); then the process ends
-    # without the interpreter's teardown, which takes 0.3-0.5 s a process here (a
-    # graph's stop waits for it, stage by stage) and has nothing left to do.
-    executor = node = None
-    import gc
+        code = _close(node, code)
+    _end_process(stop, first_stop, code)
+
+
+def _note_stop_signals():
+    """SIGINT and SIGTERM noted (not raised): ([signals], [monotonic time of the first])."""
+    stop = []
+    first_stop = []
+
+    def on_signal(signum, _frame):
+        # The first signal ends the spin; later ones (Ctrl-C under a noninteractive
+        # ros2 launch delivers two) are noted and change nothing: the stop is under way.
+        stop.append(signum)
+        first_stop[:] = first_stop or [time.monotonic()]
+
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, on_signal)
+    return stop, first_stop
+
+
+def _spin(node, name, stop, executor_class):
+    """Spin `node` until a stop signal, the end of rclpy or the node's own `finish`; after
+    a stop signal, on while it still receives (at most its drain_limit). Returns the exit
+    code (the node's own, else 0)."""
+    executor = executor_class()
+    executor.add_node(node)
+    profile = _profiler()
+    code = 0
+    # The executor runs its callbacks for up to 0.1 s at a time (in C++, not one
+    # callback per Python loop: that loop costs as much as a small callback), then
+    # looks at the signals (noted between callbacks): a stop takes at most 0.1 s.
+    never = Future()
+    while not stop and rclpy.ok() and getattr(node, 'exit_code', None) is None:
+        executor.spin_until_future_complete(never, timeout_sec=0.1)
+    if getattr(node, 'exit_code', None) is not None:
+        code = node.exit_code
+        if node.exit_message:
+            print(f'{name}: {node.exit_message}', file=sys.stderr if code else sys.stdout,
+                  flush=True)
+    if profile is not None:
+        profile.disable()
+        profile.dump_stats(os.path.join(os.environ[PROFILE_ENV], f'{name}.prof'))
+    if stop:
+        node.get_logger().info(f'{signal.Signals(stop[0]).name}: shutting down')
+        deadline = time.monotonic() + getattr(node, 'drain_limit', DRAIN_LIMIT)
+        while (rclpy.ok() and time.monotonic() < deadline
+               and isinstance(node, GraphNode) and node.still_receiving()):
+            executor.spin_until_future_complete(never, timeout_sec=DRAIN_WINDOW)
+    return code
+
+
+def _close(node, code):
+    """The node's last acts (`on_shutdown`), its reliable publishers acknowledged, its last
+    status sent; then it is destroyed and rclpy shut down. Returns the exit code (that of
+    a last act that failed, if the run's was 0)."""
+    if node is not None:
+        node.on_shutdown()
+        if code == 0 and getattr(node, 'exit_code', None):
+            code = node.exit_code   # its last acts failed (a bag that cannot be closed)
+        if isinstance(node, GraphNode) and node.context.ok():
+            flush_reliable_publishers(node)
+            if node.health is not None:
+                node.health.publish_final()
+        node.destroy_node()
+    rclpy.try_shutdown()
+    return code
+
+
+def _end_process(stop, first_stop, code):
+    """Everything of the node is closed: its entities destroyed (its subscribers saw it
+    go), its last acts done (the recorder's bag is written). The middleware's participant
+    goes with the context (its shared memory too); then the process ends without the
+    interpreter's teardown, which takes 0.3-0.5 s a process here (a graph's stop waits for
+    it, stage by stage) and has nothing left to do."""
     gc.collect()
     rclpy.get_default_context().destroy()
     sys.stdout.flush()
@@ -454,7 +479,6 @@ def _await_launch_signal(stop, first_stop):
     LAUNCH_SIGNAL_HOLD_RUNNING s have passed since the first: a process that ends
     before launch signals it is reaped by launch's poll and reported as 'exit code
     255'. Nothing to wait for otherwise (the runner, the tests, a terminal's launch)."""
-    from auv_common.entry_script import LAUNCH_SIGNAL_HOLD_RUNNING, launch_signals_too
     if len(stop) != 1 or not launch_signals_too():
         return
     deadline = first_stop[0] + LAUNCH_SIGNAL_HOLD_RUNNING
