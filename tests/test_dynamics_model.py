@@ -5,10 +5,11 @@ import math
 import numpy as np
 import pytest
 
+from auv_common import propeller
+from auv_common.vehicle_model import (coupled_coefficients, coupled_rhs,
+                                      fossen_added_mass_forces, mass_matrix,
+                                      prestero_added_mass_forces)
 from auv_dynamics import validation
-from auv_dynamics.actuators import propeller_thrust, propeller_torque, rpm_to_rad_s
-from auv_dynamics.model import (coupled_coefficients, coupled_rhs, fossen_added_mass_forces,
-                                mass_matrix, prestero_added_mass_forces)
 
 
 @pytest.fixture(scope='module')
@@ -67,12 +68,24 @@ def test_halving_the_step_changes_the_figures_by_less_than_one_percent(figures):
 
 
 def test_propeller_law(vehicle):
-    n = rpm_to_rad_s(1500.0)
-    assert propeller_thrust(vehicle, n) == pytest.approx(3.86, rel=1e-9)
-    assert propeller_torque(vehicle, n) == pytest.approx(-0.543, rel=1e-9)
-    assert propeller_thrust(vehicle, -n) == pytest.approx(-3.86, rel=1e-9)
-    assert propeller_thrust(vehicle, n / 2) == pytest.approx(3.86 / 4, rel=1e-9)
+    n = propeller.rpm_to_rad_s(1500.0)
+    assert n == pytest.approx(157.07963, rel=1e-7)
+    assert propeller.rad_s_to_rpm(n) == pytest.approx(1500.0, rel=1e-12)
+    assert propeller.thrust(vehicle, n) == pytest.approx(3.86, rel=1e-9)
+    assert propeller.torque(vehicle, n) == pytest.approx(-0.543, rel=1e-9)
+    assert propeller.thrust(vehicle, -n) == pytest.approx(-3.86, rel=1e-9)
+    assert propeller.thrust(vehicle, n / 2) == pytest.approx(3.86 / 4, rel=1e-9)
     assert vehicle.K_T == pytest.approx(0.0157, rel=0.01)
+    # the inverse of docs/method.md §5, ahead and (reverse) astern
+    gain = propeller.thrust_gain(vehicle)
+    assert propeller.speed_for(gain, 3.86) == pytest.approx(n, rel=1e-12)
+    assert propeller.speed_for(gain, -3.86 / 4) == pytest.approx(-n / 2, rel=1e-12)
+    # the plant's per-(rad/s)^2 form is the same law
+    thrust, torque = propeller.gains_rad_s(vehicle)
+    assert thrust * n * n == pytest.approx(3.86, rel=1e-12)
+    assert torque * n * n == pytest.approx(-0.543, rel=1e-12)
+    assert propeller.max_thrust(vehicle) == pytest.approx(3.86 * (1525.0 / 1500.0) ** 2,
+                                                          rel=1e-12)
 
 
 def _accel(c, x, ds=0.0, dr=0.0):

@@ -6,10 +6,10 @@ import math
 import numpy as np
 import pytest
 
+from auv_common.propeller import rad_s_to_rpm, rpm_to_rad_s
+from auv_common.vehicle_model import AttitudeSingularityError
 from auv_dynamics import validation
-from auv_dynamics.actuators import rad_s_to_rpm, rpm_to_rad_s
 from auv_dynamics.current import GaussMarkovCurrent
-from auv_dynamics.model import AttitudeSingularityError
 from auv_dynamics.plant import ActuatorCommand, Plant, PlantConfig, WrenchCommand
 from auv_dynamics.uncertainty import MultiplierSchedule, scaled_vehicle
 
@@ -200,7 +200,7 @@ def validation_body_current(eta, current):
 
 def test_decoupled_rhs_is_auv_common_model(vehicle):
     from auv_common.decoupled_model import decoupled_acceleration
-    from auv_dynamics.model import decoupled_rhs
+    from auv_dynamics.plant import decoupled_rhs
     x = (0.0, 0.0, 0.0, 0.1, -0.2, 0.3, 1.1, 0.1, -0.1, 0.05, 0.02, -0.03)
     got = decoupled_rhs(x, vehicle, 3.0, 0.5, -0.4, 0.0, 0.0, 0.0)
     want = decoupled_acceleration(vehicle, x[6:], x[3], x[4], 3.0, 0.5, -0.4)

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from auv_common.params import node_defaults, vehicle_from_parameters
-from auv_dynamics.model import AttitudeSingularityError
+from auv_common.vehicle_model import AttitudeSingularityError
 from auv_dynamics.plant import ActuatorCommand, Plant, PlantConfig
 from auv_path.feasibility import maneuver_limits
 

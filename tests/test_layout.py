@@ -4,6 +4,7 @@ included)."""
 
 import ast
 import os
+import re
 import xml.etree.ElementTree as ET
 
 SRC = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'src')
@@ -96,3 +97,74 @@ def test_each_job_has_its_package():
     assert {'auv_batch.batch', 'auv_batch.montecarlo'} <= set(modules)
     assert not any(m.startswith('auv_bringup.') and m.split('.')[1].startswith(('bag_', 'metrics'))
                    for m in modules)
+
+
+# The layering: what each package may import of ours. The vehicle's description (its
+# parameters, equations and propeller law: auv_common.vehicle, .vehicle_model,
+# .decoupled_model, .propeller) is at the bottom, so that the packages that run on a real
+# vehicle (path, guidance, autopilot) use it without the simulator (auv_dynamics), and
+# the simulator knows nothing of them.
+ONBOARD = ('auv_path', 'auv_guidance', 'auv_controller')
+LAYERS = {
+    'auv_common': set(),
+    'auv_path': {'auv_common'},
+    'auv_guidance': {'auv_common', 'auv_path'},
+    'auv_controller': {'auv_common'},
+    'auv_dynamics': {'auv_common'},
+    'auv_bag': {'auv_common'},
+    'auv_eval': {'auv_common', 'auv_bag', 'auv_path'},
+    'auv_ident': {'auv_common', 'auv_bag', 'auv_dynamics', 'auv_path'},
+    'auv_bringup': {'auv_common', 'auv_bag', 'auv_path', 'auv_guidance', 'auv_controller',
+                    'auv_dynamics', 'auv_eval', 'auv_ident', 'tf2_msgs'},
+    'auv_batch': {'auv_common', 'auv_bag', 'auv_path', 'auv_guidance', 'auv_controller',
+                  'auv_dynamics', 'auv_eval', 'auv_bringup'},
+}
+DESCRIPTION = ('auv_common.vehicle', 'auv_common.vehicle_model', 'auv_common.decoupled_model',
+               'auv_common.propeller')
+
+
+def test_every_package_has_its_layer():
+    assert set(LAYERS) == set(PACKAGES)
+
+
+def test_each_package_imports_only_its_layers():
+    for package, deps in package_imports().items():
+        assert deps <= LAYERS[package], \
+            f'{package} imports {sorted(deps - LAYERS[package])}, outside its layers'
+
+
+def test_onboard_packages_need_no_simulator():
+    """A path, guidance or autopilot node on a real vehicle needs no plant package: none
+    of their modules imports auv_dynamics (function-level imports included), and no
+    package.xml of theirs declares it."""
+    for module, deps in module_imports().items():
+        if module.split('.')[0] in ONBOARD:
+            assert not any(d.split('.')[0] == 'auv_dynamics' for d in deps), module
+    for package in ONBOARD:
+        xml = ET.parse(os.path.join(SRC, package, 'package.xml')).getroot()
+        assert 'auv_dynamics' not in {e.text for e in xml}, package
+
+
+def test_vehicle_description_is_pure():
+    """The vehicle's description imports of ours only itself: no ROS node, no simulator."""
+    modules = module_imports()
+    for module in DESCRIPTION:
+        ours = modules[module] - set(PACKAGES)      # 'from auv_common import propeller'
+        assert ours <= set(DESCRIPTION), (module, ours)
+
+
+# The propeller law's forms (thrust or torque coefficient times the speed, rpm <-> rad/s)
+# outside auv_common.propeller: the law is written there once.
+_PROPELLER_FORMS = re.compile(r'K_[TQ]\s*\*|\*\s*abs\(n\)|math\.pi\s*/\s*60|60(\.0)?\s*/\s*\(2')
+
+
+def test_propeller_law_written_once():
+    own = os.path.join(SRC, 'auv_common', 'auv_common', 'propeller.py')
+    for package in PACKAGES:
+        folder = os.path.join(SRC, package, package)
+        for name in sorted(os.listdir(folder)):
+            path = os.path.join(folder, name)
+            if name.endswith('.py') and path != own:
+                for number, line in enumerate(open(path), 1):
+                    code = line.split('#')[0]
+                    assert not _PROPELLER_FORMS.search(code), f'{path}:{number}: {line.strip()}'

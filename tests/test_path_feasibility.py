@@ -232,7 +232,7 @@ def _reversal_radius(vehicle, rpm, hold=300.0):
     from dataclasses import replace
 
     from auv_batch.fast_plant import FastPlant
-    from auv_dynamics.actuators import rpm_to_rad_s
+    from auv_common.propeller import rpm_to_rad_s
     d = vehicle.fin_angle_max
     config = replace(PlantConfig.still_water(), initial_eta=(0, 0, 500.0, 0, 0, 0),
                      initial_nu=(1.0, 0, 0, 0, 0, 0), initial_rpm=rpm)

@@ -9,7 +9,6 @@
 
   <build_depend>auv_common</build_depend>
   <exec_depend>auv_common</exec_depend>
-  <exec_depend>auv_dynamics</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>nav_msgs</exec_depend>

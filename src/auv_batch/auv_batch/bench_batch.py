@@ -26,7 +26,7 @@ from auv_common.params import config_dir
 
 COMPILE = ('import time; t = time.perf_counter(); '
            'from auv_batch.fast_plant import rk4_substeps; import numpy as np; '
-           'from auv_dynamics.model import coupled_coefficients; '
+           'from auv_common.vehicle_model import coupled_coefficients; '
            'from auv_common.params import vehicle_from_parameters; '
            'from auv_bringup.scenario import load_scenario; '
            'c = coupled_coefficients(vehicle_from_parameters(load_scenario().node("plant"))); '

@@ -2,10 +2,11 @@
 
 `FastPlant` is auv_dynamics.plant.Plant with `_integrate` (the RK4 substeps of one
 control period) replaced by a numba-compiled loop over the SAME right-hand side
-(auv_dynamics.model.coupled_rhs, compiled from its source as it is): the arithmetic is
+(auv_common.vehicle_model.coupled_rhs, compiled from its source as it is): the arithmetic is
 the same, so a FastPlant trajectory equals the Plant's (a test holds it to 1e-9 over the
 paper scenario). The stage inputs of a period (the actuator slew) are the Plant's
-`actuator_stage_input` compiled from its code too; the current, the uncertainty schedule
+`actuator_stage_input` compiled from its code too (with the propeller law's
+signed_square); the current, the uncertainty schedule
 and the checks stay the Plant's Python code. The decoupled model falls back to the
 Plant's Python loop.
 
@@ -19,16 +20,19 @@ import types
 import numba
 import numpy as np
 
+from auv_common.propeller import signed_square
+from auv_common.vehicle_model import THETA_LIMIT, check_pitch, coupled_rhs
 from auv_dynamics import plant as plant_module
 from auv_dynamics.actuators import slew
-from auv_dynamics.model import THETA_LIMIT, check_pitch, coupled_rhs
 from auv_dynamics.plant import Plant
 
 _rhs = numba.njit(cache=True)(coupled_rhs)
-# The plant's stage-input function compiled from its own code, with the compiled slew.
+# The plant's stage-input function compiled from its own code, with the compiled slew and
+# propeller law.
 _stage_input = numba.njit(cache=True)(types.FunctionType(
     plant_module.actuator_stage_input.__code__,
-    {**vars(plant_module), 'slew': numba.njit(cache=True)(slew)},
+    {**vars(plant_module), 'slew': numba.njit(cache=True)(slew),
+     'signed_square': numba.njit(cache=True)(signed_square)},
     'actuator_stage_input'))
 
 

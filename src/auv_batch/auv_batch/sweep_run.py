@@ -16,7 +16,7 @@ from auv_batch.sweep import (DERIVED_METRICS, as_sweep, classify, cross_track_of
 from auv_batch.sweep_report import write_report
 from auv_bringup.scenario import load_scenario
 from auv_common.params import ConfigError
-from auv_dynamics.model import AttitudeSingularityError
+from auv_common.vehicle_model import AttitudeSingularityError
 from auv_eval.metrics import RunMetrics
 
 FIXED_COLUMNS = ('method', 'seed', 'status', 'failure', 'error', 'wall_s', 'sim_s')

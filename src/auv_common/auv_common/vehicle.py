@@ -5,6 +5,8 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
+from auv_common import propeller
+
 
 @dataclass(frozen=True)
 class VehicleParams:
@@ -134,15 +136,16 @@ class VehicleParams:
 
     @property
     def K_T(self):
-        """Thrust coefficient of T = K_T rho n|n| D^4 (n rev/s), from the nominal thrust."""
-        n = self.prop_nominal_rpm / 60.0
-        return self.prop_thrust_nominal / (self.rho * n * n * self.prop_diameter ** 4)
+        """Thrust coefficient of T = K_T rho n|n| D^4 (n rev/s), from the nominal thrust
+        (auv_common.propeller)."""
+        return propeller.coefficient_from(self.prop_thrust_nominal, self.prop_nominal_rpm,
+                                          self.rho, self.prop_diameter, 4)
 
     @property
     def K_Q(self):
         """Torque coefficient of Q = K_Q rho n|n| D^5 (n rev/s), signed as K_prop."""
-        n = self.prop_nominal_rpm / 60.0
-        return self.prop_torque_nominal / (self.rho * n * n * self.prop_diameter ** 5)
+        return propeller.coefficient_from(self.prop_torque_nominal, self.prop_nominal_rpm,
+                                          self.rho, self.prop_diameter, 5)
 
     @property
     def fin_angle_max(self):
@@ -157,12 +160,12 @@ class VehicleParams:
     @property
     def prop_speed_max(self):
         """Propeller speed limit, rad/s."""
-        return self.prop_rpm_max * 2.0 * math.pi / 60.0
+        return propeller.rpm_to_rad_s(self.prop_rpm_max)
 
     @property
     def prop_accel_max(self):
         """Propeller acceleration limit, rad/s^2."""
-        return self.prop_rpm_rate_max * 2.0 * math.pi / 60.0
+        return propeller.rpm_to_rad_s(self.prop_rpm_rate_max)
 
 
 # Hydrodynamic coefficients: the ones that the model-uncertainty multiplier scales

@@ -1,6 +1,10 @@
-"""Prestero's coupled nonlinear 6-DOF REMUS-100 model (docs/method.md (1)-(2), docs/vehicle.md),
-written as a pure right-hand side of plain floats so that it is fast in CPython and can
-be compiled later (numba) without change.
+"""The vehicle's equations: Prestero's coupled nonlinear 6-DOF REMUS-100 model
+(docs/method.md (1)-(2), docs/vehicle.md), written as a pure right-hand side of plain
+floats so that it is fast in CPython and compiles (numba) without change. The plant
+(auv_dynamics) integrates it; the feasibility check (auv_path) solves its steady states
+and the identification (auv_ident) fits its coefficients, neither needing the simulator.
+The decoupled model (3) the autopilot assumes is auv_common.decoupled_model; the
+propeller law that gives tau is auv_common.propeller.
 
 State x = (x, y, z, phi, theta, psi, u_r, v_r, w_r, p, q, r): the pose eta in {I} (NED,
 m and rad) and the body velocity RELATIVE TO THE WATER nu_r (FRD, m/s and rad/s). The
@@ -224,11 +228,3 @@ def kinematics(eta, nu_r, current_ned):
             -st * u + ct * sf * v + ct * cf * w + current_ned[2],
             p + tmp * st / ct, q * cf - r * sf, tmp / ct)
 
-
-def decoupled_rhs(x, vehicle, X_tau, M_tau, N_tau, vc_n, vc_e, vc_d):
-    """Time derivative of x = (eta, nu_r) for the decoupled model (3) of docs/method.md with
-    d = 0 (auv_common.decoupled_model, the controller's model) and kinematics (1)."""
-    from auv_common.decoupled_model import decoupled_acceleration
-    eta, nu_r = x[:6], x[6:]
-    acc = decoupled_acceleration(vehicle, nu_r, x[3], x[4], X_tau, M_tau, N_tau)
-    return kinematics(eta, nu_r, (vc_n, vc_e, vc_d)) + tuple(float(a) for a in acc)

@@ -1,7 +1,8 @@
 """The actuator mapping of docs/method.md §5: generalized force (X_tau, M_tau, N_tau) to
 propeller speed and fin angles, saturated to the vehicle's limits, and back.
 
-    propeller:   X = K_T rho n|n| D_p^4        n in rev/s (published in rad/s)
+    propeller:   X = K_T rho n|n| D_p^4        n in rev/s (published in rad/s;
+                                               auv_common.propeller)
     stern plane: M = M_uuds u_r^2 delta_s      (M_uuds = x_fin k_L of the paper)
     rudder:      N = N_uudr u_r^2 delta_r
 
@@ -16,7 +17,7 @@ Behaviour at the edges:
 import math
 from typing import NamedTuple
 
-TWO_PI = 2.0 * math.pi
+from auv_common import propeller
 
 
 class ActuatorCommand(NamedTuple):
@@ -49,14 +50,14 @@ class ActuatorMapping:
         self.reverse_thrust = bool(reverse_thrust)
         self.min_speed = float(min_speed)
         # X = thrust_coefficient * n|n|, N/(rev/s)^2
-        self.thrust_coefficient = vehicle.K_T * vehicle.rho * vehicle.prop_diameter ** 4
-        self.n_max = vehicle.prop_speed_max / TWO_PI   # rev/s
+        self.thrust_coefficient = propeller.thrust_gain(vehicle)
+        self.n_max = propeller.rad_s_to_rev_s(vehicle.prop_speed_max)   # rev/s
         self.delta_max = vehicle.fin_angle_max         # rad
 
     # --- limits in force space ---
     def thrust_limits(self):
         """(X_min, X_max), N: the thrust range of the propeller."""
-        x_max = self.thrust_coefficient * self.n_max ** 2
+        x_max = self.thrust_coefficient * propeller.signed_square(self.n_max)
         return (-x_max if self.reverse_thrust else 0.0), x_max
 
     def fin_speed(self, u_r):
@@ -75,8 +76,7 @@ class ActuatorMapping:
         x_min, x_max = self.thrust_limits()
         sat = 1 if X_tau > x_max else (-1 if X_tau < x_min else 0)
         X = min(max(X_tau, x_min), x_max)
-        n = math.copysign(math.sqrt(abs(X) / self.thrust_coefficient), X)  # rev/s
-        return TWO_PI * n, X, sat
+        return propeller.speed_for(self.thrust_coefficient, X), X, sat
 
     @staticmethod
     def _fin(moment, coefficient, u2, delta_max):
@@ -125,9 +125,9 @@ class ActuatorMapping:
     def forces(self, prop_speed, stern_plane, rudder, u_r):
         """(X, M, N) that propeller speed (rad/s) and fin angles (rad) give at u_r (m/s),
         with the true u_r (no floor): the plant's propeller and fin-lift laws."""
-        n = prop_speed / TWO_PI
+        n = propeller.rad_s_to_rev_s(prop_speed)
         u2 = float(u_r) ** 2
-        return (self.thrust_coefficient * n * abs(n),
+        return (self.thrust_coefficient * propeller.signed_square(n),
                 self.vehicle.M_uuds * u2 * stern_plane,
                 self.vehicle.N_uudr * u2 * rudder)
 

@@ -1,8 +1,8 @@
 """An adaptive thrust map (`actuators.thrust_adaptation`): the propeller's thrust gain
 estimated from the surge motion, for any law. Pure Python, no ROS.
 
-The mapping's propeller law is X = K n|n| (auv_controller.actuators, K = K_T rho D^4 of
-the nominal vehicle). A plant whose propeller gives k times that thrust multiplies the
+The mapping's propeller law is X = K n|n| (auv_common.propeller, K = K_T rho D^4 of the
+nominal vehicle). A plant whose propeller gives k times that thrust multiplies the
 surge loop's gain by k: the paper's BASMC cycles the propeller between 0 and full rpm at
 k = 6 on the paper's scenario. The estimator fits k in the surge equation of the
 decoupled model (3),
@@ -27,7 +27,8 @@ speed, and the forgetting lets it follow.
 
 import math
 
-TWO_PI = 2.0 * math.pi
+from auv_common import propeller
+from auv_common.decoupled_model import decoupled_terms
 
 
 class ThrustGainEstimator:
@@ -58,10 +59,9 @@ class ThrustGainEstimator:
 
     def update(self, u_r, prop_speed, dt):
         """k_hat after this instant (explicit Euler of the filters, dt > 0)."""
-        from auv_common.decoupled_model import decoupled_terms
         f = decoupled_terms(self.vehicle, (u_r, 0.0, 0.0, 0.0, 0.0, 0.0))
-        n = prop_speed / TWO_PI
-        drag, phi = f.F_u * u_r, f.F_X * self.coefficient * n * abs(n)
+        n = propeller.rad_s_to_rev_s(prop_speed)
+        drag, phi = f.F_u * u_r, f.F_X * self.coefficient * propeller.signed_square(n)
         if self.u_f is None or dt <= 0.0:
             self.u_f, self.drag_f, self.phi_f = u_r, drag, phi
             return self.k_hat

@@ -1,36 +1,9 @@
-"""The REMUS-100 actuators: propeller thrust and torque (quadratic law) and the slew of a
-rate- and angle-limited actuator (fins, propeller speed). Plain floats, no ROS."""
+"""The REMUS-100's actuators as the plant moves them: the command saturated to the angle
+and speed limits, and the slew of a rate- and angle-limited actuator (fins, propeller
+speed). The propeller's thrust and torque are auv_common.propeller's. Plain floats, no
+ROS."""
 
 import math
-
-TWO_PI = 2.0 * math.pi
-
-
-def propeller_thrust(vehicle, speed_rad_s):
-    """T = K_T rho n|n| D^4 (N) for the propeller speed in rad/s (n = speed / 2 pi rev/s).
-
-    Defined for negative speed (reverse thrust). K_T from VehicleParams (net figure:
-    T(1500 rpm) = X_prop = 3.86 N, docs/vehicle.md).
-    """
-    n = speed_rad_s / TWO_PI
-    return vehicle.K_T * vehicle.rho * n * abs(n) * vehicle.prop_diameter ** 4
-
-
-def propeller_torque(vehicle, speed_rad_s):
-    """Q = K_Q rho n|n| D^5 (N m) acting on the hull in roll, signed as K_prop (negative at
-    positive speed: -0.543 N m at 1500 rpm)."""
-    n = speed_rad_s / TWO_PI
-    return vehicle.K_Q * vehicle.rho * n * abs(n) * vehicle.prop_diameter ** 5
-
-
-def rpm_to_rad_s(rpm):
-    """Shaft speed rpm -> rad/s."""
-    return rpm * TWO_PI / 60.0
-
-
-def rad_s_to_rpm(speed):
-    """Shaft speed rad/s -> rpm."""
-    return speed * 60.0 / TWO_PI
 
 
 def clamp(value, limit):

@@ -14,14 +14,17 @@ Per control period [t_k, t_{k+1}] with the command held:
 """
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import NamedTuple
 
-from auv_dynamics import actuators as act
-from auv_dynamics.actuators import TWO_PI, slew
+from auv_common import propeller
+from auv_common.decoupled_model import decoupled_acceleration
+from auv_common.params import node_defaults
+from auv_common.propeller import signed_square
+from auv_common.vehicle_model import (AttitudeSingularityError, check_pitch,
+                                      coupled_coefficients, coupled_rhs, kinematics)
+from auv_dynamics.actuators import ActuatorLimits, slew
 from auv_dynamics.current import ConstantCurrent, GaussMarkovCurrent
-from auv_dynamics.model import (AttitudeSingularityError, check_pitch, coupled_coefficients,
-                                coupled_rhs, decoupled_rhs)
 from auv_dynamics.uncertainty import MultiplierSchedule, scaled_vehicle
 
 MODELS = ('coupled', 'decoupled')
@@ -75,9 +78,6 @@ class PlantConfig:
         vehicle at rest at the origin, propeller stopped, fins neutral, in still water,
         with the nominal coefficients throughout; `changes`: fields set otherwise. (The
         conditions of the validation runs and of most plant tests.)"""
-        from dataclasses import replace
-
-        from auv_common.params import node_defaults
         calm = dict(initial_eta=(0.0,) * 6, initial_nu=(0.0,) * 6, initial_rpm=0.0,
                     initial_stern_plane=0.0, initial_rudder=0.0, current_model='constant',
                     current_velocity=(0.0, 0.0, 0.0), uncertainty_times=(0.0,),
@@ -200,16 +200,24 @@ def make_current(config):
                               config.current_seed, config.control_period)
 
 
+def decoupled_rhs(x, vehicle, X_tau, M_tau, N_tau, vc_n, vc_e, vc_d):
+    """Time derivative of x = (eta, nu_r) for the decoupled model (3) of docs/method.md with
+    d = 0 (auv_common.decoupled_model, the controller's model) and kinematics (1)."""
+    eta, nu_r = x[:6], x[6:]
+    acc = decoupled_acceleration(vehicle, nu_r, x[3], x[4], X_tau, M_tau, N_tau)
+    return kinematics(eta, nu_r, (vc_n, vc_e, vc_d)) + tuple(float(a) for a in acc)
+
+
 def actuator_stage_input(tau, act0, target, rates, gains, vc0, ac):
     """The coupled rhs inputs (X_ext, K_ext, M_ext, N_ext, delta_s, delta_r, vc_n, vc_e,
     vc_d, ac_n, ac_e, ac_d) at t_k + tau for actuators slewing from act0 towards target
     (prop rad/s, stern plane, rudder rad) at `rates`: propeller thrust and torque
-    gains[0] n|n|, gains[1] n|n| (n rad/s), the current vc0 + ac tau (NED, m/s) and its
+    gains[0] n|n|, gains[1] n|n| (n rad/s, auv_common.propeller), the current vc0 + ac tau (NED, m/s) and its
     acceleration ac. Plain arithmetic on tuples (a batch runner compiles it as it is)."""
     n = slew(act0[0], target[0], rates[0], tau)
     ds = slew(act0[1], target[1], rates[1], tau)
     dr = slew(act0[2], target[2], rates[2], tau)
-    nn = n * abs(n)
+    nn = signed_square(n)
     return (gains[0] * nn, gains[1] * nn, 0.0, 0.0, ds, dr,
             vc0[0] + ac[0] * tau, vc0[1] + ac[1] * tau, vc0[2] + ac[2] * tau,
             ac[0], ac[1], ac[2])
@@ -245,7 +253,7 @@ class Plant:
         self.config = config
         self.n_sub = config.substeps()
         self.h = config.control_period / self.n_sub
-        self.limits = act.ActuatorLimits(vehicle)
+        self.limits = ActuatorLimits(vehicle)
         self.schedule = MultiplierSchedule(config.uncertainty_times,
                                            config.uncertainty_multipliers)
         self.current = make_current(config)
@@ -257,7 +265,7 @@ class Plant:
         nu = [float(v) for v in config.initial_nu]
         self.x = list(eta) + [nu[0] - uc[0], nu[1] - uc[1], nu[2] - uc[2]] + nu[3:]
         if config.command_input == 'actuator':
-            self.act = self.limits.clip_command(act.rpm_to_rad_s(config.initial_rpm),
+            self.act = self.limits.clip_command(propeller.rpm_to_rad_s(config.initial_rpm),
                                                 config.initial_stern_plane, config.initial_rudder)
         else:
             self.act = (0.0, 0.0, 0.0)
@@ -365,8 +373,7 @@ class Plant:
         """A StageInputs: tau -> the rhs inputs at t_k + tau. The actuators slew from
         `act0` towards `target` (actuator input), or the `wrench` is applied."""
         vehicle = self.vehicle  # the propeller is not a hydrodynamic coefficient: nominal
-        gains = (vehicle.K_T * vehicle.rho * vehicle.prop_diameter ** 4 / TWO_PI ** 2,
-                 vehicle.K_Q * vehicle.rho * vehicle.prop_diameter ** 5 / TWO_PI ** 2)
+        gains = propeller.gains_rad_s(vehicle)
         limits = self.limits
         rates = (limits.prop_accel_max, limits.fin_rate_max, limits.fin_rate_max)
         return StageInputs(tuple(act0), None if target is None else tuple(target),

@@ -24,7 +24,7 @@ import argparse
 import math
 
 from auv_common.cli import description
-from auv_dynamics.actuators import rpm_to_rad_s
+from auv_common.propeller import rpm_to_rad_s
 from auv_dynamics.plant import ActuatorCommand, Plant, PlantConfig
 
 NOMINAL_RPM = 1500.0

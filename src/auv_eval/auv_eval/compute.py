@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 
+from auv_common.propeller import rpm_to_rad_s
 from auv_eval.metrics import NAN, MetricSettings, RunMetrics
 from auv_eval.saturation import (ACTUATOR_JOINTS, actuator_ranges, burst_durations,
                                  limit_bursts, limit_cycle_share, limit_flags, limit_returns,
@@ -339,7 +340,7 @@ def _activity_metrics(run, m, settings):
                         total_variation_rate(series.t[late], series[joint][late]))
     if run.has('actuator_cmd', 'propeller'):
         cmd = run.series['actuator_cmd']
-        step = settings.prop_step_rpm * 2.0 * math.pi / 60.0
+        step = rpm_to_rad_s(settings.prop_step_rpm)
         m.propeller_steps = float(step_count(cmd['propeller'], step))
         late = cmd.t >= after
         m.propeller_steps_after = float(step_count(cmd['propeller'][late], step))

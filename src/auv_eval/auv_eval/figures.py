@@ -29,14 +29,13 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from auv_eval.metrics import MetricSettings, format_value  # noqa: E402
+from auv_eval.metrics import RPM, MetricSettings, format_value  # noqa: E402
 from auv_eval.saturation import ACTUATOR_JOINTS, actuator_ranges  # noqa: E402
 from auv_eval.signal_stats import align, convergence_time  # noqa: E402
 
 DPI = 120
 DEG = 180.0 / math.pi
 START_SKIP = 10.0     # s: Fig. 6's scale ignores the first seconds (the start from rest)
-RPM = 60.0 / (2.0 * math.pi)
 FIGURES = (('fig4_path.png', 'path'), ('fig5_errors.png', 'errors'),
            ('fig6_estimates.png', 'estimates'), ('fig7_inputs.png', 'inputs'),
            ('fig8_speeds.png', 'speeds'))

@@ -56,9 +56,11 @@ s, band and window values in `MetricSettings`):
 import math
 from dataclasses import dataclass, field, fields
 
+from auv_common.propeller import rad_s_to_rpm
+
 NAN = math.nan
 DEG = 180.0 / math.pi            # rad -> deg, rad/s -> deg/s
-RPM = 60.0 / (2.0 * math.pi)     # rad/s -> rpm
+RPM = rad_s_to_rpm(1.0)          # rad/s -> rpm
 BETTER = ('lower', 'abs', 'higher', None)
 
 

@@ -8,6 +8,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from auv_common.propeller import rpm_to_rad_s
 from auv_eval.signal_stats import time_and_signal
 
 NAN = math.nan
@@ -50,9 +51,9 @@ def actuator_ranges(run):
             or not isinstance(reverse, bool):
         return None
     rpm_max, fin_deg, rpm_rate, fin_rate_deg = (float(v) for v in values)
-    prop_max = rpm_max * 2.0 * math.pi / 60.0
+    prop_max = rpm_to_rad_s(rpm_max)
     return ActuatorRanges(-prop_max if reverse else 0.0, prop_max, math.radians(fin_deg),
-                          rpm_rate * 2.0 * math.pi / 60.0, math.radians(fin_rate_deg))
+                          rpm_to_rad_s(rpm_rate), math.radians(fin_rate_deg))
 
 
 def limit_flags(x, lower, upper, tol):

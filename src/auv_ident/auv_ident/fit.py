@@ -1,7 +1,7 @@
 """The least-squares fit of the vehicle's coefficients from manoeuvre samples.
 
 Model: the coupled 6-DOF model of the plant and of the feasibility check
-(auv_dynamics.model, docs/method.md (2)), whose subset the autopilot's decoupled model (3)
+(auv_common.vehicle_model, docs/method.md (2)), whose subset the autopilot's decoupled model (3)
 uses. At each pair of consecutive instants k, k+1 the equation error is, per degree of
 freedom j of surge, sway, heave, pitch and yaw,
 
@@ -32,8 +32,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from auv_dynamics.actuators import TWO_PI
-from auv_dynamics.model import coupled_coefficients, coupled_rhs, mass_matrix
+from auv_common import propeller
+from auv_common.vehicle_model import coupled_coefficients, coupled_rhs, mass_matrix
 
 # Coefficients fitted, by the degree of freedom whose equation holds them (z_g is in
 # several: the restoring moment of pitch and roll and the rigid-body terms).
@@ -105,7 +105,7 @@ def _pairs(samples):
         x = np.hstack([s.eta, s.nu_r])
         mid = 0.5 * (x[:-1] + x[1:])
         # thrust goes with n|n|: its mid-point value is the mean of the ends' n|n|
-        nn = s.act[:, 0] * np.abs(s.act[:, 0])
+        nn = propeller.signed_square(s.act[:, 0])
         act = np.column_stack([0.5 * (nn[:-1] + nn[1:]), 0.5 * (s.act[:-1, 1:] + s.act[1:, 1:])])
         dts.append(dt[keep])
         xs.append(mid[keep])
@@ -122,9 +122,8 @@ def equation_error(vehicle, pairs):
     """(rows, 6) of M nu_r' and of F for `vehicle` at the instants of `pairs`."""
     dt, x, act, dnu, _ = pairs
     coefficients = _identity_coefficients(vehicle)
-    # propeller thrust and torque per n|n| (n rad/s), as the plant's actuator model
-    thrust = vehicle.K_T * vehicle.rho * vehicle.prop_diameter ** 4 / TWO_PI ** 2
-    torque = vehicle.K_Q * vehicle.rho * vehicle.prop_diameter ** 5 / TWO_PI ** 2
+    # propeller thrust and torque per n|n| (n rad/s), as the plant applies them
+    thrust, torque = propeller.gains_rad_s(vehicle)
     force = np.empty((len(dt), 6))
     for k in range(len(dt)):
         nn, ds, dr = act[k]

@@ -17,13 +17,14 @@ import math
 import os
 import sys
 
+from auv_common import propeller
 from auv_common.vehicle import VehicleParams
 
 
 def steady_speed(vehicle, rpm):
     """Straight, level, fins neutral: u = sqrt(T(rpm) / -X_uu), m/s (the surge balance
-    of the model; T = prop_thrust_nominal (rpm / prop_nominal_rpm)^2)."""
-    thrust = vehicle.prop_thrust_nominal * (rpm / vehicle.prop_nominal_rpm) ** 2
+    of the model; T the propeller law's at rpm)."""
+    thrust = propeller.thrust(vehicle, propeller.rpm_to_rad_s(rpm))
     return math.sqrt(thrust / -vehicle.X_uu) if vehicle.X_uu < 0.0 else math.inf
 
 

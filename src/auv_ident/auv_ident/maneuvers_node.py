@@ -25,10 +25,10 @@ from auv_common import frames, interfaces
 from auv_common.graph_node import GraphNode, run_node
 from auv_common.lockstep import Health, LockstepInputs, check_health_period, input_parameters
 from auv_common.params import ConfigError, vehicle_from_parameters
+from auv_common.propeller import rpm_to_rad_s
 from auv_common.ros_io import (create_publisher, create_subscription, input_qos, ns_to_stamp,
                                offered_qos, qos_for, read_odometry, read_twist)
 from auv_common.vehicle import VehicleParams
-from auv_dynamics.actuators import rpm_to_rad_s
 from auv_ident.schedule import (PARAMETER_DESCRIPTIONS, SAFE, Abort, Maneuvers,
                                 plan_from_parameters)
 

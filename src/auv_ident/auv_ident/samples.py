@@ -31,7 +31,7 @@ class Samples:
 def slewed(t, commands, rates, start=(0.0, 0.0, 0.0)):
     """The actuators' state at the instants `t` when each command (N, 3) is held from
     its instant to the next and the actuators move towards it at most at `rates`
-    (3 numbers, per s), as the plant's actuator model does (auv_dynamics.actuators)."""
+    (3 numbers, per s), as the plant's actuators do (auv_dynamics.actuators.slew)."""
     state = np.array(start, dtype=float)
     out = np.empty((len(t), 3))
     for k in range(len(t)):

@@ -7,10 +7,15 @@ schedule knows only the `described` vehicle's limits and fin sign. Used by the t
 docs/ident.md; the graph does the same through the maneuvers node.
 """
 
+from dataclasses import replace
+
 import numpy as np
 
-from auv_dynamics.actuators import rpm_to_rad_s
+from auv_common.params import node_defaults
+from auv_common.propeller import rad_s_to_rpm, rpm_to_rad_s
+from auv_common.vehicle_model import AttitudeSingularityError
 from auv_dynamics.plant import ActuatorCommand, Plant, PlantConfig
+from auv_ident.fit import MIN_SPEED
 from auv_ident.samples import Samples
 from auv_ident.schedule import SAFE, Abort, Maneuvers, plan_from_parameters
 
@@ -18,7 +23,6 @@ from auv_ident.schedule import SAFE, Abort, Maneuvers, plan_from_parameters
 def maneuver_parameters(overrides=None):
     """The maneuvers node's parameter values: config/ident.yaml's defaults (and the
     shared ones) with `overrides`."""
-    from auv_common.params import node_defaults
     values = node_defaults('maneuvers')
     values.update(overrides or {})
     return values
@@ -59,11 +63,6 @@ def predict_windows(samples, vehicle, window=5.0, make_plant=Plant):
     as the command) until the next start. Windows slower than auv_ident.fit.MIN_SPEED
     are left out; a window whose simulation fails (an attitude beyond the model's
     range) ends there."""
-    import math
-    from dataclasses import replace
-
-    from auv_dynamics.model import AttitudeSingularityError
-    from auv_ident.fit import MIN_SPEED
     period = float(np.median(np.diff(samples.t)))
     base = replace(PlantConfig.still_water(), control_period=period,
                    integration_step=period / max(1, round(period / 0.02)))
@@ -76,7 +75,7 @@ def predict_windows(samples, vehicle, window=5.0, make_plant=Plant):
         if samples.nu_r[k0, 0] > MIN_SPEED:
             config = replace(base, initial_eta=tuple(samples.eta[k0]),
                              initial_nu=tuple(samples.nu_r[k0]),
-                             initial_rpm=act[k0, 0] * 60.0 / (2.0 * math.pi),
+                             initial_rpm=rad_s_to_rpm(act[k0, 0]),
                              initial_stern_plane=act[k0, 1], initial_rudder=act[k0, 2])
             plant = make_plant(vehicle, config)
             try:

@@ -2,7 +2,8 @@
 
 Pure Python (math + numpy), no ROS. `maneuver_limits(vehicle, u_rd)` gives, at the
 relative surge speed u_r = u_rd, the steady states of the coupled 6-DOF model of the
-plant (auv_dynamics.model, docs/method.md (2): Prestero's REMUS-100) with a fin at its limit:
+plant (auv_common.vehicle_model, docs/method.md (2): Prestero's REMUS-100) with a fin at
+its limit:
 
 - turn: level, rudder at +-fin_angle_max, unknowns (X, v, r) solving the surge, sway and
   yaw force balance -> the smallest turn radius sqrt(u^2 + v^2) / |r| (relative to the
@@ -50,7 +51,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from auv_common import propeller
 from auv_common.params import ConfigError
+from auv_common.vehicle_model import THETA_LIMIT, coupled_coefficients, coupled_rhs, mass_matrix
 
 MODES = ('warn', 'refuse')      # path.feasibility
 _SAMPLE_SPACING = 0.5           # m between the samples of a segment (at least 9 per segment)
@@ -143,8 +146,7 @@ def maneuver_limits(vehicle, u_rd):
                                       and u_rd > 0.0):
         raise ConfigError(f'u_rd: must be a finite number > 0 m/s, got {u_rd!r}')
     u = float(u_rd)
-    x_max = vehicle.K_T * vehicle.rho * vehicle.prop_diameter ** 4 * (
-        vehicle.prop_speed_max / (2.0 * math.pi)) ** 2          # N, at prop_rpm_max
+    x_max = propeller.max_thrust(vehicle)                    # N, at prop_rpm_max
     states = _steady_states(vehicle, u)
     limits, speed = {}, u
     for name, (value, thrust) in states.items():
@@ -202,7 +204,6 @@ class _SteadyFlight:
     steady climbs, dives and pitch reversals found from them."""
 
     def __init__(self, vehicle, u):
-        from auv_dynamics.model import coupled_coefficients, mass_matrix
         self.vehicle, self.u = vehicle, u
         self.coefficients = coupled_coefficients(vehicle)
         self.mass = mass_matrix(vehicle)
@@ -210,7 +211,6 @@ class _SteadyFlight:
 
     def forces(self, theta, nu_r, X, delta_s, delta_r):
         """Generalized force left over (M nu_r'), N and N m: zero in a steady state."""
-        from auv_dynamics.model import coupled_rhs
         state = (0.0, 0.0, 0.0, 0.0, theta, 0.0) + tuple(nu_r)
         acc = coupled_rhs(state, self.coefficients, X, 0.0, 0.0, 0.0, delta_s, delta_r,
                           0.0, 0.0, 0.0, 0.0, 0.0, 0.0)[6:]
@@ -226,7 +226,6 @@ class _SteadyFlight:
         """The steepest steady flight-path elevation theta - atan(w/u) with the stern
         plane at delta_s (rad): the first pitch, from level towards where the fin
         pushes, at which the pitch moment balances once surge and heave do; and X."""
-        from auv_dynamics.model import THETA_LIMIT
         u = self.u
         guess = [np.array([1.0, 0.0])]
 
@@ -266,7 +265,6 @@ class _SteadyFlight:
         moved to delta_s at its rate limit, thrust held (the coupled model, RK4 at
         0.02 s, at most 120 s). 0 where that trim is not found (the fins overpower the
         restoring moment) or the pitch does not pass level."""
-        from auv_dynamics.model import coupled_rhs
         if -delta_s not in self.trims:
             return 0.0
         theta, w, thrust = self.trims[-delta_s]
