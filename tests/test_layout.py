@@ -121,6 +121,11 @@ LAYERS = {
 }
 DESCRIPTION = ('auv_common.vehicle', 'auv_common.vehicle_model', 'auv_common.decoupled_model',
                'auv_common.propeller')
+# The nodes that run on a real vehicle (the path, guidance and autopilot, the
+# identification's manoeuvres and the recorder).
+ONBOARD_NODES = ('auv_path.path_node', 'auv_guidance.guidance_node',
+                 'auv_controller.autopilot_node', 'auv_ident.maneuvers_node',
+                 'auv_bag.recorder_node')
 
 
 def test_every_package_has_its_layer():
@@ -145,12 +150,33 @@ def test_onboard_packages_need_no_simulator():
         assert 'auv_dynamics' not in {e.text for e in xml}, package
 
 
+def loaded(graph, module):
+    """Every module of ours that importing `module` may load (function-level imports
+    included)."""
+    seen, todo = set(), [module]
+    while todo:
+        for dep in graph.get(todo.pop(), ()):
+            if dep not in seen:
+                seen.add(dep)
+                todo.append(dep)
+    return seen
+
+
+def test_onboard_nodes_load_no_simulator():
+    graph = module_imports()
+    for node in ONBOARD_NODES:
+        assert node in graph, node
+        simulator = sorted(m for m in loaded(graph, node) if m.split('.')[0] == 'auv_dynamics')
+        assert not simulator, f'{node} loads {simulator}'
+
+
 def test_vehicle_description_is_pure():
-    """The vehicle's description imports of ours only itself: no ROS node, no simulator."""
+    """The vehicle's description imports of ours only itself and auv_common.angles: no
+    ROS node, no simulator."""
     modules = module_imports()
     for module in DESCRIPTION:
         ours = modules[module] - set(PACKAGES)      # 'from auv_common import propeller'
-        assert ours <= set(DESCRIPTION), (module, ours)
+        assert ours <= set(DESCRIPTION) | {'auv_common.angles'}, (module, ours)
 
 
 # The propeller law's forms (thrust or torque coefficient times the speed, rpm <-> rad/s)

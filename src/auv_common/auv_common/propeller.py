@@ -15,7 +15,7 @@ its inverse, n = sqrt(X_tau / (K_T rho D_p^4)). The shaft speed is published in 
 
 import math
 
-TWO_PI = 2.0 * math.pi
+from auv_common.angles import TWO_PI      # rad per revolution
 
 
 def rpm_to_rad_s(rpm):
