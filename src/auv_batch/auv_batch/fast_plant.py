@@ -1,6 +1,6 @@
 """The plant's RK4 period compiled with numba, for batch runs (no ROS).
 
-`FastPlant` is auv_dynamics.plant.Plant with `_integrate` (the RK4 substeps of one
+`FastPlant` is auv_dynamics.plant.Plant with `integrate` (the RK4 substeps of one
 control period) replaced by a numba-compiled loop over the SAME right-hand side
 (auv_common.vehicle_model.coupled_rhs, compiled from its source as it is): the arithmetic is
 the same, so a FastPlant trajectory equals the Plant's (a test holds it to 1e-9 over the
@@ -39,7 +39,7 @@ _stage_input = numba.njit(cache=True)(types.FunctionType(
 @numba.njit(cache=True)
 def actuator_stages(act0, target, rates, gains, vc0, ac, h, n):
     """The (2 n + 1, 12) stage inputs of n substeps of h: at tau = 0, then for substep i
-    at i h + h/2 and i h + h (Plant._integrate's stage times)."""
+    at i h + h/2 and i h + h (Plant.integrate's stage times)."""
     stages = np.empty((2 * n + 1, 12))
     half = 0.5 * h
     stages[0] = np.array(_stage_input(0.0, act0, target, rates, gains, vc0, ac))
@@ -62,7 +62,7 @@ def _stage_rhs(x, c, s):
 def rk4_substeps(x, c, stages, h, n):
     """n RK4 substeps of x (float64[12]) with coefficients c (coupled_coefficients) and
     the rhs inputs stages[2 i], stages[2 i + 1], stages[2 i + 2] at the start, middle
-    and end of substep i: Plant._integrate's arithmetic in its order. Returns
+    and end of substep i: Plant.integrate's arithmetic in its order. Returns
     (x, i_bad): i_bad = -1, else the substep after which the pitch is beyond
     THETA_LIMIT or the state non-finite (x is then that state)."""
     half = 0.5 * h
@@ -94,12 +94,12 @@ def rk4_substeps(x, c, stages, h, n):
 class FastPlant(Plant):
     """Plant whose coupled-model RK4 runs compiled (same results, see the module)."""
 
-    def _integrate(self, x, t_k, inputs):
+    def integrate(self, x, t_k, inputs):
         if self.config.model != 'coupled':
-            return super()._integrate(x, t_k, inputs)
+            return super().integrate(x, t_k, inputs)
         kernel = rk4_substeps
         h, half, n = self.h, 0.5 * self.h, self.n_sub
-        # the stage times of Plant._integrate: tau0 = i h, tau0 + h/2, tau0 + h
+        # the stage times of Plant.integrate: tau0 = i h, tau0 + h/2, tau0 + h
         if inputs.wrench is None:
             stages = actuator_stages(inputs.act0, inputs.target, inputs.rates, inputs.gains,
                                      inputs.vc0, inputs.ac, h, n)

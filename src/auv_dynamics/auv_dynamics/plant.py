@@ -323,7 +323,7 @@ class Plant:
         t_k = self.t
         x = self.x
         inputs = self._stage_inputs(act0, target, wrench, vc0, ac)
-        x = self._integrate(x, t_k, inputs)
+        x = self.integrate(x, t_k, inputs)
 
         self.x = x
         self.vc = vc1
@@ -333,7 +333,7 @@ class Plant:
             self.act_rates = tuple((b - a) / T for a, b in zip(act0, self.act))
         return self.output()
 
-    def _integrate(self, x, t_k, inputs):
+    def integrate(self, x, t_k, inputs):
         """The RK4 substeps of one period from state x (12 floats) at t_k, with the rhs
         inputs `inputs(tau)`; returns the state (list) at t_k + control_period.
         (A batch runner may override this with a compiled equivalent.)"""

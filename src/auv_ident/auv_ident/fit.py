@@ -31,6 +31,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import linalg, optimize, stats
 
 from auv_common import propeller
 from auv_common.vehicle_model import coupled_coefficients, coupled_rhs, mass_matrix
@@ -156,17 +157,10 @@ def _bound_text(lower, upper, on_bound):
     return '<= 0' if np.isfinite(upper) else '>= 0'
 
 
-def fit(samples, prior, prior_sd=1.0, fitted=FITTED):
-    """FitResult of a list of Samples against the described VehicleParams `prior`.
-    ValueError when the samples hold too few instants."""
-    from scipy import linalg, optimize, stats
-    pairs = _pairs(samples)
-    names = [n for dof in fitted for n in fitted[dof]]
-    if pairs is None or len(pairs[0]) < 10 * len(names):
-        raise ValueError(f'{0 if pairs is None else len(pairs[0])} usable instants (moving '
-                         f'faster than {MIN_SPEED} m/s): too few to fit {len(names)} '
-                         'coefficients; record the manoeuvres first')
-    rows = [DOFS[d] for d in fitted]
+def _linearized(prior, pairs, names, rows):
+    """(theta0, e0, A) of the equation error in the coefficients `names`: the prior's
+    values, its error (N, dofs) and the exact differences A (N, dofs, params), with
+    e = e0 + A (theta - theta0) (the error is linear in theta)."""
     theta0 = np.array([getattr(prior, n) for n in names])
 
     def error(theta):
@@ -175,43 +169,60 @@ def fit(samples, prior, prior_sd=1.0, fitted=FITTED):
         return (inertial - force)[:, rows]
 
     e0 = error(theta0)
-    # The error is linear in theta: its columns are exact differences.
     steps = np.where(np.abs(theta0) > 1e-6, np.abs(theta0), 1e-3)
     columns = []
     for i, h in enumerate(steps):
         theta = theta0.copy()
         theta[i] += h
         columns.append((error(theta) - e0) / h)
-    A = np.stack(columns, axis=-1)            # (N, dofs, params): e = e0 + A (theta - theta0)
+    return theta0, e0, np.stack(columns, axis=-1)
+
+
+def _system(A, e0, scale, prior_sigma):
+    """(lhs, rhs) of the weighted least-squares step with the priors' rows."""
+    count = A.shape[-1]
+    lhs = np.vstack([(A / scale[None, :, None]).reshape(-1, count),
+                     np.diag(1.0 / prior_sigma)])
+    rhs = np.concatenate([(-e0 / scale).ravel(), np.zeros(count)])
+    return lhs, rhs
+
+
+def _solve(names, theta0, e0, A, prior_sigma):
+    """(delta, delta_free, lower, upper, lhs): the bounded step (two passes, each row
+    weighted by the residual spread of its degree of freedom), the unbounded one, the
+    bounds of the step and the last pass's weighted system."""
     scale = np.sqrt(np.mean(e0 ** 2, axis=0)) + 1e-9
-    prior_sigma = prior_sd * np.where(np.abs(theta0) > 1e-6, np.abs(theta0), 1.0)
     delta_free = None
     for _ in range(2):
-        lhs = np.vstack([(A / scale[None, :, None]).reshape(-1, len(names)),
-                         np.diag(1.0 / prior_sigma)])
-        rhs = np.concatenate([(-e0 / scale).ravel(), np.zeros(len(names))])
+        lhs, rhs = _system(A, e0, scale, prior_sigma)
         delta_free, *_ = linalg.lstsq(lhs, rhs)
         lower, upper = _bounds(names, theta0, theta0 + delta_free)
         delta = optimize.lsq_linear(lhs, rhs, bounds=(lower, upper), method='bvls',
                                     tol=1e-12).x
         after = e0 + A @ delta
         scale = np.sqrt(np.mean(after ** 2, axis=0)) + 1e-9
-    lhs = np.vstack([(A / scale[None, :, None]).reshape(-1, len(names)),
-                     np.diag(1.0 / prior_sigma)])
-    # On a bound: the coefficient's interval is not the data's (it is held there). The
-    # others' intervals are those of the fit with the bound ones fixed.
+    lhs, _ = _system(A, e0, scale, prior_sigma)
+    return delta, delta_free, lower, upper, lhs
+
+
+def _covariance(lhs, delta, lower, upper):
+    """(covariance, on_bound) of the step. On a bound: the coefficient's interval is not
+    the data's (it is held there); the others' are those of the fit with the bound ones
+    fixed."""
     on_bound = np.array([(np.isfinite(lo) and d <= lo + 1e-9 * max(1.0, abs(lo))) or
                          (np.isfinite(hi) and d >= hi - 1e-9 * max(1.0, abs(hi)))
                          for d, lo, hi in zip(delta, lower, upper)], dtype=bool)
-    covariance = np.zeros((len(names), len(names)))
+    covariance = np.zeros((len(delta), len(delta)))
     free = ~on_bound
     if free.any():
         sub = lhs[:, free]
         covariance[np.ix_(free, free)] = linalg.pinv(sub.T @ sub)
-    z = stats.norm.ppf(0.975)
-    theta = theta0 + delta
-    vehicle = prior.replace(**dict(zip(names, (float(v) for v in theta))))
-    inertial, force = equation_error(vehicle, pairs)
+    return covariance, on_bound
+
+
+def _residuals(fitted, e0, inertial, force):
+    """(residuals, measured, predicted) per degree of freedom: rms before and after and
+    R^2 after, and the measured and predicted generalized forces."""
     residuals, measured, predicted = {}, {}, {}
     for column, dof in enumerate(fitted):
         j = DOFS[dof]
@@ -221,6 +232,27 @@ def fit(samples, prior, prior_sd=1.0, fitted=FITTED):
                           float(np.sqrt(np.mean((inertial[:, j] - force[:, j]) ** 2))),
                           float(r2))
         measured[dof], predicted[dof] = inertial[:, j], force[:, j]
+    return residuals, measured, predicted
+
+
+def fit(samples, prior, prior_sd=1.0, fitted=FITTED):
+    """FitResult of a list of Samples against the described VehicleParams `prior`.
+    ValueError when the samples hold too few instants."""
+    pairs = _pairs(samples)
+    names = [n for dof in fitted for n in fitted[dof]]
+    if pairs is None or len(pairs[0]) < 10 * len(names):
+        raise ValueError(f'{0 if pairs is None else len(pairs[0])} usable instants (moving '
+                         f'faster than {MIN_SPEED} m/s): too few to fit {len(names)} '
+                         'coefficients; record the manoeuvres first')
+    theta0, e0, A = _linearized(prior, pairs, names, [DOFS[d] for d in fitted])
+    prior_sigma = prior_sd * np.where(np.abs(theta0) > 1e-6, np.abs(theta0), 1.0)
+    delta, delta_free, lower, upper, lhs = _solve(names, theta0, e0, A, prior_sigma)
+    covariance, on_bound = _covariance(lhs, delta, lower, upper)
+    z = stats.norm.ppf(0.975)
+    theta = theta0 + delta
+    vehicle = prior.replace(**dict(zip(names, (float(v) for v in theta))))
+    inertial, force = equation_error(vehicle, pairs)
+    residuals, measured, predicted = _residuals(fitted, e0, inertial, force)
     coefficients = [
         Coefficient(n, float(p), float(v), float(z * math.sqrt(max(c, 0.0))),
                     _bound_text(lo, hi, b), float(p + f))
