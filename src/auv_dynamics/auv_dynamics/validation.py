@@ -24,6 +24,8 @@ import argparse
 import math
 
 from auv_common.cli import description
+from auv_common.params import (default_files, merge_parameter_files, node_defaults,
+                               parameters_for, vehicle_from_parameters)
 from auv_common.propeller import rpm_to_rad_s
 from auv_dynamics.plant import ActuatorCommand, Plant, PlantConfig
 
@@ -79,8 +81,6 @@ def against_prestero(name, value):
 
 def load_vehicle():
     """The nominal VehicleParams of the installed config/remus100.yaml."""
-    from auv_common.params import (default_files, merge_parameter_files, parameters_for,
-                                   vehicle_from_parameters)
     values = parameters_for('plant', merge_parameter_files(default_files()))
     return vehicle_from_parameters(values, 'config/remus100.yaml')
 
@@ -167,7 +167,6 @@ def figures(vehicle, step):
 
 def default_step():
     """The plant's integration step from its defaults (config/plant.yaml)."""
-    from auv_common.params import node_defaults
     return float(node_defaults('plant')['integration_step'])
 
 
