@@ -1,14 +1,17 @@
-"""Run a scenario in one process, without ROS: the same core objects as the four nodes,
-called in the same order with the same conversions at the message boundaries, so a
-batch trajectory is the graph's trajectory (a test holds them to 1e-6 m).
+"""Run a scenario in one process, without ROS: the nodes' own step objects (PathStep,
+GuidanceStep, AutopilotStep: each node's whole per-instant work), called in the graph's
+order with the same conversions at the message boundaries, so a batch trajectory is the
+graph's trajectory (a test holds them to 1e-6 m). The runner keeps no node logic of its
+own: the loiter retune, the STOP at the end and the navigation filters are the steps'.
 
     python -m auv_batch.batch [SCENARIO] [--fast]    # the run's end and its metrics table
 
 Per control instant t_k (the lockstep protocol of the graph):
-  plant output [-> sensor model, when plant sensors.enabled] -> odometry (Euler -> quaternion -> Euler) -> path node (VirtualTarget)
-  -> target message (quaternion of theta_F, psi_F) -> guidance node (guidance_inputs,
-  law.step) -> reference (named vector) -> autopilot (law.step) -> actuator_cmd or
-  wrench_cmd -> plant.step.
+  plant output [-> sensor model, when plant sensors.enabled] -> odometry (Euler ->
+  quaternion -> Euler) -> PathStep -> target message (quaternion of theta_F, psi_F)
+  -> GuidanceStep -> reference (named vector) -> AutopilotStep -> actuator_cmd or
+  wrench_cmd -> plant.step; path/complete -> the guidance's and the autopilot's
+  complete_at.
 """
 
 import argparse
@@ -73,7 +76,7 @@ class BatchResult:
     status: str
     extra: dict = field(default_factory=dict)   # per-instant arrays for the metrics
     #   (see METRIC_SERIES), 'internal_fields': the guidance law's internals names and
-    #   'actuator_ranges': the actuator limits (auv_eval.metrics.ActuatorRanges)
+    #   'actuator_ranges': the actuator limits (auv_eval.saturation.ActuatorRanges)
     error: str = ''                              # the exception that ended the run, if any
     end: str = ''       # how the path ended (auv_path.mission_target.EndState.text), once complete
 
@@ -83,16 +86,19 @@ class BatchRun:
 
     def __init__(self, scenario, plant_vehicle=None, fast=False):
         """`plant_vehicle`: the VehicleParams the PLANT simulates (e.g. with sampled
-        coefficient factors, auv_batch.montecarlo); None = the scenario's. The autopilot
+        coefficient factors, auv_batch.sweep); None = the scenario's. The autopilot
         always keeps the scenario's (nominal) coefficients. `fast`: the plant's RK4 runs
         compiled (auv_batch.fast_plant.FastPlant, the same arithmetic: tested equal)."""
         from auv_common.mission import MissionEnd
         from auv_common.navigation import make_navigation
         from auv_controller.autopilot import make_autopilot
+        from auv_controller.autopilot_step import AutopilotStep
         from auv_dynamics.plant import Plant, PlantConfig
         from auv_dynamics.sensors import make_sensors
+        from auv_guidance.guidance_step import GuidanceStep
         from auv_guidance.laws import make_guidance
         from auv_path.parameters import mission_target
+        from auv_path.path_step import PathStep
         plant_params = scenario.node('plant')
         if plant_vehicle is None:
             plant_vehicle = vehicle_from_parameters(plant_params, 'plant')
@@ -103,15 +109,22 @@ class BatchRun:
         self.sensors = make_sensors(plant_params, self.plant.config.control_period)
         # The path node's target: the path's end (target.end_band, end_timeout) and the
         # longest step (control_period) as the node has them
-        self.path, self.target = mission_target(scenario.node('path'))
-        self.mission_end = MissionEnd.from_parameters(scenario.node('autopilot'))
+        # The nodes' step objects, each with its node's parameters (its own navigation
+        # filter, navigation.*, and its mission end, mission.*, as the node has them)
+        path_params = scenario.node('path')
+        self.path, self.target = mission_target(path_params)
+        self.path_step = PathStep(self.target, make_navigation(path_params, 'path'))
         guidance_params = scenario.node('guidance')
         self.guidance = make_guidance(guidance_params['law'], guidance_params)
+        self.guidance_step = GuidanceStep(
+            self.guidance, MissionEnd.from_parameters(guidance_params, 'guidance'),
+            guidance_params['control_period'], make_navigation(guidance_params, 'guidance'))
         autopilot_params = scenario.node('autopilot')
         self.autopilot = make_autopilot(autopilot_params['law'], autopilot_params,
                                         vehicle_from_parameters(autopilot_params, 'autopilot'))
-        # navigation.* (/**): every node conditions its inputs alike; here once for all
-        self.navigation = make_navigation(scenario.node('autopilot'), 'navigation')
+        self.autopilot_step = AutopilotStep(
+            self.autopilot, MissionEnd.from_parameters(autopilot_params, 'autopilot'),
+            make_navigation(autopilot_params, 'autopilot'))
         self.command_input = plant_params['command_input']
         self.period_ns = seconds_to_ns(plant_params['control_period'])
         self.duration = float(scenario.runner['duration'])
@@ -148,15 +161,10 @@ class BatchRun:
 
     def _loop(self, rows, extra, stop_on_complete):
         """The lockstep loop; appends one row per instant; returns (complete, status)."""
-        from auv_common.mission import EndSwitch
         from auv_common.reference import Reference
-        from auv_controller.command import STOP
         from auv_dynamics.plant import ActuatorCommand, WrenchCommand
-        from auv_guidance.error_rates import guidance_inputs
-        from auv_guidance.ilos import with_speed
         out = self.plant.output()
         last_ns = None
-        end = EndSwitch()   # the guidance's and the autopilot's (the graph's nodes each have one)
         while True:
             stamp_ns = out.k * self.period_ns
             dt = 0.0 if last_ns is None else (stamp_ns - last_ns) * 1e-9
@@ -164,22 +172,14 @@ class BatchRun:
             measured = out if self.sensors is None else self.sensors.measure(out)
             eta, nu = odometry_round_trip(measured.eta, measured.nu)
             nu_r = tuple(float(v) for v in measured.nu_r)
-            if self.navigation is not None:
-                eta, nu, nu_r = self.navigation.step(eta, nu, nu_r, dt)
-            target = self.target.step(eta, nu_r, dt)
-            if end.switch(stamp_ns) and self.mission_end.behaviour == 'loiter':
-                self.guidance.retune(with_speed(self.guidance.gains,
-                                                self.mission_end.loiter_speed))
+            target = self.path_step.step(dt, eta, nu, nu_r).target
             target_msg = target_round_trip(target)
-            errors, frame = guidance_inputs(eta, nu, *target_msg)
-            guided = self.guidance.step(errors, frame, dt)
+            guided = self.guidance_step.step(stamp_ns, dt, eta, nu, nu_r, target_msg).output
             reference = Reference.from_named(guided.reference.values(), guided.reference.rates())
-            if end.ended and self.mission_end.behaviour == 'stop':
-                command = STOP
-            else:
-                command = self.autopilot.step(reference, eta, nu_r, dt)
-            if target.complete:
-                end.complete_at(stamp_ns)
+            command = self.autopilot_step.step(stamp_ns, dt, reference, eta, nu, nu_r)
+            if target.complete:   # path/complete, stamped t_c
+                self.guidance_step.complete_at(stamp_ns)
+                self.autopilot_step.complete_at(stamp_ns)
             rows['t'].append(stamp_ns * 1e-9)
             rows['eta'].append(out.eta)
             rows['nu_r'].append(out.nu_r)
@@ -212,7 +212,7 @@ class BatchRun:
 
 def run_data(result, name='batch'):
     """The batch run as an auv_bag.bag_reader.RunData (the topics and fields a bag of
-    the graph has), so that auv_eval.metrics.compute_metrics, the one definition of
+    the graph has), so that auv_eval.compute.compute_metrics, the one definition of
     every metric, applies to it unchanged."""
     from auv_bag.bag_reader import RunData, Series
     from auv_common.interfaces import REFERENCE_FIELDS
@@ -258,7 +258,7 @@ def run_data(result, name='batch'):
 
 
 def batch_metrics(result, name='batch', settings=None):
-    """auv_eval.metrics.compute_metrics of a BatchResult (via run_data; the actuator
+    """auv_eval.compute.compute_metrics of a BatchResult (via run_data; the actuator
     limits from the result, as a bag has them in its scenario)."""
     from auv_eval.compute import compute_metrics
     from auv_eval.metrics import MetricSettings

@@ -1,14 +1,22 @@
-"""Build an autopilot from the node's flat parameters (no ROS here)."""
+"""Build an autopilot from the node's flat parameters (no ROS here): the registry of
+the autopilot laws behind the node's and the batch runner's `law` parameter
+(config/autopilot.yaml).
+
+A law is one module (its gains and its law class, auv_controller.law_protocol), one
+entry in REGISTRY (or `register` at run time) and its section in config/autopilot.yaml.
+The node and the batch runner make a law only through `make_autopilot`.
+"""
 
 import math
+from dataclasses import dataclass
 
 from auv_common.params import ConfigError
+from auv_common.registry import Registry
 from auv_controller.actuators import ActuatorMapping
 from auv_controller.basmc import BASMC, BASMCGains
 from auv_controller.basmc_aware import AwareBASMC, AwareGains
 from auv_controller.pid import PIDAutopilot, PIDAxisGains, PIDGains
 
-LAWS = ('basmc', 'pid', 'basmc_aware')
 BASMC_KEYS = ('k5', 'k6', 'k7', 'k8', 'k9', 'k10', 'k11', 'k12', 'k13', 'eps1', 'eps2',
               'eps3', 'diff_time_constant', 'diff_limit', 'layer_u', 'layer_r', 'layer_q',
               'reference_time_constant')
@@ -95,18 +103,46 @@ def pid_gains_from(params, source='autopilot'):
         raise ConfigError(f'{source}: {error}') from None
 
 
+@dataclass(frozen=True)
+class LawEntry:
+    """One registered autopilot law: `gains` (its gains class), `gains_from(params,
+    source)` (the gains from the flat parameters), `law` (an AutopilotLaw class, made as
+    law(gains, vehicle, mapping)), `section` (the prefix of its parameters in
+    config/autopilot.yaml) and `summary` (one line for the `law` parameter)."""
+
+    gains: type
+    gains_from: object
+    law: type
+    section: str
+    summary: str
+
+
+REGISTRY = Registry('autopilot', {
+    'basmc': LawEntry(BASMCGains, basmc_gains_from, BASMC, 'basmc',
+                      'the BASMC (10)-(12), method 1'),
+    'pid': LawEntry(PIDGains, pid_gains_from, PIDAutopilot, 'pid',
+                    'the PID baseline, method 2'),
+    'basmc_aware': LawEntry(AwareGains, aware_gains_from, AwareBASMC, 'basmc_aware',
+                            'the actuator-aware BASMC (docs/autopilot.md)'),
+})
+LAWS = REGISTRY.builtin   # the laws of the package (REGISTRY may gain more at run time)
+
+
+register = REGISTRY.register       # (name, LawEntry); ValueError if the name is taken
+unregister = REGISTRY.unregister
+
+
+def law_entry(law, source='autopilot'):
+    """The LawEntry of `law`; ConfigError (one line, naming the registered laws) else."""
+    return REGISTRY.entry(law, source)
+
+
 def make_autopilot(law, params, vehicle, source='autopilot'):
-    """The autopilot of `law` (one of LAWS) from flat parameters (the names of
+    """The autopilot of `law` (a REGISTRY name) from flat parameters (the names of
     `parameter_names`) and the nominal VehicleParams. ConfigError names a bad key."""
-    if law not in LAWS:
-        raise ConfigError(f'{source}: law must be one of {LAWS}, got {law!r}')
+    entry = law_entry(law, source)
     mapping = actuator_mapping_from(params, vehicle, source)
-    if law == 'basmc':
-        made = BASMC(basmc_gains_from(params, source), vehicle, mapping)
-    elif law == 'basmc_aware':
-        made = AwareBASMC(aware_gains_from(params, source), vehicle, mapping)
-    else:
-        made = PIDAutopilot(pid_gains_from(params, source), vehicle, mapping)
+    made = entry.law(entry.gains_from(params, source), vehicle, mapping)
     return adaptive_thrust_from(params, made, vehicle, source)
 
 

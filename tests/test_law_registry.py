@@ -1,0 +1,137 @@
+"""The registries of the guidance and autopilot laws: every registered law has the
+interface its Protocol states, an unknown name is one line naming the registered ones,
+and a law of the test's own, registered at run time, flies a scenario in batch through
+the registry (the node's and the batch runner's only way to make a law)."""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+
+from auv_batch.batch import BatchRun
+from auv_bringup.scenario import load_scenario
+from auv_common.params import ConfigError, node_defaults, vehicle_from_parameters
+from auv_common.reference import Reference
+from auv_controller import autopilot
+from auv_controller.law_protocol import AutopilotLaw
+from auv_guidance import laws
+from auv_guidance.ilos import GuidanceOutput, PathFrame, TrackingErrors, reference_from
+from auv_guidance.law_protocol import GuidanceGains, GuidanceLaw
+
+
+@pytest.mark.parametrize('name', laws.LAWS)
+def test_every_guidance_law_has_the_interface(name):
+    law = laws.make_guidance(name, node_defaults('guidance'))
+    assert isinstance(law, GuidanceLaw) and isinstance(law.gains, GuidanceGains)
+    assert law.LAW == name and isinstance(laws.REGISTRY[name].gains.from_parameters, object)
+    assert all(isinstance(f, str) for f in law.INTERNAL_FIELDS)
+    assert law.gains.u_rd == 1.0 and all(d > 0.0 for d in law.look_ahead)
+    errors = TrackingErrors(0.0, 2.0, -1.0, 0.0, 0.0, 0.1, 0.0, 1.0)
+    out = law.step(errors, PathFrame(0.0, 0.0, 0.0, 0.0), 0.0)
+    assert isinstance(out, GuidanceOutput)
+    assert len(out.internals) == len(out.internal_rates) == len(law.INTERNAL_FIELDS)
+    # left of the path (y_e > 0) it turns right (psi_ed < 0); above (z_e < 0) it dives
+    assert out.reference.psi_ed < 0.0 and out.reference.theta_ed < 0.0
+
+
+@pytest.mark.parametrize('name', autopilot.LAWS)
+def test_every_autopilot_law_has_the_interface(name):
+    params = node_defaults('autopilot')
+    law = autopilot.make_autopilot(name, params, vehicle_from_parameters(params))
+    assert isinstance(law, AutopilotLaw)
+    assert isinstance(law, autopilot.REGISTRY[name].law)
+    reference = Reference(u_rd=1.0, theta_ed=0.0, psi_ed=0.2, theta_d=0.0, psi_d=0.2,
+                          theta_e=0.0, psi_e=0.0, theta_F=0.0, psi_F=0.0, q_F=0.0, r_F=0.0)
+    for k in range(20):   # held for 2 s (the aware law's shaped references ramp up)
+        command = law.step(reference, np.zeros(6), np.array([0.8, 0, 0, 0, 0, 0]),
+                           0.0 if k == 0 else 0.1)
+        assert set(command.internals) == set(law.INTERNAL_FIELDS)
+    # slower than u_rd and heading 0.2 rad to the right: thrust, and a yaw moment that way
+    assert command.N_tau > 0.0 and command.prop_speed > 0.0
+
+
+def test_an_unknown_law_is_one_line_naming_the_registered():
+    with pytest.raises(ConfigError) as guidance:
+        laws.make_guidance('pure_pursuit', node_defaults('guidance'))
+    assert str(guidance.value) == ("guidance parameters: law must be one of the registered "
+                                   "guidance laws improved_ilos, classic_ilos, "
+                                   "projected_ilos; got 'pure_pursuit'")
+    params = node_defaults('autopilot')
+    with pytest.raises(ConfigError) as control:
+        autopilot.make_autopilot('lqr', params, vehicle_from_parameters(params))
+    assert str(control.value) == ("autopilot: law must be one of the registered autopilot "
+                                  "laws basmc, pid, basmc_aware; got 'lqr'")
+
+
+# --- A law of the test's own: plain line of sight, no integral action ---
+@dataclass(frozen=True)
+class PursuitGains:
+    u_rd: float
+    delta: float
+
+    @classmethod
+    def from_parameters(cls, params, source='guidance parameters'):
+        return cls(float(params['u_rd']), float(params['pursuit.delta']))
+
+
+class PursuitLOS:
+    """theta_ed^B = atan(z_e / Delta), psi_ed^B = -atan(y_e / Delta): (8) with
+    alpha_hat = beta_hat = 0, stateless."""
+
+    LAW = 'pursuit_los'
+    INTERNAL_FIELDS = ('y_e', 'z_e')
+
+    def __init__(self, gains):
+        self.gains = gains
+
+    @property
+    def look_ahead(self):
+        return self.gains.delta, self.gains.delta
+
+    def retune(self, gains):
+        self.gains = gains
+
+    def step(self, errors, frame, dt):
+        d = self.gains.delta
+        theta_ed = math.atan(errors.z_e / d)
+        psi_ed = -math.atan(errors.y_e / d)
+        theta_ed_dot = d * errors.z_e_dot / (d * d + errors.z_e ** 2)
+        psi_ed_dot = -d * errors.y_e_dot / (d * d + errors.y_e ** 2)
+        reference = reference_from(self.gains.u_rd, theta_ed, theta_ed_dot, psi_ed,
+                                   psi_ed_dot, errors, frame)
+        return GuidanceOutput(reference, (errors.y_e, errors.z_e),
+                              (errors.y_e_dot, errors.z_e_dot))
+
+
+@pytest.fixture
+def pursuit():
+    laws.register('pursuit_los', laws.LawEntry(PursuitGains, PursuitLOS, 'pursuit',
+                                               'plain LOS (a test law)'))
+    yield
+    laws.unregister('pursuit_los')
+
+
+def test_a_registered_law_flies_a_scenario_in_batch(pursuit):
+    assert isinstance(laws.make_guidance('pursuit_los', {'u_rd': 1.0, 'pursuit.delta': 6.0}),
+                      GuidanceLaw)
+    with pytest.raises(ValueError, match='registered already'):
+        laws.register('pursuit_los', laws.REGISTRY['pursuit_los'])
+    scenario = load_scenario(overrides={
+        'path': {'path.waypoints': [0.0, 0.0, 5.0, 80.0, 0.0, 5.0],
+                 'path.segment_types': ['line']},
+        'plant': {'initial.eta': [0.0, 6.0, 8.0, 0.0, 0.0, 0.0],
+                  'current.velocity': [0.0, 0.0, 0.0]},
+        'runner': {'duration': 200.0}})
+    # the test's own section (config/ knows no pursuit.*): given to the node's values
+    scenario.sections['guidance'] = dict(scenario.sections.get('guidance', {}), **{
+        'law': 'pursuit_los', 'pursuit.delta': 6.0})
+    run = BatchRun(scenario, fast=True)
+    assert isinstance(run.guidance, PursuitLOS)
+    result = run.run()
+    assert result.complete and result.status == 'complete'
+    assert result.extra['internal_fields'] == ('y_e', 'z_e')
+    y_e, z_e = result.errors[:, 1], result.errors[:, 2]
+    assert abs(y_e[0]) > 4.0 and abs(z_e[0]) > 2.0        # it started off the path
+    late = result.t > result.t[-1] - 20.0                  # calm water: no offset is left
+    assert np.max(np.abs(y_e[late])) < 0.2 and np.max(np.abs(z_e[late])) < 0.2
