@@ -20,7 +20,7 @@ LINE = {'path.waypoints': [0.0, 0.0, 5.0, 40.0, 0.0, 5.0], 'path.segment_types':
 
 def stamps(bag_dir, topic):
     from rosbags.rosbag2 import Reader
-    from auv_bag.recorder_node import clock_ns
+    from auv_common.cdr import clock_ns
     with Reader(str(bag_dir)) as reader:
         wanted = [c for c in reader.connections if c.topic == topic]
         return [clock_ns(raw) for _, _, raw in reader.messages(connections=wanted)]

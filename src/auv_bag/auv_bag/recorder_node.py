@@ -7,7 +7,6 @@ use_sim_time is true (simulated runs), wall time otherwise. See docs/recording.m
 """
 
 import resource
-import struct
 import time
 
 from rclpy.clock import Clock, ClockType
@@ -16,7 +15,9 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from auv_bag.bag_schema import INFINITE_NS, QosProfile
 from auv_bag.bag_writer import COMPRESSIONS, BagWriter, default_bag_name
 from auv_common import interfaces, ros_io
+from auv_common.cdr import clock_ns
 from auv_common.graph_node import GraphNode, run_node
+from auv_common.interfaces import full_name
 from auv_common.params import ConfigError
 
 CLOCK_TOPIC = interfaces.CLOCK.name
@@ -42,19 +43,6 @@ def interface_topics(namespace=interfaces.NAMESPACE):
         if isinstance(value, interfaces.Topic):
             topics[full_name(value.name, namespace)] = value
     return topics
-
-
-def full_name(name, namespace=interfaces.NAMESPACE):
-    """A topic name of interfaces made absolute under `namespace`."""
-    return name if name.startswith('/') else f'{namespace.rstrip("/")}/{name}'
-
-
-def clock_ns(data):
-    """Nanoseconds of a serialized rosgraph_msgs/Clock (CDR: 4-byte encapsulation header,
-    int32 sec, uint32 nanosec)."""
-    order = '<' if data[1] & 1 else '>'
-    sec, nanosec = struct.unpack_from(order + 'iI', data, 4)
-    return sec * 1_000_000_000 + nanosec
 
 
 def duration_pair(duration):

@@ -30,7 +30,9 @@ import foxglove
 from foxglove.websocket import Capability, ServerListener
 
 from auv_bag.bag_schema import full_definition
-from auv_bag.recorder_node import clock_ns, full_name, interface_topics
+from auv_bag.recorder_node import interface_topics
+from auv_common.cdr import clock_ns
+from auv_common.interfaces import full_name
 from auv_common import interfaces
 from auv_common.graph_node import GraphNode, run_node
 from auv_common.params import ConfigError

@@ -18,10 +18,27 @@ reading it in one pass of bounded memory: prints ``complete``, ``incomplete: <wh
 `INCOMPLETE_EXIT` or `DEGRADED_EXIT` (incomplete wins).
 """
 
+import argparse
+import glob
+import os
 import sys
+import time
 from dataclasses import dataclass, field
 
+import yaml
+from mcap.records import Channel, Message, Schema
+
+from auv_bag.bag_reader import scenario_section
+from auv_bag.bag_schema import mcap_path, read_metadata
+from auv_bag.instants import InstantBitmap, InstantGrid
+from auv_bag.mcap_records import McapDamage, records
 from auv_common import interfaces
+from auv_common.cdr import clock_ns
+from auv_common.cli import bag_hint, description
+from auv_common.files import FileProblem, check_regular
+from auv_common.interfaces import full_name
+from auv_common.params import node_defaults
+from auv_common.ros_io import seconds_to_ns
 
 # Exit code of a run (the runner, `make run`, the CLI above) that ended as planned
 # but is degraded; 0 is a run that happened as configured, 1 a run that failed (a node
@@ -115,7 +132,6 @@ def expected_instants(statuses, period_ns):
     """The stamps (ns) of the plant's instants: k control_period, k = 0 .. steps of the
     plant's last status, as an auv_bag.instants.InstantGrid (a Set of two numbers; None
     without a status)."""
-    from auv_bag.instants import InstantGrid
     steps = _count(statuses.get(PLANT, {}), 'steps')
     if steps is None or PLANT not in statuses:
         return None
@@ -134,7 +150,6 @@ def scenario_end(scenario, plant_status=None):
     """(duration s, stop_at_path_end) of the end the run was to reach: the plant's own
     status when it says so (keys duration, stop_at_path_end), else the runner section of
     the scenario (what the runner ran the plant with); None when neither says."""
-    from auv_bag.bag_reader import scenario_section
     for values in (plant_status or {}, scenario_section(scenario or {}, 'runner')):
         if 'duration' not in values:
             continue
@@ -190,7 +205,6 @@ class Progress:
     written (the stream closed) is not retried: the check goes on."""
 
     def __init__(self, stream, total, period=PROGRESS_PERIOD_S, min_bytes=PROGRESS_MIN_BYTES):
-        import time
         self._time = time.monotonic
         self.stream = stream if stream is not None and total >= min_bytes else None
         self.total, self.period = total, period
@@ -250,16 +264,8 @@ def bag_content(bag_dir, namespace=interfaces.NAMESPACE, period=None, progress=N
     caller knows it (else the scenario's, in the bag). `progress`: a stream for the
     Progress lines of a long bag. ValueError naming the folder when it holds no .mcap
     file."""
-    import glob
-    import os
-    from mcap.records import Channel, Message, Schema
+    # rosbags takes half a second to import: here, not for --help
     from rosbags.typesys import Stores, get_typestore
-    from auv_bag.bag_schema import mcap_path
-    from auv_bag.instants import InstantBitmap
-    from auv_bag.mcap_records import McapDamage, records
-    from auv_bag.recorder_node import clock_ns, full_name
-    from auv_common.files import check_regular
-    from auv_common.ros_io import seconds_to_ns
     bag_dir = str(bag_dir)
     if os.path.isdir(bag_dir):
         files = sorted(glob.glob(os.path.join(bag_dir, '*.mcap')))
@@ -359,8 +365,6 @@ class _Gatherer:
             self.content.run_end_ns = stamp
 
     def _scenario(self, text):
-        import yaml
-        from auv_bag.bag_reader import scenario_section
         scenario = yaml.safe_load(text)
         if not isinstance(scenario, dict) or self.content.scenario is not None:
             return
@@ -380,7 +384,6 @@ class _Gatherer:
 
 
 def _default_stamp_jump():
-    from auv_common.params import node_defaults
     return float(node_defaults('path')['max_stamp_jump'])
 
 
@@ -398,9 +401,6 @@ def metadata_disagreements(bag_dir, content):
     (BagContent): topics it leaves out or lists without messages, message counts, the
     total, the start and the duration, the files. [] when they agree. FileProblem
     (auv_common.files) when metadata.yaml is not a regular file or is too large."""
-    import os
-    from auv_bag.bag_schema import read_metadata
-    from auv_common.files import FileProblem
     try:
         metadata = read_metadata(bag_dir) if os.path.isdir(str(bag_dir)) else None
     except FileProblem:
@@ -464,8 +464,6 @@ def recording_losses(bag_dir, instants, namespace=interfaces.NAMESPACE, content=
     InstantGrid of expected_instants, or any set of stamps) each of INSTANT_TOPICS lacks
     in the bag `bag_dir` (its MCAP content: `content`, read if None). ValueError when
     the bag cannot be read."""
-    from auv_bag.instants import InstantGrid
-    from auv_bag.recorder_node import full_name
     if content is None:
         try:
             content = bag_content(bag_dir, namespace)
@@ -490,20 +488,11 @@ def checked_instants(statuses, period_ns, content, incomplete):
     """The instants whose recording is checked: the plant's (expected_instants); of a bag
     that ends early (`incomplete`), only up to the last instant every recorded topic
     reached (what was on its way when the recording stopped is no loss)."""
-    from auv_bag.instants import InstantGrid
     grid = expected_instants(statuses, period_ns)
     if grid is None or not incomplete:
         return grid
     reached = [b.last_k for b in content.instants.values() if b.last_k is not None]
     return InstantGrid(period_ns, min([grid.steps] + reached)) if reached else grid
-
-
-def bag_statuses(bag_dir):
-    """{status name: {key: value}} of the last DiagnosticStatus of each name recorded on
-    /diagnostics in the bag `bag_dir` (its MCAP content), and the control period (s) of
-    its scenario."""
-    content = bag_content(bag_dir)
-    return content.statuses, content.period
 
 
 @dataclass
@@ -531,7 +520,6 @@ def judge_content(bag_dir, content, statuses=None, end=None, period=None):
     nodes' `statuses` (default: the last ones in the bag), the scenario's `end`
     (scenario_end; default: what the bag says) and control `period` (s; default: the
     bag's scenario's), the instants recorded, the bag's own problems."""
-    from auv_common.ros_io import seconds_to_ns
     statuses = content.statuses if statuses is None else statuses
     if end is None:
         end = scenario_end(content.scenario, content.statuses.get(PLANT))
@@ -560,9 +548,6 @@ def bag_problems(bag_dir, content):
 
 
 def main(argv=None):
-    import argparse
-
-    from auv_common.cli import bag_hint, description
     parser = argparse.ArgumentParser(
         prog='python -m auv_bringup.verdict', description=description(__doc__),
         epilog=f'Prints "complete" (exit 0), "incomplete: WHY" (exit {INCOMPLETE_EXIT}; '

@@ -22,6 +22,14 @@ from types import SimpleNamespace
 ENCAPSULATIONS = {b'\x00\x01': '<'}  # CDR_LE -> struct's byte order
 
 
+def clock_ns(data):
+    """Nanoseconds of a serialized rosgraph_msgs/Clock (CDR: 4-byte encapsulation header,
+    int32 sec, uint32 nanosec; either byte order)."""
+    order = '<' if data[1] & 1 else '>'
+    sec, nanosec = struct.unpack_from(order + 'iI', data, 4)
+    return sec * 1_000_000_000 + nanosec
+
+
 class _Cursor:
     """A position in one message's bytes."""
 

@@ -16,6 +16,11 @@ from dataclasses import dataclass
 NAMESPACE = '/auv'
 
 
+def full_name(name, namespace=NAMESPACE):
+    """A topic name of interfaces made absolute under `namespace`."""
+    return name if name.startswith('/') else f'{namespace.rstrip("/")}/{name}'
+
+
 @dataclass(frozen=True)
 class Topic:
     """A topic of the graph: relative name, ROS type and QoS kind."""
