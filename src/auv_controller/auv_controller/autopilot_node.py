@@ -50,7 +50,8 @@ from auv_common.lockstep import (Health, LockstepInputs, check_health_period, in
                                  input_parameters)
 from auv_common.vehicle import VehicleParams
 from auv_controller.autopilot import make_autopilot
-from auv_controller.command import STOP, Command
+from auv_controller.autopilot_step import AutopilotStep
+from auv_controller.command import Command
 from auv_common.reference import Reference
 
 PARAMETERS = {
@@ -256,7 +257,7 @@ class AutopilotNode(GraphNode):
     def __init__(self):
         super().__init__('autopilot')
         params = self.parameter_values
-        self.navigation = navigation.make_navigation(params, 'autopilot node parameters')
+        conditioning = navigation.make_navigation(params, 'autopilot node parameters')
         self.law, self.safe_cmd = self.configure(params)
         self.reference_timeout = float(params['safe.reference_timeout'])
         self.safe_reason = ''         # why the safe state is commanded ('' = not safe)
@@ -289,7 +290,9 @@ class AutopilotNode(GraphNode):
                                              qos.get(interfaces.ACTUATOR_CMD))
         self.internals_pub = create_publisher(self, interfaces.AUTOPILOT_INTERNALS, JointState)
         self.mission_end = mission.MissionEnd.from_parameters(params, 'autopilot')
-        self.end = mission.EndSwitch()
+        # The per-instant work (auv_controller.autopilot_step, the batch runner's too)
+        self.stepper = AutopilotStep(self.law, self.mission_end, conditioning)
+        self.end = self.stepper.end
         self.mission_pub = create_publisher(self, interfaces.MISSION_STATE, String)
         self.mission_pub.publish(String(data=mission.FOLLOWING))
         self.completion_sub = subscribe_completion(
@@ -382,18 +385,19 @@ class AutopilotNode(GraphNode):
             self.time_stopped = False
             if not self.safe_reason:
                 self.health.message = 'computing'
-        if self.end.switch(stamp_ns):
+        if self.stepper.switch(stamp_ns):
             self._end_mission(stamp_ns)
         if self.latest and self.safe_reason and not self.inputs.inputs_alive(self.safe_since):
             return None   # the safe stream goes on until every input is fresh again
-        if self.end.ended and self.mission_end.behaviour == 'stop':
+        eta, nu = inputs['odometry']
+        command = self.stepper.step(stamp_ns, dt, inputs['reference'], eta, nu,
+                                    inputs['water_velocity'])
+        if self.stepper.stopped:   # STOP: no internals
             stamp = ns_to_stamp(stamp_ns)
             self.last_instant_wall = time.monotonic()
             self.command_ns = stamp_ns
-            return [(self.wrench_pub, wrench_message(stamp, STOP)),
-                    (self.actuator_pub, actuator_message(stamp, STOP))]
-        eta, _, nu_r = navigation.condition(self.navigation, inputs, dt)
-        command = self.law.step(inputs['reference'], eta, nu_r, dt)
+            return [(self.wrench_pub, wrench_message(stamp, command)),
+                    (self.actuator_pub, actuator_message(stamp, command))]
         if not command_is_finite(command):
             raise ValueError(f'the {self.law.__class__.__name__} command is not finite: '
                              f'X {command.X_tau}, M {command.M_tau}, N {command.N_tau}')

@@ -23,8 +23,7 @@ from auv_common.graph_node import GraphNode, run_node
 from auv_common.ros_io import (create_publisher, named_vector, ns_to_stamp, read_odometry,
                                read_twist, subscribe_completion)
 from auv_common.lockstep import Health, LockstepInputs, check_health_period, input_parameters
-from auv_guidance.error_rates import guidance_inputs
-from auv_guidance.ilos import los_point, with_speed
+from auv_guidance.guidance_step import GuidanceStep
 from auv_guidance.laws import make_guidance
 from auv_path.time_step import StepLimit, gap_text
 
@@ -101,13 +100,14 @@ class GuidanceNode(GraphNode):
     def __init__(self):
         super().__init__('guidance')
         params = self.parameter_values
-        self.navigation = navigation.make_navigation(params, 'guidance node parameters')
+        conditioning = navigation.make_navigation(params, 'guidance node parameters')
         self.law = self.configure(params)
-        self.steps = StepLimit(params['control_period'])
-        self.mission_end = mission.MissionEnd.from_parameters(params, 'guidance')
-        self.end = mission.EndSwitch()
+        # The per-instant work (auv_guidance.guidance_step, the batch runner's too)
+        self.stepper = GuidanceStep(
+            self.law, mission.MissionEnd.from_parameters(params, 'guidance'),
+            params['control_period'], conditioning)
         self.completion_sub = subscribe_completion(
-            self, lambda instant_ns, _distance: self.end.complete_at(instant_ns))
+            self, lambda instant_ns, _distance: self.stepper.complete_at(instant_ns))
         self.reference_pub = create_publisher(self, interfaces.REFERENCE, JointState)
         self.internals_pub = create_publisher(self, interfaces.GUIDANCE_INTERNALS, JointState)
         # Odometry once the recorder's subscription has matched the reference's publisher.
@@ -131,31 +131,22 @@ class GuidanceNode(GraphNode):
 
     def reconfigure(self, law, changes):
         """The new gains from the next instant on; the law's states are kept."""
-        self.law.retune(self._gains(law.gains))
+        self.stepper.retune(law.gains)
         self.health.set_period(self.parameter_values['health_period'])
         self.inputs.set_max_jump(self.parameter_values['max_stamp_jump'])
 
-    def _gains(self, gains):
-        """The law's gains, at the loiter speed once loitering."""
-        if self.end.ended and self.mission_end.behaviour == 'loiter':
-            return with_speed(gains, self.mission_end.loiter_speed)
-        return gains
-
     def _compute(self, stamp_ns, dt, inputs):
-        if self.end.switch(stamp_ns) and self.mission_end.behaviour == 'loiter':
-            self.law.retune(self._gains(self.law.gains))
+        eta, nu = inputs['odometry']
+        out, los, loiter = self.stepper.step(stamp_ns, dt, eta, nu, inputs['water_velocity'],
+                                             inputs['target'])
+        if loiter:
             self.get_logger().info(f'path complete: loitering at u_rd = '
-                                   f'{self.mission_end.loiter_speed} m/s from '
+                                   f'{self.stepper.mission_end.loiter_speed} m/s from '
                                    f't = {stamp_ns * 1e-9:.3f} s')
-        eta, nu, _ = navigation.condition(self.navigation, inputs, dt)
-        target = inputs['target']
-        errors, frame = guidance_inputs(eta, nu, *target)
-        step_dt = self.steps(dt)
-        if self.steps.gap is not None:
-            self.get_logger().warning(gap_text('target', self.steps.gap, 'guidance law',
-                                               self.steps.period))
-        out = self.law.step(errors, frame, step_dt)
-        los = los_point(errors, frame, out.reference, target[0], self.law.look_ahead)
+        steps = self.stepper.steps
+        if steps.gap is not None:
+            self.get_logger().warning(gap_text('target', steps.gap, 'guidance law',
+                                               steps.period))
         stamp = ns_to_stamp(stamp_ns)
         return [
             (self.reference_pub, named_vector(

@@ -29,6 +29,7 @@ from auv_common.lockstep import Health, LockstepInputs, check_health_period, inp
 from auv_common.vehicle import VehicleParams
 from auv_path.envelope import Envelope, EnvelopeWatch
 from auv_path.parameters import check_feasibility, mission_target
+from auv_path.path_step import PathStep
 from auv_path.time_step import gap_text
 from auv_path.virtual_target import end_distance, output_error_rates
 
@@ -121,8 +122,10 @@ class PathNode(GraphNode):
     def __init__(self):
         super().__init__('path')
         values = self.parameter_values
-        self.navigation = navigation.make_navigation(values, 'path node parameters')
+        conditioning = navigation.make_navigation(values, 'path node parameters')
         self.path, self.target, warnings, envelope = self.configure(values)
+        # The per-instant work (auv_path.path_step, the batch runner's too)
+        self.stepper = PathStep(self.target, conditioning)
         self.envelope = EnvelopeWatch(envelope)
         for change in self.path.fit_changes:
             self.get_logger().info(f'path.fit_to_vehicle: {change}')
@@ -203,10 +206,8 @@ class PathNode(GraphNode):
         return msg
 
     def _compute(self, stamp_ns, dt, inputs):
-        odometry, depth_sigma = inputs['odometry']
-        eta, nu, nu_r = navigation.condition(self.navigation,
-                                             {**inputs, 'odometry': odometry}, dt)
-        out = self.target.step(eta, nu_r, dt)
+        (eta, nu), depth_sigma = inputs['odometry']
+        out, eta, nu = self.stepper.step(dt, eta, nu, inputs['water_velocity'])
         steps = self.target.steps
         if steps.gap is not None:
             self.get_logger().warning(gap_text('odometry', steps.gap, 'target', steps.period))
