@@ -2,13 +2,13 @@
 
 `FastPlant` is auv_dynamics.plant.Plant with `integrate` (the RK4 substeps of one
 control period) replaced by a numba-compiled loop over the SAME right-hand side
-(auv_common.vehicle_model.coupled_rhs, compiled from its source as it is): the arithmetic is
-the same, so a FastPlant trajectory equals the Plant's (a test holds it to 1e-9 over the
-paper scenario). The stage inputs of a period (the actuator slew) are the Plant's
-`actuator_stage_input` compiled from its code too (with the propeller law's
-signed_square); the current, the uncertainty schedule
-and the checks stay the Plant's Python code. The decoupled model falls back to the
-Plant's Python loop.
+(auv_common.vehicle_model.coupled_rhs and its generalized_force, compiled from their
+source as they are): the arithmetic is the same, so a FastPlant trajectory equals the
+Plant's (a test holds it to 1e-9 over the paper scenario). The stage inputs of a period
+(the actuator slew) are the Plant's `actuator_stage_input` compiled from its code too
+(with the propeller law's signed_square); the current, the uncertainty schedule and the
+checks stay the Plant's Python code. The decoupled model falls back to the Plant's
+Python loop.
 
 Compiled with cache=True: the first process compiles (see docs/batch.md for the time),
 later ones load the cache from __pycache__.
@@ -20,13 +20,19 @@ import types
 import numba
 import numpy as np
 
+from auv_common import vehicle_model
 from auv_common.propeller import signed_square
-from auv_common.vehicle_model import THETA_LIMIT, check_pitch, coupled_rhs
+from auv_common.vehicle_model import THETA_LIMIT, check_pitch
 from auv_dynamics import plant as plant_module
 from auv_dynamics.actuators import slew
 from auv_dynamics.plant import Plant
 
-_rhs = numba.njit(cache=True)(coupled_rhs)
+# The model's rhs compiled from its own code, with its generalized force compiled.
+_rhs = numba.njit(cache=True)(types.FunctionType(
+    vehicle_model.coupled_rhs.__code__,
+    {**vars(vehicle_model),
+     'generalized_force': numba.njit(cache=True)(vehicle_model.generalized_force)},
+    'coupled_rhs'))
 # The plant's stage-input function compiled from its own code, with the compiled slew and
 # propeller law.
 _stage_input = numba.njit(cache=True)(types.FunctionType(

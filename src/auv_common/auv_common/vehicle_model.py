@@ -137,7 +137,8 @@ def coupled_coefficients(vehicle):
 
 def coupled_rhs(x, c, X_ext, K_ext, M_ext, N_ext, delta_s, delta_r,
                 vc_n, vc_e, vc_d, ac_n, ac_e, ac_d):
-    """Time derivative of the 12-state x = (eta, nu_r) of the coupled model.
+    """Time derivative of the 12-state x = (eta, nu_r) of the coupled model: the
+    kinematics (1) and nu_r' = M^-1 F of (2), F the `generalized_force`.
 
     c: `coupled_coefficients(vehicle)`. X_ext, K_ext (N, N m): propeller thrust and
     torque (or the wrench's X_tau); M_ext, N_ext (N m): extra pitch and yaw moments (the
@@ -145,13 +146,6 @@ def coupled_rhs(x, c, X_ext, K_ext, M_ext, N_ext, delta_s, delta_r,
     vc_* (m/s): current in {I}; ac_* (m/s^2): its time derivative in {I}.
     Returns a tuple of 12 floats. Pure function of its arguments.
     """
-    (m, xg, yg, zg, xb, yb, zb, W, B, m_disp, Ixx, Iyy, Izz,
-     X_uu, X_wq, X_qq, X_vr, X_rr,
-     Y_vv, Y_rr, Y_uv, Y_ur, Y_wp, Y_pq, Y_uudr,
-     Z_ww, Z_qq, Z_uw, Z_uq, Z_vp, Z_rp, Z_uuds,
-     K_pp,
-     M_ww, M_qq, M_uw, M_uq, M_vp, M_rp, M_uuds,
-     N_vv, N_rr, N_uv, N_ur, N_wp, N_pq, N_uudr, mi) = c
     phi, theta, psi, u, v, w, p, q, r = x[3], x[4], x[5], x[6], x[7], x[8], x[9], x[10], x[11]
     sf, cf = math.sin(phi), math.cos(phi)
     st, ct = math.sin(theta), math.cos(theta)
@@ -172,6 +166,33 @@ def coupled_rhs(x, c, X_ext, K_ext, M_ext, N_ext, delta_s, delta_r,
     acx = j11 * ac_n + j21 * ac_e + j31 * ac_d
     acy = j12 * ac_n + j22 * ac_e + j32 * ac_d
     acz = j13 * ac_n + j23 * ac_e + j33 * ac_d
+    X, Y, Z, K, M, N = generalized_force(x, c, X_ext, K_ext, M_ext, N_ext, delta_s, delta_r,
+                                         acx, acy, acz)
+    mi = c[-1]
+    return (dx, dy, dz, dphi, dtheta, dpsi,
+            mi[0] * X + mi[1] * Y + mi[2] * Z + mi[3] * K + mi[4] * M + mi[5] * N,
+            mi[6] * X + mi[7] * Y + mi[8] * Z + mi[9] * K + mi[10] * M + mi[11] * N,
+            mi[12] * X + mi[13] * Y + mi[14] * Z + mi[15] * K + mi[16] * M + mi[17] * N,
+            mi[18] * X + mi[19] * Y + mi[20] * Z + mi[21] * K + mi[22] * M + mi[23] * N,
+            mi[24] * X + mi[25] * Y + mi[26] * Z + mi[27] * K + mi[28] * M + mi[29] * N,
+            mi[30] * X + mi[31] * Y + mi[32] * Z + mi[33] * K + mi[34] * M + mi[35] * N)
+
+
+def generalized_force(x, c, X_ext, K_ext, M_ext, N_ext, delta_s, delta_r, acx, acy, acz):
+    """F of (2), M nu_r' = F (6 floats, N and N m) at the 12-state x: hydrostatics, the
+    rigid-body terms moved to the right-hand side, Prestero's force and moment sums and
+    the Froude-Krylov term of the current's acceleration ac* (m/s^2, in {B}). c, X_ext ..
+    delta_r as in `coupled_rhs`."""
+    (m, xg, yg, zg, xb, yb, zb, W, B, m_disp, Ixx, Iyy, Izz,
+     X_uu, X_wq, X_qq, X_vr, X_rr,
+     Y_vv, Y_rr, Y_uv, Y_ur, Y_wp, Y_pq, Y_uudr,
+     Z_ww, Z_qq, Z_uw, Z_uq, Z_vp, Z_rp, Z_uuds,
+     K_pp,
+     M_ww, M_qq, M_uw, M_uq, M_vp, M_rp, M_uuds,
+     N_vv, N_rr, N_uv, N_ur, N_wp, N_pq, N_uudr, _) = c
+    phi, theta, u, v, w, p, q, r = x[3], x[4], x[6], x[7], x[8], x[9], x[10], x[11]
+    sf, cf = math.sin(phi), math.cos(phi)
+    st, ct = math.sin(theta), math.cos(theta)
     # Hydrostatics: weight at the CG, buoyancy at the CB; g_b = direction of gravity in {B}
     gx, gy, gz = -st, ct * sf, ct * cf
     WB = W - B
@@ -204,13 +225,7 @@ def coupled_rhs(x, c, X_ext, K_ext, M_ext, N_ext, delta_s, delta_r,
     N = (mx * gy - my * gx + N_vv * v * va + N_rr * r * ra + N_uv * u * v + N_ur * u * r
          + N_wp * w * p + N_pq * p * q + N_uudr * uu * delta_r + N_ext
          - ((Iyy - Ixx) * p * q + m * (xg * ay - yg * ax)) - m * (xg * acy - yg * acx))
-    return (dx, dy, dz, dphi, dtheta, dpsi,
-            mi[0] * X + mi[1] * Y + mi[2] * Z + mi[3] * K + mi[4] * M + mi[5] * N,
-            mi[6] * X + mi[7] * Y + mi[8] * Z + mi[9] * K + mi[10] * M + mi[11] * N,
-            mi[12] * X + mi[13] * Y + mi[14] * Z + mi[15] * K + mi[16] * M + mi[17] * N,
-            mi[18] * X + mi[19] * Y + mi[20] * Z + mi[21] * K + mi[22] * M + mi[23] * N,
-            mi[24] * X + mi[25] * Y + mi[26] * Z + mi[27] * K + mi[28] * M + mi[29] * N,
-            mi[30] * X + mi[31] * Y + mi[32] * Z + mi[33] * K + mi[34] * M + mi[35] * N)
+    return X, Y, Z, K, M, N
 
 
 def kinematics(eta, nu_r, current_ned):

@@ -34,7 +34,7 @@ import numpy as np
 from scipy import linalg, optimize, stats
 
 from auv_common import propeller
-from auv_common.vehicle_model import coupled_coefficients, coupled_rhs, mass_matrix
+from auv_common.vehicle_model import coupled_coefficients, generalized_force, mass_matrix
 
 # Coefficients fitted, by the degree of freedom whose equation holds them (z_g is in
 # several: the restoring moment of pitch and roll and the rigid-body terms).
@@ -85,12 +85,6 @@ class FitResult:
     t: np.ndarray            # the instants' mid-points, s
 
 
-def _identity_coefficients(vehicle):
-    """coupled_coefficients with the identity in place of M^-1: coupled_rhs then gives the
-    generalized force F itself (N, N m) in its last six entries."""
-    return coupled_coefficients(vehicle)[:-1] + (tuple(np.eye(6).ravel()),)
-
-
 def _pairs(samples):
     """(dt, mid-point states, mid-point actuators, nu_r differences) of the consecutive
     instants of each Samples, instants slower than MIN_SPEED and gaps beyond 3 median
@@ -122,14 +116,14 @@ def _pairs(samples):
 def equation_error(vehicle, pairs):
     """(rows, 6) of M nu_r' and of F for `vehicle` at the instants of `pairs`."""
     dt, x, act, dnu, _ = pairs
-    coefficients = _identity_coefficients(vehicle)
+    coefficients = coupled_coefficients(vehicle)
     # propeller thrust and torque per n|n| (n rad/s), as the plant applies them
     thrust, torque = propeller.gains_rad_s(vehicle)
     force = np.empty((len(dt), 6))
     for k in range(len(dt)):
         nn, ds, dr = act[k]
-        force[k] = coupled_rhs(x[k], coefficients, thrust * nn, torque * nn, 0.0, 0.0,
-                               ds, dr, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)[6:]
+        force[k] = generalized_force(x[k], coefficients, thrust * nn, torque * nn, 0.0, 0.0,
+                                     ds, dr, 0.0, 0.0, 0.0)
     inertial = (dnu / dt[:, None]) @ mass_matrix(vehicle).T
     return inertial, force
 
