@@ -53,7 +53,8 @@ import numpy as np
 
 from auv_common import propeller
 from auv_common.params import ConfigError
-from auv_common.vehicle_model import THETA_LIMIT, coupled_coefficients, coupled_rhs, mass_matrix
+from auv_common.vehicle_model import (THETA_LIMIT, coupled_coefficients, coupled_rhs,
+                                      generalized_force)
 
 MODES = ('warn', 'refuse')      # path.feasibility
 _SAMPLE_SPACING = 0.5           # m between the samples of a segment (at least 9 per segment)
@@ -206,15 +207,14 @@ class _SteadyFlight:
     def __init__(self, vehicle, u):
         self.vehicle, self.u = vehicle, u
         self.coefficients = coupled_coefficients(vehicle)
-        self.mass = mass_matrix(vehicle)
         self.trims = {}   # stern plane -> (theta, w, X) of its steepest steady climb or dive
 
     def forces(self, theta, nu_r, X, delta_s, delta_r):
-        """Generalized force left over (M nu_r'), N and N m: zero in a steady state."""
+        """Generalized force left over (F = M nu_r' of (2)), N and N m: zero in a steady
+        state."""
         state = (0.0, 0.0, 0.0, 0.0, theta, 0.0) + tuple(nu_r)
-        acc = coupled_rhs(state, self.coefficients, X, 0.0, 0.0, 0.0, delta_s, delta_r,
-                          0.0, 0.0, 0.0, 0.0, 0.0, 0.0)[6:]
-        return self.mass @ np.array(acc)
+        return np.array(generalized_force(state, self.coefficients, X, 0.0, 0.0, 0.0, delta_s,
+                                          delta_r, 0.0, 0.0, 0.0))
 
     def radius(self, x):
         """(radius, thrust) of a steady turn or pitch solution x = (X, v or w, r or q)."""
