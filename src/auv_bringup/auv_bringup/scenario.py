@@ -21,6 +21,7 @@ from auv_common.cli import description, did_you_mean
 from auv_common.params import (EXTENDS, INT64, QOS_OVERRIDE_PREFIX, ConfigError,
                                check_qos_override, default_files, merge_parameter_files,
                                read_scenario_file, similar_file)
+from auv_common.schema import number
 
 NODES = ('plant', 'path', 'guidance', 'autopilot', 'recorder', 'replay', 'runner', 'maneuvers',
          'live_view')
@@ -165,6 +166,8 @@ def _check_value(path, section, key, value, default):
     where = f'{path}: {section}.{key}'
     if want == 'number' and got == 'integer':
         return _as_number(where, value)
+    if want in ('number', 'integer') and got == 'bool':   # the project's line for it
+        number(value, where, integer=want == 'integer')
     if want != got:
         raise ConfigError(f'{where}: expected {want}, got {got} ({value!r})')
     if want == 'integer':
@@ -311,10 +314,8 @@ def _check_path(values):
 
 
 def _check_guidance(values):
-    from auv_common.lockstep import check_health_period
-    from auv_guidance.laws import make_guidance
-    check_health_period(values, 'guidance')
-    make_guidance(values['law'], values, source='guidance')
+    from auv_guidance.guidance_node import check_parameters
+    check_parameters(values, source='guidance')
 
 
 def _check_autopilot(values):

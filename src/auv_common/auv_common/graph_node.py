@@ -57,6 +57,7 @@ from auv_common import interfaces
 from auv_common.cli import node_help
 from auv_common.entry_script import LAUNCH_SIGNAL_HOLD_RUNNING, launch_signals_too
 from auv_common.params import ConfigError, node_defaults
+from auv_common.schema import Schema, number
 from auv_common.ros_io import node_options, use_dds_profile
 from auv_common.single_publisher import SinglePublisherWatch
 
@@ -131,42 +132,51 @@ def _type_name(value):
 
 
 def declare_parameters(node, descriptions, read_only=None, kind=None):
-    """Declare the node's parameters with their descriptions, their defaults from the
-    installed config files (the section of `kind`, the node's own name by default: a node
-    renamed at start, -r __node:=other, keeps its defaults) and the read-only flags of
-    `read_only` ({name or 'prefix.': why}); an integer override of a double is taken as
-    the number. Returns the values in force (defaults overridden by --params-file / -p)
-    as {name: value}. ConfigError names a parameter without a default (a programming
-    error) or of the wrong type."""
+    """Declare the node's parameters of `descriptions` (an auv_common.schema.Schema, or
+    {name: description}) with their descriptors (description, read-only flag and reason,
+    and the range of a bounded number: ``ros2 param describe`` shows it), their defaults
+    from the installed config files (the section of `kind`, the node's own name by
+    default: a node renamed at start, -r __node:=other, keeps its defaults) and the
+    read-only flags of `read_only` ({name or 'prefix.': why}) and of the schema; an
+    integer override of a double is taken as the number. Returns the values in force
+    (defaults overridden by --params-file / -p) as {name: value}. ConfigError names a
+    parameter without a default (a programming error), of the wrong type or out of its
+    schema's bound (the schema's line, before rclpy's range check)."""
+    schema = Schema(descriptions)
+    read_only = {**schema.read_only(), **(read_only or {})}
     defaults = node_defaults(kind or node.get_name())
-    missing = [name for name in descriptions if name not in defaults]
+    missing = [name for name in schema if name not in defaults]
     if missing:
         raise ConfigError(f'node {node.get_name()}: no default in config/ for {missing}')
     overrides = _command_line_overrides(node)
-    for name, text in descriptions.items():
+    source = f'{node.get_name()} node parameters'
+    for name in schema:
         default = defaults[name]
         if name in overrides:
             given = overrides[name].value
             converted = as_declared_type(given, default)
             if converted is not given:
                 overrides[name] = Parameter(name, value=converted)
-        why = read_only_reason(name, read_only or {})
+            if type(plain(converted)) is type(default):
+                schema.check_one(name, plain(converted), source)
+        why = read_only_reason(name, read_only)
+        descriptor = schema.descriptor(name, why)
         # An empty list in a YAML file says nothing of its element type: let the
         # override (a string array, say) give it.
-        dynamic_typing = isinstance(default, list) and not default
-        descriptor = ParameterDescriptor(
-            description=text + (f' [read-only: {why}]' if why else ' [dynamic]'),
-            read_only=why is not None, dynamic_typing=dynamic_typing)
+        descriptor.dynamic_typing = isinstance(default, list) and not default
         try:
             node.declare_parameter(name, default, descriptor)
         except ParameterException:
             given = overrides[name].value if name in overrides else None
+            if isinstance(given, bool) and isinstance(default, (int, float)) \
+                    and not isinstance(default, bool):   # the project's line for a bool
+                number(given, f'{source}: {name}', integer=isinstance(default, int))
             raise ConfigError(f'{node.get_name()}: parameter {name}: expected '
                               f'{_type_name(default)}, got {_type_name(given)} '
                               f'({plain(given)!r})') from None
     if 'use_sim_time' in defaults and 'use_sim_time' not in overrides:
         Node.set_parameters(node, [Parameter('use_sim_time', value=defaults['use_sim_time'])])
-    return {name: plain(node.get_parameter(name).value) for name in descriptions}
+    return {name: plain(node.get_parameter(name).value) for name in schema}
 
 
 class GraphNode(Node):
@@ -237,8 +247,9 @@ class GraphNode(Node):
         busy = self._over_budget()
         if busy:
             return SetParametersResult(successful=False, reason=busy)
+        schema = Schema(self.PARAMETERS)
         for parameter in parameter_list:
-            why = read_only_reason(parameter.name, self.READ_ONLY)
+            why = read_only_reason(parameter.name, {**schema.read_only(), **self.READ_ONLY})
             if why is None and self.has_parameter(parameter.name) \
                     and self.describe_parameter(parameter.name).read_only:
                 why = 'declared read-only'
@@ -246,6 +257,14 @@ class GraphNode(Node):
                 reason = f'{parameter.name} is read-only: {why}'
                 self.get_logger().warning(f'refused to set {reason}')
                 return SetParametersResult(successful=False, reason=reason)
+            current = self.parameter_values.get(parameter.name)
+            value = as_declared_type(plain(parameter.value), current)
+            try:   # the schema's line for a value of the declared type, not rclpy's range
+                if parameter.name in self.parameter_values and type(value) is type(current):
+                    schema.check_one(parameter.name, value, f'{self.get_name()} node parameters')
+            except ConfigError as error:
+                self.get_logger().warning(f'refused to set {parameter.name}: {error}')
+                return SetParametersResult(successful=False, reason=str(error))
         return super().set_parameters_atomically(parameter_list)
 
     def _over_budget(self):

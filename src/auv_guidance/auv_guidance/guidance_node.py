@@ -12,6 +12,7 @@ plant's discovery re-sends).
 """
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from nav_msgs.msg import Odometry
@@ -20,61 +21,67 @@ from sensor_msgs.msg import JointState
 
 from auv_common import answer_gate, frames, interfaces, mission, navigation
 from auv_common.graph_node import GraphNode, run_node
+from auv_common.schema import STR, Schema, Spec
+from auv_common.sync import MODES
 from auv_common.ros_io import (create_publisher, named_vector, ns_to_stamp, read_odometry,
                                read_twist, subscribe_completion)
 from auv_common.lockstep import Health, LockstepInputs, check_health_period, input_parameters
 from auv_guidance.guidance_step import GuidanceStep
-from auv_guidance.laws import make_guidance
+from auv_guidance.laws import REGISTRY, make_guidance
 from auv_path.time_step import StepLimit, gap_text
 
-PARAMETERS = {
-    'law': "guidance law: 'improved_ilos' ((8), method 1), 'classic_ilos' "
-           "(Caharija 2016, method 2) or 'projected_ilos' (no false equilibrium)",
-    'u_rd': 'desired relative surge speed u_rd, m/s',
-    'improved.k3': 'improved ILOS: adaptation gain k3 of alpha_hat, 1/m',
-    'improved.k4': 'improved ILOS: adaptation gain k4 of beta_hat, 1/m',
-    'improved.delta_theta': 'improved ILOS: vertical look-ahead Delta_theta, m',
-    'improved.delta_psi': 'improved ILOS: horizontal look-ahead Delta_psi, m',
-    'improved.delta_z': 'improved ILOS: boundary layer Delta_z, m (alpha_hat adapts inside)',
-    'improved.delta_y': 'improved ILOS: boundary layer Delta_y, m (beta_hat adapts inside)',
-    'classic.delta_y': 'classic ILOS: horizontal look-ahead Delta, m',
-    'classic.delta_z': 'classic ILOS: vertical look-ahead Delta, m',
-    'classic.sigma_y': 'classic ILOS: horizontal integral gain sigma, m/s',
-    'classic.sigma_z': 'classic ILOS: vertical integral gain sigma, m/s',
-    'projected.k3': 'projected ILOS: adaptation gain k3 of alpha_hat, 1/m',
-    'projected.k4': 'projected ILOS: adaptation gain k4 of beta_hat, 1/m',
-    'projected.delta_theta': 'projected ILOS: vertical look-ahead Delta_theta, m',
-    'projected.delta_psi': 'projected ILOS: horizontal look-ahead Delta_psi, m',
-    'projected.width_z': 'projected ILOS: width of the schedule g(z_e) = 1/(1+(z_e/w)^2), m',
-    'projected.width_y': 'projected ILOS: width of the schedule g(y_e) = 1/(1+(y_e/w)^2), m',
-    'projected.lag_theta': 'projected ILOS: width of the schedule in theta_e - theta_ed, rad',
-    'projected.lag_psi': 'projected ILOS: width of the schedule in psi_e - psi_ed, rad',
-    'projected.alpha_bound': 'projected ILOS: projection bound on |alpha_hat| (tan alpha)',
-    'projected.beta_bound': 'projected ILOS: projection bound on |beta_hat| (tan beta)',
-    'projected.margin': 'projected ILOS: band beyond a bound where the outward rate goes to 0',
+def law_schema():
+    """The parameters of every registered guidance law: its gains' fields (u_rd and the
+    law's section, auv_guidance.laws.REGISTRY), one schema per gains class."""
+    schema = Schema()
+    for entry in REGISTRY.values():
+        schema = schema | Schema.of(entry.gains, f'{entry.section}.')
+    return schema
+
+
+PARAMETERS = Schema({
+    'law': Spec('guidance law: ' + '; '.join(f"'{name}' ({entry.summary})"
+                                              for name, entry in REGISTRY.items()),
+                kind=STR,
+                read_only='the guidance law is chosen at start (the states of one law mean '
+                          'nothing to another); restart the node with -p law:=...'),
     'health_period': 'wall s between periodic /diagnostics (also sent on every fault)',
-    'sync_mode': "input matching: 'exact' (same stamp, simulation) or 'latest' (real vehicle)",
+    'sync_mode': Spec("input matching: 'exact' (same stamp, simulation) or 'latest' (real "
+                      'vehicle)', kind=STR, choices=MODES,
+                      read_only='how the inputs are matched is chosen at start'),
     'max_stamp_jump': "s an input's stamp may be ahead of the node's time (its last instant, "
                       'its clock) before the input is refused',
-    'control_period': "period of the instants, s: the longest step the law's integrals "
-                      'take (after a gap they go on as after one period)',
-    **mission.PARAMETER_DESCRIPTIONS,
-    **navigation.PARAMETER_DESCRIPTIONS,
-    **input_parameters(('target', 'odometry', 'water_velocity')),
-    **answer_gate.PARAMETERS,
-}
+}) | law_schema() | mission.PARAMETER_DESCRIPTIONS | navigation.PARAMETER_DESCRIPTIONS \
+    | input_parameters(('target', 'odometry', 'water_velocity')) | answer_gate.PARAMETERS
 
-# The parameters that cannot change while the node runs, and why; every other one
-# (u_rd, gains, look-ahead distances, boundary layers) is dynamic.
+# The parameters that cannot change while the node runs, and why (the schema's and its
+# components'); every other one (u_rd, gains, look-ahead distances, boundary layers) is
+# dynamic.
 READ_ONLY = {
-    'law': 'the guidance law is chosen at start (the states of one law mean nothing to '
-           'another); restart the node with -p law:=...',
-    'sync_mode': 'how the inputs are matched is chosen at start',
+    **PARAMETERS.read_only(),
     'control_period': "the graph's period is fixed at start",
     **answer_gate.READ_ONLY,
     **mission.READ_ONLY,
     **navigation.READ_ONLY,
 }
+
+
+@dataclass(frozen=True)
+class GuidanceConfig:
+    """What the guidance node's start-up checks give: the law (a new one, made from the
+    registry with its gains; a change hands its gains to the running law)."""
+
+    law: object
+
+
+def check_parameters(values, source='guidance'):
+    """The GuidanceConfig of the node's parameters `values`, or ConfigError / ValueError:
+    the checks the node makes at start and of every change, and the scenario loader of a
+    scenario's guidance section (auv_bringup.scenario)."""
+    PARAMETERS.check(values, source)
+    check_health_period(values, 'guidance')
+    StepLimit(values['control_period'])
+    return GuidanceConfig(make_guidance(values['law'], values, source=source))
 
 
 def read_target(msg):
@@ -101,7 +108,7 @@ class GuidanceNode(GraphNode):
         super().__init__('guidance')
         params = self.parameter_values
         conditioning = navigation.make_navigation(params, 'guidance node parameters')
-        self.law = self.configure(params)
+        self.law = self.configure(params).law
         # The per-instant work (auv_guidance.guidance_step, the batch runner's too)
         self.stepper = GuidanceStep(
             self.law, mission.MissionEnd.from_parameters(params, 'guidance'),
@@ -124,14 +131,12 @@ class GuidanceNode(GraphNode):
 
     # --- Parameters ---
     def configure(self, values):
-        """The guidance law of `values`, by the start-up checks."""
-        check_health_period(values, 'guidance')
-        StepLimit(values['control_period'])
-        return make_guidance(values['law'], values, source='guidance node parameters')
+        """The GuidanceConfig of `values`, by the start-up checks (check_parameters)."""
+        return check_parameters(values, 'guidance node parameters')
 
-    def reconfigure(self, law, changes):
+    def reconfigure(self, configured, changes):
         """The new gains from the next instant on; the law's states are kept."""
-        self.stepper.retune(law.gains)
+        self.stepper.retune(configured.law.gains)
         self.health.set_period(self.parameter_values['health_period'])
         self.inputs.set_max_jump(self.parameter_values['max_stamp_jump'])
 

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 from auv_common.angles import wrap_to_pi
-from auv_common.params import ConfigError
+from auv_common.schema import build, param
 from auv_common.reference import Reference
 
 # Largest |theta_F| accepted: psi_ed^B / cos(theta_F) must stay finite.
@@ -116,30 +116,11 @@ def check_inputs(errors, frame, dt):
 
 
 # --- Gains ---
-def _require(source, name, value, positive=False):
-    """A finite float (>0 or >=0) or ConfigError naming source and key."""
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        raise ConfigError(f'{source}: {name} must be a number, got {value!r}') from None
-    if not math.isfinite(value):
-        raise ConfigError(f'{source}: {name} must be finite, got {value}')
-    if positive and value <= 0.0:
-        raise ConfigError(f'{source}: {name} must be > 0, got {value}')
-    if not positive and value < 0.0:
-        raise ConfigError(f'{source}: {name} must be >= 0, got {value}')
-    return value
-
-
-def gains_from_parameters(params, spec, source):
-    """{field: value} for `spec` = {dotted key: must be > 0 (else >= 0)}, the field being
-    the last part of the key; ConfigError names a missing or bad key."""
-    values = {}
-    for key, positive in spec.items():
-        if key not in params:
-            raise ConfigError(f'{source}: missing {key}')
-        values[key.split('.')[-1]] = _require(source, key, params[key], positive)
-    return values
+def u_rd_field():
+    """The field u_rd of every law's gains: the mission's speed, parameter `u_rd` (in
+    `/**` of config/run.yaml), not under the law's section."""
+    return param('desired relative surge speed u_rd', 'm/s', low=0.0, low_open=True,
+                 key='u_rd')
 
 
 @dataclass(frozen=True)
@@ -152,21 +133,22 @@ class ImprovedILOSGains:
     delta_z, delta_y: boundary layers Delta_z, Delta_y, m (adaptation only inside).
     """
 
-    u_rd: float
-    k3: float
-    k4: float
-    delta_theta: float
-    delta_psi: float
-    delta_z: float
-    delta_y: float
+    u_rd: float = u_rd_field()
+    k3: float = param('improved ILOS: adaptation gain k3 of alpha_hat', '1/m', low=0.0)
+    k4: float = param('improved ILOS: adaptation gain k4 of beta_hat', '1/m', low=0.0)
+    delta_theta: float = param('improved ILOS: vertical look-ahead Delta_theta', 'm',
+                               low=0.0, low_open=True)
+    delta_psi: float = param('improved ILOS: horizontal look-ahead Delta_psi', 'm',
+                             low=0.0, low_open=True)
+    delta_z: float = param('improved ILOS: boundary layer Delta_z (alpha_hat adapts inside)',
+                           'm', low=0.0, low_open=True)
+    delta_y: float = param('improved ILOS: boundary layer Delta_y (beta_hat adapts inside)',
+                           'm', low=0.0, low_open=True)
 
     @classmethod
     def from_parameters(cls, params, source='guidance parameters'):
         """From flat parameters u_rd and improved.* (ConfigError on a missing/bad key)."""
-        spec = {'u_rd': True, 'improved.k3': False, 'improved.k4': False,
-                'improved.delta_theta': True, 'improved.delta_psi': True,
-                'improved.delta_z': True, 'improved.delta_y': True}
-        return cls(**gains_from_parameters(params, spec, source))
+        return build(cls, 'improved.', params, source)
 
 
 @dataclass(frozen=True)
@@ -174,21 +156,21 @@ class ClassicILOSGains:
     """Gains of the classic ILOS (Caharija et al. 2016) in each plane.
 
     u_rd: desired relative surge speed, m/s; delta_y, delta_z: look-ahead distances of
-    the horizontal and vertical LOS, m; sigma_y, sigma_z: integral gains, m/s (> 0).
+    the horizontal and vertical LOS, m; sigma_y, sigma_z: integral gains, m/s (>= 0).
     """
 
-    u_rd: float
-    delta_y: float
-    delta_z: float
-    sigma_y: float
-    sigma_z: float
+    u_rd: float = u_rd_field()
+    delta_y: float = param('classic ILOS: horizontal look-ahead Delta', 'm',
+                           low=0.0, low_open=True)
+    delta_z: float = param('classic ILOS: vertical look-ahead Delta', 'm',
+                           low=0.0, low_open=True)
+    sigma_y: float = param('classic ILOS: horizontal integral gain sigma', 'm/s', low=0.0)
+    sigma_z: float = param('classic ILOS: vertical integral gain sigma', 'm/s', low=0.0)
 
     @classmethod
     def from_parameters(cls, params, source='guidance parameters'):
         """From flat parameters u_rd and classic.* (ConfigError on a missing/bad key)."""
-        spec = {'u_rd': True, 'classic.delta_y': True, 'classic.delta_z': True,
-                'classic.sigma_y': False, 'classic.sigma_z': False}
-        return cls(**gains_from_parameters(params, spec, source))
+        return build(cls, 'classic.', params, source)
 
 
 # --- The improved ILOS (8) ---

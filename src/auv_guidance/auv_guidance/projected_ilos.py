@@ -42,10 +42,12 @@ Angles in rad, lengths in m, speeds in m/s, rates in rad/s.
 import math
 from dataclasses import dataclass
 
-from auv_guidance.ilos import (adaptive_los_output, check_inputs, gains_from_parameters,
-                               los_pitch_error, los_yaw_error)
+from auv_common.schema import build, param
+from auv_guidance.ilos import (adaptive_los_output, check_inputs, los_pitch_error,
+                               los_yaw_error, u_rd_field)
 
 LAW = 'projected_ilos'
+_POSITIVE = {'low': 0.0, 'low_open': True}
 
 
 @dataclass(frozen=True)
@@ -63,26 +65,32 @@ class ProjectedILOSGains:
     All > 0.
     """
 
-    u_rd: float
-    k3: float
-    k4: float
-    delta_theta: float
-    delta_psi: float
-    width_z: float
-    width_y: float
-    lag_theta: float
-    lag_psi: float
-    alpha_bound: float
-    beta_bound: float
-    margin: float
+    u_rd: float = u_rd_field()
+    k3: float = param('projected ILOS: adaptation gain k3 of alpha_hat', '1/m', **_POSITIVE)
+    k4: float = param('projected ILOS: adaptation gain k4 of beta_hat', '1/m', **_POSITIVE)
+    delta_theta: float = param('projected ILOS: vertical look-ahead Delta_theta', 'm',
+                               **_POSITIVE)
+    delta_psi: float = param('projected ILOS: horizontal look-ahead Delta_psi', 'm',
+                             **_POSITIVE)
+    width_z: float = param('projected ILOS: width of the schedule g(z_e) = 1/(1+(z_e/w)^2)',
+                           'm', **_POSITIVE)
+    width_y: float = param('projected ILOS: width of the schedule g(y_e) = 1/(1+(y_e/w)^2)',
+                           'm', **_POSITIVE)
+    lag_theta: float = param('projected ILOS: width of the schedule in theta_e - theta_ed',
+                             'rad', **_POSITIVE)
+    lag_psi: float = param('projected ILOS: width of the schedule in psi_e - psi_ed', 'rad',
+                           **_POSITIVE)
+    alpha_bound: float = param('projected ILOS: projection bound on |alpha_hat| (tan alpha)',
+                               **_POSITIVE)
+    beta_bound: float = param('projected ILOS: projection bound on |beta_hat| (tan beta)',
+                              **_POSITIVE)
+    margin: float = param('projected ILOS: band beyond a bound where the outward rate goes '
+                          'to 0', **_POSITIVE)
 
     @classmethod
     def from_parameters(cls, params, source='guidance parameters'):
         """From flat parameters u_rd and projected.* (ConfigError on a missing/bad key)."""
-        keys = ('k3', 'k4', 'delta_theta', 'delta_psi', 'width_z', 'width_y', 'lag_theta',
-                'lag_psi', 'alpha_bound', 'beta_bound', 'margin')
-        spec = {'u_rd': True, **{f'projected.{k}': True for k in keys}}
-        return cls(**gains_from_parameters(params, spec, source))
+        return build(cls, 'projected.', params, source)
 
 
 def adaptation_schedule(error, width):

@@ -1,0 +1,226 @@
+"""What a node's parameters are, written once: a `Spec` per parameter (its description,
+unit, bound, choices and why it is read-only), gathered in a `Schema` {dotted name: Spec}.
+
+From a Schema come the node's declarations (`descriptions`, `read_only`, `descriptor`:
+the rcl_interfaces ParameterDescriptor with its FloatingPointRange / IntegerRange, so
+``ros2 param describe`` shows the bound), the start-up check (`check`), the gains of a
+law (`build`) and the docs' rows (`table`). The defaults are not here: they are in
+config/ only (auv_common.params.node_defaults).
+
+A gains dataclass carries its Specs in its fields' metadata (`param`), and
+``Schema.of(Gains, 'section.')`` is the schema of its section; a node's other parameters
+are a table ``Schema({name: Spec(...)})``. Schemas merge with ``|`` (the same name
+twice must be the same Spec).
+
+`number` is the project's one number check: a bool is not a number (``True`` is refused,
+not read as 1.0), nor is a string or None; NaN and +-inf are refused unless allowed; an
+integer is taken for a float.
+"""
+
+import dataclasses
+import math
+from collections.abc import Mapping
+
+from auv_common.params import ConfigError
+
+# kinds of parameter value
+FLOAT, INT, STR, BOOL, ANY = 'float', 'int', 'str', 'bool', 'any'
+INT64 = (-2 ** 63, 2 ** 63 - 1)
+
+
+def bound_text(low=None, high=None, low_open=False, high_open=False):
+    """'> 0', '>= 0', '<= 1', 'in (0, 1]' ...; '' when unbounded."""
+    if low is not None and high is not None:
+        return f'in {"(" if low_open else "["}{low:g}, {high:g}{")" if high_open else "]"}'
+    if low is not None:
+        return f'{">" if low_open else ">="} {low:g}'
+    if high is not None:
+        return f'{"<" if high_open else "<="} {high:g}'
+    return ''
+
+
+def number(value, where, low=None, high=None, low_open=False, high_open=False,
+           finite=True, integer=False):
+    """`value` as a float (an int when `integer`) or ConfigError '<where> must be ...'.
+
+    A bool is refused (``True`` is not 1.0), so are strings, None and, unless
+    `finite` is False, NaN and +-inf; an integer is taken for a float (not a float for an
+    integer). `low`/`high` bound it, open (strict) at an end whose `*_open` is True.
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f'{where} must be {"an integer" if integer else "a number"}, '
+                          f'got {value!r}')
+    if integer and not isinstance(value, int):
+        raise ConfigError(f'{where} must be an integer, got {value!r}')
+    value = int(value) if integer else float(value)
+    if finite and not math.isfinite(value):
+        raise ConfigError(f'{where} must be finite, got {value}')
+    if math.isnan(value):
+        raise ConfigError(f'{where} must be a number, got {value}')
+    below = low is not None and (value <= low if low_open else value < low)
+    above = high is not None and (value >= high if high_open else value > high)
+    if below or above:
+        raise ConfigError(f'{where} must be {bound_text(low, high, low_open, high_open)}, '
+                          f'got {value}')
+    return value
+
+
+@dataclasses.dataclass(frozen=True)
+class Spec:
+    """One parameter: what it is (`description`, `unit`), what it may be (`kind`, a
+    bound `low`/`high` open or closed at each end, or `choices`), and, when it cannot
+    change while the node runs, why (`read_only`). `key`: the full parameter name of a
+    gains field that is not under its section's prefix (u_rd)."""
+
+    description: str
+    unit: str = ''
+    kind: str = FLOAT
+    low: float = None
+    high: float = None
+    low_open: bool = False
+    high_open: bool = False
+    choices: tuple = ()
+    read_only: str = None
+    finite: bool = True
+    key: str = None
+
+    def bound(self):
+        """The bound in words ('> 0', 'in [0, 1]', 'one of ...'), '' when there is none."""
+        if self.choices:
+            return 'one of ' + ', '.join(str(c) for c in self.choices)
+        return bound_text(self.low, self.high, self.low_open, self.high_open)
+
+    def text(self):
+        """The description with its unit and bound: the declared description."""
+        text = self.description + (f', {self.unit}' if self.unit else '')
+        bound = self.bound()
+        return text + (f' ({bound})' if bound and not self.choices else '')
+
+    def check(self, value, where):
+        """The value checked against the kind and the bound (ConfigError naming `where`)."""
+        if self.kind in (FLOAT, INT):
+            value = number(value, where, self.low, self.high, self.low_open,
+                           self.high_open, self.finite, self.kind == INT)
+        elif self.kind == BOOL and not isinstance(value, bool):
+            raise ConfigError(f'{where} must be true or false, got {value!r}')
+        elif self.kind == STR and not isinstance(value, str):
+            raise ConfigError(f'{where} must be a string, got {value!r}')
+        if self.choices and value not in self.choices:
+            raise ConfigError(f'{where} must be one of {tuple(self.choices)}, got {value!r}')
+        return value
+
+    def descriptor_fields(self):
+        """{'floating_point_range' | 'integer_range': [range]} for a bounded number (an
+        open end is closed in the descriptor: the schema's check refuses the end itself),
+        else {}."""
+        if self.kind not in (FLOAT, INT) or (self.low is None and self.high is None):
+            return {}
+        from rcl_interfaces.msg import FloatingPointRange, IntegerRange
+        if self.kind == INT:
+            low = INT64[0] if self.low is None else int(math.ceil(self.low))
+            high = INT64[1] if self.high is None else int(math.floor(self.high))
+            return {'integer_range': [IntegerRange(from_value=low, to_value=high, step=0)]}
+        low = -math.inf if self.low is None else float(self.low)
+        high = math.inf if self.high is None else float(self.high)
+        return {'floating_point_range': [FloatingPointRange(from_value=low, to_value=high,
+                                                            step=0.0)]}
+
+
+def param(description, unit='', **bounds):
+    """A dataclass field (no default: defaults are in config/) whose metadata carries its
+    Spec(description, unit, **bounds)."""
+    return dataclasses.field(metadata={'spec': Spec(description, unit, **bounds)})
+
+
+def described(text):
+    """A Spec of a parameter that only has a description (kind ANY: the node checks it)."""
+    return Spec(text, kind=ANY)
+
+
+class Schema(Mapping):
+    """{dotted parameter name: Spec}, in declaration order."""
+
+    def __init__(self, entries=()):
+        self._specs = {}
+        for name, spec in dict(entries).items():
+            self._specs[name] = spec if isinstance(spec, Spec) else described(spec)
+
+    @classmethod
+    def of(cls, gains, prefix=''):
+        """The schema of a gains dataclass: each field `f` with a Spec is `prefix + f`
+        (or the Spec's `key`)."""
+        return cls({spec.key or prefix + f.name: spec for f, spec in _fields(gains)})
+
+    def __getitem__(self, name):
+        return self._specs[name]
+
+    def __iter__(self):
+        return iter(self._specs)
+
+    def __len__(self):
+        return len(self._specs)
+
+    def __or__(self, other):
+        merged = dict(self._specs)
+        for name, spec in Schema(other).items():
+            if name in merged and merged[name] != spec:
+                raise ValueError(f'parameter {name} has two different specs')
+            merged[name] = spec
+        return Schema(merged)
+
+    def __ror__(self, other):
+        return Schema(other) | self
+
+    def spec(self, name):
+        """The Spec of `name` or None."""
+        return self._specs.get(name)
+
+    def descriptions(self):
+        """{name: description with unit and bound}."""
+        return {name: spec.text() for name, spec in self._specs.items()}
+
+    def read_only(self):
+        """{name: why} of the parameters that cannot change while the node runs."""
+        return {name: spec.read_only for name, spec in self._specs.items()
+                if spec.read_only}
+
+    def descriptor(self, name, why=None):
+        """The rcl_interfaces ParameterDescriptor of `name`: the description, '[dynamic]' or
+        '[read-only: why]', and the range of a bounded number."""
+        from rcl_interfaces.msg import ParameterDescriptor
+        spec = self._specs[name]
+        why = why if why is not None else spec.read_only
+        return ParameterDescriptor(
+            description=spec.text() + (f' [read-only: {why}]' if why else ' [dynamic]'),
+            read_only=why is not None, **spec.descriptor_fields())
+
+    def check(self, values, source):
+        """{name: checked value} of the names of the schema present in `values`
+        (ConfigError '<source>: <name> must be ...' for the first bad one)."""
+        return {name: spec.check(values[name], f'{source}: {name}')
+                for name, spec in self._specs.items() if name in values}
+
+    def check_one(self, name, value, source):
+        """The value of one parameter checked (unchanged when the schema does not know it)."""
+        spec = self._specs.get(name)
+        return value if spec is None else spec.check(value, f'{source}: {name}')
+
+    def table(self, defaults):
+        """The docs' rows: [(name, default, description with unit and bound), ...]."""
+        return [(name, defaults.get(name), spec.text()) for name, spec in self._specs.items()]
+
+
+def _fields(gains):
+    return [(f, f.metadata['spec']) for f in dataclasses.fields(gains) if 'spec' in f.metadata]
+
+
+def build(gains, prefix, params, source):
+    """An instance of the gains dataclass `gains` from the flat parameters `params`
+    (its schema, `Schema.of(gains, prefix)`): ConfigError names a missing or bad key."""
+    values = {}
+    for f, spec in _fields(gains):
+        key = spec.key or prefix + f.name
+        if key not in params:
+            raise ConfigError(f'{source}: missing {key}')
+        values[f.name] = spec.check(params[key], f'{source}: {key}')
+    return gains(**values)
