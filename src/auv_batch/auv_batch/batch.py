@@ -107,27 +107,45 @@ class BatchRun:
         self.plant = Plant(plant_vehicle, PlantConfig.from_parameters(plant_params))
         # The plant node's sensor model (None: off, the nodes see the truth)
         self.sensors = make_sensors(plant_params, self.plant.config.control_period)
-        # The path node's target: the path's end (target.end_band, end_timeout) and the
-        # longest step (control_period) as the node has them
         # The nodes' step objects, each with its node's parameters (its own navigation
-        # filter, navigation.*, and its mission end, mission.*, as the node has them)
+        # filter, navigation.*, and its mission end, mission.*, as the node has them);
+        # the path node's target: the path's end (target.end_band, end_timeout) and the
+        # longest step (control_period) as the node has them
         path_params = scenario.node('path')
         self.path, self.target = mission_target(path_params)
         self.path_step = PathStep(self.target, make_navigation(path_params, 'path'))
         guidance_params = scenario.node('guidance')
-        self.guidance = make_guidance(guidance_params['law'], guidance_params)
         self.guidance_step = GuidanceStep(
-            self.guidance, MissionEnd.from_parameters(guidance_params, 'guidance'),
+            make_guidance(guidance_params['law'], guidance_params),
+            MissionEnd.from_parameters(guidance_params, 'guidance'),
             guidance_params['control_period'], make_navigation(guidance_params, 'guidance'))
         autopilot_params = scenario.node('autopilot')
-        self.autopilot = make_autopilot(autopilot_params['law'], autopilot_params,
-                                        vehicle_from_parameters(autopilot_params, 'autopilot'))
         self.autopilot_step = AutopilotStep(
-            self.autopilot, MissionEnd.from_parameters(autopilot_params, 'autopilot'),
+            make_autopilot(autopilot_params['law'], autopilot_params,
+                           vehicle_from_parameters(autopilot_params, 'autopilot')),
+            MissionEnd.from_parameters(autopilot_params, 'autopilot'),
             make_navigation(autopilot_params, 'autopilot'))
         self.command_input = plant_params['command_input']
         self.period_ns = seconds_to_ns(plant_params['control_period'])
         self.duration = float(scenario.runner['duration'])
+
+    @property
+    def guidance(self):
+        """The guidance law the guidance step flies (replaceable before the run)."""
+        return self.guidance_step.law
+
+    @guidance.setter
+    def guidance(self, law):
+        self.guidance_step.law = law
+
+    @property
+    def autopilot(self):
+        """The autopilot law the autopilot step flies (replaceable before the run)."""
+        return self.autopilot_step.law
+
+    @autopilot.setter
+    def autopilot(self, law):
+        self.autopilot_step.law = law
 
     def actuator_ranges(self):
         """The metrics' ActuatorRanges of this run: the plant's limits, the propeller's

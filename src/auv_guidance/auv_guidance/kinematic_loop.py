@@ -21,15 +21,15 @@ projected ILOS does not.
 with the gains of config/guidance.yaml.
 """
 
+import inspect
 import math
 import sys
 from dataclasses import dataclass
 
 import numpy as np
 
-from auv_guidance.ilos import ImprovedILOS, ImprovedILOSGains, PathFrame, TrackingErrors
-from auv_guidance.laws import make_guidance
-from auv_guidance.projected_ilos import ProjectedILOS, ProjectedILOSGains
+from auv_guidance.ilos import PathFrame, TrackingErrors
+from auv_guidance.laws import LAWS, law_entry, make_guidance
 
 LEVEL_PATH = PathFrame(theta_F=0.0, psi_F=0.0, q_F=0.0, r_F=0.0)
 
@@ -68,7 +68,8 @@ class LoopRun:
 
 
 def simulate(guidance, alpha, beta, y0=0.0, z0=0.0, duration=400.0, dt=0.1):
-    """Run `guidance` (an ImprovedILOS or ClassicILOS) on the loop; returns a LoopRun.
+    """Run `guidance` (a GuidanceLaw, auv_guidance.law_protocol) on the loop; returns a
+    LoopRun.
 
     alpha, beta: constant attack and sideslip angles, rad; y0, z0: initial errors, m;
     duration, dt: s. The vehicle starts level and on the path heading.
@@ -118,12 +119,13 @@ LOCK_BETA_HAT = -0.15
 
 
 def with_estimates(law, params, alpha_hat=0.0, beta_hat=0.0):
-    """The improved or projected ILOS with its gains from `params` and initial estimates."""
-    if law == 'improved_ilos':
-        return ImprovedILOS(ImprovedILOSGains.from_parameters(params), alpha_hat, beta_hat)
-    if law == 'projected_ilos':
-        return ProjectedILOS(ProjectedILOSGains.from_parameters(params), alpha_hat, beta_hat)
-    raise ValueError(f'initial estimates exist for improved_ilos and projected_ilos, not {law!r}')
+    """The registered law `law` with its gains from `params` and initial estimates
+    alpha_hat, beta_hat (a law that adapts them: the improved or projected ILOS)."""
+    entry = law_entry(law)
+    if not {'alpha_hat', 'beta_hat'} <= set(inspect.signature(entry.law).parameters):
+        raise ValueError(f'{law!r} has no initial estimates alpha_hat, beta_hat')
+    return entry.law(entry.gains.from_parameters(params), alpha_hat=alpha_hat,
+                     beta_hat=beta_hat)
 
 
 def figures(params=None, alpha=ALPHA, beta=BETA, offset=OFFSET):
@@ -135,7 +137,7 @@ def figures(params=None, alpha=ALPHA, beta=BETA, offset=OFFSET):
     out['plain LOS'] = {'y_final': run.final('y'), 'z_final': run.final('z'),
                         'y_expected': params['improved.delta_psi'] * math.tan(beta),
                         'z_expected': -params['improved.delta_theta'] * math.tan(alpha)}
-    for law in ('improved_ilos', 'classic_ilos', 'projected_ilos'):
+    for law in LAWS:
         for sign in (1.0, -1.0):
             run = simulate(make_guidance(law, params), alpha, beta,
                            y0=sign * offset, z0=sign * offset)
