@@ -184,25 +184,41 @@ def los_yaw_error(y_e, beta_hat, delta_psi):
     return -math.atan((y_e + delta_psi * beta_hat) / delta_psi)
 
 
-def alpha_hat_rate(z_e, alpha_hat, gains):
+def alpha_hat_rate(z_e, alpha_hat, k3, u_rd, delta_theta, delta_z):
     """d alpha_hat/dt of (8):
     -k_alpha k3 u_rd Delta_theta z_e / sqrt(Delta_theta^2 + (z_e - alpha_c)^2),
     k_alpha = 1 inside the boundary layer |z_e| <= Delta_z, else 0. Returns (rate 1/s, k_alpha)."""
-    k_alpha = 1.0 if abs(z_e) <= gains.delta_z else 0.0
-    d = gains.delta_theta
+    k_alpha = 1.0 if abs(z_e) <= delta_z else 0.0
+    d = delta_theta
     a = z_e - d * alpha_hat
-    return -k_alpha * gains.k3 * gains.u_rd * d * z_e / math.sqrt(d * d + a * a), k_alpha
+    return -k_alpha * k3 * u_rd * d * z_e / math.sqrt(d * d + a * a), k_alpha
 
 
-def beta_hat_rate(y_e, theta_e, beta_hat, gains):
+def beta_hat_rate(y_e, theta_e, beta_hat, k4, u_rd, delta_psi, delta_y):
     """d beta_hat/dt of (8):
     k_beta k4 u_rd cos(theta_e^B) Delta_psi y_e / sqrt(Delta_psi^2 + (y_e + beta_c)^2),
     k_beta = 1 inside the boundary layer |y_e| <= Delta_y, else 0. Returns (rate 1/s, k_beta)."""
-    k_beta = 1.0 if abs(y_e) <= gains.delta_y else 0.0
-    d = gains.delta_psi
+    k_beta = 1.0 if abs(y_e) <= delta_y else 0.0
+    d = delta_psi
     a = y_e + d * beta_hat
-    return (k_beta * gains.k4 * gains.u_rd * math.cos(theta_e) * d * y_e
+    return (k_beta * k4 * u_rd * math.cos(theta_e) * d * y_e
             / math.sqrt(d * d + a * a)), k_beta
+
+
+def improved_ilos_step(alpha_hat, beta_hat, alpha_dot, beta_dot, y_e, z_e, theta_e, dt,
+                       u_rd, k3, k4, delta_theta, delta_psi, delta_z, delta_y):
+    """One instant of the improved ILOS (8), floats in and out (no objects: a compiled
+    loop can run this source): the estimates advanced by explicit Euler over dt with the
+    previous instant's rates alpha_dot, beta_dot, then the LOS angles theta_ed^B,
+    psi_ed^B and the new rates at this instant. Returns (alpha_hat, beta_hat, theta_ed,
+    psi_ed, alpha_dot, beta_dot, k_alpha, k_beta)."""
+    alpha_hat += dt * alpha_dot
+    beta_hat += dt * beta_dot
+    theta_ed = los_pitch_error(z_e, alpha_hat, delta_theta)
+    psi_ed = los_yaw_error(y_e, beta_hat, delta_psi)
+    alpha_dot, k_alpha = alpha_hat_rate(z_e, alpha_hat, k3, u_rd, delta_theta, delta_z)
+    beta_dot, k_beta = beta_hat_rate(y_e, theta_e, beta_hat, k4, u_rd, delta_psi, delta_y)
+    return alpha_hat, beta_hat, theta_ed, psi_ed, alpha_dot, beta_dot, k_alpha, k_beta
 
 
 def los_pitch_error_rate(z_e, z_e_dot, alpha_hat, alpha_hat_dot, delta_theta):
@@ -270,13 +286,11 @@ class ImprovedILOS:
         """Advance the estimates by dt (previous derivatives), then the output at this instant."""
         check_inputs(errors, frame, dt)
         g = self.gains
-        self.alpha_hat += dt * self._alpha_hat_dot
-        self.beta_hat += dt * self._beta_hat_dot
-
-        theta_ed = los_pitch_error(errors.z_e, self.alpha_hat, g.delta_theta)
-        psi_ed = los_yaw_error(errors.y_e, self.beta_hat, g.delta_psi)
-        alpha_dot, k_alpha = alpha_hat_rate(errors.z_e, self.alpha_hat, g)
-        beta_dot, k_beta = beta_hat_rate(errors.y_e, errors.theta_e, self.beta_hat, g)
+        (self.alpha_hat, self.beta_hat, theta_ed, psi_ed, alpha_dot, beta_dot, k_alpha,
+         k_beta) = improved_ilos_step(
+            self.alpha_hat, self.beta_hat, self._alpha_hat_dot, self._beta_hat_dot,
+            errors.y_e, errors.z_e, errors.theta_e, dt, g.u_rd, g.k3, g.k4, g.delta_theta,
+            g.delta_psi, g.delta_z, g.delta_y)
         self._alpha_hat_dot, self._beta_hat_dot = alpha_dot, beta_dot
         return adaptive_los_output(errors, frame, g, self.alpha_hat, self.beta_hat, theta_ed,
                                    psi_ed, alpha_dot, beta_dot, k_alpha, k_beta)
@@ -299,6 +313,26 @@ def ilos_angle_rate(error, error_dot, integral, integral_dot, delta, sigma):
     Delta (e_dot + sigma e_int_dot) / ((e + sigma e_int)^2 + Delta^2), rad/s."""
     a = error + sigma * integral
     return delta * (error_dot + sigma * integral_dot) / (a * a + delta * delta)
+
+
+def classic_ilos_step(y_int, z_int, y_int_dot, z_int_dot, y_e, z_e, y_e_dot, z_e_dot,
+                      theta_F, q_F, dt, delta_y, sigma_y, delta_z, sigma_z):
+    """One instant of the classic ILOS (ClassicILOS), floats in and out (a compiled loop
+    can run this source): the integrals advanced by explicit Euler over dt with the
+    previous instant's rates, then the angles and the new rates. Returns (y_int, z_int,
+    y_int_dot, z_int_dot, theta_ed, theta_ed_dot, psi_ed, psi_ed_dot)."""
+    y_int += dt * y_int_dot
+    z_int += dt * z_int_dot
+    y_int_dot = ilos_integral_rate(y_e, y_int, delta_y, sigma_y)
+    z_int_dot = ilos_integral_rate(z_e, z_int, delta_z, sigma_z)
+    chi = -ilos_angle(y_e, y_int, delta_y, sigma_y)   # psi_d - psi_F
+    chi_dot = -ilos_angle_rate(y_e, y_e_dot, y_int, y_int_dot, delta_y, sigma_y)
+    theta_ed = ilos_angle(z_e, z_int, delta_z, sigma_z)
+    theta_ed_dot = ilos_angle_rate(z_e, z_e_dot, z_int, z_int_dot, delta_z, sigma_z)
+    c = math.cos(theta_F)
+    psi_ed = c * wrap_to_pi(chi)
+    psi_ed_dot = c * chi_dot - math.sin(theta_F) * q_F * chi
+    return y_int, z_int, y_int_dot, z_int_dot, theta_ed, theta_ed_dot, psi_ed, psi_ed_dot
 
 
 class ClassicILOS:
@@ -336,20 +370,11 @@ class ClassicILOS:
         """Advance the integrators by dt (previous derivatives), then the output at this instant."""
         check_inputs(errors, frame, dt)
         g = self.gains
-        self.y_int += dt * self._y_int_dot
-        self.z_int += dt * self._z_int_dot
-
-        y_int_dot = ilos_integral_rate(errors.y_e, self.y_int, g.delta_y, g.sigma_y)
-        z_int_dot = ilos_integral_rate(errors.z_e, self.z_int, g.delta_z, g.sigma_z)
-        chi = -ilos_angle(errors.y_e, self.y_int, g.delta_y, g.sigma_y)   # psi_d - psi_F
-        chi_dot = -ilos_angle_rate(errors.y_e, errors.y_e_dot, self.y_int, y_int_dot,
-                                   g.delta_y, g.sigma_y)
-        theta_ed = ilos_angle(errors.z_e, self.z_int, g.delta_z, g.sigma_z)
-        theta_ed_dot = ilos_angle_rate(errors.z_e, errors.z_e_dot, self.z_int, z_int_dot,
-                                       g.delta_z, g.sigma_z)
-        c = math.cos(frame.theta_F)
-        psi_ed = c * wrap_to_pi(chi)
-        psi_ed_dot = c * chi_dot - math.sin(frame.theta_F) * frame.q_F * chi
+        (self.y_int, self.z_int, y_int_dot, z_int_dot, theta_ed, theta_ed_dot, psi_ed,
+         psi_ed_dot) = classic_ilos_step(
+            self.y_int, self.z_int, self._y_int_dot, self._z_int_dot, errors.y_e,
+            errors.z_e, errors.y_e_dot, errors.z_e_dot, frame.theta_F, frame.q_F, dt,
+            g.delta_y, g.sigma_y, g.delta_z, g.sigma_z)
         self._y_int_dot, self._z_int_dot = y_int_dot, z_int_dot
 
         reference = reference_from(g.u_rd, theta_ed, theta_ed_dot, psi_ed, psi_ed_dot,
