@@ -17,8 +17,22 @@ import math
 import os
 import sys
 
-from auv_common import propeller
-from auv_common.vehicle import VehicleParams
+import matplotlib
+
+matplotlib.use('Agg')
+import matplotlib.pyplot as plt  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from auv_bag.bag_reader import BagError, read_run  # noqa: E402
+from auv_common import propeller  # noqa: E402
+from auv_common.params import (ConfigError, node_defaults, read_parameter_file,  # noqa: E402
+                               vehicle_from_parameters)
+from auv_common.vehicle import VehicleParams  # noqa: E402
+from auv_ident.fit import fit  # noqa: E402
+from auv_ident.samples import from_run  # noqa: E402
+from auv_ident.simulate import predict_windows  # noqa: E402
+from auv_path.feasibility import maneuver_limits  # noqa: E402
 
 
 def steady_speed(vehicle, rpm):
@@ -31,7 +45,6 @@ def steady_speed(vehicle, rpm):
 def predictions(vehicle, u_rd):
     """{what: value} the model predicts: the targets of docs/ident.md, and the
     feasibility check's vertical radius, climb and dive at full stern plane."""
-    from auv_path.feasibility import maneuver_limits
     limits = maneuver_limits(vehicle, float(u_rd))
     return {'steady speed at prop_nominal_rpm, m/s':
             steady_speed(vehicle, vehicle.prop_nominal_rpm),
@@ -94,9 +107,6 @@ def plot(result, folder, samples=()):
     measured against the identified model simulated from the measured state every 5 s
     (auv_ident.simulate.predict_windows), for each Samples. Returns the paths and the
     RMS of those prediction errors ({quantity: rms})."""
-    import matplotlib
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
     os.makedirs(folder, exist_ok=True)
     dofs = list(result.measured)
     fig, axes = plt.subplots(len(dofs), 1, figsize=(11, 2.2 * len(dofs)), sharex=True)
@@ -112,7 +122,6 @@ def plot(result, folder, samples=()):
     fig.savefig(path, dpi=110)
     plt.close(fig)
     paths, errors = [path], {}
-    from auv_ident.simulate import predict_windows
     quantities = (('u_r', 0, 'm/s'), ('w_r', 2, 'm/s'), ('q', 4, 'rad/s'), ('r', 5, 'rad/s'))
     for index, s in enumerate(samples):
         t, measured, predicted = predict_windows(s, result.vehicle)
@@ -131,15 +140,12 @@ def plot(result, folder, samples=()):
         paths.append(os.path.join(folder, f'predictions_{index}.png'))
         fig.savefig(paths[-1], dpi=110)
         plt.close(fig)
-    import numpy as np
     return paths, {k: float(np.sqrt(np.mean(np.concatenate(v) ** 2))) for k, v in errors.items()}
 
 
 def load_prior(path):
     """The described VehicleParams: config's vehicle.* overridden by `path`'s /** (None:
     config/remus100.yaml as it is). ConfigError / ValueError naming the file."""
-    from auv_common.params import (ConfigError, node_defaults, read_parameter_file,
-                                   vehicle_from_parameters)
     values = node_defaults('plant')
     if path is not None:
         nodes = read_parameter_file(path)
@@ -167,10 +173,6 @@ def main(argv=None):
     parser.add_argument('--plots', metavar='DIR', help='write the measured-against-'
                         'predicted figure here')
     args = parser.parse_args(argv)
-    from auv_bag.bag_reader import BagError, read_run
-    from auv_common.params import node_defaults
-    from auv_ident.fit import fit
-    from auv_ident.samples import from_run
     try:
         if not (math.isfinite(args.prior_sd) and args.prior_sd > 0.0):
             raise ValueError(f'--prior-sd: must be > 0, got {args.prior_sd!r}')
