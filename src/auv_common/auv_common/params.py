@@ -13,6 +13,8 @@ import sys
 
 import yaml
 
+from auv_common.vehicle import VehicleParams
+
 # One file per node plus the vehicle and the settings every node shares.
 DEFAULT_FILES = ('remus100.yaml', 'run.yaml', 'plant.yaml', 'path.yaml', 'guidance.yaml',
                  'autopilot.yaml', 'recording.yaml', 'ident.yaml')
@@ -276,7 +278,6 @@ def node_defaults(node_name):
 
 def vehicle_from_parameters(values, source='vehicle parameters'):
     """The VehicleParams from a node's flat parameters (the `vehicle.` ones)."""
-    from auv_common.vehicle import VehicleParams
     prefix = 'vehicle.'
     return VehicleParams.from_dict(
         {k[len(prefix):]: v for k, v in values.items() if k.startswith(prefix)}, source)
