@@ -55,11 +55,6 @@ def thrust_gain(vehicle):
     return vehicle.K_T * vehicle.rho * vehicle.prop_diameter ** 4
 
 
-def torque_gain(vehicle):
-    """K_Q rho D_p^5, N m/(rev/s)^2: Q = torque_gain n|n|."""
-    return vehicle.K_Q * vehicle.rho * vehicle.prop_diameter ** 5
-
-
 def gains_rad_s(vehicle):
     """(thrust, torque) per omega|omega| with omega in rad/s: the law as the plant and the
     identification apply it to a shaft speed in rad/s."""
@@ -70,11 +65,6 @@ def gains_rad_s(vehicle):
 def thrust(vehicle, speed):
     """T (N) at the shaft speed `speed` rad/s."""
     return thrust_gain(vehicle) * signed_square(rad_s_to_rev_s(speed))
-
-
-def torque(vehicle, speed):
-    """Q (N m) on the hull in roll at `speed` rad/s, signed as K_prop (negative ahead)."""
-    return torque_gain(vehicle) * signed_square(rad_s_to_rev_s(speed))
 
 
 def max_thrust(vehicle):

@@ -28,8 +28,8 @@ Dynamics (Fossen's relative-velocity form of Prestero's equations):
   (C.10, u_r^2 delta). The u-coupled added-mass terms (Y_ura, Z_uqa, M_uqa, M_uwa, N_uva,
   N_ura) are contained in the combined terms (Y_ur, Z_uq, M_uq, M_uw, N_uv, N_ur) and are
   not added again; the others (X_wq, X_qq, X_vr, X_rr, Y_wp, Y_pq, Z_vp, Z_rp, M_vp,
-  M_rp, N_wp, N_pq) are. `prestero_added_mass_forces` and `fossen_added_mass_forces`
-  give the two forms of the added-mass Coriolis force; tests check they agree.
+  M_rp, N_wp, N_pq) are. tests/test_dynamics_model.py checks these cross
+  terms against Fossen's matrix form of the added-mass Coriolis force built from M_A.
 * tau_HS: weight at the CG and buoyancy at the CB (W and B are parameters).
 * tau: propeller thrust X and torque K, or the generalized forces of a wrench command.
 
@@ -84,36 +84,6 @@ def added_mass_matrix(vehicle):
 def mass_matrix(vehicle):
     """M = M_RB + M_A of (2), 6x6."""
     return rigid_body_mass_matrix(vehicle) + added_mass_matrix(vehicle)
-
-
-def fossen_added_mass_forces(vehicle, nu_r):
-    """-C_A(nu_r) nu_r in Fossen's matrix form built from M_A (C.5), 6 floats (N, N m).
-
-    C_A = [[0, -S(a1)], [-S(a1), -S(a2)]] with [a1; a2] = M_A nu_r.
-    """
-    nu_r = np.asarray(nu_r, dtype=float)
-    a = added_mass_matrix(vehicle) @ nu_r
-    lin, ang = nu_r[:3], nu_r[3:]
-    # C_A nu = [-a1 x w; -a1 x v - a2 x w] (S(a) b = a x b), so -C_A nu is:
-    force = np.cross(a[:3], ang)
-    moment = np.cross(a[:3], lin) + np.cross(a[3:], ang)
-    return np.concatenate([force, moment])
-
-
-def prestero_added_mass_forces(vehicle, nu_r):
-    """The added-mass Coriolis force as Prestero's cross terms (C.6, C.8), 6 floats.
-
-    Prestero keeps no roll (K) cross term: the K entry is 0.
-    """
-    u, v, w, p, q, r = (float(x) for x in nu_r)
-    c = vehicle
-    return np.array([
-        c.X_wq * w * q + c.X_qq * q * q + c.X_vr * v * r + c.X_rr * r * r,
-        c.Y_ura * u * r + c.Y_wp * w * p + c.Y_pq * p * q,
-        c.Z_uqa * u * q + c.Z_vp * v * p + c.Z_rp * r * p,
-        0.0,
-        c.M_uwa * u * w + c.M_uqa * u * q + c.M_vp * v * p + c.M_rp * r * p,
-        c.N_uva * u * v + c.N_ura * u * r + c.N_wp * w * p + c.N_pq * p * q])
 
 
 def coupled_coefficients(vehicle):
