@@ -22,18 +22,34 @@ folder in use); 3 degraded, 4 incomplete: its bag ends before the scenario's end
 """
 
 import os
+import shutil
 import signal
 import sys
 import time
 from dataclasses import dataclass, field
 
-from auv_bringup import isolation
+import psutil
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.experimental import EventsExecutor
+from sensor_msgs.msg import JointState
+
+from auv_bag.recorder_node import NOT_WRITTEN, WRITE_FAILED_EXIT, repair_command
+from auv_bag.reindex import reindex, room_for
+from auv_bringup import isolation, verdict
 from auv_bringup.launch_xml import launch_file_path, read_launch_file, write_values_file
 from auv_bringup.launcher import Launcher, check_launchable, ros_environment
 from auv_bringup.scenario import CommandLineParser, load_from_command_line
-from auv_common import interfaces
+from auv_bringup.verdict import DEGRADED_EXIT, GRAPH_STATUSES, INCOMPLETE_EXIT
+from auv_common import interfaces, liveness
+from auv_common.cdr import header_stamp_ns
 from auv_common.cli import description
-from auv_common.ros_io import PARAMETER_SERVICES_ENV
+from auv_common.ros_io import (PARAMETER_SERVICES_ENV, SENSOR, qos_for, seconds_to_ns,
+                               stamp_to_ns, subscribe_completion, use_dds_profile)
+from auv_common.single_publisher import (CHECK_PERIOD_S, NAME_WAIT_S, describe,
+                                         graph_topic_names, names_unknown, over_limit,
+                                         publishers_by_topic)
+from auv_path.virtual_target import end_report
 
 # The launch file starts the recorder first (so that it sees everything) and the plant
 # last (it holds t_0 until the others listen). The runner stops the plant first, then the
@@ -88,8 +104,8 @@ class RunResult:
     """What a run did."""
 
     name: str
-    status: str            # complete | duration | degraded | incomplete | node_died | interrupted | stalled
-    #                        | startup | second_publisher | refused (nothing started)
+    status: str   # complete | duration | degraded | incomplete | node_died | interrupted
+    #               | stalled | startup | second_publisher | refused (nothing started)
     message: str
     run_dir: str
     bag_dir: str = ''
@@ -132,7 +148,6 @@ class RunResult:
         """0 a run that happened as configured, 2 one refused before anything started,
         verdict.DEGRADED_EXIT a degraded one, verdict.INCOMPLETE_EXIT one whose bag ends
         before the scenario's end, 1 a failed one (docs/faults.md)."""
-        from auv_bringup.verdict import DEGRADED_EXIT, INCOMPLETE_EXIT
         if self.ok:
             return 0
         return {'refused': 2, 'degraded': DEGRADED_EXIT,
@@ -148,9 +163,6 @@ class Supervisor:
     watches the plant's status and the path's progress."""
 
     def __init__(self, domain_id, end_band=None, period_ns=None):
-        import rclpy
-        from sensor_msgs.msg import JointState
-        from auv_common.ros_io import qos_for, stamp_to_ns, subscribe_completion, use_dds_profile
         self._rclpy = rclpy
         use_dds_profile()
         self.context = rclpy.Context()
@@ -158,7 +170,6 @@ class Supervisor:
         self.node = rclpy.create_node('runner', namespace=interfaces.NAMESPACE,
                                       context=self.context)
         # The C++ executor, as the nodes' (run_node): it takes path/errors at every step.
-        from rclpy.experimental import EventsExecutor
         self.executor = EventsExecutor(context=self.context)
         self.executor.add_node(self.node)
         self._stamp_to_ns = stamp_to_ns
@@ -177,7 +188,6 @@ class Supervisor:
         self.node.create_subscription(JointState, interfaces.PATH_ERRORS.name,
                                       self._on_errors, qos_for(interfaces.PATH_ERRORS))
         subscribe_completion(self.node, self._on_complete)
-        from diagnostic_msgs.msg import DiagnosticArray
         self.statuses = {}   # status name -> {key: value} of its last /diagnostics
         self.status_wall = {}  # status name -> monotonic time its last status came
         self.period_ns = period_ns
@@ -185,7 +195,6 @@ class Supervisor:
                                       self._on_diagnostics, qos_for(interfaces.DIAGNOSTICS))
         # The newest command's stamp: the runner stops the graph once the last instant
         # is answered (raw, best effort: only the stamp is read).
-        from auv_common.ros_io import SENSOR
         self.completion_ns = None
         self.last_command_ns = None
         self.node.create_subscription(JointState, interfaces.ACTUATOR_CMD.name,
@@ -217,7 +226,6 @@ class Supervisor:
         self.length = values.get('path_length', self.length)
 
     def _on_command(self, data):
-        from auv_common.cdr import header_stamp_ns
         try:
             stamp_ns = header_stamp_ns(data)
         except ValueError:
@@ -236,7 +244,6 @@ class Supervisor:
     def holder(self, procs):
         """Who holds the graph up (auv_common.liveness.who_holds): the processes'
         states (stopped, a zombie) and the chain's last /diagnostics."""
-        from auv_common import liveness
         states = {name: state for name, state in
                   ((n, _process_state(p)) for n, p in procs.items()) if state}
         now = time.monotonic()
@@ -284,8 +291,6 @@ class Supervisor:
 
     def second_publishers(self):
         """{topic: node names} of the graph's topics with more than one publisher."""
-        from auv_common.single_publisher import graph_topic_names, over_limit, \
-            publishers_by_topic
         return over_limit(publishers_by_topic(self.node, graph_topic_names(
             interfaces.NAMESPACE)))
 
@@ -311,6 +316,66 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
     folder is left as it was."""
     started = time.time() if started is None else started
     stream = RunOutput(stream or sys.stdout)
+    run = _prepare(scenario, out_dir, domain_id, record, launch_file)
+    if isinstance(run, RunResult):
+        return _refused(run, progress, stream)
+    old_handlers = _catch_stop_signals(run.interrupted)
+    try:
+        _start_and_watch(run, scenario, domain_range, progress, stream, domain_source)
+    except isolation.Refused as error:
+        run.result = RunResult(run.name, 'refused', str(error), run.run_dir)
+    finally:
+        _stop(run, started)
+        for sig, handler in old_handlers.items():
+            signal.signal(sig, handler)
+    result = run.result
+    if result.status == 'refused':
+        return _refused(result, progress, stream)
+    if RECORDER in run.procs:
+        note = repair_bag(run.bag_dir, run.recorder_code, run.procs[RECORDER].log_path)
+        if note:
+            result.message = f'{result.message}; {note}' if result.message else note
+    judge(result, scenario, stream if progress else None)
+    result.stop_time = time.time() - run.stepped
+    if progress:
+        stream.write('\n')
+        stream.write(f'{run.name}: {result.timing_text()}\n')
+        stream.write(f'{run.name}: {result.status}: {result.message}\n')   # the verdict, last
+        stream.flush()
+    stream.close_log()
+    return result
+
+
+@dataclass
+class _Run:
+    """One run of run_scenario while it lasts: what it planned, what it holds, what it
+    started, and its result."""
+
+    name: str
+    run_dir: str
+    bag_dir: str
+    params_file: str
+    nodes: list
+    record: bool
+    discovery: tuple
+    domain_id: object
+    folder_lock: object
+    result: RunResult = None
+    interrupted: list = field(default_factory=list)
+    procs: dict = field(default_factory=dict)
+    cpu_at_exit: dict = field(default_factory=dict)  # CPU s of the nodes that ended by themselves
+    supervisor: object = None
+    launcher: object = None
+    domain_lock: object = None
+    wall0: float = field(default_factory=time.monotonic)
+    recorder_code: object = None
+    stepped: float = 0.0
+
+
+def _prepare(scenario, out_dir, domain_id, record, launch_file):
+    """The _Run of `scenario` with its folder claimed, or the RunResult of a run refused
+    before anything started (a bad domain or discovery setting, a launch file or an
+    executable that cannot be used, a folder that cannot be claimed)."""
     runner = scenario.runner
     name = scenario.name
     record = bool(runner['record']) if record is None else record
@@ -319,8 +384,7 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
         domain_id = isolation.parse_domain_id(domain_id)
         discovery = isolation.discovery_choice(os.environ)
     except isolation.Refused as error:
-        return _refused(RunResult(name, 'refused', str(error), run_dir), progress, stream)
-    domain_range = domain_range or isolation.parse_domain_range(isolation.DEFAULT_AUTO_RANGE)
+        return RunResult(name, 'refused', str(error), run_dir)
     bag_dir = os.path.join(run_dir, 'bag')
     # The runner's own addition to the run: its output folder (and, below, the domain).
     # The rest (the plant stops at the path's end or the duration, at that instant, and
@@ -339,17 +403,20 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
             except LookupError as error:
                 raise LookupError(f'{launch_file}: {error}') from None
     except (ValueError, LookupError) as error:
-        return _refused(RunResult(name, 'refused', one_line(f'launch file: {error}'), run_dir),
-                        progress, stream)
+        return RunResult(name, 'refused', one_line(f'launch file: {error}'), run_dir)
     try:
         # Held until the run ends (or this process): before anything is written there, so
         # that nothing of another run in this folder is touched.
         folder_lock = isolation.claim_folder(run_dir)
     except isolation.Refused as error:
-        return _refused(RunResult(name, 'refused', str(error), run_dir), progress, stream)
-    result = RunResult(name, 'startup', '', run_dir, bag_dir if record else '')
-    interrupted = []
+        return RunResult(name, 'refused', str(error), run_dir)
+    return _Run(name, run_dir, bag_dir, params_file, nodes, record, discovery, domain_id,
+                folder_lock, RunResult(name, 'startup', '', run_dir, bag_dir if record else ''))
 
+
+def _catch_stop_signals(interrupted):
+    """SIGINT, SIGTERM and SIGHUP (the terminal closed) noted in `interrupted`: each stops
+    the run. Returns the handlers they replaced."""
     terminals = [fd for fd in (1, 2) if os.isatty(fd)]
 
     def on_signal(signum, _frame):
@@ -357,108 +424,89 @@ def run_scenario(scenario, out_dir, domain_id=None, record=None, progress=True, 
         if signum == signal.SIGHUP:
             _leave_terminal(terminals)
 
-    # SIGHUP (the terminal closed) stops the run like SIGTERM.
-    old_handlers = {s: signal.signal(s, on_signal)
-                    for s in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)}
-    launcher = None
-    supervisor = None
-    domain_lock = None
-    wall0 = time.monotonic()
-    procs = {}
-    cpu_at_exit = {}   # CPU s of the nodes that ended by themselves (the plant at the end)
-    try:
-        supervisor, domain_lock, domain_id = _own_domain(
-            scenario, domain_id, domain_range, run_dir, interrupted, progress, stream,
-            domain_source, discovery)
-        result.domain_id = domain_id
-        try:   # the run's first file, once nothing can refuse it any more
-            scenario.write(params_file)
-        except OSError as error:
-            raise isolation.Refused(f'{params_file}: cannot be written: '
-                                    f'{error.strerror}') from None
-        stream.open_log(os.path.join(run_dir, 'logs', RUNNER_LOG))
-        # Discovery time is not the graph's start-up time.
-        wall0 = time.monotonic()
-        env = ros_environment(domain_id, log_dir=os.path.join(run_dir, 'ros-log'),
-                              discovery=discovery[0])
-        env[PARAMETER_SERVICES_ENV] = '1' if scenario.runner['parameter_services'] else '0'
-        if record:
-            import shutil
-            shutil.rmtree(bag_dir, ignore_errors=True)
-        values_dir = os.path.join(run_dir, 'launch')
-        try:   # a node's log or values file that cannot be written: a full disk, say
-            launcher = Launcher(env, os.path.join(run_dir, 'logs'))
-            for node in nodes if not interrupted else ():  # a signal while discovering
-                procs[node.name] = launcher.start_launched(
-                    node, lambda n, values: write_values_file(values_dir, n, values))
-        except OSError as error:
-            result.status = 'startup'
-            result.message = f'the graph could not be started: {os_error_text(error)}'
+    return {s: signal.signal(s, on_signal)
+            for s in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)}
+
+
+def _start_and_watch(run, scenario, domain_range, progress, stream, domain_source):
+    """Claim a domain, write the run's scenario, start the graph's nodes and watch the run
+    to its end (run.result). isolation.Refused when the domain or the file cannot be had."""
+    domain_range = domain_range or isolation.parse_domain_range(isolation.DEFAULT_AUTO_RANGE)
+    run.supervisor, run.domain_lock, domain_id = _own_domain(
+        scenario, run.domain_id, domain_range, run.run_dir, run.interrupted, progress,
+        stream, domain_source, run.discovery)
+    run.result.domain_id = domain_id
+    try:   # the run's first file, once nothing can refuse it any more
+        scenario.write(run.params_file)
+    except OSError as error:
+        raise isolation.Refused(f'{run.params_file}: cannot be written: '
+                                f'{error.strerror}') from None
+    stream.open_log(os.path.join(run.run_dir, 'logs', RUNNER_LOG))
+    run.wall0 = time.monotonic()   # discovery time is not the graph's start-up time
+    env = ros_environment(domain_id, log_dir=os.path.join(run.run_dir, 'ros-log'),
+                          discovery=run.discovery[0])
+    env[PARAMETER_SERVICES_ENV] = '1' if scenario.runner['parameter_services'] else '0'
+    if run.record:
+        shutil.rmtree(run.bag_dir, ignore_errors=True)
+    values_dir = os.path.join(run.run_dir, 'launch')
+    try:   # a node's log or values file that cannot be written: a full disk, say
+        run.launcher = Launcher(env, os.path.join(run.run_dir, 'logs'))
+        for node in run.nodes if not run.interrupted else ():  # a signal while discovering
+            run.procs[node.name] = run.launcher.start_launched(
+                node, lambda n, values: write_values_file(values_dir, n, values))
+    except OSError as error:
+        run.result.status = 'startup'
+        run.result.message = f'the graph could not be started: {os_error_text(error)}'
+        return
+    run.result = _watch(run.supervisor, run.launcher, run.procs, scenario.runner, run.result,
+                        run.interrupted, progress, stream, run.wall0, run.cpu_at_exit)
+
+
+def _stop(run, started):
+    """The end of a run, however it went: its phases timed, the last instant answered and
+    every node's status heard (a run that ended as planned), the nodes stopped stage by
+    stage (the recorder last, given time to write its bag), the locks released."""
+    result, supervisor = run.result, run.supervisor
+    result.wall_time = time.monotonic() - run.wall0
+    run.stepped = time.time()
+    if supervisor is not None and supervisor.first_step_wall is not None:
+        result.startup_time = supervisor.first_step_wall - started
+        result.stepping_time = run.stepped - supervisor.first_step_wall
+    result.cpu_seconds = {**run.cpu_at_exit, **_cpu_seconds(run.procs)}
+    # complete / duration: the plant stopped advancing at that instant by itself; it
+    # goes with the nodes between once they have answered that instant (else a
+    # node stopped first leaves the instant unanswered, and the autopilot's last
+    # safe command stands for it: the bag would depend on the timing).
+    if result.ok and supervisor is not None:
+        last_ns = (supervisor.completion_ns if result.status == 'complete'
+                   else int(round(supervisor.sim_time * 1e9)))
+        supervisor.wait_for_answer(last_ns, ANSWER_WAIT)
+        # Every node's health once at least (the periodic /diagnostics, every
+        # health_period wall s): a run at x30 can be over before the first reached
+        # us; the final ones, sent as the nodes stop, then bring the last counts.
+        supervisor.wait_for_statuses(GRAPH_STATUSES, STATUS_WAIT)
+    for stage in stop_stages(list(run.procs), plant_stopped=result.ok):
+        if stage == [RECORDER]:
+            # The recorder finalizes the bag on SIGINT; time to write the summary.
+            run.recorder_code = run.launcher.stop(run.procs[RECORDER], timeout=30.0)
         else:
-            result = _watch(supervisor, launcher, procs, runner, result, interrupted,
-                            progress, stream, wall0, cpu_at_exit)
-    except isolation.Refused as error:
-        result = RunResult(name, 'refused', str(error), run_dir)
-    finally:
-        result.wall_time = time.monotonic() - wall0
-        stepped = time.time()
-        if supervisor is not None and supervisor.first_step_wall is not None:
-            result.startup_time = supervisor.first_step_wall - started
-            result.stepping_time = stepped - supervisor.first_step_wall
-        result.cpu_seconds = {**cpu_at_exit, **_cpu_seconds(procs)}
-        recorder_code = None
-        # complete / duration: the plant stopped advancing at that instant by itself; it
-        # goes with the nodes between once they have answered that instant (else a
-        # node stopped first leaves the instant unanswered, and the autopilot's last
-        # safe command stands for it: the bag would depend on the timing).
-        if result.ok and supervisor is not None:
-            last_ns = (supervisor.completion_ns if result.status == 'complete'
-                       else int(round(supervisor.sim_time * 1e9)))
-            supervisor.wait_for_answer(last_ns, ANSWER_WAIT)
-            # Every node's health once at least (the periodic /diagnostics, every
-            # health_period wall s): a run at x30 can be over before the first reached
-            # us; the final ones, sent as the nodes stop, then bring the last counts.
-            from auv_bringup.verdict import GRAPH_STATUSES
-            supervisor.wait_for_statuses(GRAPH_STATUSES, STATUS_WAIT)
-        for stage in stop_stages(list(procs), plant_stopped=result.ok):
-            if stage == [RECORDER]:
-                # The recorder finalizes the bag on SIGINT; time to write the summary.
-                recorder_code = launcher.stop(procs[RECORDER], timeout=30.0)
-            else:
-                launcher.stop_together([procs[n] for n in stage])
-        if launcher is not None:
-            launcher.stop_all()
-        if supervisor is not None:
-            supervisor.spin(0.2)   # the nodes' last statuses, sent as they stopped
-            result.statuses = dict(supervisor.statuses)
-            # The run's length is the plant's last status (its bag and log say the same),
-            # not the status that happened to be the newest when the end was seen.
-            if supervisor.steps:
-                result.sim_time, result.steps, result.missed_deadlines = (
-                    supervisor.sim_time, supervisor.steps, supervisor.missed)
-            supervisor.close()
-        for lock in (domain_lock, folder_lock):
-            if lock is not None:
-                lock.release()
-        if result.status == 'refused':
-            folder_lock.abandon()   # nothing of a refused run is left in its folder
-        for sig, handler in old_handlers.items():
-            signal.signal(sig, handler)
+            run.launcher.stop_together([run.procs[n] for n in stage])
+    if run.launcher is not None:
+        run.launcher.stop_all()
+    if supervisor is not None:
+        supervisor.spin(0.2)   # the nodes' last statuses, sent as they stopped
+        result.statuses = dict(supervisor.statuses)
+        # The run's length is the plant's last status (its bag and log say the same),
+        # not the status that happened to be the newest when the end was seen.
+        if supervisor.steps:
+            result.sim_time, result.steps, result.missed_deadlines = (
+                supervisor.sim_time, supervisor.steps, supervisor.missed)
+        supervisor.close()
+    for lock in (run.domain_lock, run.folder_lock):
+        if lock is not None:
+            lock.release()
     if result.status == 'refused':
-        return _refused(result, progress, stream)
-    if 'recorder' in procs:
-        note = repair_bag(bag_dir, recorder_code, procs[RECORDER].log_path)
-        if note:
-            result.message = f'{result.message}; {note}' if result.message else note
-    judge(result, scenario, stream if progress else None)
-    result.stop_time = time.time() - stepped
-    if progress:
-        stream.write('\n')
-        stream.write(f'{name}: {result.timing_text()}\n')
-        stream.write(f'{name}: {result.status}: {result.message}\n')   # the verdict, last
-        stream.flush()
-    stream.close_log()
-    return result
+        run.folder_lock.abandon()   # nothing of a refused run is left in its folder
 
 
 def judge(result, scenario, progress=None):
@@ -466,7 +514,6 @@ def judge(result, scenario, progress=None):
     its bag ends before the scenario's end, degraded, with the reasons, when the nodes'
     last statuses or the bag say it did not happen as configured (auv_bringup.verdict;
     the bag read in one pass, `progress`: a stream for the lines of a long bag)."""
-    from auv_bringup import verdict
     if not result.ok:
         return
     period = scenario.node('plant')['control_period']
@@ -497,7 +544,6 @@ def _own_domain(scenario, domain_id, domain_range, run_dir, interrupted, progres
     # The runner's participant discovers as the nodes do (ros_environment).
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = discovery[0]
     end_band = scenario.node('path')['target.end_band']
-    from auv_common.ros_io import seconds_to_ns
     period_ns = seconds_to_ns(scenario.node('plant')['control_period'])
     supervisor, lock, chosen = isolation.own_domain(
         domain_id, domain_range, float(scenario.runner['discovery_time']), run_dir,
@@ -664,8 +710,6 @@ def repair_bag(bag_dir, recorder_code, recorder_log=''):
     full disk, a file-size limit, an immutable folder; its log's line says why) nor
     into a folder whose disk has not room for the rewrite: the note names the command
     that repairs it into another folder."""
-    from auv_bag.reindex import reindex, room_for
-    from auv_bag.recorder_node import WRITE_FAILED_EXIT, repair_command
     finished = os.path.exists(os.path.join(bag_dir, 'metadata.yaml'))
     if recorder_code == 0 and finished:
         return ''
@@ -692,7 +736,6 @@ def repair_bag(bag_dir, recorder_code, recorder_log=''):
 def recorder_not_written(log_path):
     """What the recorder's log says stopped its bag (its NOT_WRITTEN line: the failed
     write, after 'bag not written: <folder>: '), '' if it says nothing of it."""
-    from auv_bag.recorder_node import NOT_WRITTEN
     try:
         with open(log_path, encoding='utf-8', errors='replace') as stream:
             lines = [line for line in stream if NOT_WRITTEN in line]
@@ -706,7 +749,6 @@ def recorder_not_written(log_path):
 
 def _cpu_seconds(procs):
     """CPU time (user + system, s) each running node process has used so far."""
-    import psutil
     seconds = {}
     for name, proc in procs.items():
         try:
@@ -720,7 +762,6 @@ def _cpu_seconds(procs):
 def _ended(procs, cpu):
     """Note in `cpu` ({name: CPU s}) the CPU time of each process of `procs` that has
     ended and is not reaped yet (a zombie still has its times; poll() reaps it)."""
-    import psutil
     for name, proc in procs.items():
         if proc.popen.returncode is not None or name in cpu:
             continue
@@ -738,8 +779,6 @@ def _ended(procs, cpu):
 
 def _watch(sup, launcher, procs, runner, result, interrupted, progress, stream, wall0,
            cpu_at_exit):
-    from auv_common.single_publisher import CHECK_PERIOD_S, NAME_WAIT_S, describe, \
-        names_unknown
     duration = float(runner['duration'])
     last_print = 0.0
     last_check = time.monotonic()
@@ -797,7 +836,6 @@ def _watch(sup, launcher, procs, runner, result, interrupted, progress, stream, 
         if sup.complete:
             result.path_fraction = 1.0
             if runner['stop_at_path_end']:
-                from auv_path.virtual_target import end_report
                 _, result.vehicle_at_end, text = end_report(sup.end_distance, sup.end_band)
                 result.status = 'complete'
                 # path/complete: the vehicle in the end band, or target.end_timeout over
@@ -838,7 +876,6 @@ NOT_RUNNING = {'stopped': 'stopped (process state T: SIGSTOP or a terminal\'s jo
 
 def _process_state(proc):
     """Why a started node's process does not run ('' : it runs, or sleeps as it should)."""
-    import psutil
     try:
         return NOT_RUNNING.get(psutil.Process(proc.popen.pid).status(), '')
     except psutil.Error:
