@@ -1,8 +1,9 @@
 # Defaults of the guidance node (auv_guidance, docs/guidance.md).
 /**/guidance:
   ros__parameters:
-    # Guidance law: improved_ilos (method 1, (8) of the seed paper) or classic_ilos
-    # (method 2, Caharija et al. 2016).
+    # Guidance law, one of the registry's (auv_guidance.laws.REGISTRY): improved_ilos
+    # (method 1, (8) of the seed paper), classic_ilos (method 2, Caharija et al. 2016) or
+    # projected_ilos (beyond the paper, below).
     law: improved_ilos
     # The desired relative surge speed u_rd (both laws hand it to the autopilot; the
     # improved law's adaptive laws are scaled by it) is the mission's: config/run.yaml.

@@ -189,15 +189,15 @@ def test_retune_keeps_the_state(params, vehicle):
 
 @pytest.mark.parametrize('key, value, message', [
     ('basmc_aware.period_gain_share', 1.0, 'period_gain_share must be in (0, 1)'),
-    ('basmc_aware.period_filter_share', 0.0, 'period_filter_share must be > 0'),
+    ('basmc_aware.period_filter_share', 0.0, 'period_filter_share must be in (0, 1)'),
     ('basmc_aware.k6', 0.0, 'k6 must be > 0'),
     ('basmc_aware.eps2', -0.1, 'eps2 must be >= 0'),
-    ('basmc_aware.loop_gain_margin', 1.2, 'loop_gain_margin must be < 1'),
-    ('basmc_aware.input_gain_min', 1.5, 'input_gain_min must be <= 1'),
+    ('basmc_aware.loop_gain_margin', 1.2, 'loop_gain_margin must be in (0, 1)'),
+    ('basmc_aware.input_gain_min', 1.5, 'input_gain_min must be in (0, 1]'),
     ('basmc_aware.input_gain_max', 0.5, 'input_gain_max must be >= 1'),
     ('basmc_aware.authority', 1.5, 'authority must be in (0, 1]'),
-    ('basmc_aware.pitch_max', 2.0, 'pitch_max must be < pi/2'),
-    ('basmc_aware.turn_radius', 'seven', 'turn_radius must be a finite number'),
+    ('basmc_aware.pitch_max', 2.0, 'pitch_max must be in (0, 1.5708)'),
+    ('basmc_aware.turn_radius', 'seven', 'turn_radius must be a number'),
 ])
 def test_bad_gains_are_refused(params, vehicle, key, value, message):
     bad = dict(params, **{key: value})
@@ -211,7 +211,7 @@ def test_bad_gains_are_refused_by_the_scenario_loader(params, vehicle):
                        match=r'method1_aware.yaml.*basmc_aware\.period_gain_share must be'):
         load_scenario(AWARE, overrides={'autopilot': {'basmc_aware.period_gain_share': 1.5}})
     missing = {k: v for k, v in params.items() if k != 'basmc_aware.pitch_max'}
-    with pytest.raises(ConfigError, match='missing parameter basmc_aware.pitch_max'):
+    with pytest.raises(ConfigError, match='missing basmc_aware.pitch_max'):
         make_autopilot('basmc_aware', missing, vehicle)
 
 

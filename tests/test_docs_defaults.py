@@ -150,3 +150,19 @@ def test_the_table_reader_sees_a_wrong_default(tmp_path, monkeypatch):
     assert not same(0.01, 0.02) and same('lockstep', 'lockstep') and same(0, 0.0)
     with pytest.raises(ConfigError):
         value_of('[1, 2')
+
+
+def test_the_docs_tables_name_every_gain_of_the_schemas():
+    """Every gain of every registered guidance law (the guidance node's schema) has its row
+    in docs/guidance.md, and so has every gain of the actuator-aware BASMC in
+    docs/autopilot.md (the BASMC's and the PID's are the paper's Table 1 and
+    docs/method.md's): a law registered with its section shows on the page."""
+    from auv_common.schema import Schema
+    from auv_controller.basmc_aware import AwareGains
+    from auv_guidance.guidance_node import law_schema
+    rows = rows_to_check()
+    named = {page: {key for _, checks in page_rows for key, *_ in checks}
+             for page, page_rows in rows.items()}
+    assert sorted(set(law_schema()) - named['guidance.md']) == []
+    aware = set(Schema.of(AwareGains, 'basmc_aware.')) - {'control_period'}   # the graph's
+    assert sorted(aware - named['autopilot.md']) == []

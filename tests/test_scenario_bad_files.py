@@ -62,7 +62,7 @@ BAD = [
      'basmc.diff_time_constant = 0.05 s must be more than half of control_period = 0.1 s'),
     ('autopilot', {'pid.diff_time_constant': 0.05},
      'pid.diff_time_constant = 0.05 s must be more than half of control_period = 0.1 s'),
-    ('autopilot', {'law': 'pid', 'pid.yaw.kp': -1.0}, 'pid.yaw.kp must be a finite number >= 0'),
+    ('autopilot', {'law': 'pid', 'pid.yaw.kp': -1.0}, 'pid.yaw.kp must be >= 0'),
     ('autopilot', {'actuators.min_speed': 0.0}, 'actuators.min_speed must be > 0'),
     ('autopilot', {'safe.rudder': 1.0}, 'safe.rudder: must be within'),
     ('autopilot', {'safe.propeller': 1000.0}, 'safe.propeller: must be within'),

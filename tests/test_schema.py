@@ -157,3 +157,37 @@ def test_a_hand_started_node_describes_a_bounded_gain_and_refuses_beyond_with_it
     assert out_of_range.popen.wait(30.0) == 2
     text = open(out_of_range.log_path, encoding='utf-8').read()
     assert 'improved.delta_psi must be > 0, got -1.0' in text and 'out of range' not in text
+
+
+def test_the_autopilot_schema_is_the_registered_laws_and_config_has_each_default():
+    from auv_controller.autopilot import REGISTRY as AUTOPILOT_LAWS
+    from auv_controller.autopilot_node import PARAMETERS as AUTOPILOT
+    for entry in AUTOPILOT_LAWS.values():
+        assert set(Schema.of(entry.gains, f'{entry.section}.')) <= set(AUTOPILOT)
+    defaults = node_defaults('autopilot')
+    assert [name for name in AUTOPILOT if name not in defaults] == []
+    own = read_parameter_file(f'{config_dir()}/autopilot.yaml')['autopilot']
+    assert sorted(set(own) - set(AUTOPILOT)) == []
+    (authority,) = AUTOPILOT.descriptor('basmc_aware.authority').floating_point_range
+    assert (authority.from_value, authority.to_value) == (0.0, 1.0)
+    assert AUTOPILOT['pid.yaw.kp'].low == 0.0 and AUTOPILOT['control_period'].low == 0.0
+
+
+def test_a_bool_for_an_autopilot_gain_is_refused_with_the_same_line_everywhere():
+    from auv_controller.autopilot_node import check_parameters as autopilot_check
+    from auv_controller.basmc import BASMCGains
+    defaults = node_defaults('autopilot')
+    line = 'basmc.k13 must be a number, got True'
+    with pytest.raises(ConfigError) as core:
+        BASMCGains.from_parameters({**defaults, 'basmc.k13': True}, 'a')
+    with pytest.raises(ConfigError) as node:
+        autopilot_check({**defaults, 'basmc.k13': True}, 'autopilot')
+    with pytest.raises(ConfigError) as scenario:
+        load_scenario(overrides={'autopilot': {'basmc.k13': True}})
+    with pytest.raises(ConfigError) as direct:
+        BASMCGains.paper(0.3, 5.0).__class__(**{**BASMCGains.paper(0.3, 5.0).__dict__,
+                                                'k13': True})
+    assert str(core.value) == f'a: {line}'
+    assert str(node.value) == f'autopilot: {line}'
+    assert str(scenario.value) == f'overrides: autopilot.{line}'
+    assert str(direct.value) == line

@@ -3,7 +3,7 @@
 <package format="3">
   <name>auv_guidance</name>
   <version>0.1.0</version>
-  <description>Improved ILOS guidance with adaptive attack and sideslip estimates, and the classic ILOS baseline.</description>
+  <description>The guidance laws of the registry: the improved ILOS with adaptive attack and sideslip estimates, the classic ILOS baseline and the projected ILOS (no false equilibrium).</description>
   <maintainer email="maintainers@remus-pathfollow.org">REMUS path-following maintainers</maintainer>
   <license>Apache-2.0</license>
 

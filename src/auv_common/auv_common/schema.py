@@ -126,10 +126,27 @@ class Spec:
                                                             step=0.0)]}
 
 
-def param(description, unit='', **bounds):
-    """A dataclass field (no default: defaults are in config/) whose metadata carries its
-    Spec(description, unit, **bounds)."""
-    return dataclasses.field(metadata={'spec': Spec(description, unit, **bounds)})
+def param(description, unit='', default=dataclasses.MISSING, **bounds):
+    """A dataclass field whose metadata carries its Spec(description, unit, **bounds).
+    No default: the parameter's default is in config/; `default` only for a field a
+    law's own constructors may leave out (the paper's value of a switch, 0 = off)."""
+    return dataclasses.field(default=default,
+                             metadata={'spec': Spec(description, unit, **bounds)})
+
+
+def nested(gains):
+    """A dataclass field holding the gains dataclass `gains`, whose parameters are under
+    '<prefix><field name>.' (PID's pid.surge.kp)."""
+    return dataclasses.field(metadata={'nested': gains})
+
+
+def check_fields(gains, prefix=''):
+    """Check every field of the gains instance `gains` that has a Spec against it
+    (ConfigError '<prefix><field> must be ...'), an int stored as the float: what a
+    gains dataclass's __post_init__ calls, so a direct construction is checked too."""
+    for f, spec in _fields(type(gains)):
+        value = spec.check(getattr(gains, f.name), f'{spec.key or prefix + f.name}')
+        object.__setattr__(gains, f.name, value)
 
 
 def described(text):
@@ -148,8 +165,23 @@ class Schema(Mapping):
     @classmethod
     def of(cls, gains, prefix=''):
         """The schema of a gains dataclass: each field `f` with a Spec is `prefix + f`
-        (or the Spec's `key`)."""
-        return cls({spec.key or prefix + f.name: spec for f, spec in _fields(gains)})
+        (or the Spec's `key`); a `nested` field's gains are under `prefix + f + '.'`."""
+        schema = cls()
+        for f in dataclasses.fields(gains):
+            if 'spec' in f.metadata:
+                schema = schema | {f.metadata['spec'].key or prefix + f.name: f.metadata['spec']}
+            elif 'nested' in f.metadata:
+                schema = schema | cls.of(f.metadata['nested'], f'{prefix}{f.name}.')
+        return schema
+
+    @classmethod
+    def of_laws(cls, registry):
+        """The parameters of every law of a registry ({name: entry}, each entry with its
+        gains class `gains` and its section `section`): one schema per gains class."""
+        schema = cls()
+        for entry in registry.values():
+            schema = schema | cls.of(entry.gains, f'{entry.section}.')
+        return schema
 
     def __getitem__(self, name):
         return self._specs[name]
@@ -163,9 +195,7 @@ class Schema(Mapping):
     def __or__(self, other):
         merged = dict(self._specs)
         for name, spec in Schema(other).items():
-            if name in merged and merged[name] != spec:
-                raise ValueError(f'parameter {name} has two different specs')
-            merged[name] = spec
+            merged[name] = _merged(name, merged[name], spec) if name in merged else spec
         return Schema(merged)
 
     def __ror__(self, other):
@@ -210,6 +240,21 @@ class Schema(Mapping):
         return [(name, defaults.get(name), spec.text()) for name, spec in self._specs.items()]
 
 
+_CHECKS = ('kind', 'low', 'high', 'low_open', 'high_open', 'choices', 'finite')
+
+
+def _merged(name, first, later):
+    """One Spec of a name two schemas give: the checks of the typed one (two typed ones
+    must check alike, else ValueError), the later one's words (a node's own description
+    of a shared parameter wins, as a later dict entry did)."""
+    typed = [spec for spec in (first, later) if spec.kind != ANY]
+    if len(typed) == 2 and any(getattr(first, c) != getattr(later, c) for c in _CHECKS):
+        raise ValueError(f'parameter {name} has two different specs')
+    checks = typed[-1] if typed else later
+    return dataclasses.replace(checks, description=later.description, unit=later.unit,
+                               read_only=later.read_only or first.read_only)
+
+
 def _fields(gains):
     return [(f, f.metadata['spec']) for f in dataclasses.fields(gains) if 'spec' in f.metadata]
 
@@ -218,7 +263,13 @@ def build(gains, prefix, params, source):
     """An instance of the gains dataclass `gains` from the flat parameters `params`
     (its schema, `Schema.of(gains, prefix)`): ConfigError names a missing or bad key."""
     values = {}
-    for f, spec in _fields(gains):
+    for f in dataclasses.fields(gains):
+        if 'nested' in f.metadata:
+            values[f.name] = build(f.metadata['nested'], f'{prefix}{f.name}.', params, source)
+            continue
+        if 'spec' not in f.metadata:
+            continue
+        spec = f.metadata['spec']
         key = spec.key or prefix + f.name
         if key not in params:
             raise ConfigError(f'{source}: missing {key}')

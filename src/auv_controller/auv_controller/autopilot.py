@@ -7,53 +7,20 @@ entry in REGISTRY (or `register` at run time) and its section in config/autopilo
 The node and the batch runner make a law only through `make_autopilot`.
 """
 
-import math
 from dataclasses import dataclass
 
 from auv_common.params import ConfigError
 from auv_common.registry import Registry
+from auv_common.schema import number
 from auv_controller.actuators import ActuatorMapping
 from auv_controller.basmc import BASMC, BASMCGains
 from auv_controller.basmc_aware import AwareBASMC, AwareGains
-from auv_controller.pid import PIDAutopilot, PIDAxisGains, PIDGains
-
-BASMC_KEYS = ('k5', 'k6', 'k7', 'k8', 'k9', 'k10', 'k11', 'k12', 'k13', 'eps1', 'eps2',
-              'eps3', 'diff_time_constant', 'diff_limit', 'layer_u', 'layer_r', 'layer_q',
-              'reference_time_constant')
-AWARE_KEYS = ('k5', 'k6', 'k8', 'k9', 'k10', 'k11', 'k12', 'k13', 'yaw_coupling',
-              'pitch_coupling', 'eps1', 'eps2', 'eps3', 'input_gain_min', 'input_gain_max',
-              'input_gain_adaptation', 'input_gain_leakage', 'loop_gain_margin',
-              'filter_frequency', 'authority', 'turn_radius', 'pitch_max',
-              'period_gain_share', 'period_filter_share')
-PID_AXES = ('surge', 'pitch', 'yaw')
-PID_AXIS_KEYS = ('kp', 'ki', 'kd', 'i_max')
-PID_KEYS = ('diff_time_constant', 'diff_limit')
-ACTUATOR_KEYS = ('reverse_thrust', 'min_speed', 'thrust_adaptation',
-                 'thrust_adaptation_window', 'thrust_filter_time', 'thrust_gain_min',
-                 'thrust_gain_max')
-
-
-def parameter_names(law=None):
-    """The flat parameter names the autopilot reads (all laws when law is None)."""
-    names = [f'actuators.{k}' for k in ACTUATOR_KEYS]
-    if law in (None, 'basmc'):
-        names += [f'basmc.{k}' for k in BASMC_KEYS]
-    if law in (None, 'pid'):
-        names += [f'pid.{a}.{k}' for a in PID_AXES for k in PID_AXIS_KEYS]
-        names += [f'pid.{k}' for k in PID_KEYS]
-    if law in (None, 'basmc_aware'):
-        names += [f'basmc_aware.{k}' for k in AWARE_KEYS] + ['control_period']
-    return names
-
+from auv_controller.pid import PIDAutopilot, PIDGains
 
 def _number(params, key, source):
     if key not in params:
         raise ConfigError(f'{source}: missing parameter {key}')
-    value = params[key]
-    if isinstance(value, bool) or not isinstance(value, (int, float)) \
-            or not math.isfinite(value):
-        raise ConfigError(f'{source}: {key} must be a finite number, got {value!r}')
-    return float(value)
+    return number(params[key], f'{source}: {key}')
 
 
 def actuator_mapping_from(params, vehicle, source='autopilot'):
@@ -71,36 +38,17 @@ def actuator_mapping_from(params, vehicle, source='autopilot'):
 
 def basmc_gains_from(params, source='autopilot'):
     """BASMCGains from the basmc.* parameters."""
-    try:
-        return BASMCGains(**{k: _number(params, f'basmc.{k}', source) for k in BASMC_KEYS})
-    except ValueError as error:
-        if isinstance(error, ConfigError):
-            raise
-        raise ConfigError(f'{source}: {error}') from None
+    return BASMCGains.from_parameters(params, source)
 
 
 def aware_gains_from(params, source='autopilot'):
     """AwareGains from the basmc_aware.* parameters and control_period."""
-    try:
-        return AwareGains(**{k: _number(params, f'basmc_aware.{k}', source) for k in AWARE_KEYS},
-                          control_period=_number(params, 'control_period', source))
-    except ValueError as error:
-        if isinstance(error, ConfigError):
-            raise
-        raise ConfigError(f'{source}: {error}') from None
+    return AwareGains.from_parameters(params, source)
 
 
 def pid_gains_from(params, source='autopilot'):
     """PIDGains from the pid.* parameters."""
-    try:
-        axes = {a: PIDAxisGains(**{k: _number(params, f'pid.{a}.{k}', source)
-                                   for k in PID_AXIS_KEYS}, name=f'pid.{a}')
-                for a in PID_AXES}
-        return PIDGains(**axes, **{k: _number(params, f'pid.{k}', source) for k in PID_KEYS})
-    except ValueError as error:
-        if isinstance(error, ConfigError):
-            raise
-        raise ConfigError(f'{source}: {error}') from None
+    return PIDGains.from_parameters(params, source)
 
 
 @dataclass(frozen=True)
@@ -139,7 +87,8 @@ def law_entry(law, source='autopilot'):
 
 def make_autopilot(law, params, vehicle, source='autopilot'):
     """The autopilot of `law` (a REGISTRY name) from flat parameters (the names of
-    `parameter_names`) and the nominal VehicleParams. ConfigError names a bad key."""
+    the node's schema: auv_controller.autopilot_node.PARAMETERS) and the nominal
+    VehicleParams. ConfigError names a bad key."""
     entry = law_entry(law, source)
     mapping = actuator_mapping_from(params, vehicle, source)
     made = entry.law(entry.gains_from(params, source), vehicle, mapping)

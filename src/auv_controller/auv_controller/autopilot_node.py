@@ -43,24 +43,30 @@ from std_msgs.msg import String
 from auv_common import answer_gate, frames, interfaces, mission, navigation
 from auv_common.params import ConfigError, vehicle_from_parameters
 from auv_common.graph_node import GraphNode, run_node
+from auv_common.schema import STR, Schema, Spec
 from auv_common.input_watch import ALIVE
 from auv_common.ros_io import (create_publisher, named_vector, ns_to_stamp, read_named_vector,
                                read_odometry, read_twist, subscribe_completion, watched_qos)
 from auv_common.lockstep import (Health, LockstepInputs, check_health_period, input_counters,
                                  input_parameters)
 from auv_common.vehicle import VehicleParams
-from auv_controller.autopilot import make_autopilot
+from auv_controller.autopilot import REGISTRY, make_autopilot
 from auv_controller.autopilot_step import AutopilotStep
 from auv_controller.command import Command
 from auv_common.reference import Reference
 
-PARAMETERS = {
-    'law': "control law: 'basmc' ((10)-(12), method 1), 'pid' (baseline, method 2) or "
-           "'basmc_aware' (actuator-aware BASMC, docs/autopilot.md)",
+def law_schema():
+    """The parameters of every registered autopilot law: its gains' fields (the law's
+    section, auv_controller.autopilot.REGISTRY)."""
+    return Schema.of_laws(REGISTRY)
+
+
+PARAMETERS = Schema({
+    'law': Spec('control law: ' + '; '.join(f"'{name}' ({entry.summary})"
+                                            for name, entry in REGISTRY.items()), kind=STR),
     'sync_mode': "input matching: 'exact' (same stamp, simulation) or 'latest' (real vehicle)",
     'max_stamp_jump': "s an input's stamp may be ahead of the node's time (its last instant, "
                       'its clock) before the input is refused',
-    'control_period': 'control period of the graph, s (checked against the differentiators)',
     'actuators.reverse_thrust': 'X_tau < 0: false = propeller stops, true = turns backwards',
     'actuators.min_speed': 'floor of |u_r| in the fin laws, m/s (finite angles as u_r -> 0)',
     'actuators.thrust_adaptation': 'adaptive thrust map: fit the thrust gain of the propeller '
@@ -71,57 +77,6 @@ PARAMETERS = {
                                     'filter, s',
     'actuators.thrust_gain_min': 'adaptive thrust map: smallest thrust gain estimate (<= 1)',
     'actuators.thrust_gain_max': 'adaptive thrust map: largest thrust gain estimate (>= 1)',
-    'basmc.k5': 'BASMC: adaptation gain of d_u_hat (10)',
-    'basmc.k6': 'BASMC: surge feedback gain, 1/s (10)',
-    'basmc.k7': 'BASMC: sigmoid slope, sig(x) = tanh(k7 x / 2)',
-    'basmc.k8': 'BASMC: yaw kinematic gain of r_d, 1/s (11)',
-    'basmc.k9': 'BASMC: adaptation gain of d_r_hat (11)',
-    'basmc.k10': 'BASMC: yaw-rate feedback gain, 1/s (11)',
-    'basmc.k11': 'BASMC: pitch kinematic gain of q_d, 1/s (12)',
-    'basmc.k12': 'BASMC: adaptation gain of d_q_hat (12)',
-    'basmc.k13': 'BASMC: pitch-rate feedback gain, 1/s (12)',
-    'basmc.eps1': 'BASMC: surge sliding gain epsilon_1, m/s^2 (10)',
-    'basmc.eps2': 'BASMC: yaw sliding gain epsilon_2, rad/s^2 (11)',
-    'basmc.eps3': 'BASMC: pitch sliding gain epsilon_3, rad/s^2 (12)',
-    'basmc.diff_time_constant': 'BASMC: time constant of the reference differentiator, s',
-    'basmc.diff_limit': 'BASMC: clip of the differentiator output, rad/s^2',
-    'basmc.layer_u': 'BASMC: boundary layer of the surge switching term, m/s (0: tanh(k7 x/2))',
-    'basmc.layer_r': 'BASMC: boundary layer of the yaw switching term, rad/s (0: paper)',
-    'basmc.layer_q': 'BASMC: boundary layer of the pitch switching term, rad/s (0: paper)',
-    'basmc.reference_time_constant': 'BASMC: low-pass of the differentiated reference '
-                                     'signals, s (0: none, the paper)',
-    'basmc_aware.k5': 'aware BASMC: adaptation gain of d_u_hat',
-    'basmc_aware.k6': 'aware BASMC: surge feedback gain, 1/s',
-    'basmc_aware.k8': 'aware BASMC: yaw kinematic gain, 1/s',
-    'basmc_aware.k9': 'aware BASMC: adaptation gain of d_r_hat',
-    'basmc_aware.k10': 'aware BASMC: yaw-rate feedback gain, 1/s',
-    'basmc_aware.k11': 'aware BASMC: pitch kinematic gain, 1/s',
-    'basmc_aware.k12': 'aware BASMC: adaptation gain of d_q_hat',
-    'basmc_aware.k13': 'aware BASMC: pitch-rate feedback gain, 1/s',
-    'basmc_aware.yaw_coupling': 'aware BASMC: cross-term gain (weight of psi_tilde in V), 1/s^2',
-    'basmc_aware.pitch_coupling': 'aware BASMC: cross-term gain (weight of theta_tilde in V), '
-                                  '1/s^2',
-    'basmc_aware.eps1': 'aware BASMC: surge sliding gain, m/s^2',
-    'basmc_aware.eps2': 'aware BASMC: yaw sliding gain, rad/s^2',
-    'basmc_aware.eps3': 'aware BASMC: pitch sliding gain, rad/s^2',
-    'basmc_aware.input_gain_min': 'aware BASMC: smallest plant/model thrust or fin-lift ratio '
-                                  '(lower bound of the effectiveness estimate)',
-    'basmc_aware.input_gain_max': 'aware BASMC: largest plant/model thrust or fin-lift ratio '
-                                  '(the boundary layers are designed for it)',
-    'basmc_aware.input_gain_adaptation': 'aware BASMC: adaptation gain of 1 / effectiveness',
-    'basmc_aware.input_gain_leakage': 'aware BASMC: leakage of 1 / effectiveness towards 1, 1/s',
-    'basmc_aware.loop_gain_margin': 'aware BASMC: discrete loop gain allowed at that ratio (< 1)',
-    'basmc_aware.filter_frequency': 'aware BASMC: natural frequency of the command filters, rad/s',
-    'basmc_aware.authority': 'aware BASMC: share of the actuator acceleration the shaped '
-                             'references may use, (0, 1]',
-    'basmc_aware.turn_radius': 'aware BASMC: tightest turn the shaped rates ask for, m',
-    'basmc_aware.pitch_max': 'aware BASMC: steepest pitch the shaped reference asks for, rad',
-    'basmc_aware.period_gain_share': 'aware BASMC: k6, k10, k13 capped at this share of the '
-                                     'loop gain the control period allows',
-    'basmc_aware.period_filter_share': 'aware BASMC: filter_frequency capped at this share '
-                                       'of 1 / control_period',
-    'pid.diff_time_constant': 'PID: time constant of the u_r differentiator, s',
-    'pid.diff_limit': 'PID: clip of the u_r differentiator output, m/s^2',
     'health_period': 'wall s between periodic /diagnostics (also sent on every fault)',
     'safe.reference_timeout': 's without a new instant (after the first) before the safe '
                               'state is commanded: wall s; in lockstep on sim time, simulated '
@@ -130,23 +85,13 @@ PARAMETERS = {
     'safe.stern_plane': 'safe-state stern-plane angle, rad (0: neutral)',
     'safe.rudder': 'safe-state rudder angle, rad (0: neutral)',
     'safe.wrench': 'safe-state wrench_cmd [X_tau N, M_tau N m, N_tau N m]',
-}
-for _axis, _units in (('surge', ('N/(m/s)', 'N/m', 'N/(m/s^2)', 'm')),
-                      ('pitch', ('N m/rad', 'N m/(rad s)', 'N m/(rad/s)', 'rad s')),
-                      ('yaw', ('N m/rad', 'N m/(rad s)', 'N m/(rad/s)', 'rad s'))):
-    for _key, _what, _unit in zip(('kp', 'ki', 'kd', 'i_max'),
-                                  ('proportional gain', 'integral gain', 'derivative gain',
-                                   'integrator bound'), _units):
-        PARAMETERS[f'pid.{_axis}.{_key}'] = f'PID {_axis}: {_what}, {_unit}'
-for _field in dataclasses.fields(VehicleParams):
-    PARAMETERS[f'vehicle.{_field.name}'] = (
-        f'nominal REMUS-100 coefficient {_field.name} (SI, config/remus100.yaml)')
-PARAMETERS.update(mission.PARAMETER_DESCRIPTIONS)
-PARAMETERS.update(navigation.PARAMETER_DESCRIPTIONS)
-PARAMETERS.update(input_parameters(('reference', 'odometry', 'water_velocity')))
-PARAMETERS.update(answer_gate.PARAMETERS)
-PARAMETERS['control_period'] = ('control period of the graph, s (checked against the '
-                                'differentiators; latest mode: the rate of the safe commands)')
+}) | law_schema() | {
+    f'vehicle.{f.name}': f'nominal REMUS-100 coefficient {f.name} (SI, config/remus100.yaml)'
+    for f in dataclasses.fields(VehicleParams)} \
+    | mission.PARAMETER_DESCRIPTIONS | navigation.PARAMETER_DESCRIPTIONS \
+    | input_parameters(('reference', 'odometry', 'water_velocity')) | answer_gate.PARAMETERS \
+    | {'control_period': 'control period of the graph, s (checked against the '
+                         'differentiators; latest mode: the rate of the safe commands)'}
 
 # The parameters that cannot change while the node runs, and why; every other one
 # (gains, actuator settings, the safe state, timeouts) is dynamic.
@@ -229,17 +174,27 @@ def safe_command(params, vehicle, source='autopilot node parameters'):
                    rudder=float(params['safe.rudder']))
 
 
+@dataclasses.dataclass(frozen=True)
+class AutopilotConfig:
+    """What the autopilot's start-up checks give: the law (a new one, from the registry;
+    a change hands its gains and mapping to the running law) and the safe Command."""
+
+    law: object
+    safe: Command
+
+
 def check_parameters(params, source='autopilot node parameters'):
-    """Every check the node makes of its parameters at start (for the scenario loader).
-    Returns (law, safe Command)."""
+    """Every check the node makes of its parameters, at start and of every change (the
+    scenario loader's autopilot validator too): the AutopilotConfig, or ConfigError."""
+    PARAMETERS.check(params, source)
     check_periods(params, source)
     check_health_period(params, source)
     try:
         vehicle = vehicle_from_parameters(params, source)
     except ValueError as error:
         raise ConfigError(str(error)) from None
-    return make_autopilot(params['law'], params, vehicle, source), \
-        safe_command(params, vehicle, source)
+    return AutopilotConfig(make_autopilot(params['law'], params, vehicle, source),
+                           safe_command(params, vehicle, source))
 
 
 def command_is_finite(command):
@@ -258,7 +213,8 @@ class AutopilotNode(GraphNode):
         super().__init__('autopilot')
         params = self.parameter_values
         conditioning = navigation.make_navigation(params, 'autopilot node parameters')
-        self.law, self.safe_cmd = self.configure(params)
+        configured = self.configure(params)
+        self.law, self.safe_cmd = configured.law, configured.safe
         self.reference_timeout = float(params['safe.reference_timeout'])
         self.safe_reason = ''         # why the safe state is commanded ('' = not safe)
         self.safe_stamp_ns = None     # stamp of the last safe command published
@@ -321,14 +277,14 @@ class AutopilotNode(GraphNode):
 
     # --- Parameters ---
     def configure(self, values):
-        """(law, safe Command) for `values`, by the start-up checks (check_parameters)."""
+        """The AutopilotConfig of `values`, by the start-up checks (check_parameters)."""
         return check_parameters(values)
 
     def reconfigure(self, configured, changes):
         """Gains, actuator mapping, safe state and timeouts from the next instant on; the
         law's states are kept."""
-        law, self.safe_cmd = configured
-        self.law.retune(law.gains, law.mapping)
+        self.safe_cmd = configured.safe
+        self.law.retune(configured.law.gains, configured.law.mapping)
         self.reference_timeout = float(self.parameter_values['safe.reference_timeout'])
         self.watchdog.timer_period_ns = int(self._watchdog_period() * 1e9)
         self.health.set_period(self.parameter_values['health_period'])

@@ -22,9 +22,10 @@ V3 decreases for a time-varying u_rd too.
 """
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 from auv_common.decoupled_model import decoupled_terms, restoring_pitch_moment
+from auv_common.schema import build, check_fields, param
 from auv_controller.command import Command
 from auv_controller.conditioning import SmoothedDifferentiator, switching
 
@@ -50,6 +51,8 @@ def sig(x, k7):
     return math.tanh(0.5 * k7 * x)
 
 
+_POSITIVE = {'low': 0.0, 'low_open': True}
+
 @dataclass(frozen=True)
 class BASMCGains:
     """Gains of (10)-(12) (names of docs/method.md) and of the reference differentiator.
@@ -64,36 +67,39 @@ class BASMCGains:
     reference signals.
     """
 
-    k5: float
-    k6: float
-    k7: float
-    k8: float
-    k9: float
-    k10: float
-    k11: float
-    k12: float
-    k13: float
-    eps1: float
-    eps2: float
-    eps3: float
-    diff_time_constant: float
-    diff_limit: float
-    layer_u: float = 0.0
-    layer_r: float = 0.0
-    layer_q: float = 0.0
-    reference_time_constant: float = 0.0
+    k5: float = param('BASMC: adaptation gain of d_u_hat (10)', **_POSITIVE)
+    k6: float = param('BASMC: surge feedback gain (10)', '1/s', **_POSITIVE)
+    k7: float = param('BASMC: sigmoid slope, sig(x) = tanh(k7 x / 2)', **_POSITIVE)
+    k8: float = param('BASMC: yaw kinematic gain of r_d (11)', '1/s', **_POSITIVE)
+    k9: float = param('BASMC: adaptation gain of d_r_hat (11)', **_POSITIVE)
+    k10: float = param('BASMC: yaw-rate feedback gain (11)', '1/s', **_POSITIVE)
+    k11: float = param('BASMC: pitch kinematic gain of q_d (12)', '1/s', **_POSITIVE)
+    k12: float = param('BASMC: adaptation gain of d_q_hat (12)', **_POSITIVE)
+    k13: float = param('BASMC: pitch-rate feedback gain (12)', '1/s', **_POSITIVE)
+    eps1: float = param('BASMC: surge sliding gain epsilon_1 (10)', 'm/s^2', low=0.0)
+    eps2: float = param('BASMC: yaw sliding gain epsilon_2 (11)', 'rad/s^2', low=0.0)
+    eps3: float = param('BASMC: pitch sliding gain epsilon_3 (12)', 'rad/s^2', low=0.0)
+    diff_time_constant: float = param('BASMC: time constant of the reference differentiator',
+                                      's', **_POSITIVE)
+    diff_limit: float = param('BASMC: clip of the differentiator output', 'rad/s^2',
+                              **_POSITIVE)
+    layer_u: float = param('BASMC: boundary layer of the surge switching term (0: '
+                           'tanh(k7 x/2))', 'm/s', default=0.0, low=0.0)
+    layer_r: float = param('BASMC: boundary layer of the yaw switching term (0: paper)',
+                           'rad/s', default=0.0, low=0.0)
+    layer_q: float = param('BASMC: boundary layer of the pitch switching term (0: paper)',
+                           'rad/s', default=0.0, low=0.0)
+    reference_time_constant: float = param('BASMC: low-pass of the differentiated reference '
+                                           'signals (0: none, the paper)', 's', default=0.0,
+                                           low=0.0)
 
     def __post_init__(self):
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                    or not math.isfinite(value):
-                raise ValueError(f'basmc.{f.name} must be a finite number, got {value!r}')
-            if f.name.startswith(('eps', 'layer_', 'reference_')):
-                if value < 0.0:
-                    raise ValueError(f'basmc.{f.name} must be >= 0, got {value}')
-            elif value <= 0.0:
-                raise ValueError(f'basmc.{f.name} must be > 0, got {value}')
+        check_fields(self, 'basmc.')
+
+    @classmethod
+    def from_parameters(cls, params, source='autopilot'):
+        """From the flat parameters basmc.* (ConfigError naming a missing or bad key)."""
+        return build(cls, 'basmc.', params, source)
 
     @classmethod
     def paper(cls, diff_time_constant, diff_limit):

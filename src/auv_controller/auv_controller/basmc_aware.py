@@ -56,9 +56,10 @@ forward adds z (D(x) - D(x_c)) <= 0 while no limit acts (docs/autopilot.md).
 """
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 from auv_common.decoupled_model import decoupled_terms, restoring_pitch_moment
+from auv_common.schema import build, check_fields, param
 from auv_controller.basmc import check_inputs, pitch_virtual_control, yaw_virtual_control
 from auv_controller.command import Command
 from auv_controller.command_filter import CommandFilter, clip
@@ -86,6 +87,9 @@ def sat(x):
     return clip(x, -1.0, 1.0)
 
 
+_POSITIVE = {'low': 0.0, 'low_open': True}
+_SHARE = {'low': 0.0, 'low_open': True, 'high': 1.0, 'high_open': True}  # (0, 1)
+
 @dataclass(frozen=True)
 class AwareGains:
     """Gains of the actuator-aware BASMC (docs/autopilot.md), SI units.
@@ -111,61 +115,51 @@ class AwareGains:
     2-20 Hz (`capped` lists what the period capped, for the node's log).
     """
 
-    k5: float
-    k6: float
-    k8: float
-    k9: float
-    k10: float
-    k11: float
-    k12: float
-    k13: float
-    yaw_coupling: float
-    pitch_coupling: float
-    eps1: float
-    eps2: float
-    eps3: float
-    input_gain_min: float
-    input_gain_max: float
-    input_gain_adaptation: float
-    input_gain_leakage: float
-    loop_gain_margin: float
-    control_period: float
-    filter_frequency: float
-    authority: float
-    turn_radius: float
-    pitch_max: float
-    period_gain_share: float
-    period_filter_share: float
+    k5: float = param('aware BASMC: adaptation gain of d_u_hat', **_POSITIVE)
+    k6: float = param('aware BASMC: surge feedback gain', '1/s', **_POSITIVE)
+    k8: float = param('aware BASMC: yaw kinematic gain', '1/s', **_POSITIVE)
+    k9: float = param('aware BASMC: adaptation gain of d_r_hat', **_POSITIVE)
+    k10: float = param('aware BASMC: yaw-rate feedback gain', '1/s', **_POSITIVE)
+    k11: float = param('aware BASMC: pitch kinematic gain', '1/s', **_POSITIVE)
+    k12: float = param('aware BASMC: adaptation gain of d_q_hat', **_POSITIVE)
+    k13: float = param('aware BASMC: pitch-rate feedback gain', '1/s', **_POSITIVE)
+    yaw_coupling: float = param('aware BASMC: cross-term gain (weight of psi_tilde in V)',
+                                '1/s^2', **_POSITIVE)
+    pitch_coupling: float = param('aware BASMC: cross-term gain (weight of theta_tilde in '
+                                  'V)', '1/s^2', **_POSITIVE)
+    eps1: float = param('aware BASMC: surge sliding gain', 'm/s^2', low=0.0)
+    eps2: float = param('aware BASMC: yaw sliding gain', 'rad/s^2', low=0.0)
+    eps3: float = param('aware BASMC: pitch sliding gain', 'rad/s^2', low=0.0)
+    input_gain_min: float = param('aware BASMC: smallest plant/model thrust or fin-lift '
+                                  'ratio (lower bound of the effectiveness estimate; the '
+                                  'nominal gain is 1)', low=0.0, low_open=True, high=1.0)
+    input_gain_max: float = param('aware BASMC: largest plant/model thrust or fin-lift ratio '
+                                  '(the boundary layers are designed for it; the nominal '
+                                  'gain is 1)', low=1.0)
+    input_gain_adaptation: float = param('aware BASMC: adaptation gain of 1 / effectiveness',
+                                         **_POSITIVE)
+    input_gain_leakage: float = param('aware BASMC: leakage of 1 / effectiveness towards 1',
+                                      '1/s', low=0.0)
+    loop_gain_margin: float = param('aware BASMC: discrete loop gain allowed at that ratio',
+                                    **_SHARE)
+    control_period: float = param('control period of the graph', 's', key='control_period',
+                                  **_POSITIVE)
+    filter_frequency: float = param('aware BASMC: natural frequency of the command filters',
+                                    'rad/s', **_POSITIVE)
+    authority: float = param('aware BASMC: share of the actuator acceleration the shaped '
+                             'references may use', low=0.0, low_open=True, high=1.0)
+    turn_radius: float = param('aware BASMC: tightest turn the shaped rates ask for', 'm',
+                               **_POSITIVE)
+    pitch_max: float = param('aware BASMC: steepest pitch the shaped reference asks for '
+                             '(below pi/2)', 'rad', low=0.0, low_open=True,
+                             high=0.5 * math.pi, high_open=True)
+    period_gain_share: float = param('aware BASMC: k6, k10, k13 capped at this share of the '
+                                     'loop gain the control period allows', **_SHARE)
+    period_filter_share: float = param('aware BASMC: filter_frequency capped at this share '
+                                       'of 1 / control_period', **_SHARE)
 
     def __post_init__(self):
-        for f in fields(self):
-            value = getattr(self, f.name)
-            name = f.name if f.name == 'control_period' else f'basmc_aware.{f.name}'
-            if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                    or not math.isfinite(value):
-                raise ValueError(f'{name} must be a finite number, got {value!r}')
-            if f.name.startswith('eps') or f.name == 'input_gain_leakage':
-                if value < 0.0:
-                    raise ValueError(f'{name} must be >= 0, got {value}')
-            elif value <= 0.0:
-                raise ValueError(f'{name} must be > 0, got {value}')
-        if self.input_gain_min > 1.0:
-            raise ValueError(f'basmc_aware.input_gain_min must be <= 1 (the nominal gain '
-                             f'is 1), got {self.input_gain_min}')
-        if self.input_gain_max < 1.0:
-            raise ValueError(f'basmc_aware.input_gain_max must be >= 1 (the nominal gain '
-                             f'is 1), got {self.input_gain_max}')
-        if self.loop_gain_margin >= 1.0:
-            raise ValueError(f'basmc_aware.loop_gain_margin must be < 1, got '
-                             f'{self.loop_gain_margin}')
-        if self.authority > 1.0:
-            raise ValueError(f'basmc_aware.authority must be in (0, 1], got {self.authority}')
-        if self.pitch_max >= 0.5 * math.pi:
-            raise ValueError(f'basmc_aware.pitch_max must be < pi/2 rad, got {self.pitch_max}')
-        for key in ('period_gain_share', 'period_filter_share'):
-            if getattr(self, key) >= 1.0:
-                raise ValueError(f'basmc_aware.{key} must be in (0, 1), got '
-                                 f'{getattr(self, key)}')
+        check_fields(self, 'basmc_aware.')
         capped = []
         for key, cap, unit in (
                 ('k6', self.period_gain_share * self.loop_gain, '1/s'),
@@ -188,6 +182,12 @@ class AwareGains:
                     f'basmc_aware.{key} = {getattr(self, key)} 1/s must be below loop_gain_'
                     f'margin / (input_gain_max * control_period) = {K:.4g} 1/s (the loop '
                     f'gain the control period allows)')
+
+    @classmethod
+    def from_parameters(cls, params, source='autopilot'):
+        """From the flat parameters basmc_aware.* and control_period (ConfigError naming a
+        missing or bad key)."""
+        return build(cls, 'basmc_aware.', params, source)
 
     @property
     def loop_gain(self):

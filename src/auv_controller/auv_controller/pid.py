@@ -16,9 +16,10 @@ linearised at u_r = 1 m/s).
 """
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 
 from auv_common.angles import wrap_to_pi
+from auv_common.schema import build, check_fields, nested, param
 from auv_controller.basmc import check_inputs
 from auv_controller.command import Command
 from auv_controller.differentiator import FilteredDifferentiator
@@ -38,21 +39,16 @@ class PIDAxisGains:
     """One loop: kp (force per error), ki (per integrated error), kd (per error rate),
     i_max (bound of the integrator, error units times s)."""
 
-    kp: float
-    ki: float
-    kd: float
-    i_max: float
-    name: str = 'pid'
+    kp: float = param('PID: proportional gain (surge N/(m/s), pitch and yaw N m/rad)',
+                      low=0.0)
+    ki: float = param('PID: integral gain (surge N/m, pitch and yaw N m/(rad s))', low=0.0)
+    kd: float = param('PID: derivative gain (surge N/(m/s^2), pitch and yaw N m/(rad/s))',
+                      low=0.0)
+    i_max: float = param('PID: integrator bound (surge m, pitch and yaw rad s)', low=0.0)
+    name: str = 'pid'   # the axis's parameter prefix (pid.surge), for the messages
 
     def __post_init__(self):
-        for f in fields(self):
-            if f.name == 'name':
-                continue
-            value = getattr(self, f.name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                    or not math.isfinite(value) or value < 0.0:
-                raise ValueError(f'{self.name}.{f.name} must be a finite number >= 0, '
-                                 f'got {value!r}')
+        check_fields(self, f'{self.name}.')
 
 
 @dataclass(frozen=True)
@@ -60,17 +56,24 @@ class PIDGains:
     """The three loops and the surge-rate differentiator: time constant (s) and the
     clip of its output (m/s^2)."""
 
-    surge: PIDAxisGains
-    pitch: PIDAxisGains
-    yaw: PIDAxisGains
-    diff_time_constant: float
-    diff_limit: float
+    surge: PIDAxisGains = nested(PIDAxisGains)
+    pitch: PIDAxisGains = nested(PIDAxisGains)
+    yaw: PIDAxisGains = nested(PIDAxisGains)
+    diff_time_constant: float = param('PID: time constant of the u_r differentiator', 's',
+                                      low=0.0, low_open=True)
+    diff_limit: float = param('PID: clip of the u_r differentiator output', 'm/s^2',
+                              low=0.0, low_open=True)
 
     def __post_init__(self):
-        for key in ('diff_time_constant', 'diff_limit'):
-            value = getattr(self, key)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f'pid.{key} must be > 0, got {value!r}')
+        check_fields(self, 'pid.')
+
+    @classmethod
+    def from_parameters(cls, params, source='autopilot'):
+        """From the flat parameters pid.* (ConfigError naming a missing or bad key)."""
+        gains = build(cls, 'pid.', params, source)
+        axes = [f.name for f in fields(cls) if 'nested' in f.metadata]
+        return replace(gains, **{axis: replace(getattr(gains, axis), name=f'pid.{axis}')
+                                 for axis in axes})
 
 
 class PIDAutopilot:

@@ -31,12 +31,9 @@ from auv_guidance.laws import REGISTRY, make_guidance
 from auv_path.time_step import StepLimit, gap_text
 
 def law_schema():
-    """The parameters of every registered guidance law: its gains' fields (u_rd and the
-    law's section, auv_guidance.laws.REGISTRY), one schema per gains class."""
-    schema = Schema()
-    for entry in REGISTRY.values():
-        schema = schema | Schema.of(entry.gains, f'{entry.section}.')
-    return schema
+    """The parameters of every registered guidance law: its gains' fields (u_rd and the law's
+    section, auv_guidance.laws.REGISTRY)."""
+    return Schema.of_laws(REGISTRY)
 
 
 PARAMETERS = Schema({
