@@ -3,6 +3,7 @@ interface its Protocol states, an unknown name is one line naming the registered
 and a law of the test's own, registered at run time, flies a scenario in batch through
 the registry (the node's and the batch runner's only way to make a law)."""
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -135,3 +136,38 @@ def test_a_registered_law_flies_a_scenario_in_batch(pursuit):
     assert abs(y_e[0]) > 4.0 and abs(z_e[0]) > 2.0        # it started off the path
     late = result.t > result.t[-1] - 20.0                  # calm water: no offset is left
     assert np.max(np.abs(y_e[late])) < 0.2 and np.max(np.abs(z_e[late])) < 0.2
+
+
+# --- An autopilot law of the test's own: the PID with its surge gains doubled ---
+def doubled_surge_gains(params, source='autopilot'):
+    gains = autopilot.REGISTRY['pid'].gains_from(params, source)
+    surge = gains.surge
+    return dataclasses.replace(gains, surge=dataclasses.replace(
+        surge, kp=2.0 * surge.kp, ki=2.0 * surge.ki))
+
+
+@pytest.fixture
+def stiff_pid():
+    pid = autopilot.REGISTRY['pid']
+    autopilot.register('stiff_pid', autopilot.LawEntry(pid.gains, doubled_surge_gains,
+                                                       pid.law, 'pid', 'a test law'))
+    yield
+    autopilot.unregister('stiff_pid')
+
+
+def test_a_registered_autopilot_law_flies_in_batch(stiff_pid):
+    with pytest.raises(ValueError, match="one of the package's"):
+        autopilot.unregister('pid')
+    surge_error = {}
+    for law in ('pid', 'stiff_pid'):
+        scenario = load_scenario(overrides={'autopilot': {'law': law},
+                                            'runner': {'duration': 40.0}})
+        run = BatchRun(scenario, fast=True)
+        assert run.autopilot.gains.surge.kp == (
+            2.0 if law == 'stiff_pid' else 1.0) * scenario.node('autopilot')['pid.surge.kp']
+        result = run.run()
+        assert result.status == 'duration'
+        late = result.t > 20.0
+        surge_error[law] = np.mean(np.abs(result.nu_r[late, 0] - 1.0))
+    # the same law and the same run but for the surge gains: it tracks u_rd closer
+    assert surge_error['stiff_pid'] < 0.9 * surge_error['pid']
