@@ -37,14 +37,19 @@ from auv_common import interfaces
 from auv_common.graph_node import GraphNode, run_node
 from auv_common.params import ConfigError
 from auv_common.ros_io import LATCHED, SENSOR, create_subscription, msg_class
+from auv_common.schema import ANY, INT, STR, Schema, Spec
 
-PARAMETERS = {
-    'host': 'address the WebSocket server listens on: 127.0.0.1 this machine only, '
-            '0.0.0.0 every interface (the network; no authentication)',
-    'port': 'TCP port of the WebSocket server (0: any free port, logged)',
-    'topics': 'full topic names to serve; empty: every topic of auv_common.interfaces '
-              "(relative ones under the node's namespace)",
-}
+_RESTART = 'the server and its channels are set up at start; restart live_view'
+PARAMETERS = Schema({
+    'host': Spec('address the WebSocket server listens on: 127.0.0.1 this machine only, '
+                 '0.0.0.0 every interface (the network; no authentication)', kind=STR,
+                 read_only=_RESTART),
+    'port': Spec('TCP port of the WebSocket server (0: any free port, logged)', kind=INT,
+                 low=0, high=65535, read_only=_RESTART),
+    'topics': Spec('full topic names to serve; empty: every topic of auv_common.interfaces '
+                   "(relative ones under the node's namespace)", kind=ANY,
+                   read_only=_RESTART),
+})
 MESSAGE_ENCODING = 'cdr'
 SCHEMA_ENCODING = 'ros2msg'
 
@@ -52,12 +57,11 @@ SCHEMA_ENCODING = 'ros2msg'
 def check_parameters(values):
     """ConfigError (one line naming the parameter) unless host, port and topics are
     usable."""
-    host, port = values['host'], values['port']
+    PARAMETERS.check(values, 'live_view')
+    host = values['host']
     topics = values['topics'] or []   # an empty list from a parameter file arrives as None
-    if not isinstance(host, str) or not host.strip():
+    if not host.strip():
         raise ConfigError(f'live_view: host must be an address (127.0.0.1, 0.0.0.0), got {host!r}')
-    if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
-        raise ConfigError(f'live_view: port must be an integer 0..65535, got {port!r}')
     if not all(isinstance(t, str) and t.strip() for t in topics):
         raise ConfigError(f'live_view: topics must be topic names, got {list(topics)!r}')
 
@@ -90,8 +94,7 @@ class LiveView(GraphNode):
     """Serves the graph's topics on a Foxglove WebSocket."""
 
     PARAMETERS = PARAMETERS
-    READ_ONLY = {name: 'the server and its channels are set up at start; restart '
-                       'live_view' for name in PARAMETERS}
+    READ_ONLY = PARAMETERS.read_only()
 
     def __init__(self):
         super().__init__('live_view')
