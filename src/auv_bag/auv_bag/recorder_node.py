@@ -19,6 +19,7 @@ from auv_common.cdr import clock_ns
 from auv_common.graph_node import GraphNode, run_node
 from auv_common.interfaces import full_name
 from auv_common.params import ConfigError
+from auv_common.schema import ANY, BOOL, FLOAT, INT, STR, Schema, Spec
 
 CLOCK_TOPIC = interfaces.CLOCK.name
 # Subscriptions keep this many messages while the recorder is busy writing a chunk.
@@ -95,18 +96,7 @@ def known_qos(topic, reliable_volatile=True):
 
 def check_parameters(p, source='recorder'):
     """Every check of the recorder's parameters (node and scenario loader): ConfigError."""
-    for name in ('discovery_period', 'flush_period', 'clock_wait'):
-        if not float(p[name]) > 0.0:
-            raise ConfigError(f'{source}: {name} must be > 0 s, got {p[name]!r}')
-    if p['compression'] not in COMPRESSIONS:
-        raise ConfigError(f'{source}: compression must be one of {sorted(COMPRESSIONS)}, '
-                          f'got {p["compression"]!r}')
-    if int(p['chunk_size']) < 1024:
-        raise ConfigError(f'{source}: chunk_size must be >= 1024 bytes, '
-                          f'got {p["chunk_size"]!r}')
-    if p['reliability'] not in ('best_effort', 'reliable'):
-        raise ConfigError(f'{source}: reliability must be best_effort or reliable, '
-                          f'got {p["reliability"]!r}')
+    PARAMETERS.check(p, source)
     for key in ('topics', 'start_after'):
         bad = [t for t in (p[key] or []) if not isinstance(t, str) or not t.startswith('/')]
         if bad:
@@ -144,38 +134,50 @@ class StartGate:
         return not self.missing(counts)
 
 
-PARAMETERS = {
-    'output': 'bag folder to create; empty: rosbag2_YYYY_MM_DD-HH_MM_SS in the '
-              'current directory',
-    'topics': 'full topic names to record; empty: every topic of auv_common.interfaces '
-              "(relative ones under the recorder's namespace)",
-    'all': 'also record every other topic that appears on the graph',
-    'start_after': "full topic names whose publishers the recorder must have matched "
-                   "before it subscribes to the plant's odometry (a lockstep plant starts "
-                   "once the recorder listens); empty: subscribe at once",
-    'graph_answers': "the answer topics of the graph the launch file starts (relative: "
-                     "under the recorder's namespace): the start gate waits for those "
-                     'recorded; at a stop the recorder receives until their publishers '
-                     'have gone (at most DRAIN_LIMIT s)',
-    'discovery_period': 'wall s between polls of the graph for publishers and topics',
-    'chunk_size': 'uncompressed bytes per MCAP chunk',
-    'flush_period': 'wall s after which a partial chunk is written anyway',
-    'compression': 'chunk compression: zstd, lz4 or none',
-    'clock_wait': 'with use_sim_time: wall s to wait for /clock before logging on wall time',
-    'reliability': 'subscription reliability of volatile topics: best_effort (less load on '
-                   "a lockstep graph) or reliable (latched topics and the graph's answers "
-                   'are always reliable)',
-    'scenario_file': 'a scenario file whose text goes into the bag as <namespace>/scenario; '
-                     'empty: none',
-}
+_REOPEN = 'the recording is set up when the bag is opened; restart the recorder'
+_POSITIVE = {'low': 0.0, 'low_open': True}
+
+
+def _spec(description, unit='', kind=ANY, **bounds):
+    """A recorder parameter's Spec: read-only (the bag is set up at start)."""
+    return Spec(description, unit, kind=kind, read_only=_REOPEN, **bounds)
+
+
+PARAMETERS = Schema({
+    'output': _spec('bag folder to create; empty: rosbag2_YYYY_MM_DD-HH_MM_SS in the '
+                    'current directory', kind=STR),
+    'topics': _spec('full topic names to record; empty: every topic of '
+                    "auv_common.interfaces (relative ones under the recorder's namespace)"),
+    'all': _spec('also record every other topic that appears on the graph', kind=BOOL),
+    'start_after': _spec("full topic names whose publishers the recorder must have matched "
+                         "before it subscribes to the plant's odometry (a lockstep plant "
+                         "starts once the recorder listens); empty: subscribe at once"),
+    'graph_answers': _spec("the answer topics of the graph the launch file starts "
+                           "(relative: under the recorder's namespace): the start gate "
+                           'waits for those recorded; at a stop the recorder receives '
+                           'until their publishers have gone (at most DRAIN_LIMIT s)'),
+    'discovery_period': _spec('wall time between polls of the graph for publishers and '
+                              'topics', 's', FLOAT, **_POSITIVE),
+    'chunk_size': _spec('uncompressed bytes per MCAP chunk', kind=INT, low=1024),
+    'flush_period': _spec('wall time after which a partial chunk is written anyway', 's',
+                          FLOAT, **_POSITIVE),
+    'compression': _spec('chunk compression', kind=STR, choices=tuple(sorted(COMPRESSIONS))),
+    'clock_wait': _spec('with use_sim_time: wall time to wait for /clock before logging on '
+                        'wall time', 's', FLOAT, **_POSITIVE),
+    'reliability': _spec('subscription reliability of volatile topics: best_effort (less '
+                         "load on a lockstep graph) or reliable (latched topics and the "
+                         "graph's answers are always reliable)", kind=STR,
+                         choices=('best_effort', 'reliable')),
+    'scenario_file': _spec('a scenario file whose text goes into the bag as '
+                           '<namespace>/scenario; empty: none', kind=STR),
+})
 
 
 class Recorder(GraphNode):
     """Records topics to a bag; `close()` finalizes it."""
 
     PARAMETERS = PARAMETERS
-    READ_ONLY = {name: 'the recording is set up when the bag is opened; restart the '
-                       'recorder' for name in PARAMETERS}
+    READ_ONLY = PARAMETERS.read_only()
     # After a stop signal: wall s at most of receiving until the answers' publishers have
     # gone (ros2 launch escalates to SIGTERM after 5 s, a signal run_node only notes).
     drain_limit = 5.0
