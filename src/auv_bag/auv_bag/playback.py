@@ -13,6 +13,7 @@ from mcap.reader import make_reader
 
 from auv_bag import bag_schema, mcap_records
 from auv_bag.bag_schema import QosProfile, parse_qos_profiles
+from auv_common.schema import ANY, BOOL, FLOAT, STR, Schema, Spec
 
 # rosbag2 offers its default history on playback when the recorded one is not usable
 # (publishers report history 'unknown', depth 0): keep_last with this depth.
@@ -329,19 +330,41 @@ def wall_offset(log_ns, start_ns, rate):
     return (log_ns - start_ns) * 1e-9 / rate
 
 
+_RESTART = 'the playback is set up at start; restart the replay'
+
+
+def _spec(description, unit='', kind=ANY, **bounds):
+    """A replay parameter's Spec: read-only (the playback is set up at start)."""
+    return Spec(description, unit, kind=kind, read_only=_RESTART, **bounds)
+
+
+# The replay node's parameters (auv_bag.replay_node declares them).
+PARAMETERS = Schema({
+    'bag': _spec('the bag folder (or its .mcap file) to play', kind=STR),
+    'rate': _spec("speed factor over the recorded timing; 0 or 'max': as fast as possible"),
+    'topics': _spec('full topic names to play; empty: every topic of the bag'),
+    'remap': _spec("remappings '/from:=/to' of recorded topic names"),
+    'clock': _spec('publish /clock from the log times (and drop the recorded /clock)',
+                   kind=BOOL),
+    'start_delay': _spec('wall time to wait at most for subscribers to match before '
+                         'playing', 's', FLOAT, low=0.0),
+    'wait_for': _spec("subscriber counts '/topic:=N' that must match before playing"),
+    'end_delay': _spec('wall time to wait at most for subscribers to acknowledge at the end',
+                       's', FLOAT, low=0.0),
+})
+
+
 def check_parameters(p, source='replay'):
     """The replay's parameter ranges (node and scenario loader; the bag itself is checked
     when it is opened): ConfigError naming the key."""
     from auv_common.params import ConfigError
+    PARAMETERS.check(p, source)
     try:
         parse_rate(p['rate'])
         parse_remaps(p['remap'] or [])
         parse_wait_for(p['wait_for'] or [])
     except ValueError as error:
         raise ConfigError(f'{source}: {error}') from None
-    for name in ('start_delay', 'end_delay'):
-        if not float(p[name]) >= 0.0:
-            raise ConfigError(f'{source}: {name} must be >= 0 s, got {p[name]!r}')
     bad = [t for t in (p['topics'] or []) if not isinstance(t, str) or not t.startswith('/')]
     if bad:
         raise ConfigError(f'{source}: topics must be absolute names, got {bad}')

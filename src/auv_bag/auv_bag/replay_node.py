@@ -41,16 +41,7 @@ class DamagedWhilePlaying(RuntimeError):
     it was checked): the playback stopped before it."""
 
 
-PARAMETERS = {
-    'bag': 'the bag folder (or its .mcap file) to play',
-    'rate': 'speed factor over the recorded timing; 0: as fast as possible',
-    'topics': 'full topic names to play; empty: every topic of the bag',
-    'remap': "remappings '/from:=/to' of recorded topic names",
-    'clock': 'publish /clock from the log times (and drop the recorded /clock)',
-    'start_delay': 'wall s to wait at most for subscribers to match before playing',
-    'wait_for': "subscriber counts '/topic:=N' that must match before playing",
-    'end_delay': 'wall s to wait at most for subscribers to acknowledge at the end',
-}
+PARAMETERS = playback.PARAMETERS
 
 
 class Replay(GraphNode):
@@ -58,8 +49,7 @@ class Replay(GraphNode):
     between two messages, once `stop` is called: SIGINT / SIGTERM)."""
 
     PARAMETERS = PARAMETERS
-    READ_ONLY = {name: 'the playback is set up at start; restart the replay'
-                 for name in PARAMETERS}
+    READ_ONLY = PARAMETERS.read_only()
 
     def __init__(self):
         super().__init__('replay', namespace='/')
