@@ -28,24 +28,23 @@ from auv_common.params import ConfigError, vehicle_from_parameters
 from auv_common.propeller import rpm_to_rad_s
 from auv_common.ros_io import (create_publisher, create_subscription, input_qos, ns_to_stamp,
                                offered_qos, qos_for, read_odometry, read_twist)
+from auv_common.schema import STR, Schema, Spec
+from auv_common.sync import MODES
 from auv_common.vehicle import VehicleParams
-from auv_ident.schedule import (PARAMETER_DESCRIPTIONS, SAFE, Abort, Maneuvers,
-                                plan_from_parameters)
+from auv_ident.schedule import PARAMETERS as PLAN, SAFE, Abort, Maneuvers, plan_from_parameters
 
-PARAMETERS = {
+_PLAN = 'the manoeuvre plan is fixed at start'
+PARAMETERS = Schema({
     'output': 'bag folder of what the node sent and received ("" = rosbag2_<date> here)',
-    'sync_mode': "input matching: 'exact' (lockstep with a simulated plant) or 'latest' "
-                 '(a vehicle\'s driver)',
+    'sync_mode': Spec("input matching: 'exact' (lockstep with a simulated plant) or 'latest' "
+                      "(a vehicle's driver)", kind=STR, choices=MODES),
     'max_stamp_jump': "s an input's stamp may be ahead of the node's time before it is "
                       'refused',
     'health_period': 'wall s between periodic /diagnostics',
-    **PARAMETER_DESCRIPTIONS,
-    **input_parameters(('odometry', 'water_velocity')),
-}
-for _field in dataclasses.fields(VehicleParams):
-    PARAMETERS[f'vehicle.{_field.name}'] = (
-        f'described vehicle: {_field.name} (its limits and fin sign shape the manoeuvres)')
-READ_ONLY = {name: 'the manoeuvre plan is fixed at start' for name in PARAMETERS}
+}) | PLAN | input_parameters(('odometry', 'water_velocity')) | {
+    f'vehicle.{f.name}': f'described vehicle: {f.name} (its limits and fin sign shape the '
+                         'manoeuvres)' for f in dataclasses.fields(VehicleParams)}
+READ_ONLY = {name: _PLAN for name in PARAMETERS}
 
 RECORDED = (interfaces.ODOMETRY, interfaces.WATER_VELOCITY, interfaces.ACTUATOR_STATE)
 
@@ -53,6 +52,7 @@ RECORDED = (interfaces.ODOMETRY, interfaces.WATER_VELOCITY, interfaces.ACTUATOR_
 def check_parameters(values, source='maneuvers parameters'):
     """(Maneuvers, described vehicle) of the node's parameters; ConfigError naming the
     parameter."""
+    PARAMETERS.check(values, source)
     check_health_period(values, source)
     try:
         vehicle = vehicle_from_parameters(values, source)

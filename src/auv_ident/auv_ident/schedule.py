@@ -38,6 +38,7 @@ import math
 from typing import NamedTuple
 
 from auv_common.angles import wrap_to_pi
+from auv_common.schema import ANY, FLOAT, INT, Schema, Spec
 
 
 class Command(NamedTuple):
@@ -101,41 +102,64 @@ class DepthLoop(NamedTuple):
         return max(-fin_max, min(fin_max, delta))
 
 
-PARAMETER_DESCRIPTIONS = {
-    'depth': 'working depth of the manoeuvres, m (NED, positive down)',
-    'depth_min': 'shallowest depth allowed, m: above it the manoeuvres abort',
-    'depth_max': 'deepest depth allowed, m: below it the manoeuvres abort',
-    'time_limit': 's after the first instant at which the manoeuvres abort',
-    'settle': 's of straight, depth-held running before each manoeuvre',
-    'dive.rpm': 'rpm of the dive to the working depth',
-    'dive.duration': 's of the dive to the working depth',
-    'rpm_ladder.rpm': 'rpm steps of the ladder (depth and heading held)',
-    'rpm_ladder.hold': 's each rpm step is held',
-    'circles.rpm': 'rpm of the turning circles',
-    'circles.rudder_fraction': 'rudder angles of the circles, fractions of the fin limit '
-                               '(each flown to one side, then the other)',
-    'circles.hold': 's each turning circle is held',
-    'zigzag.rpm': 'rpm of the zig-zags',
-    'zigzag.angles_deg': 'zig-zags: rudder angle = heading change that reverses it, deg '
-                         '(the rudder clipped to the fin limit)',
-    'zigzag.switches': 'rudder reversals of each zig-zag',
-    'zigzag.timeout': 'longest a zig-zag may take, s (then the next manoeuvre)',
-    'pitch_steps.rpm': 'rpm of the pitch steps',
-    'pitch_steps.stern_deg': 'stern-plane angles held open loop, deg (clipped to the fin '
-                             'limit)',
-    'pitch_steps.hold': 's each stern-plane angle is held',
-    'pitch_steps.recover': 's of depth holding after each pitch step',
-    'depth_steps.rpm': 'rpm of the depth steps',
-    'depth_steps.depths': 'depth references stepped through, m',
-    'depth_steps.hold': 's each depth reference is held',
-    'depth_hold.k_z': 'depth loop: pitch reference per depth error, rad/m',
-    'depth_hold.pitch_max_deg': 'depth loop: largest pitch reference, deg',
-    'depth_hold.k_theta': 'depth loop: stern plane per pitch error, rad/rad',
-    'depth_hold.k_q': 'depth loop: stern plane per pitch rate, rad/(rad/s)',
-    'heading_hold.k_psi': 'heading loop of the straight runs: rudder per heading error, '
-                          'rad/rad',
-    'heading_hold.k_r': 'heading loop: rudder per yaw rate, rad/(rad/s)',
-}
+_PLAN = 'the manoeuvre plan is fixed at start'
+_POSITIVE = {'low': 0.0, 'low_open': True}
+
+
+def _spec(description, unit='', kind=ANY, **bounds):
+    """A manoeuvre parameter's Spec: read-only (the plan is fixed at start)."""
+    return Spec(description, unit, kind=kind, read_only=_PLAN, **bounds)
+
+
+# The manoeuvres' parameters (the maneuvers node declares them with its own): the
+# numbers' bounds here, the vehicle's limits (rpm, fin angles) in plan_from_parameters.
+PARAMETERS = Schema({
+    'depth': _spec('working depth of the manoeuvres (NED, positive down)', 'm', FLOAT),
+    'depth_min': _spec('shallowest depth allowed: above it the manoeuvres abort', 'm',
+                       FLOAT),
+    'depth_max': _spec('deepest depth allowed: below it the manoeuvres abort', 'm', FLOAT),
+    'time_limit': _spec('time after the first instant at which the manoeuvres abort', 's',
+                        FLOAT, **_POSITIVE),
+    'settle': _spec('straight, depth-held running before each manoeuvre', 's', FLOAT,
+                    low=0.0),
+    'dive.rpm': _spec('rpm of the dive to the working depth'),
+    'dive.duration': _spec('duration of the dive to the working depth', 's', FLOAT,
+                           **_POSITIVE),
+    'rpm_ladder.rpm': _spec('rpm steps of the ladder (depth and heading held)'),
+    'rpm_ladder.hold': _spec('time each rpm step is held', 's', FLOAT, **_POSITIVE),
+    'circles.rpm': _spec('rpm of the turning circles'),
+    'circles.rudder_fraction': _spec('rudder angles of the circles, fractions of the fin '
+                                     'limit (each flown to one side, then the other)'),
+    'circles.hold': _spec('time each turning circle is held', 's', FLOAT, **_POSITIVE),
+    'zigzag.rpm': _spec('rpm of the zig-zags'),
+    'zigzag.angles_deg': _spec('zig-zags: rudder angle = heading change that reverses it, '
+                               'deg (the rudder clipped to the fin limit)'),
+    'zigzag.switches': _spec('rudder reversals of each zig-zag', kind=INT, low=1),
+    'zigzag.timeout': _spec('longest a zig-zag may take (then the next manoeuvre)', 's',
+                            FLOAT, **_POSITIVE),
+    'pitch_steps.rpm': _spec('rpm of the pitch steps'),
+    'pitch_steps.stern_deg': _spec('stern-plane angles held open loop, deg (clipped to the '
+                                   'fin limit)'),
+    'pitch_steps.hold': _spec('time each stern-plane angle is held', 's', FLOAT,
+                              **_POSITIVE),
+    'pitch_steps.recover': _spec('depth holding after each pitch step', 's', FLOAT,
+                                 **_POSITIVE),
+    'depth_steps.rpm': _spec('rpm of the depth steps'),
+    'depth_steps.depths': _spec('depth references stepped through, m'),
+    'depth_steps.hold': _spec('time each depth reference is held', 's', FLOAT, **_POSITIVE),
+    'depth_hold.k_z': _spec('depth loop: pitch reference per depth error', 'rad/m', FLOAT,
+                            **_POSITIVE),
+    'depth_hold.pitch_max_deg': _spec('depth loop: largest pitch reference', 'deg', FLOAT,
+                                      **_POSITIVE),
+    'depth_hold.k_theta': _spec('depth loop: stern plane per pitch error', 'rad/rad', FLOAT,
+                                **_POSITIVE),
+    'depth_hold.k_q': _spec('depth loop: stern plane per pitch rate', 'rad/(rad/s)', FLOAT,
+                            low=0.0),
+    'heading_hold.k_psi': _spec('heading loop of the straight runs: rudder per heading '
+                                'error', 'rad/rad', FLOAT, low=0.0),
+    'heading_hold.k_r': _spec('heading loop: rudder per yaw rate', 'rad/(rad/s)', FLOAT,
+                              low=0.0),
+})
 
 
 def plan_from_parameters(values, vehicle, source='maneuvers parameters'):
@@ -144,12 +168,9 @@ def plan_from_parameters(values, vehicle, source='maneuvers parameters'):
     parameter for a value out of its range."""
     fin_max, rpm_max = vehicle.fin_angle_max, vehicle.prop_rpm_max
 
-    def number(key, low=0.0, strict=True):
-        value = float(values[key])
-        if not math.isfinite(value) or (value <= low if strict else value < low):
-            raise ValueError(f'{source}: {key}: must be {">" if strict else ">="} {low:g}, '
-                             f'got {values[key]!r}')
-        return value
+    def number(key):
+        """The value of `key` checked against its Spec (the project's number check)."""
+        return PARAMETERS.check_one(key, values[key], source)
 
     def rpms(key):
         items = [float(v) for v in values[key]] if isinstance(values[key], list) \
@@ -166,12 +187,11 @@ def plan_from_parameters(values, vehicle, source='maneuvers parameters'):
                              f'size, got {values[key]!r}')
         return items
 
-    depth = float(values['depth'])
-    lo, hi = float(values['depth_min']), float(values['depth_max'])
-    if not (math.isfinite(lo) and math.isfinite(hi) and lo < depth < hi):
+    depth, lo, hi = number('depth'), number('depth_min'), number('depth_max')
+    if not lo < depth < hi:
         raise ValueError(f'{source}: depth_min < depth < depth_max must hold, got '
                          f'{lo!r} < {depth!r} < {hi!r}')
-    settle = number('settle', strict=False)
+    settle = number('settle')
     segments = [Segment('dive', 'hold', rpms('dive.rpm')[0], number('dive.duration'),
                         depth=depth)]
     hold = number('rpm_ladder.hold')
@@ -184,9 +204,7 @@ def plan_from_parameters(values, vehicle, source='maneuvers parameters'):
             segments.append(Segment(f'circle {math.degrees(rudder):+.1f} deg', 'hold', rpm,
                                     hold, rudder=rudder, depth=depth, settle=settle))
     rpm, timeout = rpms('zigzag.rpm')[0], number('zigzag.timeout')
-    switches = int(values['zigzag.switches'])
-    if switches < 1:
-        raise ValueError(f'{source}: zigzag.switches: must be >= 1, got {switches!r}')
+    switches = number('zigzag.switches')
     for angle in angles('zigzag.angles_deg', 90.0):
         a = math.radians(abs(angle))
         segments.append(Segment(f'zigzag {abs(angle):g}/{abs(angle):g}', 'zigzag', rpm,
@@ -205,11 +223,11 @@ def plan_from_parameters(values, vehicle, source='maneuvers parameters'):
             raise ValueError(f'{source}: depth_steps.depths: {target!r} is outside '
                              f'(depth_min, depth_max) = ({lo!r}, {hi!r})')
         segments.append(Segment(f'depth {target:g} m', 'depth', rpm, hold, depth=target))
-    heading = HeadingLoop(number('heading_hold.k_psi', strict=False),
-                          number('heading_hold.k_r', strict=False),
+    heading = HeadingLoop(number('heading_hold.k_psi'),
+                          number('heading_hold.k_r'),
                           -math.copysign(1.0, vehicle.N_uudr))
     loop = DepthLoop(number('depth_hold.k_z'), math.radians(number('depth_hold.pitch_max_deg')),
-                     number('depth_hold.k_theta'), number('depth_hold.k_q', strict=False),
+                     number('depth_hold.k_theta'), number('depth_hold.k_q'),
                      -math.copysign(1.0, vehicle.M_uuds))
     return segments, (loop, heading), {'depth_min': lo, 'depth_max': hi,
                             'time_limit': number('time_limit'), 'fin_max': fin_max}
