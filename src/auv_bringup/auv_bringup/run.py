@@ -779,22 +779,14 @@ def _ended(procs, cpu):
 
 def _watch(sup, launcher, procs, runner, result, interrupted, progress, stream, wall0,
            cpu_at_exit):
+    """Follow the run until it ends: complete, its duration over, a node died, a second
+    publisher, a stop signal, no first step or a stall; returns the result so set."""
     duration = float(runner['duration'])
     last_print = 0.0
     last_check = time.monotonic()
 
-    def second_publisher():
-        """Whether a topic of the graph has a second publisher (then the result says so)."""
-        found = sup.second_publishers()
-        deadline = time.monotonic() + NAME_WAIT_S
-        while found and names_unknown(found) and time.monotonic() < deadline:
-            sup.spin(0.1)   # the run fails either way; wait so that it names the intruder
-            found = sup.second_publishers() or found
-        if found:
-            result.status = 'second_publisher'
-            result.message = (f'{describe(found)} (another graph or process on '
-                              f'ROS_DOMAIN_ID {result.domain_id})')
-        return bool(found)
+    def ending():
+        return (sup.complete and runner['stop_at_path_end']) or sup.sim_time >= duration - 1e-9
 
     while True:
         sup.spin(0.05)
@@ -802,61 +794,21 @@ def _watch(sup, launcher, procs, runner, result, interrupted, progress, stream, 
         result.sim_time, result.steps, result.missed_deadlines = sup.sim_time, sup.steps, sup.missed
         result.path_fraction = sup.s / sup.length if sup.length > 0 else 0.0
         # Every CHECK_PERIOD_S, and once more before a verdict of success.
-        ending = ((sup.complete and runner['stop_at_path_end'])
-                  or sup.sim_time >= duration - 1e-9)
-        if ending or now - last_check >= CHECK_PERIOD_S:
+        if ending() or now - last_check >= CHECK_PERIOD_S:
             last_check = now
-            if second_publisher():
+            if _second_publisher(sup, result):
                 return result
         _ended(procs, cpu_at_exit)
         plant = procs.get(PLANT)
-        if plant is not None and plant.poll() == 0 and not ending:
+        if plant is not None and plant.poll() == 0 and not ending():
             # The plant exits by itself once it has stopped advancing (exit_at_end, the
             # launch file's): at the path's end or the duration. Its last status and
             # the path's completion are on their way.
-            sup.spin_until(lambda: (sup.complete and runner['stop_at_path_end'])
-                           or sup.sim_time >= duration - 1e-9, END_WAIT)
+            sup.spin_until(ending, END_WAIT)
             result.sim_time, result.steps = sup.sim_time, sup.steps
-            ending = ((sup.complete and runner['stop_at_path_end'])
-                      or sup.sim_time >= duration - 1e-9)
-            if ending and second_publisher():
+            if ending() and _second_publisher(sup, result):
                 return result
-        dead = [(n, p) for n, p in procs.items() if p.poll() is not None
-                and not (n == PLANT and p.poll() == 0 and ending)]
-        if dead:
-            result.died = [(n, p.describe_exit()) for n, p in dead]
-            result.status = 'node_died'
-            result.message = '; '.join(f'node {n} {how} (log: {procs[n].log_path})'
-                                       for n, how in result.died)
-            return result
-        if interrupted:
-            result.status = 'interrupted'
-            result.message = f'stopped by {signal.Signals(interrupted[0]).name}'
-            return result
-        if sup.complete:
-            result.path_fraction = 1.0
-            if runner['stop_at_path_end']:
-                _, result.vehicle_at_end, text = end_report(sup.end_distance, sup.end_band)
-                result.status = 'complete'
-                # path/complete: the vehicle in the end band, or target.end_timeout over
-                ended = ('path complete' if result.vehicle_at_end
-                         else 'path ended (target.end_timeout)')
-                result.message = f'{ended} at t = {sup.completion_ns * 1e-9:.1f} s: {text}'
-                return result
-        if sup.sim_time >= duration - 1e-9:
-            result.status = 'duration'
-            result.message = f'scenario time {duration:.1f} s over'
-            return result
-        if sup.last_step_wall is None:
-            if now - wall0 > float(runner['startup_timeout']):
-                result.status = 'startup'
-                result.message = (f'the graph took no step within '
-                                  f'{runner["startup_timeout"]} s')
-                return result
-        elif now - sup.last_step_wall > float(runner['stall_timeout']):
-            result.status = 'stalled'
-            result.message = (f'no step for {runner["stall_timeout"]} s at t = '
-                              f'{sup.sim_time:.1f} s: {sup.holder(procs)}')
+        if _ended_run(sup, procs, runner, result, interrupted, ending(), now - wall0):
             return result
         if progress and now - last_print >= float(runner['progress_period']):
             last_print = now
@@ -866,6 +818,68 @@ def _watch(sup, launcher, procs, runner, result, interrupted, progress, stream, 
                          f'path {100.0 * result.path_fraction:5.1f} %  '
                          f'x{rtf:5.1f} real time  missed {sup.missed}   ')
             stream.flush()
+
+
+def _second_publisher(sup, result):
+    """Whether a topic of the graph has a second publisher (then the result says so,
+    naming it once the graph knows its node)."""
+    found = sup.second_publishers()
+    deadline = time.monotonic() + NAME_WAIT_S
+    while found and names_unknown(found) and time.monotonic() < deadline:
+        sup.spin(0.1)   # the run fails either way; wait so that it names the intruder
+        found = sup.second_publishers() or found
+    if found:
+        result.status = 'second_publisher'
+        result.message = (f'{describe(found)} (another graph or process on '
+                          f'ROS_DOMAIN_ID {result.domain_id})')
+    return bool(found)
+
+
+def _ended_run(sup, procs, runner, result, interrupted, ending, wall):
+    """Whether the run has ended (a node died, a stop signal, the path complete, the
+    duration over, no first step within startup_timeout, a stall); if so `result` says
+    how. `ending`: the plant has reached its end; `wall`: s since the graph started."""
+    dead = [(n, p) for n, p in procs.items() if p.poll() is not None
+            and not (n == PLANT and p.poll() == 0 and ending)]
+    if dead:
+        result.died = [(n, p.describe_exit()) for n, p in dead]
+        result.status = 'node_died'
+        result.message = '; '.join(f'node {n} {how} (log: {procs[n].log_path})'
+                                   for n, how in result.died)
+    elif interrupted:
+        result.status = 'interrupted'
+        result.message = f'stopped by {signal.Signals(interrupted[0]).name}'
+    else:
+        return _ended_on_the_way(sup, procs, runner, result, wall)
+    return True
+
+
+def _ended_on_the_way(sup, procs, runner, result, wall):
+    """_ended_run's cases of a graph that is alive: the path complete (with
+    stop_at_path_end), the duration over, no first step, a stall."""
+    duration = float(runner['duration'])
+    if sup.complete:
+        result.path_fraction = 1.0
+    if sup.complete and runner['stop_at_path_end']:
+        _, result.vehicle_at_end, text = end_report(sup.end_distance, sup.end_band)
+        result.status = 'complete'
+        # path/complete: the vehicle in the end band, or target.end_timeout over
+        ended = 'path complete' if result.vehicle_at_end else 'path ended (target.end_timeout)'
+        result.message = f'{ended} at t = {sup.completion_ns * 1e-9:.1f} s: {text}'
+    elif sup.sim_time >= duration - 1e-9:
+        result.status = 'duration'
+        result.message = f'scenario time {duration:.1f} s over'
+    elif sup.last_step_wall is None and wall > float(runner['startup_timeout']):
+        result.status = 'startup'
+        result.message = f'the graph took no step within {runner["startup_timeout"]} s'
+    elif (sup.last_step_wall is not None
+          and time.monotonic() - sup.last_step_wall > float(runner['stall_timeout'])):
+        result.status = 'stalled'
+        result.message = (f'no step for {runner["stall_timeout"]} s at t = '
+                          f'{sup.sim_time:.1f} s: {sup.holder(procs)}')
+    else:
+        return False
+    return True
 
 
 # psutil's states of a process that does not run (and will not by itself).
