@@ -17,7 +17,8 @@ setup(
     zip_safe=True,
     maintainer='REMUS path-following maintainers',
     maintainer_email='maintainers@remus-pathfollow.org',
-    description='Records the graph to rosbag2 (MCAP) bags, reads them back, replays and reindexes them.',
+    description=('Records the graph to rosbag2 (MCAP) bags, reads them back, replays and '
+                 'reindexes them.'),
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
     cmdclass=node_scripts('recorder', 'replay'),

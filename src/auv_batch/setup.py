@@ -14,7 +14,8 @@ setup(
     zip_safe=True,
     maintainer='REMUS path-following maintainers',
     maintainer_email='maintainers@remus-pathfollow.org',
-    description='Batch runs, Monte Carlo sweeps and the scenario matrix of the path-following cores, without ROS.',
+    description=('Batch runs, Monte Carlo sweeps and the scenario matrix of the path-following '
+                 'cores, without ROS.'),
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
 )

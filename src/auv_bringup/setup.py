@@ -36,7 +36,8 @@ setup(
     zip_safe=True,
     maintainer='REMUS path-following maintainers',
     maintainer_email='maintainers@remus-pathfollow.org',
-    description='Starts the REMUS-100 path-following graph: its launch description, the runner, the scenario files, the ENU view, the live view.',
+    description=('Starts the REMUS-100 path-following graph: its launch description, the runner, '
+                 'the scenario files, the ENU view, the live view.'),
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
     cmdclass=node_scripts('enu_view', 'live_view'),

@@ -31,7 +31,8 @@ setup(
     zip_safe=True,
     maintainer='REMUS path-following maintainers',
     maintainer_email='maintainers@remus-pathfollow.org',
-    description='Shared conventions of the REMUS-100 path-following stack: topic names, frames, parameter files, vehicle parameters, message conversions.',
+    description=('Shared conventions of the REMUS-100 path-following stack: topic names, frames, '
+                 'parameter files, vehicle parameters, message conversions.'),
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
     entry_points={'console_scripts': []},

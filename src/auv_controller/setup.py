@@ -17,7 +17,8 @@ setup(
     zip_safe=True,
     maintainer='REMUS path-following maintainers',
     maintainer_email='maintainers@remus-pathfollow.org',
-    description='Backstepping adaptive sliding-mode autopilot (BASMC), the PID baseline and the actuator mapping.',
+    description=('Backstepping adaptive sliding-mode autopilot (BASMC), the PID baseline and the '
+                 'actuator mapping.'),
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
     cmdclass=node_scripts('autopilot'),

@@ -17,7 +17,8 @@ setup(
     zip_safe=True,
     maintainer='REMUS path-following maintainers',
     maintainer_email='maintainers@remus-pathfollow.org',
-    description='REMUS-100 6-DOF vehicle plant (Prestero 2001) with ocean current, model uncertainty and actuator limits.',
+    description=('REMUS-100 6-DOF vehicle plant (Prestero 2001) with ocean current, model '
+                 'uncertainty and actuator limits.'),
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
     cmdclass=node_scripts('plant'),

@@ -17,7 +17,9 @@ setup(
     zip_safe=True,
     maintainer='REMUS path-following maintainers',
     maintainer_email='maintainers@remus-pathfollow.org',
-    description='The guidance laws of the registry: the improved ILOS with adaptive attack and sideslip estimates, the classic ILOS baseline and the projected ILOS (no false equilibrium).',
+    description=('The guidance laws of the registry: the improved ILOS with adaptive attack and '
+                 'sideslip estimates, the classic ILOS baseline and the projected ILOS (no false '
+                 'equilibrium).'),
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
     cmdclass=node_scripts('guidance'),

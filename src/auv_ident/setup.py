@@ -17,7 +17,8 @@ setup(
     zip_safe=True,
     maintainer='REMUS path-following maintainers',
     maintainer_email='maintainers@remus-pathfollow.org',
-    description='Identification manoeuvres on the graph and the least-squares fit of the vehicle.* model.',
+    description=('Identification manoeuvres on the graph and the least-squares fit of the '
+                 'vehicle.* model.'),
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
     cmdclass=node_scripts('maneuvers'),

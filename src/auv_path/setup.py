@@ -17,7 +17,8 @@ setup(
     zip_safe=True,
     maintainer='REMUS path-following maintainers',
     maintainer_email='maintainers@remus-pathfollow.org',
-    description='Desired 3-D path (lines, arcs, helices) and the adaptive virtual target of the Serret-Frenet error model.',
+    description=('Desired 3-D path (lines, arcs, helices) and the adaptive virtual target of the '
+                 'Serret-Frenet error model.'),
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
     cmdclass=node_scripts('path'),

@@ -1,4 +1,5 @@
-"""Shared conventions of the REMUS-100 path-following stack: topic names, frames, parameter files, vehicle parameters, message conversions.
+"""Shared conventions of the REMUS-100 path-following stack: topic names, frames, parameter
+files, vehicle parameters, message conversions.
 
 Every package imports this one first, so it is where a shell without the workspace's
 environment is told so in one line (instead of a traceback from a deeper import): a

@@ -1,1 +1,2 @@
-"""Backstepping adaptive sliding-mode autopilot (BASMC), the PID baseline and the actuator mapping."""
+"""Backstepping adaptive sliding-mode autopilot (BASMC), the PID baseline and the actuator
+mapping."""

@@ -1,1 +1,2 @@
-"""Evaluating runs: the metrics (one definition each), compare (bags to report), figures. See docs/compare.md."""
+"""Evaluating runs: the metrics (one definition each), compare (bags to report), figures.
+See docs/compare.md."""
