@@ -16,14 +16,33 @@ Per control instant t_k (the lockstep protocol of the graph):
 
 import argparse
 import sys
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from auv_bag.bag_reader import RunData, Series
+from auv_bringup.scenario import load_scenario
 from auv_common import frames
 from auv_common.cli import description
+from auv_common.interfaces import REFERENCE_FIELDS
+from auv_common.mission import MissionEnd
+from auv_common.navigation import make_navigation
 from auv_common.params import ConfigError, vehicle_from_parameters
+from auv_common.reference import Reference
 from auv_common.ros_io import seconds_to_ns
+from auv_controller.autopilot import make_autopilot
+from auv_controller.autopilot_step import AutopilotStep
+from auv_dynamics.plant import ActuatorCommand, Plant, PlantConfig, WrenchCommand
+from auv_dynamics.sensors import make_sensors
+from auv_eval.compare import run_section
+from auv_eval.compute import compute_metrics
+from auv_eval.metrics import MetricSettings
+from auv_eval.saturation import ActuatorRanges
+from auv_guidance.guidance_step import GuidanceStep
+from auv_guidance.laws import make_guidance
+from auv_path.parameters import check_path_parameters, mission_target
+from auv_path.path_step import PathStep
 
 
 def odometry_round_trip(eta, nu):
@@ -89,22 +108,13 @@ class BatchRun:
         coefficient factors, auv_batch.sweep); None = the scenario's. The autopilot
         always keeps the scenario's (nominal) coefficients. `fast`: the plant's RK4 runs
         compiled (auv_batch.fast_plant.FastPlant, the same arithmetic: tested equal)."""
-        from auv_common.mission import MissionEnd
-        from auv_common.navigation import make_navigation
-        from auv_controller.autopilot import make_autopilot
-        from auv_controller.autopilot_step import AutopilotStep
-        from auv_dynamics.plant import Plant, PlantConfig
-        from auv_dynamics.sensors import make_sensors
-        from auv_guidance.guidance_step import GuidanceStep
-        from auv_guidance.laws import make_guidance
-        from auv_path.parameters import mission_target
-        from auv_path.path_step import PathStep
         plant_params = scenario.node('plant')
         if plant_vehicle is None:
             plant_vehicle = vehicle_from_parameters(plant_params, 'plant')
-        if fast:
-            from auv_batch.fast_plant import FastPlant as Plant  # noqa: F811
-        self.plant = Plant(plant_vehicle, PlantConfig.from_parameters(plant_params))
+        plant_class = Plant
+        if fast:   # numba: its import and cache load cost a second; only for --fast
+            from auv_batch.fast_plant import FastPlant as plant_class
+        self.plant = plant_class(plant_vehicle, PlantConfig.from_parameters(plant_params))
         # The plant node's sensor model (None: off, the nodes see the truth)
         self.sensors = make_sensors(plant_params, self.plant.config.control_period)
         # The nodes' step objects, each with its node's parameters (its own navigation
@@ -150,7 +160,6 @@ class BatchRun:
     def actuator_ranges(self):
         """The metrics' ActuatorRanges of this run: the plant's limits, the propeller's
         lower one 0 unless the autopilot reverses thrust."""
-        from auv_eval.saturation import ActuatorRanges
         return ActuatorRanges.of_vehicle(self.plant.vehicle, self.autopilot.mapping.reverse_thrust)
 
     def run(self, stop_on_complete=True, catch=()):
@@ -179,8 +188,6 @@ class BatchRun:
 
     def _loop(self, rows, extra, stop_on_complete):
         """The lockstep loop; appends one row per instant; returns (complete, status)."""
-        from auv_common.reference import Reference
-        from auv_dynamics.plant import ActuatorCommand, WrenchCommand
         out = self.plant.output()
         last_ns = None
         while True:
@@ -232,8 +239,6 @@ def run_data(result, name='batch'):
     """The batch run as an auv_bag.bag_reader.RunData (the topics and fields a bag of
     the graph has), so that auv_eval.compute.compute_metrics, the one definition of
     every metric, applies to it unchanged."""
-    from auv_bag.bag_reader import RunData, Series
-    from auv_common.interfaces import REFERENCE_FIELDS
     stamp_ns = np.round(result.t * 1e9).astype(np.int64)
     ex = result.extra
 
@@ -278,8 +283,6 @@ def run_data(result, name='batch'):
 def batch_metrics(result, name='batch', settings=None):
     """auv_eval.compute.compute_metrics of a BatchResult (via run_data; the actuator
     limits from the result, as a bag has them in its scenario)."""
-    from auv_eval.compute import compute_metrics
-    from auv_eval.metrics import MetricSettings
     return compute_metrics(run_data(result, name), settings or MetricSettings(),
                            ranges=result.extra.get('actuator_ranges'))
 
@@ -292,21 +295,17 @@ def run_batch(scenario, fast=False):
 
 
 def main(argv=None):
-    import time
     parser = argparse.ArgumentParser(prog='python -m auv_batch.batch',
                                      description=description(__doc__))
     parser.add_argument('scenario', nargs='*', help='scenario parameter file(s), applied in '
                         'order (default: the paper, method 1)')
     parser.add_argument('--fast', action='store_true', help='compiled plant RK4 (numba)')
     args = parser.parse_args(argv)
-    from auv_bringup.scenario import load_scenario
-    from auv_eval.compare import run_section
     try:
         scenario = load_scenario(args.scenario or None)
     except ConfigError as error:
         print(f'error: {error}', file=sys.stderr)
         return 2
-    from auv_path.parameters import check_path_parameters
     changes, warnings = check_path_parameters(scenario.node('path'))
     for change in changes:
         print(f'note: path.fit_to_vehicle: {change}', file=sys.stderr)
