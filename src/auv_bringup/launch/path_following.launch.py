@@ -64,40 +64,64 @@ class Ends:
         return [Shutdown(reason=self.failure or f'{event.process_name} ended')]
 
 
-def generate_launch_description():
-    arg = LaunchConfiguration
-    arguments = [DeclareLaunchArgument(name, default_value=default, description=text)
-                 for name, default, text in (
-        ('scenario', PathJoinSubstitution(
-            [FindPackageShare('auv_bringup'), 'scenarios', 'paper_method1.yaml']),
-         'parameter file of the run: a shipped scenario, installed resolved '
-         '(share/auv_bringup/scenarios), or your own (resolved: python -m '
-         'auv_bringup.scenario --resolve)'),
-        ('namespace', 'auv', "namespace of the graph's nodes and topics"),
-        ('use_sim_time', 'true', "true: the nodes follow /clock (the simulated plant's); "
-                                 'false: the wall clock (a real vehicle)'),
-        ('plant', 'true', "start the simulated plant; false when a vehicle's driver "
-                          'publishes odometry and water_velocity'),
-        ('record', 'false', "record the graph's topics to an MCAP bag (recorder.output)"),
-        ('recorder_prefix', '', "command prefix of the recorder, e.g. 'nice -n 10'"),
-        ('view', 'false', 'start enu_view: odometry, path and markers in ENU/FLU (REP-103) '
-                          'for RViz and Foxglove'),
-        ('live', 'false', "start live_view: the graph's topics on a Foxglove WebSocket, "
-                          'ws://127.0.0.1:8765 (live_view.host, live_view.port)'),
-        ('end', 'stop', "the mission's end (mission.end_behaviour of every node): stop "
-                        "(propeller stopped, fins neutral) or loiter (circle the path's end)"),
-        ('stop_at_end', EqualsSubstitution(arg('end'), 'stop'),
-         "true: the simulation ends at the path's end (the plant holds that instant and "
-         'exits, the launch ends, exit 0); false: it goes on until duration or Ctrl-C'),
-        ('duration', '0', 'simulated s after which the plant stops and the launch ends '
-                          '(exit 0); 0: no limit'),
-    )]
-    scenario = arg('scenario')
-    # A switch given to nodes as a bool whether the argument is true/false or 1/0 (launch
-    # reads a value with YAML: '1' would be an integer), as the .xml's $(if X true false).
-    def switch(name):
-        return IfElseSubstitution(arg(name), 'true', 'false')
+ARGUMENTS = (   # (name, default, description); the default of scenario is made below
+    ('scenario', None,
+     'parameter file of the run: a shipped scenario, installed resolved '
+     '(share/auv_bringup/scenarios), or your own (resolved: python -m '
+     'auv_bringup.scenario --resolve)'),
+    ('namespace', 'auv', "namespace of the graph's nodes and topics"),
+    ('use_sim_time', 'true', "true: the nodes follow /clock (the simulated plant's); "
+                             'false: the wall clock (a real vehicle)'),
+    ('plant', 'true', "start the simulated plant; false when a vehicle's driver "
+                      'publishes odometry and water_velocity'),
+    ('record', 'false', "record the graph's topics to an MCAP bag (recorder.output)"),
+    ('recorder_prefix', '', "command prefix of the recorder, e.g. 'nice -n 10'"),
+    ('view', 'false', 'start enu_view: odometry, path and markers in ENU/FLU (REP-103) '
+                      'for RViz and Foxglove'),
+    ('live', 'false', "start live_view: the graph's topics on a Foxglove WebSocket, "
+                      'ws://127.0.0.1:8765 (live_view.host, live_view.port)'),
+    ('end', 'stop', "the mission's end (mission.end_behaviour of every node): stop "
+                    "(propeller stopped, fins neutral) or loiter (circle the path's end)"),
+    ('stop_at_end', None,
+     "true: the simulation ends at the path's end (the plant holds that instant and "
+     'exits, the launch ends, exit 0); false: it goes on until duration or Ctrl-C'),
+    ('duration', '0', 'simulated s after which the plant stops and the launch ends '
+                      '(exit 0); 0: no limit'),
+)
 
+
+def arg(name):
+    return LaunchConfiguration(name)
+
+
+def switch(name):
+    """A switch given to nodes as a bool whether the argument is true/false or 1/0 (launch
+    reads a value with YAML: '1' would be an integer), as the .xml's $(if X true false)."""
+    return IfElseSubstitution(arg(name), 'true', 'false')
+
+
+def declared_arguments():
+    """The launch arguments of ARGUMENTS, with the defaults that are substitutions."""
+    made = {'scenario': PathJoinSubstitution(
+                [FindPackageShare('auv_bringup'), 'scenarios', 'paper_method1.yaml']),
+            'stop_at_end': EqualsSubstitution(arg('end'), 'stop')}
+    return [DeclareLaunchArgument(name, default_value=made.get(name, default),
+                                  description=text) for name, default, text in ARGUMENTS]
+
+
+def plant_subscribers():
+    """The odometry subscribers of the graph the arguments start, that the plant waits
+    for: path, guidance, autopilot, and the recorder, enu_view and live_view if started."""
+    return IfElseSubstitution(
+        arg('record'),
+        IfElseSubstitution(arg('view'), IfElseSubstitution(arg('live'), '6', '5'),
+                           IfElseSubstitution(arg('live'), '5', '4')),
+        IfElseSubstitution(arg('view'), IfElseSubstitution(arg('live'), '5', '4'),
+                           IfElseSubstitution(arg('live'), '4', '3')))
+
+
+def generate_launch_description():
+    scenario = arg('scenario')
     clock = {'use_sim_time': switch('use_sim_time')}
     end = {'mission.end_behaviour': arg('end')}
     # The nodes with answers subscribe to odometry once the recorder's subscriptions have
@@ -136,13 +160,8 @@ def generate_launch_description():
              condition=IfCondition(arg('view'))),
         node('auv_bringup', 'live_view', [clock], condition=IfCondition(arg('live'))),
         node('auv_dynamics', 'plant', [{
-            'graph_subscribers': IfElseSubstitution(
-                arg('record'),
-                IfElseSubstitution(arg('view'), IfElseSubstitution(arg('live'), '6', '5'),
-                                   IfElseSubstitution(arg('live'), '5', '4')),
-                IfElseSubstitution(arg('view'), IfElseSubstitution(arg('live'), '5', '4'),
-                                   IfElseSubstitution(arg('live'), '4', '3'))),
+            'graph_subscribers': plant_subscribers(),
             'stop_at_path_end': switch('stop_at_end'), 'duration': arg('duration'),
             'exit_at_end': True}], condition=IfCondition(arg('plant'))),
     ])
-    return LaunchDescription([*arguments, *listeners, graph])
+    return LaunchDescription([*declared_arguments(), *listeners, graph])
