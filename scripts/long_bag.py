@@ -111,7 +111,7 @@ def main(argv=None):
             from auv_bag.bag_writer import serialize
             text = deserialize_message(data, String).data
             head, tail = text.split('runner:', 1)
-            line = next(l for l in tail.splitlines() if l.strip().startswith('duration:'))
+            line = next(row for row in tail.splitlines() if row.strip().startswith('duration:'))
             tail = tail.replace(line, line.split('duration:')[0]
                                 + f'duration: {total_ns / SECOND:.1f}', 1)
             data = serialize(String(data=head + 'runner:' + tail))

@@ -297,7 +297,7 @@ class _Collector:
         out = {}
         for name, rows in self.rows.items():
             by_stamp = {}
-            for stamp, order, values, rates in rows:
+            for stamp, _order, values, rates in rows:
                 if last is None or stamp <= last:
                     by_stamp[stamp] = (values, rates)
             stamps = np.array(sorted(by_stamp), dtype=np.int64)

@@ -264,7 +264,8 @@ class Recorder(GraphNode):
         self._poll()
         self.get_logger().info(
             f'recording {len(self.subscriptions_by_topic)} topics to {self.bag.bag_dir} '
-            f'({"sim" if self.use_sim_time else "wall"} time{", all topics" if self.record_all else ""})')
+            f'({"sim" if self.use_sim_time else "wall"} time'
+            f'{", all topics" if self.record_all else ""})')
 
     def _record_scenario(self, path):
         """The scenario file's text into the bag as <namespace>/scenario (logged with the
@@ -298,15 +299,18 @@ class Recorder(GraphNode):
                                    f'recording {name}')
         elif time.monotonic() - self.gate.reported >= GATE_REPORT_S:
             self.gate.reported = time.monotonic()
-            self.get_logger().info(f'waiting for publishers of {", ".join(self.gate.missing(counts))} '
+            missing = ', '.join(self.gate.missing(counts))
+            self.get_logger().info(f'waiting for publishers of {missing} '
                                    f'before subscribing to {self.gate.held} (start_after)')
 
     def _subscribe(self, name, type_name, qos, record=True):
         cls = ros_io.msg_class(type_name)
         if name == CLOCK_TOPIC and self.use_sim_time:
-            callback = (lambda data: self._on_clock(data, record))
+            def callback(data):
+                self._on_clock(data, record)
         else:
-            callback = (lambda data, n=name, t=type_name: self._on_message(n, t, data))
+            def callback(data):
+                self._on_message(name, type_name, data)
         # No QoS-event handlers: the QoS is chosen to match what the publishers offer, and
         # each handler is one more entity in the executor's wait set on every message.
         sub = ros_io.create_subscription(self, name, cls, callback, qos, raw=True,

@@ -2,9 +2,10 @@
 
 Made only of what the nodes publish, so it holds for any graph (the runner's, one
 started by the launch file or by hand): the last status of each node on /diagnostics
-(the plant's missed deadlines, instants held up and refused commands, the refused inputs of path, guidance
-and autopilot, the autopilot's safe commands, the path node's envelope and end) and, for a
-recorded run, the bag's own record of the plant's instants and of how far the run got.
+(the plant's missed deadlines, instants held up and refused commands, the refused inputs
+of path, guidance and autopilot, the autopilot's safe commands, the path node's envelope
+and end) and, for a recorded run, the bag's own record of the plant's instants and of how
+far the run got.
 `reasons` is pure: a list of one-line reasons why the run is degraded, empty for a run
 that happened as configured; `incompleteness` is pure too: why the bag ends before the
 end its scenario asked for (the duration, the path's end), or where a run that asked

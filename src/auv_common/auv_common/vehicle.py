@@ -122,7 +122,8 @@ class VehicleParams:
             if getattr(self, key) <= 0.0:
                 raise ValueError(f'vehicle.{key} must be > 0, got {getattr(self, key)}')
         if self.fin_angle_max_deg >= 90.0:
-            raise ValueError(f'vehicle.fin_angle_max_deg must be < 90, got {self.fin_angle_max_deg}')
+            raise ValueError(f'vehicle.fin_angle_max_deg must be < 90, '
+                             f'got {self.fin_angle_max_deg}')
 
     def replace(self, **changes):
         """A copy with some coefficients changed."""

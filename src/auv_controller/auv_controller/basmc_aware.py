@@ -102,11 +102,12 @@ class AwareGains:
     the plant's thrust and fin lift to the model's that the law is designed for (the
     effectiveness estimate covers [input_gain_min, 1], the boundary layers [1,
     input_gain_max]); input_gain_adaptation: gamma of rho = 1 / b_hat (s^3/rad^2 for the
-    fins); input_gain_leakage: sigma of its leakage towards 1, 1/s; loop_gain_margin: the discrete loop gain allowed at input_gain_max (< 1);
-    control_period: T, s (the graph's); filter_frequency: omega of the command filters,
-    rad/s; authority: share (0, 1] of the actuators' acceleration the shaped references
-    may use; turn_radius: m, the tightest turn (horizontal and vertical) they ask for;
-    pitch_max: rad, the steepest pitch they ask for.
+    fins); input_gain_leakage: sigma of its leakage towards 1, 1/s; loop_gain_margin: the
+    discrete loop gain allowed at input_gain_max (< 1); control_period: T, s (the
+    graph's); filter_frequency: omega of the command filters, rad/s; authority: share
+    (0, 1] of the actuators' acceleration the shaped references may use; turn_radius: m,
+    the tightest turn (horizontal and vertical) they ask for; pitch_max: rad, the
+    steepest pitch they ask for.
 
     Scaled with the control period (period_gain_share, period_filter_share, both in
     (0, 1)): the gains given are those of a fast loop; the law uses

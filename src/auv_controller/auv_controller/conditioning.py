@@ -39,7 +39,8 @@ class SmoothedDifferentiator:
             self.smoothing = float(smoothing)
 
     def step(self, x, dt):
-        """The derivative estimate of the smoothed x at this instant (FilteredDifferentiator.step)."""
+        """The derivative estimate of the smoothed x at this instant
+        (FilteredDifferentiator.step)."""
         if self.smoothing > 0.0:
             x = tuple(float(v) for v in x)
             if self._smoothed is None:

@@ -33,8 +33,9 @@ class FilteredDifferentiator:
         self.limit = float(limit)
 
     def step(self, x, dt):
-        """The derivative estimate (tuple of `size` floats) of x (`size` numbers) at this instant, dt s after the
-        previous one (0 on the first, which starts the filter at x and returns 0)."""
+        """The derivative estimate (tuple of `size` floats) of x (`size` numbers) at this
+        instant, dt s after the previous one (0 on the first, which starts the filter at x
+        and returns 0)."""
         x = tuple(float(v) for v in x)
         if len(x) != self.size:
             raise ValueError(f'differentiator input needs {self.size} values, got {len(x)}')

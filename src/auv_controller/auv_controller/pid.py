@@ -122,8 +122,8 @@ class PIDAutopilot:
         e_psi = wrap_to_pi(psi - ref.psi_d)
         e_psi_dot = r / math.cos(theta) - ref.psi_d_dot
 
-        def law(gain, e, I, e_dot):
-            return -(gain.kp * e + gain.ki * I + gain.kd * e_dot)
+        def law(gain, e, integral, e_dot):
+            return -(gain.kp * e + gain.ki * integral + gain.kd * e_dot)
 
         X_dem = law(gs.surge, e_u, I_u, e_u_dot)
         M_dem = law(gs.pitch, e_th, I_th, e_th_dot)

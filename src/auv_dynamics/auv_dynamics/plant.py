@@ -212,8 +212,9 @@ def actuator_stage_input(tau, act0, target, rates, gains, vc0, ac):
     """The coupled rhs inputs (X_ext, K_ext, M_ext, N_ext, delta_s, delta_r, vc_n, vc_e,
     vc_d, ac_n, ac_e, ac_d) at t_k + tau for actuators slewing from act0 towards target
     (prop rad/s, stern plane, rudder rad) at `rates`: propeller thrust and torque
-    gains[0] n|n|, gains[1] n|n| (n rad/s, auv_common.propeller), the current vc0 + ac tau (NED, m/s) and its
-    acceleration ac. Plain arithmetic on tuples (a batch runner compiles it as it is)."""
+    gains[0] n|n|, gains[1] n|n| (n rad/s, auv_common.propeller), the current vc0 + ac tau
+    (NED, m/s) and its acceleration ac. Plain arithmetic on tuples (a batch runner
+    compiles it as it is)."""
     n = slew(act0[0], target[0], rates[0], tau)
     ds = slew(act0[1], target[1], rates[1], tau)
     dr = slew(act0[2], target[2], rates[2], tau)

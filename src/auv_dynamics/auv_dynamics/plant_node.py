@@ -33,8 +33,8 @@ from auv_common.params import ConfigError, vehicle_from_parameters
 from auv_common.stamps import AHEAD, classify_stamp
 from auv_common.graph_node import GraphNode, run_node
 from auv_common.ros_io import (Z_VARIANCE, create_publisher, create_subscription,
-                               fill_odometry, fill_twist, ns_to_stamp, qos_for, seconds_to_ns, stamp_to_ns,
-                               subscribe_completion, wire_reader)
+                               fill_odometry, fill_twist, ns_to_stamp, qos_for, seconds_to_ns,
+                               stamp_to_ns, subscribe_completion, wire_reader)
 from auv_common.cdr import header_stamp_ns
 from auv_common.vehicle import VehicleParams
 from auv_dynamics import sensors

@@ -17,7 +17,7 @@ from dataclasses import asdict
 
 from auv_bag.bag_reader import BagError, read_run
 from auv_eval.compute import compute_metrics, truth_view
-from auv_eval.metrics import METRIC_TABLE, MetricSettings, format_value
+from auv_eval.metrics import DEFAULT_SETTINGS, METRIC_TABLE, format_value
 from auv_eval.saturation import ACTUATOR_JOINTS
 
 
@@ -153,7 +153,7 @@ def saturation_table(metrics, settings):
     return lines
 
 
-def compare(bag_dirs, out_dir, settings=MetricSettings(), progress=False):
+def compare(bag_dirs, out_dir, settings=DEFAULT_SETTINGS, progress=False):
     """Read every bag, compute the metrics, draw the figures, write report.md and
     metrics.json into out_dir. Returns (report path, [RunMetrics]). Raises BagError for
     a bag that cannot be read at all, ValueError for no bags. `progress`: every 10 s a

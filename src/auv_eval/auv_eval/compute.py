@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from auv_common.propeller import rpm_to_rad_s
-from auv_eval.metrics import NAN, MetricSettings, RunMetrics
+from auv_eval.metrics import DEFAULT_SETTINGS, NAN, RunMetrics
 from auv_eval.saturation import (ACTUATOR_JOINTS, actuator_ranges, burst_durations,
                                  limit_bursts, limit_cycle_share, limit_flags, limit_returns,
                                  rate_limited_share)
@@ -27,7 +27,7 @@ POSE_FIELDS = ('x', 'y', 'z', 'theta_F', 'psi_F')             # of the target me
 ERROR_FIELDS = ('x_e', 'y_e', 'z_e', 'theta_e', 'psi_e')      # of path/errors
 
 
-def compute_metrics(run, settings=MetricSettings(), ranges=None):
+def compute_metrics(run, settings=DEFAULT_SETTINGS, ranges=None):
     """RunMetrics of `run` (RunData); everything a bag lacks is NaN with a note.
     `ranges`: the ActuatorRanges of the run (None: from the scenario the run recorded)."""
     m = RunMetrics(name=run.name, bag_problems=list(getattr(run, 'problems', [])))

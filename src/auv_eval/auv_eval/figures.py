@@ -2,8 +2,8 @@
 
 Each `*_figure` function takes a list of RunData (auv_bag.bag_reader), draws one line per
 run labelled with what the run is (the same colour for a run in every figure) and returns
-the matplotlib Figure; `draw_all` saves them as PNG. Angles are drawn in degrees, rates in deg/s, the
-propeller in rpm. Matplotlib with the Agg backend (no display).
+the matplotlib Figure; `draw_all` saves them as PNG. Angles are drawn in degrees, rates in
+deg/s, the propeller in rpm. Matplotlib with the Agg backend (no display).
 
 Each figure is scaled to show what the text says about it: the errors (Fig. 5) have a
 second column after the vehicles have settled on the path (the 20 m start offset would

@@ -110,6 +110,10 @@ class MetricSettings:
                              f'got {self.steady_fraction!r}')
 
 
+# The defaults, one instance (frozen) for the functions that take settings.
+DEFAULT_SETTINGS = MetricSettings()
+
+
 def metric(label, unit, scale=1.0, better='lower', default=NAN):
     """A field of RunMetrics that is a row of METRIC_TABLE: its `label`, the `unit` it is
     shown in, the factor SI -> shown `scale`, and which way it is `better`: 'lower'

@@ -32,8 +32,9 @@ An equilibrium needs both rates zero. y_e_dot = 0 puts the plain-LOS relation
 y_e = Delta_psi (tan(beta) - beta_hat); beta_hat_dot = 0 needs y_e = 0 (k_beta > 0 and, the
 vehicle under way, u > 0), unless the projection has stopped the estimate at its outer
 edge |beta_hat| = bound + margin pushing outwards, i.e. with y_e of the sign of beta_hat,
-which that relation forbids as long as the bound exceeds |tan(beta)|. So the only equilibrium is y_e = 0, beta_hat = tan(beta)
-(and z_e = 0, alpha_hat = tan(alpha)); docs/guidance.md gives the Lyapunov function.
+which that relation forbids as long as the bound exceeds |tan(beta)|. So the only
+equilibrium is y_e = 0, beta_hat = tan(beta) (and z_e = 0, alpha_hat = tan(alpha));
+docs/guidance.md gives the Lyapunov function.
 
 Same lockstep order and analytic derivatives as the laws of auv_guidance.ilos.
 Angles in rad, lengths in m, speeds in m/s, rates in rad/s.

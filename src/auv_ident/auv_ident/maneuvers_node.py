@@ -27,7 +27,7 @@ from auv_common.lockstep import Health, LockstepInputs, check_health_period, inp
 from auv_common.params import ConfigError, vehicle_from_parameters
 from auv_common.propeller import rpm_to_rad_s
 from auv_common.ros_io import (create_publisher, create_subscription, input_qos, ns_to_stamp,
-                               offered_qos, qos_for, read_odometry, read_twist)
+                               offered_qos, read_odometry, read_twist)
 from auv_common.schema import STR, Schema, Spec
 from auv_common.sync import MODES
 from auv_common.vehicle import VehicleParams

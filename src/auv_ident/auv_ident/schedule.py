@@ -164,8 +164,8 @@ PARAMETERS = Schema({
 
 def plan_from_parameters(values, vehicle, source='maneuvers parameters'):
     """(segments, (DepthLoop, HeadingLoop), settings) from the node's flat parameters and
-    the vehicle's limits (fin_angle_max, prop_rpm_max, the signs of M_uuds and N_uudr). ValueError naming the
-    parameter for a value out of its range."""
+    the vehicle's limits (fin_angle_max, prop_rpm_max, the signs of M_uuds and N_uudr).
+    ValueError naming the parameter for a value out of its range."""
     fin_max, rpm_max = vehicle.fin_angle_max, vehicle.prop_rpm_max
 
     def number(key):
