@@ -2,16 +2,24 @@
 between the core's numpy types and the messages. Nodes call these; nothing else here
 knows about the maths."""
 
+import importlib
 import math
 import os
 
 import numpy as np
 from builtin_interfaces.msg import Time
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.duration import Duration
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
+from rclpy.qos import (DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProfile,
+                       ReliabilityPolicy, qos_policy_name_from_kind,
+                       qos_profile_parameter_events)
+from rclpy.qos_overriding_options import QoSOverridingOptions
+from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 
-from auv_common import frames
-from auv_common.params import ConfigError
+from auv_common import cdr, frames
+from auv_common.interfaces import PATH_COMPLETE, PATH_COMPLETE_FIELDS
+from auv_common.params import ConfigError, config_dir
 
 # The history of the graph's reliable topics, messages. A reliable writer re-sends what a
 # reader missed (a full shared-memory queue, a reader starved of CPU) only once its
@@ -51,7 +59,6 @@ SENSOR = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
 def qos_for(topic):
     """The QoS profile a node subscribes a `auv_common.interfaces.Topic` with (and
     publishes it with, but for the answers: offered_qos)."""
-    from rclpy.qos import qos_profile_parameter_events
     return {'reliable': RELIABLE, 'answer': RELIABLE, 'latched': LATCHED, 'clock': CLOCK_QOS,
             'parameter_events': qos_profile_parameter_events}[topic.qos]
 
@@ -73,7 +80,6 @@ def input_qos(topic, sync_mode):
 
 def msg_class(type_name):
     """The message class of 'pkg/msg/Type'."""
-    import importlib
     pkg, _, name = type_name.split('/')
     return getattr(importlib.import_module(f'{pkg}.msg'), name)
 
@@ -88,8 +94,6 @@ def watched_qos(topic, period_s):
     autopilot's commands on a vehicle's driver), so that the driver's middleware tells
     it when the graph died or hung (a requested-deadline-missed or liveliness-lost event
     on a subscription asking for a deadline or lease of `period_s` or more)."""
-    from rclpy.duration import Duration
-    from rclpy.qos import LivelinessPolicy
     base = offered_qos(topic)
     return QoSProfile(history=base.history, depth=base.depth, reliability=base.reliability,
                       durability=base.durability, deadline=Duration(seconds=period_s),
@@ -100,7 +104,6 @@ def watched_qos(topic, period_s):
 def create_publisher(node, topic, msg_type=None, qos=None):
     """`node`'s publisher of the interfaces.Topic `topic` with its QoS (or `qos`) and no
     QoS-event handlers; msg_type defaults to the topic's type."""
-    from rclpy.event_handler import PublisherEventCallbacks
     return node.create_publisher(msg_type or msg_class(topic.type), topic.name,
                                  qos or offered_qos(topic),
                                  event_callbacks=PublisherEventCallbacks(
@@ -114,9 +117,6 @@ def create_subscription(node, name, msg_type, callback, qos, raw=False, qos_even
     parameters qos_overrides.<topic>.subscription.{reliability,history,depth}, so that
     a user can match any publisher. qos_events=False: neither (a recorder that takes its
     QoS from what the publishers offer, for topics it discovers at run time)."""
-    from rclpy.event_handler import SubscriptionEventCallbacks
-    from rclpy.qos import qos_policy_name_from_kind
-    from rclpy.qos_overriding_options import QoSOverridingOptions
 
     def incompatible(event):
         node.get_logger().error(
@@ -138,7 +138,6 @@ def wire_reader(msg_type):
     cdr's read-only view; an encapsulation other than plain CDR through rclpy's
     deserialization), ValueError for bytes that are not such a message. None for other
     classes (subscribe them as usual)."""
-    from auv_common import cdr
     read = cdr.READERS.get(_type_name(msg_type))
     if read is None:
         return None
@@ -146,7 +145,6 @@ def wire_reader(msg_type):
     def from_wire(data):
         if bytes(data[:2]) in cdr.ENCAPSULATIONS:
             return read(data)
-        from rclpy.serialization import deserialize_message
         return deserialize_message(data, msg_type)
     return from_wire
 
@@ -167,7 +165,6 @@ def use_dds_profile():
     """Point Fast DDS at the project's profile (config/dds/fastdds.xml: a reliable
     writer's heartbeat every 0.1 s, not 3 s) unless the environment names one already;
     before rclpy.init, in every node's main and the runner. Returns the file in force."""
-    from auv_common.params import config_dir
     if not os.environ.get(DDS_PROFILE_ENV):
         os.environ[DDS_PROFILE_ENV] = os.path.join(config_dir(), 'dds', 'fastdds.xml')
     return os.environ[DDS_PROFILE_ENV]
@@ -234,7 +231,6 @@ def read_named_vector(msg, fields):
 def path_complete_message(stamp, complete, distance_to_end):
     """The path/complete named vector: complete (0/1) and the vehicle's distance to the
     path's end (m), stamped with the instant it is about."""
-    from auv_common.interfaces import PATH_COMPLETE_FIELDS
     return named_vector(stamp, PATH_COMPLETE_FIELDS, (1.0 if complete else 0.0,
                                                       distance_to_end))
 
@@ -243,7 +239,6 @@ def read_completion(msg):
     """(instant ns, the vehicle's distance to the path's end m) of a path/complete message
     that says the path is complete, None for one that does not. ValueError for a
     malformed message."""
-    from auv_common.interfaces import PATH_COMPLETE_FIELDS
     values, _ = read_named_vector(msg, PATH_COMPLETE_FIELDS)
     return (stamp_to_ns(msg.header.stamp), float(values[1])) if values[0] >= 0.5 else None
 
@@ -252,7 +247,6 @@ def subscribe_completion(node, callback):
     """`node`'s subscription to path/complete (latched): callback(completion_ns,
     distance_to_end_m) once it says the path is complete (a malformed message is logged
     and ignored)."""
-    from auv_common.interfaces import PATH_COMPLETE
 
     def on_message(msg):
         try:
