@@ -88,9 +88,9 @@ def test_navigation_off_is_none_and_bad_settings_are_named():
                       NavigationFilter)
     with pytest.raises(ConfigError, match='navigation.filter must be one of'):
         make_navigation({**values, 'navigation.filter': 'kalman'})
-    with pytest.raises(ConfigError, match='navigation.rate_time_constant must be a number > 0'):
+    with pytest.raises(ConfigError, match='navigation.rate_time_constant must be > 0'):
         make_navigation({**values, 'navigation.rate_time_constant': 0.0})
-    with pytest.raises(ConfigError, match='navigation.latency must be a number >= 0'):
+    with pytest.raises(ConfigError, match='navigation.latency must be >= 0'):
         make_navigation({**values, 'navigation.latency': -0.1})
 
 
@@ -142,7 +142,7 @@ def test_a_bad_navigation_setting_is_refused_before_anything_starts(tmp_path):
     from auv_bringup.scenario import load_scenario
     bad = tmp_path / 'bad.yaml'
     bad.write_text('/**:\n  ros__parameters:\n    navigation:\n      attitude_time_constant: -1.0\n')
-    with pytest.raises(ConfigError, match='navigation.attitude_time_constant must be a number > 0'):
+    with pytest.raises(ConfigError, match='navigation.attitude_time_constant must be > 0'):
         load_scenario([str(bad)])
     node_section = tmp_path / 'node.yaml'
     node_section.write_text('/**/path:\n  ros__parameters:\n    navigation:\n      filter: "off"\n')

@@ -35,7 +35,7 @@ SHARED_ONLY = {'u_rd': "the mission's speed (the guidance tracks it, the path no
                'mission.end_behaviour': "the mission's end", 'mission.loiter.radius':
                "the mission's end", 'mission.loiter.speed': "the mission's end",
                **{key: 'the navigation filter every node runs alike'
-                  for key in navigation.PARAMETER_DESCRIPTIONS}}
+                  for key in navigation.PARAMETERS}}
 ALL_NODES = '/**'
 
 

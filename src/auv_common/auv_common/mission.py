@@ -15,10 +15,9 @@ on, for good:
 Parameters `mission.*` (config/run.yaml, shared by the nodes, read-only at run time).
 """
 
-import math
 from dataclasses import dataclass
 
-from auv_common.params import ConfigError
+from auv_common.schema import STR, Schema, Spec
 
 END_BEHAVIOURS = ('stop', 'loiter')
 FOLLOWING = 'following'   # the mission state before the end (mission/state)
@@ -37,18 +36,9 @@ class MissionEnd:
     def from_parameters(cls, values, source='mission parameters'):
         """From the flat parameters mission.end_behaviour, mission.loiter.radius,
         mission.loiter.speed; ConfigError naming a bad one."""
-        behaviour = values['mission.end_behaviour']
-        if behaviour not in END_BEHAVIOURS:
-            raise ConfigError(f'{source}: mission.end_behaviour must be one of '
-                              f'{END_BEHAVIOURS}, got {behaviour!r}')
-        numbers = {}
-        for key in ('mission.loiter.radius', 'mission.loiter.speed'):
-            value = values[key]
-            if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                    or not math.isfinite(value) or value <= 0.0:
-                raise ConfigError(f'{source}: {key} must be a number > 0, got {value!r}')
-            numbers[key] = float(value)
-        return cls(behaviour, numbers['mission.loiter.radius'], numbers['mission.loiter.speed'])
+        checked = PARAMETERS.check(values, source)
+        return cls(checked['mission.end_behaviour'], checked['mission.loiter.radius'],
+                   checked['mission.loiter.speed'])
 
     def state(self, ended):
         """The mission state announced on mission/state: FOLLOWING before the end, then
@@ -77,10 +67,14 @@ class EndSwitch:
         return True
 
 
-PARAMETER_DESCRIPTIONS = {
-    'mission.end_behaviour': "after the path's end: 'stop' (propeller stopped, fins "
-                             "neutral) or 'loiter' (circle the end at its depth)",
-    'mission.loiter.radius': "radius of the loiter circle about the path's end, m",
-    'mission.loiter.speed': 'desired relative surge speed u_rd while loitering, m/s',
-}
-READ_ONLY = {'mission.': 'the end of the mission is planned at start'}
+_PLANNED = 'the end of the mission is planned at start'
+PARAMETERS = Schema({
+    'mission.end_behaviour': Spec("after the path's end: 'stop' (propeller stopped, fins "
+                                  "neutral) or 'loiter' (circle the end at its depth)",
+                                  kind=STR, choices=END_BEHAVIOURS, read_only=_PLANNED),
+    'mission.loiter.radius': Spec("radius of the loiter circle about the path's end", 'm',
+                                  low=0.0, low_open=True, read_only=_PLANNED),
+    'mission.loiter.speed': Spec('desired relative surge speed u_rd while loitering', 'm/s',
+                                 low=0.0, low_open=True, read_only=_PLANNED),
+})
+READ_ONLY = PARAMETERS.read_only()

@@ -32,59 +32,50 @@ from dataclasses import dataclass
 
 from auv_common.angles import wrap_to_pi
 from auv_common.frames import body_to_ned
-from auv_common.params import ConfigError
+from auv_common.schema import STR, Schema, build, param
 
 FILTERS = ('off', 'complementary')
-TIME_CONSTANTS = ('position_time_constant', 'depth_time_constant', 'attitude_time_constant',
-                  'velocity_time_constant', 'rate_time_constant')
 
-PARAMETER_DESCRIPTIONS = {
-    'navigation.filter': "measurement conditioning of odometry and water velocity in every "
-                         "node: 'off' (the measurements as they come, the paper) or "
-                         "'complementary' (docs/field.md)",
-    'navigation.position_time_constant': 's, how slowly the north/east estimate follows '
-                                         'the position fixes (dead reckoning between)',
-    'navigation.depth_time_constant': 's, the same for the depth (pressure sensor)',
-    'navigation.attitude_time_constant': 's, how slowly roll, pitch, heading follow the '
-                                         'AHRS angles (the gyros between)',
-    'navigation.velocity_time_constant': 's, each of the two low-pass stages of u, v, w',
-    'navigation.rate_time_constant': 's, each of the two low-pass stages of p, q, r',
-    'navigation.latency': 's, the age of the measurements the estimate is predicted over',
-}
-READ_ONLY = {'navigation.': "the navigation filter's state means nothing at other "
-                            'settings; restart the nodes'}
+_RESTART = "the navigation filter's state means nothing at other settings; restart the nodes"
+
+
+def _spec(description, unit='', **bounds):
+    """A navigation parameter: read-only (the filter's state belongs to its settings)."""
+    return param(description, unit, read_only=_RESTART, **bounds)
+
+
+_POSITIVE = {'low': 0.0, 'low_open': True}
 
 
 @dataclass(frozen=True)
 class NavigationSettings:
     """The navigation.* parameters (docs/field.md; their defaults: config/run.yaml)."""
 
-    filter: str
-    position_time_constant: float
-    depth_time_constant: float
-    attitude_time_constant: float
-    velocity_time_constant: float
-    rate_time_constant: float
-    latency: float
+    filter: str = _spec("measurement conditioning of odometry and water velocity in every "
+                        "node: 'off' (the measurements as they come, the paper) or "
+                        "'complementary' (docs/field.md)", kind=STR, choices=FILTERS)
+    position_time_constant: float = _spec('how slowly the north/east estimate follows the '
+                                          'position fixes (dead reckoning between)', 's',
+                                          **_POSITIVE)
+    depth_time_constant: float = _spec('the same for the depth (pressure sensor)', 's',
+                                       **_POSITIVE)
+    attitude_time_constant: float = _spec('how slowly roll, pitch, heading follow the AHRS '
+                                          'angles (the gyros between)', 's', **_POSITIVE)
+    velocity_time_constant: float = _spec('each of the two low-pass stages of u, v, w', 's',
+                                          **_POSITIVE)
+    rate_time_constant: float = _spec('each of the two low-pass stages of p, q, r', 's',
+                                      **_POSITIVE)
+    latency: float = _spec('the age of the measurements the estimate is predicted over', 's',
+                           low=0.0)
 
     @classmethod
     def from_parameters(cls, values, source='navigation parameters'):
         """From the flat parameters navigation.*; ConfigError naming a bad one."""
-        kind = values['navigation.filter']
-        if kind not in FILTERS:
-            raise ConfigError(f'{source}: navigation.filter must be one of {FILTERS}, '
-                              f'got {kind!r}')
-        numbers = {}
-        for key in TIME_CONSTANTS + ('latency',):
-            value = values[f'navigation.{key}']
-            if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                    or not math.isfinite(value) or value < 0.0 \
-                    or (value == 0.0 and key != 'latency'):
-                bound = '>= 0' if key == 'latency' else '> 0'
-                raise ConfigError(f'{source}: navigation.{key} must be a number {bound} s, '
-                                  f'got {value!r}')
-            numbers[key] = float(value)
-        return cls(kind, **numbers)
+        return build(cls, 'navigation.', values, source)
+
+
+PARAMETERS = Schema.of(NavigationSettings, 'navigation.')
+READ_ONLY = PARAMETERS.read_only()
 
 
 def make_navigation(values, source='navigation parameters'):

@@ -224,10 +224,11 @@ class Schema(Mapping):
             description=spec.text() + (f' [read-only: {why}]' if why else ' [dynamic]'),
             read_only=why is not None, **spec.descriptor_fields())
 
-    def check(self, values, source):
+    def check(self, values, source=''):
         """{name: checked value} of the names of the schema present in `values`
-        (ConfigError '<source>: <name> must be ...' for the first bad one)."""
-        return {name: spec.check(values[name], f'{source}: {name}')
+        (ConfigError '<source>: <name> must be ...' for the first bad one; without a
+        source '<name> must be ...', for a caller that names the source itself)."""
+        return {name: spec.check(values[name], f'{source}: {name}' if source else name)
                 for name, spec in self._specs.items() if name in values}
 
     def check_one(self, name, value, source):

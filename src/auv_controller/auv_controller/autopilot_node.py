@@ -88,7 +88,7 @@ PARAMETERS = Schema({
 }) | law_schema() | {
     f'vehicle.{f.name}': f'nominal REMUS-100 coefficient {f.name} (SI, config/remus100.yaml)'
     for f in dataclasses.fields(VehicleParams)} \
-    | mission.PARAMETER_DESCRIPTIONS | navigation.PARAMETER_DESCRIPTIONS \
+    | mission.PARAMETERS | navigation.PARAMETERS \
     | input_parameters(('reference', 'odometry', 'water_velocity')) | answer_gate.PARAMETERS \
     | {'control_period': 'control period of the graph, s (checked against the '
                          'differentiators; latest mode: the rate of the safe commands)'}

@@ -48,7 +48,7 @@ PARAMETERS = Schema({
                       read_only='how the inputs are matched is chosen at start'),
     'max_stamp_jump': "s an input's stamp may be ahead of the node's time (its last instant, "
                       'its clock) before the input is refused',
-}) | law_schema() | mission.PARAMETER_DESCRIPTIONS | navigation.PARAMETER_DESCRIPTIONS \
+}) | law_schema() | mission.PARAMETERS | navigation.PARAMETERS \
     | input_parameters(('target', 'odometry', 'water_velocity')) | answer_gate.PARAMETERS
 
 # The parameters that cannot change while the node runs, and why (the schema's and its

@@ -6,25 +6,37 @@
 (1-based).
 """
 
-import math
-
 from auv_common.params import ConfigError, vehicle_from_parameters
-from auv_path.feasibility import check_mode, check_path, maneuver_limits
+from auv_common.schema import STR, Schema, Spec
+from auv_path.feasibility import MODES, check_mode, check_path, maneuver_limits
 from auv_path.fitting import fit_path
 from auv_path.waypoint_path import path_from_parameters
-from auv_path.virtual_target import VirtualTarget
+from auv_path.virtual_target import START_MODES, VirtualTarget
+
+
+_POSITIVE = {'low': 0.0, 'low_open': True}
+
+# The path node's parameters whose checks are the schema's (the path's geometry, the
+# fit and the feasibility check their own: waypoint_path, fitting, feasibility).
+PARAMETERS = Schema({
+    'path.sample_spacing': Spec('spacing of the poses of the published nav_msgs/Path', 'm',
+                                **_POSITIVE),
+    'path.feasibility': Spec("at start, a path the vehicle cannot hold at u_rd: 'warn' (log) "
+                             "or 'refuse' (do not start)", kind=STR, choices=MODES),
+    'target.k1': Spec('adaptive gain of (7): d_x_hat rate = k1 x_e', '1/s^2', low=0.0),
+    'target.k2': Spec('along-track gain of (7)', '1/s', **_POSITIVE),
+    'target.start': Spec('initial target: path_start (at target.s0) or nearest (to the '
+                         'vehicle)', kind=STR, choices=START_MODES),
+    'target.end_band': Spec('the path is complete when the vehicle is within this distance '
+                            'of the path end (the target holds at the end until then)', 'm',
+                            **_POSITIVE),
+})
 
 
 def path_and_target(values):
     """(Path3D, VirtualTarget) from the node's parameters; the path fitted to the vehicle
     with path.fit_to_vehicle (its `fit_changes`: the sentences of `fitted_path`)."""
-    spacing = values['path.sample_spacing']
-    if not (isinstance(spacing, (int, float)) and math.isfinite(spacing) and spacing > 0.0):
-        raise ConfigError(f'path.sample_spacing: must be a finite number > 0 m, got {spacing}')
-    band = values['target.end_band']
-    if isinstance(band, bool) or not (isinstance(band, (int, float)) and math.isfinite(band)
-                                      and band > 0.0):
-        raise ConfigError(f'target.end_band: must be a finite number > 0 m, got {band!r}')
+    PARAMETERS.check(values)   # the callers name the source (path: ...)
     path, path.fit_changes = fitted_path(values)
     target = VirtualTarget(path, values['target.k1'], values['target.k2'],
                            s0=values['target.s0'], start=values['target.start'])

@@ -26,14 +26,16 @@ from auv_common.ros_io import (create_publisher, named_vector, ns_to_stamp,
                                path_complete_message, read_depth_sigma, read_odometry,
                                read_twist, stamp_to_ns)
 from auv_common.lockstep import Health, LockstepInputs, check_health_period, input_parameters
+from auv_common.schema import Schema
 from auv_common.vehicle import VehicleParams
 from auv_path.envelope import Envelope, EnvelopeWatch
+from auv_path import parameters as path_parameters
 from auv_path.parameters import check_feasibility, mission_target
 from auv_path.path_step import PathStep
 from auv_path.time_step import gap_text
 from auv_path.virtual_target import end_distance, output_error_rates
 
-PARAMETERS = {
+PARAMETERS = Schema({
     'path.waypoints': 'waypoints, NED, m: flat [x1, y1, z1, x2, y2, z2, ...]',
     'path.segment_types': "one per leg (waypoint i to i+1): 'line' or 'helix'",
     'path.fillet_radius': 'radius of the arcs rounding corners and helix-line junctions, m',
@@ -47,21 +49,13 @@ PARAMETERS = {
                        "the paper's) or 'clothoid' (curvature-continuous)",
     'path.clothoid.spiral_length': 'length over which each spiral of a clothoid transition '
                                    'ramps the curvature, m',
-    'path.sample_spacing': 'spacing of the poses of the published nav_msgs/Path, m',
-    'path.feasibility': "at start, a path the vehicle cannot hold at u_rd: 'warn' (log) or "
-                        "'refuse' (do not start)",
     'path.feasibility_current': 'current the feasibility check allows for (from behind), m/s',
     'path.fit_to_vehicle': 'make the path flyable for the vehicle (vehicle.* at u_rd) with '
                            'path.fit_margin: lay down steep legs, grow helix and fillet '
                            'radii, lengthen legs too short for the fillets (logged)',
     'path.fit_margin': 'fitted path: radii >= this times the smallest the vehicle holds, '
                        'slopes <= the steepest divided by it (>= 1)',
-    'target.k1': 'adaptive gain of (7): d_x_hat rate = k1 x_e, 1/s^2',
-    'target.k2': 'along-track gain of (7), 1/s',
-    'target.start': 'initial target: path_start (at target.s0) or nearest (to the vehicle)',
     'target.s0': 'initial arc length of the target for start = path_start, m',
-    'target.end_band': 'the path is complete when the vehicle is within this distance of '
-                       'the path end (the target holds at the end until then), m',
     'target.end_timeout': 's the target holds at the end for a vehicle outside '
                           'target.end_band; then "end not reached" (WARN) and the path is '
                           'complete anyway',
@@ -78,17 +72,10 @@ PARAMETERS = {
     'sync_mode': 'input matching: exact (same stamp) or latest',
     'max_stamp_jump': "s an input's stamp may be ahead of the node's time (its last instant, "
                       'its clock) before the input is refused',
-    **mission.PARAMETER_DESCRIPTIONS,
-    **navigation.PARAMETER_DESCRIPTIONS,
-    **input_parameters(('odometry', 'water_velocity')),
-    **answer_gate.PARAMETERS,
-}
-
-# The parameters that cannot change while the node runs, and why; the others (the
-# target's gains k1, k2, health_period) are dynamic.
-for _field in dataclasses.fields(VehicleParams):
-    PARAMETERS[f'vehicle.{_field.name}'] = (
-        f'REMUS-100 coefficient {_field.name} (SI, config/remus100.yaml): feasibility check')
+}) | path_parameters.PARAMETERS | mission.PARAMETERS | navigation.PARAMETERS \
+    | input_parameters(('odometry', 'water_velocity')) | answer_gate.PARAMETERS | {
+        f'vehicle.{f.name}': f'REMUS-100 coefficient {f.name} (SI, config/remus100.yaml): '
+                             'feasibility check' for f in dataclasses.fields(VehicleParams)}
 
 # The parameters that cannot change while the node runs, and why; the others (the
 # target's gains k1, k2, its end band, u_rd: a new one is checked for feasibility,
