@@ -182,8 +182,11 @@ def declare_parameters(node, descriptions, read_only=None, kind=None):
 class GraphNode(Node):
     """A node of the graph. Subclasses set
 
-    - PARAMETERS: {name: description (units)} of every parameter it reads;
-    - READ_ONLY: {name or 'prefix.': why it cannot change while the node runs};
+    - PARAMETERS: an auv_common.schema.Schema of every parameter it reads (its
+      components' schemas merged: a bounded number is declared with its range and every
+      set is checked with it first), or {name: description (units)} (a description only);
+    - READ_ONLY: {name or 'prefix.': why it cannot change while the node runs} (the
+      schema's read-only reasons count too);
 
     and override `configure(values)` (check the full set of parameter values with the
     start-up rules and return what the node needs, raising ConfigError / ValueError) and
