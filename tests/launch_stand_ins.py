@@ -158,7 +158,7 @@ def _yaml_bool(text):
     try:
         value = yaml.safe_load(text)
     except yaml.YAMLError as error:
-        raise SubstitutionFailure(f'condition {text!r} is not YAML: {error}')
+        raise SubstitutionFailure(f'condition {text!r} is not YAML: {error}') from None
     if not isinstance(value, bool):
         raise SubstitutionFailure(f'condition {text!r} is not a bool')
     return value
@@ -505,7 +505,8 @@ def evaluate_parameter_dict(context, parameters):
             try:
                 loaded = yaml.safe_load(text)
             except yaml.YAMLError:
-                raise TypeError(f'Unable to parse the value of parameter {name} as yaml.')
+                raise TypeError(f'Unable to parse the value of parameter {name} as yaml.') \
+                    from None
             if type(loaded) in (bool, int, float, str, bytes):
                 value = loaded
             elif isinstance(loaded, collections.abc.Sequence):
@@ -738,7 +739,7 @@ class LaunchService:
             running[id(node)] = (node, details, scripts.get(node.executable, Script()))
             if node.exit_handler is not None:
                 context.event_handlers.append(node.exit_handler)
-        for node, details, _ in running.values():
+        for _node, details, _script in running.values():
             self.log.append(f"[INFO] [{details['name']}]: process started with pid "
                             f"[{details['pid']}]")
             queue.append(ProcessStarted(**details))
@@ -760,7 +761,7 @@ class LaunchService:
                 return
             shutting_down = True
             send = not event.due_to_sigint or self.noninteractive
-            for key, (node, details, script) in list(running.items()):
+            for key, (_node, details, script) in list(running.items()):
                 if send:
                     self.log.append(f"[INFO] [{details['name']}]: sending signal 'SIGINT' "
                                     f"to process[{details['name']}]")

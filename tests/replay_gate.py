@@ -7,10 +7,10 @@ publisher it has not matched yet: a reliable one gets it back only through the r
 that the publisher's next heartbeat starts (up to 3 s later with Fast DDS), if the
 replay has not exited by then. So a test that must receive every message waits until
 each of its subscriptions has matched the replay's publisher (its own side,
-`get_publisher_count`), then creates one more subscription, the gate, on a topic the replay plays, and starts
-the replay with that topic's count one higher: the replay plays only once it has
-matched the gate, which is after every subscription of the test has matched. No fixed
-wait anywhere.
+`get_publisher_count`), then creates one more subscription, the gate, on a topic the
+replay plays, and starts the replay with that topic's count one higher: the replay plays
+only once it has matched the gate, which is after every subscription of the test has
+matched. No fixed wait anywhere.
 """
 
 import time

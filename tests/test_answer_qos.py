@@ -14,7 +14,7 @@ from auv_common.ros_io import GRAPH_HISTORY, create_publisher, offered_qos, qos_
 
 
 def test_answers_are_offered_volatile_with_the_deep_history_and_latched_stay_latched():
-    for node, topics in interfaces.ANSWERS.items():
+    for topics in interfaces.ANSWERS.values():
         for topic in topics:
             offered = offered_qos(topic)
             assert offered.durability == DurabilityPolicy.VOLATILE, topic

@@ -33,10 +33,13 @@ def test_did_you_mean():
 
 
 def test_scenario_errors_suggest(tmp_path):
-    bad_key = write(tmp_path / 'a.yaml', '/**/autopilot:\n  ros__parameters:\n    basmc.k14: 5.0\n')
-    with pytest.raises(ConfigError, match=r'basmc.k14: unknown parameter \(did you mean basmc.k13\?\)'):
+    bad_key = write(tmp_path / 'a.yaml',
+                    '/**/autopilot:\n  ros__parameters:\n    basmc.k14: 5.0\n')
+    with pytest.raises(ConfigError,
+                       match=r'basmc.k14: unknown parameter \(did you mean basmc.k13\?\)'):
         load_scenario(bad_key)
-    bad_section = write(tmp_path / 'b.yaml', '/**/guidanse:\n  ros__parameters:\n    law: classic_ilos\n')
+    bad_section = write(tmp_path / 'b.yaml',
+                        '/**/guidanse:\n  ros__parameters:\n    law: classic_ilos\n')
     with pytest.raises(ConfigError, match=r'did you mean guidance\?'):
         load_scenario(bad_section)
     missing = os.path.join(REPO, 'config', 'scenarios', 'lawnmover.yaml')

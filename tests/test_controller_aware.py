@@ -226,9 +226,10 @@ def batch(*files, law='basmc_aware'):
 
 # (scenario files, per-actuator bounds on the share at a limit after convergence, the
 # longest burst (s), and on the returns to a limit of all three: the propeller's start
-# from rest, at its lower limit 0, to full thrust within 2 s is one). The 0.3x-thrust plant cannot reach
-# u_rd (0.86 m/s at full thrust): its propeller is at the limit throughout, by physics.
-# The 0.3x fins cannot hold the helix's pitch: the stern plane sits at its limit there.
+# from rest, at its lower limit 0, to full thrust within 2 s is one). The 0.3x-thrust
+# plant cannot reach u_rd (0.86 m/s at full thrust): its propeller is at the limit
+# throughout, by physics. The 0.3x fins cannot hold the helix's pitch: the stern plane
+# sits at its limit there.
 CASES = [
     (('turn120_climb.yaml',), (0.01, 0.01, 0.06), (4.0, 3.0, 8.0), 1),
     (('turn120_climb.yaml', 'plant_thrust_3x.yaml'), (0.01, 0.01, 0.06), (4.0, 3.0, 8.0), 1),

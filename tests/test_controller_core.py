@@ -218,7 +218,7 @@ def test_differentiator_exact_on_ramps_and_bounded_on_steps():
         out = diff.step([0.2 * k * dt, -0.03 * k * dt], 0.0 if k == 0 else dt)
     assert out == pytest.approx([0.2, -0.03], abs=1e-9)
     peak = 0.0
-    for k in range(80, 140):
+    for _ in range(80, 140):
         out = diff.step([0.2 * 8.0 + 5.0, 0.0], dt)  # a step of 5 and a stop
         peak = max(peak, abs(out[0]))
     assert peak == pytest.approx(0.5)               # clipped

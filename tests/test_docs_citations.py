@@ -307,6 +307,7 @@ def test_every_option_the_docs_give_a_command_has():
 
 
 def test_the_option_check_can_fail():
-    text = 'run `python -m auv_batch.batch\n--fast x.yaml` and\n\n    python -m auv_bag.reindex B \\\n        --out C\n'
+    text = ('run `python -m auv_batch.batch\n--fast x.yaml` and\n\n'
+            '    python -m auv_bag.reindex B \\\n        --out C\n')
     assert doc_commands(text) == {'auv_batch.batch': {'--fast'}, 'auv_bag.reindex': {'--out'}}
     assert '--fast' in command_help('auv_batch.batch')

@@ -128,7 +128,7 @@ def test_every_default_the_docs_give_is_the_one_of_config():
     wrong = []
     count = 0
     for page, rows in rows_to_check().items():
-        for names_cell, checks in rows:
+        for _names_cell, checks in rows:
             for key, node, doc, config in checks:
                 count += 1
                 if not same(doc, config):

@@ -270,7 +270,9 @@ def matrix_check(page, header_start, methods, columns):
 
 def test_batch_scenario_matrix_is_what_batch_runs_give():
     """docs/batch.md's table of `python -m auv_batch.scenario_matrix` (methods 1 / 2)."""
-    one = lambda key, scale=1: [(key, scale)]
+    def one(key, scale=1):
+        return [(key, scale)]
+
     assert not matrix_check('docs/batch.md', ('scenario', 'completed'), [None, 'method2'],
                             [one('rms_y_e_conv_m'), one('rms_z_e_conv_m'),
                              one('steady_y_max_m'), one('max_overshoot_y_m'),
@@ -280,7 +282,9 @@ def test_batch_scenario_matrix_is_what_batch_runs_give():
 
 def test_results_scenario_matrix_is_what_batch_runs_give():
     """docs/results.md's table: methods 1 / 2 / projected_ilos / projected_clothoid."""
-    one = lambda key, scale=1: [(key, scale)]
+    def one(key, scale=1):
+        return [(key, scale)]
+
     wrong = matrix_check('docs/results.md', ('scenario', 'RMS y_e after convergence, m'),
                          [None, 'method2', 'projected_ilos', 'projected_clothoid'],
                          [one('rms_y_e_conv_m'), one('steady_y_max_m'), one('steady_y_mean_m'),
@@ -423,8 +427,10 @@ def test_vehicle_coefficient_tables_are_config_remus100():
 # the key of config/remus100.yaml or a VehicleParams property).
 VEHICLE_WORDS = (('Y_uuδr ', 'Y_uudr'), ('Z_uuδs ', 'Z_uuds'), ('M_uuδs ', 'M_uuds'),
                  ('N_uuδr ', 'N_uudr'), ('moment arm x_fin ', 'x_fin'),
-                 ('Fin angle limit: ±', 'fin_angle_max_deg'), ('the project takes ', 'fin_rate_max_deg_s'),
-                 ('thrust X_prop = ', 'prop_thrust_nominal'), ('torque K_prop = ', 'prop_torque_nominal'),
+                 ('Fin angle limit: ±', 'fin_angle_max_deg'),
+                 ('the project takes ', 'fin_rate_max_deg_s'),
+                 ('thrust X_prop = ', 'prop_thrust_nominal'),
+                 ('torque K_prop = ', 'prop_torque_nominal'),
                  ('D_p = ', 'prop_diameter'), ('K_T ≈ ', 'K_T'),
                  ('The project takes ', 'prop_rpm_max'), ('rpm and ', 'prop_rpm_rate_max'))
 
@@ -454,7 +460,8 @@ PAPER_KEYS = {**{f'k{i}': ('path', f'target.k{i}') for i in (1, 2)},
               **{f'k{i}': ('guidance', f'improved.k{i}') for i in (3, 4)},
               **{f'k{i}': ('autopilot', f'basmc.k{i}') for i in range(5, 14)},
               **{f'ε{i}': ('autopilot', f'basmc.eps{i}') for i in (1, 2, 3)},
-              'Δ_θ': ('guidance', 'improved.delta_theta'), 'Δ_ψ': ('guidance', 'improved.delta_psi'),
+              'Δ_θ': ('guidance', 'improved.delta_theta'),
+              'Δ_ψ': ('guidance', 'improved.delta_psi'),
               'Δ_z': ('guidance', 'improved.delta_z'), 'Δ_y': ('guidance', 'improved.delta_y'),
               'u_rd': ('guidance', 'u_rd')}
 
@@ -623,7 +630,8 @@ CHECKED_HERE = {PAPER_HEADER[:2], ('sensors', 'law'), ('law', 'fin travel stern 
                 ('figure', 'value'), ('coefficient', 'value'), ('symbol', 'value'),
                 ('case', 'y_e end'), ('setting', 'default'), ('key', 'section'),
                 ('limit', 'steady state'), ('scenario', 'completed'),
-                ('scenario', 'RMS y_e after convergence, m'), ('scenario', 'method'), ('item', 'value'),
+                ('scenario', 'RMS y_e after convergence, m'), ('scenario', 'method'),
+                ('item', 'value'),
                 ('waypoint', '1'), ('file', "the plant's")}
 # Tables of examples (the messages a verdict prints), not of figures.
 EXAMPLES = {('reason', 'from')}

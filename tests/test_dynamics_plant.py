@@ -241,7 +241,8 @@ def test_config_from_the_default_parameter_file():
     assert config.current_velocity == (0.2, 0.2, 0.0)
     assert config.uncertainty_times == (0.0, 120.0, 240.0)
     assert config.uncertainty_multipliers == (1.2, 1.0, 0.8)
-    assert config.initial_eta == (0.0,) * 6 and config.substeps() == round(0.1 / config.integration_step)
+    assert config.initial_eta == (0.0,) * 6
+    assert config.substeps() == round(0.1 / config.integration_step)
 
 
 def test_multiplier_schedule_knows_where_it_is_constant():

@@ -32,8 +32,10 @@ def rotation(q):
 
 
 @pytest.mark.parametrize('euler,expected', [
-    ((0.0, 0.0, 0.0), (0.0, 0.0, math.sin(math.pi / 4), math.cos(math.pi / 4))),  # north: ENU yaw +90
-    ((0.0, 0.0, math.pi / 2), (0.0, 0.0, 0.0, 1.0)),                               # east: yaw 0
+    # north: ENU yaw +90
+    ((0.0, 0.0, 0.0), (0.0, 0.0, math.sin(math.pi / 4), math.cos(math.pi / 4))),
+    # east: yaw 0
+    ((0.0, 0.0, math.pi / 2), (0.0, 0.0, 0.0, 1.0)),
 ])
 def test_headings_in_enu(euler, expected):
     assert np.allclose(frames.attitude_enu_flu(*euler), expected, atol=1e-12)

@@ -196,7 +196,7 @@ def test_replay_drives_guidance_and_autopilot_to_the_recorded_commands(tmp_path,
     assert ros_node.spin_until(lambda: probe.get_publisher_count() > 0, 60.0), \
         autopilot.describe_exit()
     ns = interfaces.NAMESPACE + '/'
-    wait_for = [f'/clock:=2', f'{ns}{interfaces.ODOMETRY.name}:=2',
+    wait_for = ['/clock:=2', f'{ns}{interfaces.ODOMETRY.name}:=2',
                 f'{ns}{interfaces.WATER_VELOCITY.name}:=2', f'{ns}{interfaces.TARGET.name}:=1']
     replay = launcher.start_command('replay', [
         sys.executable, '-m', 'auv_bag.replay', result.bag_dir, '--rate', '3',

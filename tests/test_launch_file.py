@@ -180,8 +180,10 @@ def test_substitutions_conditions_and_groups(tmp_path, monkeypatch):
     ('x$(var name)/$ y', 'xloiter/$ y'),
 ])
 def test_nested_substitutions_as_launch_reads_them(tmp_path, text, value):
+    escaped = text.replace('"', '&quot;')
     path = write(tmp_path, f'''<arg name="on" default="true"/><arg name="off" default="False"/>
-        <arg name="name" default="loiter"/><node pkg="p" exec="e"><param name="k" value="{text.replace('"', '&quot;')}"/></node>''')
+        <arg name="name" default="loiter"/><node pkg="p" exec="e">'''
+                 f'<param name="k" value="{escaped}"/></node>')
     node, = read_launch_file(path)
     assert node.parameters == [('values', {'k': yaml_value(value)})]
 

@@ -10,7 +10,8 @@ import xml.etree.ElementTree as ET
 SRC = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'src')
 # Our packages: the Python ones (ament_python, their modules in src/<pkg>/<pkg>/) and the
 # generated interface ones (ament_cmake: src/tf2_msgs), which others import and declare.
-ALL_PACKAGES = sorted(p for p in os.listdir(SRC) if os.path.isfile(os.path.join(SRC, p, 'package.xml')))
+ALL_PACKAGES = sorted(p for p in os.listdir(SRC)
+                      if os.path.isfile(os.path.join(SRC, p, 'package.xml')))
 PACKAGES = [p for p in ALL_PACKAGES if os.path.isfile(os.path.join(SRC, p, 'setup.py'))]
 
 

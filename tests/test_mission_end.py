@@ -38,7 +38,8 @@ CASES = {
 
 
 def sections(case):
-    tree = {'path': {'path.waypoints': [0.0, 0.0, 5.0, *END.tolist()], 'path.segment_types': ['line']},
+    tree = {'path': {'path.waypoints': [0.0, 0.0, 5.0, *END.tolist()],
+                     'path.segment_types': ['line']},
             'plant': {'initial.eta': [0.0, 0.0, 5.0, 0.0, 0.0, 0.0],
                       'uncertainty.times': [0.0], 'uncertainty.multipliers': [1.0]},
             '/**': {}}

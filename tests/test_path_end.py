@@ -77,7 +77,7 @@ def test_after_a_long_gap_the_target_moves_one_period_at_its_law_speed():
         out = target.step([t, 2.0, 5.0, 0, 0, 0], [1.0, 0, 0, 0, 0, 0], dt)
         rows.append((t, dt, out))
         gaps.append(target.steps.gap)
-    for (_, _, before), (t, dt, out) in zip(rows, rows[1:]):
+    for (_, _, before), (_, dt, out) in zip(rows, rows[1:]):
         step = min(dt, DT)
         moved = out.s - before.s
         # Explicit Euler over at most one period with the previous instant's law

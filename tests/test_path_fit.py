@@ -109,7 +109,10 @@ def test_legs_too_short_for_the_fillets_are_lengthened_and_say_so():
     assert check_path(path, fit_limits(limits, 0.0, 1.5)) == []
     before = np.asarray(values['path.waypoints']).reshape(-1, 3)
     after = np.asarray(fitted['path.waypoints']).reshape(-1, 3)
-    legs = lambda w: np.diff(w, axis=0)
+
+    def legs(w):
+        return np.diff(w, axis=0)
+
     # the same directions, every 90 deg corner's legs at least its two setbacks long
     for a, b in zip(legs(before), legs(after)):
         assert np.allclose(a / np.linalg.norm(a), b / np.linalg.norm(b))

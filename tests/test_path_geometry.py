@@ -78,7 +78,8 @@ def test_helix_elevation_length_and_sense(default_path):
     # Curvature R / c^2 from the frame rates (theta' = 0 on a helix).
     point = default_path.evaluate(50.0)
     assert point.dtheta_ds == 0.0
-    assert point.cos_theta_dpsi_ds == pytest.approx(radius / (radius ** 2 + (pitch / 2 / math.pi) ** 2))
+    assert point.cos_theta_dpsi_ds == pytest.approx(
+        radius / (radius ** 2 + (pitch / 2 / math.pi) ** 2))
 
 
 def test_helix_counterclockwise_turns_left():

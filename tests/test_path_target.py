@@ -67,7 +67,8 @@ def test_error_rates_match_finite_differences(table1):
         from auv_common.frames import rotation_matrix
         deta = np.concatenate([
             rotation_matrix(phi, theta, psi) @ nu[:3],
-            [nu[3] + math.sin(phi) * math.tan(theta) * nu[4] + math.cos(phi) * math.tan(theta) * nu[5],
+            [nu[3] + math.sin(phi) * math.tan(theta) * nu[4]
+             + math.cos(phi) * math.tan(theta) * nu[5],
              math.cos(phi) * nu[4] - math.sin(phi) * nu[5],
              (math.sin(phi) * nu[4] + math.cos(phi) * nu[5]) / math.cos(theta)]])
         u_F = 0.9

@@ -33,7 +33,8 @@ def read_bag(bag_dir):
     with Reader(bag_dir) as reader:
         connections = {c.topic: c for c in reader.connections}
         for con, log_ns, raw in reader.messages():
-            out.setdefault(con.topic, []).append((log_ns, TYPESTORE.deserialize_cdr(raw, con.msgtype)))
+            message = TYPESTORE.deserialize_cdr(raw, con.msgtype)
+            out.setdefault(con.topic, []).append((log_ns, message))
         return out, connections, reader.message_count
 
 

@@ -43,12 +43,15 @@ def test_resolved_file_round_trips(tmp_path):
 
 @pytest.mark.parametrize('tree,expected', [
     ({'runner': {'ros__parameters': {'durration': 3.0}}}, 'runner.durration: unknown parameter'),
-    ({'runner': {'ros__parameters': {'duration': 'long'}}}, 'runner.duration: expected number, got string'),
+    ({'runner': {'ros__parameters': {'duration': 'long'}}},
+     'runner.duration: expected number, got string'),
     ({'runner': {'ros__parameters': {'duration': -1.0}}}, 'runner.duration: must be > 0'),
-    ({'runner': {'ros__parameters': {'duration': float('nan')}}}, 'runner.duration: must be finite'),
+    ({'runner': {'ros__parameters': {'duration': float('nan')}}},
+     'runner.duration: must be finite'),
     ({'planet': {'ros__parameters': {'x': 1}}}, "unknown section 'planet'"),
     ({'runner': {'parameters': {'duration': 3.0}}}, 'expected exactly one key ros__parameters'),
-    ({'runner': {'ros__parameters': {'record': 'yes'}}}, 'runner.record: expected bool, got string'),
+    ({'runner': {'ros__parameters': {'record': 'yes'}}},
+     'runner.record: expected bool, got string'),
     ({'/**': {'ros__parameters': {'control_period': 0.0}}}, 'control_period: must be > 0'),
 ])
 def test_bad_scenarios_name_file_key_and_problem(tmp_path, tree, expected):
@@ -107,9 +110,9 @@ def scenario_text(name, body, extends=None):
 
 def test_extends_applies_the_chain_in_order_and_records_where_each_value_came_from(tmp_path):
     (tmp_path / 'methods').mkdir()
-    write(tmp_path, scenario_text('base', {'/**/runner': {'duration': 40.0},
-                                           '/**/plant': {'current': {'velocity': [0.0, 0.1, 0.0]}}}),
-          'base.yaml')
+    base = {'/**/runner': {'duration': 40.0},
+            '/**/plant': {'current': {'velocity': [0.0, 0.1, 0.0]}}}
+    write(tmp_path, scenario_text('base', base), 'base.yaml')
     write(tmp_path, scenario_text('middle', {'/**/runner': {'duration': 30.0}}, 'base.yaml'),
           'middle.yaml')
     write(tmp_path, yaml.safe_dump({'/**/guidance': {'ros__parameters': {'law': 'classic_ilos'}}}),

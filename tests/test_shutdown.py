@@ -1,7 +1,7 @@
-"""Clean shutdown of every node (and the view): SIGINT or SIGTERM, once or twice (a terminal's Ctrl-C
-under ros2 launch delivers two: the terminal's to the process group, then launch's own),
-ends the node with exit code 0 and no traceback; the autopilot's last act is the safe
-command (propeller stopped, fins neutral); the recorder closes its bag."""
+"""Clean shutdown of every node (and the view): SIGINT or SIGTERM, once or twice (a
+terminal's Ctrl-C under ros2 launch delivers two: the terminal's to the process group,
+then launch's own), ends the node with exit code 0 and no traceback; the autopilot's last
+act is the safe command (propeller stopped, fins neutral); the recorder closes its bag."""
 
 import os
 import signal
@@ -185,7 +185,7 @@ def test_the_profile_fast_dds_loads_has_a_short_heartbeat(tmp_path, domain_id):
         [sys.executable, '-c', 'import rclpy; rclpy.init(); '
          'n = rclpy.create_node("profile_probe"); '
          'n.create_publisher(__import__("std_msgs.msg").msg.Empty, "x", 1); print("up")'],
-        env=dict(os.environ, ROS_DOMAIN_ID=str(domain_id), **{DDS_PROFILE_ENV: path}), capture_output=True, text=True,
-        timeout=60)
+        env=dict(os.environ, ROS_DOMAIN_ID=str(domain_id), **{DDS_PROFILE_ENV: path}),
+        capture_output=True, text=True, timeout=60)
     assert probe.returncode == 0 and 'up' in probe.stdout, probe.stderr
     assert 'XMLPARSER' not in probe.stderr and 'Error' not in probe.stderr, probe.stderr

@@ -4,9 +4,10 @@ best-effort odometry at 20 Hz and water velocity at 5 Hz, not co-stamped, with j
 the vehicle converges onto the path. On a loaded machine the test judges what the
 software promises under the load it got: the driver measures the gaps (0.5 s or more
 without publishing or without a command) and runs on 20 s after the last; the autopilot
-may go to its safe state only if there was one, and must have left it. And ROS 2's QoS overrides reach every subscription:
-a best-effort publisher in lockstep (exact) mode gets through once the subscription is
-overridden, and is refused (incompatible QoS, logged) without."""
+may go to its safe state only if there was one, and must have left it. And ROS 2's QoS
+overrides reach every subscription: a best-effort publisher in lockstep (exact) mode gets
+through once the subscription is overridden, and is refused (incompatible QoS, logged)
+without."""
 
 import os
 import sys
