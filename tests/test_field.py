@@ -56,7 +56,8 @@ def test_filter_follows_a_steady_turn_and_climb_without_lag():
         pos = pos + DT * velocity      # the same Euler step as the filter's prediction
     assert worst_psi < 1e-9          # across +-pi too
     assert worst_pos < 0.01          # the heading change within a step: r u dt^2 / 2 ...
-    assert abs(est[3]) < 1e-12 and nu_f[0] == pytest.approx(u) and nu_f[5] == pytest.approx(r * math.cos(theta))
+    assert abs(est[3]) < 1e-12
+    assert nu_f[0] == pytest.approx(u) and nu_f[5] == pytest.approx(r * math.cos(theta))
 
 
 def test_filter_reduces_white_noise_on_heading_position_and_rates():
@@ -141,7 +142,8 @@ def test_field_without_noise_tracks_as_method1():
 def test_a_bad_navigation_setting_is_refused_before_anything_starts(tmp_path):
     from auv_bringup.scenario import load_scenario
     bad = tmp_path / 'bad.yaml'
-    bad.write_text('/**:\n  ros__parameters:\n    navigation:\n      attitude_time_constant: -1.0\n')
+    bad.write_text('/**:\n  ros__parameters:\n    navigation:\n'
+                   '      attitude_time_constant: -1.0\n')
     with pytest.raises(ConfigError, match='navigation.attitude_time_constant must be > 0'):
         load_scenario([str(bad)])
     node_section = tmp_path / 'node.yaml'
