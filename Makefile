@@ -1,8 +1,9 @@
 # The two commands of the README: `make run` and `make test` (and `make bench`). Each
 # creates the environment when it is missing, builds the workspace (only when src/ or
-# config/ changed since the last build; FORCE=1 builds anyway), then runs or tests, and
-# says what it is doing, step by step. Variables on the command line reach the commands:
-# `make run ROS_DOMAIN_ID=7`, `make test AUV_TEST_DOMAINS=150:50`.
+# config/ changed since the last build; FORCE=1 builds anyway), then runs or tests (make
+# test: the linter, ruff check, then pytest), and says what it is doing, step by step.
+# Variables on the command line reach the commands: `make run ROS_DOMAIN_ID=7`,
+# `make test AUV_TEST_DOMAINS=150:50`.
 SHELL := /bin/bash
 .SHELLFLAGS := -o pipefail -c
 VENV := .venv
@@ -35,7 +36,9 @@ run: build
 	@$(ENVSH) && python -m auv_bringup.paper_run
 
 test: build
-	$(STEP)"every test (pytest on 3 workers; several minutes; graph tests start ROS nodes on their own domains)"
+	$(STEP)"[1/2] the linter: ruff check of the repository (its rules in ruff.toml); a finding stops here"
+	@$(PY) -m ruff check --output-format concise .
+	$(STEP)"[2/2] every test (pytest on 3 workers; several minutes; graph tests start ROS nodes on their own domains)"
 	@$(ENVSH) && python -m pytest -q -n 3 --dist loadfile tests
 
 bench: build
