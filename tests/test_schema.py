@@ -191,3 +191,25 @@ def test_a_bool_for_an_autopilot_gain_is_refused_with_the_same_line_everywhere()
     assert str(node.value) == f'autopilot: {line}'
     assert str(scenario.value) == f'overrides: autopilot.{line}'
     assert str(direct.value) == line
+
+
+@pytest.mark.parametrize('node, module, config', [
+    ('guidance', 'auv_guidance.guidance_node', 'guidance.yaml'),
+    ('autopilot', 'auv_controller.autopilot_node', 'autopilot.yaml'),
+    ('path', 'auv_path.path_node', 'path.yaml'),
+    ('recorder', 'auv_bag.recorder_node', 'recording.yaml'),
+    ('replay', 'auv_bag.replay_node', 'recording.yaml'),
+    ('maneuvers', 'auv_ident.maneuvers_node', 'ident.yaml'),
+    ('live_view', 'auv_bringup.live_view_node', 'recording.yaml')])
+def test_a_node_schema_and_config_cover_each_other(node, module, config):
+    """Every parameter of the node's Schema has its default in config/, every key of its
+    own section has a Spec (but rclpy's use_sim_time), and the defaults pass the
+    schema's check."""
+    import importlib
+    schema = importlib.import_module(module).PARAMETERS
+    assert isinstance(schema, Schema)
+    defaults = node_defaults(node)
+    assert [name for name in schema if name not in defaults] == []
+    own = read_parameter_file(f'{config_dir()}/{config}').get(node, {})
+    assert sorted(set(own) - set(schema) - {'use_sim_time'}) == []   # rclpy declares it
+    schema.check(defaults, node)
