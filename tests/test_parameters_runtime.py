@@ -25,7 +25,7 @@ from auv_common.ros_io import (fill_odometry, ns_to_stamp, qos_for,
                                read_named_vector, read_odometry, seconds_to_ns, stamp_to_ns)
 from auv_controller.autopilot import make_autopilot
 from auv_controller.autopilot_node import PARAMETERS as AUTOPILOT_PARAMETERS
-from auv_dynamics.plant_node import DESCRIPTIONS as PLANT_PARAMETERS
+from auv_dynamics.plant_node import PARAMETERS as PLANT_PARAMETERS
 from auv_guidance.guidance_node import PARAMETERS as GUIDANCE_PARAMETERS
 from auv_path.path_node import PARAMETERS as PATH_PARAMETERS
 from test_controller_node import PERIOD, autopilot_inputs, instant, send_instant

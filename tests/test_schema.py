@@ -197,6 +197,7 @@ def test_a_bool_for_an_autopilot_gain_is_refused_with_the_same_line_everywhere()
     ('guidance', 'auv_guidance.guidance_node', 'guidance.yaml'),
     ('autopilot', 'auv_controller.autopilot_node', 'autopilot.yaml'),
     ('path', 'auv_path.path_node', 'path.yaml'),
+    ('plant', 'auv_dynamics.plant_node', 'plant.yaml'),
     ('recorder', 'auv_bag.recorder_node', 'recording.yaml'),
     ('replay', 'auv_bag.replay_node', 'recording.yaml'),
     ('maneuvers', 'auv_ident.maneuvers_node', 'ident.yaml'),

@@ -30,6 +30,7 @@ from sensor_msgs.msg import JointState
 
 from auv_common import frames, interfaces as itf, liveness
 from auv_common.params import ConfigError, vehicle_from_parameters
+from auv_common.schema import INT, STR, Schema, Spec
 from auv_common.stamps import AHEAD, classify_stamp
 from auv_common.graph_node import GraphNode, run_node
 from auv_common.ros_io import (Z_VARIANCE, create_publisher, create_subscription,
@@ -50,36 +51,43 @@ HELD_STATUS_PERIOD = 1.0  # wall s between status messages of a plant that has s
 # length alone and counted, before any conversion (no stall, no memory taken).
 MAX_COMMAND_BYTES = 16 * 1024
 
-DESCRIPTIONS = {
+_POSITIVE = {'low': 0.0, 'low_open': True}
+PARAMETERS = Schema({
     'control_period': 'control period, s (run.yaml): the plant advances one period per command',
-    'mode': 'lockstep (advance on the command of t_k) or realtime (one period per wall period)',
+    'mode': Spec('lockstep (advance on the command of t_k) or realtime (one period per wall '
+                 'period)', kind=STR, choices=MODES),
     'command_input': 'actuator (actuator_cmd through the actuator model) or wrench '
                      '(wrench_cmd applied as X_tau, M_tau, N_tau)',
     'model': 'coupled (Prestero 6-DOF) or decoupled (model (3) of docs/method.md)',
     'integration_step': 'RK4 step, s; must divide control_period',
-    'step_timeout': 'lockstep: wall s without the command of t_k after which the plant reports '
-                    'the instant held up, naming the node (it goes on waiting)',
-    'startup_republish_period': 'wall s between re-publications of t_0 before the first command',
-    'start_subscribers': 'hold t_0 back (lockstep, and a real-time plant its wall-clock '
-                         'steps) until odometry has this many subscribers (the graph and the '
-                         'recorder); 0: start at once',
-    'graph_subscribers': 'the odometry subscribers of the graph the launch file '
-                         'starts (it sets them); the plant holds t_0 until odometry has the '
-                         'larger of start_subscribers and this (a node recording its '
-                         "answers, recorded_by, listens once the recorder's subscriptions "
-                         'to them have matched)',
-    'start_settle': 'wall s to wait after start_subscribers is reached (discovery '
-                    'of the other endpoints)',
-    'duration': 'simulated s after which the plant stops advancing; 0 = unlimited',
+    'step_timeout': Spec('lockstep: wall time without the command of t_k after which the '
+                         'plant reports the instant held up, naming the node (it goes on '
+                         'waiting)', 's', **_POSITIVE),
+    'startup_republish_period': Spec('wall time between re-publications of t_0 before the '
+                                     'first command', 's', **_POSITIVE),
+    'start_subscribers': Spec('hold t_0 back (lockstep, and a real-time plant its wall-clock '
+                              'steps) until odometry has this many subscribers (the graph and '
+                              'the recorder); 0: start at once', kind=INT, low=0),
+    'graph_subscribers': Spec('the odometry subscribers of the graph the launch file '
+                              'starts (it sets them); the plant holds t_0 until odometry has '
+                              'the larger of start_subscribers and this (a node recording its '
+                              "answers, recorded_by, listens once the recorder's "
+                              'subscriptions to them have matched)', kind=INT, low=0),
+    'start_settle': Spec('wall time to wait after start_subscribers is reached (discovery '
+                         'of the other endpoints)', 's', low=0.0),
+    'duration': Spec('simulated time after which the plant stops advancing; 0 = unlimited',
+                     's', low=0.0),
     'stop_at_path_end': 'lockstep: stop advancing at the instant the path node reports the '
                         'path complete (path/complete), so a run ends there exactly',
     'exit_at_end': 'once the plant has stopped advancing (duration, or the path complete '
                    'with stop_at_path_end) its process ends, exit 0, after its last status '
                    'is acknowledged: the launch file ends with it (on_exit="shutdown")',
-    'end_readers': 'with exit_at_end: the readers of plant/status and /diagnostics (the '
-                   'runner, a recorder) the exit waits for, matched and acknowledged (at '
-                   'most ACK_WAIT_AT_END wall s); 0: one reader, whoever it is',
-    'diagnostics_period': 'simulated s between /diagnostics and plant/status messages',
+    'end_readers': Spec('with exit_at_end: the readers of plant/status and /diagnostics (the '
+                        'runner, a recorder) the exit waits for, matched and acknowledged (at '
+                        'most ACK_WAIT_AT_END wall s); 0: one reader, whoever it is', kind=INT,
+                        low=0),
+    'diagnostics_period': Spec('simulated time between /diagnostics and plant/status '
+                               'messages', 's', **_POSITIVE),
     'initial.eta': 'initial pose [x y z] m (world_ned), [phi theta psi] rad',
     'initial.nu': 'initial ABSOLUTE body velocity [u v w] m/s, [p q r] rad/s (base_link_frd)',
     'initial.rpm': 'initial propeller speed, rpm',
@@ -90,18 +98,16 @@ DESCRIPTIONS = {
     'current.seed': 'random seed of the Gauss-Markov current',
     'uncertainty.times': 'start times of the multiplier intervals, s (first 0.0, last held)',
     'uncertainty.multipliers': 'multiplier on every hydrodynamic coefficient, per interval',
-}
+})
 _GM_UNITS = {'speed': 'm/s', 'direction': 'rad from north towards east',
              'elevation': 'rad, positive downwards'}
-for _ch in GM_CHANNELS:
-    for _f in GM_FIELDS:
-        unit = 's' if _f == 'time_constant' else _GM_UNITS[_ch]
-        DESCRIPTIONS[f'current.gauss_markov.{_ch}.{_f}'] = \
-            f'Gauss-Markov current {_ch}: {_f.replace("_", " ")}, {unit}'
-for _name in sensors.parameter_names():
-    DESCRIPTIONS[_name] = sensors.parameter_description(_name)
-for _name in VehicleParams.__dataclass_fields__:
-    DESCRIPTIONS[f'vehicle.{_name}'] = f'REMUS-100 coefficient {_name}, SI (config/remus100.yaml)'
+PARAMETERS = PARAMETERS | {
+    f'current.gauss_markov.{ch}.{f}': f'Gauss-Markov current {ch}: {f.replace("_", " ")}, '
+                                       f'{"s" if f == "time_constant" else _GM_UNITS[ch]}'
+    for ch in GM_CHANNELS for f in GM_FIELDS} | {
+    name: sensors.parameter_description(name) for name in sensors.parameter_names()} | {
+    f'vehicle.{name}': f'REMUS-100 coefficient {name}, SI (config/remus100.yaml)'
+    for name in VehicleParams.__dataclass_fields__}
 
 # What cannot change while the plant runs, and why: the simulated scenario (vehicle, model,
 # current, uncertainty, initial state) and the stepping. Dynamic: step_timeout,
@@ -125,20 +131,7 @@ def check_parameters(values, source='plant'):
     """Every check of the plant's parameters (for the node and the scenario loader):
     ConfigError naming the key. Returns (Plant, PlantConfig); the sensors.* are checked
     too (sensors.SensorConfig)."""
-    mode = values['mode']
-    if mode not in MODES:
-        raise ConfigError(f'{source}: mode must be one of {MODES}, got {mode!r}')
-    for key in ('step_timeout', 'startup_republish_period', 'diagnostics_period'):
-        if not values[key] > 0.0:
-            raise ConfigError(f'{source}: {key} must be > 0 s, got {values[key]!r}')
-    if not (values['start_subscribers'] >= 0 and values['graph_subscribers'] >= 0
-            and values['start_settle'] >= 0.0):
-        raise ConfigError(f'{source}: start_subscribers, graph_subscribers and start_settle '
-                          'must be >= 0')
-    if not values['end_readers'] >= 0:
-        raise ConfigError(f'{source}: end_readers must be >= 0, got {values["end_readers"]!r}')
-    if not values['duration'] >= 0.0:
-        raise ConfigError(f'{source}: duration must be >= 0 s, got {values["duration"]!r}')
+    PARAMETERS.check(values, source)
     try:
         vehicle = vehicle_from_parameters(values, f'{source} parameters')
         config = PlantConfig.from_parameters(values)
@@ -151,7 +144,7 @@ def check_parameters(values, source='plant'):
 class PlantNode(GraphNode):
     """The simulated vehicle on the graph."""
 
-    PARAMETERS = DESCRIPTIONS
+    PARAMETERS = PARAMETERS
     READ_ONLY = READ_ONLY
 
     def __init__(self):
