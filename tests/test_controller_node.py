@@ -100,37 +100,41 @@ def test_node_commands_equal_core_and_carry_stamp(launcher, ros_node, law_name):
     # a command that should not have come (a second safe command, an answer to an instant
     # already done) shows as the wrong command there, at the next step, however late it
     # came: no window of silence is waited for.
-    expected = 0
+    # Every command is a wrench_cmd and an actuator_cmd (one index for both); a law's
+    # command (a step or its repeat) has its internals too, a safe command none.
+    expected = expected_i = 0
     for k in sent:
-        count = expected
+        count, count_i = expected, expected_i
         if k == 7:
             send(k, interfaces.REFERENCE_FIELDS[:-1])
         else:
             send(k)
         if k != 7 and done and k == done[-1]:
             # The latest instant re-sent: the same command again, not a new step.
-            count_a, count_i = len(actuators), len(internals)
-            assert node.spin_until(lambda: len(wrenches) > count and len(actuators) > count_a
+            assert node.spin_until(lambda: len(wrenches) > count and len(actuators) > count
                                    and len(internals) > count_i, timeout=10.0)
-            assert wrenches[count] == wrenches[count - 1] and actuators[-1] == actuators[-2]
+            assert wrenches[count] == wrenches[count - 1]
+            assert actuators[count] == actuators[count - 1]
             expected += 1
+            expected_i += 1
             continue
         if k == 7 or (done and k < done[-1]):
             # Rejected (a field missing) or stale (docs/faults.md): no step of the
             # law, the safe command (propeller stopped, fins neutral) stamped with the
             # newer of the message's stamp and the last instant; the next instant steps
             # with dt = 0 (integrators frozen over the fault).
-            assert node.spin_until(lambda: len(wrenches) > count, timeout=10.0)
+            assert node.spin_until(lambda: len(wrenches) > count and len(actuators) > count,
+                                   timeout=10.0)
             w = wrenches[count]
             assert stamp_to_ns(w.header.stamp) == seconds_to_ns(max(k, done[-1]) * PERIOD)
+            assert stamp_to_ns(actuators[count].header.stamp) == stamp_to_ns(w.header.stamp)
             assert (w.wrench.force.x, w.wrench.torque.y, w.wrench.torque.z) == (0.0, 0.0, 0.0)
             frozen.append(k)
             expected += 1
             continue
         if k in done:
             continue      # no command: the next step finds its own at this index
-        count_a, count_i = len(actuators), len(internals)
-        assert node.spin_until(lambda: len(wrenches) > count and len(actuators) > count_a
+        assert node.spin_until(lambda: len(wrenches) > count and len(actuators) > count
                                and len(internals) > count_i, timeout=10.0), \
             f'no command for instant {k}: {proc.describe_exit()}'
         eta, nu, nu_r, ref = instant(k)
@@ -139,7 +143,7 @@ def test_node_commands_equal_core_and_carry_stamp(launcher, ros_node, law_name):
         frozen.clear()
         want = core.step(ref, eta_read, nu_r, dt)
         stamp = seconds_to_ns(k * PERIOD)
-        w, a, i = wrenches[count], actuators[-1], internals[-1]
+        w, a, i = wrenches[count], actuators[count], internals[count_i]
         assert [stamp_to_ns(m.header.stamp) for m in (w, a, i)] == [stamp] * 3, \
             f'instant {k}: command {count} is not its answer (one more came before it)'
         assert w.header.frame_id == 'base_link_frd'
@@ -157,6 +161,7 @@ def test_node_commands_equal_core_and_carry_stamp(launcher, ros_node, law_name):
                                    rtol=0, atol=1e-9)
         done.append(k)
         expected += 1
+        expected_i += 1
     # A last instant proves the pipe live: its answer comes next, nothing before it.
     send(9)
     assert node.spin_until(lambda: len(wrenches) > expected, timeout=10.0)

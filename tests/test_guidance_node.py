@@ -136,7 +136,7 @@ def test_node_reference_equals_core_and_ignores_duplicates(launcher, ros_node, l
         values, rates = read_named_vector(msg, interfaces.REFERENCE_FIELDS)
         np.testing.assert_allclose(values, want.reference.values(), rtol=0, atol=1e-9)
         np.testing.assert_allclose(rates, want.reference.rates(), rtol=0, atol=1e-9)
-        values, rates = read_named_vector(internals[-1], core.INTERNAL_FIELDS)
+        values, rates = read_named_vector(internals[count], core.INTERNAL_FIELDS)
         np.testing.assert_allclose(values, want.internals, rtol=0, atol=1e-9)
         np.testing.assert_allclose(rates, want.internal_rates, rtol=0, atol=1e-9)
         done.append(k)
