@@ -19,34 +19,13 @@ import subprocess
 import sys
 
 import pytest
-import yaml
 from rosgraph_msgs.msg import Clock
 
-from auv_bringup.launch_xml import launch_file_path, read_launch_file, write_values_file
-from auv_bringup.scenario import load_scenario
 from auv_common import interfaces
 from auv_common.ros_io import qos_for, stamp_to_ns
+from test_launched_graph import start_graph
 
-LINE = {'path.waypoints': [0.0, 0.0, 5.0, 40.0, 0.0, 5.0], 'path.segment_types': ['line']}
 TRACEBACK = ('Traceback', 'KeyboardInterrupt', 'Error:')
-
-
-def start_graph(launcher, tmp_path, arguments):
-    """Every node of the launch file with `arguments` and record:=true on a 40 m line:
-    ({name: NodeProcess}, bag folder)."""
-    bag = tmp_path / 'bag'
-    source = tmp_path / 'line.yaml'
-    source.write_text(yaml.safe_dump({
-        '/**/path': {'ros__parameters': LINE},
-        '/**/plant': {'ros__parameters': {'initial.eta': [0.0, 0.0, 5.0, 0.0, 0.0, 0.0]}},
-        '/**/recorder': {'ros__parameters': {'output': str(bag)}}}))
-    scenario = tmp_path / 'scenario.yaml'
-    load_scenario(source).write(scenario)
-    nodes = read_launch_file(launch_file_path(), {'scenario': str(scenario), 'record': 'true',
-                                                  **arguments})
-    return {n.name: launcher.start_launched(
-        n, lambda node, values: write_values_file(tmp_path / 'launch', node, values))
-        for n in nodes}, bag
 
 
 def ctrl_c(procs):

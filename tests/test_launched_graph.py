@@ -34,12 +34,9 @@ def without_repeated_start(values):
     return values[repeats:]
 
 
-@pytest.mark.parametrize('arguments,ends', [
-    ({}, 'complete'),                                  # end:=stop: at the path's end
-    ({'end': 'loiter', 'duration': '60.0'}, 'duration'),  # loiter until the duration
-])
-def test_a_launched_recording_ends_by_itself_and_is_complete(launcher, tmp_path, arguments,
-                                                              ends):
+def start_graph(launcher, tmp_path, arguments):
+    """Every node of the launch file with `arguments` and record:=true on a 40 m line, as
+    launch starts them: ({name: NodeProcess}, bag folder)."""
     bag = tmp_path / 'bag'
     source = tmp_path / 'line.yaml'
     source.write_text(yaml.safe_dump({
@@ -50,9 +47,18 @@ def test_a_launched_recording_ends_by_itself_and_is_complete(launcher, tmp_path,
     load_scenario(source).write(scenario)       # resolved, as rcl reads it
     nodes = read_launch_file(launch_file_path(), {'scenario': str(scenario), 'record': 'true',
                                                   **arguments})
-    procs = {n.name: launcher.start_launched(
+    return {n.name: launcher.start_launched(
         n, lambda node, values: write_values_file(tmp_path / 'launch', node, values))
-        for n in nodes}
+        for n in nodes}, bag
+
+
+@pytest.mark.parametrize('arguments,ends', [
+    ({}, 'complete'),                                  # end:=stop: at the path's end
+    ({'end': 'loiter', 'duration': '60.0'}, 'duration'),  # loiter until the duration
+])
+def test_a_launched_recording_ends_by_itself_and_is_complete(launcher, tmp_path, arguments,
+                                                              ends):
+    procs, bag = start_graph(launcher, tmp_path, arguments)
     plant = procs['plant']
     assert plant.popen.wait(300.0) == 0, open(plant.log_path).read()
     # What launch does when a node with on_exit="shutdown" ends: SIGINT to the others at

@@ -19,7 +19,7 @@ from auv_common.cdr import clock_ns
 from auv_common.graph_node import GraphNode, run_node
 from auv_common.interfaces import full_name
 from auv_common.params import ConfigError
-from auv_common.schema import ANY, BOOL, FLOAT, INT, STR, Schema, Spec
+from auv_common.schema import ANY, BOOL, FLOAT, INT, POSITIVE, STR, Schema, Spec
 
 CLOCK_TOPIC = interfaces.CLOCK.name
 # Subscriptions keep this many messages while the recorder is busy writing a chunk.
@@ -135,7 +135,6 @@ class StartGate:
 
 
 _REOPEN = 'the recording is set up when the bag is opened; restart the recorder'
-_POSITIVE = {'low': 0.0, 'low_open': True}
 
 
 def _spec(description, unit='', kind=ANY, **bounds):
@@ -157,13 +156,13 @@ PARAMETERS = Schema({
                            'waits for those recorded; at a stop the recorder receives '
                            'until their publishers have gone (at most DRAIN_LIMIT s)'),
     'discovery_period': _spec('wall time between polls of the graph for publishers and '
-                              'topics', 's', FLOAT, **_POSITIVE),
+                              'topics', 's', FLOAT, **POSITIVE),
     'chunk_size': _spec('uncompressed bytes per MCAP chunk', kind=INT, low=1024),
     'flush_period': _spec('wall time after which a partial chunk is written anyway', 's',
-                          FLOAT, **_POSITIVE),
+                          FLOAT, **POSITIVE),
     'compression': _spec('chunk compression', kind=STR, choices=tuple(sorted(COMPRESSIONS))),
     'clock_wait': _spec('with use_sim_time: wall time to wait for /clock before logging on '
-                        'wall time', 's', FLOAT, **_POSITIVE),
+                        'wall time', 's', FLOAT, **POSITIVE),
     'reliability': _spec('subscription reliability of volatile topics: best_effort (less '
                          "load on a lockstep graph) or reliable (latched topics and the "
                          "graph's answers are always reliable)", kind=STR,

@@ -32,7 +32,7 @@ from dataclasses import dataclass
 
 from auv_common.angles import wrap_to_pi
 from auv_common.frames import body_to_ned
-from auv_common.schema import STR, Schema, build, param
+from auv_common.schema import POSITIVE, STR, Schema, build, param
 
 FILTERS = ('off', 'complementary')
 
@@ -44,7 +44,6 @@ def _spec(description, unit='', **bounds):
     return param(description, unit, read_only=_RESTART, **bounds)
 
 
-_POSITIVE = {'low': 0.0, 'low_open': True}
 
 
 @dataclass(frozen=True)
@@ -56,15 +55,15 @@ class NavigationSettings:
                         "'complementary' (docs/field.md)", kind=STR, choices=FILTERS)
     position_time_constant: float = _spec('how slowly the north/east estimate follows the '
                                           'position fixes (dead reckoning between)', 's',
-                                          **_POSITIVE)
+                                          **POSITIVE)
     depth_time_constant: float = _spec('the same for the depth (pressure sensor)', 's',
-                                       **_POSITIVE)
+                                       **POSITIVE)
     attitude_time_constant: float = _spec('how slowly roll, pitch, heading follow the AHRS '
-                                          'angles (the gyros between)', 's', **_POSITIVE)
+                                          'angles (the gyros between)', 's', **POSITIVE)
     velocity_time_constant: float = _spec('each of the two low-pass stages of u, v, w', 's',
-                                          **_POSITIVE)
+                                          **POSITIVE)
     rate_time_constant: float = _spec('each of the two low-pass stages of p, q, r', 's',
-                                      **_POSITIVE)
+                                      **POSITIVE)
     latency: float = _spec('the age of the measurements the estimate is predicted over', 's',
                            low=0.0)
 

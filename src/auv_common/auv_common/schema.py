@@ -26,6 +26,8 @@ from auv_common.params import ConfigError
 # kinds of parameter value
 FLOAT, INT, STR, BOOL, ANY = 'float', 'int', 'str', 'bool', 'any'
 INT64 = (-2 ** 63, 2 ** 63 - 1)
+# the bound of a value that must be > 0: param(..., **POSITIVE)
+POSITIVE = {'low': 0.0, 'low_open': True}
 
 
 def bound_text(low=None, high=None, low_open=False, high_open=False):

@@ -25,7 +25,7 @@ import math
 from dataclasses import dataclass
 
 from auv_common.decoupled_model import decoupled_terms, restoring_pitch_moment
-from auv_common.schema import build, check_fields, param
+from auv_common.schema import POSITIVE, build, check_fields, param
 from auv_controller.command import Command
 from auv_controller.conditioning import SmoothedDifferentiator, switching
 
@@ -51,7 +51,6 @@ def sig(x, k7):
     return math.tanh(0.5 * k7 * x)
 
 
-_POSITIVE = {'low': 0.0, 'low_open': True}
 
 @dataclass(frozen=True)
 class BASMCGains:
@@ -67,22 +66,22 @@ class BASMCGains:
     reference signals.
     """
 
-    k5: float = param('BASMC: adaptation gain of d_u_hat (10)', **_POSITIVE)
-    k6: float = param('BASMC: surge feedback gain (10)', '1/s', **_POSITIVE)
-    k7: float = param('BASMC: sigmoid slope, sig(x) = tanh(k7 x / 2)', **_POSITIVE)
-    k8: float = param('BASMC: yaw kinematic gain of r_d (11)', '1/s', **_POSITIVE)
-    k9: float = param('BASMC: adaptation gain of d_r_hat (11)', **_POSITIVE)
-    k10: float = param('BASMC: yaw-rate feedback gain (11)', '1/s', **_POSITIVE)
-    k11: float = param('BASMC: pitch kinematic gain of q_d (12)', '1/s', **_POSITIVE)
-    k12: float = param('BASMC: adaptation gain of d_q_hat (12)', **_POSITIVE)
-    k13: float = param('BASMC: pitch-rate feedback gain (12)', '1/s', **_POSITIVE)
+    k5: float = param('BASMC: adaptation gain of d_u_hat (10)', **POSITIVE)
+    k6: float = param('BASMC: surge feedback gain (10)', '1/s', **POSITIVE)
+    k7: float = param('BASMC: sigmoid slope, sig(x) = tanh(k7 x / 2)', **POSITIVE)
+    k8: float = param('BASMC: yaw kinematic gain of r_d (11)', '1/s', **POSITIVE)
+    k9: float = param('BASMC: adaptation gain of d_r_hat (11)', **POSITIVE)
+    k10: float = param('BASMC: yaw-rate feedback gain (11)', '1/s', **POSITIVE)
+    k11: float = param('BASMC: pitch kinematic gain of q_d (12)', '1/s', **POSITIVE)
+    k12: float = param('BASMC: adaptation gain of d_q_hat (12)', **POSITIVE)
+    k13: float = param('BASMC: pitch-rate feedback gain (12)', '1/s', **POSITIVE)
     eps1: float = param('BASMC: surge sliding gain epsilon_1 (10)', 'm/s^2', low=0.0)
     eps2: float = param('BASMC: yaw sliding gain epsilon_2 (11)', 'rad/s^2', low=0.0)
     eps3: float = param('BASMC: pitch sliding gain epsilon_3 (12)', 'rad/s^2', low=0.0)
     diff_time_constant: float = param('BASMC: time constant of the reference differentiator',
-                                      's', **_POSITIVE)
+                                      's', **POSITIVE)
     diff_limit: float = param('BASMC: clip of the differentiator output', 'rad/s^2',
-                              **_POSITIVE)
+                              **POSITIVE)
     layer_u: float = param('BASMC: boundary layer of the surge switching term (0: '
                            'tanh(k7 x/2))', 'm/s', default=0.0, low=0.0)
     layer_r: float = param('BASMC: boundary layer of the yaw switching term (0: paper)',

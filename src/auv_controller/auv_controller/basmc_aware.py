@@ -59,7 +59,7 @@ import math
 from dataclasses import dataclass
 
 from auv_common.decoupled_model import decoupled_terms, restoring_pitch_moment
-from auv_common.schema import build, check_fields, param
+from auv_common.schema import POSITIVE, build, check_fields, param
 from auv_controller.basmc import check_inputs, pitch_virtual_control, yaw_virtual_control
 from auv_controller.command import Command
 from auv_controller.command_filter import CommandFilter, clip
@@ -87,7 +87,6 @@ def sat(x):
     return clip(x, -1.0, 1.0)
 
 
-_POSITIVE = {'low': 0.0, 'low_open': True}
 _SHARE = {'low': 0.0, 'low_open': True, 'high': 1.0, 'high_open': True}  # (0, 1)
 
 @dataclass(frozen=True)
@@ -116,18 +115,18 @@ class AwareGains:
     2-20 Hz (`capped` lists what the period capped, for the node's log).
     """
 
-    k5: float = param('aware BASMC: adaptation gain of d_u_hat', **_POSITIVE)
-    k6: float = param('aware BASMC: surge feedback gain', '1/s', **_POSITIVE)
-    k8: float = param('aware BASMC: yaw kinematic gain', '1/s', **_POSITIVE)
-    k9: float = param('aware BASMC: adaptation gain of d_r_hat', **_POSITIVE)
-    k10: float = param('aware BASMC: yaw-rate feedback gain', '1/s', **_POSITIVE)
-    k11: float = param('aware BASMC: pitch kinematic gain', '1/s', **_POSITIVE)
-    k12: float = param('aware BASMC: adaptation gain of d_q_hat', **_POSITIVE)
-    k13: float = param('aware BASMC: pitch-rate feedback gain', '1/s', **_POSITIVE)
+    k5: float = param('aware BASMC: adaptation gain of d_u_hat', **POSITIVE)
+    k6: float = param('aware BASMC: surge feedback gain', '1/s', **POSITIVE)
+    k8: float = param('aware BASMC: yaw kinematic gain', '1/s', **POSITIVE)
+    k9: float = param('aware BASMC: adaptation gain of d_r_hat', **POSITIVE)
+    k10: float = param('aware BASMC: yaw-rate feedback gain', '1/s', **POSITIVE)
+    k11: float = param('aware BASMC: pitch kinematic gain', '1/s', **POSITIVE)
+    k12: float = param('aware BASMC: adaptation gain of d_q_hat', **POSITIVE)
+    k13: float = param('aware BASMC: pitch-rate feedback gain', '1/s', **POSITIVE)
     yaw_coupling: float = param('aware BASMC: cross-term gain (weight of psi_tilde in V)',
-                                '1/s^2', **_POSITIVE)
+                                '1/s^2', **POSITIVE)
     pitch_coupling: float = param('aware BASMC: cross-term gain (weight of theta_tilde in '
-                                  'V)', '1/s^2', **_POSITIVE)
+                                  'V)', '1/s^2', **POSITIVE)
     eps1: float = param('aware BASMC: surge sliding gain', 'm/s^2', low=0.0)
     eps2: float = param('aware BASMC: yaw sliding gain', 'rad/s^2', low=0.0)
     eps3: float = param('aware BASMC: pitch sliding gain', 'rad/s^2', low=0.0)
@@ -138,19 +137,19 @@ class AwareGains:
                                   '(the boundary layers are designed for it; the nominal '
                                   'gain is 1)', low=1.0)
     input_gain_adaptation: float = param('aware BASMC: adaptation gain of 1 / effectiveness',
-                                         **_POSITIVE)
+                                         **POSITIVE)
     input_gain_leakage: float = param('aware BASMC: leakage of 1 / effectiveness towards 1',
                                       '1/s', low=0.0)
     loop_gain_margin: float = param('aware BASMC: discrete loop gain allowed at that ratio',
                                     **_SHARE)
     control_period: float = param('control period of the graph', 's', key='control_period',
-                                  **_POSITIVE)
+                                  **POSITIVE)
     filter_frequency: float = param('aware BASMC: natural frequency of the command filters',
-                                    'rad/s', **_POSITIVE)
+                                    'rad/s', **POSITIVE)
     authority: float = param('aware BASMC: share of the actuator acceleration the shaped '
                              'references may use', low=0.0, low_open=True, high=1.0)
     turn_radius: float = param('aware BASMC: tightest turn the shaped rates ask for', 'm',
-                               **_POSITIVE)
+                               **POSITIVE)
     pitch_max: float = param('aware BASMC: steepest pitch the shaped reference asks for '
                              '(below pi/2)', 'rad', low=0.0, low_open=True,
                              high=0.5 * math.pi, high_open=True)

@@ -30,7 +30,7 @@ from sensor_msgs.msg import JointState
 
 from auv_common import frames, interfaces as itf, liveness
 from auv_common.params import ConfigError, vehicle_from_parameters
-from auv_common.schema import INT, STR, Schema, Spec
+from auv_common.schema import INT, POSITIVE, STR, Schema, Spec
 from auv_common.stamps import AHEAD, classify_stamp
 from auv_common.graph_node import GraphNode, run_node
 from auv_common.ros_io import (Z_VARIANCE, create_publisher, create_subscription,
@@ -51,7 +51,6 @@ HELD_STATUS_PERIOD = 1.0  # wall s between status messages of a plant that has s
 # length alone and counted, before any conversion (no stall, no memory taken).
 MAX_COMMAND_BYTES = 16 * 1024
 
-_POSITIVE = {'low': 0.0, 'low_open': True}
 PARAMETERS = Schema({
     'control_period': 'control period, s (run.yaml): the plant advances one period per command',
     'mode': Spec('lockstep (advance on the command of t_k) or realtime (one period per wall '
@@ -62,9 +61,9 @@ PARAMETERS = Schema({
     'integration_step': 'RK4 step, s; must divide control_period',
     'step_timeout': Spec('lockstep: wall time without the command of t_k after which the '
                          'plant reports the instant held up, naming the node (it goes on '
-                         'waiting)', 's', **_POSITIVE),
+                         'waiting)', 's', **POSITIVE),
     'startup_republish_period': Spec('wall time between re-publications of t_0 before the '
-                                     'first command', 's', **_POSITIVE),
+                                     'first command', 's', **POSITIVE),
     'start_subscribers': Spec('hold t_0 back (lockstep, and a real-time plant its wall-clock '
                               'steps) until odometry has this many subscribers (the graph and '
                               'the recorder); 0: start at once', kind=INT, low=0),
@@ -87,7 +86,7 @@ PARAMETERS = Schema({
                         'most ACK_WAIT_AT_END wall s); 0: one reader, whoever it is', kind=INT,
                         low=0),
     'diagnostics_period': Spec('simulated time between /diagnostics and plant/status '
-                               'messages', 's', **_POSITIVE),
+                               'messages', 's', **POSITIVE),
     'initial.eta': 'initial pose [x y z] m (world_ned), [phi theta psi] rad',
     'initial.nu': 'initial ABSOLUTE body velocity [u v w] m/s, [p q r] rad/s (base_link_frd)',
     'initial.rpm': 'initial propeller speed, rpm',

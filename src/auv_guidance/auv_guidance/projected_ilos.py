@@ -43,12 +43,11 @@ Angles in rad, lengths in m, speeds in m/s, rates in rad/s.
 import math
 from dataclasses import dataclass
 
-from auv_common.schema import build, param
+from auv_common.schema import POSITIVE, build, param
 from auv_guidance.ilos import (adaptive_los_output, check_inputs, los_pitch_error,
                                los_yaw_error, u_rd_field)
 
 LAW = 'projected_ilos'
-_POSITIVE = {'low': 0.0, 'low_open': True}
 
 
 @dataclass(frozen=True)
@@ -67,26 +66,26 @@ class ProjectedILOSGains:
     """
 
     u_rd: float = u_rd_field()
-    k3: float = param('projected ILOS: adaptation gain k3 of alpha_hat', '1/m', **_POSITIVE)
-    k4: float = param('projected ILOS: adaptation gain k4 of beta_hat', '1/m', **_POSITIVE)
+    k3: float = param('projected ILOS: adaptation gain k3 of alpha_hat', '1/m', **POSITIVE)
+    k4: float = param('projected ILOS: adaptation gain k4 of beta_hat', '1/m', **POSITIVE)
     delta_theta: float = param('projected ILOS: vertical look-ahead Delta_theta', 'm',
-                               **_POSITIVE)
+                               **POSITIVE)
     delta_psi: float = param('projected ILOS: horizontal look-ahead Delta_psi', 'm',
-                             **_POSITIVE)
+                             **POSITIVE)
     width_z: float = param('projected ILOS: width of the schedule g(z_e) = 1/(1+(z_e/w)^2)',
-                           'm', **_POSITIVE)
+                           'm', **POSITIVE)
     width_y: float = param('projected ILOS: width of the schedule g(y_e) = 1/(1+(y_e/w)^2)',
-                           'm', **_POSITIVE)
+                           'm', **POSITIVE)
     lag_theta: float = param('projected ILOS: width of the schedule in theta_e - theta_ed',
-                             'rad', **_POSITIVE)
+                             'rad', **POSITIVE)
     lag_psi: float = param('projected ILOS: width of the schedule in psi_e - psi_ed', 'rad',
-                           **_POSITIVE)
+                           **POSITIVE)
     alpha_bound: float = param('projected ILOS: projection bound on |alpha_hat| (tan alpha)',
-                               **_POSITIVE)
+                               **POSITIVE)
     beta_bound: float = param('projected ILOS: projection bound on |beta_hat| (tan beta)',
-                              **_POSITIVE)
+                              **POSITIVE)
     margin: float = param('projected ILOS: band beyond a bound where the outward rate goes '
-                          'to 0', **_POSITIVE)
+                          'to 0', **POSITIVE)
 
     @classmethod
     def from_parameters(cls, params, source='guidance parameters'):

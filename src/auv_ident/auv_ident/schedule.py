@@ -38,7 +38,7 @@ import math
 from typing import NamedTuple
 
 from auv_common.angles import wrap_to_pi
-from auv_common.schema import ANY, FLOAT, INT, Schema, Spec
+from auv_common.schema import ANY, FLOAT, INT, POSITIVE, Schema, Spec
 
 
 class Command(NamedTuple):
@@ -103,7 +103,6 @@ class DepthLoop(NamedTuple):
 
 
 _PLAN = 'the manoeuvre plan is fixed at start'
-_POSITIVE = {'low': 0.0, 'low_open': True}
 
 
 def _spec(description, unit='', kind=ANY, **bounds):
@@ -119,40 +118,40 @@ PARAMETERS = Schema({
                        FLOAT),
     'depth_max': _spec('deepest depth allowed: below it the manoeuvres abort', 'm', FLOAT),
     'time_limit': _spec('time after the first instant at which the manoeuvres abort', 's',
-                        FLOAT, **_POSITIVE),
+                        FLOAT, **POSITIVE),
     'settle': _spec('straight, depth-held running before each manoeuvre', 's', FLOAT,
                     low=0.0),
     'dive.rpm': _spec('rpm of the dive to the working depth'),
     'dive.duration': _spec('duration of the dive to the working depth', 's', FLOAT,
-                           **_POSITIVE),
+                           **POSITIVE),
     'rpm_ladder.rpm': _spec('rpm steps of the ladder (depth and heading held)'),
-    'rpm_ladder.hold': _spec('time each rpm step is held', 's', FLOAT, **_POSITIVE),
+    'rpm_ladder.hold': _spec('time each rpm step is held', 's', FLOAT, **POSITIVE),
     'circles.rpm': _spec('rpm of the turning circles'),
     'circles.rudder_fraction': _spec('rudder angles of the circles, fractions of the fin '
                                      'limit (each flown to one side, then the other)'),
-    'circles.hold': _spec('time each turning circle is held', 's', FLOAT, **_POSITIVE),
+    'circles.hold': _spec('time each turning circle is held', 's', FLOAT, **POSITIVE),
     'zigzag.rpm': _spec('rpm of the zig-zags'),
     'zigzag.angles_deg': _spec('zig-zags: rudder angle = heading change that reverses it, '
                                'deg (the rudder clipped to the fin limit)'),
     'zigzag.switches': _spec('rudder reversals of each zig-zag', kind=INT, low=1),
     'zigzag.timeout': _spec('longest a zig-zag may take (then the next manoeuvre)', 's',
-                            FLOAT, **_POSITIVE),
+                            FLOAT, **POSITIVE),
     'pitch_steps.rpm': _spec('rpm of the pitch steps'),
     'pitch_steps.stern_deg': _spec('stern-plane angles held open loop, deg (clipped to the '
                                    'fin limit)'),
     'pitch_steps.hold': _spec('time each stern-plane angle is held', 's', FLOAT,
-                              **_POSITIVE),
+                              **POSITIVE),
     'pitch_steps.recover': _spec('depth holding after each pitch step', 's', FLOAT,
-                                 **_POSITIVE),
+                                 **POSITIVE),
     'depth_steps.rpm': _spec('rpm of the depth steps'),
     'depth_steps.depths': _spec('depth references stepped through, m'),
-    'depth_steps.hold': _spec('time each depth reference is held', 's', FLOAT, **_POSITIVE),
+    'depth_steps.hold': _spec('time each depth reference is held', 's', FLOAT, **POSITIVE),
     'depth_hold.k_z': _spec('depth loop: pitch reference per depth error', 'rad/m', FLOAT,
-                            **_POSITIVE),
+                            **POSITIVE),
     'depth_hold.pitch_max_deg': _spec('depth loop: largest pitch reference', 'deg', FLOAT,
-                                      **_POSITIVE),
+                                      **POSITIVE),
     'depth_hold.k_theta': _spec('depth loop: stern plane per pitch error', 'rad/rad', FLOAT,
-                                **_POSITIVE),
+                                **POSITIVE),
     'depth_hold.k_q': _spec('depth loop: stern plane per pitch rate', 'rad/(rad/s)', FLOAT,
                             low=0.0),
     'heading_hold.k_psi': _spec('heading loop of the straight runs: rudder per heading '

@@ -7,29 +7,28 @@
 """
 
 from auv_common.params import ConfigError, vehicle_from_parameters
-from auv_common.schema import STR, Schema, Spec
+from auv_common.schema import POSITIVE, STR, Schema, Spec
 from auv_path.feasibility import MODES, check_mode, check_path, maneuver_limits
 from auv_path.fitting import fit_path
 from auv_path.waypoint_path import path_from_parameters
 from auv_path.virtual_target import START_MODES, VirtualTarget
 
 
-_POSITIVE = {'low': 0.0, 'low_open': True}
 
 # The path node's parameters whose checks are the schema's (the path's geometry, the
 # fit and the feasibility check their own: waypoint_path, fitting, feasibility).
 PARAMETERS = Schema({
     'path.sample_spacing': Spec('spacing of the poses of the published nav_msgs/Path', 'm',
-                                **_POSITIVE),
+                                **POSITIVE),
     'path.feasibility': Spec("at start, a path the vehicle cannot hold at u_rd: 'warn' (log) "
                              "or 'refuse' (do not start)", kind=STR, choices=MODES),
     'target.k1': Spec('adaptive gain of (7): d_x_hat rate = k1 x_e', '1/s^2', low=0.0),
-    'target.k2': Spec('along-track gain of (7)', '1/s', **_POSITIVE),
+    'target.k2': Spec('along-track gain of (7)', '1/s', **POSITIVE),
     'target.start': Spec('initial target: path_start (at target.s0) or nearest (to the '
                          'vehicle)', kind=STR, choices=START_MODES),
     'target.end_band': Spec('the path is complete when the vehicle is within this distance '
                             'of the path end (the target holds at the end until then)', 'm',
-                            **_POSITIVE),
+                            **POSITIVE),
 })
 
 
