@@ -23,6 +23,7 @@ from sensor_msgs.msg import JointState
 from auv_bringup import verdict
 from auv_bringup.launcher import ros_environment
 from auv_common import interfaces
+from auv_common.cdr import header_stamp_ns
 from auv_common.params import ConfigError, node_defaults
 from auv_common.ros_io import (fill_odometry, fill_twist, ns_to_stamp, qos_for, read_odometry,
                                seconds_to_ns, stamp_to_ns)
@@ -391,10 +392,11 @@ def test_a_normal_run_is_complete(tmp_path):
     assert ('publishers of /auv/target, /auv/path/errors, /auv/guidance/reference, '
             '/auv/actuator_cmd, /auv/wrench_cmd matched: recording /auv/odometry') in log, log
     # A copy without the first 4 instants of path/errors (a recorder that matched the
-    # path node late) is degraded, by the bag alone.
+    # path node late) is degraded, by the bag alone. (By stamp, not by index: the plant's
+    # start-up republishes instant 0, and the path node may answer it more than once.)
     thinned = tmp_path / 'thinned'
-    copy_bag(result.bag_dir, thinned, drop=lambda topic, k: topic == '/auv/path/errors'
-             and k < 4)
+    copy_bag(result.bag_dir, thinned, drop=lambda topic, raw: topic == '/auv/path/errors'
+             and header_stamp_ns(raw) < 4 * 100_000_000)
     code, text = judge_bag(thinned)
     assert (code, text) == (verdict.DEGRADED_EXIT, 'degraded: recording lost messages: '
                             'path/errors: 4 of 151 instants missing from the bag'), text
@@ -402,16 +404,13 @@ def test_a_normal_run_is_complete(tmp_path):
 
 def copy_bag(source, target, drop):
     """A copy of bag `source` at `target` (our BagWriter) without the messages for which
-    drop(topic, k) is true (k: the message's index on its topic)."""
+    drop(topic, raw) is true (raw: the message's CDR bytes)."""
     from rosbags.rosbag2 import Reader
     from auv_bag.bag_writer import BagWriter
     with Reader(source) as reader, BagWriter(str(target)) as writer:
         out = {c.id: writer.add_topic(c.topic, c.msgtype, []) for c in reader.connections}
-        seen = {}
         for connection, log_ns, raw in reader.messages():
-            k = seen.get(connection.topic, 0)
-            seen[connection.topic] = k + 1
-            if not drop(connection.topic, k):
+            if not drop(connection.topic, raw):
                 writer.write(out[connection.id], raw, log_ns)
 
 
