@@ -17,6 +17,7 @@ NS = interfaces.NAMESPACE + '/'
 # the autopilot on a loaded machine, which would otherwise read as the time stopping at
 # an earlier instant.
 TIMEOUT = 3.0
+HEALTH_PERIOD = 1.0       # the autopilot's health_period here, wall s
 NODES = (('auv_controller', 'autopilot'), ('auv_guidance', 'guidance'), ('auv_path', 'path'))
 
 
@@ -32,7 +33,8 @@ def start_graph(launcher, ros_node, tmp_path, duration, plant=None, common=None)
         '/**/plant': {'ros__parameters': {'initial.eta': [0.0, 0.0, 5.0, 0.0, 0.0, 0.0],
                                           'duration': duration, 'start_subscribers': 4,
                                           **(plant or {})}},
-        '/**/autopilot': {'ros__parameters': {'safe.reference_timeout': TIMEOUT}}}))
+        '/**/autopilot': {'ros__parameters': {'safe.reference_timeout': TIMEOUT,
+                                               'health_period': HEALTH_PERIOD}}}))
     stamps, statuses, commands = [], [], []
     ros_node.create_subscription(Odometry, NS + interfaces.ODOMETRY.name,
                                  lambda m: stamps.append(stamp_to_ns(m.header.stamp)),
@@ -70,10 +72,14 @@ def test_a_plant_that_stops_advancing_is_no_missing_reference(launcher, ros_node
     # writer repairs what we missed): wait for the last instant, then none beyond it.
     assert ros_node.spin_until(lambda: max(stamps) >= 5_000_000_000, 30.0), max(stamps)
     assert max(stamps) == 5_000_000_000
-    # Several timeouts later it still is no error; then the graph is stopped as the runner
-    # stops it (plant first) and no node has logged an ERROR.
-    assert not ros_node.spin_until(lambda: any(s.level == DiagnosticStatus.ERROR
-                                               for s in statuses), 4 * TIMEOUT)
+    # Several timeouts later it still is no error: the autopilot's periodic statuses (one
+    # every HEALTH_PERIOD wall s) keep coming, four timeouts' worth after it said so, and
+    # none is an ERROR. Then the graph is stopped as the runner stops it (plant first)
+    # and no node has logged an ERROR.
+    first = next(k for k, s in enumerate(statuses) if s is said)
+    later = first + 1 + int(4 * TIMEOUT / HEALTH_PERIOD)
+    assert ros_node.spin_until(lambda: len(statuses) > later, 120.0), len(statuses) - first
+    assert [s.message for s in statuses[first:] if s.level == DiagnosticStatus.ERROR] == []
     for name in ('plant', 'path', 'guidance', 'autopilot'):
         assert launcher.stop(procs[name]) == 0, name
     for name, proc in procs.items():
