@@ -11,6 +11,8 @@ import time
 
 from rclpy.clock import Clock, ClockType
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import serialize_message
+from std_msgs.msg import String
 
 from auv_bag.bag_schema import INFINITE_NS, QosProfile
 from auv_bag.bag_writer import COMPRESSIONS, BagWriter, default_bag_name
@@ -18,7 +20,8 @@ from auv_common import interfaces, ros_io
 from auv_common.cdr import clock_ns
 from auv_common.graph_node import GraphNode, run_node
 from auv_common.interfaces import full_name
-from auv_common.params import ConfigError
+from auv_common.files import FileProblem, read_bounded
+from auv_common.params import MAX_FILE_BYTES, ConfigError
 from auv_common.schema import ANY, BOOL, FLOAT, INT, POSITIVE, STR, Schema, Spec
 
 CLOCK_TOPIC = interfaces.CLOCK.name
@@ -172,6 +175,20 @@ PARAMETERS = Schema({
 })
 
 
+def open_bag(p):
+    """The BagWriter of the recorder's parameters output, chunk_size, compression and
+    flush_period; ConfigError when the folder exists or cannot be created."""
+    output = p['output'] or default_bag_name()
+    try:
+        return BagWriter(output, chunk_size=int(p['chunk_size']), compression=p['compression'],
+                         flush_period=float(p['flush_period']))
+    except FileExistsError as error:
+        raise ConfigError(f'recorder: output: {error}') from None
+    except OSError as error:   # a read-only or immutable folder, a full disk
+        raise ConfigError(f'recorder: output: the bag folder {output} cannot be '
+                          f'created: {error.strerror or error}') from None
+
+
 class Recorder(GraphNode):
     """Records topics to a bag; `close()` finalizes it."""
 
@@ -193,8 +210,34 @@ class Recorder(GraphNode):
         self.record_all = bool(p['all'])
         self.use_sim_time = bool(self.get_parameter('use_sim_time').value)
         self.clock_wait = float(p['clock_wait'])
-        # The graph's answers that are recorded join start_after (the launch file's; it
-        # lists only the nodes it starts, so an empty name is a mistake, not "none").
+        self.gate = self._start_gate(p)
+        self.bag = open_bag(p)
+        self.write_error = ''   # the failed write that stopped the recording ('' none)
+        self.sim_ns = None                  # last /clock, ns
+        self.wall_mode = not self.use_sim_time
+        self.pending = []                   # (topic, type, data, wall ns) before the first /clock
+        self.subscriptions_by_topic = {}    # topic -> (subscription, type)
+        self.started_wall = time.monotonic()
+        self.cpu0 = _cpu_seconds()
+        self._closed = False
+        self._count_at_last_look = None   # still_receiving
+        self.answers = [t for t in self.gate.topics if t in self.wanted]
+        self._subscribe_known()
+        if p['scenario_file']:
+            self._record_scenario(p['scenario_file'])
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(float(p['discovery_period']), self._poll, clock=steady)
+        self._poll()
+        self.get_logger().info(
+            f'recording {len(self.subscriptions_by_topic)} topics to {self.bag.bag_dir} '
+            f'({"sim" if self.use_sim_time else "wall"} time'
+            f'{", all topics" if self.record_all else ""})')
+
+    def _start_gate(self, p):
+        """The StartGate of parameters start_after and graph_answers: the graph's answers
+        that are recorded join start_after (the launch file's; it lists only the nodes it
+        starts, so an empty name is a mistake, not "none"). ConfigError when an answer is
+        not recorded or start_after names a topic not recorded."""
         if any(not t for t in p['graph_answers'] or []):
             raise ConfigError(f"recorder: graph_answers has an empty topic name: "
                               f"{list(p['graph_answers'])}")
@@ -208,43 +251,28 @@ class Recorder(GraphNode):
                               "their nodes wait for the recorder's subscriptions to them "
                               'before the graph starts; add them to topics or leave topics '
                               'empty')
-        self.gate = StartGate(full_name(interfaces.ODOMETRY.name, self.get_namespace()),
-                              list(p['start_after'] or []) + [
-                                  t for t in answers if t in self.wanted and t in known
-                                  and t not in (p['start_after'] or [])])
-        if self.gate.held is not None and self.gate.held not in self.wanted:
-            self.gate.held = None   # odometry is not recorded: nothing to hold
-        unknown = [t for t in self.gate.topics if t not in self.wanted or t not in known]
-        if self.gate.held is not None and unknown:
+        known = self.known
+        gate = StartGate(full_name(interfaces.ODOMETRY.name, self.get_namespace()),
+                         list(p['start_after'] or []) + [
+                             t for t in answers if t in self.wanted and t in known
+                             and t not in (p['start_after'] or [])])
+        if gate.held is not None and gate.held not in self.wanted:
+            gate.held = None   # odometry is not recorded: nothing to hold
+        unknown = [t for t in gate.topics if t not in self.wanted or t not in known]
+        if gate.held is not None and unknown:
             raise ConfigError(f'recorder: start_after names topics it does not record: '
                               f'{unknown}')
-        output = p['output'] or default_bag_name()
-        try:
-            self.bag = BagWriter(output, chunk_size=int(p['chunk_size']),
-                                 compression=p['compression'],
-                                 flush_period=float(p['flush_period']))
-        except FileExistsError as error:
-            raise ConfigError(f'recorder: output: {error}') from None
-        except OSError as error:   # a read-only or immutable folder, a full disk
-            raise ConfigError(f'recorder: output: the bag folder {output} cannot be '
-                              f'created: {error.strerror or error}') from None
-        self.write_error = ''   # the failed write that stopped the recording ('' none)
-        self.sim_ns = None                  # last /clock, ns
-        self.wall_mode = not self.use_sim_time
-        self.pending = []                   # (topic, type, data, wall ns) before the first /clock
-        self.subscriptions_by_topic = {}    # topic -> (subscription, type)
-        self.started_wall = time.monotonic()
-        self.cpu0 = _cpu_seconds()
-        self._closed = False
-        self._count_at_last_look = None   # still_receiving
-        self.answers = [t for t in self.gate.topics if t in self.wanted]
-        # Subscribe now to every wanted topic whose type we know, so that nothing
-        # published after the recorder is up is missed; the others on discovery. The
-        # odometry waits for start_after (StartGate). The graph's answers wait for their
-        # publishers, to ask for what they offer (ours: reliable volatile; a publisher
-        # of another make offering transient local gets a transient-local reader). That
-        # the answers' publishers have matched this reader on their side too is their
-        # nodes' start gate (auv_common.answer_gate, parameter recorded_by).
+        return gate
+
+    def _subscribe_known(self):
+        """Subscribe now to every wanted topic whose type we know, so that nothing
+        published after the recorder is up is missed; the others on discovery. The
+        odometry waits for start_after (StartGate). The graph's answers wait for their
+        publishers, to ask for what they offer (ours: reliable volatile; a publisher
+        of another make offering transient local gets a transient-local reader). That
+        the answers' publishers have matched this reader on their side too is their
+        nodes' start gate (auv_common.answer_gate, parameter recorded_by)."""
+        known = self.known
         for name in sorted(self.wanted):
             if name in known and not self.gate.holds(name) and known[name].qos != 'answer':
                 self._subscribe(name, known[name].type,
@@ -256,23 +284,10 @@ class Recorder(GraphNode):
             self._subscribe(CLOCK_TOPIC, interfaces.CLOCK.type,
                             known_qos(interfaces.CLOCK, self.reliable_volatile),
                             record=CLOCK_TOPIC in self.wanted)
-        if p['scenario_file']:
-            self._record_scenario(p['scenario_file'])
-        steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.create_timer(float(p['discovery_period']), self._poll, clock=steady)
-        self._poll()
-        self.get_logger().info(
-            f'recording {len(self.subscriptions_by_topic)} topics to {self.bag.bag_dir} '
-            f'({"sim" if self.use_sim_time else "wall"} time'
-            f'{", all topics" if self.record_all else ""})')
 
     def _record_scenario(self, path):
         """The scenario file's text into the bag as <namespace>/scenario (logged with the
         first message of the run)."""
-        from rclpy.serialization import serialize_message
-        from std_msgs.msg import String
-        from auv_common.files import FileProblem, read_bounded
-        from auv_common.params import MAX_FILE_BYTES
         try:   # a FIFO would block the recorder
             text = read_bounded(path, MAX_FILE_BYTES, 'a scenario file').decode('utf-8')
         except (FileProblem, UnicodeDecodeError) as error:
