@@ -10,9 +10,13 @@ import os
 from dataclasses import dataclass
 
 from mcap.reader import make_reader
+from mcap.records import Channel, Chunk, Message
+from mcap.records import Schema as McapSchema
+from rosbags.rosbag2 import Reader
 
 from auv_bag import bag_schema, mcap_records
 from auv_bag.bag_schema import QosProfile, parse_qos_profiles
+from auv_common.params import ConfigError
 from auv_common.schema import ANY, BOOL, FLOAT, STR, Schema, Spec
 
 # rosbag2 offers its default history on playback when the recorded one is not usable
@@ -113,47 +117,71 @@ def _topic(name, type_name, qos_profiles):
     return BagTopic(name, type_name, tuple(qos_profiles))
 
 
+def _summary(path):
+    """The MCAP file's summary, None when it has none that reads (the check says why)."""
+    try:
+        with open(path, 'rb') as stream:
+            return make_reader(stream).get_summary()
+    except OSError as error:
+        raise ValueError(f'{path}: cannot read: {error.strerror}') from None
+    except Exception:  # noqa: BLE001 - mcap raises several kinds; the check says why
+        return None
+
+
+@dataclass
+class _Records:
+    """What a record-by-record read of an MCAP file found (see _read_records)."""
+
+    schemas: dict
+    channels: dict
+    damage: object = None      # the McapDamage that stopped the read, None: none
+    count: int = 0             # messages
+    chunks: int = 0
+    without_crc: int = 0       # chunks written without a CRC
+
+
+def _read_records(path, kept):
+    """Every record of the MCAP file at `path`, checked (mcap_records): its schemas,
+    channels, messages counted (and appended to `kept` as (channel id, log time, data)
+    when it is a list), chunks and chunks without a CRC."""
+    found = _Records({}, {})
+    try:
+        for _offset, _chunk, record in mcap_records.records(path):
+            if isinstance(record, Chunk):
+                found.chunks += 1
+                found.without_crc += record.uncompressed_crc == 0
+            elif isinstance(record, McapSchema):
+                found.schemas.setdefault(record.id, record)
+            elif isinstance(record, Channel):
+                found.channels.setdefault(record.id, record)
+            elif isinstance(record, Message):
+                found.count += 1
+                if kept is not None:
+                    kept.append((record.channel_id, record.log_time, record.data))
+    except mcap_records.McapDamage as error:
+        found.damage = error
+    except OSError as error:
+        raise ValueError(f'{path}: cannot read: {error.strerror}') from None
+    return found
+
+
 class _McapFile:
     """One MCAP file, checked record by record when opened (see BagReader)."""
 
     def __init__(self, path):
-        from mcap.records import Channel, Chunk, Message, Schema
         self.path = path
         self.lost = ''
         self.unchecked = ''
         self.damaged = ''
-        try:
-            with open(path, 'rb') as stream:
-                summary = make_reader(stream).get_summary()
-        except OSError as error:
-            raise ValueError(f'{path}: cannot read: {error.strerror}') from None
-        except Exception:  # noqa: BLE001 - mcap raises several kinds; the check says why
-            summary = None
+        summary = _summary(path)
         # Without a chunk index the messages are kept from the check, to be sorted.
         self._kept = [] if summary is None or not summary.chunk_indexes else None
-        schemas, channels, damage = {}, {}, None
-        count, chunks, without_crc = 0, 0, 0
-        try:
-            for _offset, _chunk, record in mcap_records.records(path):
-                if isinstance(record, Chunk):
-                    chunks += 1
-                    without_crc += record.uncompressed_crc == 0
-                elif isinstance(record, Schema):
-                    schemas.setdefault(record.id, record)
-                elif isinstance(record, Channel):
-                    channels.setdefault(record.id, record)
-                elif isinstance(record, Message):
-                    count += 1
-                    if self._kept is not None:
-                        self._kept.append((record.channel_id, record.log_time, record.data))
-        except mcap_records.McapDamage as error:
-            damage = error
-        except OSError as error:
-            raise ValueError(f'{path}: cannot read: {error.strerror}') from None
+        found = _read_records(path, self._kept)
+        damage, count = found.damage, found.count
         self.topics = {}
         self._topic_of = {}
-        for cid, channel in channels.items():
-            schema = schemas.get(channel.schema_id)
+        for cid, channel in found.channels.items():
+            schema = found.schemas.get(channel.schema_id)
             if schema is None:
                 continue
             self._topic_of[cid] = channel.topic
@@ -172,9 +200,9 @@ class _McapFile:
             raise ValueError(f'{path}: {count} messages readable but its statistics '
                              f'announce {stats.message_count}: the bag is damaged: nothing '
                              f'was played (nothing altered is ever played)')
-        if without_crc:
-            self.unchecked = (f'{path}: {without_crc} of {chunks} chunks were written '
-                              f'without a CRC: their data could not be checked')
+        if found.without_crc:
+            self.unchecked = (f'{path}: {found.without_crc} of {found.chunks} chunks were '
+                              f'written without a CRC: their data could not be checked')
         self.message_count = count
         if self._kept is not None:
             self._kept.sort(key=lambda item: item[1])    # stable: ties in file order
@@ -206,7 +234,6 @@ class _RosbagsBag:
     """An SQLite3 bag (all its files), read with rosbags.rosbag2.Reader."""
 
     def __init__(self, folder, files):
-        from rosbags.rosbag2 import Reader
         self.path = folder
         self.lost = ''
         self.unchecked = ''       # SQLite3 has no checksums to check: said in the docs
@@ -227,7 +254,6 @@ class _RosbagsBag:
             raise ValueError(f'{folder}: not a playable bag (no topic in {files})')
 
     def messages(self, wanted):
-        from rosbags.rosbag2 import Reader
         try:
             with Reader(self.path) as reader:
                 connections = [c for c in reader.connections
@@ -357,7 +383,6 @@ PARAMETERS = Schema({
 def check_parameters(p, source='replay'):
     """The replay's parameter ranges (node and scenario loader; the bag itself is checked
     when it is opened): ConfigError naming the key."""
-    from auv_common.params import ConfigError
     PARAMETERS.check(p, source)
     try:
         parse_rate(p['rate'])
