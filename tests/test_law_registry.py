@@ -14,6 +14,7 @@ from auv_batch.batch import BatchRun
 from auv_bringup.scenario import load_scenario
 from auv_common.params import ConfigError, node_defaults, vehicle_from_parameters
 from auv_common.reference import Reference
+from auv_common.schema import POSITIVE, build, param
 from auv_controller import autopilot
 from auv_controller.law_protocol import AutopilotLaw
 from auv_guidance import laws
@@ -68,12 +69,12 @@ def test_an_unknown_law_is_one_line_naming_the_registered():
 # --- A law of the test's own: plain line of sight, no integral action ---
 @dataclass(frozen=True)
 class PursuitGains:
-    u_rd: float
-    delta: float
+    u_rd: float = param('desired relative surge speed', 'm/s', key='u_rd', **POSITIVE)
+    delta: float = param('pursuit LOS: look-ahead distance Delta', 'm', **POSITIVE)
 
     @classmethod
     def from_parameters(cls, params, source='guidance parameters'):
-        return cls(float(params['u_rd']), float(params['pursuit.delta']))
+        return build(cls, 'pursuit.', params, source)
 
 
 class PursuitLOS:
@@ -118,15 +119,16 @@ def test_a_registered_law_flies_a_scenario_in_batch(pursuit):
                       GuidanceLaw)
     with pytest.raises(ValueError, match='registered already'):
         laws.register('pursuit_los', laws.REGISTRY['pursuit_los'])
+    # the law's section (config/ knows no pursuit.*) is validated as a shipped law's is:
+    # by its gains' Specs
     scenario = load_scenario(overrides={
         'path': {'path.waypoints': [0.0, 0.0, 5.0, 80.0, 0.0, 5.0],
                  'path.segment_types': ['line']},
         'plant': {'initial.eta': [0.0, 6.0, 8.0, 0.0, 0.0, 0.0],
                   'current.velocity': [0.0, 0.0, 0.0]},
+        'guidance': {'law': 'pursuit_los', 'pursuit.delta': 6.0},
         'runner': {'duration': 200.0}})
-    # the test's own section (config/ knows no pursuit.*): given to the node's values
-    scenario.sections['guidance'] = dict(scenario.sections.get('guidance', {}), **{
-        'law': 'pursuit_los', 'pursuit.delta': 6.0})
+    assert scenario.node('guidance')['pursuit.delta'] == 6.0
     run = BatchRun(scenario, fast=True)
     assert isinstance(run.guidance, PursuitLOS)
     result = run.run()
@@ -136,6 +138,33 @@ def test_a_registered_law_flies_a_scenario_in_batch(pursuit):
     assert abs(y_e[0]) > 4.0 and abs(z_e[0]) > 2.0        # it started off the path
     late = result.t > result.t[-1] - 20.0                  # calm water: no offset is left
     assert np.max(np.abs(y_e[late])) < 0.2 and np.max(np.abs(z_e[late])) < 0.2
+
+
+def test_a_registered_law_has_its_keys_checked_by_the_scenario_loader(pursuit):
+    """A registered law's key is checked by its Spec (a bool or a bound, one line naming
+    it); a key no registered law has is still unknown; without the law registered its
+    section is unknown too; an unknown law is the guidance check's line."""
+    def refused(guidance):
+        with pytest.raises(ConfigError) as error:
+            load_scenario(overrides={'guidance': guidance})
+        return str(error.value)
+
+    assert refused({'law': 'pursuit_los', 'pursuit.delta': 0.0}) == \
+        'overrides: guidance.pursuit.delta must be > 0, got 0.0'
+    assert refused({'law': 'pursuit_los', 'pursuit.delta': True}) == \
+        'overrides: guidance.pursuit.delta must be a number, got True'
+    assert refused({'pursuit.gamma': 1.0}).startswith(
+        'overrides: guidance.pursuit.gamma: unknown parameter (did you mean pursuit.delta')
+    laws.unregister('pursuit_los')
+    try:
+        assert refused({'pursuit.delta': 6.0}).startswith(
+            'overrides: guidance.pursuit.delta: unknown parameter')
+        assert refused({'law': 'pursuit_los'}).endswith(
+            "law must be one of the registered guidance laws improved_ilos, classic_ilos, "
+            "projected_ilos; got 'pursuit_los'")
+    finally:
+        laws.register('pursuit_los', laws.LawEntry(PursuitGains, PursuitLOS, 'pursuit',
+                                                   'plain LOS (a test law)'))
 
 
 # --- An autopilot law of the test's own: the PID with its surge gains doubled ---

@@ -85,7 +85,7 @@ BAD = [
     ('/**', {'health_period': 0.0}, 'health_period: must be > 0'),
     ('runner', {'name': ''}, 'runner.name: must not be empty (a run name is one folder name)'),
     ('runner', {'stall_timeout': 0.0}, 'runner.stall_timeout: must be > 0'),
-    ('runner', {'recorder_nice': 25}, 'runner.recorder_nice: must be in 0..19, got 25'),
+    ('runner', {'recorder_nice': 25}, 'runner.recorder_nice: must be in [0, 19], got 25'),
     # A run name is one folder under --out, nothing else.
     ('runner', {'name': '..'}, "runner.name: must not be . or .., which name the output folder "
                                "or its parent (a run name is one folder name), got '..'"),

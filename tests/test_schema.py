@@ -214,3 +214,20 @@ def test_a_node_schema_and_config_cover_each_other(node, module, config):
     own = read_parameter_file(f'{config_dir()}/{config}').get(node, {})
     assert sorted(set(own) - set(schema) - {'use_sim_time'}) == []   # rclpy declares it
     schema.check(defaults, node)
+
+
+def test_the_runner_schema_and_config_cover_each_other_and_its_bounds_are_checked():
+    """Every runner parameter has a Spec and a default in config/run.yaml; the loader
+    refuses a value beyond a Spec's bound with one line naming the key and the bound."""
+    from auv_bringup.scenario import RUNNER
+    own = read_parameter_file(f'{config_dir()}/run.yaml')['runner']
+    assert sorted(own) == sorted(RUNNER)
+    for key, value, bound in [('duration', 0.0, 'must be > 0, got 0.0'),
+                              ('discovery_time', -1.0, 'must be > 0, got -1.0'),
+                              ('recorder_nice', -1, 'must be in [0, 19], got -1'),
+                              ('recorder_nice', 20, 'must be in [0, 19], got 20')]:
+        with pytest.raises(ConfigError) as error:
+            load_scenario(overrides={'runner': {key: value}})
+        assert str(error.value) == f'defaults: runner.{key}: {bound}'
+    assert load_scenario(overrides={'runner': {'recorder_nice': 19}}).runner[
+        'recorder_nice'] == 19

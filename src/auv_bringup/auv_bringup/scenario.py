@@ -9,6 +9,7 @@ with and what the bag records.
 """
 
 import argparse
+import glob
 import math
 import os
 import sys
@@ -16,12 +17,22 @@ import unicodedata
 
 import yaml
 
+from auv_bag import playback, recorder_node
+from auv_bringup import live_view_node
 from auv_common import navigation
 from auv_common.cli import description, did_you_mean
+from auv_common.lockstep import check_health_period
+from auv_common.mission import MissionEnd
 from auv_common.params import (EXTENDS, INT64, QOS_OVERRIDE_PREFIX, ConfigError,
-                               check_qos_override, default_files, merge_parameter_files,
-                               read_scenario_file, similar_file)
-from auv_common.schema import number
+                               check_qos_override, config_dir, default_files,
+                               merge_parameter_files, read_scenario_file, similar_file)
+from auv_common.schema import BOOL, INT, POSITIVE, STR, Schema, Spec, number
+from auv_common.sync import MODES
+from auv_controller import autopilot, autopilot_node
+from auv_dynamics import plant_node
+from auv_guidance import guidance_node, laws
+from auv_ident import maneuvers_node
+from auv_path import parameters as path_parameters
 
 NODES = ('plant', 'path', 'guidance', 'autopilot', 'recorder', 'replay', 'runner', 'maneuvers',
          'live_view')
@@ -37,6 +48,50 @@ SHARED_ONLY = {'u_rd': "the mission's speed (the guidance tracks it, the path no
                **{key: 'the navigation filter every node runs alike'
                   for key in navigation.PARAMETERS}}
 ALL_NODES = '/**'
+
+# The runner's parameters (config/run.yaml, section runner; auv_bringup.run reads them):
+# what a run is. runner.name is also checked as a folder name (check_run_name).
+RUNNER = Schema({
+    'name': Spec('run name, also the name of its folder under the output folder and of '
+                 'its bag', kind=STR),
+    'description': Spec('what the run is, one line (the report and the bag say it)', kind=STR),
+    'duration': Spec('simulated time after which the run ends', 's', **POSITIVE),
+    'stop_at_path_end': Spec('also end the run when the virtual target reaches the end of '
+                             'the path', kind=BOOL),
+    'record': Spec('record every topic to a rosbag2 (MCAP) folder', kind=BOOL),
+    'startup_timeout': Spec('wall time for the graph to take its first step', 's',
+                            **POSITIVE),
+    'stall_timeout': Spec('wall time without a step before the run is declared stalled, '
+                          'naming the node that holds it up', 's', **POSITIVE),
+    'progress_period': Spec('wall time between progress lines', 's', **POSITIVE),
+    'discovery_time': Spec('wall time the runner waits for discovery on its ROS domain '
+                           'before it starts anything', 's', **POSITIVE),
+    'parameter_services': Spec('the nodes the runner starts offer the ROS 2 parameter '
+                               'services (what `ros2 param` uses)', kind=BOOL),
+    'recorder_nice': Spec('niceness increment of the recorder process', kind=INT, low=0,
+                          high=19),
+    'view': Spec('also start enu_view (the graph in ENU/FLU for RViz and Foxglove)',
+                 kind=BOOL),
+    'live': Spec("also start live_view (the graph's topics on a Foxglove WebSocket)",
+                 kind=BOOL),
+})
+
+
+def check_runner(values, source):
+    """ConfigError '<source>: runner.<key>: must be ...' for the first runner parameter
+    of `values` outside its Spec (RUNNER), then runner.name as a folder name."""
+    for name, spec in RUNNER.items():
+        if name in values:
+            spec.check(values[name], f'{source}: runner.{name}:')
+    check_run_name(values['name'], f'{source}: runner.name')
+
+
+def registered_laws(section):
+    """The parameters of the laws registered for `section` ('guidance', 'autopilot') now,
+    those registered at run time included (auv_guidance.laws.register,
+    auv_controller.autopilot.register): a Schema, empty for another section."""
+    registry = {'guidance': laws.REGISTRY, 'autopilot': autopilot.REGISTRY}.get(section)
+    return Schema() if registry is None else Schema.of_laws(registry)
 
 
 class Scenario:
@@ -127,9 +182,8 @@ def _shown(source):
 
 def _config_root():
     try:
-        from auv_common.params import config_dir
         return os.path.join(config_dir(), '')
-    except (ImportError, LookupError, ValueError):
+    except (LookupError, ValueError):
         return os.sep + '\0'
 
 
@@ -250,6 +304,7 @@ def load_scenario(path=None, defaults=None, overrides=None):
     sections = merge_parameter_files(default_paths)
     known = {section: set(sections.get(ALL_NODES, {})) | set(values)
              for section, values in sections.items()}
+    registered = {section: registered_laws(section) for section in ('guidance', 'autopilot')}
     files = scenario_paths(path)
     layers = [layer for p in files for layer in scenario_layers(p)]
     if overrides:
@@ -273,14 +328,26 @@ def load_scenario(path=None, defaults=None, overrides=None):
                     continue
                 default = _default_for(sections, section, key)
                 if default is None and key not in known.get(section, set()):
-                    raise ConfigError(f'{source}: {section}.{key}: unknown parameter'
-                                      f'{did_you_mean(key, known.get(section, set()))}')
+                    sections.setdefault(section, {})[key] = _check_registered(
+                        source, section, key, value, known, registered)
+                    continue
                 sections.setdefault(section, {})[key] = _check_value(
                     source, section, key, value, default)
     scenario = Scenario(sections, default_paths + [s for s, _, _ in layers], origins,
                         {s: by for s, _, by in layers if by})
     validate(scenario, source=' + '.join(files) if files else 'defaults')
     return scenario
+
+
+def _check_registered(source, section, key, value, known, registered):
+    """The value of a key config/ has no default of: a parameter of a law registered at
+    run time, checked by its Spec; else ConfigError 'unknown parameter'."""
+    spec = registered.get(section, Schema()).spec(key)
+    if spec is None:
+        names = known.get(section, set()) | set(registered.get(section, ()))
+        raise ConfigError(f'{source}: {section}.{key}: unknown parameter'
+                          f'{did_you_mean(key, names)}')
+    return spec.check(value, f'{source}: {section}.{key}')
 
 
 def _default_for(sections, section, key):
@@ -296,55 +363,45 @@ def _default_for(sections, section, key):
 
 
 def _check_plant(values):
-    from auv_dynamics.plant_node import check_parameters
     if values.get('use_sim_time'):
         raise ConfigError('use_sim_time: must be false for the plant (it publishes /clock '
                           'and runs on the wall clock)')
-    check_parameters(values, source='plant')
+    plant_node.check_parameters(values, source='plant')
 
 
 def _check_path(values):
-    from auv_common.lockstep import check_health_period
-    from auv_path.parameters import check_parameters
     check_health_period(values, 'path')
     try:
-        check_parameters(values)
+        path_parameters.check_parameters(values)
     except ConfigError as error:
         raise ConfigError(f'path: {error}') from None
 
 
 def _check_guidance(values):
-    from auv_guidance.guidance_node import check_parameters
-    check_parameters(values, source='guidance')
+    guidance_node.check_parameters(values, source='guidance')
 
 
 def _check_autopilot(values):
-    from auv_controller.autopilot_node import check_parameters
-    check_parameters(values, source='autopilot')
+    autopilot_node.check_parameters(values, source='autopilot')
 
 
 def _check_recorder(values):
-    from auv_bag.recorder_node import check_parameters
-    check_parameters(values, source='recorder')
+    recorder_node.check_parameters(values, source='recorder')
 
 
 def _check_replay(values):
-    from auv_bag.playback import check_parameters
-    check_parameters(values, source='replay')
+    playback.check_parameters(values, source='replay')
 
 
 def _check_maneuvers(values):
-    from auv_ident.maneuvers_node import check_parameters
-    check_parameters(values, source='maneuvers')
+    maneuvers_node.check_parameters(values, source='maneuvers')
 
 
 def _check_live_view(values):
-    from auv_bringup.live_view_node import check_parameters
-    check_parameters(values)
+    live_view_node.check_parameters(values)
 
 
 def _check_mission(values):
-    from auv_common.mission import MissionEnd
     MissionEnd.from_parameters(values, 'mission')
 
 
@@ -353,7 +410,6 @@ def _check_navigation(values):
 
 
 def _check_sync_mode(values):
-    from auv_common.sync import MODES
     if values['sync_mode'] not in MODES:
         raise ConfigError(f'sync_mode: must be one of {MODES}, got {values["sync_mode"]!r}')
 
@@ -429,15 +485,7 @@ def check_periods(scenario, source):
 
 def validate(scenario, source):
     """Check the meaning of the resolved parameters; errors name the source file."""
-    runner = scenario.runner
-    for key in ('duration', 'startup_timeout', 'stall_timeout', 'progress_period',
-                'discovery_time'):
-        if not runner[key] > 0.0:
-            raise ConfigError(f'{source}: runner.{key}: must be > 0, got {runner[key]}')
-    if not 0 <= runner['recorder_nice'] <= 19:
-        raise ConfigError(f'{source}: runner.recorder_nice: must be in 0..19, got '
-                          f'{runner["recorder_nice"]}')
-    check_run_name(runner['name'], f'{source}: runner.name')
+    check_runner(scenario.runner, source)
     period = scenario.node('plant')['control_period']
     if not period > 0.0:
         raise ConfigError(f'{source}: control_period: must be > 0, got {period}')
@@ -485,8 +533,6 @@ def resolve_shipped(out_dir, source_dir=None):
     auv_bringup's setup.py writes them at build time into share/auv_bringup/scenarios.
     Returns the paths written; a shipped file that does not resolve is a ConfigError
     (the build fails, naming it)."""
-    import glob
-    from auv_common.params import config_dir
     source_dir = source_dir or os.path.join(config_dir(), 'scenarios')
     os.makedirs(out_dir, exist_ok=True)
     written = []
@@ -514,8 +560,7 @@ def main(argv=None):
     scenario = load_from_command_line(args.scenario)
     if scenario is None:
         return 2
-    from auv_path.parameters import check_path_parameters
-    changes, warnings = check_path_parameters(scenario.node('path'))
+    changes, warnings = path_parameters.check_path_parameters(scenario.node('path'))
     for change in changes:
         print(f'note: path.fit_to_vehicle: {change}', file=sys.stderr)
     for warning in warnings:
