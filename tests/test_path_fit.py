@@ -40,9 +40,9 @@ def test_the_papers_path_is_unchanged_for_the_remus(layers):
     26.8 / 1.5 deg): no change, the same numbers at every arc length."""
     fitted = scenario(*layers).node('path')
     plain = load_scenario([os.path.join(SCENARIOS, f) for f in layers] or None).node('path')
-    path, _ = path_and_target(fitted)
-    reference, _ = path_and_target(plain)
-    assert path.fit_changes == [] and reference.fit_changes == []
+    (path, changes), _ = path_and_target(fitted)
+    (reference, reference_changes), _ = path_and_target(plain)
+    assert changes == () and reference_changes == ()
     assert path.length == reference.length
     for s in np.linspace(0.0, path.length, 97):
         a, b = path.evaluate(s), reference.evaluate(s)
@@ -56,7 +56,8 @@ def test_tight_fillets_become_flyable_segment_by_segment():
     allowed = fit_limits(limits, 0.0, 1.5)
     assert fitted['path.fillet_radius'] == pytest.approx(1.5 * limits.pitch_radius, rel=1e-9)
     assert check_path(path, allowed) == []
-    assert check_path(path_and_target(values)[0], limits) == []
+    built, _ = path_and_target(values)   # the node's construction: the path and its changes
+    assert check_path(built.path, limits) == [] and built.changes == tuple(changes)
     assert changes[0] == f'path.fillet_radius 3 -> {1.5 * limits.pitch_radius:.3f} m'
     named = [c.split(':')[0] for c in changes[1:]]
     assert named == ['junction at waypoint 2 (0, -20, 45)'] + [
@@ -157,8 +158,8 @@ def test_a_vehicle_the_laws_were_not_tuned_on_flies_the_fitted_paper_path(tmp_pa
         after = result.t >= 150.0
         distance = np.hypot(result.errors[after, 1], result.errors[after, 2])
         rpm = result.commands[after, 0] * 60.0 / (2.0 * math.pi)
-        end = path_and_target(sc.node('path'))[0].evaluate(
-            path_and_target(sc.node('path'))[0].length).position
+        built = path_and_target(sc.node('path'))[0].path
+        end = built.evaluate(built.length).position
         return result, float(distance.mean()), float(
             np.linalg.norm(result.eta[-1, :3] - end)), rpm
 

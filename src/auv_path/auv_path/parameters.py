@@ -6,14 +6,19 @@
 (1-based).
 """
 
+from typing import NamedTuple
+
+from auv_common.mission import MissionEnd
 from auv_common.params import ConfigError, vehicle_from_parameters
 from auv_common.schema import POSITIVE, STR, Schema, Spec
+from auv_path.envelope import Envelope
 from auv_path.feasibility import MODES, check_mode, check_path, maneuver_limits
 from auv_path.fitting import fit_path
-from auv_path.waypoint_path import path_from_parameters
+from auv_path.geometry import Path3D
+from auv_path.mission_target import MissionTarget, check_end_timeout
+from auv_path.time_step import check_period
 from auv_path.virtual_target import START_MODES, VirtualTarget
-
-
+from auv_path.waypoint_path import path_from_parameters
 
 # The path node's parameters whose checks are the schema's (the path's geometry, the
 # fit and the feasibility check their own: waypoint_path, fitting, feasibility).
@@ -32,48 +37,62 @@ PARAMETERS = Schema({
 })
 
 
+class FittedPath(NamedTuple):
+    """The path the node's parameters make (`path`, a Path3D) and what fitting it to the
+    vehicle changed (`changes`, a tuple of sentences; empty: the path as given, or
+    path.fit_to_vehicle off)."""
+
+    path: Path3D
+    changes: tuple
+
+
 def path_and_target(values):
-    """(Path3D, VirtualTarget) from the node's parameters; the path fitted to the vehicle
-    with path.fit_to_vehicle (its `fit_changes`: the sentences of `fitted_path`)."""
+    """(FittedPath, VirtualTarget) from the node's parameters; the path fitted to the
+    vehicle with path.fit_to_vehicle."""
     PARAMETERS.check(values)   # the callers name the source (path: ...)
-    path, path.fit_changes = fitted_path(values)
-    target = VirtualTarget(path, values['target.k1'], values['target.k2'],
+    fitted = fitted_path(values)
+    target = VirtualTarget(fitted.path, values['target.k1'], values['target.k2'],
                            s0=values['target.s0'], start=values['target.start'])
-    return path, target
+    return fitted, target
 
 
 def mission_target(values, source='path'):
     """(Path3D, auv_path.mission_target.MissionTarget) from the node's parameters: the
+    path and target of fitted_mission_target, for a caller that does not report the fit
+    (the batch runner)."""
+    fitted, target = fitted_mission_target(values, source)
+    return fitted.path, target
+
+
+def fitted_mission_target(values, source='path'):
+    """(FittedPath, auv_path.mission_target.MissionTarget) from the node's parameters: the
     target of path_and_target with the mission's end (mission.*), the longest step it
     integrates (control_period) and the path's end (target.end_band,
     target.end_timeout). The path node and the batch runner build it alike. ConfigError
     naming a bad key."""
-    from auv_common.mission import MissionEnd
-    from auv_path.mission_target import MissionTarget, check_end_timeout
-    from auv_path.time_step import check_period
-    path, target = path_and_target(values)
+    fitted, target = path_and_target(values)
     try:
         period = check_period(values['control_period'])
         timeout = check_end_timeout(values['target.end_timeout'])
     except ValueError as error:
         raise ConfigError(str(error)) from None
-    return path, MissionTarget(target, MissionEnd.from_parameters(values, source),
+    return fitted, MissionTarget(target, MissionEnd.from_parameters(values, source),
                                period=period, end_band=values['target.end_band'],
                                end_timeout=timeout)
 
 
 def fitted_path(values):
-    """(Path3D, changes): the path of the parameters, fitted to the vehicle
-    (vehicle.* at u_rd, auv_path.fitting) with path.fit_to_vehicle: true, else as given
-    (no changes). ConfigError for a bad path.fit_to_vehicle or path.fit_margin."""
+    """The FittedPath of the parameters: fitted to the vehicle (vehicle.* at u_rd,
+    auv_path.fitting) with path.fit_to_vehicle: true, else as given (no changes).
+    ConfigError for a bad path.fit_to_vehicle or path.fit_margin."""
     fit = values['path.fit_to_vehicle']
     if not isinstance(fit, bool):
         raise ConfigError(f'path.fit_to_vehicle: must be true or false, got {fit!r}')
     if not fit:
-        return path_from_parameters(values), []
+        return FittedPath(path_from_parameters(values), ())
     limits = maneuver_limits(vehicle_from_parameters(values, 'path'), values['u_rd'])
     path, changes, _ = fit_path(values, limits)
-    return path, changes
+    return FittedPath(path, tuple(changes))
 
 
 def check_feasibility(values, path):
@@ -101,7 +120,6 @@ def check_parameters(values):
 def check_path_parameters(values):
     """check_parameters, returning (the fit's changes, the feasibility warnings): what
     a command line prints about the path."""
-    from auv_path.envelope import Envelope
-    path, _ = mission_target(values)
+    fitted, _ = fitted_mission_target(values)
     Envelope.from_parameters(values, 'path')
-    return path.fit_changes, check_feasibility(values, path)
+    return list(fitted.changes), check_feasibility(values, fitted.path)

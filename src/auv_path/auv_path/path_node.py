@@ -30,7 +30,7 @@ from auv_common.schema import Schema
 from auv_common.vehicle import VehicleParams
 from auv_path.envelope import Envelope, EnvelopeWatch
 from auv_path import parameters as path_parameters
-from auv_path.parameters import check_feasibility, mission_target
+from auv_path.parameters import check_feasibility, fitted_mission_target
 from auv_path.path_step import PathStep
 from auv_path.time_step import gap_text
 from auv_path.virtual_target import end_distance, output_error_rates
@@ -110,16 +110,17 @@ class PathNode(GraphNode):
         super().__init__('path')
         values = self.parameter_values
         conditioning = navigation.make_navigation(values, 'path node parameters')
-        self.path, self.target, warnings, envelope = self.configure(values)
+        fitted, self.target, warnings, envelope = self.configure(values)
+        self.path = fitted.path
         # The per-instant work (auv_path.path_step, the batch runner's too)
         self.stepper = PathStep(self.target, conditioning)
         self.envelope = EnvelopeWatch(envelope)
-        for change in self.path.fit_changes:
+        for change in fitted.changes:
             self.get_logger().info(f'path.fit_to_vehicle: {change}')
         for warning in warnings:
             self.get_logger().warning(f'path.feasibility: {warning}')
         self.end_status = {}
-        self.fit_status = {'fit_to_vehicle': '; '.join(self.path.fit_changes) or (
+        self.fit_status = {'fit_to_vehicle': '; '.join(fitted.changes) or (
             'unchanged' if values['path.fit_to_vehicle'] else 'off')}
         self.complete_sent = False
         self.holding_reported = False   # the target's hold at the end is logged once
@@ -149,17 +150,17 @@ class PathNode(GraphNode):
 
     # --- Parameters ---
     def configure(self, values):
-        """(Path3D, MissionTarget, feasibility warnings, Envelope) of `values`, by the
+        """(FittedPath, MissionTarget, feasibility warnings, Envelope) of `values`, by the
         start-up checks (with path.feasibility: refuse, an infeasible path at u_rd is an
         error)."""
         check_health_period(values, 'path')
-        path, target = mission_target(values)
+        fitted, target = fitted_mission_target(values)
         envelope = Envelope.from_parameters(values, 'path')
         # Running, the path is the one built at start (path.* are read-only; a new u_rd
         # would fit another path with path.fit_to_vehicle): check that one.
         running = getattr(self, 'path', None)
-        warnings = check_feasibility(values, path if running is None else running)
-        return path, target, warnings, envelope
+        warnings = check_feasibility(values, fitted.path if running is None else running)
+        return fitted, target, warnings, envelope
 
     def reconfigure(self, configured, changes):
         """The target's gains, its end band and wait and the envelope from the next
