@@ -331,7 +331,8 @@ def _salvage_mcap(path, collector, typestore):
     """Read an MCAP file that rosbags cannot open (no summary or footer, cut short)
     record by record with rosbags' own MCAP scanner; stop at the first unreadable
     record. Returns (messages read, what stopped the scan or '')."""
-    from rosbags.rosbag2.storage_mcap import McapReader, read_sized, read_string  # (_collect)
+    from rosbags.rosbag2.storage_mcap import (  # noqa: PLC0415 (slow import, as in _collect)
+        McapReader, read_sized, read_string)
 
     reader = McapReader(path)
     reader.bio = path.open('rb')
@@ -425,8 +426,8 @@ def _collect(bag_dir, files, collector):
     """Every readable message of the bag into `collector`: with rosbags' reader, or record
     by record where it cannot open the bag. Returns the problems met."""
     # rosbags takes half a second to import: here, not for a command's --help
-    from rosbags.rosbag2 import Reader
-    from rosbags.typesys import Stores, get_typestore
+    from rosbags.rosbag2 import Reader  # noqa: PLC0415 (slow import, not for --help)
+    from rosbags.typesys import Stores, get_typestore  # noqa: PLC0415 (as above)
     typestore = get_typestore(Stores.ROS2_JAZZY)
     problems = []
     try:

@@ -27,7 +27,8 @@ def serialize(msg):
     bytes of uninitialized memory after the data; strict readers (the `rosbags` library)
     reject such messages. The wire never carries them, so they are cut here: the shortest
     4-byte-aligned prefix that still deserializes to the same message."""
-    from rclpy.serialization import deserialize_message, serialize_message
+    from rclpy.serialization import (  # noqa: PLC0415 (the writer is rclpy-free: reindex)
+        deserialize_message, serialize_message)
     data = serialize_message(msg)
     cls = type(msg)
     best = data

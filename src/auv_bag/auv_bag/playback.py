@@ -12,7 +12,6 @@ from dataclasses import dataclass
 from mcap.reader import make_reader
 from mcap.records import Channel, Chunk, Message
 from mcap.records import Schema as McapSchema
-from rosbags.rosbag2 import Reader
 
 from auv_bag import bag_schema, mcap_records
 from auv_bag.bag_schema import QosProfile, parse_qos_profiles
@@ -234,6 +233,7 @@ class _RosbagsBag:
     """An SQLite3 bag (all its files), read with rosbags.rosbag2.Reader."""
 
     def __init__(self, folder, files):
+        from rosbags.rosbag2 import Reader  # noqa: PLC0415 (rosbags: slow import, SQLite3 only)
         self.path = folder
         self.lost = ''
         self.unchecked = ''       # SQLite3 has no checksums to check: said in the docs
@@ -254,6 +254,7 @@ class _RosbagsBag:
             raise ValueError(f'{folder}: not a playable bag (no topic in {files})')
 
     def messages(self, wanted):
+        from rosbags.rosbag2 import Reader  # noqa: PLC0415 (rosbags: slow import, SQLite3 only)
         try:
             with Reader(self.path) as reader:
                 connections = [c for c in reader.connections

@@ -63,7 +63,7 @@ def main(argv=None):
     for warning in (reader.lost, reader.unchecked):
         if warning:
             print(f'replay: warning: {warning}', file=sys.stderr)
-    from auv_bag import replay_node  # noqa: E402 (ROS imported only for a good bag)
+    from auv_bag import replay_node  # noqa: PLC0415 (ROS imported only for a good bag)
     return replay_node.main(args=[sys.argv[0], *ros])
 
 

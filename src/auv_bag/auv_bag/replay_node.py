@@ -12,10 +12,12 @@ import time
 import rclpy
 from rclpy.duration import Duration
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
 
 from auv_bag import playback
 from auv_common import interfaces, ros_io
+from auv_common.cli import node_help
 from auv_common.graph_node import GraphNode
 from auv_common.params import ConfigError, node_defaults
 
@@ -192,9 +194,6 @@ def main(args=None):
     two messages, exit 0. A bad parameter or a bad or damaged bag exits 2 (nothing
     played), missing subscribers (wait_for) 3, a record found damaged while playing 4
     (what precedes it was played)."""
-    from rclpy.signals import SignalHandlerOptions
-
-    from auv_common.cli import node_help
     node_help('replay', __doc__, 'auv_bag.replay_node', args, node_defaults)
     node = None
     stop = []   # a signal while the node is being made (its bag opened) counts too
@@ -206,8 +205,7 @@ def main(args=None):
 
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, on_signal)
-    from auv_common.ros_io import use_dds_profile
-    use_dds_profile()
+    ros_io.use_dds_profile()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     code = 0
     try:
