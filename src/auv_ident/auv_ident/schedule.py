@@ -161,67 +161,106 @@ PARAMETERS = Schema({
 })
 
 
+class _Values:
+    """The node's flat parameters read with their checks: ValueError naming the parameter."""
+
+    def __init__(self, values, rpm_max, source):
+        self.values, self.rpm_max, self.source = values, rpm_max, source
+
+    def number(self, key):
+        """The value of `key` checked against its Spec (the project's number check)."""
+        return PARAMETERS.check_one(key, self.values[key], self.source)
+
+    def rpms(self, key):
+        """The rpm (or list of rpm) of `key`, each in (0, prop_rpm_max]."""
+        value = self.values[key]
+        items = [float(v) for v in value] if isinstance(value, list) else [float(value)]
+        if not items or not all(math.isfinite(v) and 0.0 < v <= self.rpm_max for v in items):
+            raise ValueError(f'{self.source}: {key}: rpm must be in (0, prop_rpm_max = '
+                             f'{self.rpm_max:g}], got {value!r}')
+        return items
+
+    def angles(self, key, limit=math.inf):
+        """The list of `key`, each non-zero and at most `limit` in size."""
+        items = [float(v) for v in self.values[key]]
+        if not all(math.isfinite(v) and 0.0 < abs(v) <= limit for v in items):
+            raise ValueError(f'{self.source}: {key}: must be non-zero and at most {limit:g} '
+                             f'in size, got {self.values[key]!r}')
+        return items
+
+
+def _circles(read, depth, settle, fin_max):
+    """Turning circles: each rudder fraction to one side then the other."""
+    rpm, hold = read.rpms('circles.rpm')[0], read.number('circles.hold')
+    segments = []
+    for fraction in read.angles('circles.rudder_fraction', 1.0):
+        for side in (1.0, -1.0):
+            rudder = side * abs(fraction) * fin_max
+            segments.append(Segment(f'circle {math.degrees(rudder):+.1f} deg', 'hold', rpm,
+                                    hold, rudder=rudder, depth=depth, settle=settle))
+    return segments
+
+
+def _zigzags(read, depth, settle, fin_max):
+    """Zig-zags: the rudder angle (clipped to the fin limit) and the heading change that
+    reverses it."""
+    rpm, timeout = read.rpms('zigzag.rpm')[0], read.number('zigzag.timeout')
+    switches = read.number('zigzag.switches')
+    segments = []
+    for angle in read.angles('zigzag.angles_deg', 90.0):
+        a = math.radians(abs(angle))
+        segments.append(Segment(f'zigzag {abs(angle):g}/{abs(angle):g}', 'zigzag', rpm,
+                                timeout, rudder=min(a, fin_max), depth=depth, angle=a,
+                                switches=switches, settle=settle))
+    return segments
+
+
+def _pitch_steps(read, depth, settle, fin_max):
+    """Pitch steps: each stern-plane angle held open loop, then depth holding."""
+    rpm, hold = read.rpms('pitch_steps.rpm')[0], read.number('pitch_steps.hold')
+    recover = read.number('pitch_steps.recover')
+    segments = []
+    for stern in read.angles('pitch_steps.stern_deg'):
+        delta = max(-fin_max, min(fin_max, math.radians(stern)))
+        segments.append(Segment(f'stern {math.degrees(delta):+.1f} deg', 'stern', rpm, hold,
+                                stern=delta, depth=depth, settle=settle))
+        segments.append(Segment('recover', 'hold', rpm, recover, depth=depth))
+    return segments
+
+
+def _depth_steps(read, lo, hi):
+    """Depth steps: each depth reference, inside (depth_min, depth_max), held."""
+    rpm, hold = read.rpms('depth_steps.rpm')[0], read.number('depth_steps.hold')
+    segments = []
+    for target in (float(v) for v in read.values['depth_steps.depths']):
+        if not lo < target < hi:
+            raise ValueError(f'{read.source}: depth_steps.depths: {target!r} is outside '
+                             f'(depth_min, depth_max) = ({lo!r}, {hi!r})')
+        segments.append(Segment(f'depth {target:g} m', 'depth', rpm, hold, depth=target))
+    return segments
+
+
 def plan_from_parameters(values, vehicle, source='maneuvers parameters'):
     """(segments, (DepthLoop, HeadingLoop), settings) from the node's flat parameters and
     the vehicle's limits (fin_angle_max, prop_rpm_max, the signs of M_uuds and N_uudr).
     ValueError naming the parameter for a value out of its range."""
-    fin_max, rpm_max = vehicle.fin_angle_max, vehicle.prop_rpm_max
-
-    def number(key):
-        """The value of `key` checked against its Spec (the project's number check)."""
-        return PARAMETERS.check_one(key, values[key], source)
-
-    def rpms(key):
-        items = [float(v) for v in values[key]] if isinstance(values[key], list) \
-            else [float(values[key])]
-        if not items or not all(math.isfinite(v) and 0.0 < v <= rpm_max for v in items):
-            raise ValueError(f'{source}: {key}: rpm must be in (0, prop_rpm_max = '
-                             f'{rpm_max:g}], got {values[key]!r}')
-        return items
-
-    def angles(key, limit=math.inf):
-        items = [float(v) for v in values[key]]
-        if not all(math.isfinite(v) and 0.0 < abs(v) <= limit for v in items):
-            raise ValueError(f'{source}: {key}: must be non-zero and at most {limit:g} in '
-                             f'size, got {values[key]!r}')
-        return items
-
+    fin_max = vehicle.fin_angle_max
+    read = _Values(values, vehicle.prop_rpm_max, source)
+    number = read.number
     depth, lo, hi = number('depth'), number('depth_min'), number('depth_max')
     if not lo < depth < hi:
         raise ValueError(f'{source}: depth_min < depth < depth_max must hold, got '
                          f'{lo!r} < {depth!r} < {hi!r}')
     settle = number('settle')
-    segments = [Segment('dive', 'hold', rpms('dive.rpm')[0], number('dive.duration'),
+    segments = [Segment('dive', 'hold', read.rpms('dive.rpm')[0], number('dive.duration'),
                         depth=depth)]
     hold = number('rpm_ladder.hold')
-    for rpm in rpms('rpm_ladder.rpm'):
+    for rpm in read.rpms('rpm_ladder.rpm'):
         segments.append(Segment(f'rpm {rpm:g}', 'hold', rpm, hold, depth=depth))
-    rpm, hold = rpms('circles.rpm')[0], number('circles.hold')
-    for fraction in angles('circles.rudder_fraction', 1.0):
-        for side in (1.0, -1.0):
-            rudder = side * abs(fraction) * fin_max
-            segments.append(Segment(f'circle {math.degrees(rudder):+.1f} deg', 'hold', rpm,
-                                    hold, rudder=rudder, depth=depth, settle=settle))
-    rpm, timeout = rpms('zigzag.rpm')[0], number('zigzag.timeout')
-    switches = number('zigzag.switches')
-    for angle in angles('zigzag.angles_deg', 90.0):
-        a = math.radians(abs(angle))
-        segments.append(Segment(f'zigzag {abs(angle):g}/{abs(angle):g}', 'zigzag', rpm,
-                                timeout, rudder=min(a, fin_max), depth=depth, angle=a,
-                                switches=switches, settle=settle))
-    rpm, hold = rpms('pitch_steps.rpm')[0], number('pitch_steps.hold')
-    recover = number('pitch_steps.recover')
-    for stern in angles('pitch_steps.stern_deg'):
-        delta = max(-fin_max, min(fin_max, math.radians(stern)))
-        segments.append(Segment(f'stern {math.degrees(delta):+.1f} deg', 'stern', rpm, hold,
-                                stern=delta, depth=depth, settle=settle))
-        segments.append(Segment('recover', 'hold', rpm, recover, depth=depth))
-    rpm, hold = rpms('depth_steps.rpm')[0], number('depth_steps.hold')
-    for target in (float(v) for v in values['depth_steps.depths']):
-        if not lo < target < hi:
-            raise ValueError(f'{source}: depth_steps.depths: {target!r} is outside '
-                             f'(depth_min, depth_max) = ({lo!r}, {hi!r})')
-        segments.append(Segment(f'depth {target:g} m', 'depth', rpm, hold, depth=target))
+    segments += _circles(read, depth, settle, fin_max)
+    segments += _zigzags(read, depth, settle, fin_max)
+    segments += _pitch_steps(read, depth, settle, fin_max)
+    segments += _depth_steps(read, lo, hi)
     heading = HeadingLoop(number('heading_hold.k_psi'),
                           number('heading_hold.k_r'),
                           -math.copysign(1.0, vehicle.N_uudr))
