@@ -163,10 +163,16 @@ def test_autopilot_safe_state_diagnostics_and_recovery(launcher, ros_node):
     # the command) twice the timeout of wall time is no fault; once /clock runs 0.7 s past
     # the last instant (a real-time plant) the safe state, stamped with the newest
     # odometry.
+    # (The autopilot's own periodic statuses, one every 0.3 wall s, count the wall time
+    # it has run since: five of them after the odometry came are 1.2 s at least.)
     n = len(actuators)
+    seen = len(statuses(diagnostics, 'auv_controller/autopilot'))
     send(9, reference=False)
-    node.spin_until(lambda: len(actuators) > n, timeout=1.2)
+    assert node.spin_until(lambda: len(statuses(diagnostics, 'auv_controller/autopilot'))
+                           >= seen + 5, timeout=30.0), proc.describe_exit()
     assert len(actuators) == n, 'the watchdog fired while simulated time stood still'
+    assert all(s.level == DiagnosticStatus.OK
+               for s in statuses(diagnostics, 'auv_controller/autopilot')[seen:])
     from rosgraph_msgs.msg import Clock
     clock = node.create_publisher(Clock, interfaces.CLOCK.name, qos_for(interfaces.CLOCK))
     assert node.until_answered(
