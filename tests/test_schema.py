@@ -127,8 +127,8 @@ def test_param_is_a_field_without_a_default():
 def test_a_hand_started_node_describes_a_bounded_gain_and_refuses_beyond_with_its_line(
         launcher, ros_node):
     """describe_parameters (what `ros2 param describe` asks) gives the range; a set beyond
-    it is refused with the schema's line, not rclpy's 'out of range'; a bool for the
-    gain at start is one line, exit 2."""
+    it, or of a bool, is refused with the schema's line, not rclpy's 'out of range' or
+    'Wrong parameter type'; a bool for the gain at start is one line, exit 2."""
     launcher.start('auv_guidance', 'guidance', name='g_describe', remaps={'__ns': '/gdesc'})
     g = Parameters(ros_node, '/gdesc/guidance')
     future = g.client.describe_parameters(['improved.delta_psi', 'improved.k3', 'law'])
@@ -143,6 +143,9 @@ def test_a_hand_started_node_describes_a_bounded_gain_and_refuses_beyond_with_it
     assert result.reason == 'guidance node parameters: improved.k3 must be >= 0, got -0.5'
     result = g.set('improved.delta_psi', 0.0)   # in the descriptor's closed range, not > 0
     assert result.reason == 'guidance node parameters: improved.delta_psi must be > 0, got 0.0'
+    result = g.set('improved.k3', True)   # the schema's line, not rclpy's 'Wrong type'
+    assert not result.successful
+    assert result.reason == 'guidance node parameters: improved.k3 must be a number, got True'
     assert g.get(['improved.k3', 'improved.delta_psi']) == {'improved.k3': 0.02,
                                                             'improved.delta_psi': 6.0}
     bad = launcher.start('auv_guidance', 'guidance', name='g_bool',

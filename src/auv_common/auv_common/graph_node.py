@@ -34,6 +34,7 @@ ERROR naming the topic and the publishers, and reported on /diagnostics.
 
 import array
 import collections
+import cProfile
 import gc
 import os
 import signal
@@ -97,6 +98,10 @@ def plain(value):
 
 def _is_integral(value):
     return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _is_number(value):
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
 def _command_line_overrides(node):
@@ -168,8 +173,7 @@ def declare_parameters(node, descriptions, read_only=None, kind=None):
             node.declare_parameter(name, default, descriptor)
         except ParameterException:
             given = overrides[name].value if name in overrides else None
-            if isinstance(given, bool) and isinstance(default, (int, float)) \
-                    and not isinstance(default, bool):   # the project's line for a bool
+            if isinstance(given, bool) and _is_number(default):   # the project's line for it
                 number(given, f'{source}: {name}', integer=isinstance(default, int))
             raise ConfigError(f'{node.get_name()}: parameter {name}: expected '
                               f'{_type_name(default)}, got {_type_name(given)} '
@@ -262,9 +266,13 @@ class GraphNode(Node):
                 return SetParametersResult(successful=False, reason=reason)
             current = self.parameter_values.get(parameter.name)
             value = as_declared_type(plain(parameter.value), current)
+            source = f'{self.get_name()} node parameters'
             try:   # the schema's line for a value of the declared type, not rclpy's range
                 if parameter.name in self.parameter_values and type(value) is type(current):
-                    schema.check_one(parameter.name, value, f'{self.get_name()} node parameters')
+                    schema.check_one(parameter.name, value, source)
+                elif isinstance(value, bool) and _is_number(current):
+                    # the project's line for a bool, not rclpy's 'Wrong parameter type'
+                    number(value, f'{source}: {parameter.name}', integer=_is_integral(current))
             except ConfigError as error:
                 self.get_logger().warning(f'refused to set {parameter.name}: {error}')
                 return SetParametersResult(successful=False, reason=str(error))
@@ -363,7 +371,6 @@ def _profiler():
     None. For make bench's questions (where a step's CPU goes); off by default."""
     if not os.environ.get(PROFILE_ENV):
         return None
-    import cProfile  # only when profiling (AUV_PROFILE_DIR)
     profile = cProfile.Profile(time.process_time)  # CPU, not wall time (a loaded machine)
     profile.enable()
     return profile
