@@ -5,6 +5,7 @@ node stopped for longer than the bound (runner.stall_timeout, the plant's step_t
 is named, by the runner and by a plant started by hand; who_holds names the culprit."""
 
 import os
+import re
 import signal
 
 import numpy as np
@@ -17,6 +18,10 @@ from auv_common.liveness import NodeView
 from auv_common.ros_io import qos_for
 from domains import domain_for
 from test_stamps_verdict import WITH_SABOTEUR, finish, run, run_paused, saboteur
+
+# The plant's held-up report: 'no command for t = T s for W s (step_timeout): ...'
+INSTANT = re.compile(r'no command for t = ([0-9.]+) s ')
+WAITED = re.compile(r' s for ([0-9.]+) s \(step_timeout\)')
 
 S = 1_000_000_000
 LINE = {'path': {'waypoints': [0.0, 0.0, 5.0, 40.0, 0.0, 5.0], 'segment_types': ['line']}}
@@ -147,9 +152,15 @@ def test_a_plant_by_hand_names_a_lost_guidance_and_waits(launcher, ros_node, tmp
     assert 'no command for t = ' in report.message and 'guidance' in report.message, \
         report.message
     assert 'path has not answered' not in report.message
-    # Held at that instant: no step, no safe state.
-    held = max(stamps)
-    assert not ros_node.spin_until(lambda: max(stamps) > held, 3.0)
+    # Held at that instant: no step, no safe state. The plant's reports keep coming while
+    # it waits: once one says it has waited 3 s longer, no odometry beyond it has come.
+    held = round(float(INSTANT.search(report.message).group(1)) * 1e9)
+    since = float(WAITED.search(report.message).group(1))
+    assert ros_node.spin_until(lambda: float(WAITED.search(
+        held_up()[-1].message).group(1)) >= since + 3.0, 60.0), held_up()[-1].message
+    assert INSTANT.search(held_up()[-1].message).group(1) == INSTANT.search(
+        report.message).group(1), held_up()[-1].message
+    assert max(stamps) == held, (max(stamps), held)
     autopilot = statuses[liveness.STATUS_NAMES['autopilot']]
     assert not any(s.level == DiagnosticStatus.ERROR for s in autopilot), autopilot[-1].message
     values = {kv.key: kv.value for kv in held_up()[-1].values}
@@ -163,7 +174,6 @@ def test_a_flood_of_parameter_requests_does_not_starve_the_graph(tmp_path):
     parameter services on): at most CHANGES_PER_SECOND a second are checked and applied,
     the rest refused at once as busy; the run is complete, nothing held up, and (the
     value set is the one in force) on the batch runner's trajectory."""
-    import re
     from auv_common.graph_node import CHANGES_PER_SECOND
     domain = domain_for('lockstep-flood')
     scenario = short_line_run(tmp_path, 'flooded', runner={'parameter_services': True})

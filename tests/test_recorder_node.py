@@ -12,6 +12,7 @@ recorder is stopped once every message of the run is on disk."""
 import os
 import signal
 
+from rclpy.duration import Duration
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
@@ -129,8 +130,10 @@ def publish_run(ros_node, pubs, bag_dir):
     """Steps 1..N, then until all of them are on disk."""
     for k in range(1, N + 1):
         pubs.step(k)
-        # Let the recorder keep up as a lockstep graph would (one step at a time).
-        ros_node.spin_until(lambda: False, timeout=0.002)
+        # One step at a time, as a lockstep graph goes: the next once the recorder's
+        # readers have acknowledged this one (reliable writers know when they have).
+        for pub in pubs.all[1:]:
+            assert pub.wait_for_all_acked(Duration(seconds=30.0)), (k, pub.topic_name)
     run = set(range(1, N + 1))
     assert ros_node.spin_until(lambda: all(run <= on_disk(bag_dir).get(t, set())
                                            for t in VOLATILE), timeout=60.0), \
