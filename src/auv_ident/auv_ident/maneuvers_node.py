@@ -19,8 +19,11 @@ import dataclasses
 
 from geometry_msgs.msg import TwistStamped
 from nav_msgs.msg import Odometry
+from rclpy.duration import Duration
 from sensor_msgs.msg import JointState
 
+from auv_bag.bag_writer import BagWriter, default_bag_name, serialize
+from auv_bag.recorder_node import declared_profile
 from auv_common import frames, interfaces
 from auv_common.graph_node import GraphNode, run_node
 from auv_common.lockstep import Health, LockstepInputs, check_health_period, input_parameters
@@ -84,8 +87,6 @@ class ManeuversNode(GraphNode):
 
     def __init__(self):
         super().__init__('maneuvers')
-        from auv_bag.bag_writer import BagWriter, default_bag_name
-        from auv_bag.recorder_node import declared_profile
         params = self.parameter_values
         self.schedule, self.vehicle = check_parameters(params)
         output = params['output'] or default_bag_name()
@@ -127,7 +128,6 @@ class ManeuversNode(GraphNode):
             self.bag.maybe_flush()
 
     def _send(self, stamp_ns, command):
-        from auv_bag.bag_writer import serialize
         msg = actuator_message(ns_to_stamp(stamp_ns), command)
         self._record(interfaces.ACTUATOR_CMD, serialize(msg))
         self.answered_ns = stamp_ns
@@ -157,7 +157,6 @@ class ManeuversNode(GraphNode):
     def on_shutdown(self):
         """The safe command (unless the last command sent was), acknowledged, then the bag
         closed."""
-        from rclpy.duration import Duration
         if self.context.ok():
             newest = self.inputs.newest_ns.get('odometry')
             if self.exit_code is None and newest is not None:
