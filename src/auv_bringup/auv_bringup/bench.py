@@ -18,6 +18,7 @@
 The ratio is the number to compare across days; absolute times are printed beside it.
 """
 
+import argparse
 import os
 import re
 import statistics
@@ -26,14 +27,18 @@ import sys
 import tempfile
 import time
 
+import rclpy
+import rclpy.executors
+from std_msgs.msg import Header
+
 from auv_bringup.launcher import Launcher, ros_environment
+from auv_common.cli import description
+from auv_common.params import config_dir
+from auv_common.ros_io import RELIABLE, use_dds_profile
 
 
 def dds_round_trip(domain_id, count=2000, log_dir=None):
     """Median and mean round-trip time (s) of a std_msgs/Header to an echo process."""
-    import rclpy
-    from std_msgs.msg import Header
-    from auv_common.ros_io import RELIABLE, use_dds_profile
     use_dds_profile()   # the graph's profile, for the floor as for the runs
     log_dir = log_dir or tempfile.mkdtemp(prefix='bench-')
     env = ros_environment(domain_id, log_dir=os.path.join(log_dir, 'ros-log'))
@@ -100,11 +105,52 @@ def timed_run(env, scenario, out_dir, domain, record=True):
     return run
 
 
-def main(argv=None):
-    import argparse
+def print_run(kind, i, run):
+    """One line (two with the CPU times) of a timed run."""
+    if not run['ok']:
+        print(f'{kind} run {i}: FAILED\n{run["output"][-2000:]}')
+        return
+    phases = (f'start-up {run["startup"]:.2f} s, stepping {run["stepping"]:.2f} s '
+              f'({1e3 * run["stepping"] / run["steps"]:.2f} ms/step), stop and bag '
+              f'{run["stop"]:.2f} s' if 'steps' in run else 'no phase timing printed')
+    print(f'{kind} paper run {i}: {run["wall"]:.2f} s for the whole command; {phases}')
+    if 'cpu' in run:
+        print(f'  CPU per process: {run["cpu"]}')
 
-    from auv_common.cli import description
-    from auv_common.params import config_dir
+
+def timed_runs(scenario, out, domain, baseline):
+    """{'recorded', 'unrecorded', 'baseline': [run, ...]}: REPEATS of each kind,
+    alternating, each printed as it ends (baseline only with BENCH_BASELINE)."""
+    own_env = dict(os.environ)
+    base_env = tree_environment(os.path.abspath(baseline)) if baseline else None
+    runs = {'recorded': [], 'unrecorded': [], 'baseline': []}
+    for i in range(REPEATS):
+        kinds = ((['baseline'] if baseline else []) + ['recorded', 'unrecorded'])
+        for kind in kinds:
+            run = timed_run(base_env if kind == 'baseline' else own_env, scenario,
+                            os.path.join(out, f'{kind}{i}'), domain, kind != 'unrecorded')
+            runs[kind].append(run)
+            print_run(kind, i, run)
+    return runs
+
+
+def summary_line(kind, good, steps, four_hops, baseline):
+    """The summary of the good runs of one kind: medians per step and to the floor."""
+    per_step = statistics.median(r['wall'] for r in good) / steps
+    line = (f'  {kind + (" (" + baseline + ")" if kind == "baseline" else ""):>11}: '
+            f'whole command {per_step * 1e3:.2f} ms/step = {per_step / four_hops:.2f}x '
+            f'the floor')
+    if all('steps' in r for r in good):
+        med = {k: statistics.median(r[k] for r in good)
+               for k in ('startup', 'stepping', 'stop')}
+        line += (f'; start-up {med["startup"]:.2f} s, stepping {med["stepping"]:.2f} s '
+                 f'({1e3 * med["stepping"] / steps:.2f} ms/step = '
+                 f'{med["stepping"] / steps / four_hops:.2f}x), stop and bag '
+                 f'{med["stop"]:.2f} s')
+    return line
+
+
+def main(argv=None):
     argparse.ArgumentParser(
         prog='python -m auv_bringup.bench', description=description(__doc__),
         epilog='No options; environment: BENCH_DOMAIN_ID (default 77), BENCH_BASELINE '
@@ -114,28 +160,10 @@ def main(argv=None):
     baseline = os.environ.get('BENCH_BASELINE')
     out = tempfile.mkdtemp(prefix='bench-runs-')
     scenario = os.path.join(config_dir(), 'scenarios', 'paper_method1.yaml')
-    own_env = dict(os.environ)
-    base_env = tree_environment(os.path.abspath(baseline)) if baseline else None
     floors = [dds_round_trip(domain)[0]]
     print(f'DDS round trip (2 processes, reliable, SingleThreadedExecutor), before the runs: '
           f'median {floors[0] * 1e3:.3f} ms')
-    runs = {'recorded': [], 'unrecorded': [], 'baseline': []}
-    for i in range(REPEATS):
-        kinds = ((['baseline'] if baseline else []) + ['recorded', 'unrecorded'])
-        for kind in kinds:
-            run = timed_run(base_env if kind == 'baseline' else own_env, scenario,
-                            os.path.join(out, f'{kind}{i}'), domain, kind != 'unrecorded')
-            runs[kind].append(run)
-            if not run['ok']:
-                print(f'{kind} run {i}: FAILED\n{run["output"][-2000:]}')
-                continue
-            phases = (f'start-up {run["startup"]:.2f} s, stepping {run["stepping"]:.2f} s '
-                      f'({1e3 * run["stepping"] / run["steps"]:.2f} ms/step), stop and bag '
-                      f'{run["stop"]:.2f} s' if 'steps' in run else 'no phase timing printed')
-            print(f'{kind} paper run {i}: {run["wall"]:.2f} s for the whole command; '
-                  f'{phases}')
-            if 'cpu' in run:
-                print(f'  CPU per process: {run["cpu"]}')
+    runs = timed_runs(scenario, out, domain, baseline)
     floors.append(dds_round_trip(domain)[0])
     floor_rtt = min(floors)
     four_hops = 2.0 * floor_rtt
@@ -151,20 +179,8 @@ def main(argv=None):
           f'invocation {four_hops * 1e3:.3f} ms):')
     for kind in ('recorded', 'unrecorded', 'baseline'):
         good = [r for r in runs[kind] if r['ok']]
-        if not good:
-            continue
-        per_step = statistics.median(r['wall'] for r in good) / steps
-        line = (f'  {kind + (" (" + baseline + ")" if kind == "baseline" else ""):>11}: '
-                f'whole command {per_step * 1e3:.2f} ms/step = {per_step / four_hops:.2f}x '
-                f'the floor')
-        if all('steps' in r for r in good):
-            med = {k: statistics.median(r[k] for r in good)
-                   for k in ('startup', 'stepping', 'stop')}
-            line += (f'; start-up {med["startup"]:.2f} s, stepping {med["stepping"]:.2f} s '
-                     f'({1e3 * med["stepping"] / steps:.2f} ms/step = '
-                     f'{med["stepping"] / steps / four_hops:.2f}x), stop and bag '
-                     f'{med["stop"]:.2f} s')
-        print(line)
+        if good:
+            print(summary_line(kind, good, steps, four_hops, baseline))
     print(f'(runs under {out})')
     return 0
 
