@@ -3,6 +3,7 @@ answers every instant once, ends with the safe command and exit code 0, and leav
 bag that `identify` reads; the parameter file it writes starts a node. A time limit
 aborts with the safe command, one line and exit code 1."""
 
+import math
 import time
 
 import yaml
@@ -113,4 +114,11 @@ def test_with_a_drivers_rate_on_the_wall_clock(launcher, ros_node, tmp_path):
     assert len(cmd) >= 0.9 * len([s for s in odom.stamp_ns if s <= cmd.stamp_ns[-1]])
     assert (cmd.t[-1] - cmd.t[0]) > 20.0 and cmd['propeller'][-1] == 0.0
     out = tmp_path / 'vehicle.yaml'
-    assert identify([str(bag), '-o', str(out)]) == 0 and out.stat().st_size > 1000
+    assert identify([str(bag), '-o', str(out)]) == 0
+    # A plan of 3 s holds fits little, but what it fits is read from the bag: every value
+    # finite, the fins' control derivatives of REMUS's signs and the thrust positive.
+    fitted = yaml.safe_load(out.read_text())['/**']['ros__parameters']['vehicle']
+    assert all(math.isfinite(v) for v in fitted.values()), fitted
+    assert fitted['Y_uudr'] > 0 and fitted['N_uudr'] < 0, fitted
+    assert fitted['Z_uuds'] < 0 and fitted['M_uuds'] < 0, fitted
+    assert fitted['prop_thrust_nominal'] > 0, fitted

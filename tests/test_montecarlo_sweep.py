@@ -8,10 +8,12 @@ import math
 import pytest
 import yaml
 
-from auv_batch.sweep import Sweep, classify, load_sweep, plant_vehicle, sample
+from auv_batch.sweep import (REPORT_METRICS, Sweep, classify, load_sweep, plant_vehicle,
+                             sample)
 from auv_batch.sweep_run import run_one, run_sweep
 from auv_common.params import ConfigError
 from auv_common.vehicle import HYDRODYNAMIC_COEFFICIENTS
+from figure_checks import assert_not_blank
 
 
 def write_sweep(tmp_path, runs=2, duration=30.0, threshold=5.0, **sample):
@@ -115,7 +117,11 @@ def test_local_sweep_and_dask_cluster_give_the_same_rows(tmp_path):
     for method, seed in a:
         assert f'| {method} | {seed} |' in report
     assert '--rerun SEED' in report and 'q50' in report
-    assert (tmp_path / 'local' / 'figures' / 'boxplots.png').stat().st_size > 10_000
+    # the box plots: one panel per metric, four a row (4.2 x 3.44 in each for names of
+    # two letters, at 90 dpi), not blank
+    rows_of_panels = math.ceil(len(REPORT_METRICS) / 4)
+    assert_not_blank(tmp_path / 'local' / 'figures' / 'boxplots.png', 4 * 4.2 * 90,
+                     rows_of_panels * (3.2 + 0.12 * 2) * 90)
 
 
 def test_failure_classification():
