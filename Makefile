@@ -12,7 +12,7 @@ STAMP := $(VENV)/.installed
 ENVSH := source scripts/env.sh
 STEP = @printf '\n== make $@: %s\n' 
 
-.PHONY: all env build run test bench clean
+.PHONY: all env build run test bench docs clean
 
 all: build
 
@@ -44,6 +44,10 @@ test: build
 bench: build
 	$(STEP)"speed figures: the graph (a few minutes), then batch runs and sweeps"
 	@$(ENVSH) && python -m auv_bringup.bench && python -m auv_batch.bench_batch
+
+docs: build
+	$(STEP)"the docs' tables of parameters (docs/*.md) made anew from the nodes' schemas and the defaults of config/"
+	@$(ENVSH) && python -m auv_bringup.docs_tables --write
 
 clean:
 	rm -rf build install log runs/latest runs/previous

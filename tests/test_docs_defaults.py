@@ -1,8 +1,13 @@
-"""The docs' tables of defaults say what config/ says: config/ is the one place of every
-default; a docs/ table that gives another value is wrong. Every table of docs/ whose
-columns start `name | default` (or `parameter | default`, `parameter | file | default`)
-is read, row by row, and each value is compared with the resolved defaults of its node."""
+"""The docs' tables of parameters say what the schemas and config/ say.
 
+A node's table (between `<!-- parameters: node pattern ... -->` and `<!-- /parameters -->`)
+is made by auv_bringup.docs_tables from the node's Schema and the resolved defaults of
+config/: each page's tables must be what it makes now, and every parameter of every
+schema (but the vehicle's, docs/vehicle.md) is on some page. The hand-written tables of
+the method files' parameters (faults.md, field.md: a `file` column naming the node) are
+read row by row and each value compared with the resolved defaults of its node."""
+
+import fnmatch
 import glob
 import math
 import os
@@ -10,22 +15,15 @@ import re
 
 import pytest
 
-from auv_bringup.scenario import load_scenario
+from auv_bringup import docs_tables
+from auv_bringup.scenario import NODES, load_scenario
 from auv_common.params import ConfigError, parse_yaml
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DOCS = os.path.join(REPO, 'docs')
-# (page, index of the defaults table on it) -> (node, prefix of its names).
-TABLES = {('autopilot.md', 0): ('autopilot', ''),        # the adaptive thrust map
-          ('autopilot.md', 1): ('autopilot', 'basmc_aware.'),
-          ('autopilot.md', 2): ('autopilot', ''),
-          ('guidance.md', 0): ('guidance', ''), ('path.md', 0): ('path', ''),
-          ('plant.md', 0): ('plant', ''), ('recording.md', 0): ('recorder', ''),
-          ('sensors.md', 0): ('plant', ''),
-          ('ident.md', 0): ('maneuvers', ''),
-          ('faults.md', 0): (None, ''),           # its `file` column names the node
-          ('field.md', 0): (None, ''),
-          ('graph.md', 0): ('live_view', '')}
+# (page, index of the hand-written defaults table on it) -> (node, prefix of its names);
+# node None: its `file` column names the node.
+TABLES = {('faults.md', 0): (None, ''), ('field.md', 0): (None, '')}
 FILE_NODES = {'run.yaml (`/**`)': 'guidance', 'autopilot.yaml': 'autopilot',
               'plant.yaml': 'plant', 'path.yaml': 'path', 'recording.yaml': 'recorder',
               'run.yaml (`runner`)': 'runner'}
@@ -134,17 +132,18 @@ def test_every_default_the_docs_give_is_the_one_of_config():
                 if not same(doc, config):
                     wrong.append(f'docs/{page}: {key} ({node}): docs {doc!r}, config/ {config!r}')
     assert not wrong, '\n'.join(wrong)
-    assert count >= 100, count   # the tables were read (not silently skipped)
+    assert count >= 20, count   # the tables were read (not silently skipped)
 
 
 def test_the_table_reader_sees_a_wrong_default(tmp_path, monkeypatch):
-    """The check can fail: docs/plant.md's old 0.01 s RK4 step is caught."""
-    page = tmp_path / 'plant.md'
-    page.write_text('| name | default | meaning |\n|---|---|---|\n'
-                    '| `integration_step` | 0.01 | RK4 step, s |\n'
-                    '| `mode` | lockstep | |\n')
+    """The check can fail: the plant's old 0.01 s RK4 step in a method file's table is
+    caught."""
+    page = tmp_path / 'faults.md'
+    page.write_text('| parameter | file | default | meaning |\n|---|---|---|---|\n'
+                    '| `integration_step` | plant.yaml | 0.01 | RK4 step, s |\n'
+                    '| `mode` | plant.yaml | lockstep | |\n')
     monkeypatch.setattr(__import__(__name__), 'DOCS', str(tmp_path))
-    rows = rows_to_check()['plant.md']
+    rows = rows_to_check()['faults.md']
     assert [(k, d, c) for _, checks in rows for k, _, d, c in checks] == \
         [('integration_step', 0.01, 0.02), ('mode', 'lockstep', 'lockstep')]
     assert not same(0.01, 0.02) and same('lockstep', 'lockstep') and same(0, 0.0)
@@ -152,17 +151,74 @@ def test_the_table_reader_sees_a_wrong_default(tmp_path, monkeypatch):
         value_of('[1, 2')
 
 
-def test_the_docs_tables_name_every_gain_of_the_schemas():
-    """Every gain of every registered guidance law (the guidance node's schema) has its row
-    in docs/guidance.md, and so has every gain of the actuator-aware BASMC in
-    docs/autopilot.md (the BASMC's and the PID's are the paper's Table 1 and
-    docs/method.md's): a law registered with its section shows on the page."""
-    from auv_common.schema import Schema
-    from auv_controller.basmc_aware import AwareGains
-    from auv_guidance.guidance_node import law_schema
-    rows = rows_to_check()
-    named = {page: {key for _, checks in page_rows for key, *_ in checks}
-             for page, page_rows in rows.items()}
-    assert sorted(set(law_schema()) - named['guidance.md']) == []
-    aware = set(Schema.of(AwareGains, 'basmc_aware.')) - {'control_period'}   # the graph's
-    assert sorted(aware - named['autopilot.md']) == []
+def test_every_generated_table_is_what_the_schemas_and_config_make_now():
+    assert docs_tables.check() == []
+
+
+def test_every_node_has_its_table_and_every_parameter_its_row():
+    """Each node of a scenario has a schema and a table on some page; each parameter of
+    each schema is on some page (the vehicle's: docs/vehicle.md): a parameter added to a
+    schema shows once `make docs` has run."""
+    assert set(docs_tables.SCHEMAS) == set(NODES)
+    shown = docs_tables.shown()
+    assert sorted(set(NODES) - {node for node, _ in shown}) == []
+    names = {name for _, name in shown}
+    missing = sorted(f'{node}: {name}' for node, schema in docs_tables.SCHEMAS.items()
+                     for name in schema if name not in names and not any(
+                         fnmatch.fnmatchcase(name, p) for p in docs_tables.ELSEWHERE))
+    assert missing == []
+    assert len(names) > 250   # the tables were read: every gain, every sensor parameter
+
+
+def copy_of_docs(tmp_path):
+    for page, text in docs_tables.pages().items():
+        (tmp_path / page).write_text(text, encoding='utf-8')
+    return str(tmp_path)
+
+
+def test_a_changed_default_names_its_page_and_row(tmp_path, monkeypatch, capsys):
+    """improved.k4 at 0.06 in config/: --check names docs/guidance.md and the row with
+    the old and the new text, exit 1; --write makes the page say 0.06, --check then
+    passes."""
+    docs = copy_of_docs(tmp_path)
+    defaults = load_scenario(None).node
+    changed = lambda node: {**defaults(node), **({'improved.k4': 0.06}   # noqa: E731
+                                                 if node == 'guidance' else {})}
+    monkeypatch.setattr(docs_tables, 'DOCS', docs)
+    monkeypatch.setattr(docs_tables, 'resolved_defaults', lambda: changed)
+    found = docs_tables.check()
+    assert len(found) == 1 and found[0].startswith('docs/guidance.md: the table '
+                                                   '<!-- parameters: guidance law ')
+    assert "docs has '| `improved.k4` | 0.05 | 1/m | >= 0 |" in found[0]
+    assert "make '| `improved.k4` | 0.06 | 1/m | >= 0 |" in found[0]
+    assert docs_tables.main(['--check']) == 1
+    assert 'docs/guidance.md' in capsys.readouterr().err
+    assert docs_tables.write() == ['guidance.md']
+    assert '| `improved.k4` | 0.06 | 1/m | >= 0 |' in (tmp_path / 'guidance.md').read_text()
+    assert docs_tables.check() == [] and docs_tables.main(['--check']) == 0
+
+
+def test_a_row_removed_by_hand_or_a_bad_marker_is_named(tmp_path):
+    defaults = load_scenario(None).node
+    page = ('intro\n\n<!-- parameters: live_view port host -->\n\n'
+            '| name | default | unit | bounds | description |\n|---|---|---|---|---|\n'
+            '| `port` | 8765 |  | in [0, 65535] | TCP port of the WebSocket server '
+            '(0: any free port, logged) |\n\n<!-- /parameters -->\nafter\n')
+    (tmp_path / 'graph.md').write_text(page)
+    found = docs_tables.check(str(tmp_path), defaults)
+    assert len(found) == 1 and found[0].startswith(
+        "docs/graph.md: the table <!-- parameters: live_view port host -->, row 4: docs has "
+        "'(no row)', the schema and config/ make '| `host` | 127.0.0.1 |  |  | address ")
+    assert docs_tables.write(str(tmp_path), defaults) == ['graph.md']
+    text = (tmp_path / 'graph.md').read_text()
+    assert text.startswith('intro\n') and text.endswith('<!-- /parameters -->\nafter\n')
+    assert docs_tables.check(str(tmp_path), defaults) == []
+    (tmp_path / 'graph.md').write_text(text.replace('|\n\n<!-- /parameters', '|\n<!-- /parameters'))
+    assert docs_tables.check(str(tmp_path), defaults) == [
+        'docs/graph.md: the table <!-- parameters: live_view port host -->: one blank line '
+        'before and after the table']
+    for words, line in (('nowhere port', "no schema of a node 'nowhere'"),
+                        ('live_view prot', "'prot' names no parameter")):
+        (tmp_path / 'graph.md').write_text(f'<!-- parameters: {words} -->\n<!-- /parameters -->\n')
+        with pytest.raises(docs_tables.TableError, match=line):
+            docs_tables.check(str(tmp_path), defaults)
