@@ -265,8 +265,7 @@ def bag_content(bag_dir, namespace=interfaces.NAMESPACE, period=None, progress=N
     caller knows it (else the scenario's, in the bag). `progress`: a stream for the
     Progress lines of a long bag. ValueError naming the folder when it holds no .mcap
     file."""
-    # rosbags takes half a second to import: here, not for --help
-    from rosbags.typesys import Stores, get_typestore
+    from rosbags.typesys import Stores, get_typestore  # noqa: PLC0415 (slow, not for --help)
     bag_dir = str(bag_dir)
     if os.path.isdir(bag_dir):
         files = sorted(glob.glob(os.path.join(bag_dir, '*.mcap')))
@@ -397,67 +396,92 @@ def _names(items):
                                        if len(items) > SHOWN else '')
 
 
-def metadata_disagreements(bag_dir, content):
-    """One line for each way the bag's metadata.yaml disagrees with its MCAP content
-    (BagContent): topics it leaves out or lists without messages, message counts, the
-    total, the start and the duration, the files. [] when they agree. FileProblem
-    (auv_common.files) when metadata.yaml is not a regular file or is too large."""
+def _bagfile_information(bag_dir):
+    """(the rosbag2_bagfile_information section of the bag's metadata.yaml, []) or, when
+    it has none to compare, (None, [the one line why]; [] for a bag that is one file).
+    FileProblem when metadata.yaml is not a regular file or is too large."""
     try:
         metadata = read_metadata(bag_dir) if os.path.isdir(str(bag_dir)) else None
     except FileProblem:
         raise   # not a file to read (a FIFO, too large): the bag is refused
     except ValueError as error:
-        return [f'metadata.yaml unreadable: {error}']
+        return None, [f'metadata.yaml unreadable: {error}']
     if metadata is None:
-        return ['no metadata.yaml (the bag was not closed: python -m auv_bag.reindex '
-                'rebuilds it)'] if os.path.isdir(str(bag_dir)) else []
+        return None, (['no metadata.yaml (the bag was not closed: python -m auv_bag.reindex '
+                       'rebuilds it)'] if os.path.isdir(str(bag_dir)) else [])
     info = metadata.get('rosbag2_bagfile_information') if isinstance(metadata, dict) else None
     if not isinstance(info, dict):
-        return ['metadata.yaml has no rosbag2_bagfile_information section']
-    found = []
+        return None, ['metadata.yaml has no rosbag2_bagfile_information section']
+    return info, []
 
-    def text(what):
-        found.append(f'metadata.yaml disagrees with the MCAP: {what}')
-    listed = {}
+
+def _topic_disagreements(info, content):
+    """What the metadata's topics_with_message_count says that the MCAP content does not:
+    entries unreadable, topics left out or listed without messages, message counts."""
+    found, listed = [], {}
     for item in info.get('topics_with_message_count') or []:
         try:
             listed[str(item['topic_metadata']['name'])] = int(item['message_count'])
         except (KeyError, TypeError, ValueError):
-            text(f'a topic entry without name or message count ({str(item)[:60]})')
+            found.append(f'a topic entry without name or message count ({str(item)[:60]})')
     left_out = set(content.counts) - set(listed)
     if left_out:
-        text(f'it leaves out {_names(left_out)} (in the MCAP)')
+        found.append(f'it leaves out {_names(left_out)} (in the MCAP)')
     absent = {t for t, n in listed.items() if n and t not in content.counts}
     if absent:
-        text(f'it lists messages on {_names(absent)}, which the MCAP does not hold')
+        found.append(f'it lists messages on {_names(absent)}, which the MCAP does not hold')
     counts = {t: (n, content.counts[t]) for t, n in listed.items()
               if t in content.counts and n != content.counts[t]}
     if counts:
-        text('message counts ' + _names(f'{t} {n} (MCAP {m})' for t, (n, m) in counts.items()))
+        found.append('message counts '
+                     + _names(f'{t} {n} (MCAP {m})' for t, (n, m) in counts.items()))
+    return found
 
-    def number(*keys):
-        value = info
-        for key in keys:
-            value = value.get(key) if isinstance(value, dict) else None
-        try:
-            return int(value)
-        except (TypeError, ValueError):
-            return None
-    total = number('message_count')
+
+def _integer_at(info, *keys):
+    """The integer at info[keys[0]][keys[1]]..., None when absent or not an integer."""
+    value = info
+    for key in keys:
+        value = value.get(key) if isinstance(value, dict) else None
+    try:
+        return int(value)
+    except (TypeError, ValueError):
+        return None
+
+
+def _summary_disagreements(info, content):
+    """What the metadata's total, start, duration and file list say that the MCAP
+    content does not."""
+    found = []
+    total = _integer_at(info, 'message_count')
     if total != content.message_count:
-        text(f'message_count {total} (MCAP {content.message_count})')
+        found.append(f'message_count {total} (MCAP {content.message_count})')
     if content.start_ns is not None:
-        start = number('starting_time', 'nanoseconds_since_epoch')
-        duration = number('duration', 'nanoseconds')
+        start = _integer_at(info, 'starting_time', 'nanoseconds_since_epoch')
+        duration = _integer_at(info, 'duration', 'nanoseconds')
         if start != content.start_ns:
-            text(f'starting_time {start} ns (MCAP {content.start_ns} ns)')
+            found.append(f'starting_time {start} ns (MCAP {content.start_ns} ns)')
         if duration != content.end_ns - content.start_ns:
-            text(f'duration {duration} ns (MCAP {content.end_ns - content.start_ns} ns)')
+            found.append(f'duration {duration} ns '
+                         f'(MCAP {content.end_ns - content.start_ns} ns)')
     names = sorted(os.path.basename(str(n)) for n in info.get('relative_file_paths') or [])
     held = sorted(os.path.basename(f) for f in content.files)
     if names != held:
-        text(f'relative_file_paths {names} (the folder holds {held})')
+        found.append(f'relative_file_paths {names} (the folder holds {held})')
     return found
+
+
+def metadata_disagreements(bag_dir, content):
+    """One line for each way the bag's metadata.yaml disagrees with its MCAP content
+    (BagContent): topics it leaves out or lists without messages, message counts, the
+    total, the start and the duration, the files. [] when they agree. FileProblem
+    (auv_common.files) when metadata.yaml is not a regular file or is too large."""
+    info, problems = _bagfile_information(bag_dir)
+    if info is None:
+        return problems
+    return [f'metadata.yaml disagrees with the MCAP: {what}'
+            for what in _topic_disagreements(info, content)
+            + _summary_disagreements(info, content)]
 
 
 def recording_losses(bag_dir, instants, namespace=interfaces.NAMESPACE, content=None):
