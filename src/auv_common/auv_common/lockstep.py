@@ -39,6 +39,7 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
 
 from auv_common import interfaces
 from auv_common.input_watch import ALIVE, InputWatch, fingerprint
@@ -431,7 +432,6 @@ class Health:
         """The last status, acknowledged by its subscribers (at most `timeout_s` wall s):
         a run's verdict (auv_bringup.verdict) reads the node's counts however briefly the
         node ran and however it is stopped."""
-        from rclpy.duration import Duration
         self.publish()
         self.publisher.wait_for_all_acked(Duration(seconds=timeout_s))
 

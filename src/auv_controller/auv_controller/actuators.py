@@ -40,7 +40,10 @@ class ActuatorCommand(NamedTuple):
 
 
 class ActuatorMapping:
-    """Generalized force <-> actuator commands for a VehicleParams `vehicle`."""
+    """Generalized force <-> actuator commands for a VehicleParams `vehicle`.
+
+    The maths is in the functions below the class (floats and plain tuples: a compiled
+    loop can run them); `constants()` is their `mapping` argument."""
 
     def __init__(self, vehicle, reverse_thrust=False, min_speed=0.3):
         if not (isinstance(min_speed, (int, float)) and math.isfinite(min_speed)
@@ -54,52 +57,38 @@ class ActuatorMapping:
         self.n_max = propeller.rad_s_to_rev_s(vehicle.prop_speed_max)   # rev/s
         self.delta_max = vehicle.fin_angle_max         # rad
 
+    def constants(self):
+        """The mapping as a plain tuple, the `mapping` argument of the functions below:
+        (thrust_coefficient N/(rev/s)^2, n_max rev/s, delta_max rad, M_uuds, N_uudr,
+        min_speed m/s, reverse_thrust, prop_accel_max rad/s^2, fin_rate_max rad/s). Read
+        at each step: the adaptive thrust map changes thrust_coefficient."""
+        v = self.vehicle
+        return (self.thrust_coefficient, self.n_max, self.delta_max, v.M_uuds, v.N_uudr,
+                self.min_speed, self.reverse_thrust, v.prop_accel_max, v.fin_rate_max)
+
     # --- limits in force space ---
     def thrust_limits(self):
         """(X_min, X_max), N: the thrust range of the propeller."""
-        x_max = self.thrust_coefficient * propeller.signed_square(self.n_max)
-        return (-x_max if self.reverse_thrust else 0.0), x_max
+        return thrust_range(self.constants())
 
     def fin_speed(self, u_r):
         """The speed the fin laws use: max(|u_r|, min_speed), m/s."""
-        return max(abs(float(u_r)), self.min_speed)
+        return fin_speed_of(float(u_r), self.constants())
 
     def moment_limits(self, u_r):
         """(|M|_max, |N|_max), N m: the fin moments at full deflection at speed u_r."""
-        u2 = self.fin_speed(u_r) ** 2
-        return (abs(self.vehicle.M_uuds) * u2 * self.delta_max,
-                abs(self.vehicle.N_uudr) * u2 * self.delta_max)
+        return moment_range(float(u_r), self.constants())
 
     # --- force -> commands ---
     def propeller_speed(self, X_tau):
         """(n rad/s, achieved X N, saturation flag) for a demanded thrust X_tau, N."""
-        x_min, x_max = self.thrust_limits()
-        sat = 1 if X_tau > x_max else (-1 if X_tau < x_min else 0)
-        X = min(max(X_tau, x_min), x_max)
-        return propeller.speed_for(self.thrust_coefficient, X), X, sat
-
-    @staticmethod
-    def _fin(moment, coefficient, u2, delta_max):
-        delta = moment / (coefficient * u2)
-        sat = 0
-        if delta > delta_max or delta < -delta_max:
-            delta = math.copysign(delta_max, delta)
-            # The flag is in moment space: +1 when the demand exceeds the largest moment.
-            sat = 1 if moment > 0.0 else -1
-        return delta, coefficient * u2 * delta, sat
+        return propeller_command(X_tau, self.constants())
 
     def map(self, X_tau, M_tau, N_tau, u_r):
         """ActuatorCommand for the demanded X_tau (N), M_tau, N_tau (N m) at relative
         surge speed u_r (m/s). ValueError for non-finite input."""
-        for name, value in (('X_tau', X_tau), ('M_tau', M_tau), ('N_tau', N_tau),
-                            ('u_r', u_r)):
-            if not math.isfinite(value):
-                raise ValueError(f'actuator mapping: {name} is not finite ({value!r})')
-        prop, X, sat_X = self.propeller_speed(X_tau)
-        u2 = self.fin_speed(u_r) ** 2
-        stern, M, sat_M = self._fin(M_tau, self.vehicle.M_uuds, u2, self.delta_max)
-        rudder, N, sat_N = self._fin(N_tau, self.vehicle.N_uudr, u2, self.delta_max)
-        return ActuatorCommand(prop, stern, rudder, X, M, N, sat_X, sat_M, sat_N)
+        check_demands(X_tau, M_tau, N_tau, u_r)
+        return ActuatorCommand(*map_demand(X_tau, M_tau, N_tau, u_r, self.constants()))
 
     def map_rate_limited(self, X_tau, M_tau, N_tau, u_r, previous, dt):
         """ActuatorCommand as `map`, with the commands also kept within the rate limits
@@ -108,28 +97,96 @@ class ActuatorMapping:
         over dt s: the command a rate-limited actuator reaches within one period, and the
         force it gives. The flags are +1 / -1 when the demand is above / below what the
         limits let the actuator achieve, 0 when it is achieved."""
-        free = self.map(X_tau, M_tau, N_tau, u_r)
         if previous is None:
-            return free
-        v = self.vehicle
-        prop = _within(free.prop_speed, previous[0], v.prop_accel_max * dt)
-        stern = _within(free.stern_plane, previous[1], v.fin_rate_max * dt)
-        rudder = _within(free.rudder, previous[2], v.fin_rate_max * dt)
-        X, M, N = self.forces(prop, stern, rudder, self.fin_speed(u_r))
-        return ActuatorCommand(prop, stern, rudder, X, M, N,
-                               _flag(X_tau, X, free.sat_X if prop == free.prop_speed else None),
-                               _flag(M_tau, M, free.sat_M if stern == free.stern_plane else None),
-                               _flag(N_tau, N, free.sat_N if rudder == free.rudder else None))
+            return self.map(X_tau, M_tau, N_tau, u_r)
+        check_demands(X_tau, M_tau, N_tau, u_r)
+        return ActuatorCommand(*map_demand_rate_limited(X_tau, M_tau, N_tau, u_r, previous,
+                                                        dt, self.constants()))
 
     # --- commands -> force (the laws the plant uses) ---
     def forces(self, prop_speed, stern_plane, rudder, u_r):
         """(X, M, N) that propeller speed (rad/s) and fin angles (rad) give at u_r (m/s),
         with the true u_r (no floor): the plant's propeller and fin-lift laws."""
-        n = propeller.rad_s_to_rev_s(prop_speed)
-        u2 = float(u_r) ** 2
-        return (self.thrust_coefficient * propeller.signed_square(n),
-                self.vehicle.M_uuds * u2 * stern_plane,
-                self.vehicle.N_uudr * u2 * rudder)
+        return forces_of(prop_speed, stern_plane, rudder, float(u_r), self.constants())
+
+
+def check_demands(X_tau, M_tau, N_tau, u_r):
+    """ValueError naming the first of the demands and u_r that is not finite."""
+    for name, value in (('X_tau', X_tau), ('M_tau', M_tau), ('N_tau', N_tau),
+                        ('u_r', u_r)):
+        if not math.isfinite(value):
+            raise ValueError(f'actuator mapping: {name} is not finite ({value!r})')
+
+
+# --- The mapping's maths: floats and the plain tuple `mapping` (ActuatorMapping.constants)
+def thrust_range(mapping):
+    """(X_min, X_max), N: the thrust range of the propeller."""
+    x_max = mapping[0] * propeller.signed_square(mapping[1])
+    return (-x_max if mapping[6] else 0.0), x_max
+
+
+def fin_speed_of(u_r, mapping):
+    """The speed the fin laws use: max(|u_r|, min_speed), m/s."""
+    return max(abs(u_r), mapping[5])
+
+
+def moment_range(u_r, mapping):
+    """(|M|_max, |N|_max), N m: the fin moments at full deflection at speed u_r."""
+    u2 = fin_speed_of(u_r, mapping) ** 2
+    return abs(mapping[3]) * u2 * mapping[2], abs(mapping[4]) * u2 * mapping[2]
+
+
+def propeller_command(X_tau, mapping):
+    """(n rad/s, achieved X N, saturation flag) for a demanded thrust X_tau, N."""
+    x_min, x_max = thrust_range(mapping)
+    sat = 1 if X_tau > x_max else (-1 if X_tau < x_min else 0)
+    X = min(max(X_tau, x_min), x_max)
+    return propeller.speed_for(mapping[0], X), X, sat
+
+
+def fin_command(moment, coefficient, u2, delta_max):
+    """(delta rad, achieved moment N m, saturation flag) of a fin of lift coefficient
+    `coefficient` (M = coefficient u2 delta) for the demanded moment."""
+    delta = moment / (coefficient * u2)
+    sat = 0
+    if delta > delta_max or delta < -delta_max:
+        delta = math.copysign(delta_max, delta)
+        # The flag is in moment space: +1 when the demand exceeds the largest moment.
+        sat = 1 if moment > 0.0 else -1
+    return delta, coefficient * u2 * delta, sat
+
+
+def map_demand(X_tau, M_tau, N_tau, u_r, mapping):
+    """(prop_speed, stern_plane, rudder, X, M, N, sat_X, sat_M, sat_N), the fields of
+    ActuatorCommand, for the demanded force at relative surge speed u_r (ActuatorMapping.map
+    without the check of the inputs)."""
+    prop, X, sat_X = propeller_command(X_tau, mapping)
+    u2 = fin_speed_of(u_r, mapping) ** 2
+    stern, M, sat_M = fin_command(M_tau, mapping[3], u2, mapping[2])
+    rudder, N, sat_N = fin_command(N_tau, mapping[4], u2, mapping[2])
+    return prop, stern, rudder, X, M, N, sat_X, sat_M, sat_N
+
+
+def map_demand_rate_limited(X_tau, M_tau, N_tau, u_r, previous, dt, mapping):
+    """map_demand with the commands kept within the rate limits of the `previous` command
+    (prop_speed, stern_plane, rudder) over dt s (ActuatorMapping.map_rate_limited)."""
+    prop0, stern0, rudder0, _X, _M, _N, sat_X0, sat_M0, sat_N0 = map_demand(
+        X_tau, M_tau, N_tau, u_r, mapping)
+    prop = _within(prop0, previous[0], mapping[7] * dt)
+    stern = _within(stern0, previous[1], mapping[8] * dt)
+    rudder = _within(rudder0, previous[2], mapping[8] * dt)
+    X, M, N = forces_of(prop, stern, rudder, fin_speed_of(u_r, mapping), mapping)
+    return (prop, stern, rudder, X, M, N, _flag(X_tau, X, sat_X0, prop == prop0),
+            _flag(M_tau, M, sat_M0, stern == stern0),
+            _flag(N_tau, N, sat_N0, rudder == rudder0))
+
+
+def forces_of(prop_speed, stern_plane, rudder, u_r, mapping):
+    """(X, M, N) that propeller speed (rad/s) and fin angles (rad) give at u_r (m/s)."""
+    n = propeller.rad_s_to_rev_s(prop_speed)
+    u2 = u_r ** 2
+    return (mapping[0] * propeller.signed_square(n), mapping[3] * u2 * stern_plane,
+            mapping[4] * u2 * rudder)
 
 
 def _within(value, previous, step):
@@ -137,9 +194,9 @@ def _within(value, previous, step):
     return min(max(value, previous - step), previous + step)
 
 
-def _flag(demand, achieved, magnitude_flag):
+def _flag(demand, achieved, magnitude_flag, unlimited):
     """The saturation flag of a rate-limited command: the magnitude flag when the rate limit
-    did not act (magnitude_flag not None), else the sign of demand - achieved."""
-    if magnitude_flag is not None:
+    did not act (unlimited), else the sign of demand - achieved."""
+    if unlimited:
         return magnitude_flag
     return 1 if demand > achieved else (-1 if demand < achieved else 0)

@@ -57,12 +57,15 @@ forward adds z (D(x) - D(x_c)) <= 0 while no limit acts (docs/autopilot.md).
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
-from auv_common.decoupled_model import decoupled_terms, restoring_pitch_moment
+from auv_common.decoupled_model import decoupled_terms_of, restoring_moment_of
 from auv_common.schema import POSITIVE, build, check_fields, param
-from auv_controller.basmc import check_inputs, pitch_virtual_control, yaw_virtual_control
-from auv_controller.command import Command
-from auv_controller.command_filter import CommandFilter, clip
+from auv_controller.actuators import fin_speed_of, map_demand_rate_limited, moment_range, \
+    thrust_range
+from auv_controller.basmc import pitch_virtual_control, yaw_virtual_control
+from auv_controller.command_filter import clip, command_filter_step
+from auv_controller.kernel_law import KernelLaw
 
 INTERNAL_FIELDS = (
     'u_c', 'u_c_dot',          # shaped surge reference and its rate, m/s, m/s^2
@@ -208,134 +211,255 @@ def sliding(eps, z, phi):
     return eps * sat(z / phi) if eps > 0.0 else 0.0
 
 
-class AwareBASMC:
-    """The actuator-aware BASMC: `step(reference, eta, nu_r, dt) -> Command`.
+# --- The kernel: one instant of the aware BASMC, floats and plain tuples in and out ---
+def kernel_gains(gains):
+    """The AwareGains as the plain tuple aware_step takes (after the control period's
+    caps): k5, k6, k8, k9, k10, k11, k12, k13, yaw_coupling, pitch_coupling, eps1, eps2,
+    eps3, input_gain_min, input_gain_adaptation, input_gain_leakage, filter_frequency,
+    authority, turn_radius, pitch_max and the boundary layers phi_u, phi_r, phi_q."""
+    g = gains
+    return (g.k5, g.k6, g.k8, g.k9, g.k10, g.k11, g.k12, g.k13, g.yaw_coupling,
+            g.pitch_coupling, g.eps1, g.eps2, g.eps3, g.input_gain_min,
+            g.input_gain_adaptation, g.input_gain_leakage, g.filter_frequency, g.authority,
+            g.turn_radius, g.pitch_max) + g.boundary_layers()
+
+
+FILTER_AT_REST = (0.0, 0.0, 0.0, 0.0)   # (x1, x2, x1', x2') of a command filter
+
+
+def initial_state():
+    """The state of aware_step before the first instant: (started, d_hat (3), xi (5),
+    b_hat (3), the rates of the three (d_hat, xi, rho = 1 / b_hat), the three command
+    filters (x1, x2, x1', x2') of surge, yaw rate and pitch rate, the previous command
+    (prop_speed, stern_plane, rudder)). At the first instant the actuators are taken to be
+    at rest and neutral (the plant's default start, plant.initial)."""
+    return (False, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0, 0.0), (1.0, 1.0, 1.0),
+            ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0)),
+            (FILTER_AT_REST, FILTER_AT_REST, FILTER_AT_REST), (0.0, 0.0, 0.0))
+
+
+def advance(d_hat, xi, b_hat, rates, dt, input_gain_min):
+    """The estimates, compensating signals and effectiveness advanced by explicit Euler
+    over dt with the previous instant's rates (rho = 1 / b_hat kept in [1, 1 /
+    input_gain_min]). Returns (d_hat, xi, b_hat)."""
+    d_rate, xi_rate, rho_rate = rates
+    d_hat = (d_hat[0] + dt * d_rate[0], d_hat[1] + dt * d_rate[1], d_hat[2] + dt * d_rate[2])
+    xi = (xi[0] + dt * xi_rate[0], xi[1] + dt * xi_rate[1], xi[2] + dt * xi_rate[2],
+          xi[3] + dt * xi_rate[3], xi[4] + dt * xi_rate[4])
+    top = 1.0 / input_gain_min
+    b_hat = (1.0 / clip(1.0 / b_hat[0] + dt * rho_rate[0], 1.0, top),
+             1.0 / clip(1.0 / b_hat[1] + dt * rho_rate[1], 1.0, top),
+             1.0 / clip(1.0 / b_hat[2] + dt * rho_rate[2], 1.0, top))
+    return d_hat, xi, b_hat
+
+
+def shaped_limits_of(F_u, F_X, F_M, F_N, u_r, authority, turn_radius, model, mapping):
+    """((lower, upper), (rate_lower, rate_upper)) of the surge, yaw-rate and pitch-rate
+    command filters at relative surge speed u_r, from the nominal model's F-terms."""
+    x_min, x_max = thrust_range(mapping)
+    drag = F_u * u_r                                     # m/s^2, <= 0 going forward
+    u_max = math.sqrt(x_max / abs(model[1]))             # speed at full thrust (X_uu), m/s
+    surge_rate = (min(authority * (drag + F_X * x_min), 0.0),
+                  max(authority * (drag + F_X * x_max), 0.0))
+    M_max, N_max = moment_range(u_r, mapping)
+    rate_max = fin_speed_of(u_r, mapping) / turn_radius
+    return (((0.0, u_max), surge_rate),
+            ((-rate_max, rate_max), (-authority * F_N * N_max, authority * F_N * N_max)),
+            ((-rate_max, rate_max), (-authority * F_M * M_max, authority * F_M * M_max)))
+
+
+def filter_step(state, x0, dt, limits, frequency, start, started):
+    """A command filter (damping 1) of the shaped references at this instant: (x_c, x_c',
+    the filter's new state (x1, x2, x1', x2'))."""
+    (lower, upper), (rate_lower, rate_upper) = limits
+    x1, x2, rate1, rate2 = command_filter_step((state[0], state[1]), (state[2], state[3]),
+                                               started, x0, dt, lower, upper, rate_lower,
+                                               rate_upper, frequency, 1.0, start)
+    return x1, x2, (x1, x2, rate1, rate2)
+
+
+def shaped_references(ref, theta, u_r, q, r, f, dt, filters, started, gains, model,
+                      mapping):
+    """Item 1: the shaped pitch error, the paper's virtual controls r_d0, q_d0 and the
+    filtered commands u_c, r_c, q_c with their rates. Returns (theta_ed (shaped), psi_t,
+    theta_t, r_d0, q_d0, (u_c, u_c_dot, r_c, r_c_dot, q_c, q_c_dot), filters)."""
+    (_k5, _k6, k8, _k9, _k10, k11, _k12, _k13, _yc, _pc, _e1, _e2, _e3, _b_min, _gamma,
+     _sigma, frequency, authority, turn_radius, pitch_max, _phi_u, _phi_r, _phi_q) = gains
+    (u_rd, theta_ed, psi_ed, _theta_d, _psi_d, theta_e, psi_e, theta_F, _psi_F, q_F, r_F,
+     _u_rd_dot, theta_ed_dot, psi_ed_dot, _theta_d_dot, _psi_d_dot) = ref
+    F_u, F_X, _F_v, _F_w, _F_p, _F_q, F_M, _F_r, F_N = f
+    theta_ed, theta_ed_dot = shaped_pitch_error(theta_ed, theta_ed_dot, theta_F, q_F,
+                                                pitch_max)
+    r_d0, _unused, psi_t = yaw_virtual_control(k8, theta, q, r, theta_F, psi_e, psi_ed,
+                                               psi_ed_dot, q_F, r_F, 0.0, 0.0, 0.0)
+    q_d0, _unused, theta_t = pitch_virtual_control(k11, q, theta_e, theta_ed, theta_ed_dot,
+                                                   q_F, 0.0, 0.0)
+    u_limits, r_limits, q_limits = shaped_limits_of(F_u, F_X, F_M, F_N, u_r, authority,
+                                                    turn_radius, model, mapping)
+    u_c, u_c_dot, filter_u = filter_step(filters[0], u_rd, dt, u_limits, frequency, u_r,
+                                         started)
+    r_c, r_c_dot, filter_r = filter_step(filters[1], r_d0, dt, r_limits, frequency, r,
+                                         started)
+    q_c, q_c_dot, filter_q = filter_step(filters[2], q_d0, dt, q_limits, frequency, q,
+                                         started)
+    return (theta_ed, psi_t, theta_t, r_d0, q_d0, (u_c, u_c_dot, r_c, r_c_dot, q_c, q_c_dot),
+            (filter_u, filter_r, filter_q))
+
+
+def accelerations(z, errors, commands, d_hat, g1, theta, nu_r, f, gains, model):
+    """Item 3: the accelerations (a_u, a_r, a_q) the laws ask for, from the compensated
+    errors z = (z_u, z_psi, z_r, z_theta, z_q), the errors (u_re, r_e, q_e) and the
+    filtered commands. The damping of (3) is fed forward at the shaped reference, not
+    cancelled at the measured state: the vehicle's own damping, monotone in u_r, q, r (at
+    the measured u_r for q and r), acts on the errors."""
+    (_k5, k6, _k8, _k9, k10, _k11, _k12, k13, yaw_coupling, pitch_coupling, eps1, eps2,
+     eps3, _b_min, _gamma, _sigma, _freq, _authority, _radius, _pitch_max, phi_u, phi_r,
+     phi_q) = gains
+    z_u, z_psi, z_r, z_theta, z_q = z
+    u_re, r_e, q_e = errors
+    u_c, u_c_dot, r_c, r_c_dot, q_c, q_c_dot = commands
+    d_u_hat, d_r_hat, d_q_hat = d_hat
+    F_u_c = decoupled_terms_of(model, u_c, 0.0, 0.0, 0.0, 0.0, 0.0)[0]
+    fc = decoupled_terms_of(model, nu_r[0], nu_r[1], nu_r[2], nu_r[3], q_c, r_c)
+    a_u = (u_c_dot - F_u_c * u_c - d_u_hat - k6 * u_re - sliding(eps1, z_u, phi_u))
+    a_r = (r_c_dot - fc[7] * r_c - yaw_coupling * g1 * z_psi - d_r_hat - k10 * r_e
+           - sliding(eps2, z_r, phi_r))
+    a_q = (q_c_dot - fc[5] * q_c - f[6] * restoring_moment_of(model, theta)
+           - pitch_coupling * z_theta - d_q_hat - k13 * q_e
+           - sliding(eps3, z_q, phi_q))
+    return a_u, a_r, a_q
+
+
+def next_rates(z, xi, achieved, asked, g1, raw, commands, b_hat, gains):
+    """Item 3 and 6: the rates of d_hat, xi and rho = 1 / b_hat for the next instant from
+    the compensated errors z, the achieved accelerations (g_u, g_r, g_q), the asked ones
+    (a_u, a_r, a_q), the raw virtual controls (r_d0, q_d0) and the filtered commands."""
+    (k5, k6, k8, k9, k10, k11, k12, k13, _yc, _pc, _e1, _e2, _e3, input_gain_min, gamma,
+     leakage, _freq, _authority, _radius, _pitch_max, _phi_u, _phi_r, _phi_q) = gains
+    z_u, _z_psi, z_r, _z_theta, z_q = z
+    xi_u, xi_psi, xi_r, xi_theta, xi_q = xi
+    g_u, g_r, g_q = achieved
+    a_u, a_r, a_q = asked
+    r_d0, q_d0 = raw
+    _u_c, _u_c_dot, r_c, _r_c_dot, q_c, _q_c_dot = commands
+    d_rate = (k5 * z_u, k9 * z_r, k12 * z_q)
+    xi_rate = (-k6 * xi_u + (g_u - a_u),
+               -k8 * xi_psi + g1 * (r_c - r_d0) + g1 * xi_r,
+               -k10 * xi_r + (g_r - a_r),
+               -k11 * xi_theta + (q_c - q_d0) + xi_q,
+               -k13 * xi_q + (g_q - a_q))
+    # rho = 1 / b_hat: rho' = -gamma z a (the achieved acceleration as regressor),
+    # projected onto [1, 1 / input_gain_min].
+    rho_rate = (effectiveness_rate(b_hat[0], gamma * z_u * g_u, leakage, input_gain_min),
+                effectiveness_rate(b_hat[1], gamma * z_r * g_r, leakage, input_gain_min),
+                effectiveness_rate(b_hat[2], gamma * z_q * g_q, leakage, input_gain_min))
+    return d_rate, xi_rate, rho_rate
+
+
+def aware_step(state, ref, eta, nu_r, dt, gains, model, mapping):
+    """One instant of the actuator-aware BASMC, dt s after the previous one (0 on the
+    first): the states advanced with the previous instant's rates (protocol order), the
+    shaped references, the compensated errors and the laws, the demands through the
+    estimated effectiveness, the rate-limited actuators and the next rates. Floats and
+    plain tuples in and out (a compiled loop can run this source); the arguments and the
+    result as for auv_controller.basmc.basmc_step, gains kernel_gains, state
+    initial_state()."""
+    started, d_hat, xi, b_hat, rates, filters, previous = state
+    if started:
+        d_hat, xi, b_hat = advance(d_hat, xi, b_hat, rates, dt, gains[13])
+    u_r, q, r, theta = nu_r[0], nu_r[4], nu_r[5], eta[4]
+    f = decoupled_terms_of(model, nu_r[0], nu_r[1], nu_r[2], nu_r[3], nu_r[4], nu_r[5])
+    theta_ed, psi_t, theta_t, r_d0, q_d0, commands, filters = shaped_references(
+        ref, theta, u_r, q, r, f, dt, filters, started, gains, model, mapping)
+    u_c, u_c_dot, r_c, r_c_dot, q_c, q_c_dot = commands
+    if not started:
+        # Bumpless start: the compensating signals take the initial attitude errors,
+        # so the compensated errors (and the cross terms) start at 0.
+        xi = (0.0, psi_t, 0.0, theta_t, 0.0)
+    g1 = math.cos(ref[7]) / math.cos(theta)               # cos(theta_F) / cos(theta)
+    u_re, r_e, q_e = u_r - u_c, r - r_c, q - q_c
+    z = (u_re - xi[0], psi_t - xi[1], r_e - xi[2], theta_t - xi[3], q_e - xi[4])
+    a_u, a_r, a_q = accelerations(z, (u_re, r_e, q_e), commands, d_hat, g1, theta, nu_r, f,
+                                  gains, model)
+    # Item 4: the demands through the estimated actuator effectiveness, then the actuators.
+    b_u, b_r, b_q = b_hat
+    X0, N0, M0 = a_u / (b_u * f[1]), a_r / (b_r * f[8]), a_q / (b_q * f[6])
+    prop, stern, rudder, X, M, N, sat_X, sat_M, sat_N = map_demand_rate_limited(
+        X0, M0, N0, u_r, previous, dt, mapping)
+    # The accelerations the achieved forces give by the estimated effectiveness.
+    achieved = (b_u * f[1] * X, b_r * f[8] * N, b_q * f[6] * M)
+    rates = next_rates(z, xi, achieved, (a_u, a_r, a_q), g1, (r_d0, q_d0), commands, b_hat,
+                       gains)
+    internals = (u_c, u_c_dot, u_re, theta_ed, theta_t, psi_t, r_d0, q_d0, r_c, r_c_dot,
+                 q_c, q_c_dot, r_e, q_e) + xi + z + d_hat + b_hat + (
+        X0, M0, N0, float(sat_X), float(sat_M), float(sat_N))
+    return ((True, d_hat, xi, b_hat, rates, filters, (prop, stern, rudder)),
+            (X, M, N, prop, stern, rudder), internals)
+
+
+class FilterState(NamedTuple):
+    """A command filter's state: x = (x1, x2) (None before the first step) and the rates
+    of the next step."""
+
+    x: tuple
+    rate: tuple
+
+
+class AwareBASMC(KernelLaw):
+    """The actuator-aware BASMC: `step(reference, eta, nu_r, dt) -> Command`, the maths in
+    aware_step.
 
     gains: AwareGains; vehicle: the NOMINAL VehicleParams (the F-terms of (3), the
-    actuator limits); mapping: an ActuatorMapping. State: d_hat, xi, b_hat, the three
-    command filters and the previous command, advanced by explicit Euler in the protocol
-    order (the rates of the previous instant first).
+    actuator limits); mapping: an ActuatorMapping. State (aware_step's, `state`): d_hat,
+    xi, b_hat, the three command filters and the previous command, advanced by explicit
+    Euler in the protocol order (the rates of the previous instant first); retune keeps
+    it.
     """
 
+    LAW = 'basmc_aware'
     INTERNAL_FIELDS = INTERNAL_FIELDS
+    KERNEL = staticmethod(aware_step)
+    KERNEL_GAINS = staticmethod(kernel_gains)
+    INITIAL_STATE = staticmethod(initial_state)
 
-    def __init__(self, gains, vehicle, mapping):
-        self.gains = gains
-        self.vehicle = vehicle
-        self.mapping = mapping
-        self.d_hat = (0.0, 0.0, 0.0)              # d_u_hat, d_r_hat, d_q_hat
-        self.xi = (0.0, 0.0, 0.0, 0.0, 0.0)       # xi_u, xi_psi, xi_r, xi_theta, xi_q
-        self.b_hat = (1.0, 1.0, 1.0)              # thrust, rudder, stern-plane effectiveness
-        self._rates = None                        # (d_hat, xi, rho rates) of the last step
-        self.filters = tuple(CommandFilter(gains.filter_frequency) for _ in range(3))
-        # The last command (prop, stern, rudder); at the first instant the actuators are
-        # taken to be at rest and neutral (the plant's default start, plant.initial).
-        self.previous = (0.0, 0.0, 0.0)
+    def _replace(self, index, value):
+        self.state = self.state[:index] + (tuple(float(v) for v in value),) + \
+            self.state[index + 1:]
 
-    def retune(self, gains, mapping):
-        """New gains and actuator mapping from the next step on; estimates, compensating
-        signals, filters and the last command are kept."""
-        self.gains = gains
-        self.mapping = mapping
-        for f in self.filters:
-            f.retune(gains.filter_frequency)
+    @property
+    def d_hat(self):
+        """(d_u_hat, d_r_hat, d_q_hat): the adaptive estimates (settable)."""
+        return self.state[1]
 
-    def shaped_limits(self, f, u_r):
-        """((lower, upper), (rate_lower, rate_upper)) of the surge, yaw-rate and
-        pitch-rate command filters at relative surge speed u_r, from the nominal model."""
-        g, m = self.gains, self.mapping
-        x_min, x_max = m.thrust_limits()
-        drag = f.F_u * u_r                                   # m/s^2, <= 0 going forward
-        u_max = math.sqrt(x_max / abs(self.vehicle.X_uu))    # speed at full thrust, m/s
-        surge_rate = (min(g.authority * (drag + f.F_X * x_min), 0.0),
-                      max(g.authority * (drag + f.F_X * x_max), 0.0))
-        M_max, N_max = m.moment_limits(u_r)
-        rate_max = m.fin_speed(u_r) / g.turn_radius
-        return (((0.0, u_max), surge_rate),
-                ((-rate_max, rate_max), (-g.authority * f.F_N * N_max,
-                                         g.authority * f.F_N * N_max)),
-                ((-rate_max, rate_max), (-g.authority * f.F_M * M_max,
-                                         g.authority * f.F_M * M_max)))
+    @d_hat.setter
+    def d_hat(self, value):
+        self._replace(1, value)
 
-    def step(self, reference, eta, nu_r, dt):
-        """The command of this instant, dt s after the previous one (0 on the first);
-        the arguments as for BASMC.step."""
-        g = self.gains
-        eta, nu_r = check_inputs(eta, nu_r, dt)
-        # 1. Advance the states with the rates of the previous instant.
-        if self._rates is not None:
-            d_rate, xi_rate, rho_rate = self._rates
-            self.d_hat = tuple(d + dt * r for d, r in zip(self.d_hat, d_rate))
-            self.xi = tuple(x + dt * r for x, r in zip(self.xi, xi_rate))
-            self.b_hat = tuple(1.0 / clip(1.0 / b + dt * r, 1.0, 1.0 / g.input_gain_min)
-                               for b, r in zip(self.b_hat, rho_rate))
-        d_u_hat, d_r_hat, d_q_hat = self.d_hat
-        xi_u, xi_psi, xi_r, xi_theta, xi_q = self.xi
+    @property
+    def xi(self):
+        """(xi_u, xi_psi, xi_r, xi_theta, xi_q): the compensating signals."""
+        return self.state[2]
 
-        # 2. Shaped references.
-        u_r, q, r = nu_r[0], nu_r[4], nu_r[5]
-        theta = eta[4]
-        f = decoupled_terms(self.vehicle, nu_r)
-        ref = shaped_pitch_reference(reference, g.pitch_max)
-        r_d0, _unused, psi_t = yaw_virtual_control(g, theta, q, r, ref, 0.0, 0.0, 0.0)
-        q_d0, _unused, theta_t = pitch_virtual_control(g, q, ref, 0.0, 0.0)
-        (u_lim, u_rate), (r_lim, r_rate), (q_lim, q_rate) = self.shaped_limits(f, u_r)
-        u_c, u_c_dot = self.filters[0].step(ref.u_rd, dt, u_lim, u_rate, start=u_r)
-        r_c, r_c_dot = self.filters[1].step(r_d0, dt, r_lim, r_rate, start=r)
-        q_c, q_c_dot = self.filters[2].step(q_d0, dt, q_lim, q_rate, start=q)
+    @property
+    def b_hat(self):
+        """The estimated effectiveness of thrust, rudder and stern plane (settable)."""
+        return self.state[3]
 
-        if self._rates is None:
-            # Bumpless start: the compensating signals take the initial attitude errors,
-            # so the compensated errors (and the cross terms) start at 0.
-            self.xi = xi_u, xi_psi, xi_r, xi_theta, xi_q = (0.0, psi_t, 0.0, theta_t, 0.0)
-        # 3. Compensated errors and the accelerations the laws ask for.
-        g1 = math.cos(ref.theta_F) / math.cos(theta)
-        u_re, r_e, q_e = u_r - u_c, r - r_c, q - q_c
-        z_u, z_psi, z_r = u_re - xi_u, psi_t - xi_psi, r_e - xi_r
-        z_theta, z_q = theta_t - xi_theta, q_e - xi_q
-        phi_u, phi_r, phi_q = g.boundary_layers()
-        # The damping of (3) is fed forward at the shaped reference, not cancelled at the
-        # measured state: the vehicle's own damping, monotone in u_r, q, r (at the measured
-        # u_r for q and r), acts on the errors.
-        F_u_c = decoupled_terms(self.vehicle, (u_c, 0.0, 0.0, 0.0, 0.0, 0.0)).F_u
-        fc = decoupled_terms(self.vehicle, (u_r, nu_r[1], nu_r[2], nu_r[3], q_c, r_c))
-        a_u = (u_c_dot - F_u_c * u_c - d_u_hat - g.k6 * u_re - sliding(g.eps1, z_u, phi_u))
-        a_r = (r_c_dot - fc.F_r * r_c - g.yaw_coupling * g1 * z_psi - d_r_hat - g.k10 * r_e
-               - sliding(g.eps2, z_r, phi_r))
-        a_q = (q_c_dot - fc.F_q * q_c - f.F_M * restoring_pitch_moment(self.vehicle, theta)
-               - g.pitch_coupling * z_theta - d_q_hat - g.k13 * q_e
-               - sliding(g.eps3, z_q, phi_q))
-        # 4. Demands through the estimated actuator effectiveness, then the actuators.
-        b_u, b_r, b_q = self.b_hat
-        X0, N0, M0 = a_u / (b_u * f.F_X), a_r / (b_r * f.F_N), a_q / (b_q * f.F_M)
-        act = self.mapping.map_rate_limited(X0, M0, N0, u_r, self.previous, dt)
-        self.previous = (act.prop_speed, act.stern_plane, act.rudder)
-        # The accelerations the achieved forces give by the estimated effectiveness.
-        g_u, g_r, g_q = b_u * f.F_X * act.X, b_r * f.F_N * act.N, b_q * f.F_M * act.M
+    @b_hat.setter
+    def b_hat(self, value):
+        self._replace(3, value)
 
-        # 5. Rates for the next instant.
-        d_rate = (g.k5 * z_u, g.k9 * z_r, g.k12 * z_q)
-        xi_rate = (-g.k6 * xi_u + (g_u - a_u),
-                   -g.k8 * xi_psi + g1 * (r_c - r_d0) + g1 * xi_r,
-                   -g.k10 * xi_r + (g_r - a_r),
-                   -g.k11 * xi_theta + (q_c - q_d0) + xi_q,
-                   -g.k13 * xi_q + (g_q - a_q))
-        # rho = 1 / b_hat: rho' = -gamma z a (the achieved acceleration as regressor),
-        # projected onto [1, 1 / input_gain_min].
-        rho_rate = tuple(
-            effectiveness_rate(b, g.input_gain_adaptation * z * a, g.input_gain_leakage,
-                               g.input_gain_min)
-            for b, z, a in ((b_u, z_u, g_u), (b_r, z_r, g_r), (b_q, z_q, g_q)))
-        self._rates = (d_rate, xi_rate, rho_rate)
+    @property
+    def filters(self):
+        """The three command filters' FilterStates (surge, yaw rate, pitch rate)."""
+        started = self.state[0]
+        return tuple(FilterState((f[0], f[1]) if started else None, (f[2], f[3]))
+                     for f in self.state[5])
 
-        internals = dict(zip(INTERNAL_FIELDS, map(float, (
-            u_c, u_c_dot, u_re, ref.theta_ed, theta_t, psi_t, r_d0, q_d0, r_c, r_c_dot,
-            q_c, q_c_dot, r_e, q_e, xi_u, xi_psi, xi_r, xi_theta, xi_q,
-            z_u, z_psi, z_r, z_theta, z_q, d_u_hat, d_r_hat, d_q_hat, b_u, b_r, b_q,
-            X0, M0, N0,
-            act.sat_X, act.sat_M, act.sat_N))))
-        return Command(X_tau=act.X, M_tau=act.M, N_tau=act.N, prop_speed=act.prop_speed,
-                       stern_plane=act.stern_plane, rudder=act.rudder, internals=internals)
+    @property
+    def previous(self):
+        """The last command (prop_speed, stern_plane, rudder)."""
+        return self.state[6]
 
 
 def effectiveness_rate(b_hat, gamma_z_a, leakage, lower):
@@ -348,12 +472,11 @@ def effectiveness_rate(b_hat, gamma_z_a, leakage, lower):
     return rate
 
 
-def shaped_pitch_reference(ref, pitch_max):
-    """The reference with theta_ed^B kept within -pitch_max - theta_F <= theta_ed <=
-    pitch_max - theta_F (|theta_d| <= pitch_max); where it is held at a bound its rate is
-    the bound's, -q_F."""
-    lower, upper = -pitch_max - ref.theta_F, pitch_max - ref.theta_F
-    if lower <= ref.theta_ed <= upper:
-        return ref
-    bound = upper if ref.theta_ed > upper else lower
-    return ref._replace(theta_ed=bound, theta_ed_dot=-ref.q_F)
+def shaped_pitch_error(theta_ed, theta_ed_dot, theta_F, q_F, pitch_max):
+    """(theta_ed^B, its rate) kept within -pitch_max - theta_F <= theta_ed <= pitch_max -
+    theta_F (|theta_d| <= pitch_max); where it is held at a bound its rate is the bound's,
+    -q_F."""
+    lower, upper = -pitch_max - theta_F, pitch_max - theta_F
+    if lower <= theta_ed <= upper:
+        return theta_ed, theta_ed_dot
+    return (upper if theta_ed > upper else lower), -q_F

@@ -52,12 +52,26 @@ class CommandFilter:
         if not (lower <= upper and rate_lower <= rate_upper):
             raise ValueError(f'command filter limits must be ordered, got {limits}, '
                              f'{rate_limits}')
-        if self.x is None:
-            self.x = (clip(x0 if start is None else start, lower, upper), 0.0)
-        else:
-            self.x = (self.x[0] + dt * self._rate[0], self.x[1] + dt * self._rate[1])
-        x1, x2 = self.x
-        w, z = self.frequency, self.damping
-        wanted = clip(0.5 * w / z * (clip(x0, lower, upper) - x1), rate_lower, rate_upper)
-        self._rate = (x2, 2.0 * z * w * (wanted - x2))
+        started = self.x is not None
+        x1, x2, rate1, rate2 = command_filter_step(
+            self.x if started else (0.0, 0.0), self._rate, started, x0, dt, lower, upper,
+            rate_lower, rate_upper, self.frequency, self.damping,
+            x0 if start is None else start)
+        self.x, self._rate = (x1, x2), (rate1, rate2)
         return x1, x2
+
+
+def command_filter_step(x, rate, started, x0, dt, lower, upper, rate_lower, rate_upper,
+                        frequency, damping, start):
+    """One instant of the filter, floats and pairs in and out (a compiled loop can run
+    this source): the state x = (x1, x2) advanced by dt with the previous instant's
+    `rate` (on the first instant, started false, the state is (clip(start), 0)), then the
+    rates of this instant's raw command x0 and limits. Returns (x1, x2, x1', x2'): the
+    filtered command x_c = x1, its derivative x2 and the rates for the next instant."""
+    if started:
+        x1, x2 = x[0] + dt * rate[0], x[1] + dt * rate[1]
+    else:
+        x1, x2 = clip(start, lower, upper), 0.0
+    w, z = frequency, damping
+    wanted = clip(0.5 * w / z * (clip(x0, lower, upper) - x1), rate_lower, rate_upper)
+    return x1, x2, x2, 2.0 * z * w * (wanted - x2)

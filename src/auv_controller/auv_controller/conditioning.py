@@ -43,10 +43,21 @@ class SmoothedDifferentiator:
         (FilteredDifferentiator.step)."""
         if self.smoothing > 0.0:
             x = tuple(float(v) for v in x)
-            if self._smoothed is None:
-                self._smoothed = x
-            elif dt > 0.0:
-                a = math.exp(-dt / self.smoothing)
-                self._smoothed = tuple(a * s + (1.0 - a) * v for s, v in zip(self._smoothed, x))
+            started = self._smoothed is not None
+            self._smoothed = tuple(smoothing_step(s, v, dt, self.smoothing, started)
+                                   for s, v in zip(self._smoothed if started else x, x))
             x = self._smoothed
         return self.differentiator.step(x, dt)
+
+
+def smoothing_step(smoothed, x, dt, smoothing, started):
+    """One channel of the low-pass of time constant `smoothing` (> 0, exact in dt) at one
+    instant, floats in and out (a compiled loop can run this source): x on the first
+    instant (started false), then a smoothed + (1 - a) x with a = exp(-dt / smoothing)
+    (unchanged for dt = 0)."""
+    if not started:
+        return x
+    if dt > 0.0:
+        a = math.exp(-dt / smoothing)
+        return a * smoothed + (1.0 - a) * x
+    return smoothed

@@ -39,15 +39,33 @@ class FilteredDifferentiator:
         x = tuple(float(v) for v in x)
         if len(x) != self.size:
             raise ValueError(f'differentiator input needs {self.size} values, got {len(x)}')
-        if dt < 0.0:
-            raise ValueError(f'time step must be >= 0, got {dt}')
-        if dt >= 2.0 * self.time_constant:
-            raise ValueError(f'time step {dt} s too long for the differentiator time constant '
-                             f'{self.time_constant} s (explicit Euler needs dt < 2 T)')
-        if self.x_f is None:
-            self.x_f = x
-        else:
-            self.x_f = tuple(f + dt * rate for f, rate in zip(self.x_f, self._rate))
-        T, limit = self.time_constant, self.limit
-        self._rate = tuple((v - f) / T for v, f in zip(x, self.x_f))
-        return tuple(min(max(rate, -limit), limit) for rate in self._rate)
+        check_time_step(dt, self.time_constant)
+        started = self.x_f is not None
+        x_f = self.x_f if started else x
+        out = [dirty_derivative(f, rate, v, dt, self.time_constant, self.limit, started)
+               for f, rate, v in zip(x_f, self._rate, x)]
+        self.x_f = tuple(o[0] for o in out)
+        self._rate = tuple(o[1] for o in out)
+        return tuple(o[2] for o in out)
+
+
+def check_time_step(dt, time_constant):
+    """ValueError unless 0 <= dt < 2 time_constant (explicit Euler's stability)."""
+    if dt < 0.0:
+        raise ValueError(f'time step must be >= 0, got {dt}')
+    if dt >= 2.0 * time_constant:
+        raise ValueError(f'time step {dt} s too long for the differentiator time constant '
+                         f'{time_constant} s (explicit Euler needs dt < 2 T)')
+
+
+def dirty_derivative(x_f, rate, x, dt, time_constant, limit, started):
+    """One channel of the differentiator at one instant, floats in and out (a compiled
+    loop can run this source): x_f advanced by dt with the previous instant's rate (set to
+    x on the first instant, started false), then the new rate (x - x_f) / T and the
+    estimate D, the rate clipped to +-limit. Returns (x_f, rate, D)."""
+    if started:
+        x_f = x_f + dt * rate
+    else:
+        x_f = x
+    rate = (x - x_f) / time_constant
+    return x_f, rate, min(max(rate, -limit), limit)

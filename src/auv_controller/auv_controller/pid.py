@@ -20,9 +20,9 @@ from dataclasses import dataclass, fields, replace
 
 from auv_common.angles import wrap_to_pi
 from auv_common.schema import build, check_fields, nested, param
-from auv_controller.basmc import check_inputs
-from auv_controller.command import Command
-from auv_controller.differentiator import FilteredDifferentiator
+from auv_controller.actuators import map_demand
+from auv_controller.differentiator import check_time_step, dirty_derivative
+from auv_controller.kernel_law import KernelLaw
 
 INTERNAL_FIELDS = (
     'e_u', 'e_theta', 'e_psi',            # errors, m/s, rad, rad
@@ -76,70 +76,100 @@ class PIDGains:
                                  for axis in axes})
 
 
-class PIDAutopilot:
-    """PID baseline: `step(reference, eta, nu_r, dt) -> Command` (Euler order of the
-    protocol: integrators advance by dt with the previous instant's rates first).
-    vehicle is only used by the mapping (limits); mapping: ActuatorMapping."""
+def kernel_gains(gains):
+    """The PIDGains as the plain tuple pid_step takes: (kp, ki, kd, i_max) of surge, pitch
+    and yaw, then the differentiator's time constant and clip."""
+    return tuple(value for axis in (gains.surge, gains.pitch, gains.yaw)
+                 for value in (axis.kp, axis.ki, axis.kd, axis.i_max)) + (
+        gains.diff_time_constant, gains.diff_limit)
 
+
+def initial_state():
+    """The state of pid_step before the first instant: (started, (I_u, I_theta, I_psi),
+    their rates, (x_f, rate) of the u_r differentiator)."""
+    return False, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0)
+
+
+def pid_force(kp, ki, kd, error, integral, error_dot):
+    """-(kp e + ki I + kd e'): one loop's force (N) or moment (N m)."""
+    return -(kp * error + ki * integral + kd * error_dot)
+
+
+def integrate(integral, dt, rate, i_max):
+    """The integrator advanced by explicit Euler, clamped to |I| <= i_max."""
+    return min(max(integral + dt * rate, -i_max), i_max)
+
+
+def conditional_rate(sat, error):
+    """(rate, frozen 1.0 / 0.0): an integrator entering its force with a negative sign
+    holds (rate 0) where its error has the sign opposite to the saturation flag."""
+    if sat * error < 0.0:
+        return 0.0, 1.0
+    return error, 0.0
+
+
+def pid_step(state, ref, eta, nu_r, dt, gains, model, mapping):
+    """One instant of the PID baseline, dt s after the previous one (0 on the first): the
+    integrators advanced with the previous instant's rates (protocol order), then the
+    three loops, the actuators and the new rates. Floats and plain tuples in and out (a
+    compiled loop can run this source); the arguments and the result as for
+    auv_controller.basmc.basmc_step (model is not used: the same signature for every
+    law), gains kernel_gains."""
+    (kp_u, ki_u, kd_u, i_max_u, kp_th, ki_th, kd_th, i_max_th, kp_psi, ki_psi, kd_psi,
+     i_max_psi, diff_T, diff_limit) = gains
+    (u_rd, _theta_ed, _psi_ed, theta_d, psi_d, _theta_e, _psi_e, _theta_F, _psi_F, _q_F,
+     _r_F, u_rd_dot, _theta_ed_dot, _psi_ed_dot, theta_d_dot, psi_d_dot) = ref
+    started, (I_u, I_th, I_psi), rates, (x_f, diff_rate) = state
+    if started:
+        I_u = integrate(I_u, dt, rates[0], i_max_u)
+        I_th = integrate(I_th, dt, rates[1], i_max_th)
+        I_psi = integrate(I_psi, dt, rates[2], i_max_psi)
+    u_r, q, r, theta, psi = nu_r[0], nu_r[4], nu_r[5], eta[4], eta[5]
+    x_f, diff_rate, u_r_dot = dirty_derivative(x_f, diff_rate, u_r, dt, diff_T, diff_limit,
+                                               started)
+
+    e_u = u_r - u_rd
+    e_u_dot = u_r_dot - u_rd_dot
+    e_th = theta - theta_d
+    e_th_dot = q - theta_d_dot
+    e_psi = wrap_to_pi(psi - psi_d)
+    e_psi_dot = r / math.cos(theta) - psi_d_dot
+    X_dem = pid_force(kp_u, ki_u, kd_u, e_u, I_u, e_u_dot)
+    M_dem = pid_force(kp_th, ki_th, kd_th, e_th, I_th, e_th_dot)
+    N_dem = pid_force(kp_psi, ki_psi, kd_psi, e_psi, I_psi, e_psi_dot)
+    prop, stern, rudder, X, M, N, sat_X, sat_M, sat_N = map_demand(X_dem, M_dem, N_dem, u_r,
+                                                                   mapping)
+
+    # Each integrator enters its force with a negative sign: integrating an error of
+    # sign opposite to the saturation flag pushes further into the limit.
+    rate_u, freeze_u = conditional_rate(sat_X, e_u)
+    rate_th, freeze_th = conditional_rate(sat_M, e_th)
+    rate_psi, freeze_psi = conditional_rate(sat_N, e_psi)
+    internals = (e_u, e_th, e_psi, e_u_dot, e_th_dot, e_psi_dot, I_u, I_th, I_psi,
+                 X_dem, M_dem, N_dem, float(sat_X), float(sat_M), float(sat_N),
+                 freeze_u, freeze_th, freeze_psi)
+    return ((True, (I_u, I_th, I_psi), (rate_u, rate_th, rate_psi), (x_f, diff_rate)),
+            (X, M, N, prop, stern, rudder), internals)
+
+
+class PIDAutopilot(KernelLaw):
+    """PID baseline: `step(reference, eta, nu_r, dt) -> Command`, the maths in pid_step
+    (Euler order of the protocol: integrators advance by dt with the previous instant's
+    rates first). vehicle is only used by the mapping (limits); mapping: ActuatorMapping.
+    retune keeps the integrators (clamped to the new bounds at the next step) and the
+    differentiator's state."""
+
+    LAW = 'pid'
     INTERNAL_FIELDS = INTERNAL_FIELDS
+    KERNEL = staticmethod(pid_step)
+    KERNEL_GAINS = staticmethod(kernel_gains)
+    INITIAL_STATE = staticmethod(initial_state)
 
-    def __init__(self, gains, vehicle, mapping):
-        self.gains = gains
-        self.vehicle = vehicle
-        self.mapping = mapping
-        self.integrators = (0.0, 0.0, 0.0)   # I_u, I_theta, I_psi
-        self._rates = (0.0, 0.0, 0.0)
-        self._started = False
-        self.differentiator = FilteredDifferentiator(1, gains.diff_time_constant,
-                                                     gains.diff_limit)
-        self._i_max = (gains.surge.i_max, gains.pitch.i_max, gains.yaw.i_max)
+    @property
+    def integrators(self):
+        """(I_u, I_theta, I_psi)."""
+        return self.state[1]
 
-    def retune(self, gains, mapping):
-        """New gains and actuator mapping from the next step on; the integrators (clamped
-        to the new bounds at the next step) and the differentiator's state are kept."""
-        self.gains = gains
-        self.mapping = mapping
-        self.differentiator.retune(gains.diff_time_constant, gains.diff_limit)
-        self._i_max = (gains.surge.i_max, gains.pitch.i_max, gains.yaw.i_max)
-
-    def step(self, reference, eta, nu_r, dt):
-        """The command of this instant (see BASMC.step for the arguments)."""
-        eta, nu_r = check_inputs(eta, nu_r, dt)
-        ref, gs = reference, self.gains
-        if self._started:
-            self.integrators = tuple(min(max(i + dt * rate, -i_max), i_max) for i, rate, i_max
-                                     in zip(self.integrators, self._rates, self._i_max))
-        self._started = True
-        (u_r_dot,) = self.differentiator.step([nu_r[0]], dt)
-        I_u, I_th, I_psi = self.integrators
-
-        u_r, q, r = nu_r[0], nu_r[4], nu_r[5]
-        theta, psi = eta[4], eta[5]
-        e_u = u_r - ref.u_rd
-        e_u_dot = u_r_dot - ref.u_rd_dot
-        e_th = theta - ref.theta_d
-        e_th_dot = q - ref.theta_d_dot
-        e_psi = wrap_to_pi(psi - ref.psi_d)
-        e_psi_dot = r / math.cos(theta) - ref.psi_d_dot
-
-        def law(gain, e, integral, e_dot):
-            return -(gain.kp * e + gain.ki * integral + gain.kd * e_dot)
-
-        X_dem = law(gs.surge, e_u, I_u, e_u_dot)
-        M_dem = law(gs.pitch, e_th, I_th, e_th_dot)
-        N_dem = law(gs.yaw, e_psi, I_psi, e_psi_dot)
-        act = self.mapping.map(X_dem, M_dem, N_dem, u_r)
-
-        # Each integrator enters its force with a negative sign: integrating an error of
-        # sign opposite to the saturation flag pushes further into the limit.
-        errors = (e_u, e_th, e_psi)
-        freeze = tuple(sat * e < 0.0 for sat, e in zip((act.sat_X, act.sat_M, act.sat_N),
-                                                       errors))
-        self._rates = tuple(0.0 if f else e for f, e in zip(freeze, errors))
-
-        internals = dict(zip(INTERNAL_FIELDS, map(float, (
-            e_u, e_th, e_psi, e_u_dot, e_th_dot, e_psi_dot, I_u, I_th, I_psi,
-            X_dem, M_dem, N_dem, act.sat_X, act.sat_M, act.sat_N,
-            freeze[0], freeze[1], freeze[2]))))
-        return Command(X_tau=act.X, M_tau=act.M, N_tau=act.N, prop_speed=act.prop_speed,
-                       stern_plane=act.stern_plane, rudder=act.rudder, internals=internals)
+    def check(self, dt):
+        """The u_r differentiator's limit on dt."""
+        check_time_step(dt, self.gains.diff_time_constant)

@@ -82,11 +82,12 @@ class ThrustGainEstimator:
 
 class AdaptiveThrustLaw:
     """A law (BASMC, AwareBASMC, PIDAutopilot) whose mapping's thrust gain is k_hat:
-    the same `step`, `retune`, `gains`, `mapping` and INTERNAL_FIELDS as the law."""
+    the same `step`, `retune`, `gains`, `mapping`, LAW and INTERNAL_FIELDS as the law."""
 
     def __init__(self, law, estimator):
         self.law = law
         self.estimator = estimator
+        self.LAW = law.LAW
         self.INTERNAL_FIELDS = law.INTERNAL_FIELDS
         self._prop_speed = None     # the previous command's propeller speed, rad/s
 

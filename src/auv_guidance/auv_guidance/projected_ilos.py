@@ -120,12 +120,19 @@ def alpha_hat_rate(z_e, theta_tilde, alpha_hat, gains):
     (z_e - Delta_theta alpha_hat)^2)) with k_alpha = g(z_e; w_z) g(theta_tilde; lag_theta),
     rad/s (theta_tilde = theta_e^B - theta_ed^B, rad). Returns (rate, k_alpha x the
     projection's factor: the share of the full gain applied)."""
-    d = gains.delta_theta
+    g = gains
+    return alpha_rate(z_e, theta_tilde, alpha_hat, g.k3, g.u_rd, g.delta_theta, g.width_z,
+                      g.lag_theta, g.alpha_bound, g.margin)
+
+
+def alpha_rate(z_e, theta_tilde, alpha_hat, k3, u_rd, delta_theta, width_z, lag_theta,
+               alpha_bound, margin):
+    """alpha_hat_rate of the gains' floats (a compiled loop can run this source)."""
+    d = delta_theta
     a = z_e - d * alpha_hat
-    k = adaptation_schedule(z_e, gains.width_z) * adaptation_schedule(theta_tilde,
-                                                                       gains.lag_theta)
-    raw = -k * gains.k3 * gains.u_rd * d * z_e / math.sqrt(d * d + a * a)
-    rate, factor = smooth_projection(alpha_hat, raw, gains.alpha_bound, gains.margin)
+    k = adaptation_schedule(z_e, width_z) * adaptation_schedule(theta_tilde, lag_theta)
+    raw = -k * k3 * u_rd * d * z_e / math.sqrt(d * d + a * a)
+    rate, factor = smooth_projection(alpha_hat, raw, alpha_bound, margin)
     return rate, k * factor
 
 
@@ -134,13 +141,50 @@ def beta_hat_rate(y_e, theta_e, psi_tilde, beta_hat, u, gains):
     sqrt(Delta_psi^2 + (y_e + Delta_psi beta_hat)^2)) with k_beta = g(y_e; w_y)
     g(psi_tilde; lag_psi), rad/s (psi_tilde = psi_e^B - psi_ed^B, rad; u the surge speed
     over ground, m/s). Returns (rate, k_beta x the projection's factor)."""
-    d = gains.delta_psi
+    g = gains
+    return beta_rate(y_e, theta_e, psi_tilde, beta_hat, u, g.k4, g.delta_psi, g.width_y,
+                     g.lag_psi, g.beta_bound, g.margin)
+
+
+def beta_rate(y_e, theta_e, psi_tilde, beta_hat, u, k4, delta_psi, width_y, lag_psi,
+              beta_bound, margin):
+    """beta_hat_rate of the gains' floats (a compiled loop can run this source)."""
+    d = delta_psi
     a = y_e + d * beta_hat
-    k = adaptation_schedule(y_e, gains.width_y) * adaptation_schedule(psi_tilde, gains.lag_psi)
+    k = adaptation_schedule(y_e, width_y) * adaptation_schedule(psi_tilde, lag_psi)
     speed = max(u, 0.0)
-    raw = k * gains.k4 * speed * math.cos(theta_e) * d * y_e / math.sqrt(d * d + a * a)
-    rate, factor = smooth_projection(beta_hat, raw, gains.beta_bound, gains.margin)
+    raw = k * k4 * speed * math.cos(theta_e) * d * y_e / math.sqrt(d * d + a * a)
+    rate, factor = smooth_projection(beta_hat, raw, beta_bound, margin)
     return rate, k * factor
+
+
+def kernel_gains(gains):
+    """The ProjectedILOSGains as the plain tuple of projected_ilos_step's gains, in the
+    order of the fields (u_rd, k3, k4, delta_theta, delta_psi, width_z, width_y,
+    lag_theta, lag_psi, alpha_bound, beta_bound, margin)."""
+    g = gains
+    return (g.u_rd, g.k3, g.k4, g.delta_theta, g.delta_psi, g.width_z, g.width_y,
+            g.lag_theta, g.lag_psi, g.alpha_bound, g.beta_bound, g.margin)
+
+
+def projected_ilos_step(alpha_hat, beta_hat, alpha_dot, beta_dot, y_e, z_e, theta_e, psi_e,
+                        u, dt, u_rd, k3, k4, delta_theta, delta_psi, width_z, width_y,
+                        lag_theta, lag_psi, alpha_bound, beta_bound, margin):
+    """One instant of the projected ILOS, floats in and out (no objects: a compiled loop
+    can run this source): the estimates advanced by explicit Euler over dt with the
+    previous instant's rates and held within bound + margin, then the LOS angles of (8)
+    and the new rates. Returns (alpha_hat, beta_hat, theta_ed, psi_ed, alpha_dot,
+    beta_dot, k_alpha, k_beta), as auv_guidance.ilos.improved_ilos_step."""
+    a_max, b_max = alpha_bound + margin, beta_bound + margin
+    alpha_hat = min(a_max, max(-a_max, alpha_hat + dt * alpha_dot))
+    beta_hat = min(b_max, max(-b_max, beta_hat + dt * beta_dot))
+    theta_ed = los_pitch_error(z_e, alpha_hat, delta_theta)
+    psi_ed = los_yaw_error(y_e, beta_hat, delta_psi)
+    alpha_dot, k_alpha = alpha_rate(z_e, theta_e - theta_ed, alpha_hat, k3, u_rd,
+                                    delta_theta, width_z, lag_theta, alpha_bound, margin)
+    beta_dot, k_beta = beta_rate(y_e, theta_e, psi_e - psi_ed, beta_hat, u, k4, delta_psi,
+                                 width_y, lag_psi, beta_bound, margin)
+    return alpha_hat, beta_hat, theta_ed, psi_ed, alpha_dot, beta_dot, k_alpha, k_beta
 
 
 def _inside(value, bound, name):
@@ -184,19 +228,14 @@ class ProjectedILOS:
         return self.gains.delta_psi, self.gains.delta_theta
 
     def step(self, errors, frame, dt):
-        """Advance the estimates by dt (previous derivatives), then the output at this instant."""
+        """Advance the estimates by dt (previous derivatives), then the output at this
+        instant (the maths in projected_ilos_step)."""
         check_inputs(errors, frame, dt)
-        g = self.gains
-        a_max, b_max = g.alpha_bound + g.margin, g.beta_bound + g.margin
-        self.alpha_hat = min(a_max, max(-a_max, self.alpha_hat + dt * self._alpha_hat_dot))
-        self.beta_hat = min(b_max, max(-b_max, self.beta_hat + dt * self._beta_hat_dot))
-
-        theta_ed = los_pitch_error(errors.z_e, self.alpha_hat, g.delta_theta)
-        psi_ed = los_yaw_error(errors.y_e, self.beta_hat, g.delta_psi)
-        alpha_dot, k_alpha = alpha_hat_rate(errors.z_e, errors.theta_e - theta_ed,
-                                            self.alpha_hat, g)
-        beta_dot, k_beta = beta_hat_rate(errors.y_e, errors.theta_e, errors.psi_e - psi_ed,
-                                         self.beta_hat, errors.u, g)
+        (self.alpha_hat, self.beta_hat, theta_ed, psi_ed, alpha_dot, beta_dot, k_alpha,
+         k_beta) = projected_ilos_step(
+            self.alpha_hat, self.beta_hat, self._alpha_hat_dot, self._beta_hat_dot,
+            errors.y_e, errors.z_e, errors.theta_e, errors.psi_e, errors.u, dt,
+            *kernel_gains(self.gains))
         self._alpha_hat_dot, self._beta_hat_dot = alpha_dot, beta_dot
-        return adaptive_los_output(errors, frame, g, self.alpha_hat, self.beta_hat, theta_ed,
-                                   psi_ed, alpha_dot, beta_dot, k_alpha, k_beta)
+        return adaptive_los_output(errors, frame, self.gains, self.alpha_hat, self.beta_hat,
+                                   theta_ed, psi_ed, alpha_dot, beta_dot, k_alpha, k_beta)
