@@ -12,8 +12,8 @@ import pytest
 
 from auv_batch.fast_plant import FastPlant
 from auv_common.params import ConfigError, node_defaults, vehicle_from_parameters
-from auv_ident.fit import fit
-from auv_ident.identify import main, parameter_yaml, predictions, steady_speed
+from auv_ident.fit import FINS, SIGNS, Coefficient, fit
+from auv_ident.identify import main, meaning, parameter_yaml, predictions, report, steady_speed
 from auv_ident.schedule import Abort, Maneuvers, plan_from_parameters
 from auv_ident.simulate import fly, maneuver_parameters
 
@@ -210,8 +210,6 @@ def test_the_fit_keeps_the_physics_signs_and_names_what_sits_on_its_bound():
     """Little pitch excitation (2 deg steps) and noise on the measured velocities: the
     unbounded least squares gives the pitch- and yaw-rate damping of the lift (M_uq,
     N_ur) the wrong sign; the bounded fit holds them at 0 and says so."""
-    from auv_ident.fit import FINS, SIGNS
-    from auv_ident.identify import report
     values = maneuver_parameters({'pitch_steps.stern_deg': [2.0, -2.0],
                                   'depth_steps.depths': [11.0, 10.0]})
     samples, _ = fly(NOMINAL, NOMINAL, values, make_plant=FastPlant)
@@ -235,9 +233,31 @@ def test_the_fit_keeps_the_physics_signs_and_names_what_sits_on_its_bound():
     assert 'on bound <= 0' in text and 'not determined: unbounded' in text
     held = [line for line in text.splitlines() if line.startswith('on their bound')]
     assert len(held) == 1 and 'M_uq' in held[0] and 'N_ur' in held[0]
+    # and says in words which prediction each weakens and what would inform it
+    words = {line.split()[1]: line for line in text.splitlines() if line.startswith('- ')}
+    assert 'the vertical radius' in words['M_uq'] and 'pitch and depth steps' in words['M_uq']
+    assert 'the turn radius' in words['N_ur'] and 'circles' in words['N_ur']
+    assert set(words) >= wrong
     # what the data hold is still right: the turn radius and the steady speed
     got, want = predictions(result.vehicle, 1.0), predictions(NOMINAL, 1.0)
     for what in list(want)[:2]:
         assert got[what] == pytest.approx(want[what], rel=0.05), what
     # and the parameter file marks them
     assert '# on bound <= 0, prior -2' in parameter_yaml(result, ['bag'])
+
+
+def test_a_sign_opposite_to_the_description_is_told_sure_or_undetermined_in_words():
+    """A coefficient of the other sign than the description's: the report says whether
+    the data are sure of it (its interval excludes 0) and which prediction rests on it."""
+    from types import SimpleNamespace
+    result = SimpleNamespace(coefficients=[
+        Coefficient('M_uw', prior=24.0, value=-6.0, ci95=2.0),      # sure: [-8, -4]
+        Coefficient('X_vr', prior=35.5, value=-3.0, ci95=18.9),     # [-21.9, 15.9]
+        Coefficient('N_uudr', prior=-6.15, value=-4.9, ci95=0.36)])  # same sign: silent
+    lines = meaning(result)
+    assert lines[:2] == ['', 'what this means for the fit:'] and len(lines) == 4, lines
+    assert lines[2].startswith('- M_uw came out -6 ') and 'the data are sure of it' in lines[2]
+    assert 'vertical radius' in lines[2]
+    assert lines[3].startswith('- X_vr ') and 'cannot tell its sign' in lines[3]
+    assert 'the steady speed' in lines[3]
+    assert meaning(SimpleNamespace(coefficients=result.coefficients[2:])) == []

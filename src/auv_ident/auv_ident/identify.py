@@ -29,7 +29,7 @@ from auv_common import propeller  # noqa: E402
 from auv_common.params import (ConfigError, node_defaults, read_parameter_file,  # noqa: E402
                                vehicle_from_parameters)
 from auv_common.vehicle import VehicleParams  # noqa: E402
-from auv_ident.fit import fit  # noqa: E402
+from auv_ident.fit import FITTED, fit  # noqa: E402
 from auv_ident.samples import from_run  # noqa: E402
 from auv_ident.simulate import predict_windows  # noqa: E402
 from auv_path.feasibility import maneuver_limits  # noqa: E402
@@ -75,6 +75,47 @@ def parameter_yaml(result, sources):
     return '\n'.join(lines) + '\n'
 
 
+# What each degree of freedom's coefficients predict, and the manoeuvres that inform
+# them (auv_ident.schedule's plan): the words of the report's "what this means".
+WEAKENS = {'surge': ('the steady speed at an rpm', 'the rpm ladder'),
+           'sway': ('the turn radius', 'the circles and the zig-zags'),
+           'yaw': ('the turn radius', 'the circles and the zig-zags'),
+           'heave': ('the vertical radius, the climb and the dive', 'the pitch and depth steps'),
+           'pitch': ('the vertical radius, the climb and the dive',
+                     'the pitch and depth steps')}
+
+
+def dof_of(name):
+    """The degree of freedom whose equation holds the fitted coefficient `name`."""
+    return next(dof for dof, names in FITTED.items() if name in names)
+
+
+def meaning(result):
+    """Lines in words of what the coefficients on a bound and those of a sign opposite
+    to the description's mean for the fit: which prediction each weakens, and which
+    manoeuvres would inform it. [] when there are none."""
+    held = [c for c in result.coefficients if c.bound]
+    odd = [c for c in result.coefficients if not c.bound and c.prior * c.value < 0.0]
+    lines = []
+    for c in held:
+        weak, manoeuvres = WEAKENS[dof_of(c.name)]
+        lines.append(f'- {c.name} is held at its bound {c.bound} (the physics\' side of 0): '
+                     f'the data alone would give it the wrong sign, so its term is '
+                     f'switched off and the prediction of {weak} rests on the other terms of '
+                     f'its equation; '
+                     f'more of {manoeuvres} (at the mission\'s speed) would inform it.')
+    for c in odd:
+        weak, manoeuvres = WEAKENS[dof_of(c.name)]
+        sure = abs(c.value) > c.ci95
+        lines.append(f'- {c.name} came out {c.value:.4g} against the description\'s '
+                     f'{c.prior:.4g}: ' + (
+                         'the data are sure of it (its interval excludes 0): the vehicle '
+                         'differs from its description here' if sure else
+                         'its interval includes 0: the data cannot tell its sign') +
+                     f'; the prediction of {weak} depends on it.')
+    return ['', 'what this means for the fit:', *lines] if lines else []
+
+
 def report(result, u_rd):
     """The printed summary: coefficients, residuals, predictions."""
     out = [f'{result.rows} instants fitted', '',
@@ -91,6 +132,7 @@ def report(result, u_rd):
     if held:
         out += ['', f'on their bound (the data did not determine them; the unbounded fit '
                 f'would give them the wrong sign): {", ".join(held)}']
+    out += meaning(result)
     out += ['', f'{"residual (N, N m)":<22s}{"prior rms":>12s}{"fitted rms":>14s}{"R^2":>10s}']
     for dof, (before, after, r2) in result.residuals.items():
         out.append(f'{dof:<22s}{before:>12.4g}{after:>14.4g}{r2:>10.5f}')
