@@ -139,41 +139,48 @@ class LockstepInputs:
         self.watch = None
         self.lag = Episodes()       # answers later than a control period behind the input
         if self.latest:
-            values = node.parameter_values
-            timeouts, frozen = input_bounds(values)
-            self.lag_bound_ns = seconds_to_ns(values['control_period'])
-            self.watch = InputWatch({name: timeouts[name] for name, *_ in inputs}, frozen,
-                                    self.labels)
-            self.started = time.monotonic()
-            self.idle_told = False
-            self.watch_timer = node.create_timer(
-                float(values['control_period']), self.poll_inputs,
-                clock=Clock(clock_type=ClockType.STEADY_TIME))
+            self._start_watch([name for name, *_ in inputs])
         for name, topic, msg_type, reader in inputs:
-            # Raw where auv_common.cdr reads the type: rclpy's message objects cost more
-            # than the node's work for the input (make bench).
-            from_wire = wire_reader(msg_type)
-            if from_wire is None:
-                def callback(msg, name=name, reader=reader):
-                    self.on_message(name, msg, reader)
-            else:
-                def callback(data, name=name, reader=reader, from_wire=from_wire,
-                             topic=topic.name):
-                    try:
-                        msg = from_wire(data)
-                    except ValueError as error:
-                        self.node.get_logger().error(f'{topic}: message not readable, '
-                                                     f'ignored: {error}')
-                        return
-                    self.on_message(name, msg, reader)
-            def subscribe(topic=topic, msg_type=msg_type, callback=callback,
-                          raw=from_wire is not None):
-                create_subscription(node, topic.name, msg_type, callback,
-                                    input_qos(topic, mode), raw=raw)
-            if gate is not None and topic == interfaces.ODOMETRY:
-                gate.when_open(subscribe)
-            else:
-                subscribe()
+            self._subscribe(name, topic, msg_type, reader, mode, gate)
+
+    def _start_watch(self, names):
+        """Latest mode: the life watch of inputs `names` (their bounds from the node's
+        parameters) and its timer, every control period on the steady clock."""
+        values = self.node.parameter_values
+        timeouts, frozen = input_bounds(values)
+        self.lag_bound_ns = seconds_to_ns(values['control_period'])
+        self.watch = InputWatch({name: timeouts[name] for name in names}, frozen, self.labels)
+        self.started = time.monotonic()
+        self.idle_told = False
+        self.watch_timer = self.node.create_timer(
+            float(values['control_period']), self.poll_inputs,
+            clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def _subscribe(self, name, topic, msg_type, reader, mode, gate):
+        """The subscription of input `name` (the odometry's once `gate` opens, if any)."""
+        # Raw where auv_common.cdr reads the type: rclpy's message objects cost more
+        # than the node's work for the input (make bench).
+        from_wire = wire_reader(msg_type)
+        if from_wire is None:
+            def callback(msg):
+                self.on_message(name, msg, reader)
+        else:
+            def callback(data):
+                try:
+                    msg = from_wire(data)
+                except ValueError as error:
+                    self.node.get_logger().error(f'{topic.name}: message not readable, '
+                                                 f'ignored: {error}')
+                    return
+                self.on_message(name, msg, reader)
+
+        def subscribe():
+            create_subscription(self.node, topic.name, msg_type, callback,
+                                input_qos(topic, mode), raw=from_wire is not None)
+        if gate is not None and topic == interfaces.ODOMETRY:
+            gate.when_open(subscribe)
+        else:
+            subscribe()
 
     def set_max_jump(self, seconds):
         """A new bound (s, max_stamp_jump) from the next message on."""
