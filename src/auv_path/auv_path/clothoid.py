@@ -484,6 +484,52 @@ class Reversed:
         return self.segment.point(self.length - u)
 
 
+def _junction_plane(leaving, line, radius, spiral_length):
+    """The length L of a helix junction's blend and the plane it turns in, solved
+    together by fixed-point iteration (L depends on the turn f1, the leaving point on L):
+    `leaving(u)` is (point, tangent, curvature vector) at u from the helix's end, `line`
+    the unit direction of the line. Returns (L, leaving point, e1 its tangent, e2 across
+    towards the line, e3 = e1 x e2, f1 the angle from e1 to the line, the curvature
+    vector there)."""
+    length = 2.0 * spiral_length
+    for _ in range(50):
+        start, e1, curvature = leaving(0.5 * length)
+        across = line - float(line @ e1) * e1
+        if np.linalg.norm(across) < 1e-9:       # the line continues the tangent's direction
+            across = curvature if np.linalg.norm(curvature) > 1e-12 else np.cross(e1, [0, 0, 1])
+        e2 = unit_vector(across)
+        e3 = np.cross(e1, e2)
+        f1 = math.atan2(float(line @ e2), float(line @ e1))
+        new_length = max(2.0 * spiral_length, 1.5 * radius * abs(f1))
+        if abs(new_length - length) < 1e-12 * length:
+            break
+        length = new_length
+    return length, start, e1, e2, e3, f1, curvature
+
+
+def _solve_landing(blend_of, length, waypoint, normal, e3, label):
+    """The blend's (d, c) that land it on the line through `waypoint`: Newton (numerical
+    Jacobian) on its miss at `length` across the line (`normal`: in the turn's plane,
+    `e3`: out of it). `blend_of(z)` makes the blend of z = (d, c). ConfigError when the
+    iteration does not converge."""
+    def residual(z):
+        miss = blend_of(z).point(length) - waypoint
+        return np.array([float(miss @ normal), float(miss @ e3)])
+
+    z = np.zeros(2)
+    for _ in range(40):
+        r = residual(z)
+        jac = np.column_stack([(residual(z + h) - r) / 1e-7 for h in np.eye(2) * 1e-7])
+        step = np.linalg.solve(jac, r)
+        z = z - step
+        if np.max(np.abs(step)) < 1e-13:
+            break
+    if not np.max(np.abs(residual(z))) < 1e-9:
+        raise ConfigError(f'{label}: no curvature-continuous junction joins the helix to the '
+                          'line (the Newton iteration did not converge)')
+    return z
+
+
 def helix_junction(helix, at_end, direction, radius, spiral_length, label):
     """The G2 junction of a helix with the line along unit `direction` through the
     helix's end (`at_end`: helix then line) or start (line then helix): an AngleBlend
@@ -503,43 +549,19 @@ def helix_junction(helix, at_end, direction, radius, spiral_length, label):
 
     waypoint = helix.point(helix.length if at_end else 0.0)
     line = np.asarray(direction, dtype=float) * (1.0 if at_end else -1.0)
-    length = 2.0 * spiral_length
-    for _ in range(50):
-        start, e1, curvature = at(0.5 * length)
-        across = line - float(line @ e1) * e1
-        if np.linalg.norm(across) < 1e-9:       # the line continues the tangent's direction
-            across = curvature if np.linalg.norm(curvature) > 1e-12 else np.cross(e1, [0, 0, 1])
-        e2 = unit_vector(across)
-        e3 = np.cross(e1, e2)
-        f1 = math.atan2(float(line @ e2), float(line @ e1))
-        new_length = max(2.0 * spiral_length, 1.5 * radius * abs(f1))
-        if abs(new_length - length) < 1e-12 * length:
-            break
-        length = new_length
+    length, start, e1, e2, e3, f1, curvature = _junction_plane(at, line, radius,
+                                                               spiral_length)
     if length >= helix.length:
         raise ConfigError(f'{label}: the helix is too short for a junction of '
                           f'{length:.3f} m (path.clothoid.spiral_length, path.fillet_radius)')
     a0, b0 = float(curvature @ e2), float(curvature @ e3)
     normal_in_plane = -math.sin(f1) * e1 + math.cos(f1) * e2
 
-    def residual(z):
-        blend = AngleBlend(start, e1, e2, a0, b0, f1, z[0], z[1], length)
-        miss = blend.point(length) - waypoint
-        return np.array([float(miss @ normal_in_plane), float(miss @ e3)])
-
-    z = np.zeros(2)
-    for _ in range(40):
-        r = residual(z)
-        jac = np.column_stack([(residual(z + h) - r) / 1e-7 for h in np.eye(2) * 1e-7])
-        step = np.linalg.solve(jac, r)
-        z = z - step
-        if np.max(np.abs(step)) < 1e-13:
-            break
-    if not np.max(np.abs(residual(z))) < 1e-9:
-        raise ConfigError(f'{label}: no curvature-continuous junction joins the helix to the '
-                          'line (the Newton iteration did not converge)')
+    def blend_of(z):
+        return AngleBlend(start, e1, e2, a0, b0, f1, z[0], z[1], length)
+    z = _solve_landing(blend_of, length, waypoint, normal_in_plane, e3, label)
     try:
-        blend = AngleBlend(start, e1, e2, a0, b0, f1, z[0], z[1], length)
+        blend = blend_of(z)
     except ValueError as error:
         raise ConfigError(f'{label}: the junction transition {error}') from None
     landing = blend.point(length)
