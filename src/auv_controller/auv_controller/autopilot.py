@@ -16,6 +16,7 @@ from auv_controller.actuators import ActuatorMapping
 from auv_controller.basmc import BASMC, BASMCGains
 from auv_controller.basmc_aware import AwareBASMC, AwareGains
 from auv_controller.pid import PIDAutopilot, PIDGains
+from auv_controller.thrust_map import AdaptiveThrustLaw, ThrustGainEstimator
 
 def _number(params, key, source):
     if key not in params:
@@ -98,7 +99,6 @@ def make_autopilot(law, params, vehicle, source='autopilot'):
 def adaptive_thrust_from(params, law, vehicle, source='autopilot'):
     """`law` with the adaptive thrust map (auv_controller.thrust_map) if
     actuators.thrust_adaptation is true, else `law` itself."""
-    from auv_controller.thrust_map import AdaptiveThrustLaw, ThrustGainEstimator
     on = params.get('actuators.thrust_adaptation')
     if not isinstance(on, bool):
         raise ConfigError(f'{source}: actuators.thrust_adaptation must be true or false, '

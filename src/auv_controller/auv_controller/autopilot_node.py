@@ -37,6 +37,7 @@ from geometry_msgs.msg import TwistStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from diagnostic_msgs.msg import DiagnosticStatus
 from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
@@ -215,6 +216,26 @@ class AutopilotNode(GraphNode):
         conditioning = navigation.make_navigation(params, 'autopilot node parameters')
         configured = self.configure(params)
         self.law, self.safe_cmd = configured.law, configured.safe
+        self._init_timing(params)
+        self._init_command_publishers()
+        self.mission_end = mission.MissionEnd.from_parameters(params, 'autopilot')
+        # The per-instant work (auv_controller.autopilot_step, the batch runner's too)
+        self.stepper = AutopilotStep(self.law, self.mission_end, conditioning)
+        self.end = self.stepper.end
+        self.mission_pub = create_publisher(self, interfaces.MISSION_STATE, String)
+        self.mission_pub.publish(String(data=mission.FOLLOWING))
+        self.completion_sub = subscribe_completion(
+            self, lambda instant_ns, _distance: self.end.complete_at(instant_ns))
+        self._init_inputs(params)
+        self.watchdog = self.create_timer(self._watchdog_period(), self._on_watchdog,
+                                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        capped = getattr(getattr(self.law, 'gains', None), 'capped', ())
+        self.get_logger().info(f'autopilot law {params["law"]}' + (
+            f' (control_period {params["control_period"]:g} s caps ' + ', '.join(capped)
+            + ')' if capped else ''))
+
+    def _init_timing(self, params):
+        """The safe state's bookkeeping, the sync mode and the commands' deadline."""
         self.reference_timeout = float(params['safe.reference_timeout'])
         self.safe_reason = ''         # why the safe state is commanded ('' = not safe)
         self.safe_stamp_ns = None     # stamp of the last safe command published
@@ -236,6 +257,10 @@ class AutopilotNode(GraphNode):
         # The commands' deadline: the longest a driver can go without one while the node
         # lives (the reference timeout, then the safe stream at the control rate).
         self.command_deadline = self.reference_timeout + 2.0 * self.control_period
+
+    def _init_command_publishers(self):
+        """wrench_cmd and actuator_cmd (with a deadline a driver watches, latest mode) and
+        the law's internals."""
         qos = {}
         if self.latest:
             qos = {topic: watched_qos(topic, self.command_deadline)
@@ -245,14 +270,10 @@ class AutopilotNode(GraphNode):
         self.actuator_pub = create_publisher(self, interfaces.ACTUATOR_CMD, JointState,
                                              qos.get(interfaces.ACTUATOR_CMD))
         self.internals_pub = create_publisher(self, interfaces.AUTOPILOT_INTERNALS, JointState)
-        self.mission_end = mission.MissionEnd.from_parameters(params, 'autopilot')
-        # The per-instant work (auv_controller.autopilot_step, the batch runner's too)
-        self.stepper = AutopilotStep(self.law, self.mission_end, conditioning)
-        self.end = self.stepper.end
-        self.mission_pub = create_publisher(self, interfaces.MISSION_STATE, String)
-        self.mission_pub.publish(String(data=mission.FOLLOWING))
-        self.completion_sub = subscribe_completion(
-            self, lambda instant_ns, _distance: self.end.complete_at(instant_ns))
+
+    def _init_inputs(self, params):
+        """The lockstepped inputs (reference, odometry, water velocity) behind the answer
+        gate, and the node's health."""
         # Odometry once the recorder's subscriptions have matched the commands' publishers.
         self.gate = answer_gate.AnswerGate(self, (self.actuator_pub, self.wrench_pub),
                                            params['recorded_by'])
@@ -268,12 +289,6 @@ class AutopilotNode(GraphNode):
         self.health.inputs = self.inputs
         self.health.message = 'waiting for the first instant'
         self.inputs.on_inputs = self._on_inputs
-        self.watchdog = self.create_timer(self._watchdog_period(), self._on_watchdog,
-                                          clock=Clock(clock_type=ClockType.STEADY_TIME))
-        capped = getattr(getattr(self.law, 'gains', None), 'capped', ())
-        self.get_logger().info(f'autopilot law {params["law"]}' + (
-            f' (control_period {params["control_period"]:g} s caps ' + ', '.join(capped)
-            + ')' if capped else ''))
 
     # --- Parameters ---
     def configure(self, values):
@@ -307,7 +322,6 @@ class AutopilotNode(GraphNode):
         Stamped with the newest odometry if no command answered it yet (a lockstepped
         plant waits for it), else 1 ns after the last instant answered: it never stands
         for an instant that has its command."""
-        from rclpy.duration import Duration
         if not self.context.ok():
             return
         answered = [s for s in (self.inputs.last_ns, self.safe_stamp_ns) if s is not None]

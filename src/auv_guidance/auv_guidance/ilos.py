@@ -23,12 +23,13 @@ Angles in rad, lengths in m, speeds in m/s, rates in rad/s.
 """
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import NamedTuple
 
 from auv_common.angles import wrap_to_pi
 from auv_common.schema import build, param
 from auv_common.reference import Reference
+from auv_path.error_model import sf_rows
 
 # Largest |theta_F| accepted: psi_ed^B / cos(theta_F) must stay finite.
 MAX_PATH_ELEVATION = math.radians(85.0)
@@ -391,7 +392,6 @@ def los_point(errors, frame, reference, target_position, look_ahead):
     z_e - Delta_v tan(theta_ed^B)); (8) gives (x_e + Delta_psi, -beta_c, alpha_c), the
     classic ILOS (x_e + Delta, -sigma y_int, -sigma z_int). For tools (markers), not the
     control loop. `look_ahead`: (Delta_h, Delta_v) of the law."""
-    from auv_path.error_model import sf_rows
     delta_h, delta_v = look_ahead
     chi = reference.psi_ed / math.cos(frame.theta_F)
     local = (errors.x_e + delta_h, errors.y_e + delta_h * math.tan(chi),
@@ -404,5 +404,4 @@ def los_point(errors, frame, reference, target_position, look_ahead):
 def with_speed(gains, u_rd):
     """The same gains with the desired speed u_rd (m/s): the loiter speed at the end of
     the mission (auv_common.mission)."""
-    import dataclasses
-    return dataclasses.replace(gains, u_rd=float(u_rd))
+    return replace(gains, u_rd=float(u_rd))

@@ -21,6 +21,7 @@ projected ILOS does not.
 with the gains of config/guidance.yaml.
 """
 
+import argparse
 import inspect
 import math
 import sys
@@ -28,6 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from auv_common.cli import description
+from auv_common.params import node_defaults
 from auv_guidance.ilos import PathFrame, TrackingErrors
 from auv_guidance.laws import LAWS, law_entry, make_guidance
 
@@ -104,7 +107,6 @@ def simulate(guidance, alpha, beta, y0=0.0, z0=0.0, duration=400.0, dt=0.1):
 def default_parameters():
     """The guidance node's parameters from the installed config/ (guidance.yaml, and u_rd
     of run.yaml's /**)."""
-    from auv_common.params import node_defaults
     return node_defaults('guidance')
 
 
@@ -154,9 +156,6 @@ def figures(params=None, alpha=ALPHA, beta=BETA, offset=OFFSET):
 
 def main(argv=None):
     """Print the figures."""
-    import argparse
-
-    from auv_common.cli import description
     parser = argparse.ArgumentParser(prog='python -m auv_guidance.kinematic_loop',
                                      description=description(__doc__),
                                      epilog='No options: it prints the figures of '
