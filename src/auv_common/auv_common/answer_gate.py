@@ -31,6 +31,7 @@ driver's publisher, and what the driver sent before that is not recorded.
 import time
 
 from rclpy.clock import Clock, ClockType
+from rclpy.qos import QoSCompatibility, qos_check_compatible
 
 GATE_PERIOD_S = 0.02   # wall s between two looks at the graph while the gate is closed
 
@@ -76,7 +77,6 @@ def describe(topic, what, recorder):
 
 
 def _compatible(offered, requested):
-    from rclpy.qos import QoSCompatibility, qos_check_compatible
     return qos_check_compatible(offered, requested)[0] != QoSCompatibility.ERROR
 
 

@@ -7,7 +7,10 @@ arguments (`--ros-args --params-file FILE -p name:=value`). Without this, rclpy 
 paragraph and its parameters with their defaults (config/), and the process exits 0.
 """
 
+import difflib
+import os
 import sys
+import textwrap
 
 # The docs page of each node executable.
 NODE_DOCS = {'plant': 'docs/plant.md', 'path': 'docs/path.md', 'guidance': 'docs/guidance.md',
@@ -35,8 +38,6 @@ def node_help_text(name, doc, module, defaults=None):
     """The help of node executable `name` (docstring `doc`, Python module `module`);
     `defaults`: a function of the node name giving its defaults (params.node_defaults;
     passed in, so that this module imports none of ours)."""
-    import textwrap
-
     package = module.split('.')[0]
     lines = [f'usage: {name} [--ros-args [--params-file FILE] [-p NAME:=VALUE ...] '
              f'[-r __ns:=/auv]]',
@@ -69,7 +70,6 @@ def node_help(name, doc, module, args=None, defaults=None):
 def bag_hint(path):
     """' (did you mean PATH/bag? ...)' when `path` is a run folder (the runner's output:
     its bag is in bag/), else ''. For the errors of every command that wants a bag."""
-    import os
     inner = os.path.join(str(path), 'bag')
     if os.path.isdir(inner):
         return f' (did you mean {inner}? {path} is a run folder; its bag is in bag/)'
@@ -80,7 +80,6 @@ def did_you_mean(word, choices):
     """' (did you mean X?)' for the closest of `choices` to a mistyped `word`, else ''.
     Dotted names (parameters) are matched whole, else by their last part
     ('delta_psy' -> 'improved.delta_psi or projected.delta_psi')."""
-    import difflib
     choices = sorted(str(c) for c in choices)
     close = difflib.get_close_matches(str(word), choices, n=1, cutoff=0.6)
     if close:

@@ -143,8 +143,8 @@ def rewrite(distribution, directory, names):
 def node_scripts(*names):
     """setup(cmdclass=...) that writes the console scripts `names` (the package's nodes)
     as the scripts above."""
-    from setuptools.command.develop import develop
-    from setuptools.command.install_scripts import install_scripts
+    from setuptools.command.develop import develop  # noqa: PLC0415 (build time only: setup.py)
+    from setuptools.command.install_scripts import install_scripts  # noqa: PLC0415 (the same)
 
     class Develop(develop):
         def install_wrapper_scripts(self, dist):

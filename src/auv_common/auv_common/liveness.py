@@ -19,6 +19,8 @@ after it wait for its output.
 
 from dataclasses import dataclass
 
+from auv_common.params import node_defaults
+
 CHAIN = ('path', 'guidance', 'autopilot')
 STATUS_NAMES = {'path': 'auv_path/path', 'guidance': 'auv_guidance/guidance',
                 'autopilot': 'auv_controller/autopilot'}
@@ -28,7 +30,6 @@ SILENT_PERIODS = 3.0   # health periods without a status after which a node is s
 def silence_bound():
     """Wall s without a /diagnostics status after which a node counts as silent:
     SILENT_PERIODS of the default `health_period` (config/run.yaml)."""
-    from auv_common.params import node_defaults
     return SILENT_PERIODS * float(node_defaults('path')['health_period'])
 
 

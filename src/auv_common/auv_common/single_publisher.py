@@ -19,7 +19,11 @@ can tell them apart. docs/faults.md, "One run, one graph".
   which publisher is the right one); the runner fails the run.
 """
 
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rclpy.clock import Clock, ClockType
+
 from auv_common import interfaces
+from auv_common.ros_io import create_publisher
 
 # Wall seconds between two checks of a node's topics (a graph query; no message is read).
 CHECK_PERIOD_S = 0.5
@@ -76,7 +80,6 @@ class SinglePublisherWatch:
     publishes or subscribes has at most one publisher; logs and reports a change."""
 
     def __init__(self, node, period_s=CHECK_PERIOD_S):
-        from rclpy.clock import Clock, ClockType
         self.node = node
         self.conflicts = {}   # topic -> publishers' node names, while there are two or more
         self.reported = 0     # conflicts reported since the start
@@ -113,12 +116,10 @@ class SinglePublisherWatch:
 
     def _report(self, error, text):
         """A /diagnostics status, if the node publishes /diagnostics."""
-        from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
         name = self.node.resolve_topic_name(interfaces.DIAGNOSTICS.name)
         if self._diagnostics is None:
             if not any(p.topic_name == name for p in self.node.publishers):
                 return
-            from auv_common.ros_io import create_publisher
             self._diagnostics = create_publisher(self.node, interfaces.DIAGNOSTICS,
                                                  DiagnosticArray)
         msg = DiagnosticArray()
