@@ -182,7 +182,7 @@ def test_one_sensors_settings_leave_the_others_noise_unchanged():
 
 @pytest.mark.parametrize('key, value, message', [
     ('sensors.dvl.dropout', 1.0, r'sensors.dvl.dropout must be in \[0, 1\)'),
-    ('sensors.gyro.rate', 0.0, 'sensors.gyro.rate must be > 0 Hz'),
+    ('sensors.gyro.rate', 0.0, 'sensors.gyro.rate must be > 0, got 0.0'),
     ('sensors.position.noise', -0.1, 'sensors.position.noise must be >= 0'),
     ('sensors.seed', -1, 'sensors.seed must be >= 0'),
     ('sensors.enabled', 'yes', 'plant.sensors.enabled: expected bool'),

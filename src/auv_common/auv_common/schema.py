@@ -23,8 +23,8 @@ from collections.abc import Mapping
 
 from auv_common.params import ConfigError
 
-# kinds of parameter value
-FLOAT, INT, STR, BOOL, ANY = 'float', 'int', 'str', 'bool', 'any'
+# kinds of parameter value (FLOATS: a list of numbers, each within the bound)
+FLOAT, INT, STR, BOOL, ANY, FLOATS = 'float', 'int', 'str', 'bool', 'any', 'floats'
 INT64 = (-2 ** 63, 2 ** 63 - 1)
 # the bound of a value that must be > 0: param(..., **POSITIVE)
 POSITIVE = {'low': 0.0, 'low_open': True}
@@ -70,7 +70,8 @@ def number(value, where, low=None, high=None, low_open=False, high_open=False,
 @dataclasses.dataclass(frozen=True)
 class Spec:
     """One parameter: what it is (`description`, `unit`), what it may be (`kind`, a
-    bound `low`/`high` open or closed at each end, or `choices`), and, when it cannot
+    bound `low`/`high` open or closed at each end, or `choices`; a FLOATS list its
+    `size` when fixed, the bound holding for each element), and, when it cannot
     change while the node runs, why (`read_only`). `key`: the full parameter name of a
     gains field that is not under its section's prefix (u_rd)."""
 
@@ -85,12 +86,18 @@ class Spec:
     read_only: str = None
     finite: bool = True
     key: str = None
+    size: int = None
 
     def bound(self):
-        """The bound in words ('> 0', 'in [0, 1]', 'one of ...'), '' when there is none."""
+        """The bound in words ('> 0', 'in [0, 1]', 'one of ...', '3 numbers, each >= 0'),
+        '' when there is none."""
         if self.choices:
             return 'one of ' + ', '.join(str(c) for c in self.choices)
-        return bound_text(self.low, self.high, self.low_open, self.high_open)
+        bound = bound_text(self.low, self.high, self.low_open, self.high_open)
+        if self.kind != FLOATS:
+            return bound
+        words = [f'{self.size} numbers'] if self.size is not None else []
+        return ', '.join(words + ([f'each {bound}'] if bound else []))
 
     def text(self):
         """The description with its unit and bound: the declared description."""
@@ -103,6 +110,8 @@ class Spec:
         if self.kind in (FLOAT, INT):
             value = number(value, where, self.low, self.high, self.low_open,
                            self.high_open, self.finite, self.kind == INT)
+        elif self.kind == FLOATS:
+            value = self._numbers(value, where)
         elif self.kind == BOOL and not isinstance(value, bool):
             raise ConfigError(f'{where} must be true or false, got {value!r}')
         elif self.kind == STR and not isinstance(value, str):
@@ -111,13 +120,25 @@ class Spec:
             raise ConfigError(f'{where} must be one of {tuple(self.choices)}, got {value!r}')
         return value
 
+    def _numbers(self, value, where):
+        """A FLOATS value as a tuple of floats, or ConfigError naming `where` (the size)
+        or `where[i]` (an element)."""
+        if not isinstance(value, (list, tuple)):
+            raise ConfigError(f'{where} must be a list of numbers, got {value!r}')
+        if self.size is not None and len(value) != self.size:
+            raise ConfigError(f'{where} must be {self.size} finite numbers, got '
+                              f'{list(value)}')
+        return tuple(number(v, f'{where}[{i}]', self.low, self.high, self.low_open,
+                            self.high_open, self.finite) for i, v in enumerate(value))
+
     def descriptor_fields(self):
         """{'floating_point_range' | 'integer_range': [range]} for a bounded number (an
         open end is closed in the descriptor: the schema's check refuses the end itself),
         else {}."""
         if self.kind not in (FLOAT, INT) or (self.low is None and self.high is None):
             return {}
-        from rcl_interfaces.msg import FloatingPointRange, IntegerRange
+        from rcl_interfaces.msg import (  # noqa: PLC0415 (ROS only for a node: the core stays ROS-free)
+            FloatingPointRange, IntegerRange)
         if self.kind == INT:
             low = INT64[0] if self.low is None else int(math.ceil(self.low))
             high = INT64[1] if self.high is None else int(math.floor(self.high))
@@ -134,6 +155,12 @@ def param(description, unit='', default=dataclasses.MISSING, **bounds):
     law's own constructors may leave out (the paper's value of a switch, 0 = off)."""
     return dataclasses.field(default=default,
                              metadata={'spec': Spec(description, unit, **bounds)})
+
+
+def specified(spec):
+    """A dataclass field (no default) whose metadata carries the Spec `spec`, written
+    once elsewhere (the table of the module that owns the parameter)."""
+    return dataclasses.field(metadata={'spec': spec})
 
 
 def nested(gains):
@@ -219,7 +246,8 @@ class Schema(Mapping):
     def descriptor(self, name, why=None):
         """The rcl_interfaces ParameterDescriptor of `name`: the description, '[dynamic]' or
         '[read-only: why]', and the range of a bounded number."""
-        from rcl_interfaces.msg import ParameterDescriptor
+        from rcl_interfaces.msg import (  # noqa: PLC0415 (ROS only for a node: the core stays ROS-free)
+            ParameterDescriptor)
         spec = self._specs[name]
         why = why if why is not None else spec.read_only
         return ParameterDescriptor(

@@ -2,22 +2,47 @@
 and elevation (seeded, bounded). Samples are taken at the control instants t_k; between
 them the current is linear in time, so its acceleration is constant over a period (the
 plant's Froude-Krylov term uses it) and the current does not depend on the integration
-step."""
+step.
+
+Its parameters (the plant's current.*) are `PARAMETERS`: a Spec each, the Gauss-Markov
+ones generated from the table of channels and fields.
+"""
 
 import math
 
 import numpy as np
+
+from auv_common.schema import FLOATS, INT, POSITIVE, STR, Schema, Spec
+
+MODELS = ('constant', 'gauss_markov')
+GM_CHANNELS = ('speed', 'direction', 'elevation')
+GM_FIELDS = ('mean', 'sigma', 'time_constant', 'min', 'max')
+_GM_UNITS = {'speed': 'm/s', 'direction': 'rad from north towards east',
+             'elevation': 'rad, positive downwards'}
+# The bound of each Gauss-Markov field (min <= mean <= max is GaussMarkovProcess's).
+_GM_BOUNDS = {'sigma': {'low': 0.0}, 'time_constant': POSITIVE}
+
+
+def _gm_spec(channel, field):
+    unit = 's' if field == 'time_constant' else _GM_UNITS[channel]
+    bounds = {'low': 0.0} if (channel, field) == ('speed', 'min') else _GM_BOUNDS.get(field, {})
+    return Spec(f'Gauss-Markov current {channel}: {field.replace("_", " ")}', unit, **bounds)
+
+
+PARAMETERS = Schema({
+    'current.model': Spec('the current: constant or gauss_markov', kind=STR, choices=MODELS),
+    'current.velocity': Spec('constant current [north east down] (world_ned)', 'm/s',
+                             kind=FLOATS, size=3),
+    'current.seed': Spec('random seed of the Gauss-Markov current', kind=INT, low=0),
+}) | {f'current.gauss_markov.{ch}.{f}': _gm_spec(ch, f) for ch in GM_CHANNELS
+      for f in GM_FIELDS}
 
 
 class ConstantCurrent:
     """v_c^I constant (the paper's [0.2, 0.2, 0] m/s)."""
 
     def __init__(self, velocity_ned):
-        velocity = tuple(float(v) for v in velocity_ned)
-        if len(velocity) != 3 or not all(math.isfinite(v) for v in velocity):
-            raise ValueError('current.velocity must be 3 finite numbers (m/s), '
-                             f'got {velocity_ned!r}')
-        self.velocity = velocity
+        self.velocity = PARAMETERS['current.velocity'].check(velocity_ned, 'current.velocity')
 
     def initial(self):
         """v_c^I at t_0."""
@@ -38,12 +63,10 @@ class GaussMarkovProcess:
     """
 
     def __init__(self, name, mean, sigma, time_constant, lower, upper, period, rng):
-        if not (math.isfinite(mean) and math.isfinite(sigma) and sigma >= 0.0):
-            raise ValueError(f'current.gauss_markov.{name}: mean must be finite and sigma >= 0, '
-                             f'got mean={mean!r}, sigma={sigma!r}')
-        if not time_constant > 0.0:
-            raise ValueError(f'current.gauss_markov.{name}.time_constant must be > 0 s, '
-                             f'got {time_constant!r}')
+        mean, sigma, time_constant, lower, upper = (
+            PARAMETERS[key].check(value, key) for key, value in zip(
+                (f'current.gauss_markov.{name}.{f}' for f in GM_FIELDS),
+                (mean, sigma, time_constant, lower, upper)))
         if not lower <= mean <= upper:
             raise ValueError(f'current.gauss_markov.{name}: need min <= mean <= max, got '
                              f'{lower!r} <= {mean!r} <= {upper!r}')
@@ -71,10 +94,7 @@ class GaussMarkovCurrent:
     def __init__(self, speed, direction, elevation, seed, period):
         rng = np.random.default_rng(int(seed))
         self.processes = [GaussMarkovProcess(name, *cfg, period=period, rng=rng)
-                          for name, cfg in (('speed', speed), ('direction', direction),
-                                            ('elevation', elevation))]
-        if self.processes[0].lower < 0.0:
-            raise ValueError('current.gauss_markov.speed.min must be >= 0 m/s')
+                          for name, cfg in zip(GM_CHANNELS, (speed, direction, elevation))]
 
     @staticmethod
     def vector(speed, direction, elevation):

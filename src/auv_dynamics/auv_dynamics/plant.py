@@ -13,6 +13,7 @@ Per control period [t_k, t_{k+1}] with the command held:
 * after each substep |theta| > 85 deg raises AttitudeSingularityError.
 """
 
+import dataclasses
 import math
 from dataclasses import dataclass, replace
 from typing import NamedTuple
@@ -21,17 +22,18 @@ from auv_common import propeller
 from auv_common.decoupled_model import decoupled_acceleration
 from auv_common.params import node_defaults
 from auv_common.propeller import signed_square
+from auv_common.schema import FLOATS, POSITIVE, STR, Schema, Spec, check_fields, specified
 from auv_common.vehicle_model import (AttitudeSingularityError, check_pitch,
                                       coupled_coefficients, coupled_rhs, kinematics)
+from auv_dynamics import current, uncertainty
 from auv_dynamics.actuators import ActuatorLimits, slew
 from auv_dynamics.current import ConstantCurrent, GaussMarkovCurrent
 from auv_dynamics.uncertainty import MultiplierSchedule, scaled_vehicle
 
 MODELS = ('coupled', 'decoupled')
 COMMAND_INPUTS = ('actuator', 'wrench')
-CURRENT_MODELS = ('constant', 'gauss_markov')
-GM_CHANNELS = ('speed', 'direction', 'elevation')
-GM_FIELDS = ('mean', 'sigma', 'time_constant', 'min', 'max')
+CURRENT_MODELS = current.MODELS
+GM_CHANNELS, GM_FIELDS = current.GM_CHANNELS, current.GM_FIELDS
 
 
 class ActuatorCommand(NamedTuple):
@@ -50,27 +52,53 @@ class WrenchCommand(NamedTuple):
     N: float
 
 
+# The plant core's own parameters (the current's and the uncertainty's are their modules').
+PARAMETERS = Schema({
+    'model': Spec('coupled (Prestero 6-DOF) or decoupled (model (3) of docs/method.md)',
+                  kind=STR, choices=MODELS),
+    'command_input': Spec('actuator (actuator_cmd through the actuator model) or wrench '
+                          '(wrench_cmd applied as X_tau, M_tau, N_tau)', kind=STR,
+                          choices=COMMAND_INPUTS),
+    'control_period': Spec('control period (run.yaml): the plant advances one period per '
+                           'command', 's', **POSITIVE),
+    'integration_step': Spec('RK4 step; must divide control_period', 's', **POSITIVE),
+    'initial.eta': Spec('initial pose [x y z] m (world_ned), [phi theta psi] rad',
+                        kind=FLOATS, size=6),
+    'initial.nu': Spec('initial ABSOLUTE body velocity [u v w] m/s, [p q r] rad/s '
+                       '(base_link_frd)', kind=FLOATS, size=6),
+    'initial.rpm': Spec('initial propeller speed', 'rpm'),
+    'initial.stern_plane': Spec('initial stern-plane angle', 'rad'),
+    'initial.rudder': Spec('initial rudder angle', 'rad'),
+}) | current.PARAMETERS | uncertainty.PARAMETERS
+
+
+def _field(key):
+    """A PlantConfig field: the parameter `key`'s Spec (its name the Spec's key)."""
+    return specified(dataclasses.replace(PARAMETERS[key], key=key))
+
+
 @dataclass(frozen=True)
 class PlantConfig:
     """Every setting of the plant core (config/plant.yaml has the defaults and their
-    meaning: `from_parameters`; `still_water` for a vehicle at rest in calm water)."""
+    meaning: `from_parameters`; `still_water` for a vehicle at rest in calm water). Each
+    field but the Gauss-Markov table carries its parameter's Spec (`PARAMETERS`)."""
 
-    model: str
-    command_input: str
-    control_period: float
-    integration_step: float
-    initial_eta: tuple
-    initial_nu: tuple
-    initial_rpm: float
-    initial_stern_plane: float
-    initial_rudder: float
-    current_model: str
-    current_velocity: tuple
-    current_seed: int
-    # {channel: (mean, sigma, time_constant, min, max)} of the Gauss-Markov current
+    model: str = _field('model')
+    command_input: str = _field('command_input')
+    control_period: float = _field('control_period')
+    integration_step: float = _field('integration_step')
+    initial_eta: tuple = _field('initial.eta')
+    initial_nu: tuple = _field('initial.nu')
+    initial_rpm: float = _field('initial.rpm')
+    initial_stern_plane: float = _field('initial.stern_plane')
+    initial_rudder: float = _field('initial.rudder')
+    current_model: str = _field('current.model')
+    current_velocity: tuple = _field('current.velocity')
+    current_seed: int = _field('current.seed')
+    # ((channel, (mean, sigma, time_constant, min, max)), ...) of the Gauss-Markov current
     current_gauss_markov: tuple
-    uncertainty_times: tuple
-    uncertainty_multipliers: tuple
+    uncertainty_times: tuple = _field('uncertainty.times')
+    uncertainty_multipliers: tuple = _field('uncertainty.multipliers')
 
     @classmethod
     def still_water(cls, **changes):
@@ -86,10 +114,8 @@ class PlantConfig:
         return config
 
     def substeps(self):
-        """Number of RK4 substeps per control period; ValueError unless the step divides it."""
-        if not (self.control_period > 0.0 and self.integration_step > 0.0):
-            raise ValueError(f'control_period ({self.control_period}) and integration_step '
-                             f'({self.integration_step}) must be > 0 s')
+        """Number of RK4 substeps per control period (both > 0 s: `check`); ValueError
+        unless the step divides it."""
         n = round(self.control_period / self.integration_step)
         if n < 1 or abs(n * self.integration_step - self.control_period) > 1e-9:
             raise ValueError(f'integration_step {self.integration_step} s must divide '
@@ -97,22 +123,14 @@ class PlantConfig:
         return n
 
     def check(self):
-        """ValueError naming the setting that is wrong."""
-        if self.model not in MODELS:
-            raise ValueError(f'model must be one of {MODELS}, got {self.model!r}')
-        if self.command_input not in COMMAND_INPUTS:
-            raise ValueError(f'command_input must be one of {COMMAND_INPUTS}, '
-                             f'got {self.command_input!r}')
-        if self.current_model not in CURRENT_MODELS:
-            raise ValueError(f'current.model must be one of {CURRENT_MODELS}, '
-                             f'got {self.current_model!r}')
-        for name, value, size in (('initial.eta', self.initial_eta, 6),
-                                  ('initial.nu', self.initial_nu, 6)):
-            if len(value) != size or not all(math.isfinite(float(v)) for v in value):
-                raise ValueError(f'{name} must be {size} finite numbers, got {list(value)}')
-        for name in ('initial_rpm', 'initial_stern_plane', 'initial_rudder'):
-            if not math.isfinite(getattr(self, name)):
-                raise ValueError(f'{name.replace("_", ".", 1)} must be finite')
+        """ConfigError (a ValueError) naming the setting that is wrong: each field
+        against its Spec, each Gauss-Markov value against its own, then the pitch and
+        the RK4 step."""
+        check_fields(self)
+        gm = tuple((channel, tuple(PARAMETERS[key].check(value, key) for key, value in zip(
+            (f'current.gauss_markov.{channel}.{f}' for f in GM_FIELDS), values)))
+            for channel, values in self.current_gauss_markov)
+        object.__setattr__(self, 'current_gauss_markov', gm)
         try:
             check_pitch(float(self.initial_eta[4]))
         except AttitudeSingularityError as error:
@@ -129,23 +147,11 @@ class PlantConfig:
                 raise ValueError(f'missing plant parameter {name}')
             return values[name]
 
-        gm = tuple((ch, tuple(float(get(f'current.gauss_markov.{ch}.{f}')) for f in GM_FIELDS))
+        gm = tuple((ch, tuple(get(f'current.gauss_markov.{ch}.{f}') for f in GM_FIELDS))
                    for ch in GM_CHANNELS)
-        config = cls(
-            model=str(get('model')), command_input=str(get('command_input')),
-            control_period=float(get('control_period')),
-            integration_step=float(get('integration_step')),
-            initial_eta=tuple(float(v) for v in get('initial.eta')),
-            initial_nu=tuple(float(v) for v in get('initial.nu')),
-            initial_rpm=float(get('initial.rpm')),
-            initial_stern_plane=float(get('initial.stern_plane')),
-            initial_rudder=float(get('initial.rudder')),
-            current_model=str(get('current.model')),
-            current_velocity=tuple(float(v) for v in get('current.velocity')),
-            current_seed=int(get('current.seed')),
-            current_gauss_markov=gm,
-            uncertainty_times=tuple(float(v) for v in get('uncertainty.times')),
-            uncertainty_multipliers=tuple(float(v) for v in get('uncertainty.multipliers')))
+        fields = {f.name: get(f.metadata['spec'].key) for f in dataclasses.fields(cls)
+                  if 'spec' in f.metadata}
+        config = cls(current_gauss_markov=gm, **fields)
         config.check()
         return config
 

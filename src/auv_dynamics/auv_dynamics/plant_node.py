@@ -30,7 +30,7 @@ from sensor_msgs.msg import JointState
 
 from auv_common import frames, interfaces as itf, liveness
 from auv_common.params import ConfigError, vehicle_from_parameters
-from auv_common.schema import INT, POSITIVE, STR, Schema, Spec
+from auv_common.schema import BOOL, INT, POSITIVE, STR, Schema, Spec
 from auv_common.stamps import AHEAD, classify_stamp
 from auv_common.graph_node import GraphNode, run_node
 from auv_common.ros_io import (Z_VARIANCE, create_publisher, create_subscription,
@@ -38,9 +38,8 @@ from auv_common.ros_io import (Z_VARIANCE, create_publisher, create_subscription
                                stamp_to_ns, subscribe_completion, wire_reader)
 from auv_common.cdr import header_stamp_ns
 from auv_common.vehicle import VehicleParams
-from auv_dynamics import sensors
-from auv_dynamics.plant import (GM_CHANNELS, GM_FIELDS, ActuatorCommand, Plant, PlantConfig,
-                                WrenchCommand)
+from auv_dynamics import plant as plant_core, sensors
+from auv_dynamics.plant import ActuatorCommand, Plant, PlantConfig, WrenchCommand
 
 MODES = ('lockstep', 'realtime')
 GATE_PERIOD_S = 0.02     # wall s between two looks of a real-time plant's closed start gate
@@ -52,13 +51,8 @@ HELD_STATUS_PERIOD = 1.0  # wall s between status messages of a plant that has s
 MAX_COMMAND_BYTES = 16 * 1024
 
 PARAMETERS = Schema({
-    'control_period': 'control period, s (run.yaml): the plant advances one period per command',
     'mode': Spec('lockstep (advance on the command of t_k) or realtime (one period per wall '
                  'period)', kind=STR, choices=MODES),
-    'command_input': 'actuator (actuator_cmd through the actuator model) or wrench '
-                     '(wrench_cmd applied as X_tau, M_tau, N_tau)',
-    'model': 'coupled (Prestero 6-DOF) or decoupled (model (3) of docs/method.md)',
-    'integration_step': 'RK4 step, s; must divide control_period',
     'step_timeout': Spec('lockstep: wall time without the command of t_k after which the '
                          'plant reports the instant held up, naming the node (it goes on '
                          'waiting)', 's', **POSITIVE),
@@ -76,35 +70,21 @@ PARAMETERS = Schema({
                          'of the other endpoints)', 's', low=0.0),
     'duration': Spec('simulated time after which the plant stops advancing; 0 = unlimited',
                      's', low=0.0),
-    'stop_at_path_end': 'lockstep: stop advancing at the instant the path node reports the '
-                        'path complete (path/complete), so a run ends there exactly',
-    'exit_at_end': 'once the plant has stopped advancing (duration, or the path complete '
-                   'with stop_at_path_end) its process ends, exit 0, after its last status '
-                   'is acknowledged: the launch file ends with it (on_exit="shutdown")',
+    'stop_at_path_end': Spec('lockstep: stop advancing at the instant the path node reports '
+                             'the path complete (path/complete), so a run ends there exactly',
+                             kind=BOOL),
+    'exit_at_end': Spec('once the plant has stopped advancing (duration, or the path complete '
+                        'with stop_at_path_end) its process ends, exit 0, after its last '
+                        'status is acknowledged: the launch file ends with it '
+                        '(on_exit="shutdown")', kind=BOOL),
     'end_readers': Spec('with exit_at_end: the readers of plant/status and /diagnostics (the '
                         'runner, a recorder) the exit waits for, matched and acknowledged (at '
                         'most ACK_WAIT_AT_END wall s); 0: one reader, whoever it is', kind=INT,
                         low=0),
     'diagnostics_period': Spec('simulated time between /diagnostics and plant/status '
                                'messages', 's', **POSITIVE),
-    'initial.eta': 'initial pose [x y z] m (world_ned), [phi theta psi] rad',
-    'initial.nu': 'initial ABSOLUTE body velocity [u v w] m/s, [p q r] rad/s (base_link_frd)',
-    'initial.rpm': 'initial propeller speed, rpm',
-    'initial.stern_plane': 'initial stern-plane angle, rad',
-    'initial.rudder': 'initial rudder angle, rad',
-    'current.model': 'constant or gauss_markov',
-    'current.velocity': 'constant current [north east down], m/s (world_ned)',
-    'current.seed': 'random seed of the Gauss-Markov current',
-    'uncertainty.times': 'start times of the multiplier intervals, s (first 0.0, last held)',
-    'uncertainty.multipliers': 'multiplier on every hydrodynamic coefficient, per interval',
 })
-_GM_UNITS = {'speed': 'm/s', 'direction': 'rad from north towards east',
-             'elevation': 'rad, positive downwards'}
-PARAMETERS = PARAMETERS | {
-    f'current.gauss_markov.{ch}.{f}': f'Gauss-Markov current {ch}: {f.replace("_", " ")}, '
-                                       f'{"s" if f == "time_constant" else _GM_UNITS[ch]}'
-    for ch in GM_CHANNELS for f in GM_FIELDS} | {
-    name: sensors.parameter_description(name) for name in sensors.parameter_names()} | {
+PARAMETERS = plant_core.PARAMETERS | PARAMETERS | sensors.PARAMETERS | {
     f'vehicle.{name}': f'REMUS-100 coefficient {name}, SI (config/remus100.yaml)'
     for name in VehicleParams.__dataclass_fields__}
 

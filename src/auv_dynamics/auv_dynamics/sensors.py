@@ -41,6 +41,7 @@ from typing import NamedTuple
 import numpy as np
 
 from auv_common.angles import wrap_to_pi
+from auv_common.schema import BOOL, INT, POSITIVE, Schema, Spec
 
 SENSORS = ('position', 'depth', 'attitude', 'heading', 'gyro', 'dvl', 'water')
 # The fields of each sensor (parameters sensors.<sensor>.<field>), beside rate and latency.
@@ -60,6 +61,9 @@ UNITS = {'noise': 'm', 'random_walk': 'm/sqrt(s)', 'drift_fraction': 'of distanc
          'bias_sigma_deg_s': 'deg/s', 'noise_fraction': 'of the speed',
          'dropout': 'probability per sample', 'rate': 'Hz', 'latency': 's'}
 VELOCITY_UNITS = {'noise': 'm/s'}
+# The bound of each field: a rate > 0, a dropout a probability below 1, every other >= 0.
+BOUNDS = {'rate': POSITIVE, 'dropout': {'low': 0.0, 'high': 1.0, 'high_open': True}}
+NON_NEGATIVE = {'low': 0.0}
 
 
 def parameter_names():
@@ -71,16 +75,24 @@ def parameter_names():
     return names
 
 
-def parameter_description(name):
-    """The description of a parameter of parameter_names()."""
+def parameter_spec(name):
+    """The Spec of a parameter of parameter_names(): its description, unit and bound
+    (from the tables FIELDS, UNITS and BOUNDS)."""
     if name == 'sensors.enabled':
-        return 'sensor model on: odometry and water_velocity carry measurements, the truth ' \
-               'goes to truth/odometry and truth/water_velocity (docs/sensors.md)'
+        return Spec('sensor model on: odometry and water_velocity carry measurements, the '
+                    'truth goes to truth/odometry and truth/water_velocity (docs/sensors.md)',
+                    kind=BOOL)
     if name == 'sensors.seed':
-        return 'random seed of the sensor model (Monte Carlo: the run seed)'
+        return Spec('random seed of the sensor model (Monte Carlo: the run seed)', kind=INT,
+                    low=0)
     _, sensor, fld = name.split('.')
     unit = (VELOCITY_UNITS.get(fld) if sensor in ('dvl', 'water') else None) or UNITS[fld]
-    return f'sensor {sensor}: {fld.replace("_", " ")}, {unit}'
+    return Spec(f'sensor {sensor}: {fld.replace("_", " ")}', unit,
+                **BOUNDS.get(fld, NON_NEGATIVE))
+
+
+# The model's parameters (the plant's sensors.*), generated from the tables.
+PARAMETERS = Schema({name: parameter_spec(name) for name in parameter_names()})
 
 
 @dataclass(frozen=True)
@@ -102,30 +114,21 @@ class SensorConfig:
                 raise ValueError(f'missing plant parameter {name}')
             return values[name]
 
-        enabled = get('sensors.enabled')
-        if not isinstance(enabled, bool):
-            raise ValueError(f'sensors.enabled must be true or false, got {enabled!r}')
-        settings = tuple((s, {f: float(get(f'sensors.{s}.{f}')) for f in TIMING + FIELDS[s]})
+        settings = tuple((s, {f: get(f'sensors.{s}.{f}') for f in TIMING + FIELDS[s]})
                          for s in SENSORS)
-        config = cls(enabled, int(get('sensors.seed')), settings)
+        config = cls(get('sensors.enabled'), get('sensors.seed'), settings)
         config.check()
         return config
 
     def check(self):
-        """ValueError naming the first setting out of its range."""
-        if self.seed < 0:
-            raise ValueError(f'sensors.seed must be >= 0, got {self.seed}')
-        for sensor, s in self.settings:
-            for name, value in s.items():
+        """ConfigError (a ValueError) naming the first setting outside its Spec
+        (PARAMETERS); the numbers are stored as floats."""
+        PARAMETERS['sensors.enabled'].check(self.enabled, 'sensors.enabled')
+        PARAMETERS['sensors.seed'].check(self.seed, 'sensors.seed')
+        for sensor, settings in self.settings:
+            for name, value in settings.items():
                 key = f'sensors.{sensor}.{name}'
-                if not math.isfinite(value):
-                    raise ValueError(f'{key} must be finite, got {value!r}')
-                if name == 'rate' and not value > 0.0:
-                    raise ValueError(f'{key} must be > 0 Hz, got {value!r}')
-                if name == 'dropout' and not 0.0 <= value < 1.0:
-                    raise ValueError(f'{key} must be in [0, 1), got {value!r}')
-                if value < 0.0:
-                    raise ValueError(f'{key} must be >= 0, got {value!r}')
+                settings[name] = PARAMETERS[key].check(value, key)
 
 
 class Measurement(NamedTuple):

@@ -1,19 +1,28 @@
 """Model uncertainty: a piecewise-constant schedule of one multiplier on every
 hydrodynamic coefficient (auv_common.vehicle.HYDRODYNAMIC_COEFFICIENTS). The paper's:
-x1.2 for 0-120 s, x1.0 for 120-240 s, x0.8 from 240 s (held after the last switch)."""
+x1.2 for 0-120 s, x1.0 for 120-240 s, x0.8 from 240 s (held after the last switch).
+Its parameters (the plant's uncertainty.*) are `PARAMETERS`."""
 
 import bisect
-import math
 
+from auv_common.schema import FLOATS, POSITIVE, Schema, Spec
 from auv_common.vehicle import HYDRODYNAMIC_COEFFICIENTS
+
+PARAMETERS = Schema({
+    'uncertainty.times': Spec('start times of the multiplier intervals (the first 0, '
+                              'increasing; the last held)', 's', kind=FLOATS, low=0.0),
+    'uncertainty.multipliers': Spec('multiplier on every hydrodynamic coefficient, one per '
+                                    'interval', kind=FLOATS, **POSITIVE),
+})
 
 
 class MultiplierSchedule:
     """multiplier(t) = multipliers[i] for times[i] <= t < times[i+1] (last held)."""
 
     def __init__(self, times, multipliers):
-        times = [float(t) for t in times]
-        multipliers = [float(m) for m in multipliers]
+        times = list(PARAMETERS['uncertainty.times'].check(times, 'uncertainty.times'))
+        multipliers = list(PARAMETERS['uncertainty.multipliers'].check(
+            multipliers, 'uncertainty.multipliers'))
         if len(times) != len(multipliers) or not times:
             raise ValueError('uncertainty.times and uncertainty.multipliers must be non-empty '
                              f'and of equal length, got {len(times)} and {len(multipliers)}')
@@ -21,8 +30,6 @@ class MultiplierSchedule:
             raise ValueError(f'uncertainty.times must start at 0.0 s, got {times[0]}')
         if any(b <= a for a, b in zip(times, times[1:])):
             raise ValueError(f'uncertainty.times must increase strictly, got {times}')
-        if not all(math.isfinite(m) and m > 0.0 for m in multipliers):
-            raise ValueError(f'uncertainty.multipliers must be finite and > 0, got {multipliers}')
         self.times, self.multipliers = times, multipliers
 
     def __call__(self, t):
