@@ -27,9 +27,6 @@ TABLES = {('faults.md', 0): (None, ''), ('field.md', 0): (None, '')}
 FILE_NODES = {'run.yaml (`/**`)': 'guidance', 'autopilot.yaml': 'autopilot',
               'plant.yaml': 'plant', 'path.yaml': 'path', 'recording.yaml': 'recorder',
               'run.yaml (`runner`)': 'runner'}
-# Default cells that describe instead of giving a value (checked elsewhere or by pattern).
-DESCRIBED = {'Table 1', 'see file', 'paper', 'above', 'below', 'config/remus100.yaml',
-             'remus100.yaml, run.yaml', '[helix, line×5]'}
 HEADERS = (['name', 'default'], ['parameter', 'default'], ['parameter', 'file', 'default'])
 
 
@@ -103,8 +100,8 @@ def rows_to_check():
                     node_of_row = node
                 names = [n.strip().strip('`').strip() for n in
                          re.sub(r'\(.*?\)', '', names_cell).replace('`', '').split(',')]
-                if any(c in names_cell for c in '*{…') or default in DESCRIBED:
-                    continue   # a pattern of names, or a description of the default
+                if any(c in names_cell for c in '*{…'):
+                    continue   # a pattern of names
                 values = split_top(default.replace('`', ''))
                 if len(values) == 1:
                     values = values * len(names)
