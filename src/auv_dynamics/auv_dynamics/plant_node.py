@@ -22,9 +22,10 @@ import math
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import TwistStamped, Vector3Stamped
+from geometry_msgs.msg import TwistStamped, Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 
@@ -137,6 +138,29 @@ class PlantNode(GraphNode):
         self.config = config
         self.period_ns = seconds_to_ns(config.control_period)
         self._set_timing(values)
+        self._init_counts(values)
+        self._make_publishers()
+        # path/complete before the command: of the two arriving together, it is taken first.
+        self.path_complete = False
+        self.stop_at_path_end = bool(values['stop_at_path_end'])
+        if self.stop_at_path_end:
+            self.sub_complete = subscribe_completion(self, self.on_path_complete)
+        self._subscribe_commands()
+        # The nodes' health (lockstep): who holds up an instant (auv_common.liveness).
+        self.statuses = {}   # status name -> ({key: value}, monotonic time received)
+        if self.mode == 'lockstep':
+            self.sub_diag = create_subscription(self, itf.DIAGNOSTICS.name, DiagnosticArray,
+                                                self.on_diagnostics, qos_for(itf.DIAGNOSTICS))
+        self._make_messages()
+        self._make_timers(values)
+        self.get_logger().info(
+            f'plant ready: {config.model} model, {config.command_input} input, {self.mode}, '
+            f'period {config.control_period} s, RK4 step {config.integration_step} s')
+        if self.gate_open:
+            self.republish_t0()
+
+    def _init_counts(self, values):
+        """The counts and the start gate's state, before the first step."""
         self.steps = 0
         self.missed = 0   # realtime: periods without a new command
         self.hangs = 0    # lockstep: instants held up beyond step_timeout
@@ -153,11 +177,12 @@ class PlantNode(GraphNode):
         self.last_republish = None
         self.last_command = (ActuatorCommand(self.plant.act[0], self.plant.act[1],
                                              self.plant.act[2])
-                             if config.command_input == 'actuator'
+                             if self.config.command_input == 'actuator'
                              else WrenchCommand(0.0, 0.0, 0.0))
         self.new_command = False
         self.last_cmd_ns = -1
 
+    def _make_publishers(self):
         self.pub_clock = create_publisher(self, itf.CLOCK, ClockMsg)
         self.pub_odom = create_publisher(self, itf.ODOMETRY, Odometry)
         self.pub_water = create_publisher(self, itf.WATER_VELOCITY, TwistStamped)
@@ -171,32 +196,20 @@ class PlantNode(GraphNode):
             self.pub_true_water = create_publisher(self, itf.TRUE_WATER_VELOCITY, TwistStamped)
             self.msg_true_odom = Odometry()
             self.msg_true_water = TwistStamped()
-        if config.command_input == 'actuator':
-            from sensor_msgs.msg import JointState as CmdType
-            topic, callback = itf.ACTUATOR_CMD, self.on_actuator_cmd
-        else:
-            from geometry_msgs.msg import WrenchStamped as CmdType
-            topic, callback = itf.WRENCH_CMD, self.on_wrench_cmd
-        # path/complete before the command: of the two arriving together, it is taken first.
-        self.path_complete = False
-        self.stop_at_path_end = bool(values['stop_at_path_end'])
-        if self.stop_at_path_end:
-            self.sub_complete = subscribe_completion(self, self.on_path_complete)
-        if config.command_input == 'actuator':   # raw: its size is checked first
-            self.read_command = wire_reader(CmdType)
-            self.sub_cmd = create_subscription(self, topic.name, CmdType,
-                                               self.on_actuator_bytes, qos_for(topic),
-                                               raw=True)
-        else:
-            self.sub_cmd = create_subscription(self, topic.name, CmdType, callback,
-                                               qos_for(topic))
-        # The nodes' health (lockstep): who holds up an instant (auv_common.liveness).
-        self.statuses = {}   # status name -> ({key: value}, monotonic time received)
-        if self.mode == 'lockstep':
-            self.sub_diag = create_subscription(self, itf.DIAGNOSTICS.name, DiagnosticArray,
-                                                self.on_diagnostics, qos_for(itf.DIAGNOSTICS))
 
-        # Messages built once and refilled each step.
+    def _subscribe_commands(self):
+        """actuator_cmd (raw: its size is checked first) or wrench_cmd."""
+        if self.config.command_input == 'actuator':
+            self.read_command = wire_reader(JointState)
+            self.sub_cmd = create_subscription(self, itf.ACTUATOR_CMD.name, JointState,
+                                               self.on_actuator_bytes,
+                                               qos_for(itf.ACTUATOR_CMD), raw=True)
+        else:
+            self.sub_cmd = create_subscription(self, itf.WRENCH_CMD.name, WrenchStamped,
+                                               self.on_wrench_cmd, qos_for(itf.WRENCH_CMD))
+
+    def _make_messages(self):
+        """The messages, built once and refilled each step."""
         self.msg_clock = ClockMsg()
         self.msg_odom = Odometry()
         if self.sensors is not None:   # the declared depth uncertainty (docs/sensors.md)
@@ -213,6 +226,9 @@ class PlantNode(GraphNode):
         self.msg_status.name = list(itf.PLANT_STATUS_FIELDS)
         self.msg_status.velocity = [0.0] * len(itf.PLANT_STATUS_FIELDS)
 
+    def _make_timers(self, values):
+        """Lockstep: the start-up and step-timeout timers; realtime: the wall-clock steps
+        at once (gate open) or the start-up timer that opens the gate."""
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.timeout_timer = None
         self.realtime_timer = None
@@ -229,11 +245,6 @@ class PlantNode(GraphNode):
         else:   # the wall-clock steps start once the gate opens (on_startup)
             self.startup_timer = self.create_timer(GATE_PERIOD_S, self.on_startup,
                                                    clock=steady)
-        self.get_logger().info(
-            f'plant ready: {config.model} model, {config.command_input} input, {self.mode}, '
-            f'period {config.control_period} s, RK4 step {config.integration_step} s')
-        if self.gate_open:
-            self.republish_t0()
 
     # --- Parameters ---
     def configure(self, values):
@@ -542,7 +553,6 @@ class PlantNode(GraphNode):
         repaired only on the writer's next heartbeat, and never once the writer is
         gone): the counts a run's verdict is made of are complete however the plant
         is stopped."""
-        from rclpy.duration import Duration
         if not self.context.ok():
             return
         if self.exit_code is None:
