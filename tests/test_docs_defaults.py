@@ -149,7 +149,7 @@ def test_the_table_reader_sees_a_wrong_default(tmp_path, monkeypatch):
 
 
 def test_every_generated_table_is_what_the_schemas_and_config_make_now():
-    assert docs_tables.check() == []
+    assert docs_tables.check(DOCS) == []
 
 
 def test_every_node_has_its_table_and_every_parameter_its_row():
@@ -157,7 +157,7 @@ def test_every_node_has_its_table_and_every_parameter_its_row():
     each schema is on some page (the vehicle's: docs/vehicle.md): a parameter added to a
     schema shows once `make docs` has run."""
     assert set(docs_tables.SCHEMAS) == set(NODES)
-    shown = docs_tables.shown()
+    shown = docs_tables.shown(DOCS)
     assert sorted(set(NODES) - {node for node, _ in shown}) == []
     names = {name for _, name in shown}
     missing = sorted(f'{node}: {name}' for node, schema in docs_tables.SCHEMAS.items()
@@ -168,7 +168,7 @@ def test_every_node_has_its_table_and_every_parameter_its_row():
 
 
 def copy_of_docs(tmp_path):
-    for page, text in docs_tables.pages().items():
+    for page, text in docs_tables.pages(DOCS).items():
         (tmp_path / page).write_text(text, encoding='utf-8')
     return str(tmp_path)
 

@@ -30,6 +30,7 @@ import re
 import sys
 
 from auv_bag import playback, recorder_node
+from auv_common.cli import description
 from auv_common.params import ConfigError
 from auv_bringup import live_view_node, scenario
 from auv_controller import autopilot_node
@@ -50,8 +51,10 @@ HEADER = ('| name | default | unit | bounds | description |\n'
           '|---|---|---|---|---|')
 MARKER = re.compile(r'^<!-- parameters: (?P<words>[^>]*?) -->\n(?P<table>.*?)'
                     r'^<!-- /parameters -->$', re.M | re.S)
+# The repository's docs/ (src/auv_bringup/auv_bringup/ is three folders below the
+# repository; a symlink install links back to it, a copied install needs --docs).
 DOCS = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(
-    os.path.abspath(__file__))))), 'docs')
+    os.path.realpath(__file__))))), 'docs')
 
 
 class TableError(Exception):
@@ -193,21 +196,26 @@ def shown(docs=None):
 def main(argv=None):
     parser = argparse.ArgumentParser(
         prog='python -m auv_bringup.docs_tables',
-        description="The docs' tables of parameters (docs/*.md, between "
-                    '<!-- parameters: node pattern ... --> and <!-- /parameters -->) '
-                    "made from the nodes' schemas and the defaults of config/.")
+        description=description(__doc__),
+        epilog='A table of docs/*.md sits between <!-- parameters: node pattern ... --> and '
+               '<!-- /parameters -->; after changing a parameter, run --write (make docs).')
     mode = parser.add_mutually_exclusive_group(required=True)
     mode.add_argument('--check', action='store_true',
                       help='exit 1 naming the first row that differs on each page')
     mode.add_argument('--write', action='store_true', help='rewrite the tables')
+    parser.add_argument('--docs', default=DOCS,
+                        help="the docs folder (default: the repository's, %(default)s)")
     args = parser.parse_args(argv)
+    if not os.path.isdir(args.docs):
+        print(f'docs_tables: no docs folder {args.docs} (give it with --docs)', file=sys.stderr)
+        return 2
     try:
         if args.write:
-            changed = write()
+            changed = write(args.docs)
             print('rewritten: ' + (', '.join(f'docs/{p}' for p in changed) or 'none '
                                    '(every table was up to date)'))
             return 0
-        differences = check()
+        differences = check(args.docs)
     except (TableError, ConfigError) as error:
         print(f'docs_tables: {error}', file=sys.stderr)
         return 2
