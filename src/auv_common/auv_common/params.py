@@ -12,7 +12,11 @@ import re
 import sys
 
 import yaml
+from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
 
+from auv_common import SETUP_HINT
+from auv_common.cli import did_you_mean
+from auv_common.files import FileProblem, read_bounded
 from auv_common.vehicle import VehicleParams
 
 # One file per node plus the vehicle and the settings every node shares.
@@ -27,7 +31,6 @@ class ConfigError(ValueError):
 def similar_file(path):
     """' (did you mean FOLDER/NAME?)' for the file of `path`'s folder whose name is
     closest to the missing one (a typo), else ''."""
-    from auv_common.cli import did_you_mean
     folder = os.path.dirname(str(path)) or '.'
     try:
         names = sorted(os.listdir(folder))
@@ -42,14 +45,9 @@ def config_dir():
     """The installed config/ directory (share/auv_common/config). Without the built
     workspace on AMENT_PREFIX_PATH (a shell that did not source scripts/env.sh) the
     process ends with one line saying so, exit code 2."""
-    from ament_index_python.packages import (PackageNotFoundError,
-                                             get_package_share_directory)
     try:
         return os.path.join(get_package_share_directory('auv_common'), 'config')
     except (PackageNotFoundError, OSError):  # OSError: AMENT_PREFIX_PATH unset or empty
-        import sys
-
-        from auv_common import SETUP_HINT
         print(f'auv: the installed config/ is not found (no auv_common on '
               f'AMENT_PREFIX_PATH): {SETUP_HINT}', file=sys.stderr, flush=True)
         raise SystemExit(2) from None
@@ -189,7 +187,6 @@ def read_yaml(path):
     """The YAML document of a file, read as rcl reads a parameter file (parse_yaml);
     ConfigError naming the file if it cannot be read, is not a regular file (a FIFO would
     block), is larger than MAX_FILE_BYTES, is not UTF-8 text or is not valid YAML."""
-    from auv_common.files import FileProblem, read_bounded
     try:
         data = read_bounded(path, MAX_FILE_BYTES, 'a parameter file')
     except FileProblem as error:
