@@ -234,3 +234,43 @@ def test_the_runner_schema_and_config_cover_each_other_and_its_bounds_are_checke
         assert str(error.value) == f'defaults: runner.{key}: {bound}'
     assert load_scenario(overrides={'runner': {'recorder_nice': 19}}).runner[
         'recorder_nice'] == 19
+
+
+def test_the_plant_core_current_sensors_and_uncertainty_check_with_their_specs():
+    """PlantConfig, the current, the uncertainty schedule and the sensor model check their
+    settings with the plant's Specs, however they are made (from parameters or directly):
+    one line naming the key and the bound, a bool not taken for a number; the node's
+    descriptors carry the bounds."""
+    import dataclasses as dc
+
+    from auv_dynamics.current import ConstantCurrent
+    from auv_dynamics.plant import PlantConfig
+    from auv_dynamics.plant_node import PARAMETERS as PLANT
+    from auv_dynamics.sensors import SensorConfig
+    from auv_dynamics.uncertainty import MultiplierSchedule
+    calm = PlantConfig.still_water()
+    for changes, line in [({'current_seed': -1}, 'current.seed must be >= 0, got -1'),
+                          ({'integration_step': 0.0}, 'integration_step must be > 0, got 0.0'),
+                          ({'initial_nu': (0.0,) * 5}, 'initial.nu must be 6 finite numbers'),
+                          ({'initial_rpm': True}, 'initial.rpm must be a number, got True'),
+                          ({'model': 'linear'}, "model must be one of ('coupled', "
+                                                "'decoupled'), got 'linear'")]:
+        with pytest.raises(ConfigError) as error:
+            dc.replace(calm, **changes).check()
+        assert str(error.value).startswith(line), error.value
+    with pytest.raises(ConfigError, match=r'^uncertainty\.multipliers\[0\] must be a number, '
+                                          r'got True$'):
+        MultiplierSchedule([0.0], [True])
+    with pytest.raises(ConfigError, match=r'^current\.velocity\[1\] must be finite, got nan$'):
+        ConstantCurrent([0.0, math.nan, 0.0])
+    defaults = node_defaults('plant')
+    with pytest.raises(ConfigError, match=r'^sensors\.dvl\.dropout must be in \[0, 1\), '
+                                          r'got 1\.0$'):
+        SensorConfig.from_parameters({**defaults, 'sensors.dvl.dropout': 1.0})
+    assert SensorConfig.from_parameters(defaults).of('gyro')['rate'] == 10.0
+    (rate,) = PLANT.descriptor('sensors.gyro.rate').floating_point_range
+    assert (rate.from_value, rate.to_value) == (0.0, math.inf)
+    (seed,) = PLANT.descriptor('current.seed').integer_range
+    assert seed.from_value == 0
+    assert PLANT['uncertainty.multipliers'].bound() == 'each > 0'
+    assert PLANT['current.velocity'].bound() == '3 numbers'
