@@ -409,14 +409,22 @@ def _check_navigation(values):
     navigation.NavigationSettings.from_parameters(values, 'navigation')
 
 
-def _check_sync_mode(values):
-    if values['sync_mode'] not in MODES:
-        raise ConfigError(f'sync_mode: must be one of {MODES}, got {values["sync_mode"]!r}')
+# The facts of the whole run the loader checks in /** itself (the nodes check them too).
+SHARED = Schema({
+    'control_period': Spec('the period of every instant', 's', **POSITIVE),
+    'sync_mode': Spec('how every node matches its inputs', kind=STR, choices=MODES),
+})
+
+
+def _check_shared(values):
+    """ConfigError 'control_period: must be ...' / 'sync_mode: must be ...' (SHARED)."""
+    for name, spec in SHARED.items():
+        spec.check(values[name], f'{name}:')
 
 
 # (section, callable(values) raising ConfigError / ValueError): the checks each node
 # makes of its parameters at start, run on the resolved scenario before anything starts.
-VALIDATORS = [(ALL_NODES, _check_sync_mode), (ALL_NODES, _check_mission),
+VALIDATORS = [(ALL_NODES, _check_shared), (ALL_NODES, _check_mission),
               (ALL_NODES, _check_navigation),
               ('plant', _check_plant), ('path', _check_path),
               ('guidance', _check_guidance), ('autopilot', _check_autopilot),
@@ -486,9 +494,6 @@ def check_periods(scenario, source):
 def validate(scenario, source):
     """Check the meaning of the resolved parameters; errors name the source file."""
     check_runner(scenario.runner, source)
-    period = scenario.node('plant')['control_period']
-    if not period > 0.0:
-        raise ConfigError(f'{source}: control_period: must be > 0, got {period}')
     for section, check in VALIDATORS:
         values = scenario.node(section) if section != ALL_NODES else \
             scenario.sections.get(ALL_NODES, {})
