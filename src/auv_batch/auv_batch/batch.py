@@ -113,7 +113,7 @@ class BatchRun:
             plant_vehicle = vehicle_from_parameters(plant_params, 'plant')
         plant_class = Plant
         if fast:   # numba: its import and cache load cost a second; only for --fast
-            from auv_batch.fast_plant import FastPlant as plant_class
+            from auv_batch.fast_plant import FastPlant as plant_class  # noqa: PLC0415
         self.plant = plant_class(plant_vehicle, PlantConfig.from_parameters(plant_params))
         # The plant node's sensor model (None: off, the nodes see the truth)
         self.sensors = make_sensors(plant_params, self.plant.config.control_period)

@@ -21,6 +21,10 @@ import time
 
 import psutil
 
+from auv_batch.batch import run_batch
+from auv_batch.sweep import load_sweep
+from auv_batch.sweep_run import run_sweep
+from auv_bringup.scenario import load_scenario
 from auv_common.cli import description
 from auv_common.params import config_dir
 
@@ -45,8 +49,6 @@ def compile_time():
 
 def one_run(fast, repeats=5):
     """(simulated s, best wall s, median wall s) of `repeats` paper runs (method 1)."""
-    from auv_batch.batch import run_batch
-    from auv_bringup.scenario import load_scenario
     scenario = load_scenario(os.path.join(config_dir(), 'scenarios', 'paper_method1.yaml'))
     run_batch(load_scenario(overrides={'runner': {'duration': 1.0}}), fast=fast)  # warm up
     walls = []
@@ -89,8 +91,6 @@ class PeakRSS:
 
 
 def sweep_rate(path, runs, fast, out):
-    from auv_batch.sweep import load_sweep
-    from auv_batch.sweep_run import run_sweep
     sweep = load_sweep(path)
     sweep.runs, sweep.fast = runs, fast
     with PeakRSS() as peak:

@@ -17,7 +17,11 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
+from auv_batch.batch import batch_metrics, run_batch, run_data
+from auv_bringup.scenario import load_scenario
+from auv_common.heartbeat import Heartbeat
 from auv_common.params import ConfigError, config_dir
+from auv_eval.compute import truth_view
 
 DISTANCE_AFTER_S = 150.0
 METHODS = ('scenarios/paper_method1.yaml', 'methods/method2.yaml', 'methods/field.yaml')
@@ -37,8 +41,6 @@ def mean_distance_after(run, after_s=DISTANCE_AFTER_S):
 def field_figures(files, fast=True):
     """{stern_deg_s, rudder_deg_s, prop_steps, distance_m, complete, t_end} of one batch
     run of the scenario files (applied in order)."""
-    from auv_batch.batch import batch_metrics, run_batch
-    from auv_bringup.scenario import load_scenario
     scenario = load_scenario(list(files))
     result = run_batch(scenario, fast=fast)
     return figures_of(result, scenario.name, batch_metrics(result, scenario.name))
@@ -46,8 +48,6 @@ def field_figures(files, fast=True):
 
 def figures_of(result, name, m):
     """field_figures of a BatchResult `result` (run `name`) and its metrics `m`."""
-    from auv_batch.batch import run_data
-    from auv_eval.compute import truth_view
     return {'stern_deg_s': math.degrees(m.stern_plane_cmd_tv_after_radps),
             'rudder_deg_s': math.degrees(m.rudder_cmd_tv_after_radps),
             'prop_steps': int(m.propeller_steps_after),
@@ -107,7 +107,6 @@ def main(argv=None):
     print('| sensors | method | fin travel stern / rudder, deg/s | propeller steps >= 500 rpm '
           '| mean distance to the path after 150 s | path |')
     print('|---|---|---|---|---|---|')
-    from auv_common.heartbeat import Heartbeat
     try:
         with ProcessPoolExecutor(max(1, args.workers)) as pool:
             futures = [pool.submit(_row, job) for job in jobs]

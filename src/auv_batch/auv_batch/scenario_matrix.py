@@ -237,7 +237,7 @@ def run_matrix(scenarios, methods, out_dir, workers=None, scheduler=None,
     csv_path = os.path.join(out_dir, 'matrix.csv')
     md_path = os.path.join(out_dir, 'matrix.md')
     # run_cell by its module's name, also when this runs as __main__ (workers import it)
-    from auv_batch.scenario_matrix import run_cell as cell
+    from auv_batch.scenario_matrix import run_cell as cell  # noqa: PLC0415 (see above)
     tasks = tasks_of(scenarios, methods)
     payload = {'fast': fast, 'settings': dict(settings or {})}
     if scheduler is not None:

@@ -64,9 +64,9 @@ def box_plots(rows, methods, path, metrics=REPORT_METRICS):
     the method names are slanted so that long ones do not overlap."""
     # matplotlib is imported here, not with the module: the runs and the paired
     # statistics need none of its import time
-    import matplotlib
+    import matplotlib  # noqa: PLC0415 (slow import, only for the plots)
     matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # noqa: PLC0415 (as above)
     cols = 4
     nrows = math.ceil(len(metrics) / cols)
     height = 3.2 + 0.12 * max(len(m) for m in methods)

@@ -156,7 +156,7 @@ def iter_results_dask(function, payload, tasks, scheduler, chunk=4):
     distributed.Client / LocalCluster); `payload` is scattered once to every worker."""
     # distributed is imported here, not with the module: it is needed only with a Dask
     # scheduler, and an installation without it runs on local processes
-    from distributed import Client, as_completed
+    from distributed import Client, as_completed  # noqa: PLC0415 (only with --scheduler)
     client = scheduler if isinstance(scheduler, Client) else Client(scheduler)
     try:
         shared = client.scatter(payload, broadcast=True)
