@@ -17,7 +17,7 @@ def resolved_scenarios():
     runs this file in the source folder to read it: git-ignored there) and installed as
     share/auv_bringup/scenarios/*.yaml."""
     sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
-    from auv_bringup.scenario import resolve_shipped
+    from auv_bringup.scenario import resolve_shipped  # noqa: PLC0415 (after sys.path)
     return [os.path.relpath(p) for p in resolve_shipped(os.path.join('resolved', 'scenarios'))]
 
 

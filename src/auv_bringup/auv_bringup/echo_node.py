@@ -2,10 +2,13 @@
 of the benchmark (python -m auv_bringup.echo_node)."""
 
 import rclpy
+import rclpy.executors
+from rclpy._rclpy_pybind11 import RCLError
 from rclpy.node import Node
 from std_msgs.msg import Header
 
-from auv_common.ros_io import RELIABLE
+from auv_common.cli import node_help
+from auv_common.ros_io import RELIABLE, use_dds_profile
 
 
 class Echo(Node):
@@ -18,11 +21,7 @@ class Echo(Node):
 
 
 def main(args=None):
-    from rclpy._rclpy_pybind11 import RCLError
-
-    from auv_common.cli import node_help
     node_help('echo', __doc__, 'auv_bringup.echo_node', args)
-    from auv_common.ros_io import use_dds_profile
     use_dds_profile()
     rclpy.init(args=args)
     node = Echo()

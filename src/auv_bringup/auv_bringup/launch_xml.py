@@ -28,8 +28,12 @@ import re
 import shlex
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
+from xml.parsers import expat
 
 import yaml
+from ament_index_python.packages import get_package_share_directory
+
+from auv_common.files import FileProblem, read_bounded
 
 
 class LaunchFileError(ValueError):
@@ -81,7 +85,6 @@ def read_launch_file(path, arguments=None, find_package_share=None):
     """The NodeLaunch list (in start order) of the launch file at `path` with the
     arguments {name: text}. LaunchFileError for anything it cannot use."""
     if find_package_share is None:
-        from ament_index_python.packages import get_package_share_directory
         find_package_share = get_package_share_directory
     root = parse_launch_xml(path)
     reader = _Reader(str(path), dict(arguments or {}), find_package_share)
@@ -108,8 +111,6 @@ def parse_launch_xml(path):
     declarations: no entity expansion, no external entity is ever read). The whole
     file goes to expat at once: a long token is scanned once (fed in pieces, expat
     scans it again with each piece: quadratic)."""
-    from xml.parsers import expat
-    from auv_common.files import FileProblem, read_bounded
     try:
         data = read_bounded(path, MAX_LAUNCH_BYTES, 'a launch file')
     except FileProblem as error:
@@ -384,5 +385,4 @@ def write_values_file(directory, node, values):
 
 def launch_file_path(name='path_following.launch.xml'):
     """The installed launch file of auv_bringup (share/auv_bringup/launch/<name>)."""
-    from ament_index_python.packages import get_package_share_directory
     return os.path.join(get_package_share_directory('auv_bringup'), 'launch', name)

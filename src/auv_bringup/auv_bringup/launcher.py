@@ -20,6 +20,9 @@ from dataclasses import dataclass, field
 
 from ament_index_python.packages import get_package_prefix
 
+from auv_common.files import FileProblem, check_regular
+from auv_common.params import MAX_FILE_BYTES
+
 
 def executable_path(package, executable):
     """install/<package>/lib/<package>/<executable>, as `ros2 run` finds it."""
@@ -36,8 +39,6 @@ def check_launchable(node, written=()):
     auv_common.params.MAX_FILE_BYTES (a FIFO would block the node; `written`: files the
     caller writes before it starts the node): what a run checks of every node before it
     starts any."""
-    from auv_common.files import FileProblem, check_regular
-    from auv_common.params import MAX_FILE_BYTES
     for kind, path in node.parameters:
         if kind == 'file' and path not in written:
             try:

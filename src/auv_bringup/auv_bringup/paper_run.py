@@ -20,6 +20,7 @@ from auv_bringup.run import add_domain_arguments, domain_arguments, run_scenario
 from auv_bringup.scenario import load_scenario
 from auv_common.cli import description
 from auv_common.params import ConfigError, config_dir
+from auv_eval.compare import compare
 
 SCENARIOS = ('paper_method1.yaml', 'paper_method2.yaml')
 
@@ -63,7 +64,6 @@ def main(argv=None):
             if result.status in ('interrupted', 'refused'):
                 break
     if bags:
-        from auv_eval.compare import compare
         report, _ = compare(bags, out, progress=True)
         print(f'report:  {report}')
         print(f'figures: {os.path.join(out, "figures")}')

@@ -16,6 +16,7 @@ import sys
 from dataclasses import asdict
 
 from auv_bag.bag_reader import BagError, read_run
+from auv_common import heartbeat
 from auv_eval.compute import compute_metrics, truth_view
 from auv_eval.metrics import DEFAULT_SETTINGS, METRIC_TABLE, format_value
 from auv_eval.saturation import ACTUATOR_JOINTS
@@ -162,9 +163,8 @@ def compare(bag_dirs, out_dir, settings=DEFAULT_SETTINGS, progress=False):
         raise ValueError('compare: no bag folders given')
     if not progress:
         return _compare(bag_dirs, out_dir, settings, lambda _text: None)
-    from auv_common.heartbeat import Heartbeat
     doing = ['starting']
-    with Heartbeat('compare', lambda: doing[0], announce=False) as beat:
+    with heartbeat.Heartbeat('compare', lambda: doing[0], announce=False) as beat:
         def step(text):
             doing[0] = text
             beat.tick()
@@ -184,7 +184,7 @@ def _compare(bag_dirs, out_dir, settings, step):
         metrics.append(compute_metrics(run, settings))
     step(f'drawing the figures of {n} runs')
     os.makedirs(out_dir, exist_ok=True)
-    from auv_eval.figures import draw_all  # matplotlib: not for --help
+    from auv_eval.figures import draw_all  # noqa: PLC0415 (matplotlib: not for --help)
     # the figures show what the metrics judge: the truth of a run with the sensor model
     figure_files = draw_all([truth_view(run) for run in runs],
                             os.path.join(out_dir, 'figures'), settings)
