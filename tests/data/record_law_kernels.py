@@ -1,11 +1,13 @@
 """Writes tests/data/law_kernels.json.gz: each law class's inputs and outputs over a closed
-loop on the decoupled model (3) (autopilot laws) or an open sequence of errors (the
-projected ILOS), with a retune in the middle. tests/test_law_kernels.py drives each law's
-pure kernel function over the same inputs and expects the same numbers.
+loop on the decoupled model (3) (autopilot laws, one with the adaptive thrust map) or an
+open sequence of errors (the projected, improved and classic ILOS), with a retune in the
+middle. tests/test_law_kernels.py drives each law's pure kernel function over the same
+inputs and expects the same numbers.
 
 The file was made from the law classes as they were before the kernels existed (the
-classes then did the maths themselves), so the test holds the kernels to that code, not
-to themselves. Run from the repository: `python tests/data/record_law_kernels.py`.
+classes then did the maths themselves; auv_controller and auv_common of commit 0e141da),
+so the test holds the kernels to that code, not to themselves; the classes of today
+write the same file. Run from the repository: `python tests/data/record_law_kernels.py`.
 """
 
 import gzip
@@ -19,7 +21,8 @@ from auv_common.decoupled_model import decoupled_acceleration
 from auv_common.params import merge_parameter_files, parameters_for, vehicle_from_parameters
 from auv_common.reference import Reference
 from auv_controller.autopilot import make_autopilot, law_entry
-from auv_guidance.ilos import PathFrame, TrackingErrors
+from auv_guidance.ilos import (ClassicILOS, ClassicILOSGains, ImprovedILOS, ImprovedILOSGains,
+                               PathFrame, TrackingErrors)
 from auv_guidance.projected_ilos import ProjectedILOS, ProjectedILOSGains
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -37,6 +40,9 @@ AUTOPILOT_RUNS = (
                                         'basmc_aware.filter_frequency': 1.5}),
     ('pid', 'pid', {'actuators.reverse_thrust': True},
      {'pid.yaw.kp': 6.0, 'pid.surge.i_max': 0.5}),
+    ('basmc_thrust', 'basmc', {'actuators.thrust_adaptation': True,
+                               'actuators.thrust_adaptation_window': 5.0},
+     {'basmc.k6': 1.5}),
 )
 
 
@@ -80,12 +86,14 @@ def record_autopilot(law, overrides, retune):
         ref = reference_at(k, k * dt)
         eta = np.array([k * 0.1, 0.0, 5.0, 0.01, theta, psi])
         cmd = ctl.step(ref, eta, nu_r, step_dt)
+        thrust_gain = getattr(ctl, 'thrust_gain', 1.0)
         steps.append({
             'dt': step_dt, 'reference': list(ref), 'eta': eta.tolist(),
             'nu_r': nu_r.tolist(),
             'command': [cmd.X_tau, cmd.M_tau, cmd.N_tau, cmd.prop_speed, cmd.stern_plane,
                         cmd.rudder],
-            'internals': [cmd.internals[name] for name in ctl.INTERNAL_FIELDS]})
+            'internals': [cmd.internals[name] for name in ctl.INTERNAL_FIELDS],
+            'thrust_gain': thrust_gain})
         acc = decoupled_acceleration(vehicle, nu_r, 0.0, theta, cmd.X_tau, cmd.M_tau,
                                      cmd.N_tau, [0.02, 0, 0, 0, 0.01, -0.01])
         theta += dt * nu_r[4]
@@ -98,16 +106,28 @@ def record_autopilot(law, overrides, retune):
 PROJECTED = {'u_rd': 1.0, 'k3': 0.05, 'k4': 0.08, 'delta_theta': 6.0, 'delta_psi': 6.0,
              'width_z': 2.0, 'width_y': 2.0, 'lag_theta': 0.3, 'lag_psi': 0.3,
              'alpha_bound': 0.1, 'beta_bound': 0.15, 'margin': 0.05}
+IMPROVED = {'u_rd': 1.0, 'k3': 0.02, 'k4': 0.05, 'delta_theta': 6.0, 'delta_psi': 6.0,
+            'delta_z': 2.0, 'delta_y': 2.0}
+CLASSIC = {'u_rd': 1.0, 'delta_y': 6.0, 'delta_z': 6.0, 'sigma_y': 0.25, 'sigma_z': 0.25}
 
 
-def record_projected():
-    law = ProjectedILOS(ProjectedILOSGains(**PROJECTED), alpha_hat=0.02, beta_hat=-0.1)
-    retune = dict(PROJECTED, beta_bound=0.08, k4=0.2)
+GUIDANCE_RUNS = {
+    'projected_ilos': (ProjectedILOS, ProjectedILOSGains, PROJECTED,
+                       dict(PROJECTED, beta_bound=0.08, k4=0.2), (0.02, -0.1)),
+    'improved_ilos': (ImprovedILOS, ImprovedILOSGains, IMPROVED,
+                      dict(IMPROVED, k4=0.1, delta_y=3.0), (0.02, -0.1)),
+    'classic_ilos': (ClassicILOS, ClassicILOSGains, CLASSIC,
+                     dict(CLASSIC, sigma_y=0.5), (0.5, -0.3)),
+}
+
+
+def record_guidance(law_class, gains_class, gains, retune, initial):
+    law = law_class(gains_class(**gains), *initial)
     steps = []
     for k in range(STEPS):
         t, dt = 0.1 * k, 0.0 if k == 0 else 0.1
         if k == RETUNE_AT:
-            law.retune(ProjectedILOSGains(**retune))
+            law.retune(gains_class(**retune))
         errors = TrackingErrors(x_e=-0.5 + 0.01 * k, y_e=4.0 * math.cos(0.03 * t),
                                 z_e=-2.0 * math.sin(0.05 * t), theta_e=0.1 * math.sin(0.1 * t),
                                 psi_e=0.2 * math.cos(0.07 * t),
@@ -120,14 +140,15 @@ def record_projected():
         steps.append({'dt': dt, 'errors': list(errors), 'frame': list(frame),
                       'reference': list(out.reference), 'internals': list(out.internals),
                       'internal_rates': list(out.internal_rates)})
-    return {'gains': PROJECTED, 'initial': [0.02, -0.1], 'retune_at': RETUNE_AT,
+    return {'gains': gains, 'initial': list(initial), 'retune_at': RETUNE_AT,
             'retune': retune, 'steps': steps}
 
 
 def main():
     data = {name: record_autopilot(law, overrides, retune)
             for name, law, overrides, retune in AUTOPILOT_RUNS}
-    data['projected_ilos'] = record_projected()
+    for name, run in GUIDANCE_RUNS.items():
+        data[name] = record_guidance(*run)
     with gzip.open(os.path.join(HERE, 'law_kernels.json.gz'), 'wt') as out:
         json.dump(data, out)
 

@@ -28,7 +28,7 @@ speed, and the forgetting lets it follow.
 import math
 
 from auv_common import propeller
-from auv_common.decoupled_model import decoupled_terms
+from auv_common.decoupled_model import decoupled_terms_of, model_coefficients
 
 
 class ThrustGainEstimator:
@@ -46,38 +46,59 @@ class ThrustGainEstimator:
         if not gain_min <= 1.0 <= gain_max:
             raise ValueError(f'actuators.thrust_gain_min <= 1 <= actuators.thrust_gain_max '
                              f'needed (1: the model), got {gain_min}, {gain_max}')
-        self.vehicle = vehicle
+        self.model = model_coefficients(vehicle)
         self.coefficient = mapping.thrust_coefficient     # the model's K, N/(rev/s)^2
         self.window, self.filter_time = float(window), float(filter_time)
         self.gain_min, self.gain_max = float(gain_min), float(gain_max)
-        self.u_f = None             # filtered u_r, m/s
-        self.drag_f = 0.0           # filtered F_u u, m/s^2
-        self.phi_f = 0.0            # filtered F_X X_model, m/s^2
-        self.s_yphi = 0.0
-        self.s_phiphi = 0.0
-        self.k_hat = 1.0
+        self.settings = (self.coefficient, self.window, self.filter_time, self.gain_min,
+                         self.gain_max)
+        self.state = INITIAL_STATE
+
+    @property
+    def k_hat(self):
+        """The estimate of the thrust gain (1 until the regressor has seen thrust)."""
+        return self.state[6]
 
     def update(self, u_r, prop_speed, dt):
-        """k_hat after this instant (explicit Euler of the filters, dt > 0)."""
-        f = decoupled_terms(self.vehicle, (u_r, 0.0, 0.0, 0.0, 0.0, 0.0))
-        n = propeller.rad_s_to_rev_s(prop_speed)
-        drag, phi = f.F_u * u_r, f.F_X * self.coefficient * propeller.signed_square(n)
-        if self.u_f is None or dt <= 0.0:
-            self.u_f, self.drag_f, self.phi_f = u_r, drag, phi
-            return self.k_hat
-        a = min(dt / self.filter_time, 1.0)
-        y = (u_r - self.u_f) / self.filter_time - self.drag_f
-        self.u_f += a * (u_r - self.u_f)
-        self.drag_f += a * (drag - self.drag_f)
-        self.phi_f += a * (phi - self.phi_f)
-        forget = math.exp(-dt / self.window)
-        self.s_yphi = forget * self.s_yphi + dt * y * self.phi_f
-        self.s_phiphi = forget * self.s_phiphi + dt * self.phi_f ** 2
-        # Enough excitation: a model thrust of 0.001 m/s^2 (0.03 N) held for a window.
-        if self.s_phiphi > 1e-6 * self.window:
-            k = self.s_yphi / self.s_phiphi
-            self.k_hat = min(max(k, self.gain_min), self.gain_max)
+        """k_hat after this instant (explicit Euler of the filters, dt > 0; the maths in
+        thrust_gain_step)."""
+        self.state = thrust_gain_step(self.state, u_r, prop_speed, dt, self.model,
+                                      self.settings)
         return self.k_hat
+
+
+# (started, u_f m/s, drag_f m/s^2, phi_f m/s^2, sum y phi, sum phi^2, k_hat): the filtered
+# u_r, F_u u and F_X X_model, the least squares' sums and the estimate.
+INITIAL_STATE = (False, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0)
+
+
+def thrust_gain_step(state, u_r, prop_speed, dt, model, settings):
+    """One instant of the estimator, floats and plain tuples in and out (a compiled loop
+    can run this source): u_r m/s, the previous command's prop_speed rad/s, dt s; model
+    the nominal auv_common.decoupled_model.model_coefficients; settings (the model's
+    K N/(rev/s)^2, window s, filter_time s, gain_min, gain_max). On the first instant or
+    dt <= 0 the filters (re)start at this instant's signals. Returns the new state
+    (INITIAL_STATE's layout; k_hat is its last element)."""
+    started, u_f, drag_f, phi_f, s_yphi, s_phiphi, k_hat = state
+    coefficient, window, filter_time, gain_min, gain_max = settings
+    F = decoupled_terms_of(model, u_r, 0.0, 0.0, 0.0, 0.0, 0.0)
+    n = propeller.rad_s_to_rev_s(prop_speed)
+    drag, phi = F[0] * u_r, F[1] * coefficient * propeller.signed_square(n)
+    if not started or dt <= 0.0:
+        return True, u_r, drag, phi, s_yphi, s_phiphi, k_hat
+    a = min(dt / filter_time, 1.0)
+    y = (u_r - u_f) / filter_time - drag_f
+    u_f += a * (u_r - u_f)
+    drag_f += a * (drag - drag_f)
+    phi_f += a * (phi - phi_f)
+    forget = math.exp(-dt / window)
+    s_yphi = forget * s_yphi + dt * y * phi_f
+    s_phiphi = forget * s_phiphi + dt * phi_f ** 2
+    # Enough excitation: a model thrust of 0.001 m/s^2 (0.03 N) held for a window.
+    if s_phiphi > 1e-6 * window:
+        k = s_yphi / s_phiphi
+        k_hat = min(max(k, gain_min), gain_max)
+    return True, u_f, drag_f, phi_f, s_yphi, s_phiphi, k_hat
 
 
 class AdaptiveThrustLaw:
