@@ -28,7 +28,8 @@ from auv_common.cli import description, did_you_mean
 from auv_common.params import ConfigError
 
 
-def main(argv=None):
+def argument_parser():
+    """The command line's options."""
     parser = argparse.ArgumentParser(prog='python -m auv_batch.montecarlo',
                                      description=description(__doc__))
     parser.add_argument('sweep', help='sweep file (YAML)')
@@ -44,17 +45,28 @@ def main(argv=None):
                         help='the plain-Python plant instead of the compiled RK4')
     parser.add_argument('--report', metavar='DIR',
                         help='no runs: write DIR/report.md again from DIR/runs.csv')
-    args = parser.parse_args(argv)
+    return parser
+
+
+def sweep_of(args):
+    """The sweep file with the options that change it (--runs, --plain-python) applied
+    and --method checked: ConfigError."""
+    sweep = load_sweep(args.sweep)
+    if args.runs is not None:
+        if args.runs < 1:
+            raise ConfigError(f'--runs must be >= 1, got {args.runs}')
+        sweep.runs = args.runs
+    sweep.fast = not args.plain_python
+    if args.method is not None and args.method not in sweep.methods:
+        raise ConfigError(f'--method {args.method!r}: the sweep has {list(sweep.methods)}'
+                          f'{did_you_mean(args.method, sweep.methods)}')
+    return sweep
+
+
+def main(argv=None):
+    args = argument_parser().parse_args(argv)
     try:
-        sweep = load_sweep(args.sweep)
-        if args.runs is not None:
-            if args.runs < 1:
-                raise ConfigError(f'--runs must be >= 1, got {args.runs}')
-            sweep.runs = args.runs
-        sweep.fast = not args.plain_python
-        if args.method is not None and args.method not in sweep.methods:
-            raise ConfigError(f'--method {args.method!r}: the sweep has {list(sweep.methods)}'
-                              f'{did_you_mean(args.method, sweep.methods)}')
+        sweep = sweep_of(args)
     except ConfigError as error:
         print(f'error: {error}', file=sys.stderr)
         return 2
