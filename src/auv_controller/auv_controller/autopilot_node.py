@@ -44,7 +44,7 @@ from std_msgs.msg import String
 from auv_common import answer_gate, frames, interfaces, mission, navigation
 from auv_common.params import ConfigError, vehicle_from_parameters
 from auv_common.graph_node import GraphNode, run_node
-from auv_common.schema import STR, Schema, Spec
+from auv_common.schema import BOOL, POSITIVE, STR, Schema, Spec
 from auv_common.input_watch import ALIVE
 from auv_common.ros_io import (create_publisher, named_vector, ns_to_stamp, read_named_vector,
                                read_odometry, read_twist, subscribe_completion, watched_qos)
@@ -68,23 +68,31 @@ PARAMETERS = Schema({
     'sync_mode': "input matching: 'exact' (same stamp, simulation) or 'latest' (real vehicle)",
     'max_stamp_jump': "s an input's stamp may be ahead of the node's time (its last instant, "
                       'its clock) before the input is refused',
-    'actuators.reverse_thrust': 'X_tau < 0: false = propeller stops, true = turns backwards',
-    'actuators.min_speed': 'floor of |u_r| in the fin laws, m/s (finite angles as u_r -> 0)',
-    'actuators.thrust_adaptation': 'adaptive thrust map: fit the thrust gain of the propeller '
-                                   'from the surge motion (any law)',
-    'actuators.thrust_adaptation_window': 'adaptive thrust map: forgetting time of the '
-                                          'least squares, s',
-    'actuators.thrust_filter_time': 'adaptive thrust map: time constant of the signal '
-                                    'filter, s',
-    'actuators.thrust_gain_min': 'adaptive thrust map: smallest thrust gain estimate (<= 1)',
-    'actuators.thrust_gain_max': 'adaptive thrust map: largest thrust gain estimate (>= 1)',
+    'actuators.reverse_thrust': Spec('X_tau < 0: false = propeller stops, true = turns '
+                                     'backwards', kind=BOOL),
+    'actuators.min_speed': Spec('floor of |u_r| in the fin laws (finite angles as u_r -> 0)',
+                                'm/s', **POSITIVE),
+    'actuators.thrust_adaptation': Spec('adaptive thrust map: fit the thrust gain of the '
+                                        'propeller from the surge motion (any law)',
+                                        kind=BOOL),
+    'actuators.thrust_adaptation_window': Spec('adaptive thrust map: forgetting time of the '
+                                               'least squares', 's', **POSITIVE),
+    'actuators.thrust_filter_time': Spec('adaptive thrust map: time constant of the signal '
+                                         'filter', 's', **POSITIVE),
+    'actuators.thrust_gain_min': Spec('adaptive thrust map: smallest thrust gain estimate '
+                                      '(<= 1)', **POSITIVE),
+    'actuators.thrust_gain_max': Spec('adaptive thrust map: largest thrust gain estimate',
+                                      low=1.0),
     'health_period': 'wall s between periodic /diagnostics (also sent on every fault)',
     'safe.reference_timeout': 's without a new instant (after the first) before the safe '
                               'state is commanded: wall s; in lockstep on sim time, simulated '
                               's (a lockstep plant waits for the command: never)',
-    'safe.propeller': 'safe-state propeller speed, rad/s (0: stopped)',
-    'safe.stern_plane': 'safe-state stern-plane angle, rad (0: neutral)',
-    'safe.rudder': 'safe-state rudder angle, rad (0: neutral)',
+    'safe.propeller': Spec('safe-state propeller speed (0: stopped; within the vehicle\'s '
+                           'limit)', 'rad/s'),
+    'safe.stern_plane': Spec('safe-state stern-plane angle (0: neutral; within the '
+                             'vehicle\'s limit)', 'rad'),
+    'safe.rudder': Spec('safe-state rudder angle (0: neutral; within the vehicle\'s limit)',
+                        'rad'),
     'safe.wrench': 'safe-state wrench_cmd [X_tau N, M_tau N m, N_tau N m]',
 }) | law_schema() | {
     f'vehicle.{f.name}': f'nominal REMUS-100 coefficient {f.name} (SI, config/remus100.yaml)'
