@@ -33,13 +33,15 @@ import time
 from rclpy.clock import Clock, ClockType
 from rclpy.qos import QoSCompatibility, qos_check_compatible
 
+from auv_common.schema import STR, Schema, Spec
+
 GATE_PERIOD_S = 0.02   # wall s between two looks at the graph while the gate is closed
 
 # The parameter of every node with answers (its default, '', in config/run.yaml).
-PARAMETERS = {'recorded_by': "the recorder whose subscriptions this node's answers wait "
-                             "for before it subscribes to odometry (a node name, relative "
-                             "ones under the node's namespace; the launch files set it "
-                             "when they record); empty: none"}
+PARAMETERS = Schema({'recorded_by': Spec(
+    "the recorder whose subscriptions this node's answers wait for before it subscribes to "
+    "odometry (a node name, relative ones under the node's namespace; the launch files set "
+    'it when they record); empty: none', kind=STR)})
 READ_ONLY = {'recorded_by': 'the start gate is passed once, before the first instant'}
 
 

@@ -43,9 +43,9 @@ from rclpy.duration import Duration
 
 from auv_common import interfaces
 from auv_common.input_watch import ALIVE, InputWatch, fingerprint
-from auv_common.params import ConfigError
 from auv_common.ros_io import (create_publisher, create_subscription, input_qos, ns_to_stamp,
                                seconds_to_ns, stamp_to_ns, wire_reader)
+from auv_common.schema import POSITIVE, Schema, Spec
 from auv_common.stamps import AHEAD, NEW, REPEAT, classify_stamp, refusal_text
 from auv_common.sync import StampSync
 
@@ -54,17 +54,30 @@ FROZEN_TIME = 'inputs.frozen_time'
 LAG_SETTLE_NS = 1_000_000_000   # an overload episode ends after 1 s of answers in time
 
 
+# The parameters of a node's Health and of its inputs' stamps (every lockstep node).
+HEALTH = Schema({
+    'health_period': Spec('wall time between periodic /diagnostics (also sent on every '
+                          'fault)', 's', **POSITIVE),
+    'max_stamp_jump': Spec("how far an input's stamp may be ahead of the node's time (its "
+                           'last instant, its clock) before the input is refused', 's',
+                           **POSITIVE),
+})
+
+
 def input_parameters(names):
-    """{parameter: description} of the life watch of inputs `names` (latest mode), and
-    the control period it polls at and judges overload by."""
-    table = {f'{INPUT_TIMEOUT}{name}': f'latest mode: wall s without a fresh {name} message '
-                                       '(a newer stamp) before it is named stale (the '
-                                       "autopilot: the safe state)" for name in names}
-    table[FROZEN_TIME] = ('latest mode: wall s an input may carry bitwise the same value '
-                          'before it is named frozen and treated as missing (0: never)')
-    table['control_period'] = ('control period of the graph, s (latest mode: how often the '
-                               'inputs are watched; an answer later than this is overload)')
-    return table
+    """The Schema of the life watch of inputs `names` (latest mode), and of the control
+    period it polls at and judges overload by."""
+    table = {f'{INPUT_TIMEOUT}{name}': Spec(f'latest mode: wall time without a fresh {name} '
+                                            'message (a newer stamp) before it is named '
+                                            'stale (the autopilot: the safe state)', 's',
+                                            **POSITIVE) for name in names}
+    table[FROZEN_TIME] = Spec('latest mode: wall time an input may carry bitwise the same '
+                              'value before it is named frozen and treated as missing (0: '
+                              'never)', 's', low=0.0)
+    table['control_period'] = Spec('control period of the graph (latest mode: how often the '
+                                   'inputs are watched; an answer later than this is '
+                                   'overload)', 's', **POSITIVE)
+    return Schema(table)
 
 
 def input_bounds(values):
@@ -465,17 +478,16 @@ class Health:
 
 
 def check_health_period(values, source):
-    """ConfigError unless health_period (wall s), max_stamp_jump (s) and every
-    inputs.timeout.* (wall s) are > 0 and inputs.frozen_time >= 0: the parameters of
-    Health and LockstepInputs."""
-    keys = ['health_period', 'max_stamp_jump'] + sorted(
-        k for k in values if k.startswith(INPUT_TIMEOUT))
-    for key in keys:
-        if not values[key] > 0.0:
-            raise ConfigError(f'{source}: {key}: must be > 0 s, got {values[key]!r}')
-    if FROZEN_TIME in values and not values[FROZEN_TIME] >= 0.0:
-        raise ConfigError(f'{source}: {FROZEN_TIME}: must be >= 0 s (0: never frozen), got '
-                          f'{values[FROZEN_TIME]!r}')
+    """ConfigError '<source>: <key>: must be ...' unless health_period, max_stamp_jump
+    (HEALTH) and every inputs.timeout.* are finite numbers > 0 s and inputs.frozen_time
+    one >= 0 s (input_parameters): the parameters of Health and LockstepInputs."""
+    for name, spec in HEALTH.items():
+        spec.check(values[name], f'{source}: {name}:')
+    names = sorted(k[len(INPUT_TIMEOUT):] for k in values if k.startswith(INPUT_TIMEOUT))
+    watch = input_parameters(names)
+    for name in [f'{INPUT_TIMEOUT}{n}' for n in names] + [FROZEN_TIME]:
+        if name in values:
+            watch[name].check(values[name], f'{source}: {name}:')
 
 
 def _resolved(node, name):

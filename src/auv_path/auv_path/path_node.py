@@ -25,8 +25,10 @@ from auv_common.graph_node import GraphNode, run_node
 from auv_common.ros_io import (create_publisher, named_vector, ns_to_stamp,
                                path_complete_message, read_depth_sigma, read_odometry,
                                read_twist, stamp_to_ns)
-from auv_common.lockstep import Health, LockstepInputs, check_health_period, input_parameters
-from auv_common.schema import Schema
+from auv_common.lockstep import (HEALTH, Health, LockstepInputs, check_health_period,
+                                 input_parameters)
+from auv_common.schema import BOOL, FLOATS, POSITIVE, STR, Schema, Spec
+from auv_common.sync import MODES
 from auv_common.vehicle import VehicleParams
 from auv_path.envelope import Envelope, EnvelopeWatch
 from auv_path import parameters as path_parameters
@@ -34,45 +36,57 @@ from auv_path.parameters import check_feasibility, fitted_mission_target
 from auv_path.path_step import PathStep
 from auv_path.time_step import gap_text
 from auv_path.virtual_target import end_distance, output_error_rates
+from auv_path.waypoint_path import SENSES, TRANSITIONS
 
 PARAMETERS = Schema({
-    'path.waypoints': 'waypoints, NED, m: flat [x1, y1, z1, x2, y2, z2, ...]',
+    'path.waypoints': Spec('waypoints, NED: flat [x1, y1, z1, x2, y2, z2, ...]', 'm',
+                           kind=FLOATS),
     'path.segment_types': "one per leg (waypoint i to i+1): 'line' or 'helix'",
-    'path.fillet_radius': 'radius of the arcs rounding corners and helix-line junctions, m',
-    'path.helix.radius': 'helix radius, m',
-    'path.helix.pitch': 'depth gained per helix turn, m (positive = descending)',
-    'path.helix.turns': 'number of helix turns',
-    'path.helix.sense': 'helix sense seen from above: clockwise (psi increasing) or '
-                        'counterclockwise',
-    'path.helix.start_heading': 'azimuth at the start of a helix that begins the path, rad',
-    'path.transition': "rounding of corners and helix-line junctions: 'arc' (circular, "
-                       "the paper's) or 'clothoid' (curvature-continuous)",
-    'path.clothoid.spiral_length': 'length over which each spiral of a clothoid transition '
-                                   'ramps the curvature, m',
-    'path.feasibility_current': 'current the feasibility check allows for (from behind), m/s',
-    'path.fit_to_vehicle': 'make the path flyable for the vehicle (vehicle.* at u_rd) with '
-                           'path.fit_margin: lay down steep legs, grow helix and fillet '
-                           'radii, lengthen legs too short for the fillets (logged)',
-    'path.fit_margin': 'fitted path: radii >= this times the smallest the vehicle holds, '
-                       'slopes <= the steepest divided by it (>= 1)',
-    'target.s0': 'initial arc length of the target for start = path_start, m',
-    'target.end_timeout': 's the target holds at the end for a vehicle outside '
-                          'target.end_band; then "end not reached" (WARN) and the path is '
-                          'complete anyway',
+    'path.fillet_radius': Spec('radius of the arcs rounding corners and helix-line junctions',
+                               'm', **POSITIVE),
+    'path.helix.radius': Spec('helix radius', 'm', **POSITIVE),
+    'path.helix.pitch': Spec('depth gained per helix turn (positive = descending)', 'm'),
+    'path.helix.turns': Spec('number of helix turns (need not be whole)', **POSITIVE),
+    'path.helix.sense': Spec('helix sense seen from above: clockwise (psi increasing) or '
+                             'counterclockwise', kind=STR, choices=tuple(SENSES)),
+    'path.helix.start_heading': Spec('azimuth at the start of a helix that begins the path',
+                                     'rad'),
+    'path.transition': Spec("rounding of corners and helix-line junctions: 'arc' (circular, "
+                            "the paper's) or 'clothoid' (curvature-continuous)", kind=STR,
+                            choices=TRANSITIONS),
+    # > 0 with path.transition clothoid only (unused with arcs): waypoint_path checks it
+    'path.clothoid.spiral_length': Spec('length over which each spiral of a clothoid '
+                                        'transition ramps the curvature (> 0 for clothoid)',
+                                        'm'),
+    'path.feasibility_current': Spec('current the feasibility check allows for (from '
+                                     'behind), below u_rd', 'm/s', low=0.0),
+    'path.fit_to_vehicle': Spec('make the path flyable for the vehicle (vehicle.* at u_rd) '
+                                'with path.fit_margin: lay down steep legs, grow helix and '
+                                'fillet radii, lengthen legs too short for the fillets '
+                                '(logged)', kind=BOOL),
+    # >= 1 with path.fit_to_vehicle only (unused without): auv_path.fitting checks it
+    'path.fit_margin': Spec('fitted path: radii >= this times the smallest the vehicle '
+                            'holds, slopes <= the steepest divided by it (>= 1 for a fit)'),
+    'target.s0': Spec('initial arc length of the target for start = path_start (at most '
+                      'the path length)', 'm', low=0.0),
+    'target.end_timeout': Spec('time the target holds at the end for a vehicle outside '
+                               'target.end_band; then "end not reached" (WARN) and the path '
+                               'is complete anyway', 's', low=0.0),
     'control_period': 'period of the instants, s: the longest step the target integrates '
                       '(after a gap it goes on as after one period)',
-    'envelope.max_path_distance': 'the vehicle farther than this from the path, hypot(y_e, '
-                                  'z_e) m, leaves the envelope (reported, /diagnostics)',
-    'envelope.max_depth_sigma': 'a declared depth sigma (odometry pose covariance (z, z)) '
-                                'beyond this, m, is named and the surface check uses this',
-    'envelope.min_depth': 'the vehicle above this depth, world_ned z m (0: the surface), '
-                          'leaves the envelope (reported, /diagnostics)',
-    'u_rd': 'desired relative surge speed u_rd, m/s (the feasibility check)',
-    'health_period': 'wall s between periodic /diagnostics (also sent on every fault)',
-    'sync_mode': 'input matching: exact (same stamp) or latest',
-    'max_stamp_jump': "s an input's stamp may be ahead of the node's time (its last instant, "
-                      'its clock) before the input is refused',
-}) | path_parameters.PARAMETERS | mission.PARAMETERS | navigation.PARAMETERS \
+    'envelope.max_path_distance': Spec('the vehicle farther than this from the path, '
+                                       'hypot(y_e, z_e), leaves the envelope (reported, '
+                                       '/diagnostics)', 'm', **POSITIVE),
+    'envelope.max_depth_sigma': Spec('a declared depth sigma (odometry pose covariance (z, '
+                                     'z)) beyond this is named and the surface check uses '
+                                     'this', 'm', **POSITIVE),
+    'envelope.min_depth': Spec('the vehicle above this depth, world_ned z (0: the surface), '
+                               'leaves the envelope (reported, /diagnostics)', 'm'),
+    'u_rd': Spec('desired relative surge speed u_rd (the feasibility check)', 'm/s',
+                 **POSITIVE),
+    'sync_mode': Spec('input matching: exact (same stamp) or latest', kind=STR,
+                      choices=MODES),
+}) | HEALTH | path_parameters.PARAMETERS | mission.PARAMETERS | navigation.PARAMETERS \
     | input_parameters(('odometry', 'water_velocity')) | answer_gate.PARAMETERS | {
         f'vehicle.{f.name}': f'REMUS-100 coefficient {f.name} (SI, config/remus100.yaml): '
                              'feasibility check' for f in dataclasses.fields(VehicleParams)}
