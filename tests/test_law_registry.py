@@ -167,29 +167,42 @@ def test_a_registered_law_has_its_keys_checked_by_the_scenario_loader(pursuit):
                                                    'plain LOS (a test law)'))
 
 
-# --- An autopilot law of the test's own: the PID with its surge gains doubled ---
-def doubled_surge_gains(params, source='autopilot'):
+# --- An autopilot law of the test's own: the PID with its surge gains scaled ---
+@dataclass(frozen=True)
+class StiffGains:
+    """The law's own section, stiff.*: how much stiffer its surge loop is than the PID's."""
+
+    factor: float = param('stiff PID: factor on the surge gains kp and ki', **POSITIVE)
+
+
+def stiff_surge_gains(params, source='autopilot'):
     gains = autopilot.REGISTRY['pid'].gains_from(params, source)
+    factor = build(StiffGains, 'stiff.', params, source).factor
     surge = gains.surge
     return dataclasses.replace(gains, surge=dataclasses.replace(
-        surge, kp=2.0 * surge.kp, ki=2.0 * surge.ki))
+        surge, kp=factor * surge.kp, ki=factor * surge.ki))
 
 
 @pytest.fixture
 def stiff_pid():
     pid = autopilot.REGISTRY['pid']
-    autopilot.register('stiff_pid', autopilot.LawEntry(pid.gains, doubled_surge_gains,
-                                                       pid.law, 'pid', 'a test law'))
+    autopilot.register('stiff_pid', autopilot.LawEntry(StiffGains, stiff_surge_gains,
+                                                       pid.law, 'stiff', 'a test law'))
     yield
     autopilot.unregister('stiff_pid')
 
 
 def test_a_registered_autopilot_law_flies_in_batch(stiff_pid):
+    """Its own section (stiff.factor, unknown to config/) given through the loader, checked
+    by its Spec, reaches the law."""
     with pytest.raises(ValueError, match="one of the package's"):
         autopilot.unregister('pid')
+    with pytest.raises(ConfigError) as error:
+        load_scenario(overrides={'autopilot': {'law': 'stiff_pid', 'stiff.factor': -2.0}})
+    assert str(error.value) == 'overrides: autopilot.stiff.factor must be > 0, got -2.0'
     surge_error = {}
-    for law in ('pid', 'stiff_pid'):
-        scenario = load_scenario(overrides={'autopilot': {'law': law},
+    for law, own in (('pid', {}), ('stiff_pid', {'stiff.factor': 2.0})):
+        scenario = load_scenario(overrides={'autopilot': {'law': law, **own},
                                             'runner': {'duration': 40.0}})
         run = BatchRun(scenario, fast=True)
         assert run.autopilot.gains.surge.kp == (
