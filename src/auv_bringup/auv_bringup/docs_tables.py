@@ -15,7 +15,7 @@ among the names of one pattern; a word that starts with `!` leaves names out; no
 every name).
 
     python -m auv_bringup.docs_tables --check   # exit 1 naming the page and the first
-                                                # row that differs (what make test runs)
+                                                # row that differs (tests/test_docs_defaults)
     python -m auv_bringup.docs_tables --write   # rewrite the tables (make docs)
 
 It lives in auv_bringup, the one package that sees every node's schema and the scenario
@@ -58,7 +58,8 @@ DOCS = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirn
 
 
 class TableError(Exception):
-    """A marker the generator cannot fill (unknown node, a pattern that names nothing)."""
+    """A marker the generator cannot fill (unknown node, a pattern that names nothing, a
+    parameter without its default in config/)."""
 
 
 def value_text(value):
@@ -107,7 +108,9 @@ def table(words, defaults_of, where='docs'):
     rows = []
     for name in selected(schema, patterns, where):
         spec = schema[name]
-        default = value_text(defaults[name]) if name in defaults else '(none)'
+        if name not in defaults:
+            raise TableError(f'{where}: {node} has no default of {name} in config/')
+        default = value_text(defaults[name])
         rows.append(f'| `{name}` | {cell(default)} | {cell(spec.unit)} | '
                     f'{cell(spec.bound())} | {cell(spec.description)} |')
     return '\n'.join([HEADER, *rows]) + '\n'
