@@ -4,8 +4,9 @@ unit, bound, choices and why it is read-only), gathered in a `Schema` {dotted na
 From a Schema come the node's declarations (`descriptions`, `read_only`, `descriptor`:
 the rcl_interfaces ParameterDescriptor with its FloatingPointRange / IntegerRange, so
 ``ros2 param describe`` shows the bound), the start-up check (`check`), the gains of a
-law (`build`) and the docs' rows (`table`). The defaults are not here: they are in
-config/ only (auv_common.params.node_defaults).
+law (`build`) and the docs' tables (auv_bringup.docs_tables, from each Spec's
+description, unit and bound). The defaults are not here: they are in config/ only
+(auv_common.params.node_defaults).
 
 A gains dataclass carries its Specs in its fields' metadata (`param`), and
 ``Schema.of(Gains, 'section.')`` is the schema of its section; a node's other parameters
@@ -265,10 +266,6 @@ class Schema(Mapping):
         """The value of one parameter checked (unchanged when the schema does not know it)."""
         spec = self._specs.get(name)
         return value if spec is None else spec.check(value, f'{source}: {name}')
-
-    def table(self, defaults):
-        """The docs' rows: [(name, default, description with unit and bound), ...]."""
-        return [(name, defaults.get(name), spec.text()) for name, spec in self._specs.items()]
 
 
 _CHECKS = ('kind', 'low', 'high', 'low_open', 'high_open', 'choices', 'finite')
