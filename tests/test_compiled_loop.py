@@ -1,0 +1,108 @@
+"""The compiled closed loop (auv_batch.compiled_loop) against BatchRun's Python steps: the
+paper's scenario for both methods (current, model uncertainty), runs of the robustness
+sweep's samples (a Gauss-Markov current, per-coefficient plant factors, an initial
+offset), the path's segments one by one, and the runs it has no compiled form for."""
+
+import os
+
+import numpy as np
+import pytest
+
+from auv_batch.batch import BatchRun, batch_metrics
+from auv_batch.compiled_loop import evaluate, path_tuple, run_compiled
+from auv_batch.sweep import load_sweep, plant_vehicle, sample
+from auv_bringup.scenario import load_scenario
+from auv_common.params import config_dir
+
+SCENARIOS = os.path.join(config_dir(), 'scenarios')
+ROBUSTNESS = os.path.join(config_dir(), 'sweeps', 'robustness.yaml')
+
+
+def python_run(scenario, vehicle=None):
+    return BatchRun(scenario, vehicle, fast=True).run(bool(scenario.runner['stop_at_path_end']))
+
+
+def assert_same_run(compiled, python):
+    """Every array of the two BatchResults within 1e-9 (positions in m), same instants."""
+    assert compiled.status == python.status and compiled.end == python.end
+    assert compiled.t.shape == python.t.shape and np.array_equal(compiled.t, python.t)
+    assert np.abs(compiled.eta[:, :3] - python.eta[:, :3]).max() < 1e-9
+    for name in ('eta', 'nu_r', 'errors', 's', 'actuators', 'commands'):
+        assert np.abs(getattr(compiled, name) - getattr(python, name)).max() < 1e-9, name
+    for name in ('nu', 'target', 'reference', 'internals', 'flow', 'wrench', 'target_pose'):
+        assert np.abs(compiled.extra[name] - python.extra[name]).max() < 1e-9, name
+    assert compiled.extra['internal_fields'] == python.extra['internal_fields']
+
+
+@pytest.mark.parametrize('method', ['paper_method1.yaml', 'paper_method2.yaml'])
+def test_compiled_loop_is_batchrun_over_the_paper_scenario(method):
+    scenario = load_scenario(os.path.join(SCENARIOS, method))
+    plant = scenario.node('plant')
+    # the scenario's current and model uncertainty are in the run
+    assert np.linalg.norm(plant['current.velocity']) > 0.2
+    assert len(set(plant['uncertainty.multipliers'])) == 3
+    compiled, note = run_compiled(scenario)
+    assert note == ''
+    python = python_run(scenario)
+    assert compiled.status == 'complete' and len(compiled.t) > 3000
+    assert_same_run(compiled, python)
+    a, b = batch_metrics(compiled).scalars(), batch_metrics(python).scalars()
+    assert a.keys() == b.keys()
+    assert all(np.isclose(a[k], b[k], rtol=1e-9, atol=1e-9, equal_nan=True) for k in a)
+
+
+@pytest.mark.parametrize('seed', [1000, 1001, 1003])
+def test_compiled_loop_is_batchrun_on_robustness_samples(seed):
+    """The sweep's samples (both current models among these seeds), to 80 s."""
+    sweep = load_sweep(ROBUSTNESS)
+    drawn = sample(sweep, seed)
+    overrides = {**drawn.overrides, 'runner': {'duration': 80.0}}
+    scenario = load_scenario(os.path.join(SCENARIOS, 'paper_method1.yaml'),
+                             overrides=overrides)
+    vehicle = plant_vehicle(scenario, drawn.factors)
+    compiled, note = run_compiled(scenario, vehicle)
+    assert note == ''
+    python = python_run(scenario, vehicle)
+    assert compiled.status == 'duration' and compiled.t[-1] == pytest.approx(80.0)
+    assert_same_run(compiled, python)
+
+
+def test_the_samples_cover_both_current_models():
+    sweep = load_sweep(ROBUSTNESS)
+    models = {sample(sweep, seed).overrides['plant']['current.model']
+              for seed in (1000, 1001, 1003)}
+    assert models == {'constant', 'gauss_markov'}
+
+
+def test_compiled_segments_are_the_paths():
+    """evaluate (the segments' frame methods compiled) is Path3D.evaluate on the paper's
+    helix, lines and fillet arcs and at their ends: to the last bit or two (CPython's
+    math.hypot is its own, numba's the C library's: an arc's theta may differ by 1 ulp)."""
+    run = BatchRun(load_scenario(os.path.join(SCENARIOS, 'paper_method1.yaml')))
+    path = run.target.path_target.path
+    assert {s.kind for s in path.segments} == {'helix', 'line', 'arc'}
+    compiled, reason = path_tuple(path)
+    assert reason == ''
+    for s in list(np.linspace(-1.0, path.length + 1.0, 2001)) + list(path.starts):
+        point = path.evaluate(s)
+        frame, segment = evaluate(compiled, float(s))
+        assert segment == point.segment
+        expected = (*map(float, point.position), point.theta, point.psi, point.dtheta_ds,
+                    point.cos_theta_dpsi_ds)
+        assert np.allclose(frame, expected, rtol=1e-15, atol=1e-15), (s, frame, expected)
+
+
+@pytest.mark.parametrize('overrides, reason', [
+    ({'guidance': {'law': 'projected_ilos'}}, 'the guidance law projected_ilos has no '
+                                             'compiled form'),
+    ({'runner': {'stop_at_path_end': False}}, 'the run goes on after the path\'s end'),
+])
+def test_a_run_with_no_compiled_form_runs_the_python_steps_and_says_so(overrides, reason):
+    overrides = {**overrides, 'runner': {'duration': 20.0, **overrides.get('runner', {})}}
+    scenario = load_scenario(os.path.join(SCENARIOS, 'paper_method1.yaml'),
+                             overrides=overrides)
+    result, note = run_compiled(scenario)
+    assert note.startswith('the Python steps (BatchRun): ') and reason in note
+    python = python_run(scenario)
+    assert result.status == python.status == 'duration'
+    assert np.array_equal(result.eta, python.eta)
