@@ -219,3 +219,8 @@ def test_a_row_removed_by_hand_or_a_bad_marker_is_named(tmp_path):
         (tmp_path / 'graph.md').write_text(f'<!-- parameters: {words} -->\n<!-- /parameters -->\n')
         with pytest.raises(docs_tables.TableError, match=line):
             docs_tables.check(str(tmp_path), defaults)
+    (tmp_path / 'graph.md').write_text('<!-- parameters: live_view port -->\n'
+                                       '<!-- /parameters -->\n')
+    with pytest.raises(docs_tables.TableError, match='live_view has no default of port in '
+                                                     'config/'):
+        docs_tables.check(str(tmp_path), lambda node: {})
