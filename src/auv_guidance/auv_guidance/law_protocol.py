@@ -31,7 +31,12 @@ class GuidanceLaw(Protocol):
     (auv_guidance.ilos.los_point); retune(gains): new gains from the next step, states kept;
     step: advance the states by dt (s, >= 0; 0 on the first instant) with the previous
     instant's rates, then the output at this instant of the TrackingErrors and PathFrame
-    (auv_guidance.ilos)."""
+    (auv_guidance.ilos).
+
+    A law may do its per-instant maths in a pure kernel function of floats that `step`
+    calls (ilos.improved_ilos_step, ilos.classic_ilos_step,
+    projected_ilos.projected_ilos_step: a compiled loop can run the same source); one
+    without does it in `step`."""
 
     LAW: str
     INTERNAL_FIELDS: tuple
