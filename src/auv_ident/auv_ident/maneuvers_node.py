@@ -26,7 +26,8 @@ from auv_bag.bag_writer import BagWriter, default_bag_name, serialize
 from auv_bag.recorder_node import declared_profile
 from auv_common import frames, interfaces
 from auv_common.graph_node import GraphNode, run_node
-from auv_common.lockstep import Health, LockstepInputs, check_health_period, input_parameters
+from auv_common.lockstep import (HEALTH, Health, LockstepInputs, check_health_period,
+                                 input_parameters)
 from auv_common.params import ConfigError, vehicle_from_parameters
 from auv_common.propeller import rpm_to_rad_s
 from auv_common.ros_io import (create_publisher, create_subscription, input_qos, ns_to_stamp,
@@ -41,10 +42,7 @@ PARAMETERS = Schema({
     'output': 'bag folder of what the node sent and received ("" = rosbag2_<date> here)',
     'sync_mode': Spec("input matching: 'exact' (lockstep with a simulated plant) or 'latest' "
                       "(a vehicle's driver)", kind=STR, choices=MODES),
-    'max_stamp_jump': "s an input's stamp may be ahead of the node's time before it is "
-                      'refused',
-    'health_period': 'wall s between periodic /diagnostics',
-}) | PLAN | input_parameters(('odometry', 'water_velocity')) | {
+}) | HEALTH | PLAN | input_parameters(('odometry', 'water_velocity')) | {
     f'vehicle.{f.name}': f'described vehicle: {f.name} (its limits and fin sign shape the '
                          'manoeuvres)' for f in dataclasses.fields(VehicleParams)}
 READ_ONLY = {name: _PLAN for name in PARAMETERS}
