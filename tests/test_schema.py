@@ -146,6 +146,9 @@ def test_a_hand_started_node_describes_a_bounded_gain_and_refuses_beyond_with_it
     result = g.set('improved.k3', True)   # the schema's line, not rclpy's 'Wrong type'
     assert not result.successful
     assert result.reason == 'guidance node parameters: improved.k3 must be a number, got True'
+    result = g.set('improved.k3', 'high')
+    assert result.reason == "guidance node parameters: improved.k3: expected double, got " \
+        "string ('high')"
     assert g.get(['improved.k3', 'improved.delta_psi']) == {'improved.k3': 0.02,
                                                             'improved.delta_psi': 6.0}
     bad = launcher.start('auv_guidance', 'guidance', name='g_bool',

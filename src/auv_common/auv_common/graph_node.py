@@ -264,19 +264,30 @@ class GraphNode(Node):
                 reason = f'{parameter.name} is read-only: {why}'
                 self.get_logger().warning(f'refused to set {reason}')
                 return SetParametersResult(successful=False, reason=reason)
-            current = self.parameter_values.get(parameter.name)
-            value = as_declared_type(plain(parameter.value), current)
-            source = f'{self.get_name()} node parameters'
-            try:   # the schema's line for a value of the declared type, not rclpy's range
-                if parameter.name in self.parameter_values and type(value) is type(current):
-                    schema.check_one(parameter.name, value, source)
-                elif isinstance(value, bool) and _is_number(current):
-                    # the project's line for a bool, not rclpy's 'Wrong parameter type'
-                    number(value, f'{source}: {parameter.name}', integer=_is_integral(current))
+            try:
+                self._check_value(schema, parameter)
             except ConfigError as error:
                 self.get_logger().warning(f'refused to set {parameter.name}: {error}')
                 return SetParametersResult(successful=False, reason=str(error))
         return super().set_parameters_atomically(parameter_list)
+
+    def _check_value(self, schema, parameter):
+        """ConfigError with the project's line for a value the node would refuse: the
+        schema's check of a value of the declared type (not rclpy's 'out of range'), a
+        bool for a number (number's line) or another type ('expected double, got
+        string'; not rclpy's 'Wrong parameter type')."""
+        if parameter.name not in self.parameter_values or parameter.value is None:
+            return   # not ours, or an undeclare: rclpy's to answer
+        current = self.parameter_values[parameter.name]
+        value = as_declared_type(plain(parameter.value), current)
+        source = f'{self.get_name()} node parameters'
+        if type(value) is type(current):
+            schema.check_one(parameter.name, value, source)
+        elif isinstance(value, bool) and _is_number(current):
+            number(value, f'{source}: {parameter.name}', integer=_is_integral(current))
+        elif current != [] and _type_name(value) != _type_name(current):
+            raise ConfigError(f'{source}: {parameter.name}: expected {_type_name(current)}, '
+                              f'got {_type_name(value)} ({value!r})')
 
     def _over_budget(self):
         """'' when one more change may be handled now (it is counted), else why not."""
