@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from auv_batch.batch import BatchRun, batch_metrics
+from auv_batch.compile_source import compiled
 from auv_batch.compiled_loop import evaluate, path_tuple, run_compiled
 from auv_batch.sweep import load_sweep, plant_vehicle, sample
 from auv_bringup.scenario import load_scenario
@@ -81,11 +82,11 @@ def test_compiled_segments_are_the_paths():
     run = BatchRun(load_scenario(os.path.join(SCENARIOS, 'paper_method1.yaml')))
     path = run.target.path_target.path
     assert {s.kind for s in path.segments} == {'helix', 'line', 'arc'}
-    compiled, reason = path_tuple(path)
+    path_arrays, reason = path_tuple(path)
     assert reason == ''
     for s in list(np.linspace(-1.0, path.length + 1.0, 2001)) + list(path.starts):
         point = path.evaluate(s)
-        frame, segment = evaluate(compiled, float(s))
+        frame, segment = compiled(evaluate)(path_arrays, float(s))
         assert segment == point.segment
         expected = (*map(float, point.position), point.theta, point.psi, point.dtheta_ds,
                     point.cos_theta_dpsi_ds)

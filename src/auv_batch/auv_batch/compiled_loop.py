@@ -42,12 +42,11 @@ import dataclasses
 import math
 import sys
 import time
-import types
 
-import numba
 import numpy as np
 
 from auv_batch import fast_plant
+from auv_batch.compile_source import compiled, method_function, with_globals
 from auv_batch.batch import BatchResult, BatchRun
 from auv_bringup.scenario import load_scenario
 from auv_common import frames, propeller
@@ -55,8 +54,8 @@ from auv_common.cli import description
 from auv_common.params import ConfigError
 from auv_common.vehicle_model import check_pitch
 from auv_controller.kernel_law import KernelLaw
+from auv_dynamics import actuators
 from auv_dynamics import plant as plant_module
-from auv_dynamics import actuators as actuators_module
 from auv_dynamics.actuators import ActuatorLimits
 from auv_dynamics.current import ConstantCurrent, GaussMarkovCurrent
 from auv_guidance import error_rates, ilos
@@ -65,80 +64,20 @@ from auv_path.mission_target import TIME_SLACK
 from auv_path.time_step import SLACK
 from auv_path.virtual_target import end_report
 
-# --- Compiling the project's functions from their source ------------------------------
-_COMPILED = {}
-_UNCHANGED_MODULES = (math, np)
-
-
-def _names(code):
-    """The global and attribute names a code object (and the code it holds) uses."""
-    names = set(code.co_names)
-    for const in code.co_consts:
-        if isinstance(const, types.CodeType):
-            names |= _names(const)
-    return names
-
-
-def _module_proxy(module, names):
-    """A module of `module`'s attributes among `names`, its functions compiled."""
-    proxy = types.ModuleType(module.__name__)
-    for name in names:
-        if hasattr(module, name):
-            value = getattr(module, name)
-            setattr(proxy, name, compiled(value) if isinstance(value, types.FunctionType)
-                    else value)
-    return proxy
-
-
-def compiled(function, name=None):
-    """numba.njit(cache=True) of `function` as its source is, with every plain Python
-    function it names (a global, or an attribute of a module it names) compiled the
-    same way; once per function. `name`: the compiled function's qualified name (the
-    cache's file name), for a function built from another's code."""
-    if isinstance(function, numba.core.registry.CPUDispatcher):
-        return function
-    if function in _COMPILED:
-        return _COMPILED[function]
-    names = _names(function.__code__)
-    namespace = dict(function.__globals__)
-    for key in names:
-        value = namespace.get(key)
-        if isinstance(value, types.FunctionType):
-            namespace[key] = compiled(value)
-        elif isinstance(value, types.ModuleType) and value not in _UNCHANGED_MODULES:
-            namespace[key] = _module_proxy(value, names)
-    copy = types.FunctionType(function.__code__, namespace, function.__name__,
-                              function.__defaults__, function.__closure__)
-    copy.__qualname__ = name or function.__qualname__
-    _COMPILED[function] = numba.njit(cache=True)(copy)
-    return _COMPILED[function]
-
-
-def method_function(method, private=(), name=None):
-    """A method's code as a function of `self` (a named tuple of the attributes it reads;
-    a private attribute `_x` read as `x`, a named tuple's field cannot start with _)."""
-    code = method.__code__
-    code = code.replace(co_names=tuple(n[1:] if n in private else n for n in code.co_names))
-    function = types.FunctionType(code, method.__globals__, name or method.__name__,
-                                  method.__defaults__)
-    function.__qualname__ = name or method.__qualname__
-    return function
-
-
 # --- The path's segments: their `frame` methods on named tuples ------------------------
 LineFrame = collections.namedtuple('LineFrame', 'start direction theta psi psi_offset')
 ArcFrame = collections.namedtuple('ArcFrame', 'radius t0 n0 centre psi_refs length '
                                   'psi_offset')
 HelixFrame = collections.namedtuple('HelixFrame', 'c a0 sense axis radius start rise theta '
                                     'heading psi_offset cos_dpsi')
-SEGMENTS = {   # kind: (index, named tuple, private attributes)
+SEGMENTS = {   # kind: (index, named tuple, private attributes its frame reads)
     'line': (0, LineFrame, ()),
     'arc': (1, ArcFrame, ('_psi_refs',)),
     'helix': (2, HelixFrame, ('_cos_dpsi',)),
 }
-_line_frame = compiled(method_function(geometry.Line.frame, name='line_frame'))
-_arc_frame = compiled(method_function(geometry.Arc.frame, ('_psi_refs',), 'arc_frame'))
-_helix_frame = compiled(method_function(geometry.Helix.frame, ('_cos_dpsi',), 'helix_frame'))
+line_frame = method_function(geometry.Line.frame, 'line_frame')
+arc_frame = method_function(geometry.Arc.frame, 'arc_frame', SEGMENTS['arc'][2])
+helix_frame = method_function(geometry.Helix.frame, 'helix_frame', SEGMENTS['helix'][2])
 
 
 def segment_tuple(segment):
@@ -146,17 +85,23 @@ def segment_tuple(segment):
     _, kind, private = SEGMENTS[segment.kind]
     values = []
     for field in kind._fields:
-        attr = '_' + field if '_' + field in private else field
-        value = getattr(segment, attr)
+        value = getattr(segment, '_' + field if '_' + field in private else field)
         values.append(np.array(value, dtype=float) if isinstance(value, (list, np.ndarray))
                       else float(value))
     return kind(*values)
 
 
+_PLACEHOLDERS = {   # a segment of each kind, for a path that has none of it
+    'line': lambda: geometry.Line((0.0, 0.0, 0.0), (1.0, 0.0, 0.0), 1.0),
+    'arc': lambda: geometry.Arc((0.0, 0.0, 0.0), (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), 1.0, 1.0),
+    'helix': lambda: geometry.Helix((0.0, 0.0, 0.0), 0.0, 1.0, 1.0, 1.0, 1),
+}
+
+
 def path_tuple(path):
-    """A Path3D as the compiled evaluate's argument: (kinds, index within the kind,
-    starts, lengths, L, lines, arcs, helices); None when a segment is of a kind this has
-    no compiled frame for (then the reason)."""
+    """(a Path3D as `evaluate` takes it: kinds, index within the kind, starts, lengths,
+    L, lines, arcs, helices; ''), or (None, the reason) for a path with a segment of a
+    kind that has no compiled frame."""
     kinds, local, groups = [], [], {kind: [] for kind in SEGMENTS}
     for segment in path.segments:
         kind = getattr(segment, 'kind', type(segment).__name__)
@@ -165,17 +110,13 @@ def path_tuple(path):
         kinds.append(SEGMENTS[kind][0])
         local.append(len(groups[kind]))
         groups[kind].append(segment_tuple(segment))
-    dummy = {'line': geometry.Line((0.0, 0.0, 0.0), (1.0, 0.0, 0.0), 1.0),
-             'arc': geometry.Arc((0.0, 0.0, 0.0), (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), 1.0, 1.0),
-             'helix': geometry.Helix((0.0, 0.0, 0.0), 0.0, 1.0, 1.0, 1.0, 1)}
-    tuples = tuple(tuple(groups[k]) or (segment_tuple(dummy[k]),) for k in SEGMENTS)
+    tuples = tuple(tuple(groups[k]) or (segment_tuple(_PLACEHOLDERS[k]()),) for k in SEGMENTS)
     return (np.array(kinds, dtype=np.int64), np.array(local, dtype=np.int64),
             np.array(path.starts, dtype=float),
             np.array([s.length for s in path.segments], dtype=float),
             float(path.length)) + tuples, ''
 
 
-@numba.njit(cache=True)
 def evaluate(path, s):
     """((x, y, z, theta, psi, dtheta_ds, cos_theta_dpsi_ds), segment) at arc length s:
     Path3D.evaluate (its locate: bisect_right on the starts, s clamped to [0, L])."""
@@ -186,87 +127,79 @@ def evaluate(path, s):
     u = min(s - starts[index], lengths[index])
     kind = kinds[index]
     if kind == 0:
-        return _line_frame(lines[local[index]], u), index
+        return line_frame(lines[local[index]], u), index
     if kind == 1:
-        return _arc_frame(arcs[local[index]], u), index
-    return _helix_frame(helices[local[index]], u), index
+        return arc_frame(arcs[local[index]], u), index
+    return helix_frame(helices[local[index]], u), index
 
 
-# --- The step objects' maths, compiled --------------------------------------------------
-_tracking_errors = compiled(virtual_target.tracking_errors)
-_target_speed = compiled(virtual_target.target_speed)
-_guidance_inputs = compiled(error_rates.guidance_inputs)
-_euler_to_quaternion = compiled(frames.euler_to_quaternion)
-_quaternion_to_euler = compiled(frames.quaternion_to_euler)
-_body_current = compiled(plant_module.body_current)
-_flow_angles = compiled(plant_module.flow_angles)
-_improved_ilos_step = compiled(ilos.improved_ilos_step)
-_adaptive_los_output = compiled(ilos.adaptive_los_output)
-_classic_ilos_step = compiled(ilos.classic_ilos_step)
-_reference_from = compiled(ilos.reference_from)
+# --- The step objects' bookkeeping around the project's maths ---------------------------
 Limits = collections.namedtuple('Limits', 'fin_angle_max fin_rate_max prop_speed_max '
                                 'prop_accel_max')
-_clamp = compiled(actuators_module.clamp)
-_actuators_at = compiled(method_function(ActuatorLimits.at, name='actuators_at'))
-
-
-@numba.njit(cache=True)
-def clip_command(limits, prop_speed, stern_plane, rudder):
-    """ActuatorLimits.clip_command of a command known finite (its check's message has a
-    format numba cannot compile; the loop checks the demands before)."""
-    return (_clamp(prop_speed, limits.prop_speed_max), _clamp(stern_plane, limits.fin_angle_max),
-            _clamp(rudder, limits.fin_angle_max))
-
-
+actuators_at = method_function(ActuatorLimits.at, 'actuators_at')
 ImprovedGains = collections.namedtuple(
     'ImprovedGains', [f.name for f in dataclasses.fields(ilos.ImprovedILOSGains)])
 ClassicGains = collections.namedtuple(
     'ClassicGains', [f.name for f in dataclasses.fields(ilos.ClassicILOSGains)])
 
 
-@numba.njit(cache=True)
+def clip_command(limits, prop_speed, stern_plane, rudder):
+    """ActuatorLimits.clip_command of a command known finite (its check's message has a
+    format numba cannot compile; the loop checks the demands before)."""
+    return (actuators.clamp(prop_speed, limits.prop_speed_max),
+            actuators.clamp(stern_plane, limits.fin_angle_max),
+            actuators.clamp(rudder, limits.fin_angle_max))
+
+
 def improved_guidance(state, errors, frame, dt, g):
     """ImprovedILOS.step on state (alpha_hat, beta_hat, their rates): (state, reference,
     internals)."""
     (alpha_hat, beta_hat, theta_ed, psi_ed, alpha_dot, beta_dot, k_alpha,
-     k_beta) = _improved_ilos_step(state[0], state[1], state[2], state[3], errors.y_e,
-                                   errors.z_e, errors.theta_e, dt, g.u_rd, g.k3, g.k4,
-                                   g.delta_theta, g.delta_psi, g.delta_z, g.delta_y)
-    out = _adaptive_los_output(errors, frame, g, alpha_hat, beta_hat, theta_ed, psi_ed,
-                               alpha_dot, beta_dot, k_alpha, k_beta)
+     k_beta) = ilos.improved_ilos_step(state[0], state[1], state[2], state[3], errors.y_e,
+                                       errors.z_e, errors.theta_e, dt, g.u_rd, g.k3, g.k4,
+                                       g.delta_theta, g.delta_psi, g.delta_z, g.delta_y)
+    out = ilos.adaptive_los_output(errors, frame, g, alpha_hat, beta_hat, theta_ed, psi_ed,
+                                   alpha_dot, beta_dot, k_alpha, k_beta)
     return (alpha_hat, beta_hat, alpha_dot, beta_dot), out.reference, out.internals
 
 
-@numba.njit(cache=True)
 def classic_guidance(state, errors, frame, dt, g):
     """ClassicILOS.step on state (y_int, z_int, their rates): (state, reference,
     internals)."""
     (y_int, z_int, y_int_dot, z_int_dot, theta_ed, theta_ed_dot, psi_ed,
-     psi_ed_dot) = _classic_ilos_step(state[0], state[1], state[2], state[3], errors.y_e,
-                                      errors.z_e, errors.y_e_dot, errors.z_e_dot,
-                                      frame.theta_F, frame.q_F, dt, g.delta_y, g.sigma_y,
-                                      g.delta_z, g.sigma_z)
-    reference = _reference_from(g.u_rd, theta_ed, theta_ed_dot, psi_ed, psi_ed_dot, errors,
-                                frame)
+     psi_ed_dot) = ilos.classic_ilos_step(state[0], state[1], state[2], state[3], errors.y_e,
+                                          errors.z_e, errors.y_e_dot, errors.z_e_dot,
+                                          frame.theta_F, frame.q_F, dt, g.delta_y,
+                                          g.sigma_y, g.delta_z, g.sigma_z)
+    reference = ilos.reference_from(g.u_rd, theta_ed, theta_ed_dot, psi_ed, psi_ed_dot,
+                                    errors, frame)
     return ((y_int, z_int, y_int_dot, z_int_dot), reference,
             (y_int, z_int, errors.x_e, errors.y_e, errors.z_e))
 
 
-GUIDANCE = {   # law: (compiled step, its gains' named tuple, its states' attributes)
+GUIDANCE = {   # law: (step, its gains' named tuple, its states' attributes)
     'improved_ilos': (improved_guidance, ImprovedGains, ('alpha_hat', 'beta_hat')),
     'classic_ilos': (classic_guidance, ClassicGains, ('y_int', 'z_int')),
 }
 
 
-@numba.njit(cache=True)
 def round_trip(phi, theta, psi):
     """Euler angles through the quaternion of a message and back (auv_batch.batch's
     odometry_round_trip and target_round_trip)."""
-    x, y, z, w = _euler_to_quaternion(phi, theta, psi)
-    return _quaternion_to_euler(x, y, z, w)
+    x, y, z, w = frames.euler_to_quaternion(phi, theta, psi)
+    return frames.quaternion_to_euler(x, y, z, w)
 
 
-@numba.njit(cache=True)
+def measured(x, vc0):
+    """The truth of plant state x as the nodes read it: (nu_r, nu, eta through the
+    odometry's quaternion) (Plant.output, odometry_round_trip)."""
+    nu_r = (x[6], x[7], x[8], x[9], x[10], x[11])
+    uc = plant_module.body_current((x[0], x[1], x[2], x[3], x[4], x[5]), vc0)
+    nu = (nu_r[0] + uc[0], nu_r[1] + uc[1], nu_r[2] + uc[2], nu_r[3], nu_r[4], nu_r[5])
+    phi, theta, psi = round_trip(x[3], x[4], x[5])
+    return nu_r, nu, (x[0], x[1], x[2], phi, theta, psi)
+
+
 def target_step(path, state, eta, u_r, dt, k1, k2):
     """VirtualTarget.step (start at s0, no loop) on state (s, d_x_hat, s rate, d_x_hat
     rate, at the end): (state, (x, y, z), theta_F, psi_F, q_F, r_F, u_F, errors,
@@ -282,8 +215,8 @@ def target_step(path, state, eta, u_r, dt, k1, k2):
         s = 0.0
     (x, y, z, theta_F, psi_F, dtheta_ds, cos_dpsi_ds), segment = evaluate(path, s)
     position = (x, y, z)
-    errors = _tracking_errors(eta, position, theta_F, psi_F)
-    u_law = _target_speed(u_r, errors[4], errors[3], errors[0], d_x_hat, k2)
+    errors = virtual_target.tracking_errors(eta, position, theta_F, psi_F)
+    u_law = virtual_target.target_speed(u_r, errors[4], errors[3], errors[0], d_x_hat, k2)
     if at_end or (s <= 0.0 and u_law < 0.0):
         u_F, d_rate = 0.0, 0.0
     else:
@@ -292,113 +225,135 @@ def target_step(path, state, eta, u_r, dt, k1, k2):
             u_F * dtheta_ds, u_F * cos_dpsi_ds, u_F, errors, segment)
 
 
-GUIDE = KERNEL = None   # the laws' compiled steps: each loop's own (closed_loop)
+def mission_end(at_end, errors, end, dt, band, end_timeout):
+    """MissionTarget's watch of the end on end = (complete, waiting s or -1, distance,
+    within, waited): complete once the vehicle is within `band` of the end, or
+    `end_timeout` s after the target got there."""
+    complete, waiting = end[0], end[1]
+    if not at_end or complete:
+        return end
+    waited = 0.0 if waiting < 0.0 else waiting + dt
+    distance = math.sqrt(errors[0] ** 2 + errors[1] ** 2 + errors[2] ** 2)   # end_distance
+    within = distance <= band
+    if within or waited >= end_timeout - TIME_SLACK:
+        return True, -1.0, distance, 1.0 if within else 0.0, waited
+    return False, waited, end[2], end[3], end[4]
 
 
-def _loop_source(path, settings, plant, laws, rows):
-    """The compiled run (the template of `closed_loop`; GUIDE and KERNEL are the laws'
-    compiled steps). Returns (rows, status, detail): status 1 complete, 2 duration,
-    -1 the plant's state (detail: the time, or the pitch), -2 the autopilot's inputs,
-    -3 its demands, -4 the guidance's inputs; detail the end's (distance, within,
-    waited) once complete."""
-    (period_ns, period, duration, stop_on_complete, band, end_timeout, k1, k2, n_sub, h,
-     demand_at) = settings
-    x, act, vc, coeffs, coeff_index, limits, rates, gains = plant
-    tstate, gstate, ggains, astate, kgains, model, mapping = laws
+def plant_step(x, act, command, k, plant, period, n_sub, h):
+    """Plant.step (FastPlant's RK4) from instant k with the autopilot's command:
+    (x, actuators, 0) or, when the state leaves the model, (x, act, -1) with x[4] the
+    pitch or (x, act, -2) and the time it became non-finite in x[0]."""
+    _, _, vc, coeffs, coeff_index, limits, rates, gains = plant
+    target = clip_command(limits, command[3], command[4], command[5])
+    vc0 = (vc[k, 0], vc[k, 1], vc[k, 2])
+    ac = ((vc[k + 1, 0] - vc0[0]) / period, (vc[k + 1, 1] - vc0[1]) / period,
+          (vc[k + 1, 2] - vc0[2]) / period)
+    stages = fast_plant.actuator_stages(act, target, rates, gains, vc0, ac, h, n_sub)
+    i = 0
+    while i < n_sub:   # a run of substeps with the same coefficients in one call
+        j = i + 1
+        while j < n_sub and coeff_index[k, j] == coeff_index[k, i]:
+            j += 1
+        x, bad = fast_plant.rk4_substeps(x, coeffs[coeff_index[k, i]],
+                                         stages[2 * i:2 * j + 1], h, j - i)
+        if bad >= 0:
+            if not abs(x[4]) < fast_plant.THETA_LIMIT:
+                return x, act, -1
+            x[0] = k * period + (i + bad) * h + h
+            return x, act, -2
+        i = j
+    return x, actuators_at(limits, act, target, period), 0
+
+
+def store(rows, k, x, nu, target, reference, internals, command, act, path_length):
+    """The instant's row of every array BatchResult holds (BatchRun._loop's appends)."""
     (t_row, eta_row, nu_r_row, errors_row, s_row, act_row, cmd_row, nu_row, target_row,
      ref_row, internals_row, flow_row, wrench_row, pose_row) = rows
-    last_ns = -1
-    waiting = -1.0
-    complete = False
-    end = (0.0, 0.0, 0.0)
-    for k in range(len(t_row)):
+    (tstate, position, theta_Fm, psi_Fm, q_F, r_F, u_F, errors, segment, stamp_ns) = target
+    t_row[k] = stamp_ns * 1e-9
+    for j in range(6):
+        eta_row[k, j] = x[j]
+        nu_r_row[k, j] = x[6 + j]
+        nu_row[k, j] = nu[j]
+    for j in range(5):
+        errors_row[k, j] = errors[j]
+    for j in range(3):
+        act_row[k, j] = act[j]
+        cmd_row[k, j] = command[3 + j]
+        wrench_row[k, j] = command[j]
+        pose_row[k, j] = position[j]
+    s_row[k] = tstate[0]
+    target_row[k, 0], target_row[k, 1], target_row[k, 2] = u_F, q_F, r_F
+    target_row[k, 3], target_row[k, 4], target_row[k, 5] = segment, path_length, tstate[1]
+    for j in range(11):
+        ref_row[k, j] = reference[j]
+    for j in range(len(internals)):
+        internals_row[k, j] = internals[j]
+    flow_row[k, 0], flow_row[k, 1] = plant_module.flow_angles(nu[0], nu[1], nu[2])
+    pose_row[k, 3], pose_row[k, 4] = theta_Fm, psi_Fm
+
+
+def inputs_finite(eta, nu_r, errors, frame):
+    """0 when the autopilot's and the guidance's inputs are usable (ilos.check_inputs,
+    kernel_law.check_inputs), else -4 (guidance) or -3 (autopilot)."""
+    if not (math.isfinite(errors.x_e + errors.y_e + errors.z_e + errors.theta_e
+                          + errors.psi_e + errors.y_e_dot + errors.z_e_dot + errors.u
+                          + frame.q_F + frame.r_F)
+            and abs(frame.theta_F) <= ilos.MAX_PATH_ELEVATION):
+        return -4
+    if not (math.isfinite(eta[0] + eta[1] + eta[2] + eta[3] + eta[4] + eta[5] + nu_r[0]
+                          + nu_r[1] + nu_r[2] + nu_r[3] + nu_r[4] + nu_r[5])
+            and abs(math.cos(eta[4])) >= 1e-3):
+        return -3
+    return 0
+
+
+GUIDE = KERNEL = None   # the laws' steps: each loop's own (closed_loop)
+
+
+def loop_template(path, settings, plant, laws, rows):
+    """The run, instant by instant (BatchRun._loop; GUIDE and KERNEL are the laws' steps
+    of this loop). Returns (rows, status, end): status 1 complete, 2 duration, -1 the
+    pitch beyond the limit, -2 a non-finite plant state, -3 the autopilot's inputs, -4
+    the guidance's, -5 the autopilot's demands; end (complete, waiting, distance,
+    within, waited) of mission_end, or for status -1 / -2 the pitch / time in [2]."""
+    (period_ns, period, duration, stop_on_complete, band, end_timeout, k1, k2, n_sub, h,
+     demand_at) = settings
+    x, act = plant[0], plant[1]
+    tstate, gstate, ggains, astate, kgains, model, mapping = laws
+    end = (False, -1.0, 0.0, 0.0, 0.0)
+    for k in range(len(rows[0])):
         stamp_ns = k * period_ns
-        dt = 0.0 if last_ns < 0 else (stamp_ns - last_ns) * 1e-9
-        last_ns = stamp_ns
-        step_dt = dt if dt <= period * (1.0 + SLACK) else period
-        eta_t = (x[0], x[1], x[2], x[3], x[4], x[5])
-        nu_r = (x[6], x[7], x[8], x[9], x[10], x[11])
-        uc = _body_current(eta_t, (vc[k, 0], vc[k, 1], vc[k, 2]))
-        nu = (nu_r[0] + uc[0], nu_r[1] + uc[1], nu_r[2] + uc[2], nu_r[3], nu_r[4], nu_r[5])
-        phi, theta, psi = round_trip(x[3], x[4], x[5])
-        eta = (x[0], x[1], x[2], phi, theta, psi)
-        # the path step: the target, and the mission's end
+        dt = 0.0 if k == 0 else (stamp_ns - (k - 1) * period_ns) * 1e-9
+        step_dt = dt if dt <= period * (1.0 + SLACK) else period   # StepLimit
+        nu_r, nu, eta = measured(x, (plant[2][k, 0], plant[2][k, 1], plant[2][k, 2]))
         (tstate, position, theta_F, psi_F, q_F, r_F, u_F, errors,
          segment) = target_step(path, tstate, eta, nu_r[0], step_dt, k1, k2)
-        if tstate[4] and not complete:
-            waited = 0.0 if waiting < 0.0 else waiting + dt
-            distance = math.sqrt(errors[0] ** 2 + errors[1] ** 2 + errors[2] ** 2)
-            if distance <= band or waited >= end_timeout - TIME_SLACK:
-                complete = True
-                end = (distance, 1.0 if distance <= band else 0.0, waited)
-            else:
-                waiting = waited
+        end = mission_end(tstate[4], errors, end, dt, band, end_timeout)
         _, theta_Fm, psi_Fm = round_trip(0.0, theta_F, psi_F)
-        # the guidance step
-        g_errors, frame = _guidance_inputs(eta, nu, position, theta_Fm, psi_Fm, u_F, q_F,
-                                           r_F)
-        if not (math.isfinite(g_errors.y_e_dot + g_errors.z_e_dot + frame.q_F + frame.r_F
-                              + g_errors.x_e + g_errors.y_e + g_errors.z_e + g_errors.u
-                              + g_errors.theta_e + g_errors.psi_e)
-                and abs(frame.theta_F) <= ilos.MAX_PATH_ELEVATION):
-            return k, -4, (0.0, 0.0, 0.0)
+        g_errors, frame = error_rates.guidance_inputs(eta, nu, position, theta_Fm, psi_Fm,
+                                                      u_F, q_F, r_F)
+        status = inputs_finite(eta, nu_r, g_errors, frame)
+        if status < 0:
+            return k, status, end
         gstate, reference, internals = GUIDE(gstate, g_errors, frame, step_dt, ggains)
-        # the autopilot step
-        if not (math.isfinite(eta[0] + eta[1] + eta[2] + eta[3] + eta[4] + eta[5] + nu_r[0]
-                              + nu_r[1] + nu_r[2] + nu_r[3] + nu_r[4] + nu_r[5])
-                and abs(math.cos(eta[4])) >= 1e-3):
-            return k, -2, (0.0, 0.0, 0.0)
         astate, command, a_internals = KERNEL(astate, reference, eta, nu_r, dt, kgains,
                                               model, mapping)
         if not math.isfinite(a_internals[demand_at[0]] + a_internals[demand_at[1]]
                              + a_internals[demand_at[2]]):
-            return k, -3, (0.0, 0.0, 0.0)
-        # the rows of the instant
-        t_row[k] = stamp_ns * 1e-9
-        for j in range(6):
-            eta_row[k, j] = x[j]
-            nu_r_row[k, j] = x[6 + j]
-            nu_row[k, j] = nu[j]
-        for j in range(5):
-            errors_row[k, j] = errors[j]
-        s_row[k] = tstate[0]
-        act_row[k, 0], act_row[k, 1], act_row[k, 2] = act
-        cmd_row[k, 0], cmd_row[k, 1], cmd_row[k, 2] = command[3], command[4], command[5]
-        wrench_row[k, 0], wrench_row[k, 1], wrench_row[k, 2] = command[0], command[1], \
-            command[2]
-        target_row[k, 0], target_row[k, 1], target_row[k, 2] = u_F, q_F, r_F
-        target_row[k, 3], target_row[k, 4], target_row[k, 5] = segment, path[4], tstate[1]
-        for j in range(11):
-            ref_row[k, j] = reference[j]
-        for j in range(len(internals)):
-            internals_row[k, j] = internals[j]
-        flow_row[k, 0], flow_row[k, 1] = _flow_angles(nu[0], nu[1], nu[2])
-        pose_row[k, 0], pose_row[k, 1], pose_row[k, 2] = position
-        pose_row[k, 3], pose_row[k, 4] = theta_Fm, psi_Fm
-        if complete and stop_on_complete:
+            return k, -5, end
+        store(rows, k, x, nu, (tstate, position, theta_Fm, psi_Fm, q_F, r_F, u_F, errors,
+                               segment, stamp_ns), reference, internals, command, act,
+              path[4])
+        if end[0] and stop_on_complete:
             return k + 1, 1, end
         if k * period >= duration - 1e-9:
-            return k + 1, 2, (0.0, 0.0, 0.0)
-        # the plant's step
-        target = clip_command(limits, command[3], command[4], command[5])
-        vc0 = (vc[k, 0], vc[k, 1], vc[k, 2])
-        ac = ((vc[k + 1, 0] - vc0[0]) / period, (vc[k + 1, 1] - vc0[1]) / period,
-              (vc[k + 1, 2] - vc0[2]) / period)
-        stages = fast_plant.actuator_stages(act, target, rates, gains, vc0, ac, h, n_sub)
-        i = 0
-        while i < n_sub:
-            j = i + 1
-            while j < n_sub and coeff_index[k, j] == coeff_index[k, i]:
-                j += 1
-            x, bad = fast_plant.rk4_substeps(x, coeffs[coeff_index[k, i]],
-                                             stages[2 * i:2 * j + 1], h, j - i)
-            if bad >= 0:
-                if not abs(x[4]) < fast_plant.THETA_LIMIT:
-                    return k + 1, -1, (1.0, x[4], 0.0)
-                return k + 1, -1, (0.0, k * period + (i + bad) * h + h, 0.0)
-            i = j
-        act = _actuators_at(limits, act, target, period)
-    return len(t_row), 2, (0.0, 0.0, 0.0)
+            return k + 1, 2, end
+        x, act, status = plant_step(x, act, command, k, plant, period, n_sub, h)
+        if status < 0:
+            return k + 1, status, (end[0], end[1], x[4] if status == -1 else x[0], 0.0, 0.0)
+    return len(rows[0]), 2, end
 
 
 _LOOPS = {}
@@ -408,11 +363,9 @@ def closed_loop(guidance_law, kernel):
     """The compiled loop of a guidance law (GUIDANCE's key) and an autopilot kernel."""
     key = (guidance_law, kernel)
     if key not in _LOOPS:
-        namespace = {**globals(), 'GUIDE': GUIDANCE[guidance_law][0],
-                     'KERNEL': compiled(kernel)}
-        function = types.FunctionType(_loop_source.__code__, namespace, 'closed_loop')
-        function.__qualname__ = f'closed_loop_{guidance_law}_{kernel.__name__}'
-        _LOOPS[key] = numba.njit(cache=True)(function)
+        _LOOPS[key] = compiled(with_globals(
+            loop_template, f'closed_loop_{guidance_law}_{kernel.__name__}',
+            GUIDE=GUIDANCE[guidance_law][0], KERNEL=kernel))
     return _LOOPS[key]
 
 
@@ -447,7 +400,7 @@ def not_compiled(run, stop_on_complete):
     for failed, reason in checks:
         if failed:
             return reason
-    return ''
+    return path_tuple(run.target.path_target.path)[1]
 
 
 def _rows(size, internals):
@@ -495,17 +448,18 @@ def _law_inputs(run):
 
 
 def _error(status, detail, k, period):
-    """The exception BatchRun's steps raise for the compiled loop's error `status`."""
+    """The exception BatchRun's steps raise for the compiled loop's error `status`
+    (detail: the pitch, or the time the state became non-finite)."""
     if status == -1:
-        if detail[0] == 1.0:
-            try:
-                check_pitch(detail[1])
-            except Exception as error:  # AttitudeSingularityError, the plant's
-                return error
-        return FloatingPointError(f'plant state became non-finite at t = {detail[1]} s')
-    what = {-2: 'autopilot: eta or nu_r has non-finite values or the pitch is at +-90 deg',
-            -3: 'actuator mapping: a demand is not finite',
-            -4: 'guidance input is not finite or the path is too steep'}[status]
+        try:
+            check_pitch(detail)
+        except Exception as error:  # AttitudeSingularityError, as the plant raises it
+            return error
+    if status == -2:
+        return FloatingPointError(f'plant state became non-finite at t = {detail} s')
+    what = {-3: 'autopilot: eta or nu_r has non-finite values or the pitch is at +-90 deg',
+            -4: 'guidance: an input is not finite or the path is too steep',
+            -5: 'actuator mapping: a demand is not finite'}[status]
     return ValueError(f'{what} (at t = {k * period:.1f} s)')
 
 
@@ -548,12 +502,12 @@ def compiled_result(run, stop_on_complete=True, catch=()):
     extra['actuator_ranges'] = run.actuator_ranges()
     error, end = '', ''
     if status < 0:
-        exc = _error(status, detail, n, period)
+        exc = _error(status, detail[2], n, period)
         if not isinstance(exc, catch):
             raise exc
         error = f'{type(exc).__name__}: {exc}'
     elif status == 1:
-        end = end_report(detail[0], target.end_band)[2]
+        end = end_report(detail[2], target.end_band)[2]
     return BatchResult(complete=status == 1, status={1: 'complete', 2: 'duration'}.get(
         status, 'error'), extra=extra, error=error, end=end, **arrays)
 
