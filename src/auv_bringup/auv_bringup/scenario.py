@@ -10,7 +10,6 @@ with and what the bag records.
 
 import argparse
 import glob
-import math
 import os
 import sys
 import unicodedata
@@ -226,8 +225,8 @@ def _check_value(path, section, key, value, default):
         raise ConfigError(f'{where}: expected {want}, got {got} ({value!r})')
     if want == 'integer':
         return _check_integer(where, value)
-    if want == 'number' and not math.isfinite(value):
-        raise ConfigError(f'{where}: must be finite, got {value!r}')
+    if want == 'number':
+        number(value, f'{where}:')   # finite
     if want == 'list':
         kinds = {_type_name(item) for item in value}
         if kinds == {'integer', 'number'} and path != OVERRIDES:  # rcl reads files only
@@ -242,8 +241,8 @@ def _check_value(path, section, key, value, default):
                     continue
                 if k != kind:
                     raise ConfigError(f'{where}[{i}]: expected {kind}, got {k} ({item!r})')
-                if k == 'number' and not math.isfinite(item):
-                    raise ConfigError(f'{where}[{i}]: must be finite, got {item!r}')
+                if k == 'number':
+                    number(item, f'{where}[{i}]:')   # finite
                 if k == 'integer':
                     _check_integer(f'{where}[{i}]', item)
             if kind == 'number':
