@@ -41,7 +41,7 @@ def test_every_guidance_law_has_the_interface(name):
 def test_every_autopilot_law_has_the_interface(name):
     params = node_defaults('autopilot')
     law = autopilot.make_autopilot(name, params, vehicle_from_parameters(params))
-    assert isinstance(law, AutopilotLaw)
+    assert isinstance(law, AutopilotLaw) and law.LAW == name
     assert isinstance(law, autopilot.REGISTRY[name].law)
     reference = Reference(u_rd=1.0, theta_ed=0.0, psi_ed=0.2, theta_d=0.0, psi_d=0.2,
                           theta_e=0.0, psi_e=0.0, theta_F=0.0, psi_F=0.0, q_F=0.0, r_F=0.0)

@@ -44,12 +44,13 @@ from std_msgs.msg import String
 from auv_common import answer_gate, frames, interfaces, mission, navigation
 from auv_common.params import ConfigError, vehicle_from_parameters
 from auv_common.graph_node import GraphNode, run_node
-from auv_common.schema import BOOL, POSITIVE, STR, Schema, Spec
+from auv_common.schema import BOOL, FLOATS, POSITIVE, STR, Schema, Spec
+from auv_common.sync import MODES
 from auv_common.input_watch import ALIVE
 from auv_common.ros_io import (create_publisher, named_vector, ns_to_stamp, read_named_vector,
                                read_odometry, read_twist, subscribe_completion, watched_qos)
-from auv_common.lockstep import (Health, LockstepInputs, check_health_period, input_counters,
-                                 input_parameters)
+from auv_common.lockstep import (HEALTH, Health, LockstepInputs, check_health_period,
+                                 input_counters, input_parameters)
 from auv_common.vehicle import VehicleParams
 from auv_controller.autopilot import REGISTRY, make_autopilot
 from auv_controller.autopilot_step import AutopilotStep
@@ -65,9 +66,8 @@ def law_schema():
 PARAMETERS = Schema({
     'law': Spec('control law: ' + '; '.join(f"'{name}' ({entry.summary})"
                                             for name, entry in REGISTRY.items()), kind=STR),
-    'sync_mode': "input matching: 'exact' (same stamp, simulation) or 'latest' (real vehicle)",
-    'max_stamp_jump': "s an input's stamp may be ahead of the node's time (its last instant, "
-                      'its clock) before the input is refused',
+    'sync_mode': Spec("input matching: 'exact' (same stamp, simulation) or 'latest' (real "
+                      'vehicle)', kind=STR, choices=MODES),
     'actuators.reverse_thrust': Spec('X_tau < 0: false = propeller stops, true = turns '
                                      'backwards', kind=BOOL),
     'actuators.min_speed': Spec('floor of |u_r| in the fin laws (finite angles as u_r -> 0)',
@@ -83,24 +83,26 @@ PARAMETERS = Schema({
                                       '(<= 1)', **POSITIVE),
     'actuators.thrust_gain_max': Spec('adaptive thrust map: largest thrust gain estimate',
                                       low=1.0),
-    'health_period': 'wall s between periodic /diagnostics (also sent on every fault)',
-    'safe.reference_timeout': 's without a new instant (after the first) before the safe '
-                              'state is commanded: wall s; in lockstep on sim time, simulated '
-                              's (a lockstep plant waits for the command: never)',
+    'safe.reference_timeout': Spec('time without a new instant (after the first) before the '
+                                   'safe state is commanded: wall time; in lockstep on sim '
+                                   'time, simulated time (a lockstep plant waits for the '
+                                   'command: never)', 's', **POSITIVE),
     'safe.propeller': Spec('safe-state propeller speed (0: stopped; within the vehicle\'s '
                            'limit)', 'rad/s'),
     'safe.stern_plane': Spec('safe-state stern-plane angle (0: neutral; within the '
                              'vehicle\'s limit)', 'rad'),
     'safe.rudder': Spec('safe-state rudder angle (0: neutral; within the vehicle\'s limit)',
                         'rad'),
-    'safe.wrench': 'safe-state wrench_cmd [X_tau N, M_tau N m, N_tau N m]',
+    'safe.wrench': Spec('safe-state wrench_cmd [X_tau N, M_tau N m, N_tau N m]', kind=FLOATS,
+                        size=3),
 }) | law_schema() | {
     f'vehicle.{f.name}': f'nominal REMUS-100 coefficient {f.name} (SI, config/remus100.yaml)'
     for f in dataclasses.fields(VehicleParams)} \
     | mission.PARAMETERS | navigation.PARAMETERS \
     | input_parameters(('reference', 'odometry', 'water_velocity')) | answer_gate.PARAMETERS \
-    | {'control_period': 'control period of the graph, s (checked against the '
-                         'differentiators; latest mode: the rate of the safe commands)'}
+    | HEALTH | {'control_period': Spec('control period of the graph (checked against the '
+                                    'differentiators; latest mode: the rate of the safe '
+                                    'commands)', 's', **POSITIVE)}
 
 # The parameters that cannot change while the node runs, and why; every other one
 # (gains, actuator settings, the safe state, timeouts) is dynamic.
@@ -163,9 +165,6 @@ TIMEOUT_REASON = 'no new reference'
 def safe_command(params, vehicle, source='autopilot node parameters'):
     """The safe-state Command from the safe.* parameters; ConfigError for a bad one
     (fins beyond the vehicle's fin_angle_max, propeller beyond prop_rpm_max)."""
-    if not params['safe.reference_timeout'] > 0.0:
-        raise ConfigError(f'{source}: safe.reference_timeout: must be > 0 s, got '
-                          f'{params["safe.reference_timeout"]!r}')
     for key, limit, unit in (('safe.stern_plane', vehicle.fin_angle_max, 'rad'),
                              ('safe.rudder', vehicle.fin_angle_max, 'rad'),
                              ('safe.propeller', vehicle.prop_speed_max, 'rad/s')):
@@ -173,10 +172,7 @@ def safe_command(params, vehicle, source='autopilot node parameters'):
         if not (math.isfinite(value) and abs(value) <= limit):
             raise ConfigError(f'{source}: {key}: must be within +-{limit:.4g} {unit} (the '
                               f'vehicle limit), got {value!r}')
-    wrench = list(params['safe.wrench'])
-    if len(wrench) != 3 or not all(math.isfinite(float(v)) for v in wrench):
-        raise ConfigError(f'{source}: safe.wrench: must be 3 finite numbers [X_tau, M_tau, '
-                          f'N_tau], got {wrench!r}')
+    wrench = PARAMETERS['safe.wrench'].check(params['safe.wrench'], f'{source}: safe.wrench')
     return Command(X_tau=float(wrench[0]), M_tau=float(wrench[1]), N_tau=float(wrench[2]),
                    prop_speed=float(params['safe.propeller']),
                    stern_plane=float(params['safe.stern_plane']),

@@ -25,7 +25,8 @@ from auv_common.schema import STR, Schema, Spec
 from auv_common.sync import MODES
 from auv_common.ros_io import (create_publisher, named_vector, ns_to_stamp, read_odometry,
                                read_twist, subscribe_completion)
-from auv_common.lockstep import Health, LockstepInputs, check_health_period, input_parameters
+from auv_common.lockstep import HEALTH, Health, LockstepInputs, check_health_period, \
+    input_parameters
 from auv_guidance.guidance_step import GuidanceStep
 from auv_guidance.laws import REGISTRY, make_guidance
 from auv_path.time_step import StepLimit, gap_text
@@ -42,13 +43,10 @@ PARAMETERS = Schema({
                 kind=STR,
                 read_only='the guidance law is chosen at start (the states of one law mean '
                           'nothing to another); restart the node with -p law:=...'),
-    'health_period': 'wall s between periodic /diagnostics (also sent on every fault)',
     'sync_mode': Spec("input matching: 'exact' (same stamp, simulation) or 'latest' (real "
                       'vehicle)', kind=STR, choices=MODES,
                       read_only='how the inputs are matched is chosen at start'),
-    'max_stamp_jump': "s an input's stamp may be ahead of the node's time (its last instant, "
-                      'its clock) before the input is refused',
-}) | law_schema() | mission.PARAMETERS | navigation.PARAMETERS \
+}) | HEALTH | law_schema() | mission.PARAMETERS | navigation.PARAMETERS \
     | input_parameters(('target', 'odometry', 'water_velocity')) | answer_gate.PARAMETERS
 
 # The parameters that cannot change while the node runs, and why (the schema's and its
