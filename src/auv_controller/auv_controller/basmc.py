@@ -19,6 +19,9 @@ as the demand is inside the limits or the error reverses.
 
 Surge also carries the feedforward u_rd_dot (0 for the paper's constant u_rd), so that
 V3 decreases for a time-varying u_rd too.
+
+One instant's maths is `basmc_step`, floats and plain tuples in and out (a pure kernel:
+auv_controller.kernel_law), which the class BASMC calls.
 """
 
 import math

@@ -53,6 +53,10 @@ nominal part of V' is
 -k6 z_u^2 - lambda_psi k8 z_psi^2 - k10 z_r^2 - lambda_theta k11 z_theta^2 - k13 z_q^2
 - sum eps z sat(z / phi) <= 0 for constant d, whatever the limits do; the damping fed
 forward adds z (D(x) - D(x_c)) <= 0 while no limit acts (docs/autopilot.md).
+
+One instant's maths is `aware_step` (its stages advance, shaped_references,
+accelerations, next_rates), floats and plain tuples in and out (a pure kernel:
+auv_controller.kernel_law), which the class AwareBASMC calls.
 """
 
 import math

@@ -12,7 +12,8 @@ The surge derivative uses the filtered differentiator on u_r (no acceleration is
 measured) minus u_rd_dot. Anti-windup: conditional integration (an integrator holds while
 its actuator saturates and its error would push further into the limit) and the clamp
 |I| <= i_max. Gains: see docs/autopilot.md (pole placement on the decoupled model (3)
-linearised at u_r = 1 m/s).
+linearised at u_r = 1 m/s). One instant's maths is `pid_step`, floats and plain tuples in
+and out (a pure kernel: auv_controller.kernel_law), which the class PIDAutopilot calls.
 """
 
 import math

@@ -36,7 +36,8 @@ which that relation forbids as long as the bound exceeds |tan(beta)|. So the onl
 equilibrium is y_e = 0, beta_hat = tan(beta) (and z_e = 0, alpha_hat = tan(alpha));
 docs/guidance.md gives the Lyapunov function.
 
-Same lockstep order and analytic derivatives as the laws of auv_guidance.ilos.
+Same lockstep order and analytic derivatives as the laws of auv_guidance.ilos; one
+instant's maths is `projected_ilos_step`, floats in and out, which the class calls.
 Angles in rad, lengths in m, speeds in m/s, rates in rad/s.
 """
 
