@@ -15,7 +15,7 @@ among the names of one pattern; a word that starts with `!` leaves names out; no
 every name).
 
     python -m auv_bringup.docs_tables --check   # exit 1 naming the page and the first
-                                                # row that differs (tests/test_docs_defaults)
+                                                # row that differs (tests/test_docs_defaults.py)
     python -m auv_bringup.docs_tables --write   # rewrite the tables (make docs)
 
 It lives in auv_bringup, the one package that sees every node's schema and the scenario
