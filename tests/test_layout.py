@@ -1,6 +1,7 @@
 """The house: every package's modules import only packages its package.xml declares, and
 no import cycle exists between modules or between packages (function-level imports
-included)."""
+included); every function of src/ and scripts/ is short enough to read whole (under 60
+lines)."""
 
 import ast
 import os
@@ -195,3 +196,64 @@ def test_propeller_law_written_once():
                 for number, line in enumerate(open(path), 1):
                     code = line.split('#')[0]
                     assert not _PROPELLER_FORMS.search(code), f'{path}:{number}: {line.strip()}'
+
+
+
+# Functions short enough to read whole: each under this many lines (its def to its last
+# line, docstring included); a longer one is split into named pieces.
+MAX_FUNCTION_LINES = 60
+
+
+def python_files():
+    """Every .py file of src/ (the packages' modules, setup.py files, launch files) and
+    of scripts/."""
+    found = []
+    for root in (SRC, os.path.join(os.path.dirname(SRC), 'scripts')):
+        for folder, subfolders, names in os.walk(root):
+            subfolders[:] = sorted(d for d in subfolders if d != '__pycache__')
+            found += [os.path.join(folder, n) for n in sorted(names) if n.endswith('.py')]
+    return found
+
+
+def long_functions(text, limit=MAX_FUNCTION_LINES):
+    """'function (N lines)' of each function of the Python source `text` (methods and
+    nested functions as Class.method, outer.inner) of `limit` lines or more."""
+    found = []
+
+    def visit(node, prefix):
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+                name = prefix + child.name
+                lines = child.end_lineno - child.lineno + 1
+                if not isinstance(child, ast.ClassDef) and lines >= limit:
+                    found.append(f'{name} ({lines} lines)')
+                visit(child, name + '.')
+            else:
+                visit(child, prefix)
+
+    visit(ast.parse(text), '')
+    return found
+
+
+def test_the_length_check_names_what_it_should():
+    """A function of 60 lines is named (a method, a nested function too); one of 59 is
+    not."""
+    body = ''.join(f'    x = {i}\n' for i in range(MAX_FUNCTION_LINES - 2))
+    indented = body.replace('    ', '        ')
+    cases = [
+        ('def f():\n    """Doc."""\n' + body, ['f (60 lines)']),
+        ('def f():\n' + body, []),
+        ('class A:\n    def m(self):\n        """Doc."""\n' + indented, ['A.m (60 lines)']),
+        ('def f():\n    def g():\n        """Doc."""\n' + indented,
+         ['f (61 lines)', 'f.g (60 lines)']),
+    ]
+    for text, expected in cases:
+        assert long_functions(text) == expected, text.splitlines()[:2]
+
+
+def test_every_function_is_short_enough_to_read_whole():
+    root = os.path.dirname(SRC)
+    offenders = [f'{os.path.relpath(path, root)}:{function}' for path in python_files()
+                 for function in long_functions(open(path).read())]
+    assert not offenders, (f'functions of {MAX_FUNCTION_LINES} lines or more (split them '
+                           'into named pieces): ' + '; '.join(offenders))
