@@ -90,6 +90,41 @@ def test_package_xml_declares_every_package_imported():
         assert deps <= declared, f'{package} imports {sorted(deps - declared)} undeclared'
 
 
+def top_level_imports(package):
+    """The top-level names every module of `package` imports (function-level included)."""
+    folder = os.path.join(SRC, package, package)
+    names = set()
+    for name in sorted(os.listdir(folder)):
+        if name.endswith('.py'):
+            for node in ast.walk(ast.parse(open(os.path.join(folder, name)).read())):
+                if isinstance(node, ast.Import):
+                    names.update(a.name.split('.')[0] for a in node.names)
+                elif isinstance(node, ast.ImportFrom) and node.module and not node.level:
+                    names.add(node.module.split('.')[0])
+    return names
+
+
+def is_ros_package(name):
+    """Whether `name` is a ROS 2 package of the environment (its share/<name>/package.xml
+    under an AMENT_PREFIX_PATH prefix), or one of launch's, whose PyPI wheels install
+    no package.xml."""
+    prefixes = [p for p in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if p]
+    return name in ('launch', 'launch_ros', 'launch_xml') or any(
+        os.path.isfile(os.path.join(p, 'share', name, 'package.xml')) for p in prefixes)
+
+
+def test_package_xml_declares_every_ros_package_imported():
+    """A ROS package a module imports (rclpy, ament_index_python, a message package...)
+    is an exec_depend of its package.xml: rosdep and a colcon build of a subset read it."""
+    assert is_ros_package('rclpy') and is_ros_package('nav_msgs')
+    assert not is_ros_package('numpy')
+    for package in PACKAGES:
+        xml = ET.parse(os.path.join(SRC, package, 'package.xml')).getroot()
+        declared = {e.text for e in xml if e.tag in ('exec_depend', 'depend')}
+        ros = {n for n in top_level_imports(package) if n not in PACKAGES and is_ros_package(n)}
+        assert ros <= declared, f'{package}/package.xml lacks {sorted(ros - declared)}'
+
+
 def test_each_job_has_its_package():
     """Where a bag is written, where a metric is defined, where a batch runs."""
     modules = module_imports()
