@@ -93,9 +93,24 @@ def test_compiled_segments_are_the_paths():
         assert np.allclose(frame, expected, rtol=1e-15, atol=1e-15), (s, frame, expected)
 
 
+@pytest.mark.parametrize('guidance, autopilot', [('projected_ilos', 'basmc_aware'),
+                                                 ('classic_ilos', 'basmc')])
+def test_compiled_loop_is_batchrun_with_the_other_laws(guidance, autopilot):
+    """Every law of the registries in a compiled loop: the projected ILOS and the
+    actuator-aware BASMC, and one cross pair; to 120 s of the paper's scenario."""
+    scenario = load_scenario(os.path.join(SCENARIOS, 'paper_method1.yaml'), overrides={
+        'guidance': {'law': guidance}, 'autopilot': {'law': autopilot},
+        'runner': {'duration': 120.0}})
+    compiled, note = run_compiled(scenario)
+    assert note == ''
+    python = python_run(scenario)
+    assert_same_run(compiled, python)
+    assert np.abs(compiled.errors[-100:, 1:3]).max() < 5.0   # it tracks the path
+
+
 @pytest.mark.parametrize('overrides, reason', [
-    ({'guidance': {'law': 'projected_ilos'}}, 'the guidance law projected_ilos has no '
-                                             'compiled form'),
+    ({'autopilot': {'actuators.thrust_adaptation': True}},
+     'the autopilot law basmc is not a KernelLaw'),
     ({'runner': {'stop_at_path_end': False}}, 'the run goes on after the path\'s end'),
 ])
 def test_a_run_with_no_compiled_form_runs_the_python_steps_and_says_so(overrides, reason):

@@ -10,9 +10,9 @@ and the rows BatchResult holds. The maths is the project's own source compiled a
 (`compiled`: numba.njit applied to a function and to every plain function it calls):
 
 - the laws' kernels: auv_guidance.ilos.improved_ilos_step with adaptive_los_output,
-  classic_ilos_step with reference_from, and the KERNEL of an autopilot KernelLaw
-  (auv_controller.basmc.basmc_step, pid.pid_step, ...), with their gains as the classes
-  hold them;
+  classic_ilos_step with reference_from, projected_ilos.projected_ilos_step, and the
+  KERNEL of an autopilot KernelLaw (auv_controller.basmc.basmc_step, pid.pid_step,
+  basmc_aware.aware_step), with their gains as the classes hold them;
 - the errors and their rates (auv_guidance.error_rates.guidance_inputs), the target's
   speed (auv_path.virtual_target.target_speed), the path segments' `frame` methods
   (auv_path.geometry.Line, Arc, Helix: the method's code run on a named tuple of the
@@ -21,16 +21,16 @@ and the rows BatchResult holds. The maths is the project's own source compiled a
 
 What this module writes itself is the bookkeeping of the step objects (which state goes
 where, Path3D.locate's search, VirtualTarget.step's clamping at the ends, the end band
-and wait of auv_path.mission_target, the StepLimit of a step), held to BatchRun by
-tests/test_compiled_loop.py (1e-9 m over the paper's scenario, both methods).
+and wait of auv_path.mission_target, the StepLimit of a step, ActuatorLimits.clip_command
+without its check), held to BatchRun by tests/test_compiled_loop.py (1e-9 m).
 
 What it covers: the coupled plant with actuator input (a constant or Gauss-Markov
 current, the uncertainty schedule), no sensor model, no navigation filters, a path of
-lines, arcs and helices with the target started at s0, the improved or the classic ILOS,
-an autopilot whose law is a KernelLaw (its kernel compiled), a run that ends at the
-path's end or at the duration. Anything else (another law, a sensor model, a clothoid,
-a run that goes on after the path's end) runs BatchRun's Python steps, and the run says
-so (`run_compiled` returns the reason).
+lines, arcs and helices with the target started at s0, the improved, classic or
+projected ILOS, an autopilot whose law is a KernelLaw (its kernel compiled), a run that
+ends at the path's end or at the duration. Anything else (another law, the adaptive
+thrust map, a sensor model, a clothoid, a run that goes on after the path's end) runs
+BatchRun's Python steps, and the run says so (`run_compiled` returns the reason).
 
 Compiled with cache=True: the first process compiles (tens of seconds), later ones load
 the cache from __pycache__ (once per process, at the first run).
@@ -58,7 +58,7 @@ from auv_dynamics import actuators
 from auv_dynamics import plant as plant_module
 from auv_dynamics.actuators import ActuatorLimits
 from auv_dynamics.current import ConstantCurrent, GaussMarkovCurrent
-from auv_guidance import error_rates, ilos
+from auv_guidance import error_rates, ilos, projected_ilos
 from auv_path import geometry, virtual_target
 from auv_path.mission_target import TIME_SLACK
 from auv_path.time_step import SLACK
@@ -141,6 +141,8 @@ ImprovedGains = collections.namedtuple(
     'ImprovedGains', [f.name for f in dataclasses.fields(ilos.ImprovedILOSGains)])
 ClassicGains = collections.namedtuple(
     'ClassicGains', [f.name for f in dataclasses.fields(ilos.ClassicILOSGains)])
+ProjectedGains = collections.namedtuple(
+    'ProjectedGains', [f.name for f in dataclasses.fields(projected_ilos.ProjectedILOSGains)])
 
 
 def clip_command(limits, prop_speed, stern_plane, rudder):
@@ -177,9 +179,27 @@ def classic_guidance(state, errors, frame, dt, g):
             (y_int, z_int, errors.x_e, errors.y_e, errors.z_e))
 
 
-GUIDANCE = {   # law: (step, its gains' named tuple, its states' attributes)
-    'improved_ilos': (improved_guidance, ImprovedGains, ('alpha_hat', 'beta_hat')),
-    'classic_ilos': (classic_guidance, ClassicGains, ('y_int', 'z_int')),
+def projected_guidance(state, errors, frame, dt, g):
+    """ProjectedILOS.step on state (alpha_hat, beta_hat, their rates): (state, reference,
+    internals)."""
+    (u_rd, k3, k4, delta_theta, delta_psi, width_z, width_y, lag_theta, lag_psi,
+     alpha_bound, beta_bound, margin) = projected_ilos.kernel_gains(g)
+    (alpha_hat, beta_hat, theta_ed, psi_ed, alpha_dot, beta_dot, k_alpha,
+     k_beta) = projected_ilos.projected_ilos_step(
+        state[0], state[1], state[2], state[3], errors.y_e, errors.z_e, errors.theta_e,
+        errors.psi_e, errors.u, dt, u_rd, k3, k4, delta_theta, delta_psi, width_z, width_y,
+        lag_theta, lag_psi, alpha_bound, beta_bound, margin)
+    out = ilos.adaptive_los_output(errors, frame, g, alpha_hat, beta_hat, theta_ed, psi_ed,
+                                   alpha_dot, beta_dot, k_alpha, k_beta)
+    return (alpha_hat, beta_hat, alpha_dot, beta_dot), out.reference, out.internals
+
+
+GUIDANCE = {   # law: (its class, step, its gains' named tuple, its states' attributes)
+    'improved_ilos': (ilos.ImprovedILOS, improved_guidance, ImprovedGains,
+                      ('alpha_hat', 'beta_hat')),
+    'classic_ilos': (ilos.ClassicILOS, classic_guidance, ClassicGains, ('y_int', 'z_int')),
+    'projected_ilos': (projected_ilos.ProjectedILOS, projected_guidance, ProjectedGains,
+                       ('alpha_hat', 'beta_hat')),
 }
 
 
@@ -365,7 +385,7 @@ def closed_loop(guidance_law, kernel):
     if key not in _LOOPS:
         _LOOPS[key] = compiled(with_globals(
             loop_template, f'closed_loop_{guidance_law}_{kernel.__name__}',
-            GUIDE=GUIDANCE[guidance_law][0], KERNEL=kernel))
+            GUIDE=GUIDANCE[guidance_law][1], KERNEL=kernel))
     return _LOOPS[key]
 
 
@@ -382,8 +402,8 @@ def not_compiled(run, stop_on_complete):
         (any(s.navigation is not None for s in (run.path_step, run.guidance_step,
                                                 run.autopilot_step)),
          'a node\'s navigation filter is on'),
-        (run.guidance.LAW not in GUIDANCE or type(run.guidance) not in (ilos.ImprovedILOS,
-                                                                        ilos.ClassicILOS),
+        (run.guidance.LAW not in GUIDANCE
+         or type(run.guidance) is not GUIDANCE[run.guidance.LAW][0],
          f'the guidance law {run.guidance.LAW} has no compiled form (compiled: '
          f'{", ".join(GUIDANCE)})'),
         (not isinstance(run.autopilot, KernelLaw),
@@ -437,7 +457,7 @@ def _plant_inputs(plant, size):
 def _law_inputs(run):
     """The laws' part: the target's, the guidance's and the autopilot's states and gains."""
     target = run.target.path_target
-    _, gains_tuple, states = GUIDANCE[run.guidance.LAW]
+    _, _, gains_tuple, states = GUIDANCE[run.guidance.LAW]
     law = run.guidance
     gains = gains_tuple(*(float(getattr(law.gains, f)) for f in gains_tuple._fields))
     autopilot = run.autopilot
