@@ -80,28 +80,11 @@ class ActuatorMapping:
         return moment_range(float(u_r), self.constants())
 
     # --- force -> commands ---
-    def propeller_speed(self, X_tau):
-        """(n rad/s, achieved X N, saturation flag) for a demanded thrust X_tau, N."""
-        return propeller_command(X_tau, self.constants())
-
     def map(self, X_tau, M_tau, N_tau, u_r):
         """ActuatorCommand for the demanded X_tau (N), M_tau, N_tau (N m) at relative
         surge speed u_r (m/s). ValueError for non-finite input."""
         check_demands(X_tau, M_tau, N_tau, u_r)
         return ActuatorCommand(*map_demand(X_tau, M_tau, N_tau, u_r, self.constants()))
-
-    def map_rate_limited(self, X_tau, M_tau, N_tau, u_r, previous, dt):
-        """ActuatorCommand as `map`, with the commands also kept within the rate limits
-        (prop_accel_max, fin_rate_max of the vehicle) of the `previous` command
-        (prop_speed, stern_plane, rudder; None: no previous command, magnitude limits only)
-        over dt s: the command a rate-limited actuator reaches within one period, and the
-        force it gives. The flags are +1 / -1 when the demand is above / below what the
-        limits let the actuator achieve, 0 when it is achieved."""
-        if previous is None:
-            return self.map(X_tau, M_tau, N_tau, u_r)
-        check_demands(X_tau, M_tau, N_tau, u_r)
-        return ActuatorCommand(*map_demand_rate_limited(X_tau, M_tau, N_tau, u_r, previous,
-                                                        dt, self.constants()))
 
     # --- commands -> force (the laws the plant uses) ---
     def forces(self, prop_speed, stern_plane, rudder, u_r):
@@ -168,8 +151,11 @@ def map_demand(X_tau, M_tau, N_tau, u_r, mapping):
 
 
 def map_demand_rate_limited(X_tau, M_tau, N_tau, u_r, previous, dt, mapping):
-    """map_demand with the commands kept within the rate limits of the `previous` command
-    (prop_speed, stern_plane, rudder) over dt s (ActuatorMapping.map_rate_limited)."""
+    """map_demand with the commands also kept within the rate limits (prop_accel_max,
+    fin_rate_max of the vehicle) of the `previous` command (prop_speed, stern_plane,
+    rudder) over dt s: the command a rate-limited actuator reaches within one period, and
+    the force it gives. The flags are +1 / -1 when the demand is above / below what the
+    limits let the actuator achieve, 0 when it is achieved."""
     prop0, stern0, rudder0, _X, _M, _N, sat_X0, sat_M0, sat_N0 = map_demand(
         X_tau, M_tau, N_tau, u_r, mapping)
     prop = _within(prop0, previous[0], mapping[7] * dt)

@@ -11,7 +11,7 @@ propeller and the fins only what they can deliver. Design and argument: docs/aut
    `turn_radius` (|r_c|, |q_c| <= u / turn_radius). They give u_c, r_c, q_c and their
    exact derivatives (no differentiator): a step of r_F or q_F at a segment switch
    becomes a ramp the fins can follow. theta_d is kept within +-`pitch_max`.
-2. Rate- and magnitude-limited commands (ActuatorMapping.map_rate_limited): the plant's
+2. Rate- and magnitude-limited commands (actuators.map_demand_rate_limited): the plant's
    limiters never act, and the law knows the force it achieves (X, M, N).
 3. Anti-windup on the achieved command: compensating signals (Farrell 2009)
        xi_u'     = -k6 xi_u + (a_X - a_u)
