@@ -9,11 +9,12 @@ import numpy as np
 import pytest
 
 from auv_batch.batch import BatchRun, batch_metrics
-from auv_batch.compile_source import compiled
+from auv_batch.compile_source import compiled, fingerprint
 from auv_batch.compiled_loop import evaluate, path_tuple, run_compiled
 from auv_batch.sweep import load_sweep, plant_vehicle, sample
 from auv_bringup.scenario import load_scenario
 from auv_common.params import config_dir
+from auv_common.vehicle_model import AttitudeSingularityError
 
 SCENARIOS = os.path.join(config_dir(), 'scenarios')
 ROBUSTNESS = os.path.join(config_dir(), 'sweeps', 'robustness.yaml')
@@ -122,3 +123,35 @@ def test_a_run_with_no_compiled_form_runs_the_python_steps_and_says_so(overrides
     python = python_run(scenario)
     assert result.status == python.status == 'duration'
     assert np.array_equal(result.eta, python.eta)
+
+
+def test_a_run_that_leaves_the_model_ends_as_batchrun_s():
+    """Pitched up at 84.8 deg and pitching at 3 rad/s: the first substep is beyond 85 deg;
+    caught, the same status, error and rows as BatchRun's; not caught, the same error."""
+    scenario = load_scenario(overrides={
+        'runner': {'duration': 60.0},
+        'plant': {'initial.eta': [0.0, -20.0, 5.0, 0.0, 1.48, 0.0],
+                  'initial.nu': [1.0, 0.0, 0.0, 0.0, 3.0, 0.0]}})
+    catch = (AttitudeSingularityError, FloatingPointError)
+    compiled, note = run_compiled(scenario, catch=catch)
+    python = BatchRun(scenario, fast=True).run(True, catch=catch)
+    assert note == '' and compiled.status == python.status == 'error'
+    assert compiled.error == python.error and 'beyond +-85 deg' in compiled.error
+    assert len(compiled.t) == len(python.t) == 1
+    assert np.array_equal(compiled.eta, python.eta)
+    with pytest.raises(AttitudeSingularityError, match='beyond'):
+        run_compiled(scenario)
+
+
+def test_a_compiled_function_s_name_follows_what_it_calls():
+    """compile_source.fingerprint changes with a callee's code and with a constant read,
+    so numba's cache (which checks only the function's own file) never serves old code."""
+    def make(callee_body, constant):
+        namespace = {'LIMIT': constant}
+        exec(f'def callee(x):\n    return {callee_body}\n\n'
+             'def caller(x):\n    return callee(x) + LIMIT\n', namespace)
+        return namespace['caller']
+    base = fingerprint(make('x + 1.0', 2.0))
+    assert fingerprint(make('x + 1.0', 2.0)) == base
+    assert fingerprint(make('x + 1.5', 2.0)) != base
+    assert fingerprint(make('x + 1.0', 3.0)) != base
