@@ -277,3 +277,20 @@ def test_the_plant_core_current_sensors_and_uncertainty_check_with_their_specs()
     assert seed.from_value == 0
     assert PLANT['uncertainty.multipliers'].bound() == 'each > 0'
     assert PLANT['current.velocity'].bound() == '3 numbers'
+
+
+@pytest.mark.parametrize('parameters, line', [
+    ({'use_sim_time': True}, 'plant: use_sim_time: must be false: the plant publishes /clock'),
+    ({'sensors.gyro.rate': 0.0},
+     'plant node parameters: sensors.gyro.rate must be > 0, got 0.0'),
+    ({'current.seed': -3}, 'plant node parameters: current.seed must be >= 0, got -3')])
+def test_a_hand_started_plant_refuses_a_bad_value_in_one_line(launcher, parameters, line):
+    """The plant's Specs (and its use_sim_time rule, the scenario loader's too) at the start
+    of a plant started by hand: exit 2, one line, no traceback, not rclpy's range error."""
+    key = next(iter(parameters)).replace('.', '_')
+    bad = launcher.start('auv_dynamics', 'plant', name=f'p_{key}', parameters=parameters,
+                         remaps={'__ns': f'/pbad_{key}'})
+    assert bad.popen.wait(30.0) == 2
+    text = open(bad.log_path, encoding='utf-8').read()
+    assert line in text, text
+    assert 'Traceback' not in text and 'out of range' not in text

@@ -362,9 +362,6 @@ def _default_for(sections, section, key):
 
 
 def _check_plant(values):
-    if values.get('use_sim_time'):
-        raise ConfigError('use_sim_time: must be false for the plant (it publishes /clock '
-                          'and runs on the wall clock)')
     plant_node.check_parameters(values, source='plant')
 
 

@@ -110,7 +110,10 @@ READ_ONLY = {
 def check_parameters(values, source='plant'):
     """Every check of the plant's parameters (for the node and the scenario loader):
     ConfigError naming the key. Returns (Plant, PlantConfig); the sensors.* are checked
-    too (sensors.SensorConfig)."""
+    too (sensors.SensorConfig), and rclpy's use_sim_time when `values` has it."""
+    if values.get('use_sim_time'):
+        raise ConfigError(f'{source}: use_sim_time: must be false: the plant publishes /clock '
+                          'and runs on the wall clock (config/plant.yaml)')
     PARAMETERS.check(values, source)
     try:
         vehicle = vehicle_from_parameters(values, f'{source} parameters')
@@ -130,11 +133,9 @@ class PlantNode(GraphNode):
     def __init__(self):
         super().__init__('plant')
         values = self.parameter_values
-        if self.get_parameter('use_sim_time').value:
-            raise ConfigError('plant: use_sim_time must be false: the plant publishes /clock '
-                              'and runs on the wall clock (config/plant.yaml)')
         self.mode = values['mode']
-        self.plant, config, self.sensors = self.configure(values)
+        self.plant, config, self.sensors = self.configure(
+            {**values, 'use_sim_time': self.get_parameter('use_sim_time').value})
         self.config = config
         self.period_ns = seconds_to_ns(config.control_period)
         self._set_timing(values)
