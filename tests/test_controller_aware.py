@@ -18,7 +18,7 @@ from auv_common.reference import Reference
 from auv_controller.actuators import ActuatorMapping
 from auv_controller.autopilot import aware_gains_from, make_autopilot
 from auv_controller.basmc_aware import AwareBASMC, AwareGains
-from auv_controller.command_filter import CommandFilter
+from auv_controller.command_filter import command_filter_step
 
 from conftest import CONFIG
 from test_controller_core import DecoupledPlant, PathReference
@@ -40,22 +40,28 @@ def vehicle(params):
 
 # --- Core ---
 
+def filtered(commands, dt, limits, rate_limits, start, frequency=2.0):
+    """(x_c, x_c') of command_filter_step over the raw `commands`, one instant each."""
+    x, rate, out = (0.0, 0.0), (0.0, 0.0), []
+    for k, x0 in enumerate(commands):
+        x1, x2, rate1, rate2 = command_filter_step(
+            x, rate, k > 0, x0, dt, *limits, *rate_limits, frequency, 1.0,
+            x0 if start is None else start)
+        x, rate = (x1, x2), (rate1, rate2)
+        out.append((x1, x2))
+    return np.array(out)
+
+
 def test_command_filter_limits_and_exact_derivative():
-    f = CommandFilter(2.0)
-    dt, x, rates = 0.1, [], []
-    for k in range(200):                       # a step 0 -> 1 through limits
-        xc, xd = f.step(0.0 if k == 0 else 5.0, dt, (-1.0, 1.0), (-0.2, 0.3), start=0.0)
-        x.append(xc)
-        rates.append(xd)
-    x, rates = np.array(x), np.array(rates)
+    dt = 0.1
+    out = filtered([0.0] + [5.0] * 199, dt, (-1.0, 1.0), (-0.2, 0.3), start=0.0)
+    x, rates = out[:, 0], out[:, 1]           # a step 0 -> 1 through limits
     assert rates.max() <= 0.3 + 1e-12 and rates.min() >= -0.2 - 1e-12
     assert x.max() <= 1.0 + 1e-3 and abs(x[-1] - 1.0) < 1e-6    # clipped command reached
     assert np.abs(np.diff(x) - dt * rates[:-1]).max() < 1e-12    # x' is the Euler rate
     # Unlimited, a ramp is followed with the ramp's slope (exact derivative).
-    g = CommandFilter(2.0)
-    for k in range(300):
-        xc, xd = g.step(0.05 * k * dt, dt, (-1e9, 1e9), (-1e9, 1e9))
-    assert xd == pytest.approx(0.05, rel=1e-9)
+    ramp = filtered([0.05 * k * dt for k in range(300)], dt, (-1e9, 1e9), (-1e9, 1e9), None)
+    assert ramp[-1, 1] == pytest.approx(0.05, rel=1e-9)
 
 
 def aware_gains(**changes):

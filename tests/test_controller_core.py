@@ -15,7 +15,7 @@ from auv_common.vehicle import HYDRODYNAMIC_COEFFICIENTS
 from auv_controller.actuators import ActuatorMapping
 from auv_controller.autopilot import make_autopilot
 from auv_controller.basmc import BASMC, BASMCGains
-from auv_controller.differentiator import FilteredDifferentiator
+from auv_controller.differentiator import check_time_step, dirty_derivative
 from auv_common.reference import Reference
 
 from conftest import CONFIG
@@ -212,19 +212,30 @@ def test_basmc_stays_bounded_when_reference_jumps(params, vehicle):
 # --- Filtered differentiator ---
 
 def test_differentiator_exact_on_ramps_and_bounded_on_steps():
-    diff = FilteredDifferentiator(2, time_constant=0.3, limit=0.5)
+    """dirty_derivative, one channel at a time as the laws call it (T 0.3 s, clip 0.5)."""
+    state = [(0.0, 0.0), (0.0, 0.0)]          # (x_f, rate) of each channel
     dt = 0.1
+
+    def step(x, k):
+        out = []
+        for i, v in enumerate(x):
+            x_f, rate, d = dirty_derivative(*state[i], v, 0.0 if k == 0 else dt, 0.3, 0.5,
+                                            k > 0)
+            state[i] = (x_f, rate)
+            out.append(d)
+        return out
     for k in range(80):
-        out = diff.step([0.2 * k * dt, -0.03 * k * dt], 0.0 if k == 0 else dt)
+        out = step([0.2 * k * dt, -0.03 * k * dt], k)
     assert out == pytest.approx([0.2, -0.03], abs=1e-9)
     peak = 0.0
-    for _ in range(80, 140):
-        out = diff.step([0.2 * 8.0 + 5.0, 0.0], dt)  # a step of 5 and a stop
+    for k in range(80, 140):
+        out = step([0.2 * 8.0 + 5.0, 0.0], k)   # a step of 5 and a stop
         peak = max(peak, abs(out[0]))
     assert peak == pytest.approx(0.5)               # clipped
     assert abs(out[0]) < 1e-6 and abs(out[1]) < 1e-6  # and gone afterwards
     with pytest.raises(ValueError, match='too long'):
-        diff.step([0.0, 0.0], 0.6)
+        check_time_step(0.6, 0.3)
+    check_time_step(0.59, 0.3)
 
 
 # --- Actuator mapping ---

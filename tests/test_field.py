@@ -13,8 +13,9 @@ from auv_common.angles import wrap_to_pi
 from auv_common.navigation import NavigationFilter, NavigationSettings, make_navigation
 from auv_common.params import ConfigError, config_dir
 from auv_controller.basmc import sig
-from auv_controller.conditioning import SmoothedDifferentiator, switching
-from auv_controller.differentiator import FilteredDifferentiator
+from auv_controller.basmc import initial_state, reference_derivatives
+from auv_controller.conditioning import switching
+from auv_controller.differentiator import dirty_derivative
 
 CONFIG = config_dir()
 PAPER1 = os.path.join(CONFIG, 'scenarios', 'paper_method1.yaml')
@@ -102,19 +103,25 @@ def test_switching_without_a_layer_is_the_papers_sigmoid():
 
 
 def test_smoothed_differentiator():
-    plain, same = FilteredDifferentiator(1, 0.3, 0.5), SmoothedDifferentiator(1, 0.3, 0.5, 0.0)
-    smooth = SmoothedDifferentiator(1, 0.3, 0.5, 0.5)
+    """basmc.reference_derivatives (the differentiator of the BASMC's 4 reference
+    signals): with smoothing 0 it is the plain dirty derivative; with 0.5 s its noise
+    falls, its mean slope stays."""
     rng = np.random.default_rng(0)
-    out_plain, out_smooth = [], []
+    diffs = {s: initial_state()[3] for s in (0.0, 0.5)}   # the differentiator's part
+    out = {0.0: [], 0.5: []}
+    x_f, rate = 0.0, 0.0
     for k in range(400):
-        x = (0.01 * k * DT + rng.normal(0, 0.003),)
-        a, b = plain.step(x, DT if k else 0.0), same.step(x, DT if k else 0.0)
-        assert a == b
-        out_plain.append(a[0])
-        out_smooth.append(smooth.step(x, DT if k else 0.0)[0])
+        x = 0.01 * k * DT + rng.normal(0, 0.003)
+        dt = DT if k else 0.0
+        for smoothing in out:
+            diffs[smoothing], d = reference_derivatives(diffs[smoothing], (x,) * 4, dt, 0.3,
+                                                        0.5, smoothing, k > 0)
+            out[smoothing].append(d[0])
+        x_f, rate, plain = dirty_derivative(x_f, rate, x, dt, 0.3, 0.5, k > 0)
+        assert out[0.0][-1] == plain
     late = slice(100, None)
-    assert np.mean(out_smooth[late]) == pytest.approx(0.01, abs=0.002)   # the ramp's slope
-    assert np.std(out_smooth[late]) < 0.3 * np.std(out_plain[late])
+    assert np.mean(out[0.5][late]) == pytest.approx(0.01, abs=0.002)   # the ramp's slope
+    assert np.std(out[0.5][late]) < 0.3 * np.std(out[0.0][late])
 
 
 # The field configuration's targets (paper's scenario, project plant and current), in batch.

@@ -185,9 +185,10 @@ def initial_state():
 
 def reference_derivatives(diff, x, dt, time_constant, limit, smoothing, started):
     """The derivative estimates of the 4 reference signals x = (theta_ed_dot, psi_ed_dot,
-    q_F, r_F) at this instant (auv_controller.conditioning.SmoothedDifferentiator, one
-    channel at a time), and the differentiator's new state diff = (smoothed started,
-    smoothed x, x_f, rates). Returns (diff, (theta_ed_ddot, psi_ed_ddot, q_F_dot, r_F_dot))."""
+    q_F, r_F) at this instant (the dirty derivative of auv_controller.differentiator
+    behind the low-pass conditioning.smoothing_step when smoothing > 0, one channel at a
+    time), and the differentiator's new state diff = (smoothed started, smoothed x, x_f,
+    rates). Returns (diff, (theta_ed_ddot, psi_ed_ddot, q_F_dot, r_F_dot))."""
     smoothed_started, smoothed, x_f, rate = diff
     if smoothing > 0.0:
         x = (smoothing_step(smoothed[0], x[0], dt, smoothing, smoothed_started),

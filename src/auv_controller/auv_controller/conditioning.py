@@ -8,8 +8,6 @@ straight into the filtered differentiator, as in docs/method.md (10)-(12).
 
 import math
 
-from auv_controller.differentiator import FilteredDifferentiator
-
 
 def switching(x, k7, layer):
     """The near-sign term of (10)-(12): the paper's tanh(k7 x / 2) when layer is 0, else
@@ -19,35 +17,6 @@ def switching(x, k7, layer):
     if layer > 0.0:
         return math.tanh(x / layer)
     return math.tanh(0.5 * k7 * x)
-
-
-class SmoothedDifferentiator:
-    """FilteredDifferentiator (time constant T, clip) behind a first-order low-pass of
-    time constant T_s (exact in dt): the derivative s / ((T s + 1)(T_s s + 1)) of the
-    reference signals, a noise gain falling off above 1 / T_s instead of staying at 1 / T.
-    T_s = 0: the paper's first-order differentiator alone. Same interface."""
-
-    def __init__(self, size, time_constant, limit, smoothing):
-        self.differentiator = FilteredDifferentiator(size, time_constant, limit)
-        self.smoothing = float(smoothing)
-        self._smoothed = None
-
-    def retune(self, time_constant, limit, smoothing=None):
-        """New settings, the states kept."""
-        self.differentiator.retune(time_constant, limit)
-        if smoothing is not None:
-            self.smoothing = float(smoothing)
-
-    def step(self, x, dt):
-        """The derivative estimate of the smoothed x at this instant
-        (FilteredDifferentiator.step)."""
-        if self.smoothing > 0.0:
-            x = tuple(float(v) for v in x)
-            started = self._smoothed is not None
-            self._smoothed = tuple(smoothing_step(s, v, dt, self.smoothing, started)
-                                   for s, v in zip(self._smoothed if started else x, x))
-            x = self._smoothed
-        return self.differentiator.step(x, dt)
 
 
 def smoothing_step(smoothed, x, dt, smoothing, started):

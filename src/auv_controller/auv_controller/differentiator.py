@@ -1,52 +1,19 @@
-"""A filtered differentiator for reference signals whose derivative nobody publishes."""
+"""A filtered differentiator for reference signals whose derivative nobody publishes.
 
+It estimates the time derivative of a signal x(t) sampled at the control instants: a
+first-order low-pass x_f with time constant T and the estimate
 
-class FilteredDifferentiator:
-    """Estimates the time derivative of a vector signal x(t) sampled at the control
-    instants: a first-order low-pass x_f with time constant T and the estimate
+    D = clip((x - x_f) / T, -limit, limit),     x_f' = (x - x_f) / T
 
-        D = clip((x - x_f) / T, -limit, limit),     x_f' = (x - x_f) / T
+(the 'dirty derivative' s / (T s + 1)). For a ramp x = a t it settles to D = a exactly,
+also in discrete time; a step of x gives a transient bounded by `limit` that decays with
+T, so a jump of the reference (a path segment switch) cannot give an impulse.
 
-    (the 'dirty derivative' s / (T s + 1)). For a ramp x = a t it settles to D = a exactly,
-    also in discrete time; a step of x gives a transient bounded by `limit` that decays
-    with T, so a jump of the reference (a path segment switch) cannot give an impulse.
-
-    Euler order of the protocol: `step(x, dt)` first advances x_f by dt with the
-    derivative computed at the previous instant, then computes D from the new x.
-    Explicit Euler is stable for dt < 2 T; step() refuses dt >= 2 T.
-    """
-
-    def __init__(self, size, time_constant, limit):
-        self.size = int(size)
-        self.retune(time_constant, limit)
-        self.x_f = None                     # tuples of floats (scalar arithmetic)
-        self._rate = (0.0,) * self.size
-
-    def retune(self, time_constant, limit):
-        """New time constant (s) and clip; the filter state is kept (a gain change at
-        run time: the next step uses them)."""
-        if not time_constant > 0.0:
-            raise ValueError(f'differentiator time constant must be > 0 s, got {time_constant}')
-        if not limit > 0.0:
-            raise ValueError(f'differentiator limit must be > 0, got {limit}')
-        self.time_constant = float(time_constant)
-        self.limit = float(limit)
-
-    def step(self, x, dt):
-        """The derivative estimate (tuple of `size` floats) of x (`size` numbers) at this
-        instant, dt s after the previous one (0 on the first, which starts the filter at x
-        and returns 0)."""
-        x = tuple(float(v) for v in x)
-        if len(x) != self.size:
-            raise ValueError(f'differentiator input needs {self.size} values, got {len(x)}')
-        check_time_step(dt, self.time_constant)
-        started = self.x_f is not None
-        x_f = self.x_f if started else x
-        out = [dirty_derivative(f, rate, v, dt, self.time_constant, self.limit, started)
-               for f, rate, v in zip(x_f, self._rate, x)]
-        self.x_f = tuple(o[0] for o in out)
-        self._rate = tuple(o[1] for o in out)
-        return tuple(o[2] for o in out)
+Euler order of the protocol: each instant first advances x_f by dt with the derivative
+computed at the previous instant, then computes D from the new x. Explicit Euler is
+stable for dt < 2 T (check_time_step). The laws (auv_controller.basmc, .pid) call
+dirty_derivative one channel at a time.
+"""
 
 
 def check_time_step(dt, time_constant):
