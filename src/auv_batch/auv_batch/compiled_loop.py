@@ -437,8 +437,11 @@ def _plant_inputs(plant, size):
     uncertainty schedule and which one each RK4 substep uses."""
     vc = np.empty((size + 1, 3))
     vc[0] = plant.vc
-    for k in range(1, size + 1):
-        vc[k] = plant.current.next()
+    if isinstance(plant.current, ConstantCurrent):   # its next() is the same sample
+        vc[1:] = plant.current.next()
+    else:
+        for k in range(1, size + 1):
+            vc[k] = plant.current.next()
     substep_times = (np.arange(size)[:, None] * plant.config.control_period
                      + (np.arange(plant.n_sub) * plant.h)[None, :])
     schedule = plant.schedule

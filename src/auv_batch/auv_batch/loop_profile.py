@@ -20,6 +20,7 @@ import argparse
 import sys
 import time
 
+from auv_batch import batch
 from auv_bringup.scenario import load_scenario
 from auv_common.cli import description
 from auv_common.params import ConfigError
@@ -57,11 +58,11 @@ def timer_cost_ns(calls=20000):
 
 def profile(scenario, fast=True):
     """{part: (CPU s, calls)} of one run of `scenario`, and the run's BatchResult."""
-    from auv_batch import batch
     parts = {}
     start = time.process_time_ns()
     if fast:
-        import auv_batch.fast_plant  # noqa: F401  numba's import and the cache load
+        # imported here, where it is timed: numba's import and the plant's cache load
+        import auv_batch.fast_plant  # noqa: F401
     parts['numba import and cache load'] = (time.process_time_ns() - start, 1)
     start = time.process_time_ns()
     run = batch.BatchRun(scenario, fast=fast)
