@@ -109,15 +109,20 @@ def test_compiled_loop_is_batchrun_with_the_other_laws(guidance, autopilot):
     assert np.abs(compiled.errors[-100:, 1:3]).max() < 5.0   # it tracks the path
 
 
-@pytest.mark.parametrize('overrides, reason', [
-    ({'autopilot': {'actuators.thrust_adaptation': True}},
+@pytest.mark.parametrize('layer, overrides, reason', [
+    (None, {'autopilot': {'actuators.thrust_adaptation': True}},
      'the autopilot law basmc is not a KernelLaw'),
-    ({'runner': {'stop_at_path_end': False}}, 'the run goes on after the path\'s end'),
+    (None, {'runner': {'stop_at_path_end': False}}, 'the run goes on after the path\'s end'),
+    ('scenarios/clothoid.yaml', {}, 'the path has a transition segment'),   # clothoids
+    ('sensors/white_0.1m.yaml', {}, 'the plant\'s sensor model is on'),
 ])
-def test_a_run_with_no_compiled_form_runs_the_python_steps_and_says_so(overrides, reason):
+def test_a_run_with_no_compiled_form_runs_the_python_steps_and_says_so(layer, overrides,
+                                                                       reason):
     overrides = {**overrides, 'runner': {'duration': 20.0, **overrides.get('runner', {})}}
-    scenario = load_scenario(os.path.join(SCENARIOS, 'paper_method1.yaml'),
-                             overrides=overrides)
+    files = [os.path.join(SCENARIOS, 'paper_method1.yaml')]
+    if layer:
+        files.append(os.path.join(config_dir(), layer))
+    scenario = load_scenario(files, overrides=overrides)
     result, note = run_compiled(scenario)
     assert note.startswith('the Python steps (BatchRun): ') and reason in note
     python = python_run(scenario)
