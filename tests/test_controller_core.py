@@ -12,7 +12,7 @@ from auv_common.decoupled_model import decoupled_acceleration
 from auv_common.params import ConfigError, merge_parameter_files, parameters_for, \
     vehicle_from_parameters
 from auv_common.vehicle import HYDRODYNAMIC_COEFFICIENTS
-from auv_controller.actuators import ActuatorMapping
+from auv_controller.actuators import ActuatorMapping, moment_range, thrust_range
 from auv_controller.autopilot import make_autopilot
 from auv_controller.basmc import BASMC, BASMCGains
 from auv_controller.differentiator import check_time_step, dirty_derivative
@@ -254,8 +254,8 @@ def test_mapping_round_trip_inside_limits(vehicle):
     worst = 0.0
     for _ in range(500):
         u_r = rng.uniform(0.5, 2.0)
-        x_max = mapping.thrust_limits()[1]
-        m_max, n_max = mapping.moment_limits(u_r)
+        x_max = thrust_range(mapping.constants())[1]
+        m_max, n_max = moment_range(u_r, mapping.constants())
         tau = np.array([rng.uniform(-0.99, 0.99) * x_max, rng.uniform(-0.99, 0.99) * m_max,
                         rng.uniform(-0.99, 0.99) * n_max])
         act = mapping.map(*tau, u_r)

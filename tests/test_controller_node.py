@@ -52,7 +52,7 @@ def send_instant(pubs, k, reference_fields=interfaces.REFERENCE_FIELDS):
     stamp = ns_to_stamp(seconds_to_ns(k * PERIOD))
     pubs['odometry'].publish(fill_odometry(Odometry(), stamp, eta, nu))
     pubs['water'].publish(fill_twist(TwistStamped(), stamp, nu_r))
-    values, rates = ref.to_named()
+    values, rates = list(ref.values()), list(ref.rates())
     n = len(reference_fields)
     pubs['reference'].publish(named_vector(stamp, reference_fields, values[:n], rates[:n]))
 

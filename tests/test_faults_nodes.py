@@ -64,7 +64,7 @@ def test_autopilot_safe_state_diagnostics_and_recovery(launcher, ros_node):
         eta, nu, nu_r, ref = state(k)
         stamp = ns_to_stamp(seconds_to_ns(k * PERIOD))
         if reference:
-            values, rates = ref.to_named()
+            values, rates = list(ref.values()), list(ref.rates())
             pubs['guidance/reference'].publish(
                 named_vector(stamp, interfaces.REFERENCE_FIELDS, values, rates))
         if water:

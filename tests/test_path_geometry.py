@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from auv_common.params import ConfigError, read_parameter_file
-from auv_path.error_model import rotation_inertial_to_sf
+from auv_path.error_model import sf_rows
 from auv_path.geometry import Arc, Helix, tangent_vector
 from auv_path.waypoint_path import build_path, path_from_parameters
 
@@ -161,7 +161,7 @@ def test_frame_rates_match_finite_differences(default_path):
 def test_rotation_r1_orthonormal_with_tangent_first(default_path):
     for _, s in interior_points(default_path, 3):
         p = default_path.evaluate(s)
-        r1 = rotation_inertial_to_sf(p.theta, p.psi)
+        r1 = np.array(sf_rows(p.theta, p.psi))
         np.testing.assert_allclose(r1 @ r1.T, np.eye(3), atol=1e-12)
         assert np.linalg.det(r1) == pytest.approx(1.0, abs=1e-12)
         np.testing.assert_allclose(r1[0], default_path.tangent(s), atol=1e-12)

@@ -59,10 +59,6 @@ class Reference(NamedTuple):
             raise ValueError('reference has non-finite values')
         return cls(*values, *rates[:len(_RATE_FIELDS)])
 
-    def to_named(self):
-        """(values, rates) lists in REFERENCE_FIELDS order: the inverse of from_named."""
-        return list(self.values()), list(self.rates())
-
 
 if Reference._fields[:len(REFERENCE_FIELDS)] != REFERENCE_FIELDS \
         or REFERENCE_FIELDS[:len(_RATE_FIELDS)] != _RATE_FIELDS:

@@ -66,19 +66,6 @@ class ActuatorMapping:
         return (self.thrust_coefficient, self.n_max, self.delta_max, v.M_uuds, v.N_uudr,
                 self.min_speed, self.reverse_thrust, v.prop_accel_max, v.fin_rate_max)
 
-    # --- limits in force space ---
-    def thrust_limits(self):
-        """(X_min, X_max), N: the thrust range of the propeller."""
-        return thrust_range(self.constants())
-
-    def fin_speed(self, u_r):
-        """The speed the fin laws use: max(|u_r|, min_speed), m/s."""
-        return fin_speed_of(float(u_r), self.constants())
-
-    def moment_limits(self, u_r):
-        """(|M|_max, |N|_max), N m: the fin moments at full deflection at speed u_r."""
-        return moment_range(float(u_r), self.constants())
-
     # --- force -> commands ---
     def map(self, X_tau, M_tau, N_tau, u_r):
         """ActuatorCommand for the demanded X_tau (N), M_tau, N_tau (N m) at relative

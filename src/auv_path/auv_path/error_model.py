@@ -3,8 +3,6 @@ attitude errors relative to the virtual target, expressed in {SF}."""
 
 import math
 
-import numpy as np
-
 from auv_common.angles import wrap_to_pi
 from auv_common.frames import body_to_ned
 
@@ -18,11 +16,6 @@ def sf_rows(theta_F, psi_F):
     return ((cp * ct, sp * ct, -st),
             (-sp, cp, 0.0),
             (cp * st, sp * st, ct))
-
-
-def rotation_inertial_to_sf(theta_F, psi_F):
-    """R1 as a 3x3 array. Orthonormal; its first row is the path tangent."""
-    return np.array(sf_rows(theta_F, psi_F))
 
 
 def ned_to_sf(vector, theta_F, psi_F):
