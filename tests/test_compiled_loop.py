@@ -15,6 +15,7 @@ from auv_batch.sweep import load_sweep, plant_vehicle, sample
 from auv_bringup.scenario import load_scenario
 from auv_common.params import config_dir
 from auv_common.vehicle_model import AttitudeSingularityError
+from auv_controller import autopilot, basmc
 
 SCENARIOS = os.path.join(config_dir(), 'scenarios')
 ROBUSTNESS = os.path.join(config_dir(), 'sweeps', 'robustness.yaml')
@@ -160,3 +161,33 @@ def test_a_compiled_function_s_name_follows_what_it_calls():
     assert fingerprint(make('x + 1.0', 2.0)) == base
     assert fingerprint(make('x + 1.5', 2.0)) != base
     assert fingerprint(make('x + 1.0', 3.0)) != base
+
+
+def odd_kernel(state, ref, eta, nu_r, dt, gains, model, mapping):
+    """basmc_step with a line numba cannot compile (a format spec in an f-string)."""
+    label = f'{dt:.3f}'
+    return basmc.basmc_step(state, ref, eta, nu_r, dt, gains, model, mapping) if label else None
+
+
+class OddBASMC(basmc.BASMC):
+    LAW = 'odd_basmc'
+    KERNEL = staticmethod(odd_kernel)
+
+
+@pytest.fixture
+def odd_basmc():
+    entry = autopilot.REGISTRY['basmc']
+    autopilot.register('odd_basmc', autopilot.LawEntry(entry.gains, entry.gains_from,
+                                                       OddBASMC, 'basmc', 'a test law'))
+    yield
+    autopilot.unregister('odd_basmc')
+
+
+def test_a_kernel_numba_cannot_compile_runs_the_python_steps_and_says_so(odd_basmc):
+    scenario = load_scenario(os.path.join(SCENARIOS, 'paper_method1.yaml'), overrides={
+        'autopilot': {'law': 'odd_basmc'}, 'runner': {'duration': 20.0}})
+    result, note = run_compiled(scenario)
+    assert note.startswith("the Python steps (BatchRun): the laws' kernels do not compile")
+    python = python_run(scenario)
+    assert result.status == python.status == 'duration'
+    assert np.array_equal(result.eta, python.eta) and len(result.t) == 201

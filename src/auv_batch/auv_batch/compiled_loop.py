@@ -44,6 +44,7 @@ import sys
 import time
 
 import numpy as np
+from numba.core.errors import NumbaError, UnsupportedBytecodeError
 
 from auv_batch import fast_plant
 from auv_batch.compile_source import compiled, method_function, with_globals
@@ -495,9 +496,15 @@ def run_compiled(scenario, plant_vehicle=None, stop_on_complete=None, catch=()):
         stop_on_complete = bool(scenario.runner['stop_at_path_end'])
     run = BatchRun(scenario, plant_vehicle=plant_vehicle, fast=True)
     reason = not_compiled(run, stop_on_complete)
-    if reason:
-        return run.run(stop_on_complete, catch), f'the Python steps (BatchRun): {reason}'
-    return compiled_result(run, stop_on_complete, catch), ''
+    if not reason:
+        try:
+            return compiled_result(run, stop_on_complete, catch), ''
+        except (NumbaError, UnsupportedBytecodeError) as error:   # a kernel numba cannot
+            # compile (numba's bytecode error is not one of its NumbaErrors)
+            first = str(error).strip().splitlines()[0]
+            reason = f'the laws\' kernels do not compile ({type(error).__name__}: {first})'
+            run = BatchRun(scenario, plant_vehicle=plant_vehicle, fast=True)  # fresh states
+    return run.run(stop_on_complete, catch), f'the Python steps (BatchRun): {reason}'
 
 
 def compiled_result(run, stop_on_complete=True, catch=()):

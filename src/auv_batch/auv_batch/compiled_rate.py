@@ -21,6 +21,7 @@ import os
 import resource
 import sys
 import time
+from concurrent.futures import ProcessPoolExecutor
 
 from auv_batch.batch import BatchRun, batch_metrics
 from auv_batch.compiled_loop import run_compiled
@@ -73,6 +74,40 @@ def measure(sweep, seeds):
     return times, first, notes
 
 
+def _pool_task(task):
+    """One run in a worker of `pool_rate`: (sweep, method, seed, way) -> its note."""
+    sweep, method, seed, way = task
+    return one_run(sweep, method, seed, way)[1]
+
+
+def pool_rate(sweep, seeds, way, workers):
+    """(runs, wall s, the workers' CPU s) of seeds x methods runs made `way` by a pool
+    of `workers` fresh processes (each loads numba's cache once, as a sweep's would)."""
+    tasks = [(sweep, method, seed, way) for seed in range(sweep.seed, sweep.seed + seeds)
+             for method in sweep.methods]
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.perf_counter()
+    with ProcessPoolExecutor(workers) as pool:
+        list(pool.map(_pool_task, tasks, chunksize=max(1, len(tasks) // (4 * workers))))
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return len(tasks), wall, cpu
+
+
+def pool_lines(sweep, seeds, workers):
+    """The lines of pool_rate for the compiled loop and BatchRun --fast."""
+    lines = [f'\nWith {workers} worker processes ({seeds} seeds x {len(sweep.methods)} '
+             'methods each; wall time on this machine as loaded, CPU of the workers):',
+             '| way | runs | wall s | runs/min (wall) | workers\' CPU per run (ms) |',
+             '|---|---|---|---|---|']
+    for way in WAYS[:2]:
+        runs, wall, cpu = pool_rate(sweep, seeds, way, workers)
+        lines.append(f'| {way} | {runs} | {wall:.1f} | {60.0 * runs / wall:.0f} | '
+                     f'{1e3 * cpu / runs:.0f} |')
+    return lines
+
+
 def report(times, first, notes):
     """The markdown lines of `measure`'s figures."""
     lines = ['| way | runs | CPU per run: setup, run, metrics (ms) | runs/min per core | '
@@ -101,6 +136,11 @@ def main(argv=None):
                                                         'robustness.yaml'))
     parser.add_argument('--seeds', type=int, default=5, help='seeds (runs per method and '
                         'way; default 5)')
+    parser.add_argument('--workers', type=int, default=0, help='also run the compiled loop '
+                        'and BatchRun --fast on a pool of this many processes (default 0: '
+                        'not)')
+    parser.add_argument('--pool-seeds', type=int, default=50, help='seeds of the pool runs '
+                        '(default 50)')
     args = parser.parse_args(argv)
     try:
         sweep = load_sweep(args.sweep)
@@ -112,6 +152,9 @@ def main(argv=None):
           f'three ways in turn in this process\n')
     for line in report(times, first, notes):
         print(line)
+    if args.workers > 0:
+        for line in pool_lines(sweep, args.pool_seeds, args.workers):
+            print(line)
     return 0
 
 
