@@ -7,7 +7,7 @@ a time; here every instant of the run is one compiled loop: the plant's RK4 (the
 of auv_batch.fast_plant), the virtual target (7) on the path's segments, the guidance
 law and the autopilot law, with the message round trips (Euler -> quaternion -> Euler)
 and the rows BatchResult holds. The maths is the project's own source compiled as it is
-(`compiled`: numba.njit applied to a function and to every plain function it calls):
+(auv_batch.compile_source.compiled: numba.njit of a function and of all it calls):
 
 - the laws' kernels: auv_guidance.ilos.improved_ilos_step with adaptive_los_output,
   classic_ilos_step with reference_from, projected_ilos.projected_ilos_step, and the
