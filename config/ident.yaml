@@ -8,28 +8,39 @@
     depth: 10.0                   # working depth
     depth_min: -1.0               # the band: outside it, abort (the start at 0 m is inside)
     depth_max: 40.0
-    time_limit: 1500.0            # s after the first instant: abort
+    time_limit: 4000.0            # s after the first instant: abort
     settle: 10.0                  # s straight and level before each manoeuvre
+    steady_time: 5.0              # s a response must stay within its tolerance
+    # The circles and the pitch steps are flown at the mission's speeds, u_rd and
+    # mission.loiter.speed (config/run.yaml, /**), at the rpm the ladder found for each.
+    # Durations of the manoeuvres that end when steady are their bounds.
     dive:
       rpm: 1000.0
-      duration: 40.0
-    rpm_ladder:
+      duration: 120.0             # bound
+      band: 0.5                   # m about the working depth
+      pitch_tol_deg: 0.5
+    rpm_ladder:                   # the trim pass: steady speed per rpm
       rpm: [500.0, 800.0, 1100.0, 1500.0, 1300.0, 700.0]
-      hold: 25.0
+      hold: 60.0                  # bound
+      speed_tol: 0.01             # m/s
     circles:
-      rpm: 1000.0
       rudder_fraction: [0.3, 0.6, 1.0]   # of the fin limit, each to both sides
-      hold: 40.0
+      hold: 400.0                 # bound
+      turn_deg: 360.0             # heading change of a full-rudder circle (f of it at f)
+      rate_tol_deg: 0.1           # deg/s
     zigzag:
       rpm: 1000.0
       angles_deg: [10.0, 20.0]    # 10/10 and 20/20 (the rudder clipped to the fin limit)
       switches: 4
-      timeout: 80.0
+      timeout: 60.0               # bound of the first leg
+      leg_factor: 4.0             # bound of a later leg, times the first
     pitch_steps:
-      rpm: 1000.0
       stern_deg: [5.0, -5.0, 10.0, -10.0]
       hold: 4.0
       recover: 15.0
+      steady_max: 60.0            # bound of the full stern-plane dive and climb
+      pitch_tol_deg: 2.0          # of the flight-path elevation over 2 steady_time
+      margin: 3.0                 # m: a dive or climb ends this close to the depth band
     depth_steps:
       rpm: 1200.0
       depths: [16.0, 10.0]

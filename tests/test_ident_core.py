@@ -84,8 +84,8 @@ def test_the_depth_band_and_the_time_limit_abort():
 
 
 def test_a_bad_plan_is_refused_naming_the_parameter():
-    with pytest.raises(ValueError, match='circles.rpm'):
-        schedule(**{'circles.rpm': 2000.0})
+    with pytest.raises(ValueError, match='zigzag.rpm'):
+        schedule(**{'zigzag.rpm': 2000.0})
     with pytest.raises(ValueError, match='depth_min < depth < depth_max'):
         schedule(depth=50.0)
     with pytest.raises(ValueError, match='depth_steps.depths'):
@@ -103,8 +103,15 @@ def test_the_manoeuvres_stay_in_their_band_and_end_with_the_safe_command(nominal
     z = samples.eta[:, 2]
     assert z.max() < 20.0 and abs(z[samples.t > 40.0] - 10.0).min() < 0.5
     # the depth loop holds the working depth in the circles (within 1 m)
-    assert samples.t[-1] == pytest.approx(m.duration, rel=0.2)
-    assert np.degrees(np.abs(samples.eta[:, 4])).max() < 30.0
+    # every manoeuvre settled, well within its bound
+    assert m.unsettled == [] and samples.t[-1] < 0.5 * m.duration
+    # pitch within 30 deg but in the full stern-plane climb and dive (their steady pitch)
+    full = np.zeros(len(samples), bool)
+    for f in m.flown:
+        if f.kind == 'steady_stern':
+            full |= (samples.t >= f.start) & (samples.t <= f.end)
+    pitch = np.degrees(np.abs(samples.eta[:, 4]))
+    assert pitch[~full].max() < 30.0 and pitch[full].max() < 45.0
 
 
 # Hidden plants over the ranges: thrust 0.5-2x, fin lift 0.5-2x, yaw damping
@@ -136,9 +143,8 @@ def test_manoeuvres_then_identify_give_turn_radius_and_speed_within_10_percent(n
     # what the plant did on the 1500 rpm step, 25 s on, is the predicted steady speed
     # (it heels on its propeller torque and runs the depth loop's stern plane: ~3 % slower
     # than straight and level)
-    names = [s.name for s in m.segments]
-    end = sum(s.duration + s.settle for s in m.segments[:names.index('rpm 1500') + 1])
-    index = np.searchsorted(samples.t, m.t0 + end) - 2
+    end = next(f.end for f in m.flown if f.name == 'rpm 1500')
+    index = np.searchsorted(samples.t, end) - 2
     assert samples.nu_r[index, 0] == pytest.approx(steady_speed(result.vehicle, 1500.0),
                                                    rel=0.05)
     fitted = {c.name: c for c in result.coefficients}

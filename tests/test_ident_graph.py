@@ -94,8 +94,8 @@ def test_with_a_drivers_rate_on_the_wall_clock(launcher, ros_node, tmp_path):
             'circles.rudder_fraction': [1.0], 'circles.hold': 3.0,
             'zigzag.angles_deg': [10.0], 'zigzag.switches': 1, 'zigzag.timeout': 3.0,
             'pitch_steps.stern_deg': [5.0], 'pitch_steps.hold': 1.0,
-            'pitch_steps.recover': 1.0, 'depth_steps.depths': [6.0],
-            'depth_steps.hold': 1.0}
+            'pitch_steps.recover': 1.0, 'pitch_steps.steady_max': 1.0,
+            'depth_steps.depths': [6.0], 'depth_steps.hold': 1.0}
     bag = tmp_path / 'bag'
     maneuvers = launcher.start('auv_ident', 'maneuvers', parameters={**plan,
                                                                       'output': str(bag)})

@@ -5,8 +5,12 @@ Reads each bag (auv_bag.bag_reader), fits the coefficients of auv_ident.fit agai
 described vehicle (`--prior FILE`, a parameter file with `vehicle.*` in `/**`; default
 config/remus100.yaml), prints each coefficient with its 95 % confidence interval, the
 fit's residuals per degree of freedom and what the identified model predicts (steady
-speed at the nominal rpm, turn radius at full rudder at u_rd), writes the parameter file
-`/**: ros__parameters: vehicle: ...` that nodes and scenarios take as it is, and with
+speed at the nominal rpm, turn radius at full rudder at u_rd), the turn and vertical
+radius, climb and dive MEASURED at each speed of the plan (auv_ident.measure, the plan's
+segments found again by replaying the schedule, `--plan FILE`) beside the model's, and
+each manoeuvre that did not settle; writes the parameter file
+`/**: ros__parameters: vehicle: ...` that nodes and scenarios take as it is (the
+measured figures in its `# maneuvering.*` comment lines), and with
 `--plots DIR` the measured against the predicted generalized forces.
 Bad input: one line naming what is wrong, exit code 2.
 """
@@ -29,8 +33,10 @@ from auv_common import propeller  # noqa: E402
 from auv_common.params import (ConfigError, node_defaults, read_parameter_file,  # noqa: E402
                                vehicle_from_parameters)
 from auv_common.vehicle import VehicleParams  # noqa: E402
+from auv_ident import measure  # noqa: E402
 from auv_ident.fit import FITTED, fit  # noqa: E402
 from auv_ident.samples import from_run  # noqa: E402
+from auv_ident.schedule import Maneuvers, plan_from_parameters  # noqa: E402
 from auv_ident.simulate import predict_windows  # noqa: E402
 from auv_path.feasibility import maneuver_limits  # noqa: E402
 
@@ -54,9 +60,10 @@ def predictions(vehicle, u_rd):
             'dive at full stern plane, deg': math.degrees(limits.dive)}
 
 
-def parameter_yaml(result, sources):
+def parameter_yaml(result, sources, figures=None):
     """The text of the parameter file of the identified vehicle: every vehicle.* (fitted
-    ones with their interval and the prior as a comment)."""
+    ones with their interval and the prior as a comment), and the figures measured per
+    speed (auv_ident.measure.table) as its `# maneuvering.*` comment lines."""
     fitted = {c.name: c for c in result.coefficients}
     lines = ['# The vehicle identified by python -m auv_ident.identify from',
              *[f'#   {s}' for s in sources],
@@ -72,6 +79,8 @@ def parameter_yaml(result, sources):
             interval = f'on bound {c.bound}' if c.bound else f'+- {c.ci95:.3g}'
             line = f'{line:<44s} # {interval}, prior {c.prior:g}'
         lines.append(line)
+    if figures:
+        lines += measure.table_lines(figures)
     return '\n'.join(lines) + '\n'
 
 
@@ -143,6 +152,47 @@ def report(result, u_rd):
     return '\n'.join(out)
 
 
+def measured_report(result, figures):
+    """Lines: per speed, the turn and vertical radius, climb and dive measured on the
+    manoeuvres beside the identified model's prediction (auv_path.feasibility), and each
+    manoeuvre whose response did not settle."""
+    out = ['', 'measured on the manoeuvres (steady track) against the identified model, a '
+           'fin at its limit:',
+           f'{"speed m/s":<10s}{"turn radius m":>20s}{"vertical radius m":>20s}'
+           f'{"climb deg":>18s}{"dive deg":>18s}']
+    for k, speed in enumerate(figures['speeds']):
+        model = maneuver_limits(result.vehicle, speed)
+        pairs = ((figures['turn_radius'][k], model.turn_radius),
+                 (figures['vertical_radius'][k], model.pitch_radius),
+                 (figures['climb_deg'][k], math.degrees(model.climb)),
+                 (figures['dive_deg'][k], math.degrees(model.dive)))
+        cells = [f'{f"{got:.2f} / {want:.2f}":>{width}s}'
+                 for (got, want), width in zip(pairs, (20, 20, 18, 18))]
+        out.append(f'{speed:<10g}' + ''.join(cells))
+    out.append('(measured / model)')
+    for line in figures['unsettled']:
+        out.append(f'did not settle (its figures left out): {line}')
+    return out
+
+
+def flown_of(samples, prior, plan):
+    """What the plan `plan` (the maneuvers node's parameters) flew in `samples`: the
+    schedule replayed over the recorded instants (auv_ident.measure.replay)."""
+    segments, loops, settings = plan_from_parameters(plan, prior, 'the plan')
+    return measure.replay(samples, Maneuvers(segments, loops, **settings))
+
+
+def plan_values(path):
+    """The maneuvers parameters of the plan flown: config/ident.yaml's, with the /** and
+    /**/maneuvers sections of `path` (None: as they are)."""
+    values = node_defaults('maneuvers')
+    if path is not None:
+        nodes = read_parameter_file(path)
+        for section in ('/**', '/**/maneuvers', 'maneuvers', '/maneuvers'):
+            values.update(nodes.get(section, {}))
+    return values
+
+
 def plot(result, folder, samples=()):
     """<folder>/forces.png: per degree of freedom, the measured M nu_r' against the
     identified model's F over the instants; <folder>/predictions.png: u_r, w_r, q, r
@@ -212,6 +262,9 @@ def main(argv=None):
                         'value (default 1.0)')
     parser.add_argument('--u-rd', type=float, default=None, help='speed of the turn-radius '
                         'prediction, m/s (default: u_rd of config/run.yaml)')
+    parser.add_argument('--plan', metavar='FILE', help='parameter file of the manoeuvres '
+                        'flown (its /** and /**/maneuvers sections; default '
+                        'config/ident.yaml): their segments are found again in the bags')
     parser.add_argument('--plots', metavar='DIR', help='write the measured-against-'
                         'predicted figure here')
     args = parser.parse_args(argv)
@@ -224,12 +277,16 @@ def main(argv=None):
         prior = load_prior(args.prior)
         samples = [from_run(read_run(bag), prior) for bag in args.bags]
         result = fit(samples, prior, prior_sd=args.prior_sd)
-    except (BagError, ValueError) as error:
+        plan = plan_values(args.plan)
+        figures = measure.table([(s, flown_of(s, prior, plan)) for s in samples],
+                                float(plan['steady_time']))
+    except (BagError, ConfigError, ValueError) as error:
         print(f'identify: {error}', file=sys.stderr)
         return 2
-    print(report(result, u_rd))
+    print('\n'.join([report(result, u_rd), *measured_report(result, figures)]))
     with open(args.output, 'w', encoding='utf-8') as stream:
-        stream.write(parameter_yaml(result, [os.path.abspath(b) for b in args.bags]))
+        stream.write(parameter_yaml(result, [os.path.abspath(b) for b in args.bags],
+                                    figures))
     print(f'\nwrote {args.output}')
     if args.plots:
         paths, errors = plot(result, args.plots, samples)

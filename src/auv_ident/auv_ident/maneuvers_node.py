@@ -95,6 +95,7 @@ class ManeuversNode(GraphNode):
         self.actuator_pub = create_publisher(self, interfaces.ACTUATOR_CMD, JointState)
         self.answered_ns = None     # stamp of the last command sent
         self.segment = None
+        self.told = 0               # schedule.flown entries already looked at
         mode = params['sync_mode']
         for topic in (*RECORDED, interfaces.ACTUATOR_CMD):
             self.bag.add_topic(self.get_namespace().rstrip('/') + '/' + topic.name,
@@ -113,7 +114,7 @@ class ManeuversNode(GraphNode):
         self.health = Health(self, 'auv_ident/maneuvers', params['health_period'])
         self.health.watch(self.inputs)
         self.get_logger().info(f'maneuvers: {len(self.schedule.segments)} segments, '
-                               f'{self.schedule.duration:.0f} s planned; recording to '
+                               f'{self.schedule.duration:.0f} s at most; recording to '
                                f'{self.bag.bag_dir}')
 
     def configure(self, values):
@@ -142,15 +143,25 @@ class ManeuversNode(GraphNode):
             outputs = self._send(stamp_ns, SAFE)
             self.finish(1, f'aborted: {error}')
             return outputs
+        self._say_unsettled()
         if command.segment != self.segment and command.segment:
             self.segment = command.segment
-            self.get_logger().info(f't = {stamp_ns * 1e-9:.1f} s: {command.segment}')
+            self.get_logger().info(f't = {stamp_ns * 1e-9:.1f} s: {command.segment} at '
+                                   f'{command.rpm:.0f} rpm')
         if self.schedule.done:
             self.get_logger().info(f'manoeuvres done at t = {stamp_ns * 1e-9:.1f} s; safe '
                                    'command sent')
             self.finish(0, f'done: bag {self.bag.bag_dir}')
             return self._send(stamp_ns, SAFE)
         return self._send(stamp_ns, command)
+
+    def _say_unsettled(self):
+        """One warning per manoeuvre that ended without its response settling."""
+        while self.told < len(self.schedule.flown):
+            flown = self.schedule.flown[self.told]
+            self.told += 1
+            if not flown.settled:
+                self.get_logger().warning(f'{flown.name}: did not settle: {flown.note}')
 
     def on_shutdown(self):
         """The safe command (unless the last command sent was), acknowledged, then the bag

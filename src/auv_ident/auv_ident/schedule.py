@@ -4,24 +4,41 @@ No ROS here: the maneuvers node (auv_ident.maneuvers_node) and the batch driver
 (auv_ident.simulate) call the same `Maneuvers.command(t, eta, nu_r)` once per instant.
 The schedule is a list of `Segment`s, flown in order:
 
-1. dive: to the working depth with the depth-holding loop;
-2. rpm ladder: each rpm of `rpm_ladder.rpm` held for `rpm_ladder.hold` s, fins by the
-   depth loop, heading held (thrust map and surge drag from the steady speeds and the
-   accelerations between them);
-3. turning circles: each rudder angle of `circles.rudder_fraction` (of the fin limit)
-   to one side then the other, `circles.hold` s each (yaw damping and rudder
-   effectiveness; sway from the drift angle);
+1. dive: to the working depth with the depth-holding loop, until steady;
+2. rpm ladder, the trim pass: each rpm of `rpm_ladder.rpm` until its speed is steady,
+   depth and heading held (thrust map and surge drag; the steady speed of each rpm);
+3. at each of the mission's speeds (u_rd and mission.loiter.speed), at the rpm the
+   ladder gives it (`trim_rpm`: interpolated between the steps): turning circles, each
+   rudder angle of `circles.rudder_fraction` (of the fin limit) to one side then the
+   other, until the yaw rate is steady and the heading has turned fraction *
+   `circles.turn_deg` (yaw damping and rudder effectiveness; sway from the drift angle;
+   the full-rudder ones give the measured turn radius, auv_ident.measure);
 4. zig-zags `zigzag.angles_deg` (10/10, 20/20: the rudder angle and the heading change
    that reverses it, the rudder clipped to the fin limit), `zigzag.switches` reversals;
-5. pitch steps: the stern plane held at each angle of `pitch_steps.stern_deg` for
-   `pitch_steps.hold` s, then `pitch_steps.recover` s of depth holding (pitch damping,
-   stern-plane effectiveness, the restoring moment z_g W);
+5. at each speed, pitch steps: the stern plane held at each angle of
+   `pitch_steps.stern_deg` for `pitch_steps.hold` s, then `pitch_steps.recover` s of
+   depth holding (pitch damping, stern-plane effectiveness, the restoring moment z_g W);
+   then the stern plane at its limit, nose down then nose up, until the flight-path
+   elevation is steady (the measured dive and climb, and vertical radius), each
+   followed by a recovery;
 6. depth steps: the depth loop's reference stepped through `depth_steps.depths`.
 
-Before every manoeuvre `settle` s of straight, depth-held running at its rpm. Straight
-runs (the dive, the ladder, the settles, the pitch and depth steps) hold the heading
-they start on: rudder = sign (k_psi (psi - psi_ref) + k_r r), sign = -sign(N_uudr) (a
-heeled vehicle, on its propeller torque, turns otherwise). Safety
+Before every manoeuvre `settle` s of straight, depth-held running at its rpm.
+
+The plan adapts to the vehicle: a manoeuvre of ADAPTIVE kind ends when its response
+has stayed within its tolerance over the last `steady_time` s (dive: depth and pitch,
+within `dive.band` of the working depth; ladder: the surge speed; circle: the yaw rate,
+and the heading turned; full stern plane: the elevation of the track over 2
+`steady_time` s), or at its bound (its duration parameter), and is then recorded as not
+settled, with why (`Maneuvers.flown`, `Maneuvers.unsettled`; the node logs it, identify
+reports it). A zig-zag's first leg is bounded by `zigzag.timeout`, each later one by
+`zigzag.leg_factor` times the first leg's time. A full stern-plane step also ends, not
+settled, `pitch_steps.margin` m from the depth band. FIXED kinds (pitch steps,
+recoveries, depth steps) last their duration.
+
+Straight runs (the dive, the ladder, the settles, the pitch and depth steps) hold the
+heading they start on: rudder = sign (k_psi (psi - psi_ref) + k_r r), sign =
+-sign(N_uudr) (a heeled vehicle, on its propeller torque, turns otherwise). Safety
 (`check`): a depth outside `[depth_min, depth_max]` or more than `time_limit` s since the
 start aborts; the caller then commands `SAFE` (propeller stopped, fins neutral), as it
 does at the end.
@@ -58,8 +75,8 @@ class Abort(Exception):
 
 
 class Segment(NamedTuple):
-    """One manoeuvre: `kind` in ('hold', 'zigzag', 'stern', 'depth'), its rpm, rudder
-    and stern angle (rad), depth reference (m), duration (s; a zigzag's time limit),
+    """One manoeuvre: `kind` in ADAPTIVE (it ends when steady, `duration` its bound) or
+    FIXED (`duration` s), its rpm, rudder and stern angle (rad), depth reference (m),
     the zigzag's heading change (rad) and reversals, and `settle` s of straight running
     before it."""
 
@@ -73,6 +90,9 @@ class Segment(NamedTuple):
     angle: float = 0.0
     switches: int = 0
     settle: float = 0.0
+    speed: float = math.nan     # m/s: the rpm is the trim pass's for it (rpm nan)
+    turn: float = 0.0           # circle: heading change it needs, rad
+    measure: str = ''           # '', 'trim', 'turn', 'climb', 'dive': what it measures
 
 
 class HeadingLoop(NamedTuple):
@@ -112,7 +132,13 @@ def _spec(description, unit='', kind=ANY, **bounds):
 
 # The manoeuvres' parameters (the maneuvers node declares them with its own): the
 # numbers' bounds here, the vehicle's limits (rpm, fin angles) in plan_from_parameters.
+# A manoeuvre "settles" when its response has stayed within its tolerance over the last
+# `steady_time` s; its duration parameter is then a bound (module docstring).
 PARAMETERS = Schema({
+    'u_rd': _spec("the mission's speed (config/run.yaml): the circles and the pitch and "
+                  'steady climb and dive steps are flown at it', 'm/s', FLOAT, **POSITIVE),
+    'mission.loiter.speed': _spec("the loiter speed (config/run.yaml): the circles and "
+                                  'steps are flown at it too', 'm/s', FLOAT, **POSITIVE),
     'depth': _spec('working depth of the manoeuvres (NED, positive down)', 'm', FLOAT),
     'depth_min': _spec('shallowest depth allowed: above it the manoeuvres abort', 'm',
                        FLOAT),
@@ -121,28 +147,50 @@ PARAMETERS = Schema({
                         FLOAT, **POSITIVE),
     'settle': _spec('straight, depth-held running before each manoeuvre', 's', FLOAT,
                     low=0.0),
+    'steady_time': _spec('a response is steady when it stays within its tolerance this '
+                         'long', 's', FLOAT, **POSITIVE),
     'dive.rpm': _spec('rpm of the dive to the working depth'),
-    'dive.duration': _spec('duration of the dive to the working depth', 's', FLOAT,
+    'dive.duration': _spec('longest the dive may take (then: not settled)', 's', FLOAT,
                            **POSITIVE),
-    'rpm_ladder.rpm': _spec('rpm steps of the ladder (depth and heading held)'),
-    'rpm_ladder.hold': _spec('time each rpm step is held', 's', FLOAT, **POSITIVE),
-    'circles.rpm': _spec('rpm of the turning circles'),
+    'dive.band': _spec('the dive is steady within this of the working depth, its depth '
+                       'varying less than this', 'm', FLOAT, **POSITIVE),
+    'dive.pitch_tol_deg': _spec('the dive is steady when its pitch varies less than this',
+                                'deg', FLOAT, **POSITIVE),
+    'rpm_ladder.rpm': _spec('rpm steps of the ladder (depth and heading held): the trim '
+                            'pass, steady speed per rpm'),
+    'rpm_ladder.hold': _spec('longest each rpm step may take (then: not settled)', 's',
+                             FLOAT, **POSITIVE),
+    'rpm_ladder.speed_tol': _spec('an rpm step is steady when its speed varies less than '
+                                  'this', 'm/s', FLOAT, **POSITIVE),
     'circles.rudder_fraction': _spec('rudder angles of the circles, fractions of the fin '
                                      'limit (each flown to one side, then the other)'),
-    'circles.hold': _spec('time each turning circle is held', 's', FLOAT, **POSITIVE),
+    'circles.hold': _spec('longest each turning circle may take (then: not settled)', 's',
+                          FLOAT, **POSITIVE),
+    'circles.turn_deg': _spec('heading change of a full-rudder circle (a fraction f of the '
+                              'rudder: f times it)', 'deg', FLOAT, **POSITIVE),
+    'circles.rate_tol_deg': _spec('a circle is steady when its yaw rate varies less than '
+                                  'this', 'deg/s', FLOAT, **POSITIVE),
     'zigzag.rpm': _spec('rpm of the zig-zags'),
     'zigzag.angles_deg': _spec('zig-zags: rudder angle = heading change that reverses it, '
                                'deg (the rudder clipped to the fin limit)'),
     'zigzag.switches': _spec('rudder reversals of each zig-zag', kind=INT, low=1),
-    'zigzag.timeout': _spec('longest a zig-zag may take (then the next manoeuvre)', 's',
-                            FLOAT, **POSITIVE),
-    'pitch_steps.rpm': _spec('rpm of the pitch steps'),
+    'zigzag.timeout': _spec('longest the first leg of a zig-zag may take (then: not '
+                            'settled, the next manoeuvre)', 's', FLOAT, **POSITIVE),
+    'zigzag.leg_factor': _spec('longest each later leg may take, times the first leg',
+                               '', FLOAT, **POSITIVE),
     'pitch_steps.stern_deg': _spec('stern-plane angles held open loop, deg (clipped to the '
                                    'fin limit)'),
     'pitch_steps.hold': _spec('time each stern-plane angle is held', 's', FLOAT,
                               **POSITIVE),
     'pitch_steps.recover': _spec('depth holding after each pitch step', 's', FLOAT,
                                  **POSITIVE),
+    'pitch_steps.steady_max': _spec('longest a full stern-plane climb or dive may take '
+                                    '(then: not settled)', 's', FLOAT, **POSITIVE),
+    'pitch_steps.pitch_tol_deg': _spec('a full stern-plane climb or dive is steady when its '
+                                       'flight-path elevation (over 2 steady_time) varies '
+                                       'less than this', 'deg', FLOAT, **POSITIVE),
+    'pitch_steps.margin': _spec('a climb or dive ends (not settled) this close to the '
+                                'depth band', 'm', FLOAT, **POSITIVE),
     'depth_steps.rpm': _spec('rpm of the depth steps'),
     'depth_steps.depths': _spec('depth references stepped through, m'),
     'depth_steps.hold': _spec('time each depth reference is held', 's', FLOAT, **POSITIVE),
@@ -164,8 +212,9 @@ PARAMETERS = Schema({
 class _Values:
     """The node's flat parameters read with their checks: ValueError naming the parameter."""
 
-    def __init__(self, values, rpm_max, source):
+    def __init__(self, values, rpm_max, source, sign_s=1.0):
         self.values, self.rpm_max, self.source = values, rpm_max, source
+        self.sign_s = sign_s     # -sign(M_uuds): the depth loop's stern-plane sign
 
     def number(self, key):
         """The value of `key` checked against its Spec (the project's number check)."""
@@ -189,15 +238,23 @@ class _Values:
         return items
 
 
-def _circles(read, depth, settle, fin_max):
-    """Turning circles: each rudder fraction to one side then the other."""
-    rpm, hold = read.rpms('circles.rpm')[0], read.number('circles.hold')
+def _speeds(read):
+    """The mission's speeds (u_rd, the loiter speed), each once, in increasing order."""
+    return sorted({read.number('u_rd'), read.number('mission.loiter.speed')})
+
+
+def _circles(read, speed, depth, settle, fin_max):
+    """Turning circles at `speed`: each rudder fraction to one side then the other, until
+    the yaw rate is steady and the heading has turned fraction * circles.turn_deg."""
+    hold, turn = read.number('circles.hold'), math.radians(read.number('circles.turn_deg'))
     segments = []
     for fraction in read.angles('circles.rudder_fraction', 1.0):
         for side in (1.0, -1.0):
             rudder = side * abs(fraction) * fin_max
-            segments.append(Segment(f'circle {math.degrees(rudder):+.1f} deg', 'hold', rpm,
-                                    hold, rudder=rudder, depth=depth, settle=settle))
+            segments.append(Segment(
+                f'circle {math.degrees(rudder):+.1f} deg at {speed:g} m/s', 'circle',
+                math.nan, hold, rudder=rudder, depth=depth, settle=settle, speed=speed,
+                turn=abs(fraction) * turn, measure='turn' if abs(fraction) == 1.0 else ''))
     return segments
 
 
@@ -215,16 +272,29 @@ def _zigzags(read, depth, settle, fin_max):
     return segments
 
 
-def _pitch_steps(read, depth, settle, fin_max):
-    """Pitch steps: each stern-plane angle held open loop, then depth holding."""
-    rpm, hold = read.rpms('pitch_steps.rpm')[0], read.number('pitch_steps.hold')
-    recover = read.number('pitch_steps.recover')
+def _pitch_steps(read, speed, depth, settle, fin_max):
+    """Pitch steps at `speed`: each stern-plane angle held open loop, then depth holding;
+    then the stern plane at its limit each way until the pitch is steady (the climb and
+    the dive)."""
+    hold, recover = read.number('pitch_steps.hold'), read.number('pitch_steps.recover')
+    steady_max, sign = read.number('pitch_steps.steady_max'), read.sign_s
+    at = f' at {speed:g} m/s'
     segments = []
     for stern in read.angles('pitch_steps.stern_deg'):
         delta = max(-fin_max, min(fin_max, math.radians(stern)))
-        segments.append(Segment(f'stern {math.degrees(delta):+.1f} deg', 'stern', rpm, hold,
-                                stern=delta, depth=depth, settle=settle))
-        segments.append(Segment('recover', 'hold', rpm, recover, depth=depth))
+        segments.append(Segment(f'stern {math.degrees(delta):+.1f} deg{at}', 'stern',
+                                math.nan, hold, stern=delta, depth=depth, settle=settle,
+                                speed=speed))
+        segments.append(Segment('recover' + at, 'hold', math.nan, recover, depth=depth,
+                                speed=speed))
+    for what, nose_up in (('dive', -1.0), ('climb', 1.0)):
+        # nose up: the stern plane that the depth loop gives a pitch error of -1 rad
+        delta = -nose_up * sign * fin_max
+        segments.append(Segment(f'{what} at full stern plane{at}', 'steady_stern', math.nan,
+                                steady_max, stern=delta, depth=depth, settle=settle,
+                                speed=speed, measure=what))
+        segments.append(Segment('recover' + at, 'hold', math.nan, recover, depth=depth,
+                                speed=speed))
     return segments
 
 
@@ -240,61 +310,173 @@ def _depth_steps(read, lo, hi):
     return segments
 
 
+class Steadiness(NamedTuple):
+    """When a response is steady (module docstring): the window (s) and tolerances."""
+
+    time: float          # s
+    band: float          # m: dive, about the working depth and depth range
+    pitch: float         # rad: range of the pitch (dive)
+    speed: float         # m/s: range of the surge speed (rpm ladder)
+    rate: float          # rad/s: range of the yaw rate (circles)
+    leg_factor: float    # zig-zag: a later leg's limit, times the first leg
+    margin: float        # m: a full stern-plane step ends this close to the depth band
+    elevation: float     # rad: range of the flight-path elevation (full stern plane)
+
+
+def _steadiness(read):
+    number = read.number
+    return Steadiness(number('steady_time'), number('dive.band'),
+                      math.radians(number('dive.pitch_tol_deg')),
+                      number('rpm_ladder.speed_tol'),
+                      math.radians(number('circles.rate_tol_deg')),
+                      number('zigzag.leg_factor'), number('pitch_steps.margin'),
+                      math.radians(number('pitch_steps.pitch_tol_deg')))
+
+
+def _loops(read, vehicle):
+    number = read.number
+    heading = HeadingLoop(number('heading_hold.k_psi'), number('heading_hold.k_r'),
+                          -math.copysign(1.0, vehicle.N_uudr))
+    loop = DepthLoop(number('depth_hold.k_z'), math.radians(number('depth_hold.pitch_max_deg')),
+                     number('depth_hold.k_theta'), number('depth_hold.k_q'), read.sign_s)
+    return loop, heading
+
+
 def plan_from_parameters(values, vehicle, source='maneuvers parameters'):
     """(segments, (DepthLoop, HeadingLoop), settings) from the node's flat parameters and
     the vehicle's limits (fin_angle_max, prop_rpm_max, the signs of M_uuds and N_uudr).
     ValueError naming the parameter for a value out of its range."""
     fin_max = vehicle.fin_angle_max
-    read = _Values(values, vehicle.prop_rpm_max, source)
+    read = _Values(values, vehicle.prop_rpm_max, source, -math.copysign(1.0, vehicle.M_uuds))
     number = read.number
     depth, lo, hi = number('depth'), number('depth_min'), number('depth_max')
     if not lo < depth < hi:
         raise ValueError(f'{source}: depth_min < depth < depth_max must hold, got '
                          f'{lo!r} < {depth!r} < {hi!r}')
     settle = number('settle')
-    segments = [Segment('dive', 'hold', read.rpms('dive.rpm')[0], number('dive.duration'),
+    segments = [Segment('dive', 'dive', read.rpms('dive.rpm')[0], number('dive.duration'),
                         depth=depth)]
     hold = number('rpm_ladder.hold')
     for rpm in read.rpms('rpm_ladder.rpm'):
-        segments.append(Segment(f'rpm {rpm:g}', 'hold', rpm, hold, depth=depth))
-    segments += _circles(read, depth, settle, fin_max)
+        segments.append(Segment(f'rpm {rpm:g}', 'ladder', rpm, hold, depth=depth,
+                                measure='trim'))
+    speeds = _speeds(read)
+    for speed in speeds:
+        segments += _circles(read, speed, depth, settle, fin_max)
     segments += _zigzags(read, depth, settle, fin_max)
-    segments += _pitch_steps(read, depth, settle, fin_max)
+    for speed in speeds:
+        segments += _pitch_steps(read, speed, depth, settle, fin_max)
     segments += _depth_steps(read, lo, hi)
-    heading = HeadingLoop(number('heading_hold.k_psi'),
-                          number('heading_hold.k_r'),
-                          -math.copysign(1.0, vehicle.N_uudr))
-    loop = DepthLoop(number('depth_hold.k_z'), math.radians(number('depth_hold.pitch_max_deg')),
-                     number('depth_hold.k_theta'), number('depth_hold.k_q'),
-                     -math.copysign(1.0, vehicle.M_uuds))
-    return segments, (loop, heading), {'depth_min': lo, 'depth_max': hi,
-                            'time_limit': number('time_limit'), 'fin_max': fin_max}
+    return segments, _loops(read, vehicle), {
+        'depth_min': lo, 'depth_max': hi, 'time_limit': number('time_limit'),
+        'fin_max': fin_max, 'rpm_max': vehicle.prop_rpm_max, 'steady': _steadiness(read)}
+
+
+ADAPTIVE = ('dive', 'ladder', 'circle', 'zigzag', 'steady_stern')   # end when steady
+FIXED = ('hold', 'stern', 'depth')                                   # end after duration
+
+
+class Flown(NamedTuple):
+    """A manoeuvre as flown: its segment's name, kind, speed and measure, the rpm flown,
+    its start (after its settle) and end (s), whether its response settled (FIXED ones:
+    always) and, if not, why; `trim` the steady speed of an rpm step (m/s, else nan)."""
+
+    name: str
+    kind: str
+    speed: float
+    measure: str
+    rpm: float
+    start: float
+    end: float
+    settled: bool
+    note: str = ''
+    trim: float = math.nan
+
+
+def trim_rpm(trim, speed, rpm_max):
+    """The rpm of `speed` (m/s) from the trim pass [(rpm, steady speed)]: interpolated
+    between the steps, beyond them proportional to the nearest one (the speed grows
+    about linearly with the rpm), at most rpm_max. ValueError without any step."""
+    steps = sorted((u, rpm) for rpm, u in trim if math.isfinite(u) and u > 0.0)
+    if not steps:
+        raise ValueError('no steady speed on the rpm ladder: the rpm of a speed is unknown')
+    speeds, rpms = [u for u, _ in steps], [r for _, r in steps]
+    if speed <= speeds[0]:
+        rpm = rpms[0] * speed / speeds[0]
+    elif speed >= speeds[-1]:
+        rpm = rpms[-1] * speed / speeds[-1]
+    else:
+        k = next(i for i in range(1, len(speeds)) if speeds[i] >= speed)
+        w = (speed - speeds[k - 1]) / (speeds[k] - speeds[k - 1])
+        rpm = rpms[k - 1] + w * (rpms[k] - rpms[k - 1])
+    return min(rpm, rpm_max)
+
+
+class _Window:
+    """The last `length` s of a response: steady when it spans `length` s and each
+    quantity's range is within its tolerance."""
+
+    def __init__(self, length):
+        self.length, self.items = length, []
+
+    def steady(self, t, values, tolerances):
+        self.items.append((t, values))
+        while t - self.items[0][0] > self.length:
+            self.items.pop(0)
+        if t - self.items[0][0] < self.length - 1e-9:
+            return False
+        columns = list(zip(*(v for _, v in self.items)))
+        return all(max(c) - min(c) <= tol for c, tol in zip(columns, tolerances))
+
+    def mean(self, index):
+        return sum(v[index] for _, v in self.items) / len(self.items)
 
 
 class Maneuvers:
     """Flies `segments` in order; `command(t, eta, nu_r)` once per instant (t in s,
-    increasing; eta = [x y z phi theta psi], nu_r = [u_r v_r w_r p q r])."""
+    increasing; eta = [x y z phi theta psi], nu_r = [u_r v_r w_r p q r]). `flown`: the
+    manoeuvres ended so far (Flown), `unsettled` those whose response did not settle."""
 
-    def __init__(self, segments, loops, depth_min, depth_max, time_limit, fin_max):
+    def __init__(self, segments, loops, depth_min, depth_max, time_limit, fin_max,
+                 rpm_max, steady):
         self.segments = list(segments)
         self.loop, self.heading = loops
-        self.psi_ref = None      # straight runs: the heading held (that of their start)
         self.depth_min, self.depth_max = depth_min, depth_max
-        self.time_limit = time_limit
-        self.fin_max = fin_max
+        self.time_limit, self.fin_max, self.rpm_max = time_limit, fin_max, rpm_max
+        self.steady = steady
         self.index = 0
         self.t0 = None           # first instant
-        self.seg_t0 = None       # start of the current segment (its settle included)
+        self.flown = []
+        self.trim = []           # [(rpm, steady speed m/s)] of the rpm ladder
+        self.done = False
+        self._reset(None)
+
+    def _reset(self, t):
+        """The state of a segment starting at t (its settle included)."""
+        self.seg_t0 = t
+        self.psi_ref = None      # straight runs: the heading held (that of their start)
         self.psi0 = None         # zig-zag: heading at its start
+        self.psi_last = None     # circle: the previous heading, and the change since
+        self.turned = 0.0
         self.rudder_sign = 1.0   # zig-zag: the rudder's side now
         self.response = 0.0      # zig-zag: sign of the heading change of a + rudder
         self.reversals = 0
-        self.done = False
+        self.legs = []           # zig-zag: the instants of its reversals
+        self.window = _Window(self.steady.time)
+        self.track = []          # full stern-plane steps: [(t, x, y, z)]
+        self.rpm = None          # the segment's rpm (a speed's: from the trim pass)
 
     @property
     def duration(self):
-        """The planned time, s (zig-zags at their time limit)."""
-        return sum(s.duration + s.settle for s in self.segments)
+        """The planned time at most, s (each manoeuvre at its bound; a zig-zag's legs at
+        the first leg's)."""
+        return sum(s.settle + s.duration * (1.0 + (s.switches * self.steady.leg_factor
+                                                   if s.kind == 'zigzag' else 0.0))
+                   for s in self.segments)
+
+    @property
+    def unsettled(self):
+        return [f for f in self.flown if not f.settled]
 
     def check(self, t, eta):
         """Abort unless the vehicle is in its depth band and within the time limit."""
@@ -305,51 +487,126 @@ class Maneuvers:
         if self.t0 is not None and t - self.t0 > self.time_limit:
             raise Abort(f'time limit {self.time_limit:g} s reached at t = {t:.2f} s')
 
-    def _next(self, t):
+    def _segment_rpm(self, seg):
+        if math.isfinite(seg.rpm):
+            return seg.rpm
+        try:
+            return trim_rpm(self.trim, seg.speed, self.rpm_max)
+        except ValueError as error:
+            raise Abort(f'{seg.name}: {error}') from None
+
+    def _next(self, t, settled, note=''):
+        seg = self.segments[self.index]
+        trim = self.window.mean(0) if seg.kind == 'ladder' and self.window.items else math.nan
+        if seg.kind == 'ladder':
+            self.trim.append((seg.rpm, trim))
+        self.flown.append(Flown(seg.name, seg.kind, seg.speed, seg.measure, self.rpm,
+                                self.seg_t0 + seg.settle, t, settled, note, trim))
         self.index += 1
-        self.seg_t0 = t
-        self.psi0 = None
-        self.psi_ref = None
-        self.reversals = 0
-        self.rudder_sign = 1.0
-        self.response = 0.0
+        self._reset(t)
         if self.index >= len(self.segments):
             self.done = True
 
     def command(self, t, eta, nu_r):
         """The Command of instant t (SAFE once done); raises Abort (the caller commands
         SAFE)."""
-        t = float(t)
+        t = self.now = float(t)
         if self.t0 is None:
             self.t0 = self.seg_t0 = t
         self.check(t, eta)
         while not self.done:
             seg = self.segments[self.index]
+            if self.rpm is None:
+                self.rpm = self._segment_rpm(seg)
             elapsed = t - self.seg_t0 - seg.settle
-            if elapsed >= seg.duration or (seg.kind == 'zigzag'
-                                           and self.reversals > seg.switches):
-                self._next(t)
-                continue
-            break
+            ended = None if elapsed < 0.0 else self._ended(seg, t, elapsed, eta, nu_r)
+            if ended is None:
+                break
+            self._next(t, *ended)
         if self.done:
             return SAFE
+        return self._command(seg, elapsed, eta, nu_r)
+
+    def _command(self, seg, elapsed, eta, nu_r):
         z, theta, psi = float(eta[2]), float(eta[4]), float(eta[5])
         q, r = float(nu_r[4]), float(nu_r[5])
         stern = self.loop.stern_plane(seg.depth, z, theta, q, self.fin_max)
-        straight = elapsed < 0.0 or (seg.kind != 'zigzag' and seg.rudder == 0.0)
-        if straight:
+        if elapsed < 0.0 or (seg.kind != 'zigzag' and seg.rudder == 0.0):
             if self.psi_ref is None:
                 self.psi_ref = psi
             rudder = self.heading.rudder(self.psi_ref, psi, r, self.fin_max)
         else:
             rudder = seg.rudder
         if elapsed < 0.0:        # settling: straight and level at the segment's rpm
-            return Command(seg.rpm, stern, rudder, f'{seg.name} (settle)')
-        if seg.kind == 'stern':
+            return Command(self.rpm, stern, rudder, f'{seg.name} (settle)')
+        if seg.kind in ('stern', 'steady_stern'):
             stern = seg.stern
         elif seg.kind == 'zigzag':
             rudder = self._zigzag(seg, psi)
-        return Command(seg.rpm, stern, rudder, seg.name)
+        return Command(self.rpm, stern, rudder, seg.name)
+
+    def _ended(self, seg, t, elapsed, eta, nu_r):
+        """None while `seg` goes on, else (settled, why not)."""
+        if seg.kind == 'zigzag':
+            return self._zigzag_ended(seg, t, elapsed)
+        steady = self._steady(seg, t, eta, nu_r)
+        if steady is True:
+            return True, ''
+        if steady:                  # a reason to stop before it settled
+            return False, steady
+        if elapsed >= seg.duration:
+            return (True, '') if seg.kind in FIXED else (
+                False, f'not steady after {seg.duration:g} s (its bound)')
+        return None
+
+    def _steady(self, seg, t, eta, nu_r):
+        """True once the response of `seg` is steady; a str to stop it unsettled; else
+        False."""
+        s, z, theta = self.steady, float(eta[2]), float(eta[4])
+        if seg.kind == 'dive':
+            return self.window.steady(t, (z, theta), (s.band, s.pitch)) \
+                and abs(z - seg.depth) <= s.band
+        if seg.kind == 'ladder':
+            return self.window.steady(t, (float(nu_r[0]),), (s.speed,))
+        if seg.kind == 'circle':
+            psi = float(eta[5])
+            if self.psi_last is not None:
+                self.turned += wrap_to_pi(psi - self.psi_last)
+            self.psi_last = psi
+            return self.window.steady(t, (float(nu_r[5]),), (s.rate,)) \
+                and abs(self.turned) >= seg.turn
+        if seg.kind == 'steady_stern':
+            if not self.depth_min + s.margin < z < self.depth_max - s.margin:
+                return (f'within {s.margin:g} m of the depth band at {z:.1f} m before its '
+                        'pitch was steady')
+            return self.window.steady(t, (self._elevation(t, eta),), (s.elevation,))
+        return False
+
+    def _elevation(self, t, eta):
+        """Flight-path elevation (rad, up > 0) of the track over the last 2 steady_time s
+        (the mean over a pitch oscillation of the vehicle)."""
+        self.track.append((t, float(eta[0]), float(eta[1]), float(eta[2])))
+        while t - self.track[0][0] > 2.0 * self.steady.time:
+            self.track.pop(0)
+        t0, x0, y0, z0 = self.track[0]
+        return math.atan2(-(float(eta[2]) - z0), math.hypot(float(eta[0]) - x0,
+                                                           float(eta[1]) - y0))
+
+    def _zigzag_ended(self, seg, t, elapsed):
+        """A zig-zag ends after its reversals, or unsettled when a leg outlasts its limit
+        (the first: the segment's duration; a later one: leg_factor times the first)."""
+        if self.reversals > seg.switches:
+            return True, ''
+        start = self.legs[-1] if self.legs else t - elapsed
+        if not self.legs:
+            limit = seg.duration
+        else:
+            first = self.legs[0] - (t - elapsed)
+            limit = self.steady.leg_factor * first
+        if t - start > limit:
+            return False, (f'leg {len(self.legs) + 1} not reversed within {limit:.0f} s '
+                           f'after {self.reversals} reversals')
+        return None
 
     def _zigzag(self, seg, psi):
         """The rudder of a zig-zag: +rudder until the heading has changed by `angle`
@@ -364,4 +621,5 @@ class Maneuvers:
         elif self.rudder_sign * self.response * change >= seg.angle:
             self.rudder_sign = -self.rudder_sign
             self.reversals += 1
+            self.legs.append(self.now)
         return self.rudder_sign * seg.rudder
