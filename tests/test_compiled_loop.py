@@ -95,24 +95,33 @@ def test_compiled_segments_are_the_paths():
         assert np.allclose(frame, expected, rtol=1e-15, atol=1e-15), (s, frame, expected)
 
 
-@pytest.mark.parametrize('guidance, autopilot', [('projected_ilos', 'basmc_aware'),
-                                                 ('classic_ilos', 'basmc')])
-def test_compiled_loop_is_batchrun_with_the_other_laws(guidance, autopilot):
+@pytest.mark.parametrize('guidance, autopilot, adaptive', [
+    ('projected_ilos', 'basmc_aware', False), ('classic_ilos', 'basmc', False),
+    ('improved_ilos', 'basmc', True)])
+def test_compiled_loop_is_batchrun_with_the_other_laws(guidance, autopilot, adaptive):
     """Every law of the registries in a compiled loop: the projected ILOS and the
-    actuator-aware BASMC, and one cross pair; to 120 s of the paper's scenario."""
-    scenario = load_scenario(os.path.join(SCENARIOS, 'paper_method1.yaml'), overrides={
-        'guidance': {'law': guidance}, 'autopilot': {'law': autopilot},
+    actuator-aware BASMC, one cross pair, and the adaptive thrust map on a plant of 3x
+    the thrust; to 120 s of the paper's scenario."""
+    base = 'plant_thrust_3x.yaml' if adaptive else 'paper_method1.yaml'
+    scenario = load_scenario(os.path.join(SCENARIOS, base), overrides={
+        'guidance': {'law': guidance},
+        'autopilot': {'law': autopilot, 'actuators.thrust_adaptation': adaptive},
         'runner': {'duration': 120.0}})
     compiled, note = run_compiled(scenario)
     assert note == ''
     python = python_run(scenario)
     assert_same_run(compiled, python)
     assert np.abs(compiled.errors[-100:, 1:3]).max() < 5.0   # it tracks the path
+    if adaptive:   # the estimate moved the commanded propeller speed off the model's
+        plain = load_scenario(os.path.join(SCENARIOS, base), overrides={
+            'runner': {'duration': 120.0}})
+        assert np.abs(run_compiled(plain)[0].commands[:, 0] - compiled.commands[:, 0]).max() \
+            > 10.0
 
 
 @pytest.mark.parametrize('layer, overrides, reason', [
-    (None, {'autopilot': {'actuators.thrust_adaptation': True}},
-     'the autopilot law basmc is not a KernelLaw'),
+    (None, {'/**': {'navigation.filter': 'complementary'}},
+     'a node\'s navigation filter is on'),
     (None, {'runner': {'stop_at_path_end': False}}, 'the run goes on after the path\'s end'),
     ('scenarios/clothoid.yaml', {}, 'the path has a transition segment'),   # clothoids
     ('sensors/white_0.1m.yaml', {}, 'the plant\'s sensor model is on'),

@@ -12,7 +12,8 @@ and the rows BatchResult holds. The maths is the project's own source compiled a
 - the laws' kernels: auv_guidance.ilos.improved_ilos_step with adaptive_los_output,
   classic_ilos_step with reference_from, projected_ilos.projected_ilos_step, and the
   KERNEL of an autopilot KernelLaw (auv_controller.basmc.basmc_step, pid.pid_step,
-  basmc_aware.aware_step), with their gains as the classes hold them;
+  basmc_aware.aware_step) and the adaptive thrust map's estimator, with their gains as
+  the classes hold them;
 - the errors and their rates (auv_guidance.error_rates.guidance_inputs), the target's
   speed (auv_path.virtual_target.target_speed), the path segments' `frame` methods
   (auv_path.geometry.Line, Arc, Helix: the method's code run on a named tuple of the
@@ -28,8 +29,9 @@ What it covers: the coupled plant with actuator input (a constant or Gauss-Marko
 current, the uncertainty schedule), no sensor model, no navigation filters, a path of
 lines, arcs and helices with the target started at s0, the improved, classic or
 projected ILOS, an autopilot whose law is a KernelLaw (its kernel compiled), a run that
-ends at the path's end or at the duration. Anything else (another law, the adaptive
-thrust map, a sensor model, a clothoid, a run that goes on after the path's end) runs
+ends at the path's end or at the duration, with or without the adaptive thrust map
+(auv_controller.thrust_map.thrust_gain_step). Anything else (another law, a sensor
+model, a navigation filter, a clothoid, a run that goes on after the path's end) runs
 BatchRun's Python steps, and the run says so (`run_compiled` returns the reason).
 
 Compiled with cache=True: the first process compiles (tens of seconds), later ones load
@@ -54,7 +56,9 @@ from auv_common import frames, propeller
 from auv_common.cli import description
 from auv_common.params import ConfigError
 from auv_common.vehicle_model import check_pitch
+from auv_controller import thrust_map
 from auv_controller.kernel_law import KernelLaw
+from auv_controller.thrust_map import AdaptiveThrustLaw
 from auv_dynamics import actuators
 from auv_dynamics import plant as plant_module
 from auv_dynamics.actuators import ActuatorLimits
@@ -330,6 +334,21 @@ def inputs_finite(eta, nu_r, errors, frame):
     return 0
 
 
+def thrust_mapping(thrust, estimate, mapping, u_r, prop_previous, k, dt):
+    """AdaptiveThrustLaw.step's estimate before its law's step, when `thrust` (on,
+    estimator's model, settings, the model's K) is on: (estimate, the mapping with the
+    thrust coefficient k_hat K); else (estimate, mapping) as they are."""
+    on, model, settings, coefficient = thrust
+    if not on:
+        return estimate, mapping
+    if k == 0:   # no previous command: the filters start at this instant
+        estimate = thrust_map.thrust_gain_step(estimate, u_r, 0.0, 0.0, model, settings)
+    else:
+        estimate = thrust_map.thrust_gain_step(estimate, u_r, prop_previous, dt, model,
+                                               settings)
+    return estimate, (estimate[6] * coefficient,) + mapping[1:]
+
+
 GUIDE = KERNEL = None   # the laws' steps: each loop's own (closed_loop)
 
 
@@ -342,8 +361,9 @@ def loop_template(path, settings, plant, laws, rows):
     (period_ns, period, duration, stop_on_complete, band, end_timeout, k1, k2, n_sub, h,
      demand_at) = settings
     x, act = plant[0], plant[1]
-    tstate, gstate, ggains, astate, kgains, model, mapping = laws
+    tstate, gstate, ggains, astate, kgains, model, mapping, estimate, thrust = laws
     end = (False, -1.0, 0.0, 0.0, 0.0)
+    command = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     for k in range(len(rows[0])):
         stamp_ns = k * period_ns
         dt = 0.0 if k == 0 else (stamp_ns - (k - 1) * period_ns) * 1e-9
@@ -359,6 +379,8 @@ def loop_template(path, settings, plant, laws, rows):
         if status < 0:
             return k, status, end
         gstate, reference, internals = GUIDE(gstate, g_errors, frame, step_dt, ggains)
+        estimate, mapping = thrust_mapping(thrust, estimate, mapping, nu_r[0], command[3],
+                                           k, dt)
         astate, command, a_internals = KERNEL(astate, reference, eta, nu_r, dt, kgains,
                                               model, mapping)
         if not math.isfinite(a_internals[demand_at[0]] + a_internals[demand_at[1]]
@@ -407,9 +429,12 @@ def not_compiled(run, stop_on_complete):
          or type(run.guidance) is not GUIDANCE[run.guidance.LAW][0],
          f'the guidance law {run.guidance.LAW} has no compiled form (compiled: '
          f'{", ".join(GUIDANCE)})'),
-        (not isinstance(run.autopilot, KernelLaw),
+        (kernel_law(run.autopilot) is None,
          f'the autopilot law {getattr(run.autopilot, "LAW", run.autopilot)} is not a '
          'KernelLaw (no kernel to compile)'),
+        (isinstance(run.autopilot, AdaptiveThrustLaw)
+         and run.autopilot.estimator.state != thrust_map.INITIAL_STATE,
+         'the adaptive thrust map was stepped before'),
         (run.target.loiter is not None or run.target.complete or run.target.steps is None,
          'the path\'s target was stepped before'),
         (run.target.path_target.start != 'path_start' or
@@ -458,17 +483,31 @@ def _plant_inputs(plant, size):
             propeller.gains_rad_s(plant.vehicle))
 
 
+def kernel_law(autopilot):
+    """The KernelLaw an autopilot steps (the adaptive thrust map's law), or None."""
+    law = autopilot.law if isinstance(autopilot, AdaptiveThrustLaw) else autopilot
+    return law if isinstance(law, KernelLaw) else None
+
+
 def _law_inputs(run):
-    """The laws' part: the target's, the guidance's and the autopilot's states and gains."""
+    """The laws' part: the target's, the guidance's and the autopilot's states and gains,
+    the thrust estimate and its settings (off: the adaptive thrust map is not there)."""
     target = run.target.path_target
     _, _, gains_tuple, states = GUIDANCE[run.guidance.LAW]
     law = run.guidance
     gains = gains_tuple(*(float(getattr(law.gains, f)) for f in gains_tuple._fields))
-    autopilot = run.autopilot
+    autopilot = kernel_law(run.autopilot)
+    estimator = getattr(run.autopilot, 'estimator', None)
+    if estimator is None:
+        thrust = (False, autopilot.model, (1.0, 1.0, 1.0, 1.0, 1.0), 1.0)
+        estimate = thrust_map.INITIAL_STATE
+    else:
+        thrust = (True, estimator.model, estimator.settings, estimator.coefficient)
+        estimate = estimator.state
     return ((target.s, target.d_x_hat, 0.0, 0.0, False),
             tuple(float(getattr(law, s)) for s in states) + (0.0, 0.0), gains,
             autopilot.state, autopilot.kernel_gains, autopilot.model,
-            autopilot.mapping.constants())
+            autopilot.mapping.constants(), estimate, thrust)
 
 
 def _error(status, detail, k, period):
@@ -513,7 +552,7 @@ def compiled_result(run, stop_on_complete=True, catch=()):
     size = int(math.ceil(run.duration / period)) + 2
     law = run.guidance
     rows = _rows(size, len(law.INTERNAL_FIELDS))
-    autopilot = run.autopilot
+    autopilot = kernel_law(run.autopilot)
     autopilot.check(period)
     demand_at = tuple(autopilot.INTERNAL_FIELDS.index(f'{name}_tau_demand') for name in 'XMN')
     target = run.target
