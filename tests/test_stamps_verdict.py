@@ -336,7 +336,7 @@ def test_plant_refuses_and_counts_bad_commands(launcher, ros_node):
     pub.publish(command(good.stern_plane, good.rudder, prop=good.propeller))
     assert node.spin_until(lambda: stamp_to_ns(odometry[-1].header.stamp) == seconds_to_ns(0.1),
                            timeout=5.0)
-    core, _ = check_parameters(node_defaults('plant'))
+    core = check_parameters(node_defaults('plant')).plant
     core.step(good)
     eta, _ = read_odometry(odometry[-1])
     np.testing.assert_allclose(eta, core.output().eta, atol=1e-9, rtol=0)

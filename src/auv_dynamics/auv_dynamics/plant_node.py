@@ -20,6 +20,7 @@ The node runs on the wall (steady) clock, never on sim time.
 
 import math
 import time
+from typing import NamedTuple
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import TwistStamped, Vector3Stamped, WrenchStamped
@@ -107,10 +108,19 @@ READ_ONLY = {
 }
 
 
+class PlantSetup(NamedTuple):
+    """What the plant's parameters make: the simulated vehicle, its configuration and the
+    sensor model (None when sensors.enabled is false: the plant reports the truth)."""
+
+    plant: Plant
+    config: PlantConfig
+    sensors: sensors.SensorModel | None
+
+
 def check_parameters(values, source='plant'):
-    """Every check of the plant's parameters (for the node and the scenario loader):
-    ConfigError naming the key. Returns (Plant, PlantConfig); the sensors.* are checked
-    too (sensors.SensorConfig), and rclpy's use_sim_time when `values` has it."""
+    """Every start-up check of the plant's parameters (the node's configure and the
+    scenario loader), rclpy's use_sim_time too when `values` has it: the PlantSetup, or
+    ConfigError naming the key."""
     if values.get('use_sim_time'):
         raise ConfigError(f'{source}: use_sim_time: must be false: the plant publishes /clock '
                           'and runs on the wall clock (config/plant.yaml)')
@@ -118,8 +128,8 @@ def check_parameters(values, source='plant'):
     try:
         vehicle = vehicle_from_parameters(values, f'{source} parameters')
         config = PlantConfig.from_parameters(values)
-        sensors.SensorConfig.from_parameters(values)
-        return Plant(vehicle, config), config
+        return PlantSetup(Plant(vehicle, config), config,
+                          sensors.make_sensors(values, config.control_period))
     except (ValueError, ArithmeticError) as error:
         raise ConfigError(f'{source}: {error}') from None
 
@@ -134,10 +144,10 @@ class PlantNode(GraphNode):
         super().__init__('plant')
         values = self.parameter_values
         self.mode = values['mode']
-        self.plant, config, self.sensors = self.configure(
+        setup = self.configure(
             {**values, 'use_sim_time': self.get_parameter('use_sim_time').value})
-        self.config = config
-        self.period_ns = seconds_to_ns(config.control_period)
+        self.plant, self.config, self.sensors = setup.plant, setup.config, setup.sensors
+        self.period_ns = seconds_to_ns(self.config.control_period)
         self._set_timing(values)
         self._init_counts(values)
         self._make_publishers()
@@ -155,8 +165,9 @@ class PlantNode(GraphNode):
         self._make_messages()
         self._make_timers(values)
         self.get_logger().info(
-            f'plant ready: {config.model} model, {config.command_input} input, {self.mode}, '
-            f'period {config.control_period} s, RK4 step {config.integration_step} s')
+            f'plant ready: {self.config.model} model, {self.config.command_input} input, '
+            f'{self.mode}, period {self.config.control_period} s, RK4 step '
+            f'{self.config.integration_step} s')
         if self.gate_open:
             self.republish_t0()
 
@@ -249,10 +260,8 @@ class PlantNode(GraphNode):
 
     # --- Parameters ---
     def configure(self, values):
-        """(Plant, PlantConfig, SensorModel or None) of `values`, by the start-up checks
-        (check_parameters)."""
-        plant, config = check_parameters(values)
-        return plant, config, sensors.make_sensors(values, config.control_period)
+        """The PlantSetup of `values` (check_parameters)."""
+        return check_parameters(values)
 
     def _set_timing(self, values):
         self.duration = float(values['duration'])

@@ -16,6 +16,7 @@ closed, exit 0 (run_node). Bad parameters: one line, exit code 2.
 """
 
 import dataclasses
+from typing import NamedTuple
 
 from geometry_msgs.msg import TwistStamped
 from nav_msgs.msg import Odometry
@@ -50,9 +51,16 @@ READ_ONLY = {name: _PLAN for name in PARAMETERS}
 RECORDED = (interfaces.ODOMETRY, interfaces.WATER_VELOCITY, interfaces.ACTUATOR_STATE)
 
 
+class ManeuversSetup(NamedTuple):
+    """What the maneuvers node's parameters make: the schedule and the described vehicle."""
+
+    schedule: Maneuvers
+    vehicle: VehicleParams
+
+
 def check_parameters(values, source='maneuvers parameters'):
-    """(Maneuvers, described vehicle) of the node's parameters; ConfigError naming the
-    parameter."""
+    """Every start-up check of the maneuvers node's parameters (its configure and the
+    scenario loader): the ManeuversSetup, or ConfigError naming the parameter."""
     PARAMETERS.check(values, source)
     check_health_period(values, source)
     try:
@@ -60,7 +68,7 @@ def check_parameters(values, source='maneuvers parameters'):
         segments, loops, settings = plan_from_parameters(values, vehicle, source)
     except ValueError as error:
         raise ConfigError(str(error)) from None
-    return Maneuvers(segments, loops, **settings), vehicle
+    return ManeuversSetup(Maneuvers(segments, loops, **settings), vehicle)
 
 
 def actuator_message(stamp, command):
@@ -86,7 +94,8 @@ class ManeuversNode(GraphNode):
     def __init__(self):
         super().__init__('maneuvers')
         params = self.parameter_values
-        self.schedule, self.vehicle = check_parameters(params)
+        setup = self.configure(params)
+        self.schedule, self.vehicle = setup.schedule, setup.vehicle
         output = params['output'] or default_bag_name()
         try:
             self.bag = BagWriter(output)
@@ -118,6 +127,7 @@ class ManeuversNode(GraphNode):
                                f'{self.bag.bag_dir}')
 
     def configure(self, values):
+        """The ManeuversSetup of `values` (check_parameters)."""
         return check_parameters(values)
 
     def _record(self, topic, data):
