@@ -10,7 +10,8 @@ import pytest
 
 from auv_batch.batch import BatchRun, batch_metrics
 from auv_batch.compile_source import compiled, fingerprint
-from auv_batch.compiled_loop import evaluate, path_tuple, run_compiled
+from auv_batch.compiled_loop import MAX_INSTANTS, evaluate, not_compiled, path_tuple, \
+    run_compiled
 from auv_batch.sweep import load_sweep, plant_vehicle, sample
 from auv_bringup.scenario import load_scenario
 from auv_common.params import config_dir
@@ -138,6 +139,15 @@ def test_a_run_with_no_compiled_form_runs_the_python_steps_and_says_so(layer, ov
     python = python_run(scenario)
     assert result.status == python.status == 'duration'
     assert np.array_equal(result.eta, python.eta)
+
+
+def test_a_run_longer_than_the_rows_it_would_hold_is_not_compiled():
+    """The compiled loop allocates its rows for the whole duration: past MAX_INSTANTS
+    (about 100 MB) the run is BatchRun's, and the reason says so."""
+    scenario = load_scenario(overrides={'runner': {'duration': 350.0}})
+    assert not_compiled(BatchRun(scenario, fast=True), True) == ''
+    scenario = load_scenario(overrides={'runner': {'duration': 0.1 * MAX_INSTANTS + 1.0}})
+    assert 'control instants' in not_compiled(BatchRun(scenario, fast=True), True)
 
 
 def test_a_run_that_leaves_the_model_ends_as_batchrun_s():

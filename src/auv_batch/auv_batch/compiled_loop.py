@@ -413,6 +413,9 @@ def closed_loop(guidance_law, kernel):
 
 
 # --- A run ---------------------------------------------------------------------------
+MAX_INSTANTS = 200_000   # the rows allocated before a run: about 100 MB at this size
+
+
 def not_compiled(run, stop_on_complete):
     """Why BatchRun `run` cannot run compiled ('' when it can)."""
     plant = run.plant
@@ -442,6 +445,9 @@ def not_compiled(run, stop_on_complete):
          f'target.start is {run.target.path_target.start}'),
         (not stop_on_complete, 'the run goes on after the path\'s end (compiled: '
          'runner.stop_at_path_end true)'),
+        (run.duration / plant.config.control_period > MAX_INSTANTS,
+         f'runner.duration is more than {MAX_INSTANTS} control instants (the compiled '
+         'loop holds its rows for the whole duration)'),
     )
     for failed, reason in checks:
         if failed:
