@@ -382,8 +382,9 @@ PARAMETERS = Schema({
 
 
 def check_parameters(p, source='replay'):
-    """The replay's parameter ranges (node and scenario loader; the bag itself is checked
-    when it is opened): ConfigError naming the key."""
+    """Every start-up check of the replay's parameters (the node and the scenario loader;
+    the bag itself is checked when it is opened): ConfigError naming the key. Nothing
+    else to return: the bag is opened by the node."""
     PARAMETERS.check(p, source)
     try:
         parse_rate(p['rate'])

@@ -98,7 +98,9 @@ def known_qos(topic, reliable_volatile=True):
 
 
 def check_parameters(p, source='recorder'):
-    """Every check of the recorder's parameters (node and scenario loader): ConfigError."""
+    """Every start-up check of the recorder's parameters (the node and the scenario
+    loader): ConfigError naming the key. The node records from the values themselves:
+    nothing else to return."""
     PARAMETERS.check(p, source)
     for key in ('topics', 'start_after'):
         bad = [t for t in (p[key] or []) if not isinstance(t, str) or not t.startswith('/')]

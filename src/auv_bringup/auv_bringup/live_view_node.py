@@ -54,16 +54,18 @@ MESSAGE_ENCODING = 'cdr'
 SCHEMA_ENCODING = 'ros2msg'
 
 
-def check_parameters(values):
-    """ConfigError (one line naming the parameter) unless host, port and topics are
-    usable."""
-    PARAMETERS.check(values, 'live_view')
+def check_parameters(values, source='live_view'):
+    """Every start-up check of the live view's parameters (the node and the scenario
+    loader): ConfigError (one line naming the parameter) unless host, port and topics are
+    usable. The node serves from the values themselves: nothing else to return."""
+    PARAMETERS.check(values, source)
     host = values['host']
     topics = values['topics'] or []   # an empty list from a parameter file arrives as None
     if not host.strip():
-        raise ConfigError(f'live_view: host must be an address (127.0.0.1, 0.0.0.0), got {host!r}')
+        raise ConfigError(f'{source}: host must be an address (127.0.0.1, 0.0.0.0), got '
+                          f'{host!r}')
     if not all(isinstance(t, str) and t.strip() for t in topics):
-        raise ConfigError(f'live_view: topics must be topic names, got {list(topics)!r}')
+        raise ConfigError(f'{source}: topics must be topic names, got {list(topics)!r}')
 
 
 def served_topics(topics, namespace):

@@ -361,48 +361,12 @@ def _default_for(sections, section, key):
     return None
 
 
-def _check_plant(values):
-    plant_node.check_parameters(values, source='plant')
-
-
-def _check_path(values):
-    check_health_period(values, 'path')
+def _check_path(values, source):
+    check_health_period(values, source)
     try:
         path_parameters.check_parameters(values)
     except ConfigError as error:
-        raise ConfigError(f'path: {error}') from None
-
-
-def _check_guidance(values):
-    guidance_node.check_parameters(values, source='guidance')
-
-
-def _check_autopilot(values):
-    autopilot_node.check_parameters(values, source='autopilot')
-
-
-def _check_recorder(values):
-    recorder_node.check_parameters(values, source='recorder')
-
-
-def _check_replay(values):
-    playback.check_parameters(values, source='replay')
-
-
-def _check_maneuvers(values):
-    maneuvers_node.check_parameters(values, source='maneuvers')
-
-
-def _check_live_view(values):
-    live_view_node.check_parameters(values)
-
-
-def _check_mission(values):
-    MissionEnd.from_parameters(values, 'mission')
-
-
-def _check_navigation(values):
-    navigation.NavigationSettings.from_parameters(values, 'navigation')
+        raise ConfigError(f'{source}: {error}') from None
 
 
 # The facts of the whole run the loader checks in /** itself (the nodes check them too).
@@ -412,20 +376,26 @@ SHARED = Schema({
 })
 
 
-def _check_shared(values):
+def _check_shared(values, _source):
     """ConfigError 'control_period: must be ...' / 'sync_mode: must be ...' (SHARED)."""
     for name, spec in SHARED.items():
         spec.check(values[name], f'{name}:')
 
 
-# (section, callable(values) raising ConfigError / ValueError): the checks each node
-# makes of its parameters at start, run on the resolved scenario before anything starts.
-VALIDATORS = [(ALL_NODES, _check_shared), (ALL_NODES, _check_mission),
-              (ALL_NODES, _check_navigation),
-              ('plant', _check_plant), ('path', _check_path),
-              ('guidance', _check_guidance), ('autopilot', _check_autopilot),
-              ('recorder', _check_recorder), ('replay', _check_replay),
-              ('maneuvers', _check_maneuvers), ('live_view', _check_live_view)]
+# (section, check(values, source), source): the start-up check of each node (the one its
+# configure calls) and of the run's shared facts, on the resolved scenario before
+# anything starts.
+VALIDATORS = [(ALL_NODES, _check_shared, ''),
+              (ALL_NODES, MissionEnd.from_parameters, 'mission'),
+              (ALL_NODES, navigation.NavigationSettings.from_parameters, 'navigation'),
+              ('plant', plant_node.check_parameters, 'plant'),
+              ('path', _check_path, 'path'),
+              ('guidance', guidance_node.check_parameters, 'guidance'),
+              ('autopilot', autopilot_node.check_parameters, 'autopilot'),
+              ('recorder', recorder_node.check_parameters, 'recorder'),
+              ('replay', playback.check_parameters, 'replay'),
+              ('maneuvers', maneuvers_node.check_parameters, 'maneuvers'),
+              ('live_view', live_view_node.check_parameters, 'live_view')]
 
 
 # The longest file name of the file systems a run's folder lives on (NAME_MAX, bytes).
@@ -490,11 +460,11 @@ def check_periods(scenario, source):
 def validate(scenario, source):
     """Check the meaning of the resolved parameters; errors name the source file."""
     check_runner(scenario.runner, source)
-    for section, check in VALIDATORS:
+    for section, check, name in VALIDATORS:
         values = scenario.node(section) if section != ALL_NODES else \
             scenario.sections.get(ALL_NODES, {})
         try:
-            check(values)
+            check(values, name)
         except ConfigError as error:
             raise ConfigError(f'{source}: {error}') from None
         except (ValueError, TypeError, ArithmeticError) as error:
