@@ -3,6 +3,7 @@ paper's scenario for both methods (current, model uncertainty), runs of the robu
 sweep's samples (a Gauss-Markov current, per-coefficient plant factors, an initial
 offset), the path's segments one by one, and the runs it has no compiled form for."""
 
+import collections
 import os
 
 import numpy as np
@@ -180,6 +181,10 @@ def test_a_compiled_function_s_name_follows_what_it_calls():
     assert fingerprint(make('x + 1.0', 2.0)) == base
     assert fingerprint(make('x + 1.5', 2.0)) != base
     assert fingerprint(make('x + 1.0', 3.0)) != base
+    assert fingerprint(make('x + 1.0', np.array([2.0]))) != \
+        fingerprint(make('x + 1.0', np.array([3.0])))
+    assert fingerprint(make('x + 1.0', collections.namedtuple('Pair', 'a b'))) != \
+        fingerprint(make('x + 1.0', collections.namedtuple('Pair', 'a c')))
 
 
 def odd_kernel(state, ref, eta, nu_r, dt, gains, model, mapping):

@@ -63,8 +63,9 @@ def _referenced(function):
 
 
 def fingerprint(function, stack=()):
-    """sha256 (hex) of `function`'s code, of the constants it reads and of the
-    fingerprints of the functions it calls (numba dispatchers: their Python function)."""
+    """sha256 (hex) of `function`'s code, of the constants, arrays and named tuples'
+    fields it reads and of the fingerprints of the functions it calls (numba
+    dispatchers: their Python function)."""
     if isinstance(function, numba.core.registry.CPUDispatcher):
         function = function.py_func
     if function in _FINGERPRINTS:
@@ -78,6 +79,11 @@ def fingerprint(function, stack=()):
                 digest.update(f'{name}:{fingerprint(value, stack + (function,))}'.encode())
         elif isinstance(value, _CONSTANTS):
             digest.update(f'{name}={value!r}'.encode())
+        elif isinstance(value, np.ndarray):   # numba freezes a global array too
+            digest.update(name.encode() + value.tobytes())
+        elif isinstance(value, type) and hasattr(value, '_fields'):   # a named tuple
+            digest.update(f'{name}:{value.__module__}.{value.__qualname__}'
+                          f'{value._fields!r}'.encode())
     _FINGERPRINTS[function] = digest.hexdigest()
     return _FINGERPRINTS[function]
 
