@@ -24,7 +24,8 @@ from auv_common import interfaces
 from auv_common.mission import MissionEnd
 from auv_common.params import ConfigError
 from auv_path.mission_target import MissionTarget
-from auv_path.parameters import check_parameters, mission_target
+from auv_path.parameters import mission_target
+from auv_path.path_node import check_parameters
 from auv_path.virtual_target import VirtualTarget, end_report
 from auv_path.waypoint_path import build_path
 
@@ -32,6 +33,12 @@ DT = 0.1
 LENGTH = 20.0
 STOP = MissionEnd('stop', 20.0, 1.0)
 LOITER = MissionEnd('loiter', 20.0, 1.0)
+
+
+def feasibility_warnings(values):
+    """The path node's start-up check of `values` (its check_parameters): its
+    feasibility warnings."""
+    return check_parameters(values).warnings
 
 
 def line():
@@ -190,7 +197,7 @@ def test_the_end_is_read_from_the_parameters_and_bad_values_are_refused():
                               ('target.end_timeout', True, 'finite'),
                               ('control_period', 0.0, '> 0')):
         with pytest.raises(ConfigError) as error:
-            check_parameters({**values, key: value})
+            feasibility_warnings({**values, key: value})
         assert key in str(error.value) and words in str(error.value), str(error.value)
 
 

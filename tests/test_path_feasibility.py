@@ -15,12 +15,18 @@ from auv_common.params import ConfigError, config_dir, node_defaults, vehicle_fr
 from auv_dynamics.plant import ActuatorCommand, Plant, PlantConfig
 from auv_path.feasibility import check_path, maneuver_limits
 from auv_path.waypoint_path import build_path
-from auv_path.parameters import check_parameters
+from auv_path.path_node import check_parameters
 from auv_path.virtual_target import end_distance, end_report
 
 SCENARIOS = os.path.join(config_dir(), 'scenarios')
 TABLE1 = [0, -20, 5, 0, -20, 45, 80, -20, 45, 80, 0, 45, 40, 0, 45, 40, 20, 45, 80, 20, 45]
 TYPES1 = ['helix'] + ['line'] * 5
+
+
+def feasibility_warnings(values):
+    """The path node's start-up check of `values` (its check_parameters): its
+    feasibility warnings."""
+    return check_parameters(values).warnings
 
 
 @pytest.fixture(scope='module')
@@ -103,21 +109,21 @@ def values_for(scenario_file=None, **path):
 
 def test_papers_path_passes(limits):
     assert check_path(build_path(TABLE1, TYPES1, 10.0), limits) == []
-    assert check_parameters(values_for(**{'path.feasibility': 'refuse'})) == []
-    assert check_parameters(values_for(**{'path.transition': 'clothoid',
+    assert feasibility_warnings(values_for(**{'path.feasibility': 'refuse'})) == []
+    assert feasibility_warnings(values_for(**{'path.transition': 'clothoid',
                                           'path.feasibility': 'refuse'})) == []
 
 
 def test_80_deg_dive_is_named_with_its_numbers():
     values = values_for(os.path.join(SCENARIOS, 'dive80.yaml'))
-    warnings = check_parameters(values)       # warn (the default): the messages
+    warnings = feasibility_warnings(values)       # warn (the default): the messages
     assert len(warnings) == 2
     line = next(w for w in warnings if w.startswith('line'))
     assert line.startswith('line from waypoint 2 (30, 0, 5) to waypoint 3 (40.5796, 0, 65)')
     assert 'dives at 80.0 deg' in line and 'at most 26.8 deg' in line
     assert 'u_rd = 1 m/s' in line
     with pytest.raises(ConfigError) as info:
-        check_parameters({**values, 'path.feasibility': 'refuse'})
+        feasibility_warnings({**values, 'path.feasibility': 'refuse'})
     assert 'path.feasibility: refuse' in str(info.value) and 'waypoint 3' in str(info.value)
     # the scenario loader runs the same check
     with pytest.raises(ConfigError) as info:
@@ -128,16 +134,16 @@ def test_80_deg_dive_is_named_with_its_numbers():
 
 def test_3m_fillets_are_named_with_their_numbers():
     values = values_for(os.path.join(SCENARIOS, 'tight_fillets.yaml'))
-    warnings = check_parameters(values)
+    warnings = feasibility_warnings(values)
     assert len(warnings) == 5     # the junction arc at waypoint 2 and the four corners
     corner = next(w for w in warnings if w.startswith('corner at waypoint 3 (80, -20, 45)'))
     assert 'turn radius of 3.00 m' in corner and 'smallest the vehicle holds is 6.04 m' in corner
     junction = next(w for w in warnings if w.startswith('junction at waypoint 2'))
     assert 'vertical radius of 3.00 m' in junction and '6.59 m' in junction
     with pytest.raises(ConfigError):
-        check_parameters({**values, 'path.feasibility': 'refuse'})
+        feasibility_warnings({**values, 'path.feasibility': 'refuse'})
     # 7 m fillets fit the vehicle
-    assert check_parameters({**values, 'path.fillet_radius': 7.0,
+    assert feasibility_warnings({**values, 'path.fillet_radius': 7.0,
                              'path.feasibility': 'refuse'}) == []
 
 
@@ -165,12 +171,12 @@ def test_a_current_tightens_the_limits():
     current, from behind, the vehicle turns on 6.04 x 1.28 = 7.74 m over ground; in batch
     runs of the paper's scenario 7 m fillets give 7.7 m of cross-track error (10 m: 1.1 m)."""
     values = values_for(**{'path.fillet_radius': 7.0})
-    assert check_parameters(values) == []
-    warnings = check_parameters({**values, 'path.feasibility_current': 0.28})
+    assert feasibility_warnings(values) == []
+    warnings = feasibility_warnings({**values, 'path.feasibility_current': 0.28})
     corner = next(w for w in warnings if w.startswith('corner at waypoint 3'))
     assert 'turn radius of 7.00 m' in corner and '7.74 m' in corner
     assert 'in a 0.28 m/s current' in corner
-    assert check_parameters({**values_for(), 'path.feasibility_current': 0.28}) == []
+    assert feasibility_warnings({**values_for(), 'path.feasibility_current': 0.28}) == []
     # climbs: the slope over ground of the steepest climb through the water, current
     # from behind: atan2(sin 26.8 deg, cos 26.8 deg + 0.28)
     gamma = math.radians(22.0)

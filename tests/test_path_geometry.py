@@ -9,12 +9,19 @@ import pytest
 
 from auv_common.params import ConfigError, read_parameter_file
 from auv_path.error_model import sf_rows
+from auv_path.path_node import check_parameters
 from auv_path.geometry import Arc, Helix, tangent_vector
 from auv_path.waypoint_path import build_path, path_from_parameters
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TABLE1 = [0, -20, 5, 0, -20, 45, 80, -20, 45, 80, 0, 45, 40, 0, 45, 40, 20, 45, 80, 20, 45]
 TYPES1 = ['helix'] + ['line'] * 5
+
+
+def feasibility_warnings(values):
+    """The path node's start-up check of `values` (its check_parameters): its
+    feasibility warnings."""
+    return check_parameters(values).warnings
 
 
 @pytest.fixture(scope='module')
@@ -250,15 +257,14 @@ def test_bad_helix_parameters_are_refused(option, value):
 
 def test_check_parameters_accepts_the_defaults_and_names_bad_keys():
     from auv_common.params import DEFAULT_FILES, merge_parameter_files, parameters_for
-    from auv_path.parameters import check_parameters
     # The path node's parameters: its section and /** (u_rd, vehicle.* for the
     # feasibility check).
     values = parameters_for('path', merge_parameter_files(
         [os.path.join(REPO, 'config', name) for name in DEFAULT_FILES]))
-    assert check_parameters(values) == []      # the paper's path is feasible
+    assert feasibility_warnings(values) == []      # the paper's path is feasible
     for key, bad, word in (('path.sample_spacing', 0.0, 'path.sample_spacing'),
                            ('target.start', 'somewhere', 'target.start'),
                            ('path.waypoints', [0.0, 0.0, 0.0], 'at least two waypoints')):
         with pytest.raises(ValueError) as info:
-            check_parameters({**values, key: bad})
+            feasibility_warnings({**values, key: bad})
         assert word in str(info.value)

@@ -20,7 +20,6 @@ from auv_bag import playback, recorder_node
 from auv_bringup import live_view_node
 from auv_common import navigation
 from auv_common.cli import description, did_you_mean
-from auv_common.lockstep import check_health_period
 from auv_common.mission import MissionEnd
 from auv_common.params import (EXTENDS, INT64, QOS_OVERRIDE_PREFIX, ConfigError,
                                check_qos_override, config_dir, default_files,
@@ -31,6 +30,7 @@ from auv_controller import autopilot, autopilot_node
 from auv_dynamics import plant_node
 from auv_guidance import guidance_node, laws
 from auv_ident import maneuvers_node
+from auv_path import path_node
 from auv_path import parameters as path_parameters
 
 NODES = ('plant', 'path', 'guidance', 'autopilot', 'recorder', 'replay', 'runner', 'maneuvers',
@@ -361,14 +361,6 @@ def _default_for(sections, section, key):
     return None
 
 
-def _check_path(values, source):
-    check_health_period(values, source)
-    try:
-        path_parameters.check_parameters(values)
-    except ConfigError as error:
-        raise ConfigError(f'{source}: {error}') from None
-
-
 # The facts of the whole run the loader checks in /** itself (the nodes check them too).
 SHARED = Schema({
     'control_period': Spec('the period of every instant', 's', **POSITIVE),
@@ -389,7 +381,7 @@ VALIDATORS = [(ALL_NODES, _check_shared, ''),
               (ALL_NODES, MissionEnd.from_parameters, 'mission'),
               (ALL_NODES, navigation.NavigationSettings.from_parameters, 'navigation'),
               ('plant', plant_node.check_parameters, 'plant'),
-              ('path', _check_path, 'path'),
+              ('path', path_node.check_parameters, 'path'),
               ('guidance', guidance_node.check_parameters, 'guidance'),
               ('autopilot', autopilot_node.check_parameters, 'autopilot'),
               ('recorder', recorder_node.check_parameters, 'recorder'),

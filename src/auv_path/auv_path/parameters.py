@@ -110,16 +110,11 @@ def check_feasibility(values, path):
     return messages
 
 
-def check_parameters(values):
-    """Raise ConfigError/ValueError if the path node's parameters cannot make a path and
-    a target, or (path.feasibility: refuse) the path is not feasible (for
-    auv_bringup.scenario.VALIDATORS, section 'path'). Returns the feasibility warnings."""
-    return check_path_parameters(values)[1]
-
-
 def check_path_parameters(values):
-    """check_parameters, returning (the fit's changes, the feasibility warnings): what
-    a command line prints about the path."""
+    """The path node's checks of its path (auv_path.path_node.check_parameters makes
+    them all), returning (the fit's changes, the feasibility warnings): what a command
+    line prints about the path. ConfigError / ValueError if the parameters cannot make a
+    path and a target, or (path.feasibility: refuse) the path is not feasible."""
     fitted, _ = fitted_mission_target(values)
     Envelope.from_parameters(values, 'path')
     return list(fitted.changes), check_feasibility(values, fitted.path)

@@ -15,6 +15,7 @@ mission's end behaviour. A step integrates at most one control period
 """
 
 import dataclasses
+from typing import NamedTuple
 
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, TwistStamped
@@ -22,6 +23,7 @@ from nav_msgs.msg import Odometry, Path
 
 from auv_common import answer_gate, frames, interfaces, mission, navigation
 from auv_common.graph_node import GraphNode, run_node
+from auv_common.params import ConfigError
 from auv_common.ros_io import (create_publisher, named_vector, ns_to_stamp,
                                path_complete_message, read_depth_sigma, read_odometry,
                                read_twist, stamp_to_ns)
@@ -32,7 +34,8 @@ from auv_common.sync import MODES
 from auv_common.vehicle import VehicleParams
 from auv_path.envelope import Envelope, EnvelopeWatch
 from auv_path import parameters as path_parameters
-from auv_path.parameters import check_feasibility, fitted_mission_target
+from auv_path.mission_target import MissionTarget
+from auv_path.parameters import FittedPath, check_feasibility, fitted_mission_target
 from auv_path.path_step import PathStep
 from auv_path.time_step import gap_text
 from auv_path.virtual_target import end_distance, output_error_rates
@@ -114,6 +117,32 @@ def _read_odometry(msg):
     return read_odometry(msg), read_depth_sigma(msg)
 
 
+class PathSetup(NamedTuple):
+    """What the path node's parameters make: the fitted path (its fit's changes), the
+    mission's target, the feasibility warnings and the envelope."""
+
+    fitted: FittedPath
+    target: MissionTarget
+    warnings: list
+    envelope: Envelope
+
+
+def check_parameters(values, source='path', running=None):
+    """Every start-up check of the path node's parameters (its configure and the scenario
+    loader): the PathSetup, or ConfigError / ValueError (with path.feasibility: refuse,
+    an infeasible path at u_rd is an error). The feasibility is checked on `running`, the
+    path a running node flies, when given (path.* are read-only: a new u_rd would fit
+    another path), else on the fitted one."""
+    check_health_period(values, source)
+    try:
+        fitted, target = fitted_mission_target(values)
+        envelope = Envelope.from_parameters(values, source)
+        warnings = check_feasibility(values, fitted.path if running is None else running)
+    except ConfigError as error:
+        raise ConfigError(f'{source}: {error}') from None
+    return PathSetup(fitted, target, warnings, envelope)
+
+
 class PathNode(GraphNode):
     """Desired path + virtual target on the lockstep protocol."""
 
@@ -124,17 +153,17 @@ class PathNode(GraphNode):
         super().__init__('path')
         values = self.parameter_values
         conditioning = navigation.make_navigation(values, 'path node parameters')
-        fitted, self.target, warnings, envelope = self.configure(values)
-        self.path = fitted.path
+        setup = self.configure(values)
+        self.path, self.target = setup.fitted.path, setup.target
         # The per-instant work (auv_path.path_step, the batch runner's too)
         self.stepper = PathStep(self.target, conditioning)
-        self.envelope = EnvelopeWatch(envelope)
-        for change in fitted.changes:
+        self.envelope = EnvelopeWatch(setup.envelope)
+        for change in setup.fitted.changes:
             self.get_logger().info(f'path.fit_to_vehicle: {change}')
-        for warning in warnings:
+        for warning in setup.warnings:
             self.get_logger().warning(f'path.feasibility: {warning}')
         self.end_status = {}
-        self.fit_status = {'fit_to_vehicle': '; '.join(fitted.changes) or (
+        self.fit_status = {'fit_to_vehicle': '; '.join(setup.fitted.changes) or (
             'unchanged' if values['path.fit_to_vehicle'] else 'off')}
         self.complete_sent = False
         self.holding_reported = False   # the target's hold at the end is logged once
@@ -164,24 +193,16 @@ class PathNode(GraphNode):
 
     # --- Parameters ---
     def configure(self, values):
-        """(FittedPath, MissionTarget, feasibility warnings, Envelope) of `values`, by the
-        start-up checks (with path.feasibility: refuse, an infeasible path at u_rd is an
-        error)."""
-        check_health_period(values, 'path')
-        fitted, target = fitted_mission_target(values)
-        envelope = Envelope.from_parameters(values, 'path')
-        # Running, the path is the one built at start (path.* are read-only; a new u_rd
-        # would fit another path with path.fit_to_vehicle): check that one.
-        running = getattr(self, 'path', None)
-        warnings = check_feasibility(values, fitted.path if running is None else running)
-        return fitted, target, warnings, envelope
+        """The PathSetup of `values` (check_parameters), its feasibility checked on the
+        path flown once the node runs."""
+        return check_parameters(values, running=getattr(self, 'path', None))
 
     def reconfigure(self, configured, changes):
         """The target's gains, its end band and wait and the envelope from the next
         instant on (its s and d_x_hat are kept)."""
-        _, target, warnings, envelope = configured
-        self.envelope.envelope = envelope
-        for warning in warnings:
+        target = configured.target
+        self.envelope.envelope = configured.envelope
+        for warning in configured.warnings:
             self.get_logger().warning(f'path.feasibility at the new parameters: {warning}')
         self.target.retune(target.path_target.k1, target.path_target.k2)
         self.target.set_end(target.end_band, target.end_timeout)
