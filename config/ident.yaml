@@ -5,9 +5,9 @@
 /**/maneuvers:
   ros__parameters:
     output: ""                    # bag folder of what was sent and received; "" = rosbag2_<date>
-    depth: 10.0                   # working depth
+    depth: 20.0                   # working depth (room for the full stern-plane climb)
     depth_min: -1.0               # the band: outside it, abort (the start at 0 m is inside)
-    depth_max: 40.0
+    depth_max: 60.0
     time_limit: 4000.0            # s after the first instant: abort
     settle: 10.0                  # s straight and level before each manoeuvre
     steady_time: 5.0              # s a response must stay within its tolerance
@@ -16,13 +16,13 @@
     # Durations of the manoeuvres that end when steady are their bounds.
     dive:
       rpm: 1000.0
-      duration: 120.0             # bound
+      duration: 300.0             # bound (also of each return to the working depth)
       band: 0.5                   # m about the working depth
       pitch_tol_deg: 0.5
     rpm_ladder:                   # the trim pass: steady speed per rpm
       rpm: [500.0, 800.0, 1100.0, 1500.0, 1300.0, 700.0]
-      hold: 60.0                  # bound
-      speed_tol: 0.01             # m/s
+      hold: 120.0                 # bound
+      speed_tol: 0.003            # m/s
     circles:
       rudder_fraction: [0.3, 0.6, 1.0]   # of the fin limit, each to both sides
       hold: 400.0                 # bound
@@ -39,11 +39,11 @@
       hold: 4.0
       recover: 15.0
       steady_max: 60.0            # bound of the full stern-plane dive and climb
-      pitch_tol_deg: 2.0          # of the flight-path elevation over 2 steady_time
+      pitch_tol_deg: 1.0          # of the flight-path elevation over 3 steady_time
       margin: 3.0                 # m: a dive or climb ends this close to the depth band
     depth_steps:
       rpm: 1200.0
-      depths: [16.0, 10.0]
+      depths: [26.0, 20.0]
       hold: 35.0
     depth_hold:
       k_z: 0.15                   # rad/m

@@ -78,7 +78,7 @@ def test_the_depth_band_and_the_time_limit_abort():
     nu_r = np.zeros(6)
     m.command(0.0, np.array([0, 0, 5.0, 0, 0, 0]), nu_r)
     with pytest.raises(Abort, match='outside the band'):
-        m.command(0.1, np.array([0, 0, 40.5, 0, 0, 0]), nu_r)
+        m.command(0.1, np.array([0, 0, 60.5, 0, 0, 0]), nu_r)
     with pytest.raises(Abort, match='time limit 30 s'):
         m.command(30.2, np.array([0, 0, 5.0, 0, 0, 0]), nu_r)
 
@@ -87,9 +87,9 @@ def test_a_bad_plan_is_refused_naming_the_parameter():
     with pytest.raises(ValueError, match='zigzag.rpm'):
         schedule(**{'zigzag.rpm': 2000.0})
     with pytest.raises(ValueError, match='depth_min < depth < depth_max'):
-        schedule(depth=50.0)
+        schedule(depth=70.0)
     with pytest.raises(ValueError, match='depth_steps.depths'):
-        schedule(**{'depth_steps.depths': [45.0]})
+        schedule(**{'depth_steps.depths': [65.0]})
 
 
 @pytest.fixture(scope='module')
@@ -101,7 +101,7 @@ def test_the_manoeuvres_stay_in_their_band_and_end_with_the_safe_command(nominal
     samples, m = nominal_run
     assert m.done and m.index == len(m.segments)
     z = samples.eta[:, 2]
-    assert z.max() < 20.0 and abs(z[samples.t > 40.0] - 10.0).min() < 0.5
+    assert z.max() < 40.0 and abs(z[samples.t > 40.0] - 20.0).min() < 0.5
     # the depth loop holds the working depth in the circles (within 1 m)
     # every manoeuvre settled, well within its bound
     assert m.unsettled == [] and samples.t[-1] < 0.5 * m.duration
@@ -217,7 +217,7 @@ def test_the_fit_keeps_the_physics_signs_and_names_what_sits_on_its_bound():
     unbounded least squares gives the pitch- and yaw-rate damping of the lift (M_uq,
     N_ur) the wrong sign; the bounded fit holds them at 0 and says so."""
     values = maneuver_parameters({'pitch_steps.stern_deg': [2.0, -2.0],
-                                  'depth_steps.depths': [11.0, 10.0]})
+                                  'depth_steps.depths': [21.0, 20.0]})
     samples, _ = fly(NOMINAL, NOMINAL, values, make_plant=FastPlant)
     rng = np.random.default_rng(1)
     noisy = dataclasses.replace(samples, nu_r=samples.nu_r + rng.normal(0.0, 0.005,

@@ -8,7 +8,7 @@ change with the speed; a real vehicle's does):
   measure 'turn'), over its last `window` s (steady yaw rate): R = mean(sqrt(u_r^2 +
   v_r^2)) / mean(|r|), the radius relative to the water; the mean of both sides;
 - climb and dive: the full stern-plane steps ('climb', 'dive'), the flight-path
-  elevation of the track over their last 2 `window` s, atan2(-dz, horizontal distance);
+  elevation of the track over their last 3 `window` s, atan2(-dz, horizontal distance);
 - vertical radius: in those steps, from their start to the instant the elevation first
   reaches its steady value (the pull into the climb or dive), the smallest
   |ds / dgamma| = U / |dgamma/dt| of the track (gamma its elevation, smoothed over 1 s);
@@ -98,7 +98,7 @@ def _at_speed(runs, speed, window):
         for what, sign in (('climb', 1.0), ('dive', -1.0)):
             steps = [f for f in here if f.measure == what]
             if steps:
-                gamma = elevation(samples, steps[-1].end - 2.0 * window, steps[-1].end)
+                gamma = elevation(samples, steps[-1].end - 3.0 * window, steps[-1].end)
                 figures[what] = math.degrees(sign * gamma)
                 vertical[what] = vertical_radius(samples, steps[-1], gamma)
     return (float(np.mean(radii)) if radii else math.nan,

@@ -20,15 +20,15 @@ The schedule is a list of `Segment`s, flown in order:
    depth holding (pitch damping, stern-plane effectiveness, the restoring moment z_g W);
    then the stern plane at its limit, nose down then nose up, until the flight-path
    elevation is steady (the measured dive and climb, and vertical radius), each
-   followed by a recovery;
+   followed by a return to the working depth until steady (as the dive);
 6. depth steps: the depth loop's reference stepped through `depth_steps.depths`.
 
 Before every manoeuvre `settle` s of straight, depth-held running at its rpm.
 
 The plan adapts to the vehicle: a manoeuvre of ADAPTIVE kind ends when its response
-has stayed within its tolerance over the last `steady_time` s (dive: depth and pitch,
-within `dive.band` of the working depth; ladder: the surge speed; circle: the yaw rate,
-and the heading turned; full stern plane: the elevation of the track over 2
+has stayed within its tolerance over the last `steady_time` s (dive: depth, pitch and
+speed, within `dive.band` of the working depth; ladder: the surge speed; circle: the yaw rate,
+and the heading turned; full stern plane: the elevation of the track over 3
 `steady_time` s), or at its bound (its duration parameter), and is then recorded as not
 settled, with why (`Maneuvers.flown`, `Maneuvers.unsettled`; the node logs it, identify
 reports it). A zig-zag's first leg is bounded by `zigzag.timeout`, each later one by
@@ -187,7 +187,7 @@ PARAMETERS = Schema({
     'pitch_steps.steady_max': _spec('longest a full stern-plane climb or dive may take '
                                     '(then: not settled)', 's', FLOAT, **POSITIVE),
     'pitch_steps.pitch_tol_deg': _spec('a full stern-plane climb or dive is steady when its '
-                                       'flight-path elevation (over 2 steady_time) varies '
+                                       'flight-path elevation (over 3 steady_time) varies '
                                        'less than this', 'deg', FLOAT, **POSITIVE),
     'pitch_steps.margin': _spec('a climb or dive ends (not settled) this close to the '
                                 'depth band', 'm', FLOAT, **POSITIVE),
@@ -278,6 +278,7 @@ def _pitch_steps(read, speed, depth, settle, fin_max):
     the dive)."""
     hold, recover = read.number('pitch_steps.hold'), read.number('pitch_steps.recover')
     steady_max, sign = read.number('pitch_steps.steady_max'), read.sign_s
+    back = read.number('dive.duration')
     at = f' at {speed:g} m/s'
     segments = []
     for stern in read.angles('pitch_steps.stern_deg'):
@@ -293,7 +294,7 @@ def _pitch_steps(read, speed, depth, settle, fin_max):
         segments.append(Segment(f'{what} at full stern plane{at}', 'steady_stern', math.nan,
                                 steady_max, stern=delta, depth=depth, settle=settle,
                                 speed=speed, measure=what))
-        segments.append(Segment('recover' + at, 'hold', math.nan, recover, depth=depth,
+        segments.append(Segment('back to depth' + at, 'dive', math.nan, back, depth=depth,
                                 speed=speed))
     return segments
 
@@ -564,7 +565,8 @@ class Maneuvers:
         False."""
         s, z, theta = self.steady, float(eta[2]), float(eta[4])
         if seg.kind == 'dive':
-            return self.window.steady(t, (z, theta), (s.band, s.pitch)) \
+            return self.window.steady(t, (z, theta, float(nu_r[0])),
+                                      (s.band, s.pitch, s.speed)) \
                 and abs(z - seg.depth) <= s.band
         if seg.kind == 'ladder':
             return self.window.steady(t, (float(nu_r[0]),), (s.speed,))
@@ -583,10 +585,10 @@ class Maneuvers:
         return False
 
     def _elevation(self, t, eta):
-        """Flight-path elevation (rad, up > 0) of the track over the last 2 steady_time s
+        """Flight-path elevation (rad, up > 0) of the track over the last 3 steady_time s
         (the mean over a pitch oscillation of the vehicle)."""
         self.track.append((t, float(eta[0]), float(eta[1]), float(eta[2])))
-        while t - self.track[0][0] > 2.0 * self.steady.time:
+        while t - self.track[0][0] > 3.0 * self.steady.time:
             self.track.pop(0)
         t0, x0, y0, z0 = self.track[0]
         return math.atan2(-(float(eta[2]) - z0), math.hypot(float(eta[0]) - x0,

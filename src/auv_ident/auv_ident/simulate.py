@@ -35,7 +35,13 @@ def fly(plant_vehicle, described, values=None, config=None, make_plant=Plant):
     the same trajectory, compiled)."""
     values = maneuver_parameters() if values is None else values
     segments, loops, settings = plan_from_parameters(values, described)
-    schedule = Maneuvers(segments, loops, **settings)
+    return fly_schedule(plant_vehicle, Maneuvers(segments, loops, **settings), config,
+                        make_plant)
+
+
+def fly_schedule(plant_vehicle, schedule, config=None, make_plant=Plant):
+    """(Samples, schedule) of the Maneuvers `schedule` flown by a plant of
+    `plant_vehicle` (as `fly`), one command per instant until it is done or aborts."""
     config = config or PlantConfig.still_water()
     plant = make_plant(plant_vehicle, config)
     out = plant.output()
