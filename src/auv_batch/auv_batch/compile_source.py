@@ -8,7 +8,9 @@ The compiled functions are cached (numba cache=True, in the __pycache__ of the s
 package). numba invalidates a cached function when ITS file changes, not when a function
 it calls does; so each compiled function's name carries a fingerprint of its code, of
 the constants it reads and of everything it calls, recursively: a change anywhere below
-a function compiles it anew (an old entry is never taken for it).
+a function compiles it anew (an old entry is never taken for it). For the same reason a
+numba dispatcher met on the way (auv_batch.fast_plant's kernels) is compiled anew from
+its Python function rather than called with its own cache.
 """
 
 import hashlib
@@ -71,6 +73,7 @@ def fingerprint(function, stack=()):
     if function in _FINGERPRINTS:
         return _FINGERPRINTS[function]
     digest = hashlib.sha256(_code_bytes(function.__code__))
+    digest.update(_SCHEME)   # how this module compiles: a change here compiles anew
     for name, value in _referenced(function):
         if isinstance(value, numba.core.registry.CPUDispatcher):
             value = value.py_func
@@ -94,24 +97,27 @@ def _module_proxy(module, names):
     for name in names:
         if hasattr(module, name):
             value = getattr(module, name)
-            setattr(proxy, name, compiled(value) if isinstance(value, types.FunctionType)
-                    else value)
+            compile_it = isinstance(value, (types.FunctionType,
+                                            numba.core.registry.CPUDispatcher))
+            setattr(proxy, name, compiled(value) if compile_it else value)
     return proxy
 
 
 def compiled(function):
     """numba.njit(cache=True) of `function` as its source is, with every plain Python
     function it names compiled the same way; once per function object. A numba
-    dispatcher is returned as it is."""
+    dispatcher (of another module, e.g. auv_batch.fast_plant's) is compiled anew from its
+    Python function, under a fingerprinted name: its own cache entry is checked by
+    numba against its file only, not against what it calls."""
     if isinstance(function, numba.core.registry.CPUDispatcher):
-        return function
+        function = function.py_func
     if function in _COMPILED:
         return _COMPILED[function]
     names = names_of(function.__code__)
     namespace = dict(function.__globals__)
     for key in names:
         value = namespace.get(key)
-        if isinstance(value, types.FunctionType):
+        if isinstance(value, (types.FunctionType, numba.core.registry.CPUDispatcher)):
             namespace[key] = compiled(value)
         elif isinstance(value, types.ModuleType) and value not in _UNCHANGED_MODULES:
             namespace[key] = _module_proxy(value, names)
@@ -120,6 +126,10 @@ def compiled(function):
     copy.__qualname__ = f'{function.__qualname__}_{fingerprint(function)[:12]}'
     _COMPILED[function] = numba.njit(cache=True)(copy)
     return _COMPILED[function]
+
+
+_SCHEME = hashlib.sha256(_code_bytes(compiled.__code__)
+                         + _code_bytes(_module_proxy.__code__)).digest()
 
 
 def method_function(method, name, private=()):
