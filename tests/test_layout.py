@@ -208,12 +208,15 @@ def test_onboard_nodes_load_no_simulator():
 
 
 def test_vehicle_description_is_pure():
-    """The vehicle's description imports of ours only itself and auv_common.angles: no
-    ROS node, no simulator."""
+    """The vehicle's description imports of ours only itself, auv_common.angles and the
+    parameter schema (its Specs; the schema imports only the error type): no ROS node, no
+    simulator."""
     modules = module_imports()
+    pure = {'auv_common.angles', 'auv_common.schema', 'auv_common.errors'}
+    assert modules['auv_common.schema'] - set(PACKAGES) <= {'auv_common.errors'}
     for module in DESCRIPTION:
         ours = modules[module] - set(PACKAGES)      # 'from auv_common import propeller'
-        assert ours <= set(DESCRIPTION) | {'auv_common.angles'}, (module, ours)
+        assert ours <= set(DESCRIPTION) | pure, (module, ours)
 
 
 # The propeller law's forms (thrust or torque coefficient times the speed, rpm <-> rad/s)

@@ -18,7 +18,8 @@ HELIX = [0.0, -20.0, 5.0, 0.0, -20.0, 45.0]
 # (section, {key: value}, what the message must say: the key and the problem)
 BAD = [
     ('plant', {'vehicle.weight': -299.0}, 'vehicle.weight must be > 0'),
-    ('plant', {'vehicle.fin_angle_max_deg': 95.0}, 'vehicle.fin_angle_max_deg must be < 90'),
+    ('plant', {'vehicle.fin_angle_max_deg': 95.0},
+     'vehicle.fin_angle_max_deg must be in (0, 90), got 95.0'),
     ('plant', {'vehicle.I_yy': 0.0}, 'vehicle.I_yy must be > 0'),
     ('plant', {'integration_step': 0.03}, 'integration_step 0.03 s must divide control_period'),
     ('plant', {'uncertainty.times': [0.0, 240.0, 120.0]},

@@ -16,6 +16,7 @@ from ament_index_python.packages import PackageNotFoundError, get_package_share_
 
 from auv_common import SETUP_HINT
 from auv_common.cli import did_you_mean
+from auv_common.errors import ConfigError
 from auv_common.files import FileProblem, read_bounded
 from auv_common.vehicle import VehicleParams
 
@@ -24,8 +25,6 @@ DEFAULT_FILES = ('remus100.yaml', 'run.yaml', 'plant.yaml', 'path.yaml', 'guidan
                  'autopilot.yaml', 'recording.yaml', 'ident.yaml')
 
 
-class ConfigError(ValueError):
-    """A parameter file or value is wrong; the message names the file and the key."""
 
 
 def similar_file(path):

@@ -22,7 +22,7 @@ import dataclasses
 import math
 from collections.abc import Mapping
 
-from auv_common.params import ConfigError
+from auv_common.errors import ConfigError
 
 # kinds of parameter value (FLOATS: a list of numbers, each within the bound)
 FLOAT, INT, STR, BOOL, ANY, FLOATS = 'float', 'int', 'str', 'bool', 'any', 'floats'

@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass
 
 from auv_common import propeller
+from auv_common.schema import POSITIVE, Schema, Spec
 
 
 @dataclass(frozen=True)
@@ -92,8 +93,9 @@ class VehicleParams:
 
     @classmethod
     def from_dict(cls, values, source='vehicle parameters'):
-        """Build from a mapping of name -> number; unknown, missing or non-finite
-        entries raise ValueError naming the key and `source`."""
+        """Build from a mapping of name -> number; unknown or missing entries raise
+        ValueError, a value outside its Spec (VEHICLE) ConfigError, naming the key and
+        `source`."""
         names = {f.name for f in dataclasses.fields(cls)}
         unknown = sorted(set(values) - names)
         missing = sorted(names - set(values))
@@ -101,29 +103,13 @@ class VehicleParams:
             raise ValueError(f'{source}: unknown vehicle parameter(s) {unknown}')
         if missing:
             raise ValueError(f'{source}: missing vehicle parameter(s) {missing}')
-        clean = {}
-        for key in names:
-            value = values[key]
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ValueError(f'{source}: vehicle.{key} must be a number, got {value!r}')
-            if not math.isfinite(value):
-                raise ValueError(f'{source}: vehicle.{key} must be finite, got {value!r}')
-            clean[key] = float(value)
-        params = cls(**clean)
-        params.check()
-        return params
+        return cls(**{key: VEHICLE.check_one(f'vehicle.{key}', values[key], source)
+                      for key in names})
 
-    def check(self):
-        """Physical sanity: positive mass, inertia, size, density and limits."""
-        for key in ('length', 'diameter', 'rho', 'g', 'weight', 'buoyancy', 'I_xx', 'I_yy',
-                    'I_zz', 'prop_diameter', 'prop_nominal_rpm', 'prop_thrust_nominal',
-                    'fin_angle_max_deg', 'fin_rate_max_deg_s', 'prop_rpm_max',
-                    'prop_rpm_rate_max'):
-            if getattr(self, key) <= 0.0:
-                raise ValueError(f'vehicle.{key} must be > 0, got {getattr(self, key)}')
-        if self.fin_angle_max_deg >= 90.0:
-            raise ValueError(f'vehicle.fin_angle_max_deg must be < 90, '
-                             f'got {self.fin_angle_max_deg}')
+    def check(self, source='vehicle'):
+        """Each coefficient against its Spec (VEHICLE): ConfigError naming it."""
+        for field in dataclasses.fields(self):
+            VEHICLE.check_one(f'vehicle.{field.name}', getattr(self, field.name), source)
 
     def replace(self, **changes):
         """A copy with some coefficients changed."""
@@ -167,6 +153,48 @@ class VehicleParams:
     def prop_accel_max(self):
         """Propeller acceleration limit, rad/s^2."""
         return propeller.rpm_to_rad_s(self.prop_rpm_rate_max)
+
+
+# What each vehicle.* parameter is, generated from these tables (Prestero's names and
+# SI units): a name's own words, else its group's by prefix; the bound where the physics
+# needs one (a size, a mass, a density, an inertia, a limit: > 0).
+WORDS = {'length': ('overall length', 'm'), 'diameter': ('hull diameter', 'm'),
+         'rho': ('water density', 'kg/m^3'), 'g': ('gravity', 'm/s^2'),
+         'weight': ('weight W', 'N'), 'buoyancy': ('buoyancy B', 'N'),
+         'x_fin': ('fins\' position along x from the CB', 'm'),
+         'prop_diameter': ('propeller diameter', 'm'),
+         'prop_nominal_rpm': ('propeller rpm of the nominal thrust and torque', 'rpm'),
+         'prop_thrust_nominal': ('propeller thrust at prop_nominal_rpm', 'N'),
+         'prop_torque_nominal': ('propeller torque at prop_nominal_rpm', 'N m'),
+         'fin_angle_max_deg': ('fin deflection limit', 'deg'),
+         'fin_rate_max_deg_s': ('fin rate limit', 'deg/s'),
+         'prop_rpm_max': ('propeller speed limit', 'rpm'),
+         'prop_rpm_rate_max': ('propeller acceleration limit', 'rpm/s')}
+GROUPS = (('_g', 'centre of gravity {}, from the CB', 'm'),
+          ('_b', 'centre of buoyancy {}, from the CB', 'm'),
+          ('I_', 'moment of inertia {}', 'kg m^2'),
+          ('dot', 'added mass {} (Prestero 2001)', 'SI'),
+          ('', 'hydrodynamic coefficient {} (Prestero 2001)', 'SI'))
+POSITIVE_NAMES = ('length', 'diameter', 'rho', 'g', 'weight', 'buoyancy', 'I_xx', 'I_yy',
+                  'I_zz', 'prop_diameter', 'prop_nominal_rpm', 'prop_thrust_nominal',
+                  'fin_rate_max_deg_s', 'prop_rpm_max', 'prop_rpm_rate_max')
+
+
+def vehicle_spec(name):
+    """The Spec of vehicle.<name> (the tables above)."""
+    if name in WORDS:
+        words, unit = WORDS[name]
+    else:
+        words, unit = next((w.format(name), u) for key, w, u in GROUPS
+                           if key in name or not key)
+    if name == 'fin_angle_max_deg':
+        return Spec(words, unit, low=0.0, high=90.0, low_open=True, high_open=True)
+    return Spec(words, unit, **(POSITIVE if name in POSITIVE_NAMES else {}))
+
+
+# The vehicle.* parameters of every node that reads the vehicle.
+VEHICLE = Schema({f'vehicle.{f.name}': vehicle_spec(f.name)
+                  for f in dataclasses.fields(VehicleParams)})
 
 
 # Hydrodynamic coefficients: the ones that the model-uncertainty multiplier scales

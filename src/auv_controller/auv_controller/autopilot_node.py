@@ -51,7 +51,7 @@ from auv_common.ros_io import (create_publisher, named_vector, ns_to_stamp, read
                                read_odometry, read_twist, subscribe_completion, watched_qos)
 from auv_common.lockstep import (HEALTH, Health, LockstepInputs, check_health_period,
                                  input_counters, input_parameters)
-from auv_common.vehicle import VehicleParams
+from auv_common.vehicle import VEHICLE
 from auv_controller.autopilot import REGISTRY, make_autopilot
 from auv_controller.autopilot_step import AutopilotStep
 from auv_controller.command import Command
@@ -95,10 +95,7 @@ PARAMETERS = Schema({
                         'rad'),
     'safe.wrench': Spec('safe-state wrench_cmd [X_tau N, M_tau N m, N_tau N m]', kind=FLOATS,
                         size=3),
-}) | law_schema() | {
-    f'vehicle.{f.name}': f'nominal REMUS-100 coefficient {f.name} (SI, config/remus100.yaml)'
-    for f in dataclasses.fields(VehicleParams)} \
-    | mission.PARAMETERS | navigation.PARAMETERS \
+}) | law_schema() | VEHICLE | mission.PARAMETERS | navigation.PARAMETERS \
     | input_parameters(('reference', 'odometry', 'water_velocity')) | answer_gate.PARAMETERS \
     | HEALTH | {'control_period': Spec('control period of the graph (checked against the '
                                     'differentiators; latest mode: the rate of the safe '

@@ -39,7 +39,7 @@ from auv_common.ros_io import (Z_VARIANCE, create_publisher, create_subscription
                                fill_odometry, fill_twist, ns_to_stamp, qos_for, seconds_to_ns,
                                stamp_to_ns, subscribe_completion, wire_reader)
 from auv_common.cdr import header_stamp_ns
-from auv_common.vehicle import VehicleParams
+from auv_common.vehicle import VEHICLE
 from auv_dynamics import plant as plant_core, sensors
 from auv_dynamics.plant import ActuatorCommand, Plant, PlantConfig, WrenchCommand
 
@@ -86,9 +86,7 @@ PARAMETERS = Schema({
     'diagnostics_period': Spec('simulated time between /diagnostics and plant/status '
                                'messages', 's', **POSITIVE),
 })
-PARAMETERS = plant_core.PARAMETERS | PARAMETERS | sensors.PARAMETERS | {
-    f'vehicle.{name}': f'REMUS-100 coefficient {name}, SI (config/remus100.yaml)'
-    for name in VehicleParams.__dataclass_fields__}
+PARAMETERS = plant_core.PARAMETERS | PARAMETERS | sensors.PARAMETERS | VEHICLE
 
 # What cannot change while the plant runs, and why: the simulated scenario (vehicle, model,
 # current, uncertainty, initial state) and the stepping. Dynamic: step_timeout,

@@ -15,7 +15,6 @@ input: the schedule cannot fly on it): the safe command, the bag closed, one lin
 closed, exit 0 (run_node). Bad parameters: one line, exit code 2.
 """
 
-import dataclasses
 from typing import NamedTuple
 
 from geometry_msgs.msg import TwistStamped
@@ -35,7 +34,7 @@ from auv_common.ros_io import (create_publisher, create_subscription, input_qos,
                                offered_qos, read_odometry, read_twist)
 from auv_common.schema import STR, Schema, Spec
 from auv_common.sync import MODES
-from auv_common.vehicle import VehicleParams
+from auv_common.vehicle import VEHICLE, VehicleParams
 from auv_ident.schedule import PARAMETERS as PLAN, SAFE, Abort, Maneuvers, plan_from_parameters
 
 _PLAN = 'the manoeuvre plan is fixed at start'
@@ -43,9 +42,7 @@ PARAMETERS = Schema({
     'output': 'bag folder of what the node sent and received ("" = rosbag2_<date> here)',
     'sync_mode': Spec("input matching: 'exact' (lockstep with a simulated plant) or 'latest' "
                       "(a vehicle's driver)", kind=STR, choices=MODES),
-}) | HEALTH | PLAN | input_parameters(('odometry', 'water_velocity')) | {
-    f'vehicle.{f.name}': f'described vehicle: {f.name} (its limits and fin sign shape the '
-                         'manoeuvres)' for f in dataclasses.fields(VehicleParams)}
+}) | HEALTH | PLAN | input_parameters(('odometry', 'water_velocity')) | VEHICLE
 READ_ONLY = {name: _PLAN for name in PARAMETERS}
 
 RECORDED = (interfaces.ODOMETRY, interfaces.WATER_VELOCITY, interfaces.ACTUATOR_STATE)

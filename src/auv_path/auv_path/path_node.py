@@ -14,7 +14,6 @@ mission's end behaviour. A step integrates at most one control period
 (auv_path.time_step): an odometry gap is named once in the log.
 """
 
-import dataclasses
 from typing import NamedTuple
 
 from diagnostic_msgs.msg import DiagnosticStatus
@@ -31,7 +30,7 @@ from auv_common.lockstep import (HEALTH, Health, LockstepInputs, check_health_pe
                                  input_parameters)
 from auv_common.schema import BOOL, FLOATS, POSITIVE, STR, Schema, Spec
 from auv_common.sync import MODES
-from auv_common.vehicle import VehicleParams
+from auv_common.vehicle import VEHICLE
 from auv_path.envelope import Envelope, EnvelopeWatch
 from auv_path import parameters as path_parameters
 from auv_path.mission_target import MissionTarget
@@ -90,9 +89,7 @@ PARAMETERS = Schema({
     'sync_mode': Spec('input matching: exact (same stamp) or latest', kind=STR,
                       choices=MODES),
 }) | HEALTH | path_parameters.PARAMETERS | mission.PARAMETERS | navigation.PARAMETERS \
-    | input_parameters(('odometry', 'water_velocity')) | answer_gate.PARAMETERS | {
-        f'vehicle.{f.name}': f'REMUS-100 coefficient {f.name} (SI, config/remus100.yaml): '
-                             'feasibility check' for f in dataclasses.fields(VehicleParams)}
+    | input_parameters(('odometry', 'water_velocity')) | answer_gate.PARAMETERS | VEHICLE
 
 # The parameters that cannot change while the node runs, and why; the others (the
 # target's gains k1, k2, its end band, u_rd: a new one is checked for feasibility,
