@@ -166,6 +166,21 @@ def test_the_big_vehicle_turns_tighter_when_faster_and_the_table_says_so():
     assert fast < 0.9 * slow       # 15 % tighter at 1.8 m/s
     assert measure.measured_limits(got, 1.8).turn_radius == pytest.approx(fast)
     assert measure.measured_limits(got, 1.0).turn_radius == pytest.approx(slow)
+    # the rpm of each speed is in the table (about in proportion to the speed)
+    assert got['rpm'][1] / got['rpm'][0] == pytest.approx(1.8, rel=0.05)
+
+
+def test_the_vehicle_file_with_the_table_loads_as_a_scenario_and_gives_the_table(tmp_path):
+    from auv_bringup.scenario import load_scenario
+    samples, _, got = flown('nominal')
+    result = fit([samples], NOMINAL)
+    path = tmp_path / 'vehicle.yaml'
+    path.write_text(parameter_yaml(result, ['batch'], got))
+    scenario = load_scenario(str(path))
+    assert vehicle_from_parameters(scenario.node('autopilot')) == result.vehicle
+    assert measure.read_table(path.read_text()) == got
+    report = '\n'.join(measured_report(result, got))
+    assert 'did not settle' not in report and f"{got['rpm'][0]:.0f}" in report
 
 
 def test_the_rpm_of_a_speed_comes_from_the_ladder():

@@ -158,7 +158,7 @@ def measured_report(result, figures):
     manoeuvre whose response did not settle."""
     out = ['', 'measured on the manoeuvres (steady track) against the identified model, a '
            'fin at its limit:',
-           f'{"speed m/s":<10s}{"turn radius m":>20s}{"vertical radius m":>20s}'
+           f'{"speed m/s":<10s}{"rpm":>8s}{"turn radius m":>20s}{"vertical radius m":>20s}'
            f'{"climb deg":>18s}{"dive deg":>18s}']
     for k, speed in enumerate(figures['speeds']):
         model = maneuver_limits(result.vehicle, speed)
@@ -168,8 +168,9 @@ def measured_report(result, figures):
                  (figures['dive_deg'][k], math.degrees(model.dive)))
         cells = [f'{f"{got:.2f} / {want:.2f}":>{width}s}'
                  for (got, want), width in zip(pairs, (20, 20, 18, 18))]
-        out.append(f'{speed:<10g}' + ''.join(cells))
-    out.append('(measured / model)')
+        out.append(f'{speed:<10g}{figures["rpm"][k]:>8.0f}' + ''.join(cells))
+    out.append('(measured / model; rpm: what the trim pass gave the speed, straight and '
+               'level)')
     for line in figures['unsettled']:
         out.append(f'did not settle (its figures left out): {line}')
     return out

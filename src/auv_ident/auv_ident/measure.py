@@ -15,7 +15,7 @@ change with the speed; a real vehicle's does):
   the larger of the climb's and the dive's (the one either direction holds).
 
 `table(runs, window)` gives, of [(Samples, flown)], {speeds, turn_radius,
-vertical_radius, climb_deg, dive_deg, unsettled} (lists, NaN where no manoeuvre
+vertical_radius, climb_deg, dive_deg, rpm, unsettled} (lists, NaN where no manoeuvre
 settled), the `maneuvering.*` block
 that identify writes into the vehicle file; `measured_limits(table, speed)` interpolates
 it at a speed (the feasibility check's figures at the speed asked); `replay(samples,
@@ -108,7 +108,8 @@ def _at_speed(runs, speed, window):
 
 def table(runs, window):
     """{speeds, turn_radius, vertical_radius, climb_deg, dive_deg: lists per speed
-    (NaN where its manoeuvre did not settle), unsettled: the names of the manoeuvres whose
+    (NaN where its manoeuvre did not settle), rpm: the rpm the trim pass gave each speed
+    (what the mission flies it at), unsettled: the names of the manoeuvres whose
     response did not settle, with why} of `runs` [(Samples, flown)]; `window` the
     plan's steady_time."""
     flown = [f for _, run in runs for f in run]
@@ -117,6 +118,7 @@ def table(runs, window):
     out = {'speeds': [float(s) for s in speeds]}
     for j, key in enumerate(KEYS[1:]):
         out[key] = [round(float(row[j]), 4) for row in rows]
+    out['rpm'] = [round(float(next(f.rpm for f in flown if f.speed == s)), 1) for s in speeds]
     out['unsettled'] = [f'{f.name}: {f.note}' for f in flown if not f.settled]
     return out
 
@@ -141,7 +143,7 @@ def table_lines(figures):
     """The comment block of the vehicle file holding `figures` (read_table reads it)."""
     lines = ['# Measured on the manoeuvres at each speed (auv_ident.measure; radii m, '
              'climb and dive deg):']
-    for key in (*KEYS, 'unsettled'):
+    for key in (k for k in (*KEYS, 'rpm', 'unsettled') if k in figures):
         text = yaml.safe_dump(figures[key], default_flow_style=True, width=10**6).strip()
         lines.append(f'{PREFIX}{key}: {text}')
     return lines
