@@ -35,6 +35,11 @@ def test_maneuvers_in_lockstep_give_a_bag_that_identify_reads(launcher, tmp_path
     text = open(maneuvers.log_path).read()
     assert code == 0, maneuvers.describe_exit()
     assert 'maneuvers: done' in text and 'Traceback' not in text
+    # the short plan's circles (15 s) cannot turn their heading: the node says so, and
+    # each segment's start names its rpm (the circles' from the trim pass)
+    assert 'circle +13.6 deg at 1 m/s: did not settle: not steady after 15 s (its bound)' \
+        in text, text[-3000:]
+    assert ': circle +13.6 deg at 1 m/s (settle) at ' in text
     launcher.stop(plant)
     run = read_run(bag)
     odom = run.get(interfaces.ODOMETRY.name)
