@@ -9,8 +9,8 @@ package). numba invalidates a cached function when ITS file changes, not when a 
 it calls does; so each compiled function's name carries a fingerprint of its code, of
 the constants it reads and of everything it calls, recursively: a change anywhere below
 a function compiles it anew (an old entry is never taken for it). For the same reason a
-numba dispatcher met on the way (auv_batch.fast_plant's kernels) is compiled anew from
-its Python function rather than called with its own cache.
+numba dispatcher met on the way (a function someone decorated with numba.njit) is
+compiled anew from its Python function rather than called with its own cache.
 """
 
 import hashlib
@@ -106,7 +106,7 @@ def _module_proxy(module, names):
 def compiled(function):
     """numba.njit(cache=True) of `function` as its source is, with every plain Python
     function it names compiled the same way; once per function object. A numba
-    dispatcher (of another module, e.g. auv_batch.fast_plant's) is compiled anew from its
+    dispatcher (a function decorated with numba.njit elsewhere) is compiled anew from its
     Python function, under a fingerprinted name: its own cache entry is checked by
     numba against its file only, not against what it calls."""
     if isinstance(function, numba.core.registry.CPUDispatcher):

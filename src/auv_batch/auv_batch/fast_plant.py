@@ -10,62 +10,42 @@ Plant's (a test holds it to 1e-9 over the paper scenario). The stage inputs of a
 checks stay the Plant's Python code. The decoupled model falls back to the Plant's
 Python loop.
 
-Compiled with cache=True: the first process compiles (see docs/batch.md for the time),
-later ones load the cache from __pycache__.
+Compiled with cache=True by auv_batch.compile_source.compiled: the first process
+compiles (see docs/batch.md for the time), later ones load the cache from __pycache__;
+a cached entry is never taken for code that changed below it (its name carries the
+fingerprint of everything it calls).
 """
 
 import math
-import types
 
-import numba
 import numpy as np
 
-from auv_common import vehicle_model
-from auv_common.propeller import signed_square
-from auv_common.vehicle_model import THETA_LIMIT, check_pitch
-from auv_dynamics import plant as plant_module
-from auv_dynamics.actuators import slew
-from auv_dynamics.plant import Plant
-
-# The model's rhs compiled from its own code, with its generalized force compiled.
-_rhs = numba.njit(cache=True)(types.FunctionType(
-    vehicle_model.coupled_rhs.__code__,
-    {**vars(vehicle_model),
-     'generalized_force': numba.njit(cache=True)(vehicle_model.generalized_force)},
-    'coupled_rhs'))
-# The plant's stage-input function compiled from its own code, with the compiled slew and
-# propeller law.
-_stage_input = numba.njit(cache=True)(types.FunctionType(
-    plant_module.actuator_stage_input.__code__,
-    {**vars(plant_module), 'slew': numba.njit(cache=True)(slew),
-     'signed_square': numba.njit(cache=True)(signed_square)},
-    'actuator_stage_input'))
+from auv_batch.compile_source import compiled
+from auv_common.vehicle_model import THETA_LIMIT, check_pitch, coupled_rhs
+from auv_dynamics.plant import Plant, actuator_stage_input
 
 
-@numba.njit(cache=True)
-def actuator_stages(act0, target, rates, gains, vc0, ac, h, n):
+def _actuator_stages(act0, target, rates, gains, vc0, ac, h, n):
     """The (2 n + 1, 12) stage inputs of n substeps of h: at tau = 0, then for substep i
     at i h + h/2 and i h + h (Plant.integrate's stage times)."""
     stages = np.empty((2 * n + 1, 12))
     half = 0.5 * h
-    stages[0] = np.array(_stage_input(0.0, act0, target, rates, gains, vc0, ac))
+    stages[0] = np.array(actuator_stage_input(0.0, act0, target, rates, gains, vc0, ac))
     for i in range(n):
         tau0 = i * h
-        stages[2 * i + 1] = np.array(_stage_input(tau0 + half, act0, target, rates, gains,
-                                                  vc0, ac))
-        stages[2 * i + 2] = np.array(_stage_input(tau0 + h, act0, target, rates, gains,
-                                                  vc0, ac))
+        stages[2 * i + 1] = np.array(actuator_stage_input(tau0 + half, act0, target, rates,
+                                                          gains, vc0, ac))
+        stages[2 * i + 2] = np.array(actuator_stage_input(tau0 + h, act0, target, rates,
+                                                          gains, vc0, ac))
     return stages
 
 
-@numba.njit(cache=True)
 def _stage_rhs(x, c, s):
-    return _rhs(x, c, s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7], s[8], s[9], s[10],
-                s[11])
+    return coupled_rhs(x, c, s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7], s[8], s[9],
+                       s[10], s[11])
 
 
-@numba.njit(cache=True)
-def rk4_substeps(x, c, stages, h, n):
+def _rk4_substeps(x, c, stages, h, n):
     """n RK4 substeps of x (float64[12]) with coefficients c (coupled_coefficients) and
     the rhs inputs stages[2 i], stages[2 i + 1], stages[2 i + 2] at the start, middle
     and end of substep i: Plant.integrate's arithmetic in its order. Returns
@@ -95,6 +75,13 @@ def rk4_substeps(x, c, stages, h, n):
         if not abs(x[4]) < THETA_LIMIT or not math.isfinite(total):
             return x, i
     return x, -1
+
+
+# Compiled from their source with everything they call (auv_batch.compile_source): the
+# model's rhs and generalized force, the plant's stage inputs with the actuator slew and
+# the propeller law; a change in any of them compiles anew (a fingerprinted cache entry).
+actuator_stages = compiled(_actuator_stages)
+rk4_substeps = compiled(_rk4_substeps)
 
 
 class FastPlant(Plant):
