@@ -241,3 +241,19 @@ def test_a_zigzag_leg_longer_than_its_limit_is_named():
         t += 0.1
     assert m.done and len(m.unsettled) == 1
     assert m.unsettled[0].note.startswith('leg 2 not reversed within')
+
+
+def test_the_big_vehicle_with_remus_loop_gains_is_told_what_did_not_settle():
+    """The big vehicle's plan with REMUS's straight-run loop gains (k_r = k_q = 1): its
+    heading and depth hold oscillate; the plan ends every manoeuvre at its bound and
+    names those that did not settle, the returns to depth at 1.8 m/s among them."""
+    overrides = {k: v for k, v in PLANS['big'][2].items()
+                 if not k.startswith(('heading_hold.', 'depth_hold.'))}
+    samples, m = fly(BIG, BIG, maneuver_parameters(overrides), make_plant=SpeedDependentRudder)
+    assert m.done and samples.t[-1] < m.duration
+    notes = {f.name: f.note for f in m.unsettled}
+    assert notes['dive'] == 'not steady after 300 s (its bound)'
+    assert notes['back to depth at 1.8 m/s'] == 'not steady after 300 s (its bound)'
+    assert 'zigzag 10/10' in notes and notes['zigzag 10/10'].startswith('leg ')
+    assert measure.table([(samples, m.flown)], m.steady.time)['unsettled'] == \
+        [f'{f.name}: {f.note}' for f in m.unsettled]
