@@ -10,6 +10,7 @@ import yaml
 
 from auv_batch.sweep import (REPORT_METRICS, Sweep, classify, load_sweep, plant_vehicle,
                              sample)
+from auv_batch.sweep_report import engine_lines
 from auv_batch.sweep_run import run_one, run_sweep
 from auv_common.params import ConfigError
 from auv_common.vehicle import HYDRODYNAMIC_COEFFICIENTS
@@ -108,6 +109,8 @@ def test_local_sweep_and_dask_cluster_give_the_same_rows(tmp_path):
     a, b = rows(local), rows(dask)
     assert sorted(a) == [('m1', '7'), ('m1', '8'), ('m2', '7'), ('m2', '8')]
     assert a == b
+    # each run ran compiled (auv_batch.compiled_loop), and the row says so
+    assert {r['engine'] for r in a.values()} == {'compiled'}, {r['engine'] for r in a.values()}
     # a row of the sweep is the rerun of its seed
     rerun = run_one(sweep, 'm2', 8)
     assert float(a[('m2', '8')]['rms_y_e_m']) == rerun['rms_y_e_m']
@@ -117,6 +120,7 @@ def test_local_sweep_and_dask_cluster_give_the_same_rows(tmp_path):
     for method, seed in a:
         assert f'| {method} | {seed} |' in report
     assert '--rerun SEED' in report and 'q50' in report
+    assert '4 of 4 runs ran compiled (auv_batch.compiled_loop).' in report
     # the box plots: one panel per metric, four a row (4.2 x 3.44 in each for names of
     # two letters, at 90 dpi), not blank
     rows_of_panels = math.ceil(len(REPORT_METRICS) / 4)
@@ -166,3 +170,12 @@ def test_unknown_scenario_key_is_a_config_error_row(tmp_path):
     row = run_one(sweep, 'm1', 1)
     assert row['status'] == 'config_error' and 'no.such.key' in row['error']
     assert row['failure'] == 'config_error'
+
+
+def test_the_report_says_how_many_runs_ran_compiled_and_why_the_others_did_not():
+    rows = [{'engine': 'compiled'}, {'engine': 'compiled'},
+            {'engine': 'the Python steps (BatchRun): sensors on'},
+            {'engine': 'the Python steps (BatchRun): sensors on'}, {'engine': ''}]
+    assert engine_lines(rows) == [
+        '2 of 5 runs ran compiled (auv_batch.compiled_loop).', '- 1 run: not run',
+        '- 2 runs: the Python steps (BatchRun): sensors on', '']

@@ -26,7 +26,7 @@ def _value(cell):
         return cell
 
 
-def read_rows(csv_path, text=('method', 'status', 'failure', 'error')):
+def read_rows(csv_path, text=('method', 'status', 'failure', 'error', 'engine')):
     """The rows of runs.csv: the `text` columns as strings, numbers as floats, the rest
     as strings."""
     with open(csv_path, newline='', encoding='utf-8') as stream:

@@ -41,8 +41,8 @@ DEFAULT_METHOD_NAME = 'method1'      # the paper's method 1: config/ as it is
 # ones can be chosen with --metrics). Completion is always shown.
 MATRIX_METRICS = ('rms_y_e_conv_m', 'rms_z_e_conv_m', 'steady_y_max_m', 'max_overshoot_y_m',
                   'max_overshoot_z_m', 'stern_plane_tv_radps', 'rudder_tv_radps')
-FIXED_COLUMNS = ('scenario', 'method', 'files', 'status', 'failure', 'error', 'wall_s',
-                 'sim_s')
+FIXED_COLUMNS = ('scenario', 'method', 'files', 'status', 'failure', 'error', 'engine',
+                 'wall_s', 'sim_s')
 
 
 @dataclass(frozen=True)
@@ -256,7 +256,7 @@ def run_matrix(scenarios, methods, out_dir, workers=None, scheduler=None,
 def read_matrix_rows(csv_path):
     """The rows of matrix.csv (names and texts as strings, numbers as floats)."""
     return read_rows(csv_path, text=('scenario', 'method', 'files', 'status', 'failure',
-                                     'error'))
+                                     'error', 'engine'))
 
 
 def main(argv=None):

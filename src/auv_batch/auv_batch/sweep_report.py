@@ -123,6 +123,20 @@ def _rate(x):
 
 
 # --- report.md ---
+def engine_lines(rows):
+    """How the runs ran: 'N of M runs compiled (auv_batch.compiled_loop)' and, for the
+    others, each reason the Python steps ran them, with its count."""
+    compiled = sum(1 for r in rows if r['engine'] == 'compiled')
+    others = {}
+    for r in rows:
+        if r['engine'] != 'compiled':
+            others[r['engine'] or 'not run'] = others.get(r['engine'] or 'not run', 0) + 1
+    lines = [f'{compiled} of {len(rows)} runs ran compiled (auv_batch.compiled_loop).']
+    lines += [f'- {count} {"run" if count == 1 else "runs"}: {why}'
+              for why, count in sorted(others.items())]
+    return lines + ['']
+
+
 def write_report(sweep, csv_path, out_dir):
     """out_dir/report.md (failure rates and thresholds, the paired comparison, quantiles,
     the failures with their seeds), out_dir/paired.csv and figures/boxplots.png, from
@@ -137,6 +151,7 @@ def write_report(sweep, csv_path, out_dir):
              f'Sweep file: `{sweep.source}`; {len(rows)} runs of {len(methods)} methods, '
              f'{len(seeds)} seeds ' + (f'{seeds[0]}..{seeds[-1]}' if seeds else '')
              + '; run i of every method has the sample of seed i (paired).', '']
+    lines += engine_lines(rows)
     lines += _failure_rate_lines(rows, sweep, methods)
     paired_lines, stats = _paired_lines(rows, sweep)
     lines += paired_lines

@@ -10,6 +10,7 @@ import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
 from auv_batch.batch import BatchRun, batch_metrics
+from auv_batch.compiled_loop import run_compiled
 from auv_batch.runs_csv import write_rows
 from auv_batch.sweep import (DERIVED_METRICS, as_sweep, classify, cross_track_of,
                              metric_settings, plant_vehicle, sample)
@@ -19,7 +20,8 @@ from auv_common.params import ConfigError
 from auv_common.vehicle_model import AttitudeSingularityError
 from auv_eval.metrics import RunMetrics
 
-FIXED_COLUMNS = ('method', 'seed', 'status', 'failure', 'error', 'wall_s', 'sim_s')
+FIXED_COLUMNS = ('method', 'seed', 'status', 'failure', 'error', 'engine', 'wall_s',
+                 'sim_s')
 
 
 # exceptions that end a batch run as a row (status 'error'), not as a crash of the sweep
@@ -29,18 +31,26 @@ RUN_EXCEPTIONS = (AttitudeSingularityError, FloatingPointError, OverflowError,
 
 def batch_row(scenario, name, vehicle=None, fast=True, settings=None):
     """One batch run of a loaded `scenario` (to the path's end when runner.stop_at_path_end,
-    else runner.duration) and its metrics: {'status', 'error', 'sim_s', 'wall_s'}, every
+    else runner.duration) and its metrics: {'status', 'error', 'engine', 'sim_s',
+    'wall_s'}, every
     scalar of RunMetrics (auv_eval.metrics: the one definition; NaN where a run gives
     none) and rms_cross_track_conv_m. `vehicle`: the plant's VehicleParams (None: the
     scenario's); `settings`: a dict of MetricSettings fields. A run that raises one of
     RUN_EXCEPTIONS has status 'error' and the metrics of what it ran; a ConfigError or
-    ValueError status 'config_error'."""
-    row = {'status': '', 'error': '', 'sim_s': 0.0}
+    ValueError status 'config_error'. `fast`: the closed loop compiled where it can be
+    (auv_batch.compiled_loop; 'engine' says 'compiled', or why the Python steps ran it),
+    else the Python steps ('engine' 'python')."""
+    row = {'status': '', 'error': '', 'engine': '', 'sim_s': 0.0}
     start = time.perf_counter()
     metrics = RunMetrics(name=name).scalars()
     try:
-        run = BatchRun(scenario, vehicle, fast=fast)
-        result = run.run(bool(scenario.runner['stop_at_path_end']), catch=RUN_EXCEPTIONS)
+        stop = bool(scenario.runner['stop_at_path_end'])
+        if fast:
+            result, note = run_compiled(scenario, vehicle, stop, catch=RUN_EXCEPTIONS)
+            row['engine'] = note or 'compiled'
+        else:
+            result = BatchRun(scenario, vehicle).run(stop, catch=RUN_EXCEPTIONS)
+            row['engine'] = 'python'
         row['status'], row['error'] = result.status, result.error
         row['sim_s'] = float(result.t[-1]) if len(result.t) else 0.0
         if len(result.t) >= 2:
