@@ -8,7 +8,7 @@ import pytest
 import yaml
 
 from auv_bringup.scenario import load_scenario
-from auv_common.params import ConfigError, config_dir
+from auv_common.params import ConfigError, config_dir, read_yaml
 
 
 def write(tmp_path, tree, name='scenario.yaml'):
@@ -234,3 +234,19 @@ def test_shipped_files_that_extend_resolve_as_their_whole_texts_did():
         assert load_scenario(path).sections == load_scenario(whole).sections, relative
         extending += 'extends' in yaml.safe_load(open(path, encoding='utf-8'))
     assert compared == 21 and extending == 13
+
+
+def test_a_parameter_file_read_again_is_parsed_again_only_when_its_bytes_changed(tmp_path):
+    """read_yaml keeps what it parsed by file and content (a sweep reads the same files
+    for every run): the same bytes give an equal tree, a copy the caller may change; new
+    bytes are parsed anew."""
+    path = tmp_path / 'p.yaml'
+    path.write_text('/**:\n  ros__parameters:\n    u_rd: 1.0\n')
+    first = read_yaml(str(path))
+    first['/**']['ros__parameters']['u_rd'] = 9.0          # the caller's copy
+    assert read_yaml(str(path)) == {'/**': {'ros__parameters': {'u_rd': 1.0}}}
+    path.write_text('/**:\n  ros__parameters:\n    u_rd: 1.5\n')
+    assert read_yaml(str(path)) == {'/**': {'ros__parameters': {'u_rd': 1.5}}}
+    path.write_text('/**:\n  ros__parameters:\n    u_rd: [1.5\n')
+    with pytest.raises(ConfigError, match='not valid YAML'):
+        read_yaml(str(path))

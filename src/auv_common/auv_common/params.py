@@ -6,6 +6,8 @@ ROS 2 does. The defaults of every parameter are in the repository's config/ (ins
 to share/auv_common/config): `DEFAULT_FILES`, read in that order.
 """
 
+import collections
+import copy
 import math
 import os
 import re
@@ -191,12 +193,26 @@ def read_yaml(path):
     except FileProblem as error:
         hint = '' if os.path.lexists(path) else similar_file(path)
         raise ConfigError(f'{error}{hint}') from None
+    if (path, data) in _PARSED:
+        _PARSED.move_to_end((path, data))
+        return copy.deepcopy(_PARSED[path, data])
     try:
         text = data.decode('utf-8')
     except UnicodeDecodeError as error:
         raise ConfigError(f'{path}: not UTF-8 text ({error.reason} at byte '
                           f'{error.start})') from None
-    return parse_yaml(text, path)
+    tree = parse_yaml(text, path)
+    _PARSED[path, data] = tree
+    while len(_PARSED) > PARSED_FILES:
+        _PARSED.popitem(last=False)
+    return copy.deepcopy(tree)
+
+
+# The documents read_yaml parsed, by file and content (a Monte Carlo sweep loads the same
+# scenario files for every run, and parsing them was most of a compiled run's time): a
+# file read again with the same bytes is not parsed again; a changed file is.
+_PARSED = collections.OrderedDict()
+PARSED_FILES = 64
 
 
 # The key of a scenario file that names the file(s) it builds on (auv_bringup.scenario).
