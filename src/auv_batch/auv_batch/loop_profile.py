@@ -62,7 +62,7 @@ def profile(scenario, fast=True):
     start = time.process_time_ns()
     if fast:
         # imported here, where it is timed: numba's import and the plant's cache load
-        import auv_batch.fast_plant  # noqa: F401
+        import auv_batch.fast_plant  # noqa: F401, PLC0415 (timed: numba and the cache)
     parts['numba import and cache load'] = (time.process_time_ns() - start, 1)
     start = time.process_time_ns()
     run = batch.BatchRun(scenario, fast=fast)
