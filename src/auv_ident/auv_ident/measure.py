@@ -24,26 +24,15 @@ of the instants it saw).
 """
 
 import math
-from typing import NamedTuple
 
 import numpy as np
 import yaml
 
 from auv_ident.schedule import Abort
-
-KEYS = ('speeds', 'turn_radius', 'vertical_radius', 'climb_deg', 'dive_deg')
-PREFIX = '# maneuvering.'
-
-
-class MeasuredLimits(NamedTuple):
-    """What the vehicle did at `speed` (m/s), a fin at its limit: radii in m, climb and
-    dive in rad (flight-path elevation)."""
-
-    speed: float
-    turn_radius: float
-    vertical_radius: float
-    climb: float
-    dive: float
+# The table's reader is the path node's too (auv_path.measured); its names are this
+# module's as before.
+from auv_path.measured import (KEYS, PREFIX, MeasuredLimits,  # noqa: F401
+                               measured_limits, read_table)
 
 
 def _span(samples, start, end):
@@ -123,22 +112,6 @@ def table(runs, window):
     return out
 
 
-def measured_limits(figures, speed):
-    """MeasuredLimits at `speed` (m/s) interpolated linearly in the table `figures` (the
-    `maneuvering.*` lists); ValueError outside its speeds (no extrapolation: a radius
-    changes with the speed) or for a table without speeds."""
-    speeds = [float(s) for s in figures.get('speeds', [])]
-    if not speeds:
-        raise ValueError('maneuvering.speeds: the table has no speed')
-    if not speeds[0] - 1e-9 <= speed <= speeds[-1] + 1e-9:
-        raise ValueError(f'speed {speed:g} m/s is outside the measured speeds '
-                         f'[{speeds[0]:g}, {speeds[-1]:g}] m/s')
-    value = {key: float(np.interp(speed, speeds, [float(v) for v in figures[key]]))
-             for key in KEYS[1:]}
-    return MeasuredLimits(float(speed), value['turn_radius'], value['vertical_radius'],
-                          math.radians(value['climb_deg']), math.radians(value['dive_deg']))
-
-
 def table_lines(figures):
     """The comment block of the vehicle file holding `figures` (read_table reads it)."""
     lines = ['# Measured on the manoeuvres at each speed (auv_ident.measure; radii m, '
@@ -147,16 +120,6 @@ def table_lines(figures):
         text = yaml.safe_dump(figures[key], default_flow_style=True, width=10**6).strip()
         lines.append(f'{PREFIX}{key}: {text}')
     return lines
-
-
-def read_table(text):
-    """The maneuvering.* table of a vehicle file's text ({} if it has none)."""
-    found = {}
-    for line in text.splitlines():
-        if line.startswith(PREFIX):
-            key, _, value = line[len(PREFIX):].partition(':')
-            found[key.strip()] = yaml.safe_load(value)
-    return found
 
 
 def replay(samples, maneuvers):
