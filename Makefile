@@ -42,8 +42,8 @@ test: build
 	@$(ENVSH) && python -m pytest -q -n 3 --dist loadfile tests
 
 bench: build
-	$(STEP)"speed figures: the graph (a few minutes), then batch runs and sweeps"
-	@$(ENVSH) && python -m auv_bringup.bench && python -m auv_batch.bench_batch
+	$(STEP)"speed figures: the graph (a few minutes), then batch runs and the sweep, written into docs/speed.md"
+	@$(ENVSH) && python -m auv_bringup.bench && python -m auv_batch.bench_batch --write-docs
 
 docs: build
 	$(STEP)"the docs' tables of parameters (docs/*.md) made anew from the nodes' schemas and the defaults of config/"

@@ -1,16 +1,33 @@
-"""Speed and memory of batch runs and Monte Carlo sweeps (printed, never asserted).
+"""Speed and memory of batch runs and of the robustness sweep, each beside a reference
+measured in the same invocation (printed, never asserted); `make bench`'s batch part.
 
-    python -m auv_batch.bench_batch [--runs N] [--sweep FILE]
+    python -m auv_batch.bench_batch [--runs N] [--repeats R] [--write-docs]
 
-1. numba compile time of the plant's RK4 kernel (a fresh cache folder, a subprocess);
-2. one batch run of the paper scenario (method 1), best and median of 5: plain-Python
-   plant vs compiled plant, simulated over wall time, and their ratio;
-3. a sweep of N runs per method (config/sweeps/robustness.yaml) on all cores: runs per
-   minute, compiled vs plain Python (the plain sweep with N // 4 runs per method), and
-   the peak RSS of the parent and of the largest worker.
+1. One closed-loop run of the paper scenario (method 1) three ways, alternated, R times
+   each: compiled as a whole (auv_batch.compiled_loop.run_compiled), BatchRun with the
+   compiled plant (--fast) and BatchRun in plain Python. CPU time of this process per run
+   (time.process_time: the machine may be shared), x real time (simulated s over CPU s),
+   and the ratios to plain Python. The first run of each way (numba's cache load, or the
+   compile with an empty cache) is timed apart, and so is importing the compiled loop (a
+   fresh interpreter).
+2. The robustness sweep (config/sweeps/robustness.yaml, as `python -m auv_batch.montecarlo`
+   runs it, with N runs per method) on 2 worker processes: runs a minute of wall time,
+   the workers' CPU per run beside the plain-Python run's CPU of part 1, how many runs
+   ran compiled, and the peak memory (RSS sampled every 0.2 s: the parent, the largest
+   worker, all together; and getrusage's maximum).
+3. The scalar compute limit: a compiled loop of the plant's right-hand side alone
+   (auv_common.vehicle_model.coupled_rhs, the 6-DOF model, as the RK4 calls it) timed
+   here; a run's evaluations (control instants x RK4 substeps x 4) at that cost give the
+   runs a minute the model alone would allow on 2 cores, and how far the compiled run and
+   the sweep are from it.
+
+With --write-docs the figures replace the blocks between `<!-- bench: NAME -->` and
+`<!-- /bench -->` in docs/speed.md (NAME: batch, sweep, limit), each headed by the date,
+the cores and the load average; a page without a block's markers is refused.
 """
 
 import argparse
+import datetime
 import os
 import resource
 import subprocess
@@ -19,47 +36,132 @@ import tempfile
 import threading
 import time
 
+import numba
+import numpy as np
 import psutil
 
-from auv_batch.batch import run_batch
+from auv_batch.batch import BatchRun
+from auv_batch.compile_source import compiled
+from auv_batch.compiled_loop import run_compiled
 from auv_batch.sweep import load_sweep
 from auv_batch.sweep_run import run_sweep
 from auv_bringup.scenario import load_scenario
 from auv_common.cli import description
-from auv_common.params import config_dir
+from auv_common import propeller
+from auv_common.params import ConfigError, config_dir, vehicle_from_parameters
+from auv_common.vehicle_model import coupled_coefficients, coupled_rhs
+from auv_dynamics.plant import actuator_stage_input
 
-COMPILE = ('import time; t = time.perf_counter(); '
-           'from auv_batch.fast_plant import rk4_substeps; import numpy as np; '
-           'from auv_common.vehicle_model import coupled_coefficients; '
-           'from auv_common.params import vehicle_from_parameters; '
-           'from auv_bringup.scenario import load_scenario; '
-           'c = coupled_coefficients(vehicle_from_parameters(load_scenario().node("plant"))); '
-           'rk4_substeps(np.zeros(12), c, np.zeros((11, 12)), 0.02, 5); '
-           'print(time.perf_counter() - t)')
-
-
-def compile_time():
-    """Seconds to import and compile the kernel with an empty cache, then with the cache."""
-    with tempfile.TemporaryDirectory() as cache:
-        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
-        cold = float(subprocess.check_output([sys.executable, '-c', COMPILE], env=env))
-        warm = float(subprocess.check_output([sys.executable, '-c', COMPILE], env=env))
-    return cold, warm
+WAYS = ('compiled loop', 'BatchRun --fast', 'BatchRun plain Python')
+SIMULATOR = 214   # x real time of the outside simulator's closed loop, issue 31 (not run)
+END = '<!-- /bench -->'
+IMPORT = ('import time; t = time.process_time(); import auv_batch.compiled_loop; '
+          'print(time.process_time() - t)')
+PAGE = os.path.join(os.path.dirname(os.path.realpath(__file__)), '..', '..', '..', 'docs',
+                    'speed.md')   # the checkout's page (the package is symlink-installed)
 
 
-def one_run(fast, repeats=5):
-    """(simulated s, best wall s, median wall s) of `repeats` paper runs (method 1)."""
+# --- The docs' generated blocks --------------------------------------------------------
+def start_marker(name):
+    """The line that opens block `name` of a page."""
+    return f'<!-- bench: {name} -->'
+
+
+def write_block(text, name, lines, page='the page'):
+    """`text` with the lines between block `name`'s markers replaced by `lines` (the
+    markers kept); ValueError (one line) when the page lacks them or has them twice."""
+    start = start_marker(name)
+    if text.count(start) != 1:
+        raise ValueError(f'{page}: needs exactly one "{start}" line, then "{END}" (found '
+                         f'{text.count(start)}); add the markers where the figures go')
+    i = text.index(start) + len(start)
+    j = text.find(END, i)
+    if j < 0:
+        raise ValueError(f'{page}: "{start}" has no "{END}" after it')
+    return text[:i] + '\n' + '\n'.join(lines) + '\n' + text[j:]
+
+
+def write_docs(path, blocks):
+    """Rewrite the page at `path` with every block of {name: lines}; nothing is written
+    when one block's markers are missing."""
+    with open(path, encoding='utf-8') as page:
+        text = page.read()
+    for name, lines in blocks.items():
+        text = write_block(text, name, lines, page=path)
+    with open(path, 'w', encoding='utf-8') as page:
+        page.write(text)
+
+
+def machine_line(load_start):
+    """When and where the figures were measured: UTC date, cores, load, versions."""
+    now = datetime.datetime.now(datetime.timezone.utc).strftime('%B %d %Y, %H:%M UTC')
+    end = os.getloadavg()
+    return (f'Measured {now} by `python -m auv_batch.bench_batch` on {os.cpu_count()} '
+            f'cores, load average (1, 5, 15 min) {load_start[0]:.1f}, {load_start[1]:.1f}, '
+            f'{load_start[2]:.1f} at the start and {end[0]:.1f}, {end[1]:.1f}, {end[2]:.1f} '
+            f'at the end; Python {sys.version.split()[0]}, numba {numba.__version__}.')
+
+
+# --- 1. One run three ways -------------------------------------------------------------
+def timed(way, scenario, stop):
+    """(CPU s, simulated s, note) of one run of `scenario` made `way`."""
+    start = time.process_time()
+    note = ''
+    if way == WAYS[0]:
+        result, note = run_compiled(scenario, stop_on_complete=stop)
+    else:
+        result = BatchRun(scenario, fast=way == WAYS[1]).run(stop)
+    return time.process_time() - start, float(result.t[-1]), note
+
+
+def import_cost():
+    """CPU s of importing the compiled loop (numba and the project) in a fresh process."""
+    return float(subprocess.check_output([sys.executable, '-c', IMPORT]))
+
+
+def one_runs(repeats):
+    """{way: sorted CPU s of `repeats` runs}, {way: the first run's CPU s}, simulated s,
+    notes: the paper run (method 1) made each way in turn."""
     scenario = load_scenario(os.path.join(config_dir(), 'scenarios', 'paper_method1.yaml'))
-    run_batch(load_scenario(overrides={'runner': {'duration': 1.0}}), fast=fast)  # warm up
-    walls = []
+    stop = bool(scenario.runner['stop_at_path_end'])
+    first, times, notes = {}, {way: [] for way in WAYS}, set()
+    for way in WAYS:
+        first[way], simulated, note = timed(way, scenario, stop)
     for _ in range(repeats):
-        start = time.perf_counter()
-        result = run_batch(scenario, fast=fast)
-        walls.append(time.perf_counter() - start)
-    walls.sort()
-    return result.t[-1], walls[0], walls[len(walls) // 2]
+        for way in WAYS:
+            cpu, simulated, note = timed(way, scenario, stop)
+            times[way].append(cpu)
+            notes.add(note)
+    return {w: sorted(t) for w, t in times.items()}, first, simulated, notes - {''}
 
 
+def run_lines(times, first, simulated, imported):
+    """The markdown of part 1."""
+    median = {way: t[len(t) // 2] for way, t in times.items()}
+    plain = median[WAYS[2]]
+    lines = [f'One closed-loop run of the paper scenario, method 1 ({simulated:.0f} s '
+             f'simulated), {len(times[WAYS[0]])} run(s) each way alternated, CPU time of one '
+             'process:', '',
+             '| way | CPU per run, median (best) | x real time | first run in the process '
+             '| plain Python over it |', '|---|---|---|---|---|']
+    for way in WAYS:
+        lines.append(f'| {way} | {1e3 * median[way]:.1f} ms ({1e3 * times[way][0]:.1f}) | '
+                     f'x{simulated / median[way]:,.0f} | {first[way]:.2f} s | '
+                     f'**{plain / median[way]:.1f}x** |')
+    compiled_x = simulated / median[WAYS[0]]
+    lines += ['', f'Importing the compiled loop (numba and the project, a fresh '
+              f'interpreter) costs {imported:.2f} s of CPU, and its first run '
+              f'{first[WAYS[0]]:.2f} s (the cache load of its functions; tens of seconds '
+              f'with an empty cache): once per process, apart from the runs above. The '
+              f'issue\'s targets: about 10x plain Python (here '
+              f'{plain / median[WAYS[0]]:.1f}x); at least 20x the outside Python '
+              f'simulator, which is not shipped and not run here: against its x{SIMULATOR} '
+              f'of the issue\'s own measurement (another day) the compiled run is '
+              f'{compiled_x / SIMULATOR:.0f}x (not a same-run ratio).']
+    return lines
+
+
+# --- 2. The sweep ----------------------------------------------------------------------
 class PeakRSS:
     """Samples the RSS of this process and its children every 0.2 s in a thread."""
 
@@ -90,50 +192,147 @@ class PeakRSS:
         self._thread.join()
 
 
-def sweep_rate(path, runs, fast, out):
+def _cpu(usage):
+    return usage.ru_utime + usage.ru_stime
+
+
+def engines(csv_path):
+    """{engine column value: runs} of a sweep's runs.csv."""
+    with open(csv_path, encoding='utf-8') as rows:
+        header = rows.readline().rstrip('\n').split(',')
+        column = header.index('engine')
+        counts = {}
+        for line in rows:
+            engine = line.rstrip('\n').split(',')[column]
+            counts[engine] = counts.get(engine, 0) + 1
+    return counts
+
+
+def sweep_rate(path, runs, workers, out):
+    """(runs, wall s, workers' CPU s, this process's CPU s, PeakRSS, engines) of the sweep
+    at `path` with `runs` runs per method on `workers` processes."""
     sweep = load_sweep(path)
-    sweep.runs, sweep.fast = runs, fast
+    sweep.runs = runs
+    before, own = resource.getrusage(resource.RUSAGE_CHILDREN), time.process_time()
     with PeakRSS() as peak:
         start = time.perf_counter()
-        run_sweep(sweep, out, progress=False)
+        csv_path = run_sweep(sweep, out, workers=workers, progress=False)
         wall = time.perf_counter() - start
-    n = runs * len(sweep.methods)
-    return n, wall, peak
+    cpu = _cpu(resource.getrusage(resource.RUSAGE_CHILDREN)) - _cpu(before)
+    return (runs * len(sweep.methods), wall, cpu, time.process_time() - own, peak,
+            engines(csv_path))
+
+
+def sweep_lines(measured, workers, plain):
+    """The markdown of part 2 (`plain`: part 1's plain-Python CPU s per run)."""
+    n, wall, cpu, own, peak, counts = measured
+    ran = ', '.join(f'{k}: {v}' for k, v in sorted(counts.items()))
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    rate = 60.0 * n / wall
+    return [f'`python -m auv_batch.montecarlo config/sweeps/robustness.yaml` as run_sweep '
+            f'makes it (runs.csv, report.md and its figures included), {n} runs on '
+            f'{workers} worker processes:', '',
+            '| what | figure |', '|---|---|',
+            f'| runs a minute (wall) | **{rate:.0f}** ({n} runs in {wall:.1f} s; the issue\'s '
+            f'target 1000) |',
+            f'| the workers\' CPU per run | {1e3 * cpu / n:.0f} ms, against '
+            f'{1e3 * plain:.0f} ms for one plain-Python run in this invocation '
+            f'(**{plain / (cpu / n):.1f}x**; the issue\'s target 120 ms) |',
+            f'| the parent\'s CPU (tasks, CSV, report) | {own:.1f} s |',
+            f'| engine of the runs | {ran} |',
+            f'| peak RSS (sampled) | parent {peak.parent / 2**20:.0f} MiB, largest worker '
+            f'{peak.child / 2**20:.0f} MiB, all together {peak.total / 2**20:.0f} MiB '
+            f'(getrusage: largest child process of this invocation {kids:.0f} MiB) |']
+
+
+# --- 3. The scalar limit ---------------------------------------------------------------
+def _rhs_loop(x, c, s, n):
+    """n evaluations of the plant's rhs as the RK4 makes them, the state nudged each time
+    (the compiler cannot hoist them); the sum of the surge accelerations."""
+    total = 0.0
+    for _ in range(n):
+        x[6] += 1e-12
+        total += coupled_rhs(x, c, s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7], s[8],
+                             s[9], s[10], s[11])[6]
+    return total
+
+
+def rhs_cost(simulated, evaluations=200_000):
+    """(CPU s per evaluation of the compiled rhs, RK4 evaluations of a paper run of
+    `simulated` s)."""
+    scenario = load_scenario(os.path.join(config_dir(), 'scenarios', 'paper_method1.yaml'))
+    plant = BatchRun(scenario, fast=True).plant
+    c = coupled_coefficients(vehicle_from_parameters(scenario.node('plant')))
+    stage = np.array(actuator_stage_input(0.0, plant.act, plant.act, (1.0, 1.0, 1.0),
+                                          propeller.gains_rad_s(plant.vehicle), plant.vc,
+                                          (0.0, 0.0, 0.0)))
+    x = np.array(plant.x, dtype=float)
+    loop = compiled(_rhs_loop)
+    loop(x.copy(), c, stage, 10)   # compile or load the cache
+    start = time.process_time()
+    loop(x.copy(), c, stage, evaluations)
+    per = (time.process_time() - start) / evaluations
+    instants = int(round(simulated / plant.config.control_period))
+    return per, instants * plant.n_sub * 4
+
+
+def limit_lines(per, evaluations, compiled_cpu, rate, cores=2):
+    """The markdown of part 3."""
+    model = per * evaluations
+    limit = cores * 60.0 / model
+    return [f'The plant\'s 6-DOF right-hand side alone, compiled and timed in a loop here: '
+            f'{1e9 * per:.0f} ns an evaluation; a paper run makes {evaluations:,} of them '
+            f'(control instants x RK4 substeps x 4), {1e3 * model:.1f} ms of CPU, so the '
+            f'model alone would allow **{limit:,.0f} runs a minute** on {cores} cores. The '
+            f'compiled run above takes {1e3 * compiled_cpu:.1f} ms, '
+            f'{compiled_cpu / model:.1f}x the model\'s own evaluations (the rest: the '
+            'laws, the target, the round trips, the rows); the sweep\'s '
+            f'{rate:.0f} runs a minute are {limit / rate:.0f}x below that limit '
+            '(its setup, metrics and report per run come on top of the loop).']
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(prog='python -m auv_batch.bench_batch',
                                      description=description(__doc__))
-    parser.add_argument('--runs', type=int, default=20, help='sweep runs per method')
+    parser.add_argument('--runs', type=int, default=150, help='sweep runs per method '
+                        '(default 150: 300 runs, 10-20 s on 2 cores)')
+    parser.add_argument('--repeats', type=int, default=3, help='runs of each way in part 1')
+    parser.add_argument('--workers', type=int, default=2, help='sweep worker processes')
     parser.add_argument('--sweep', default=os.path.join(config_dir(), 'sweeps',
                                                         'robustness.yaml'))
-    parser.add_argument('--skip-plain', action='store_true',
-                        help='no plain-Python sweep (for a long memory run)')
+    parser.add_argument('--write-docs', action='store_true', help='write the figures into '
+                        'docs/speed.md\'s bench blocks')
     args = parser.parse_args(argv)
-    cold, warm = compile_time()
-    print(f'numba RK4 kernel: {cold:.2f} s to compile (empty cache), {warm:.2f} s with the '
-          f'cache (import + load + first call)')
-    sim, plain, plain_median = one_run(False)
-    _sim, fast, fast_median = one_run(True)
-    print(f'one batch run, paper scenario ({sim:.0f} s simulated), best (median) of 5: plain '
-          f'Python {plain:.3f} s (x{sim / plain:.0f} real time; median {plain_median:.3f} s), '
-          f'compiled plant {fast:.3f} s (x{sim / fast:.0f}; median {fast_median:.3f} s '
-          f'x{sim / fast_median:.0f}); ratio {plain / fast:.2f}')
-    with tempfile.TemporaryDirectory() as out:
-        n, wall, peak = sweep_rate(args.sweep, args.runs, True, os.path.join(out, 'fast'))
-        print(f'sweep, compiled RK4: {n} runs on {os.cpu_count()} cores in {wall:.1f} s = '
-              f'{n / wall * 60:.0f} runs/min; peak RSS parent {peak.parent / 2**20:.0f} MiB, '
-              f'largest worker {peak.child / 2**20:.0f} MiB, all {peak.total / 2**20:.0f} MiB')
-        if not args.skip_plain:
-            runs = max(1, args.runs // 4)
-            n2, wall2, _ = sweep_rate(args.sweep, runs, False, os.path.join(out, 'plain'))
-            print(f'sweep, plain Python: {n2} runs in {wall2:.1f} s = {n2 / wall2 * 60:.0f} '
-                  f'runs/min; ratio {(n / wall) / (n2 / wall2):.2f}')
-    own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    kids = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
-    print(f'max RSS (getrusage): this process {own:.0f} MiB, largest child {kids:.0f} MiB')
+    load = os.getloadavg()
+    try:
+        times, first, simulated, notes = one_runs(args.repeats)
+        with tempfile.TemporaryDirectory() as out:
+            measured = sweep_rate(args.sweep, args.runs, args.workers, out)
+        per, evaluations = rhs_cost(simulated)
+    except ConfigError as error:
+        print(f'error: {error}', file=sys.stderr)
+        return 2
+    median = {way: t[len(t) // 2] for way, t in times.items()}
+    rate = 60.0 * measured[0] / measured[1]
+    head = [machine_line(load), '']
+    blocks = {'batch': head + run_lines(times, first, simulated, import_cost())
+              + [f'not compiled: {note}' for note in sorted(notes)],
+              'sweep': head + sweep_lines(measured, args.workers, median[WAYS[2]]),
+              'limit': head + limit_lines(per, evaluations, median[WAYS[0]], rate)}
+    for lines in blocks.values():
+        print('\n'.join(lines[2:]) + '\n')
+    print(head[0])
+    if args.write_docs:
+        try:
+            write_docs(PAGE, blocks)
+        except (OSError, ValueError) as error:
+            print(f'error: {error}', file=sys.stderr)
+            return 1
+        print(f'written: {os.path.normpath(PAGE)}')
     return 0
 
 
 if __name__ == '__main__':
-    sys.exit(main())
+    # as the imported module (the compiled functions' cache holds them by module)
+    from auv_batch.bench_batch import main as module_main
+    sys.exit(module_main())
