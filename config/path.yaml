@@ -35,11 +35,25 @@
       # limit; docs/path.md): warn (log every segment that asks for more) or refuse (the
       # node does not start, a scenario is not loaded).
       feasibility: warn
-      # The current the check allows for, m/s (0 <= it < u_rd): the path's radii and
-      # slopes are what the vehicle holds over ground with a current this strong from
-      # behind (0: still water). The plant's current is the plant's; this is the mission's
-      # assumption (the paper's current is 0.28 m/s).
-      feasibility_current: 0.0
+      # The current the check and the fit allow for, m/s (0 <= it < u_rd): the path's
+      # radii and slopes are what the vehicle holds over ground with a current this strong
+      # from behind (0: still water). -1: the scenario's current (scenario_current, the
+      # magnitude of the plant's current.*: the paper's 0.28 m/s) plus
+      # feasibility_current_margin. A real vehicle's driver (no scenario) gives the
+      # mission's current here.
+      feasibility_current: -1.0
+      # Added to the scenario's current with feasibility_current -1, m/s (>= 0): the
+      # current the plant flies in is exact, a mission's is a forecast.
+      feasibility_current_margin: 0.05
+      # The scenario's current, m/s: set by the scenario loader from the plant's
+      # current.* (constant: |current.velocity|; gauss_markov: speed.max); a scenario file
+      # does not set it. -1: no scenario (a node started by hand).
+      scenario_current: -1.0
+      # An identified vehicle file (auv_ident's identify writes it) whose
+      # '# maneuvering.*' table of what the vehicle did at each speed gives the limits of
+      # the check and the fit, interpolated at u_rd (docs/path.md); '': the model's
+      # steady states of vehicle.*. A file name, absolute or from the working directory.
+      maneuvering_table: ''
       # Fit the path to the vehicle (auv_path.fitting, docs/path.md): where the path asks
       # for more than the vehicle (vehicle.* at u_rd, in feasibility_current) holds with
       # the margin, steep line legs are laid down (their end waypoint moves along the

@@ -14,6 +14,7 @@ from auv_bringup.scenario import load_scenario
 from auv_common.params import ConfigError, config_dir, node_defaults, vehicle_from_parameters
 from auv_dynamics.plant import ActuatorCommand, Plant, PlantConfig
 from auv_path.feasibility import check_path, maneuver_limits
+from auv_path.parameters import vehicle_limits
 from auv_path.waypoint_path import build_path
 from auv_path.path_node import check_parameters
 from auv_path.virtual_target import end_distance, end_report
@@ -120,8 +121,13 @@ def test_80_deg_dive_is_named_with_its_numbers():
     assert len(warnings) == 2
     line = next(w for w in warnings if w.startswith('line'))
     assert line.startswith('line from waypoint 2 (30, 0, 5) to waypoint 3 (40.5796, 0, 65)')
-    assert 'dives at 80.0 deg' in line and 'at most 26.8 deg' in line
-    assert 'u_rd = 1 m/s' in line
+    # over ground in the scenario's current from behind (0.283 m/s, the plant's, + the
+    # 0.05 m/s margin): atan2(sin 26.8 deg, cos 26.8 deg + 0.333) = 20.2 deg
+    assert 'dives at 80.0 deg' in line and 'at most 20.2 deg' in line
+    assert ("u_rd = 1 m/s in a 0.333 m/s current (the scenario's current 0.283 m/s + margin "
+            "0.05 m/s)") in line and "the model's steady states (vehicle.*)" in line
+    still = feasibility_warnings({**values, 'path.feasibility_current': 0.0})
+    assert 'at most 26.8 deg' in next(w for w in still if w.startswith('line'))
     with pytest.raises(ConfigError) as info:
         feasibility_warnings({**values, 'path.feasibility': 'refuse'})
     assert 'path.feasibility: refuse' in str(info.value) and 'waypoint 3' in str(info.value)
@@ -137,14 +143,19 @@ def test_3m_fillets_are_named_with_their_numbers():
     warnings = feasibility_warnings(values)
     assert len(warnings) == 5     # the junction arc at waypoint 2 and the four corners
     corner = next(w for w in warnings if w.startswith('corner at waypoint 3 (80, -20, 45)'))
-    assert 'turn radius of 3.00 m' in corner and 'smallest the vehicle holds is 6.04 m' in corner
+    # over ground in the scenario's 0.333 m/s (0.283 + 0.05): 6.04 and 6.59 m x 1.333
+    assert 'turn radius of 3.00 m' in corner and 'smallest the vehicle holds is 8.05 m' in corner
     junction = next(w for w in warnings if w.startswith('junction at waypoint 2'))
-    assert 'vertical radius of 3.00 m' in junction and '6.59 m' in junction
+    assert 'vertical radius of 3.00 m' in junction and '8.79 m' in junction
     with pytest.raises(ConfigError):
         feasibility_warnings({**values, 'path.feasibility': 'refuse'})
-    # 7 m fillets fit the vehicle
+    # 9 m fillets fit the vehicle in that current, 7 m only in still water
+    assert feasibility_warnings({**values, 'path.fillet_radius': 9.0,
+                                 'path.feasibility': 'refuse'}) == []
+    assert len(feasibility_warnings({**values, 'path.fillet_radius': 7.0})) == 5
     assert feasibility_warnings({**values, 'path.fillet_radius': 7.0,
-                             'path.feasibility': 'refuse'}) == []
+                                 'path.feasibility_current': 0.0,
+                                 'path.feasibility': 'refuse'}) == []
 
 
 def test_a_vehicle_that_holds_no_vertical_radius(limits):
@@ -170,13 +181,17 @@ def test_a_current_tightens_the_limits():
     """7 m fillets are within the still-water limits (6.04 m), but in the paper's 0.28 m/s
     current, from behind, the vehicle turns on 6.04 x 1.28 = 7.74 m over ground; in batch
     runs of the paper's scenario 7 m fillets give 7.7 m of cross-track error (10 m: 1.1 m)."""
-    values = values_for(**{'path.fillet_radius': 7.0})
+    values = values_for(**{'path.fillet_radius': 7.0, 'path.feasibility_current': 0.0})
     assert feasibility_warnings(values) == []
     warnings = feasibility_warnings({**values, 'path.feasibility_current': 0.28})
     corner = next(w for w in warnings if w.startswith('corner at waypoint 3'))
     assert 'turn radius of 7.00 m' in corner and '7.74 m' in corner
-    assert 'in a 0.28 m/s current' in corner
+    assert 'in a 0.28 m/s current (path.feasibility_current = 0.28 m/s)' in corner
     assert feasibility_warnings({**values_for(), 'path.feasibility_current': 0.28}) == []
+    # the default (-1): the scenario's current, the plant's 0.283 m/s, + 0.05 m/s
+    corner = next(w for w in feasibility_warnings(values_for(**{'path.fillet_radius': 7.0}))
+                  if w.startswith('corner at waypoint 3'))
+    assert '8.05 m' in corner and "the scenario's current 0.283 m/s + margin 0.05 m/s" in corner
     # climbs: the slope over ground of the steepest climb through the water, current
     # from behind: atan2(sin 26.8 deg, cos 26.8 deg + 0.28)
     gamma = math.radians(22.0)
@@ -187,6 +202,84 @@ def test_a_current_tightens_the_limits():
     (finding,) = check_path(steep, limits, 0.28)
     assert finding.what == 'climb' and math.degrees(finding.possible) == pytest.approx(
         math.degrees(math.atan2(math.sin(limits.climb), math.cos(limits.climb) + 0.28)))
+
+
+def test_the_scenarios_current_is_the_plants():
+    """The loader gives the path node the magnitude of the plant's current (constant:
+    |current.velocity|; Gauss-Markov: its speed bound), refuses a file that sets another,
+    and one not below u_rd (with its margin) is named."""
+    assert values_for()['path.scenario_current'] == pytest.approx(math.hypot(0.2, 0.2))
+    strong = values_for(os.path.join(SCENARIOS, 'strong_current_3d.yaml'))
+    assert strong['path.scenario_current'] == pytest.approx(math.sqrt(0.3**2 * 2 + 0.05**2))
+    markov = load_scenario(overrides={'plant': {
+        'current.model': 'gauss_markov', 'current.gauss_markov.speed.max': 0.4}})
+    assert markov.node('path')['path.scenario_current'] == pytest.approx(0.4)
+    with pytest.raises(ConfigError) as info:
+        load_scenario(overrides={'path': {'path.scenario_current': 0.1}})
+    assert 'path.scenario_current' in str(info.value) and 'feasibility_current' in str(
+        info.value)
+    with pytest.raises(ConfigError) as info:
+        load_scenario(overrides={'plant': {'current.velocity': [0.96, 0.0, 0.0]}})
+    assert ("the scenario's current 0.96 m/s + margin 0.05 m/s = 1.01 m/s is not below "
+            'u_rd = 1 m/s') in str(info.value)
+    # a node started without a scenario (no loader): still water, and the message says so
+    values = {**node_defaults('path'), 'path.fillet_radius': 3.0}
+    assert values['path.scenario_current'] == -1.0
+    assert all("no scenario's current" in w for w in feasibility_warnings(values))
+
+
+def table_file(tmp_path, speeds, radii):
+    """An identified vehicle file with a measured table (auv_ident's comment lines)."""
+    path = tmp_path / 'vehicle.yaml'
+    path.write_text('/**:\n  ros__parameters: {}\n'
+                    f'# maneuvering.speeds: {speeds}\n# maneuvering.turn_radius: {radii}\n'
+                    f'# maneuvering.vertical_radius: {[8.0] * len(speeds)}\n'
+                    f'# maneuvering.climb_deg: {[20.0] * len(speeds)}\n'
+                    f'# maneuvering.dive_deg: {[22.0] * len(speeds)}\n')
+    return str(path)
+
+
+def test_a_measured_table_gives_the_limits_at_the_speed_asked(tmp_path):
+    """A vehicle measured to turn tighter when faster (9 m at 1 m/s, 5 m at 2 m/s): at
+    u_rd = 1.5 m/s the limit is 7 m (interpolated), at 2 m/s the tighter 5 m, whatever the
+    model says (its radius does not change with the speed); the messages say so."""
+    name = table_file(tmp_path, [1.0, 2.0], [9.0, 5.0])
+    values = values_for(**{'path.maneuvering_table': name, 'path.fillet_radius': 6.0,
+                           'path.feasibility_current': 0.0})
+    model = vehicle_limits({**values, 'path.maneuvering_table': ''})
+    for u_rd, radius in ((1.0, 9.0), (1.5, 7.0), (2.0, 5.0)):
+        got = vehicle_limits({**values, 'u_rd': u_rd})
+        assert got.turn_radius == pytest.approx(radius) and got.pitch_radius == 8.0
+        assert math.degrees(got.climb) == pytest.approx(20.0)
+        assert math.degrees(got.dive) == pytest.approx(22.0)
+        assert f'measured at {u_rd:g} m/s, the table of {name} (speeds 1, 2 m/s)' in (
+            got.describe())
+    assert model.turn_radius == pytest.approx(6.04, abs=0.01)
+    # 6 m fillets: too tight for the measured 9 m at 1 m/s, flyable at 2 m/s (5 m)
+    slow = [w for w in feasibility_warnings(values) if 'turn radius' in w]
+    assert slow and all('9.00 m' in w and 'measured at 1 m/s' in w for w in slow)
+    assert [w for w in feasibility_warnings({**values, 'u_rd': 2.0})
+            if 'turn radius' in w] == []
+
+
+def test_a_bad_measured_table_is_named(tmp_path):
+    name = table_file(tmp_path, [1.0, 2.0], [9.0, float('nan')])
+    cases = (({'path.maneuvering_table': str(tmp_path / 'none.yaml')}, 'cannot read'),
+             ({'path.maneuvering_table': name, 'u_rd': 0.8},
+              'speed 0.8 m/s is outside the measured speeds [1, 2] m/s'),
+             ({'path.maneuvering_table': name, 'u_rd': 1.5},
+              'maneuvering.turn_radius at u_rd = 1.5 m/s is nan'))
+    for overrides, words in cases:
+        with pytest.raises(ConfigError) as info:
+            load_scenario(overrides={'path': {k: v for k, v in overrides.items()
+                                              if k != 'u_rd'},
+                                     '/**': {'u_rd': overrides.get('u_rd', 1.0)}})
+        assert 'path.maneuvering_table' in str(info.value) and words in str(info.value)
+    empty = tmp_path / 'plain.yaml'
+    empty.write_text('/**:\n  ros__parameters: {}\n')
+    with pytest.raises(ConfigError) as info:
+        load_scenario(overrides={'path': {'path.maneuvering_table': str(empty)}})
+    assert "has no '# maneuvering.*' table" in str(info.value)
 
 
 def test_bad_feasibility_options_are_named():

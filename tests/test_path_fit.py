@@ -12,9 +12,9 @@ import pytest
 from auv_batch.batch import BatchRun, batch_metrics
 from auv_bringup.scenario import load_scenario, main as scenario_main
 from auv_common.params import ConfigError, config_dir, vehicle_from_parameters
-from auv_path.feasibility import check_path, maneuver_limits
+from auv_path.feasibility import check_path, maneuver_limits, over_ground
 from auv_path.fitting import fit_limits, fit_path
-from auv_path.parameters import path_and_target
+from auv_path.parameters import mission_current, path_and_target
 
 SCENARIOS = os.path.join(config_dir(), 'scenarios')
 FITTED = os.path.join(config_dir(), 'methods', 'fitted_path.yaml')
@@ -34,11 +34,14 @@ def run(sc):
     return result, batch_metrics(result)
 
 
+STILL = {'path.feasibility_current': 0.0}     # a driver's explicit value: still water
+
+
 @pytest.mark.parametrize('layers', [(), ('clothoid.yaml',)])
-def test_the_papers_path_is_unchanged_for_the_remus(layers):
+def test_the_papers_path_is_unchanged_for_the_remus_in_still_water(layers):
     """Within the margin already (10 m fillets against 1.5 x 6.59 m, 17.7 deg against
     26.8 / 1.5 deg): no change, the same numbers at every arc length."""
-    fitted = scenario(*layers).node('path')
+    fitted = scenario(*layers, **STILL).node('path')
     plain = load_scenario([os.path.join(SCENARIOS, f) for f in layers] or None).node('path')
     (path, changes), _ = path_and_target(fitted)
     (reference, reference_changes), _ = path_and_target(plain)
@@ -49,15 +52,40 @@ def test_the_papers_path_is_unchanged_for_the_remus(layers):
         assert np.array_equal(a.position, b.position) and a.theta == b.theta
 
 
+def test_the_papers_path_fitted_in_the_papers_current_keeps_the_margin_over_ground():
+    """The scenario's current (the plant's 0.283 m/s + 0.05 m/s): the vehicle turns on
+    6.04 x 1.333 m over ground and dives at 20.2 deg, so the fit grows the fillets to at
+    least 1.5 times that radius over ground and lays the helix down; the changes say which
+    current. The paper's scenario (not fitted) keeps its path: the same as in still water."""
+    values = scenario().node('path')
+    current = mission_current(values)
+    assert current.speed == pytest.approx(math.hypot(0.2, 0.2) + 0.05)
+    limits = limits_of(values)
+    fitted, _ = path_and_target(values)
+    _, _, fitted_values = fit_path(values, limits, current.speed)
+    ground = over_ground(limits, current.speed)
+    assert fitted_values['path.fillet_radius'] >= 1.5 * ground.turn_radius - 1e-9
+    assert fitted_values['path.fillet_radius'] > 1.5 * limits.turn_radius * 1.3
+    assert check_path(fitted.path, fit_limits(limits, current.speed, 1.5)) == []
+    assert fitted.changes[-1] == ("fitted over ground in a 0.333 m/s current (the "
+                                  "scenario's current 0.283 m/s + margin 0.05 m/s)")
+    (plain, plain_changes), _ = path_and_target(load_scenario().node('path'))
+    (still, _), _ = path_and_target({**load_scenario().node('path'), **STILL})
+    assert plain_changes == () and plain.length == still.length
+    for s in np.linspace(0.0, plain.length, 41):
+        assert np.array_equal(plain.evaluate(s).position, still.evaluate(s).position)
+
+
 def test_tight_fillets_become_flyable_segment_by_segment():
-    values = scenario('tight_fillets.yaml').node('path')
+    values = scenario('tight_fillets.yaml', **STILL).node('path')
     limits = limits_of(values)
     path, changes, fitted = fit_path(values, limits)
     allowed = fit_limits(limits, 0.0, 1.5)
     assert fitted['path.fillet_radius'] == pytest.approx(1.5 * limits.pitch_radius, rel=1e-9)
     assert check_path(path, allowed) == []
     built, _ = path_and_target(values)   # the node's construction: the path and its changes
-    assert check_path(built.path, limits) == [] and built.changes == tuple(changes)
+    assert check_path(built.path, limits) == [] and built.changes[:-1] == tuple(changes)
+    assert built.changes[-1] == 'fitted in still water (path.feasibility_current = 0 m/s)'
     assert changes[0] == f'path.fillet_radius 3 -> {1.5 * limits.pitch_radius:.3f} m'
     named = [c.split(':')[0] for c in changes[1:]]
     assert named == ['junction at waypoint 2 (0, -20, 45)'] + [
@@ -70,22 +98,35 @@ def test_tight_fillets_fitted_are_followed_as_the_papers_path():
     """Batch, method 1: with 3 m fillets RMS y_e after convergence is 2.6 m; fitted
     (9.89 m) as the paper's 10 m path (0.34 m), and the vehicle ends at the end."""
     _, before = run(load_scenario([os.path.join(SCENARIOS, 'tight_fillets.yaml')]))
-    result, after = run(scenario('tight_fillets.yaml'))
+    result, after = run(scenario('tight_fillets.yaml', **STILL))
     assert before.rms_y_e_conv_m > 2.0
     assert after.rms_y_e_conv_m < 0.45 and after.rms_z_e_conv_m < 0.3
+    assert result.complete and np.linalg.norm(result.errors[-1][:3]) < 3.0
+    # fitted in the scenario's current (13.2 m fillets, the helix 26.5 m, legs longer):
+    # followed closer still; the longer path needs more than the scenario's 350 s
+    current = load_scenario([os.path.join(SCENARIOS, 'tight_fillets.yaml'), FITTED],
+                            overrides={'runner': {'duration': 500.0}})
+    result, after = run(current)
+    assert after.rms_y_e_conv_m < 0.3 and after.rms_z_e_conv_m < 0.2
     assert result.complete and np.linalg.norm(result.errors[-1][:3]) < 3.0
 
 
 def test_a_steep_dive_is_laid_down_and_followed():
     """dive80: the 80 deg leg dives at 26.8 / 1.5 deg once waypoint 3 moves along the
     leg; its depth stays; the vehicle reaches the end (72.6 m from it unfitted)."""
-    sc = scenario('dive80.yaml')
+    sc = scenario('dive80.yaml', **STILL)
     values = sc.node('path')
     limits = limits_of(values)
     path, changes, fitted = fit_path(values, limits)
     w = np.asarray(fitted['path.waypoints']).reshape(-1, 3)
     slope = math.atan2(w[2, 2] - w[1, 2], math.hypot(*(w[2, :2] - w[1, :2])))
     assert slope == pytest.approx(limits.dive / 1.5, rel=1e-9)
+    # in the scenario's current: the dive over ground (20.2 deg) / 1.5
+    current = mission_current(scenario('dive80.yaml').node('path')).speed
+    _, _, in_current = fit_path(values, limits, current)
+    c = np.asarray(in_current['path.waypoints']).reshape(-1, 3)
+    assert math.atan2(c[2, 2] - c[1, 2], math.hypot(*(c[2, :2] - c[1, :2]))) == \
+        pytest.approx(over_ground(limits, current).dive / 1.5, rel=1e-9)
     assert w[2, 2] == 65.0 and w[2, 1] == 0.0 and np.array_equal(w[:2], [[0, 0, 5], [30, 0, 5]])
     assert changes[0].startswith('line from waypoint 2 to waypoint 3 dives at 80.0 deg: '
                                  'waypoint 3 moved ')

@@ -332,10 +332,34 @@ def load_scenario(path=None, defaults=None, overrides=None):
                     continue
                 sections.setdefault(section, {})[key] = _check_value(
                     source, section, key, value, default)
+    _pass_current(sections, origins)
     scenario = Scenario(sections, default_paths + [s for s, _, _ in layers], origins,
                         {s: by for s, _, by in layers if by})
     validate(scenario, source=' + '.join(files) if files else 'defaults')
     return scenario
+
+
+SCENARIO_CURRENT = 'path.scenario_current'
+
+
+def _pass_current(sections, origins):
+    """Sets path.scenario_current to the magnitude of the plant's current (constant:
+    |current.velocity|; gauss_markov: current.gauss_markov.speed.max), m/s: the path
+    node's feasibility check and fit allow for it (auv_path.parameters.mission_current);
+    the plant's current.* are not the path node's. ConfigError where a scenario file set
+    path.scenario_current to another value (a resolved scenario repeats the same)."""
+    plant = dict(sections.get(ALL_NODES, {}), **sections.get('plant', {}))
+    if plant.get('current.model') == 'gauss_markov':
+        speed = float(plant['current.gauss_markov.speed.max'])
+    else:
+        speed = float(sum(float(v) ** 2 for v in plant['current.velocity']) ** 0.5)
+    path = sections.setdefault('path', {})
+    source = origins.get(('path', SCENARIO_CURRENT))
+    if source is not None and abs(path[SCENARIO_CURRENT] - speed) > 1e-9:
+        raise ConfigError(f"{source}: path.{SCENARIO_CURRENT}: the scenario's current is "
+                          f"the plant's current.* ({speed:.6g} m/s), set by the loader; "
+                          f'set path.feasibility_current instead')
+    path[SCENARIO_CURRENT] = speed
 
 
 def _check_registered(source, section, key, value, known, registered):

@@ -73,6 +73,7 @@ class ManeuverLimits(NamedTuple):
     climb: float
     dive: float
     speed: float
+    source: str = "the model's steady states (vehicle.*)"
 
     def speed_note(self):
         """'' or ' (at full rpm the propeller holds only ... m/s in the climb)'."""
@@ -83,7 +84,8 @@ class ManeuverLimits(NamedTuple):
         return (f'at u_rd = {self.u_rd:g} m/s with a fin at {math.degrees(self.fin_angle_max):g} '
                 f'deg: turn radius >= {self.turn_radius:.2f} m, vertical radius >= '
                 f'{self.pitch_radius:.2f} m, climb <= {math.degrees(self.climb):.1f} deg, '
-                f'dive <= {math.degrees(self.dive):.1f} deg' + self.speed_note())
+                f'dive <= {math.degrees(self.dive):.1f} deg' + self.speed_note()
+                + f' ({self.source})')
 
 
 class Finding(NamedTuple):
@@ -98,12 +100,17 @@ class Finding(NamedTuple):
     possible: float
     s: float
 
-    def message(self, limits, current=0.0):
+    def message(self, limits, current=0.0, current_source=''):
+        """The finding in one sentence: the segment, what it asks, what the vehicle
+        holds (over ground in `current` m/s, said to come from `current_source`) and
+        where the limits come from (limits.source)."""
         where = f'{self.label} (s = {self.s:.1f} m)'
-        tail = (f'at u_rd = {limits.u_rd:g} m/s' + (f' in a {current:g} m/s current'
-                                                    if current > 0.0 else '')
-                + f' (a fin at its limit, {math.degrees(limits.fin_angle_max):g} deg)'
-                + limits.speed_note())
+        water = (f' in a {current:.3g} m/s current' if current > 0.0 else ' in still water')
+        tail = (f'at u_rd = {limits.u_rd:g} m/s'
+                + (water + (f' ({current_source})' if current_source else '')
+                   if current > 0.0 or current_source else '')
+                + f' (a fin at its limit, {math.degrees(limits.fin_angle_max):g} deg; '
+                + f'{limits.source})' + limits.speed_note())
         if self.what in ('climb', 'dive'):
             return (f'{where} {"climbs" if self.what == "climb" else "dives"} at '
                     f'{math.degrees(self.needed):.1f} deg; the vehicle holds at most '
@@ -289,6 +296,27 @@ class _SteadyFlight:
                 return math.hypot(level[6], level[8]) / max(abs(level[10]), 1e-12)
             x = after
         return 0.0
+
+
+def measured(limits, figures, where):
+    """The ManeuverLimits `limits` (the model's, at u_rd) with the radii, climb and dive
+    the vehicle was measured to hold at u_rd instead: `figures` an
+    auv_path.measured.MeasuredLimits, `where` the words naming the table (its file).
+    The propeller's speed note is the model's and goes (the figures are what the vehicle
+    flew at that speed). ConfigError for a figure that is not a finite number > 0 (a
+    manoeuvre that did not settle at a speed next to u_rd)."""
+    values = {'turn_radius': figures.turn_radius, 'vertical_radius': figures.vertical_radius,
+              'climb_deg': math.degrees(figures.climb), 'dive_deg': math.degrees(figures.dive)}
+    for key, value in values.items():
+        if not (math.isfinite(value) and value > 0.0):
+            raise ConfigError(f'{where}: maneuvering.{key} at u_rd = {limits.u_rd:g} m/s is '
+                              f'{value!r} (not measured: its manoeuvre did not settle at a '
+                              'speed next to u_rd); fly the manoeuvres again or leave '
+                              'path.maneuvering_table empty (the model\'s figures)')
+    return limits._replace(turn_radius=figures.turn_radius,
+                           pitch_radius=figures.vertical_radius, climb=figures.climb,
+                           dive=figures.dive, speed=limits.u_rd,
+                           source=f'measured at {limits.u_rd:g} m/s, {where}')
 
 
 def over_ground(limits, current=0.0):

@@ -2,8 +2,9 @@
 
 `fit_path(values, limits)` makes the path of the node's parameters (auv_path.
 waypoint_path) flyable for the described vehicle, whose ManeuverLimits come from
-auv_path.feasibility (the steady states of its vehicle.* description at u_rd, over
-ground in a current of up to path.feasibility_current), with a margin m =
+auv_path.feasibility (the steady states of its vehicle.* description at u_rd, or the
+measured table, over ground in the mission's current: auv_path.parameters.
+mission_current), with a margin m =
 `path.fit_margin` >= 1: every radius at least m times the smallest the vehicle holds,
 every climb and dive at most 1/m of the steepest. The margin leaves fin for the
 feedback: the paper's path (10 m fillets, 17.7 deg helix) keeps m = 1.5 for the
@@ -183,15 +184,15 @@ def _shown(what, value):
     return f'{value:.2f} m' if math.isfinite(value) else 'straight'
 
 
-def fit_path(values, limits):
+def fit_path(values, limits, current=0.0):
     """(Path3D, changes, fitted values): the path of the node's flat parameters
     `values` made flyable for ManeuverLimits `limits` with path.fit_margin over ground
-    in path.feasibility_current (see the module docstring). `changes` is a list of
+    in a current of up to `current` m/s (see the module docstring). `changes` is a list of
     sentences, one per parameter changed and one per segment that asked for more than
     the fitted limits (empty: the path is unchanged, the same object the parameters
     build). ConfigError for a bad margin or path."""
     margin = check_margin(values['path.fit_margin'])
-    allowed = fit_limits(limits, values['path.feasibility_current'], margin)
+    allowed = fit_limits(limits, current, margin)
     original = path_from_parameters(values)
     findings = check_path(original, allowed)
     if not findings:

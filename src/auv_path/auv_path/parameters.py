@@ -12,9 +12,10 @@ from auv_common.mission import MissionEnd
 from auv_common.params import ConfigError, vehicle_from_parameters
 from auv_common.schema import POSITIVE, STR, Schema, Spec
 from auv_path.envelope import Envelope
-from auv_path.feasibility import MODES, check_mode, check_path, maneuver_limits
+from auv_path.feasibility import MODES, check_mode, check_path, maneuver_limits, measured
 from auv_path.fitting import fit_path
 from auv_path.geometry import Path3D
+from auv_path.measured import measured_limits, read_table
 from auv_path.mission_target import MissionTarget, check_end_timeout
 from auv_path.time_step import check_period
 from auv_path.virtual_target import START_MODES, VirtualTarget
@@ -31,10 +32,84 @@ PARAMETERS = Schema({
     'target.k2': Spec('along-track gain of (7)', '1/s', **POSITIVE),
     'target.start': Spec('initial target: path_start (at target.s0) or nearest (to the '
                          'vehicle)', kind=STR, choices=START_MODES),
+    'path.feasibility_current_margin': Spec(
+        "added to the scenario's current (path.feasibility_current -1)", 'm/s', low=0.0),
+    'path.scenario_current': Spec(
+        "the scenario's current, set by the scenario loader from the plant's current.* "
+        '(-1: none, a node started without a scenario)', 'm/s', low=-1.0),
+    'path.maneuvering_table': Spec(
+        "an identified vehicle file whose '# maneuvering.*' table gives the feasibility "
+        "limits at u_rd ('': the model's, from vehicle.*)", kind=STR),
     'target.end_band': Spec('the path is complete when the vehicle is within this distance '
                             'of the path end (the target holds at the end until then)', 'm',
                             **POSITIVE),
 })
+
+
+# path.feasibility_current's value asking for the scenario's current.
+FROM_SCENARIO = -1.0
+
+
+class MissionCurrent(NamedTuple):
+    """The current (m/s, from behind) the feasibility check and the fit allow for, and
+    `source`, the words saying where it comes from."""
+
+    speed: float
+    source: str
+
+
+def mission_current(values):
+    """The MissionCurrent of the parameters: path.feasibility_current when set (>= 0: a
+    real vehicle's driver gives the mission's); with -1 (FROM_SCENARIO) the scenario's
+    current (path.scenario_current, the magnitude the scenario loader set from the plant's
+    current.*) plus path.feasibility_current_margin; still water, said so, where no
+    scenario set one (a node started by hand). ConfigError for another negative value."""
+    given = values['path.feasibility_current']
+    if given >= 0.0:
+        return MissionCurrent(float(given), f'path.feasibility_current = {given:g} m/s')
+    if given != FROM_SCENARIO:
+        raise ConfigError(f'path.feasibility_current: must be >= 0 m/s, or -1 (the '
+                          f"scenario's current), got {given!r}")
+    scenario = values['path.scenario_current']
+    margin = values['path.feasibility_current_margin']   # >= 0: PARAMETERS' check
+    if scenario < 0.0:
+        return MissionCurrent(0.0, "no scenario's current (path.scenario_current unset: "
+                                   'no scenario loader); set path.feasibility_current to '
+                                   "the mission's")
+    current = MissionCurrent(float(scenario) + float(margin),
+                             f"the scenario's current {scenario:.3g} m/s + margin "
+                             f'{margin:g} m/s')
+    if not current.speed < values['u_rd']:
+        raise ConfigError(f'path.feasibility_current: {current.source} = '
+                          f'{current.speed:.3g} m/s is not below u_rd = {values["u_rd"]:g} '
+                          'm/s: the vehicle cannot hold a path against it')
+    return current
+
+
+def vehicle_limits(values):
+    """The ManeuverLimits at u_rd the path is checked and fitted against: measured (the
+    table of the file path.maneuvering_table, interpolated at u_rd: auv_path.measured)
+    where that names a file, else the model's steady states of vehicle.*
+    (auv_path.feasibility). ConfigError naming the file when it cannot be read, has no
+    table, or its speeds do not cover u_rd."""
+    model = maneuver_limits(vehicle_from_parameters(values, 'path'), values['u_rd'])
+    name = values['path.maneuvering_table']
+    if not name:
+        return model
+    where = f'path.maneuvering_table: {name}'
+    try:
+        with open(name, encoding='utf-8') as stream:
+            table = read_table(stream.read())
+    except OSError as error:
+        raise ConfigError(f'{where}: cannot read: {error.strerror}') from None
+    if not table:
+        raise ConfigError(f"{where}: has no '# maneuvering.*' table (identify writes it)")
+    try:
+        figures = measured_limits(table, model.u_rd)
+    except (ValueError, KeyError, TypeError) as error:
+        raise ConfigError(f'{where}: {error}') from None
+    speeds = ', '.join(f'{float(v):g}' for v in table['speeds'])
+    return measured(model, figures, f'the table of {name} (speeds {speeds} m/s)')
 
 
 class FittedPath(NamedTuple):
@@ -82,28 +157,33 @@ def fitted_mission_target(values, source='path'):
 
 
 def fitted_path(values):
-    """The FittedPath of the parameters: fitted to the vehicle (vehicle.* at u_rd,
-    auv_path.fitting) with path.fit_to_vehicle: true, else as given (no changes).
+    """The FittedPath of the parameters: fitted to the vehicle (vehicle_limits at u_rd,
+    over ground in mission_current; auv_path.fitting) with path.fit_to_vehicle: true,
+    else as given (no changes); a fit that changed the path says which current it used.
     ConfigError for a bad path.fit_to_vehicle or path.fit_margin."""
     fit = values['path.fit_to_vehicle']
     if not isinstance(fit, bool):
         raise ConfigError(f'path.fit_to_vehicle: must be true or false, got {fit!r}')
     if not fit:
         return FittedPath(path_from_parameters(values), ())
-    limits = maneuver_limits(vehicle_from_parameters(values, 'path'), values['u_rd'])
-    path, changes, _ = fit_path(values, limits)
+    current = mission_current(values)
+    path, changes, _ = fit_path(values, vehicle_limits(values), current.speed)
+    if changes:
+        water = (f'over ground in a {current.speed:.3g} m/s current' if current.speed > 0.0
+                 else 'in still water')
+        changes.append(f'fitted {water} ({current.source})')
     return FittedPath(path, tuple(changes))
 
 
 def check_feasibility(values, path):
-    """The start-up check of `path` against the vehicle (vehicle.*) at u_rd in a current
-    of up to path.feasibility_current (auv_path.feasibility): the findings' messages
+    """The start-up check of `path` against the vehicle (vehicle_limits) at u_rd in the
+    mission's current (mission_current; auv_path.feasibility): the findings' messages
     (empty: feasible), or, with path.feasibility: refuse, a ConfigError naming them."""
     mode = check_mode(values['path.feasibility'])
-    limits = maneuver_limits(vehicle_from_parameters(values, 'path'), values['u_rd'])
-    current = values['path.feasibility_current']
-    messages = [finding.message(limits, current)
-                for finding in check_path(path, limits, current)]
+    limits = vehicle_limits(values)
+    current = mission_current(values)
+    messages = [finding.message(limits, current.speed, current.source)
+                for finding in check_path(path, limits, current.speed)]
     if messages and mode == 'refuse':
         raise ConfigError('path.feasibility: refuse: the path asks more than the vehicle '
                           'holds: ' + '; '.join(messages))
