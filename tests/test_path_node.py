@@ -215,7 +215,9 @@ def test_path_node_fits_the_path_to_the_vehicle_and_says_so(launcher, ros_node):
     assert f'path.fit_to_vehicle: {change}' in text
     assert 'path.fit_to_vehicle: corner at waypoint 2 (40, 0, 2): turn radius 2.00 m -> ' \
            '9.89 m' in text
-    assert 'path.feasibility' not in text and proc.poll() is None
+    assert 'path.feasibility:' not in text and proc.poll() is None   # no warning
+    # started without a scenario: still water, and the fit says so
+    assert "path.fit_to_vehicle: fitted in still water (no scenario's current" in text
     xyz = np.array([[q.pose.position.x, q.pose.position.y, q.pose.position.z]
                     for q in paths[-1].poses])
     chords = np.sum(np.linalg.norm(np.diff(xyz, axis=0), axis=1))
