@@ -28,6 +28,7 @@ the cores and the load average; a page without a block's markers is refused.
 
 import argparse
 import datetime
+import math
 import os
 import resource
 import subprocess
@@ -53,7 +54,7 @@ from auv_common.vehicle_model import coupled_coefficients, coupled_rhs
 from auv_dynamics.plant import actuator_stage_input
 
 WAYS = ('compiled loop', 'BatchRun --fast', 'BatchRun plain Python')
-SIMULATOR = 214   # x real time of the outside simulator's closed loop, issue 31 (not run)
+SIMULATOR = 214   # x real time of an outside simulator's closed loop (December 2026; not run)
 END = '<!-- /bench -->'
 IMPORT = ('import time; t = time.process_time(); import auv_batch.compiled_loop; '
           'print(time.process_time() - t)')
@@ -140,8 +141,8 @@ def run_lines(times, first, simulated, imported):
     median = {way: t[len(t) // 2] for way, t in times.items()}
     plain = median[WAYS[2]]
     lines = [f'One closed-loop run of the paper scenario, method 1 ({simulated:.0f} s '
-             f'simulated), {len(times[WAYS[0]])} run(s) each way alternated, CPU time of one '
-             'process:', '',
+             f'simulated), made {len(times[WAYS[0]])} time(s) each way in turn by '
+             '`python -m auv_batch.bench_batch`, CPU time of one process:', '',
              '| way | CPU per run, median (best) | x real time | first run in the process '
              '| plain Python over it |', '|---|---|---|---|---|']
     for way in WAYS:
@@ -153,11 +154,11 @@ def run_lines(times, first, simulated, imported):
               f'interpreter) costs {imported:.2f} s of CPU, and its first run '
               f'{first[WAYS[0]]:.2f} s (the cache load of its functions; tens of seconds '
               f'with an empty cache): once per process, apart from the runs above. The '
-              f'issue\'s targets: about 10x plain Python (here '
-              f'{plain / median[WAYS[0]]:.1f}x); at least 20x the outside Python '
-              f'simulator, which is not shipped and not run here: against its x{SIMULATOR} '
-              f'of the issue\'s own measurement (another day) the compiled run is '
-              f'{compiled_x / SIMULATOR:.0f}x (not a same-run ratio).']
+              f'targets: about 10x plain Python (here {plain / median[WAYS[0]]:.1f}x); at '
+              f'least 20x a well-known outside Python AUV simulator\'s REMUS-100 closed '
+              f'loop, which is not shipped and not run here: against its x{SIMULATOR}, '
+              f'measured beside this project on another day (December 2026), the compiled '
+              f'run is {compiled_x / SIMULATOR:.0f}x (not a same-run ratio).']
     return lines
 
 
@@ -233,16 +234,20 @@ def sweep_lines(measured, workers, plain):
             f'makes it (runs.csv, report.md and its figures included), {n} runs on '
             f'{workers} worker processes:', '',
             '| what | figure |', '|---|---|',
-            f'| runs a minute (wall) | **{rate:.0f}** ({n} runs in {wall:.1f} s; the issue\'s '
-            f'target 1000) |',
+            f'| runs a minute (wall) | **{rate:.0f}** ({n} runs in {wall:.1f} s; the target '
+            f'1000) |',
             f'| the workers\' CPU per run | {1e3 * cpu / n:.0f} ms, against '
             f'{1e3 * plain:.0f} ms for one plain-Python run in this invocation '
-            f'(**{plain / (cpu / n):.1f}x**; the issue\'s target 120 ms) |',
+            f'(**{plain / (cpu / n):.1f}x**; the target 120 ms) |',
             f'| the parent\'s CPU (tasks, CSV, report) | {own:.1f} s |',
+            f'| runs a minute that CPU allows on {workers} free cores | '
+            f'{60.0 * workers * n / (cpu + own):.0f} (the machine is shared: wall time '
+            'moves with the load, CPU much less) |',
             f'| engine of the runs | {ran} |',
             f'| peak RSS (sampled) | parent {peak.parent / 2**20:.0f} MiB, largest worker '
             f'{peak.child / 2**20:.0f} MiB, all together {peak.total / 2**20:.0f} MiB '
-            f'(getrusage: largest child process of this invocation {kids:.0f} MiB) |']
+            f'(getrusage\'s largest child: {kids:.0f} MiB, which counts the pages a forked '
+            'worker shares with the parent) |']
 
 
 # --- 3. The scalar limit ---------------------------------------------------------------
@@ -257,9 +262,9 @@ def _rhs_loop(x, c, s, n):
     return total
 
 
-def rhs_cost(simulated, evaluations=200_000):
-    """(CPU s per evaluation of the compiled rhs, RK4 evaluations of a paper run of
-    `simulated` s)."""
+def rhs_cost(simulated, evaluations=100_000, repeats=5):
+    """(CPU s per evaluation of the compiled rhs, the best of `repeats` loops, and the RK4
+    evaluations of a paper run of `simulated` s)."""
     scenario = load_scenario(os.path.join(config_dir(), 'scenarios', 'paper_method1.yaml'))
     plant = BatchRun(scenario, fast=True).plant
     c = coupled_coefficients(vehicle_from_parameters(scenario.node('plant')))
@@ -269,26 +274,32 @@ def rhs_cost(simulated, evaluations=200_000):
     x = np.array(plant.x, dtype=float)
     loop = compiled(_rhs_loop)
     loop(x.copy(), c, stage, 10)   # compile or load the cache
-    start = time.process_time()
-    loop(x.copy(), c, stage, evaluations)
-    per = (time.process_time() - start) / evaluations
+    best = math.inf
+    for _ in range(repeats):
+        start = time.process_time()
+        loop(x.copy(), c, stage, evaluations)
+        best = min(best, time.process_time() - start)
+    per = best / evaluations
     instants = int(round(simulated / plant.config.control_period))
     return per, instants * plant.n_sub * 4
 
 
-def limit_lines(per, evaluations, compiled_cpu, rate, cores=2):
-    """The markdown of part 3."""
+def limit_lines(per, evaluations, compiled_cpu, sweep, cores=2):
+    """The markdown of part 3 (`sweep`: (runs a minute of wall time, runs a minute its
+    CPU allows on `cores` free cores))."""
     model = per * evaluations
     limit = cores * 60.0 / model
-    return [f'The plant\'s 6-DOF right-hand side alone, compiled and timed in a loop here: '
-            f'{1e9 * per:.0f} ns an evaluation; a paper run makes {evaluations:,} of them '
-            f'(control instants x RK4 substeps x 4), {1e3 * model:.1f} ms of CPU, so the '
-            f'model alone would allow **{limit:,.0f} runs a minute** on {cores} cores. The '
-            f'compiled run above takes {1e3 * compiled_cpu:.1f} ms, '
-            f'{compiled_cpu / model:.1f}x the model\'s own evaluations (the rest: the '
-            'laws, the target, the round trips, the rows); the sweep\'s '
-            f'{rate:.0f} runs a minute are {limit / rate:.0f}x below that limit '
-            '(its setup, metrics and report per run come on top of the loop).']
+    return [f'The plant\'s 6-DOF right-hand side alone, compiled and timed in a loop here '
+            f'(the best of 5): {1e9 * per:.0f} ns an evaluation; a paper run makes '
+            f'{evaluations:,} of them (control instants x RK4 substeps x 4), '
+            f'{1e3 * model:.1f} ms of CPU, so the model alone would allow '
+            f'**{limit:,.0f} runs a minute** on {cores} cores. The compiled run above takes '
+            f'{1e3 * compiled_cpu:.1f} ms, {compiled_cpu / model:.1f}x the model\'s own '
+            'evaluations (the rest: the laws, the target, the round trips, the rows). The '
+            f'sweep\'s CPU (workers and parent) allows {sweep[1]:.0f} runs a minute on '
+            f'{cores} free cores, **{limit / sweep[1]:.1f}x** below that limit (its setup, '
+            'metrics and report per run come on top of the loop); its wall rate today, '
+            f'{sweep[0]:.0f} a minute, is also the load\'s.']
 
 
 def main(argv=None):
@@ -313,12 +324,13 @@ def main(argv=None):
         print(f'error: {error}', file=sys.stderr)
         return 2
     median = {way: t[len(t) // 2] for way, t in times.items()}
-    rate = 60.0 * measured[0] / measured[1]
+    n, wall, cpu, own = measured[:4]
+    rates = (60.0 * n / wall, 60.0 * args.workers * n / (cpu + own))
     head = [machine_line(load), '']
     blocks = {'batch': head + run_lines(times, first, simulated, import_cost())
               + [f'not compiled: {note}' for note in sorted(notes)],
               'sweep': head + sweep_lines(measured, args.workers, median[WAYS[2]]),
-              'limit': head + limit_lines(per, evaluations, median[WAYS[0]], rate)}
+              'limit': head + limit_lines(per, evaluations, median[WAYS[0]], rates, args.workers)}
     for lines in blocks.values():
         print('\n'.join(lines[2:]) + '\n')
     print(head[0])
