@@ -40,9 +40,9 @@ them: |cos(theta_F) dpsi_F/ds| <= 1 / turn radius, |dtheta_F/ds| <= 1 / pitch ra
 and -dive <= theta_F <= climb, over ground in a current of up to `current` m/s (the
 mission's: auv_path.parameters.mission_current, the scenario's current with a margin or
 path.feasibility_current as given), and returns a Finding per segment and quantity that
-exceeds its limit, naming the segment by its waypoints. The figures are the steady states with a fin at its
-limit: the limits of what the vehicle can follow at all, with no margin left for the
-model error or for a crab angle that changes in a turn.
+exceeds its limit, naming the segment by its waypoints. The figures are the steady
+states with a fin at its limit: the limits of what the vehicle can follow at all, with
+no margin left for the model error or for a crab angle that changes in a turn.
 
 `measured(limits, figures, where)` puts in their place what the vehicle was measured to
 hold at u_rd (auv_path.measured: an identified vehicle file's table), where the model's
