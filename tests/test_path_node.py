@@ -218,6 +218,8 @@ def test_path_node_fits_the_path_to_the_vehicle_and_says_so(launcher, ros_node):
     assert 'path.feasibility:' not in text and proc.poll() is None   # no warning
     # started without a scenario: still water, and the fit says so
     assert "path.fit_to_vehicle: fitted in still water (no scenario's current" in text
+    assert ("checked against the vehicle at u_rd = 1 m/s with a fin at 13.6 deg: turn "
+            'radius >= 6.04 m') in text and "(the model's steady states (vehicle.*))" in text
     xyz = np.array([[q.pose.position.x, q.pose.position.y, q.pose.position.z]
                     for q in paths[-1].poses])
     chords = np.sum(np.linalg.norm(np.diff(xyz, axis=0), axis=1))

@@ -190,6 +190,17 @@ def check_feasibility(values, path):
     return messages
 
 
+def feasibility_basis(values):
+    """What the check and the fit hold the path to, in words: the limits (measured or
+    the model's, vehicle_limits) and the current (mission_current), for the node's
+    start-up log."""
+    current = mission_current(values)
+    water = (f'in a {current.speed:.3g} m/s current' if current.speed > 0.0
+             else 'in still water')
+    return (f'the vehicle {vehicle_limits(values).describe()} through the water; over '
+            f'ground {water} ({current.source})')
+
+
 def check_path_parameters(values):
     """The path node's checks of its path (auv_path.path_node.check_parameters makes
     them all), returning (the fit's changes, the feasibility warnings): what a command

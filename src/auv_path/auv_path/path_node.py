@@ -188,7 +188,8 @@ class PathNode(GraphNode):
         self.pub_complete.publish(path_complete_message(self.get_clock().now().to_msg(),
                                                         False, -1.0))
         self.get_logger().info(
-            f'path of {len(self.path.segments)} segments, length {self.path.length:.3f} m')
+            f'path of {len(self.path.segments)} segments, length {self.path.length:.3f} m; '
+            f'checked against {path_parameters.feasibility_basis(values)}')
 
     # --- Parameters ---
     def configure(self, values):
