@@ -221,6 +221,26 @@ def test_a_vehicle_the_laws_were_not_tuned_on_flies_the_fitted_paper_path(tmp_pa
         assert r.std() < 60.0 and np.max(np.abs(np.diff(r))) < 100.0
 
 
+def test_the_fit_takes_the_measured_table_at_u_rd(tmp_path):
+    """path.maneuvering_table: a vehicle measured to turn on 12 m at 1 m/s (8 m at
+    2 m/s): the fillets grow to 1.5 x 12 m x (1 + V) over ground at u_rd = 1 m/s, to
+    1.5 x 8 m x (1 + V / 2) at 2 m/s (the vertical radius, 5 m, is smaller)."""
+    table = tmp_path / 'vehicle.yaml'
+    table.write_text('/**:\n  ros__parameters: {}\n# maneuvering.speeds: [1.0, 2.0]\n'
+                     '# maneuvering.turn_radius: [12.0, 8.0]\n'
+                     '# maneuvering.vertical_radius: [5.0, 5.0]\n'
+                     '# maneuvering.climb_deg: [25.0, 25.0]\n'
+                     '# maneuvering.dive_deg: [25.0, 25.0]\n')
+    for u_rd, radius in ((1.0, 12.0), (2.0, 8.0)):
+        sc = load_scenario([FITTED], overrides={'/**': {'u_rd': u_rd}, 'path': {
+            'path.maneuvering_table': str(table)}})
+        values = sc.node('path')
+        current = mission_current(values).speed
+        fitted, _ = path_and_target(values)
+        assert f'path.fillet_radius 10 -> {1.5 * radius * (u_rd + current) / u_rd:.3f} m' \
+            in fitted.changes
+
+
 def test_a_bad_margin_is_refused_by_the_loader():
     with pytest.raises(ConfigError, match=r'path.fit_margin: must be a finite number >= 1'):
         scenario(**{'path.fit_margin': 0.9})
