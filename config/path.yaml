@@ -35,20 +35,16 @@
       # limit; docs/path.md): warn (log every segment that asks for more) or refuse (the
       # node does not start, a scenario is not loaded).
       feasibility: warn
-      # The current the check and the fit allow for, m/s (0 <= it < u_rd): the path's
-      # radii and slopes are what the vehicle holds over ground with a current this strong
-      # from behind (0: still water). -1: the scenario's current (scenario_current, the
-      # magnitude of the plant's current.*: the paper's 0.28 m/s) plus
-      # feasibility_current_margin. A real vehicle's driver (no scenario) gives the
-      # mission's current here.
-      feasibility_current: -1.0
-      # Added to the scenario's current with feasibility_current -1, m/s (>= 0): the
-      # current the plant flies in is exact, a mission's is a forecast.
+      # The mission's current, m/s: the check and the fit allow for it plus
+      # feasibility_current_margin (below u_rd): the path's radii and slopes are what the
+      # vehicle holds over ground with a current this strong from behind. The paper's
+      # |[0.2, 0.2, 0]| = 0.283 m/s (config/plant.yaml's current). The scenario loader
+      # refuses a fitted path (fit_to_vehicle) whose plant current is stronger, and warns
+      # for a path only checked; a real vehicle's driver gives the mission's current.
+      feasibility_current: 0.283
+      # Added to feasibility_current for the check and the fit, m/s (>= 0): a current
+      # forecast is not exact, and a crab angle that changes in a turn needs fin too.
       feasibility_current_margin: 0.05
-      # The scenario's current, m/s: set by the scenario loader from the plant's
-      # current.* (constant: |current.velocity|; gauss_markov: speed.max); a scenario file
-      # does not set it. -1: no scenario (a node started by hand).
-      scenario_current: -1.0
       # An identified vehicle file (auv_ident's identify writes it) whose
       # '# maneuvering.*' table of what the vehicle did at each speed gives the limits of
       # the check and the fit, interpolated at u_rd (docs/path.md); '': the model's

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from auv_batch.batch import BatchRun, main as batch_main
-from auv_bringup.scenario import load_scenario
+from auv_bringup.scenario import current_mismatch, load_scenario, main as scenario_main
 from auv_common.params import ConfigError, config_dir, node_defaults, vehicle_from_parameters
 from auv_dynamics.plant import ActuatorCommand, Plant, PlantConfig
 from auv_path.feasibility import check_path, maneuver_limits
@@ -22,6 +22,7 @@ from auv_path.virtual_target import end_distance, end_report
 SCENARIOS = os.path.join(config_dir(), 'scenarios')
 TABLE1 = [0, -20, 5, 0, -20, 45, 80, -20, 45, 80, 0, 45, 40, 0, 45, 40, 20, 45, 80, 20, 45]
 TYPES1 = ['helix'] + ['line'] * 5
+STILL = {'path.feasibility_current': 0.0, 'path.feasibility_current_margin': 0.0}
 
 
 def feasibility_warnings(values):
@@ -121,12 +122,12 @@ def test_80_deg_dive_is_named_with_its_numbers():
     assert len(warnings) == 2
     line = next(w for w in warnings if w.startswith('line'))
     assert line.startswith('line from waypoint 2 (30, 0, 5) to waypoint 3 (40.5796, 0, 65)')
-    # over ground in the scenario's current from behind (0.283 m/s, the plant's, + the
-    # 0.05 m/s margin): atan2(sin 26.8 deg, cos 26.8 deg + 0.333) = 20.2 deg
+    # over ground in the mission's current from behind (path.feasibility_current, the
+    # paper's 0.283 m/s, + the 0.05 m/s margin): atan2(sin 26.8, cos 26.8 + 0.333) deg
     assert 'dives at 80.0 deg' in line and 'at most 20.2 deg' in line
-    assert ("u_rd = 1 m/s in a 0.333 m/s current (the scenario's current 0.283 m/s + margin "
-            "0.05 m/s)") in line and "the model's steady states (vehicle.*)" in line
-    still = feasibility_warnings({**values, 'path.feasibility_current': 0.0})
+    assert ('u_rd = 1 m/s in a 0.333 m/s current (path.feasibility_current 0.283 m/s + '
+            'margin 0.05 m/s)') in line and "the model's steady states (vehicle.*)" in line
+    still = feasibility_warnings({**values, **STILL})
     assert 'at most 26.8 deg' in next(w for w in still if w.startswith('line'))
     with pytest.raises(ConfigError) as info:
         feasibility_warnings({**values, 'path.feasibility': 'refuse'})
@@ -143,8 +144,8 @@ def test_3m_fillets_are_named_with_their_numbers():
     warnings = feasibility_warnings(values)
     assert len(warnings) == 5     # the junction arc at waypoint 2 and the four corners
     corner = next(w for w in warnings if w.startswith('corner at waypoint 3 (80, -20, 45)'))
-    # over ground in the scenario's 0.333 m/s (0.283 + 0.05): 6.04 and 6.59 m x 1.333
-    assert 'turn radius of 3.00 m' in corner and 'smallest the vehicle holds is 8.05 m' in corner
+    # over ground in 0.333 m/s (0.283 + 0.05): 6.041 and 6.59 m x 1.333
+    assert 'turn radius of 3.00 m' in corner and 'smallest the vehicle holds is 8.06 m' in corner
     junction = next(w for w in warnings if w.startswith('junction at waypoint 2'))
     assert 'vertical radius of 3.00 m' in junction and '8.79 m' in junction
     with pytest.raises(ConfigError):
@@ -153,8 +154,7 @@ def test_3m_fillets_are_named_with_their_numbers():
     assert feasibility_warnings({**values, 'path.fillet_radius': 9.0,
                                  'path.feasibility': 'refuse'}) == []
     assert len(feasibility_warnings({**values, 'path.fillet_radius': 7.0})) == 5
-    assert feasibility_warnings({**values, 'path.fillet_radius': 7.0,
-                                 'path.feasibility_current': 0.0,
+    assert feasibility_warnings({**values, 'path.fillet_radius': 7.0, **STILL,
                                  'path.feasibility': 'refuse'}) == []
 
 
@@ -181,17 +181,17 @@ def test_a_current_tightens_the_limits():
     """7 m fillets are within the still-water limits (6.04 m), but in the paper's 0.28 m/s
     current, from behind, the vehicle turns on 6.04 x 1.28 = 7.74 m over ground; in batch
     runs of the paper's scenario 7 m fillets give 7.7 m of cross-track error (10 m: 1.1 m)."""
-    values = values_for(**{'path.fillet_radius': 7.0, 'path.feasibility_current': 0.0})
+    values = values_for(**{'path.fillet_radius': 7.0, **STILL})
     assert feasibility_warnings(values) == []
     warnings = feasibility_warnings({**values, 'path.feasibility_current': 0.28})
     corner = next(w for w in warnings if w.startswith('corner at waypoint 3'))
     assert 'turn radius of 7.00 m' in corner and '7.74 m' in corner
-    assert 'in a 0.28 m/s current (path.feasibility_current = 0.28 m/s)' in corner
+    assert 'in a 0.28 m/s current (path.feasibility_current 0.28 m/s + margin 0 m/s)' in corner
     assert feasibility_warnings({**values_for(), 'path.feasibility_current': 0.28}) == []
-    # the default (-1): the scenario's current, the plant's 0.283 m/s, + 0.05 m/s
+    # the defaults: the paper's 0.283 m/s + the 0.05 m/s margin
     corner = next(w for w in feasibility_warnings(values_for(**{'path.fillet_radius': 7.0}))
                   if w.startswith('corner at waypoint 3'))
-    assert '8.05 m' in corner and "the scenario's current 0.283 m/s + margin 0.05 m/s" in corner
+    assert '8.06 m' in corner and 'path.feasibility_current 0.283 m/s + margin 0.05 m/s' in corner
     # climbs: the slope over ground of the steepest climb through the water, current
     # from behind: atan2(sin 26.8 deg, cos 26.8 deg + 0.28)
     gamma = math.radians(22.0)
@@ -204,28 +204,34 @@ def test_a_current_tightens_the_limits():
         math.degrees(math.atan2(math.sin(limits.climb), math.cos(limits.climb) + 0.28)))
 
 
-def test_the_scenarios_current_is_the_plants():
-    """The loader gives the path node the magnitude of the plant's current (constant:
-    |current.velocity|; Gauss-Markov: its speed bound), refuses a file that sets another,
-    and one not below u_rd (with its margin) is named."""
-    assert values_for()['path.scenario_current'] == pytest.approx(math.hypot(0.2, 0.2))
-    strong = values_for(os.path.join(SCENARIOS, 'strong_current_3d.yaml'))
-    assert strong['path.scenario_current'] == pytest.approx(math.sqrt(0.3**2 * 2 + 0.05**2))
-    markov = load_scenario(overrides={'plant': {
-        'current.model': 'gauss_markov', 'current.gauss_markov.speed.max': 0.4}})
-    assert markov.node('path')['path.scenario_current'] == pytest.approx(0.4)
+def test_the_loader_checks_the_plants_current_against_the_missions():
+    """The plant's current (constant: |current.velocity|; Gauss-Markov: its speed bound)
+    above path.feasibility_current: refused with the fit on (the fitted path would be too
+    tight for it), a warning of the scenario command with the path only checked; and a
+    current not below u_rd with its margin is named."""
+    assert current_mismatch(load_scenario()) == ''        # 0.2828 <= 0.283
+    fitted = os.path.join(config_dir(), 'methods', 'fitted_path.yaml')
+    strong = os.path.join(SCENARIOS, 'strong_current_3d.yaml')
     with pytest.raises(ConfigError) as info:
-        load_scenario(overrides={'path': {'path.scenario_current': 0.1}})
-    assert 'path.scenario_current' in str(info.value) and 'feasibility_current' in str(
-        info.value)
+        load_scenario([strong, fitted])
+    assert ("path.fit_to_vehicle: path.feasibility_current: the plant's current is 0.427 "
+            'm/s, more than the 0.283 m/s the path is checked and fitted against: set '
+            'path.feasibility_current to at least 0.427') in str(info.value)
+    assert load_scenario([strong, fitted], overrides={'path': {
+        'path.feasibility_current': 0.43}}).node('path')['path.fit_to_vehicle'] is True
+    assert 'the plant\'s current is 0.427 m/s' in current_mismatch(load_scenario([strong]))
+    with pytest.raises(ConfigError, match="the plant's current is 0.5 m/s"):
+        load_scenario([fitted], overrides={'plant': {'current.model': 'gauss_markov'}})
     with pytest.raises(ConfigError) as info:
-        load_scenario(overrides={'plant': {'current.velocity': [0.96, 0.0, 0.0]}})
-    assert ("the scenario's current 0.96 m/s + margin 0.05 m/s = 1.01 m/s is not below "
+        load_scenario(overrides={'path': {'path.feasibility_current': 0.96}})
+    assert ('path.feasibility_current 0.96 m/s + margin 0.05 m/s = 1.01 m/s is not below '
             'u_rd = 1 m/s') in str(info.value)
-    # a node started without a scenario (no loader): still water, and the message says so
-    values = {**node_defaults('path'), 'path.fillet_radius': 3.0}
-    assert values['path.scenario_current'] == -1.0
-    assert all("no scenario's current" in w for w in feasibility_warnings(values))
+
+
+def test_the_scenario_command_warns_of_a_stronger_plant_current(capsys):
+    assert scenario_main([os.path.join(SCENARIOS, 'strong_current_3d.yaml')]) == 0
+    assert ("warning: path.feasibility_current: the plant's current is 0.427 m/s"
+            in capsys.readouterr().err)
 
 
 def table_file(tmp_path, speeds, radii):
@@ -245,7 +251,7 @@ def test_a_measured_table_gives_the_limits_at_the_speed_asked(tmp_path):
     model says (its radius does not change with the speed); the messages say so."""
     name = table_file(tmp_path, [1.0, 2.0], [9.0, 5.0])
     values = values_for(**{'path.maneuvering_table': name, 'path.fillet_radius': 6.0,
-                           'path.feasibility_current': 0.0})
+                           **STILL})
     model = vehicle_limits({**values, 'path.maneuvering_table': ''})
     for u_rd, radius in ((1.0, 9.0), (1.5, 7.0), (2.0, 5.0)):
         got = vehicle_limits({**values, 'u_rd': u_rd})

@@ -189,9 +189,10 @@ def test_path_node_refuses_a_degenerate_path(launcher):
 
 
 def test_path_node_fits_the_path_to_the_vehicle_and_says_so(launcher, ros_node):
-    """path.fit_to_vehicle with refuse: the 2 m fillets grow to 1.5 x 6.59 m, so the
-    node starts; the log and /diagnostics name each change; the latched path is the
-    fitted one (its length that of build_path with 9.89 m fillets)."""
+    """path.fit_to_vehicle with refuse: the 2 m fillets grow to 1.5 x 6.59 m over
+    ground in the default path.feasibility_current (0.283 + 0.05 m/s), so the node
+    starts; the log and /diagnostics name each change; the latched path is the fitted
+    one (its length that of build_path with 13.183 m fillets)."""
     from diagnostic_msgs.msg import DiagnosticArray
     from nav_msgs.msg import Path
     waypoints = [0.0, 0.0, 2.0, 40.0, 0.0, 2.0, 40.0, 40.0, 2.0]
@@ -205,7 +206,7 @@ def test_path_node_fits_the_path_to_the_vehicle_and_says_so(launcher, ros_node):
         'path.waypoints': waypoints, 'path.segment_types': TYPES,
         'path.fillet_radius': RADIUS, 'path.feasibility': 'refuse',
         'path.fit_to_vehicle': True, 'path.sample_spacing': SPACING})
-    change = 'path.fillet_radius 2 -> 9.890 m'
+    change = 'path.fillet_radius 2 -> 13.183 m'
     assert ros_node.spin_until(lambda: any(
         change in {v.key: v.value for v in st.values}.get('fit_to_vehicle', '')
         for st in statuses), timeout=60.0)
@@ -214,15 +215,15 @@ def test_path_node_fits_the_path_to_the_vehicle_and_says_so(launcher, ros_node):
         text = log.read()
     assert f'path.fit_to_vehicle: {change}' in text
     assert 'path.fit_to_vehicle: corner at waypoint 2 (40, 0, 2): turn radius 2.00 m -> ' \
-           '9.89 m' in text
+           '13.18 m' in text
     assert 'path.feasibility:' not in text and proc.poll() is None   # no warning
-    # started without a scenario: still water, and the fit says so
-    assert "path.fit_to_vehicle: fitted in still water (no scenario's current" in text
+    assert ('path.fit_to_vehicle: fitted over ground in a 0.333 m/s current '
+            '(path.feasibility_current 0.283 m/s + margin 0.05 m/s)') in text
     assert ("checked against the vehicle at u_rd = 1 m/s with a fin at 13.6 deg: turn "
             'radius >= 6.04 m') in text and "(the model's steady states (vehicle.*))" in text
     xyz = np.array([[q.pose.position.x, q.pose.position.y, q.pose.position.z]
                     for q in paths[-1].poses])
     chords = np.sum(np.linalg.norm(np.diff(xyz, axis=0), axis=1))
-    fitted = build_path(waypoints, TYPES, 9.890)
+    fitted = build_path(waypoints, TYPES, 13.183)
     assert chords == pytest.approx(fitted.length, rel=1e-3)
     assert abs(chords - build_path(waypoints, TYPES, RADIUS).length) > 1.0

@@ -332,34 +332,10 @@ def load_scenario(path=None, defaults=None, overrides=None):
                     continue
                 sections.setdefault(section, {})[key] = _check_value(
                     source, section, key, value, default)
-    _pass_current(sections, origins)
     scenario = Scenario(sections, default_paths + [s for s, _, _ in layers], origins,
                         {s: by for s, _, by in layers if by})
     validate(scenario, source=' + '.join(files) if files else 'defaults')
     return scenario
-
-
-SCENARIO_CURRENT = 'path.scenario_current'
-
-
-def _pass_current(sections, origins):
-    """Sets path.scenario_current to the magnitude of the plant's current (constant:
-    |current.velocity|; gauss_markov: current.gauss_markov.speed.max), m/s: the path
-    node's feasibility check and fit allow for it (auv_path.parameters.mission_current);
-    the plant's current.* are not the path node's. ConfigError where a scenario file set
-    path.scenario_current to another value (a resolved scenario repeats the same)."""
-    plant = dict(sections.get(ALL_NODES, {}), **sections.get('plant', {}))
-    if plant.get('current.model') == 'gauss_markov':
-        speed = float(plant['current.gauss_markov.speed.max'])
-    else:
-        speed = float(sum(float(v) ** 2 for v in plant['current.velocity']) ** 0.5)
-    path = sections.setdefault('path', {})
-    source = origins.get(('path', SCENARIO_CURRENT))
-    if source is not None and abs(path[SCENARIO_CURRENT] - speed) > 1e-9:
-        raise ConfigError(f"{source}: path.{SCENARIO_CURRENT}: the scenario's current is "
-                          f"the plant's current.* ({speed:.6g} m/s), set by the loader; "
-                          f'set path.feasibility_current instead')
-    path[SCENARIO_CURRENT] = speed
 
 
 def _check_registered(source, section, key, value, known, registered):
@@ -473,6 +449,32 @@ def check_periods(scenario, source):
                           f'instant at most), got {plant["diagnostics_period"]!r}')
 
 
+def plant_current(plant):
+    """The magnitude of the plant's current, m/s: |current.velocity| (constant) or
+    current.gauss_markov.speed.max."""
+    if plant['current.model'] == 'gauss_markov':
+        return float(plant['current.gauss_markov.speed.max'])
+    return float(sum(float(v) ** 2 for v in plant['current.velocity']) ** 0.5)
+
+
+def current_mismatch(scenario):
+    """'' or the sentence saying that the plant's current exceeds the one the path is
+    checked and fitted against (path.feasibility_current), naming both and the key."""
+    return path_parameters.current_mismatch(plant_current(scenario.node('plant')),
+                                            scenario.node('path'))
+
+
+def _check_current(scenario, source):
+    """ConfigError with path.fit_to_vehicle on where the plant's current exceeds
+    path.feasibility_current (the fitted path would be too tight for it); with the fit
+    off the same sentence is a warning (main prints it: sweeps sample currents above the
+    paper's, and a path only checked flies as given)."""
+    message = current_mismatch(scenario)
+    if message and scenario.node('path')['path.fit_to_vehicle'] is True:
+        where = scenario.origins.get(('path', 'path.fit_to_vehicle')) or source
+        raise ConfigError(f'{where}: path.fit_to_vehicle: {message}')
+
+
 def validate(scenario, source):
     """Check the meaning of the resolved parameters; errors name the source file."""
     check_runner(scenario.runner, source)
@@ -486,6 +488,7 @@ def validate(scenario, source):
         except (ValueError, TypeError, ArithmeticError) as error:
             raise ConfigError(f'{source}: {section}: {error}') from None
     check_periods(scenario, source)
+    _check_current(scenario, source)
 
 
 class CommandLineParser(argparse.ArgumentParser):
@@ -552,6 +555,8 @@ def main(argv=None):
         print(f'note: path.fit_to_vehicle: {change}', file=sys.stderr)
     for warning in warnings:
         print(f'warning: path.feasibility: {warning}', file=sys.stderr)
+    if current_mismatch(scenario):
+        print(f'warning: {current_mismatch(scenario)}', file=sys.stderr)
     if not (args.resolve or args.output):
         print(f'{scenario.name}: ok ({len(scenario.sources)} files)')
         return 0

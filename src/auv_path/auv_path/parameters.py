@@ -33,10 +33,7 @@ PARAMETERS = Schema({
     'target.start': Spec('initial target: path_start (at target.s0) or nearest (to the '
                          'vehicle)', kind=STR, choices=START_MODES),
     'path.feasibility_current_margin': Spec(
-        "added to the scenario's current (path.feasibility_current -1)", 'm/s', low=0.0),
-    'path.scenario_current': Spec(
-        "the scenario's current, set by the scenario loader from the plant's current.* "
-        '(-1: none, a node started without a scenario)', 'm/s', low=-1.0),
+        'added to path.feasibility_current for the check and the fit', 'm/s', low=0.0),
     'path.maneuvering_table': Spec(
         "an identified vehicle file whose '# maneuvering.*' table gives the feasibility "
         "limits at u_rd ('': the model's, from vehicle.*)", kind=STR),
@@ -46,44 +43,40 @@ PARAMETERS = Schema({
 })
 
 
-# path.feasibility_current's value asking for the scenario's current.
-FROM_SCENARIO = -1.0
-
-
 class MissionCurrent(NamedTuple):
     """The current (m/s, from behind) the feasibility check and the fit allow for, and
-    `source`, the words saying where it comes from."""
+    `source`, the words saying which current and margin it is."""
 
     speed: float
     source: str
 
 
 def mission_current(values):
-    """The MissionCurrent of the parameters: path.feasibility_current when set (>= 0: a
-    real vehicle's driver gives the mission's); with -1 (FROM_SCENARIO) the scenario's
-    current (path.scenario_current, the magnitude the scenario loader set from the plant's
-    current.*) plus path.feasibility_current_margin; still water, said so, where no
-    scenario set one (a node started by hand). ConfigError for another negative value."""
+    """The MissionCurrent of the parameters: path.feasibility_current (the mission's
+    current: a scenario's plant current at most, the scenario loader checks it) plus
+    path.feasibility_current_margin. ConfigError where the sum is not below u_rd."""
     given = values['path.feasibility_current']
-    if given >= 0.0:
-        return MissionCurrent(float(given), f'path.feasibility_current = {given:g} m/s')
-    if given != FROM_SCENARIO:
-        raise ConfigError(f'path.feasibility_current: must be >= 0 m/s, or -1 (the '
-                          f"scenario's current), got {given!r}")
-    scenario = values['path.scenario_current']
-    margin = values['path.feasibility_current_margin']   # >= 0: PARAMETERS' check
-    if scenario < 0.0:
-        return MissionCurrent(0.0, "no scenario's current (path.scenario_current unset: "
-                                   'no scenario loader); set path.feasibility_current to '
-                                   "the mission's")
-    current = MissionCurrent(float(scenario) + float(margin),
-                             f"the scenario's current {scenario:.3g} m/s + margin "
+    margin = values['path.feasibility_current_margin']   # >= 0: the Specs' checks
+    current = MissionCurrent(float(given) + float(margin),
+                             f'path.feasibility_current {given:g} m/s + margin '
                              f'{margin:g} m/s')
     if not current.speed < values['u_rd']:
         raise ConfigError(f'path.feasibility_current: {current.source} = '
                           f'{current.speed:.3g} m/s is not below u_rd = {values["u_rd"]:g} '
                           'm/s: the vehicle cannot hold a path against it')
     return current
+
+
+def current_mismatch(plant_current, values):
+    """'' or the sentence saying that a plant's current of `plant_current` m/s (its
+    magnitude) is more than the path.feasibility_current the path is checked and fitted
+    against, naming both and the key to set."""
+    given = values['path.feasibility_current']
+    if plant_current <= given + 1e-9:
+        return ''
+    return (f"path.feasibility_current: the plant's current is {plant_current:.3g} m/s, "
+            f'more than the {given:g} m/s the path is checked and fitted against: set '
+            f'path.feasibility_current to at least {plant_current:.3g}')
 
 
 def vehicle_limits(values):

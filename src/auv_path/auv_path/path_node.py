@@ -60,10 +60,10 @@ PARAMETERS = Schema({
     'path.clothoid.spiral_length': Spec('length over which each spiral of a clothoid '
                                         'transition ramps the curvature (> 0 for clothoid)',
                                         'm'),
-    'path.feasibility_current': Spec('current the feasibility check and the fit allow for '
-                                     "(from behind), below u_rd; -1: the scenario's "
-                                     '(path.scenario_current) + '
-                                     'path.feasibility_current_margin', 'm/s', low=-1.0),
+    'path.feasibility_current': Spec("the mission's current (at least the plant's in a "
+                                     'scenario: the loader checks it); the check and the fit '
+                                     'allow for it + path.feasibility_current_margin, from '
+                                     'behind, below u_rd', 'm/s', low=0.0),
     'path.fit_to_vehicle': Spec('make the path flyable for the vehicle (vehicle.* at u_rd) '
                                 'with path.fit_margin: lay down steep legs, grow helix and '
                                 'fillet radii, lengthen legs too short for the fillets '
