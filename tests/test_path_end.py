@@ -35,12 +35,6 @@ STOP = MissionEnd('stop', 20.0, 1.0)
 LOITER = MissionEnd('loiter', 20.0, 1.0)
 
 
-def feasibility_warnings(values):
-    """The path node's start-up check of `values` (its check_parameters): its
-    feasibility warnings."""
-    return check_parameters(values).warnings
-
-
 def line():
     return build_path([0.0, 0.0, 5.0, LENGTH, 0.0, 5.0], ['line'], 1.0)
 
@@ -197,7 +191,7 @@ def test_the_end_is_read_from_the_parameters_and_bad_values_are_refused():
                               ('target.end_timeout', True, 'finite'),
                               ('control_period', 0.0, '> 0')):
         with pytest.raises(ConfigError) as error:
-            feasibility_warnings({**values, key: value})
+            check_parameters({**values, key: value})
         assert key in str(error.value) and words in str(error.value), str(error.value)
 
 

@@ -18,12 +18,6 @@ TABLE1 = [0, -20, 5, 0, -20, 45, 80, -20, 45, 80, 0, 45, 40, 0, 45, 40, 20, 45, 
 TYPES1 = ['helix'] + ['line'] * 5
 
 
-def feasibility_warnings(values):
-    """The path node's start-up check of `values` (its check_parameters): its
-    feasibility warnings."""
-    return check_parameters(values).warnings
-
-
 @pytest.fixture(scope='module')
 def default_path():
     values = read_parameter_file(os.path.join(REPO, 'config', 'path.yaml'))['path']
@@ -261,10 +255,10 @@ def test_check_parameters_accepts_the_defaults_and_names_bad_keys():
     # feasibility check).
     values = parameters_for('path', merge_parameter_files(
         [os.path.join(REPO, 'config', name) for name in DEFAULT_FILES]))
-    assert feasibility_warnings(values) == []      # the paper's path is feasible
+    assert check_parameters(values).warnings == []      # the paper's path is feasible
     for key, bad, word in (('path.sample_spacing', 0.0, 'path.sample_spacing'),
                            ('target.start', 'somewhere', 'target.start'),
                            ('path.waypoints', [0.0, 0.0, 0.0], 'at least two waypoints')):
         with pytest.raises(ValueError) as info:
-            feasibility_warnings({**values, key: bad})
+            check_parameters({**values, key: bad})
         assert word in str(info.value)

@@ -2,6 +2,7 @@
 thresholds they hinge on, the paired comparison, quantile tables, the failures with their
 seeds), paired.csv and figures/boxplots.png."""
 
+import collections
 import math
 import os
 import textwrap
@@ -126,14 +127,11 @@ def _rate(x):
 def engine_lines(rows):
     """How the runs ran: 'N of M runs compiled (auv_batch.compiled_loop)' and, for the
     others, each reason the Python steps ran them, with its count."""
-    compiled = sum(1 for r in rows if r['engine'] == 'compiled')
-    others = {}
-    for r in rows:
-        if r['engine'] != 'compiled':
-            others[r['engine'] or 'not run'] = others.get(r['engine'] or 'not run', 0) + 1
+    engines = collections.Counter(r['engine'] or 'not run' for r in rows)
+    compiled = engines.pop('compiled', 0)
     lines = [f'{compiled} of {len(rows)} runs ran compiled (auv_batch.compiled_loop).']
     lines += [f'- {count} {"run" if count == 1 else "runs"}: {why}'
-              for why, count in sorted(others.items())]
+              for why, count in sorted(engines.items())]
     return lines + ['']
 
 
