@@ -2,7 +2,7 @@
 ILOS locks beside the path (an estimate error beyond atan(Delta_y/Delta_psi), approached
 from outside the layer) it converges; the estimates stay inside the projection bounds;
 its analytic derivatives equal finite differences and do not jump; beta_hat does not wind
-up while the vehicle gathers speed from rest; it meets the issue's targets in batch on
+up while the vehicle gathers speed from rest; it meets its targets in batch on
 the six scenarios with clothoid transitions and on five with the paper's fillets; bad
 gains are named."""
 
@@ -80,7 +80,7 @@ def test_in_batch_the_paper_law_holds_the_offset_and_the_projected_law_does_not(
         beta_hat = internals[late, fields.index('beta_hat')]
         tan_beta = np.tan(result.extra['flow'][late, 1])
         if law == 'improved_ilos':
-            # The issue's lock: just outside the 2 m layer, k_beta = 0, the estimate frozen
+            # The lock to avoid: just outside the 2 m layer, k_beta = 0, the estimate frozen
             # at its start while tan(beta) = 0.26.
             assert np.all((y > 2.0) & (y < 2.7)) and np.ptp(y) < 0.2
             assert np.all(internals[late, fields.index('k_beta')] == 0.0)
@@ -256,7 +256,7 @@ def test_no_windup_of_beta_hat_while_the_vehicle_gathers_speed_from_rest():
     assert out['ours'][1] <= 0.25 < out['at u_rd'][1]               # first leg's steady max
 
 
-# --- The issue's targets in batch ---
+# --- Its targets in batch ---
 def scenario_metrics(files, method):
     scenario = load_scenario(files + [method])
     return batch_metrics(BatchRun(scenario, fast=True).run())

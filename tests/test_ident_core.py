@@ -114,7 +114,7 @@ def test_the_manoeuvres_stay_in_their_band_and_end_with_the_safe_command(nominal
     assert pitch[~full].max() < 30.0 and pitch[full].max() < 45.0
 
 
-# Hidden plants over the ranges: thrust 0.5-2x, fin lift 0.5-2x, yaw damping
+# Hidden plants over these ranges: thrust 0.5-2x, fin lift 0.5-2x, yaw damping
 # 0.5-2x, drag 0.7-1.5x.
 HIDDEN = {'weak thrust, strong fins, light yaw damping, low drag': (0.5, 2.0, 0.5, 0.7),
           'strong thrust, weak fins, heavy yaw damping, high drag': (2.0, 0.5, 2.0, 1.5),

@@ -1,4 +1,4 @@
-"""The graph as ``ros2 launch ... record:=true`` runs it (issue 20), without the runner:
+"""The graph as ``ros2 launch ... record:=true`` runs it, without the runner:
 every node of the launch file started with its parameters; the plant ends by itself at
 the mission's end (exit 0) and, as launch's on_exit="shutdown" does, every other node
 then gets SIGINT at once. Each exits 0 and the bag is complete: every instant of every

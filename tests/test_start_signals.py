@@ -1,4 +1,4 @@
-"""Ctrl-C at any moment (issue 20): every node's installed executable, given SIGINT at
+"""Ctrl-C at any moment: every node's installed executable, given SIGINT at
 0.3, 1, 2 and 5 s after its start (in its imports, its rclpy start, its construction or
 its spin), exits 0 with nothing on its output that looks like a traceback. The
 executables are written by auv_common.entry_script (each package's setup.py)."""

@@ -7,7 +7,7 @@ Before a console script of setuptools runs its first line, Python imports `site`
 loaded machine); the script then searches the installed distributions
 (importlib.metadata, 0.2-0.5 s) and imports the node (rclpy, numpy: seconds). A Ctrl-C
 in that time printed a KeyboardInterrupt traceback and exited 1: ``ros2 launch`` said
-"process has died" for every node (issue 20). The script written here runs with
+"process has died" for every node. The script written here runs with
 ``python -S``: it installs its handling, then imports `site` itself (``site.main()``,
 as Python would have), then the node, directly. Until the node's ``main`` installs its
 own handling (auv_common.graph_node.run_node; the replay's main) a stop signal exits 0
